@@ -1,0 +1,132 @@
+# jetfdi - one entry point.
+#   make          build libengine, engine_sim and the Python package (.venv)
+#   make test     everything above, then the C tests (cmocka) and Python tests (pytest)
+#   make test-sanitize  the C tests under ASan + UBSan
+#   make bench    benchmarks (not part of the tests)
+#   make demo     the whole chain on the built-in simulator
+# Missing Debian packages are installed with apt-get (as root, or via sudo).
+
+SHELL := /bin/bash
+.DEFAULT_GOAL := all
+
+BUILD   ?= build
+VENV    ?= .venv
+PYTHON  ?= python3
+CC      ?= gcc
+CXX     ?= g++
+
+DEB_PACKAGES := libeigen3-dev libcmocka-dev pkg-config
+EIGEN_INC    := /usr/include/eigen3
+
+OPT      ?= -O2
+# -ffp-contract=off: no FMA contraction, so results do not depend on the target's FMA.
+COMMON   := $(OPT) -g -Wall -Wextra -Werror -ffp-contract=off -fPIC $(SAN)
+CFLAGS_  := -std=c99 -pedantic $(COMMON)
+CXXFLAGS_:= -std=c++17 $(COMMON) -Wshadow -I$(EIGEN_INC) -DEIGEN_NO_MALLOC -DEIGEN_MPL2_ONLY
+INC      := -Ilibengine/include -Ilibengine/src
+
+ENGINE_SRC := $(wildcard libengine/src/*.cpp)
+ENGINE_OBJ := $(patsubst libengine/src/%.cpp,$(BUILD)/obj/libengine/%.o,$(ENGINE_SRC))
+ENGINE_A   := $(BUILD)/lib/libengine.a
+ENGINE_SO  := $(BUILD)/lib/libengine.so
+ENGINE_SIM := $(BUILD)/bin/engine_sim
+ENGINE_BENCH := $(BUILD)/bin/engine_bench
+
+C_TESTS_C   := $(wildcard tests/c/test_*.c)
+C_TESTS_CXX := $(wildcard tests/c/test_*.cpp)
+C_TEST_BINS := $(patsubst tests/c/%.c,$(BUILD)/tests/%,$(C_TESTS_C)) \
+               $(patsubst tests/c/%.cpp,$(BUILD)/tests/%,$(C_TESTS_CXX))
+
+DEPS_STAMP := $(BUILD)/.deps-ok
+VENV_STAMP := $(VENV)/.installed
+
+.PHONY: all deps engine venv test test-c test-py lint test-sanitize bench demo clean
+
+all: engine venv
+
+# ---- system packages -------------------------------------------------------
+$(DEPS_STAMP):
+	@missing=""; for p in $(DEB_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+	@mkdir -p $(@D) && touch $@
+deps: $(DEPS_STAMP)
+
+# ---- libengine ---------------------------------------------------------------
+$(BUILD)/obj/libengine/%.o: libengine/src/%.cpp libengine/include/engine.h $(wildcard libengine/src/*.hpp) | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS_) $(INC) -c $< -o $@
+
+$(ENGINE_A): $(ENGINE_OBJ)
+	@mkdir -p $(@D)
+	ar rcs $@ $^
+
+$(ENGINE_SO): $(ENGINE_OBJ)
+	@mkdir -p $(@D)
+	$(CXX) -shared $(SAN) -o $@ $^ -lm
+
+$(ENGINE_SIM): libengine/cli/engine_sim.c $(ENGINE_A)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_) $(INC) $< $(ENGINE_A) -lstdc++ -lm $(SAN) -o $@
+
+$(ENGINE_BENCH): libengine/bench/engine_bench.c $(ENGINE_A)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_) $(INC) $< $(ENGINE_A) -lstdc++ -lm $(SAN) -o $@
+
+engine: $(ENGINE_A) $(ENGINE_SO) $(ENGINE_SIM)
+
+# ---- Python package ----------------------------------------------------------
+$(VENV_STAMP): host_tools/pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/python -m pip install -q --upgrade pip
+	$(VENV)/bin/python -m pip install -q -e 'host_tools[dev]'
+	@touch $@
+venv: $(VENV_STAMP)
+
+# ---- tests -------------------------------------------------------------------
+$(BUILD)/tests/%: tests/c/%.c tests/c/test_util.h $(ENGINE_A)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_) $(INC) $< $(ENGINE_A) -lcmocka -lstdc++ -lm $(SAN) -o $@
+
+# C++ tests may look inside the simulator (elements, solver); malloc is wrapped
+# so a test can count heap use during a solve.
+$(BUILD)/tests/%: tests/c/%.cpp tests/c/test_util.h $(ENGINE_A)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS_) $(INC) $< $(ENGINE_A) -lcmocka -lm $(SAN) \
+	  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc -o $@
+
+test-c: $(C_TEST_BINS)
+	@set -e; for t in $(C_TEST_BINS); do echo "== $$t"; $$t; done
+
+test-py: engine venv
+	$(VENV)/bin/python -m pytest -q tests/python
+
+lint: venv
+	$(VENV)/bin/ruff check host_tools tests/python
+	$(VENV)/bin/ruff format --check host_tools tests/python
+	$(VENV)/bin/mypy host_tools/src
+
+test: all test-c test-py lint
+
+# Sanitizer build in its own tree; fewer convergence points (ASan is ~3x slower).
+test-sanitize: $(DEPS_STAMP)
+	JETFDI_CONVERGENCE_POINTS=1000 $(MAKE) BUILD=$(BUILD)/sanitize OPT=-O1 \
+	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" test-c
+
+# ---- benchmarks and demo -------------------------------------------------------
+bench: $(ENGINE_BENCH)
+	$(ENGINE_BENCH)
+
+demo: all
+	@mkdir -p $(BUILD)/demo
+	$(ENGINE_SIM) design
+	$(ENGINE_SIM) generate --phase takeoff --n 100 --seed 1 --noise none > $(BUILD)/demo/takeoff_healthy.csv
+	$(ENGINE_SIM) generate --phase takeoff --fault HT_eff --severity 2 --onset 50 --n 100 --seed 2 --noise none > $(BUILD)/demo/takeoff_HT_eff.csv
+	$(ENGINE_SIM) signatures --phase takeoff --severity 2
+	@echo "snapshot files in $(BUILD)/demo/"
+
+clean:
+	rm -rf $(BUILD)

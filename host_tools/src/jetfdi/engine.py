@@ -1,0 +1,404 @@
+"""ctypes binding to libengine (``libengine/include/engine.h``).
+
+The structs below mirror the C header; at load time their sizes are checked
+against ``engine_abi_sizeof`` so a header change that the mirror missed fails
+loudly instead of reading garbage.
+
+The shared library is found through ``$JETFDI_LIBENGINE`` or, in a source
+checkout, at ``build/lib/libengine.so`` (``make`` builds it).
+"""
+
+from __future__ import annotations
+
+import ctypes as C
+import os
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+FAULTS: tuple[str, ...] = (
+    "none",
+    "LC_eff",
+    "LC_flow",
+    "HC_eff",
+    "HC_flow",
+    "HT_eff",
+    "HT_flow",
+    "LT_eff",
+    "LT_flow",
+)
+PHASES: tuple[str, ...] = ("takeoff", "cruise")
+CONDITION_COLUMNS: tuple[str, ...] = ("H_m", "Mach", "Tamb_K")
+SENSOR_COLUMNS: tuple[str, ...] = (
+    "Wf_kgps",
+    "N1_rpm",
+    "N2_rpm",
+    "T_lpc_K",
+    "P_lpc_Pa",
+    "T_hpc_K",
+    "P_hpc_Pa",
+    "T_hpt_K",
+    "P_hpt_Pa",
+    "T_lpt_K",
+    "P_lpt_Pa",
+)
+N_SENSORS = len(SENSOR_COLUMNS)
+N_FAULTS = len(FAULTS)
+N_STATIONS = 11
+N_UNKNOWNS = 7
+STATUS_OK = 0
+
+
+def _doubles(*names: str) -> list[tuple[str, type]]:
+    return [(n, C.c_double) for n in names]
+
+
+class Conditions(C.Structure):
+    _fields_ = _doubles("alt_m", "mach", "tamb_K", "wf_kgps")
+
+
+class Health(C.Structure):
+    _fields_ = [("severity_pct", C.c_double * N_FAULTS)]
+
+
+class Snapshot(C.Structure):
+    _fields_ = _doubles(
+        "wf_kgps", "n1_rpm", "n2_rpm", "t_lpc_K", "p_lpc_Pa", "t_hpc_K", "p_hpc_Pa",
+        "t_hpt_K", "p_hpt_Pa", "t_lpt_K", "p_lpt_Pa",
+    )  # fmt: skip
+
+
+class Station(C.Structure):
+    _fields_ = _doubles("w_kgps", "tt_K", "pt_Pa", "far", "ht_Jpkg")
+
+
+class MapPoint(C.Structure):
+    _fields_ = _doubles("nc_rel", "beta", "wc_kgps", "pr", "eff", "surge_margin")
+
+
+class Point(C.Structure):
+    _fields_ = [
+        ("sensors", Snapshot),
+        ("st", Station * N_STATIONS),
+        ("fan", MapPoint),
+        ("hpc", MapPoint),
+        ("hpt", MapPoint),
+        ("lpt", MapPoint),
+        *_doubles(
+            "bpr", "pamb_Pa", "power_fan_W", "power_hpc_W", "power_hpt_W", "power_lpt_W",
+            "thrust_N", "core_nozzle_choked", "bypass_nozzle_choked",
+        ),
+        ("iterations", C.c_int),
+        ("residual_evals", C.c_int),
+        ("residual_norm", C.c_double),
+    ]  # fmt: skip
+
+
+DESIGN_FIELDS: tuple[str, ...] = (
+    "w2_kgps", "bpr", "fan_pr", "hpc_pr", "t4_K",
+    "eff_fan", "eff_hpc", "eff_hpt", "eff_lpt",
+    "n1_rpm", "n2_rpm",
+    "wf_kgps", "opr", "hpt_pr", "lpt_pr", "thrust_N",
+    "t3_K", "t45_K", "t5_K",
+    "a_core_m2", "a_bypass_m2",
+    "wc_fan", "wc_hpc", "wc_hpt", "wc_lpt",
+    "ncd_fan", "ncd_hpc", "ncd_hpt", "ncd_lpt",
+    "dh_hpt", "dh_lpt",
+    "wc_duct21", "wc_burner", "wc_duct5", "wc_duct13",
+    "inertia_lp_kgm2", "inertia_hp_kgm2",
+)  # fmt: skip
+
+
+class Design(C.Structure):
+    _fields_ = _doubles(*DESIGN_FIELDS)
+
+
+class SolverOptions(C.Structure):
+    _fields_ = [("max_iterations", C.c_int), ("tolerance", C.c_double), ("warm_start", C.c_int)]
+
+
+class EngineStruct(C.Structure):
+    _fields_ = [
+        ("design", Design),
+        ("options", SolverOptions),
+        ("warm_x", C.c_double * N_UNKNOWNS),
+        ("warm_jac", C.c_double * (N_UNKNOWNS * N_UNKNOWNS)),
+        ("warm_valid", C.c_int),
+        ("jac_valid", C.c_int),
+        ("magic", C.c_uint32),
+    ]
+
+
+class Rng(C.Structure):
+    _fields_ = [("s", C.c_uint64 * 4)]
+
+
+class Noise(C.Structure):
+    _fields_ = _doubles(
+        "wf", "n1", "n2", "t_lpc", "p_lpc", "t_hpc", "p_hpc", "t_hpt", "p_hpt", "t_lpt", "p_lpt"
+    )
+
+
+class Sampler(C.Structure):
+    _fields_ = [
+        ("phase", C.c_int),
+        ("fault", C.c_int),
+        ("severity_pct", C.c_double),
+        ("onset", C.c_longlong),
+        ("noise_on", C.c_int),
+        ("noise", Noise),
+        ("rng", Rng),
+        ("row", C.c_longlong),
+        ("redraws", C.c_longlong),
+    ]
+
+
+# numpy mirror of engine_sample, so a batch is filled in place by C.
+SAMPLE_DTYPE = np.dtype(
+    [
+        ("cond", np.float64, 4),
+        ("measured", np.float64, N_SENSORS),
+        ("clean", np.float64, N_SENSORS),
+        ("fault", np.int32),
+        ("severity_pct", np.float64),
+    ],
+    align=True,
+)
+
+_MIRRORS: dict[str, int] = {
+    "engine": C.sizeof(EngineStruct),
+    "engine_conditions": C.sizeof(Conditions),
+    "engine_health": C.sizeof(Health),
+    "engine_snapshot": C.sizeof(Snapshot),
+    "engine_station": C.sizeof(Station),
+    "engine_map_point": C.sizeof(MapPoint),
+    "engine_point": C.sizeof(Point),
+    "engine_design": C.sizeof(Design),
+    "engine_rng": C.sizeof(Rng),
+    "engine_noise": C.sizeof(Noise),
+    "engine_sampler": C.sizeof(Sampler),
+    "engine_sample": SAMPLE_DTYPE.itemsize,
+}
+
+
+class EngineError(RuntimeError):
+    """A libengine call returned a non-OK status."""
+
+    def __init__(self, status: int, message: str) -> None:
+        super().__init__(message)
+        self.status = status
+
+
+def _find_library() -> Path:
+    env = os.environ.get("JETFDI_LIBENGINE")
+    if env:
+        return Path(env)
+    for parent in Path(__file__).resolve().parents:
+        candidate = parent / "build" / "lib" / "libengine.so"
+        if candidate.exists():
+            return candidate
+    raise FileNotFoundError(
+        "libengine.so not found: run `make` at the repository root, "
+        "or set JETFDI_LIBENGINE to the library's path"
+    )
+
+
+_lib: C.CDLL | None = None
+
+
+def library() -> C.CDLL:
+    """Load libengine once, declare its signatures and check the struct mirrors."""
+    global _lib
+    if _lib is not None:
+        return _lib
+    lib = C.CDLL(str(_find_library()))
+    p = C.POINTER
+    sigs: dict[str, tuple[object, list[object]]] = {
+        "engine_init": (C.c_int, [p(EngineStruct)]),
+        "engine_solve": (C.c_int, [p(EngineStruct), p(Conditions), p(Health), p(Point)]),
+        "engine_reset_warm_start": (None, [p(EngineStruct)]),
+        "engine_status_str": (C.c_char_p, [C.c_int]),
+        "engine_abi_sizeof": (C.c_ulong, [C.c_char_p]),
+        "engine_sampler_init": (
+            C.c_int,
+            [p(Sampler), C.c_int, C.c_int, C.c_double, C.c_longlong, C.c_int, C.c_uint64],
+        ),
+        "engine_sampler_fill": (
+            C.c_int,
+            [p(EngineStruct), p(Sampler), C.c_void_p, C.c_longlong, p(C.c_longlong)],
+        ),
+        "engine_signatures": (
+            C.c_int,
+            [p(EngineStruct), C.c_int, C.c_double, C.c_longlong, C.c_uint64, C.c_void_p],
+        ),
+        "engine_gas_h": (C.c_double, [C.c_double, C.c_double]),
+        "engine_gas_cp": (C.c_double, [C.c_double, C.c_double]),
+        "engine_gas_phi": (C.c_double, [C.c_double, C.c_double]),
+    }
+    for name, (restype, argtypes) in sigs.items():
+        fn = getattr(lib, name)
+        fn.restype = restype
+        fn.argtypes = argtypes
+    for name, size in _MIRRORS.items():
+        native = lib.engine_abi_sizeof(name.encode())
+        if native != size:
+            raise ImportError(
+                f"jetfdi.engine: struct {name} is {native} bytes in libengine but {size} in "
+                "the Python mirror: update host_tools/src/jetfdi/engine.py to match engine.h"
+            )
+    _lib = lib
+    return lib
+
+
+def status_message(status: int) -> str:
+    msg: bytes = library().engine_status_str(status)
+    return msg.decode()
+
+
+def _check(status: int, what: str) -> None:
+    if status != STATUS_OK:
+        raise EngineError(status, f"{what}: {status_message(status)}")
+
+
+def _index(name: str, names: tuple[str, ...], what: str) -> int:
+    try:
+        return names.index(name)
+    except ValueError:
+        raise ValueError(f"unknown {what} {name!r}; expected one of {', '.join(names)}") from None
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """A converged operating point: the sensors (contract column names) and extras."""
+
+    sensors: dict[str, float]
+    bpr: float
+    thrust_N: float
+    iterations: int
+    residual_norm: float
+    raw: Point
+
+
+@dataclass(frozen=True)
+class Snapshots:
+    """A generated batch: columns by contract name, plus the truth of each row."""
+
+    phase: str
+    conditions: npt.NDArray[np.float64]  # (n, 3): H_m, Mach, Tamb_K
+    measured: npt.NDArray[np.float64]  # (n, 11) in SENSOR_COLUMNS order, with noise
+    clean: npt.NDArray[np.float64]  # (n, 11) noise-free
+    fault: list[str]
+    severity_pct: npt.NDArray[np.float64]
+    redraws: int
+
+    def column(self, name: str, clean: bool = False) -> npt.NDArray[np.float64]:
+        if name in CONDITION_COLUMNS:
+            return self.conditions[:, CONDITION_COLUMNS.index(name)]
+        data = self.clean if clean else self.measured
+        return data[:, _index(name, SENSOR_COLUMNS, "column")]
+
+
+class Engine:
+    """One simulator instance (its own warm start). Not thread-safe; make one per thread."""
+
+    def __init__(self) -> None:
+        self._lib = library()
+        self._eng = EngineStruct()
+        _check(self._lib.engine_init(C.byref(self._eng)), "engine_init")
+
+    @property
+    def design(self) -> dict[str, float]:
+        d = self._eng.design
+        return {name: float(getattr(d, name)) for name in DESIGN_FIELDS}
+
+    def reset_warm_start(self) -> None:
+        self._lib.engine_reset_warm_start(C.byref(self._eng))
+
+    def solve(
+        self,
+        alt_m: float,
+        mach: float,
+        tamb_K: float,
+        wf_kgps: float,
+        faults: Mapping[str, float] | None = None,
+    ) -> OperatingPoint:
+        """Matched operating point; raises EngineError on any non-OK status."""
+        cond = Conditions(alt_m, mach, tamb_K, wf_kgps)
+        health = Health()
+        for name, sev in (faults or {}).items():
+            i = _index(name, FAULTS, "fault")
+            if i == 0:
+                raise ValueError("fault 'none' takes no severity")
+            health.severity_pct[i] = sev
+        out = Point()
+        status = self._lib.engine_solve(
+            C.byref(self._eng), C.byref(cond), C.byref(health), C.byref(out)
+        )
+        _check(status, f"engine_solve(H={alt_m}, M={mach}, Tamb={tamb_K}, Wf={wf_kgps})")
+        sensors = {col: float(getattr(out.sensors, f)) for col, f in zip(
+            SENSOR_COLUMNS, [f for f, _ in Snapshot._fields_], strict=True)}  # fmt: skip
+        return OperatingPoint(
+            sensors, out.bpr, out.thrust_N, out.iterations, out.residual_norm, out
+        )
+
+    def generate(
+        self,
+        phase: str,
+        n: int,
+        seed: int,
+        fault: str = "none",
+        severity_pct: float = 0.0,
+        noise: bool = True,
+        onset: int = 0,
+    ) -> Snapshots:
+        """The same rows as ``engine_sim generate`` with the same arguments, in memory."""
+        if n < 1:
+            raise ValueError(f"n must be >= 1 (got {n})")
+        sampler = Sampler()
+        status = self._lib.engine_sampler_init(
+            C.byref(sampler),
+            _index(phase, PHASES, "phase"),
+            _index(fault, FAULTS, "fault"),
+            severity_pct,
+            onset,
+            1 if noise else 0,
+            seed,
+        )
+        _check(status, f"sampler(phase={phase}, fault={fault}, severity={severity_pct})")
+        rows = np.zeros(n, dtype=SAMPLE_DTYPE)
+        done = C.c_longlong(0)
+        status = self._lib.engine_sampler_fill(
+            C.byref(self._eng), C.byref(sampler), rows.ctypes.data, n, C.byref(done)
+        )
+        _check(status, f"generate row {done.value + 1}")
+        return Snapshots(
+            phase=phase,
+            conditions=rows["cond"][:, :3].copy(),
+            measured=rows["measured"].copy(),
+            clean=rows["clean"].copy(),
+            fault=[FAULTS[int(f)] for f in rows["fault"]],
+            severity_pct=rows["severity_pct"].copy(),
+            redraws=int(sampler.redraws),
+        )
+
+    def signatures(
+        self, phase: str, severity_pct: float, n: int = 100, seed: int = 1
+    ) -> dict[str, dict[str, float]]:
+        """Fault signature matrix: {fault: {sensor column: mean % change}}."""
+        out = np.zeros((N_FAULTS - 1, N_SENSORS), dtype=np.float64)
+        status = self._lib.engine_signatures(
+            C.byref(self._eng),
+            _index(phase, PHASES, "phase"),
+            severity_pct,
+            n,
+            seed,
+            out.ctypes.data,
+        )
+        _check(status, f"signatures(phase={phase}, severity={severity_pct})")
+        return {
+            FAULTS[f + 1]: {col: float(out[f, i]) for i, col in enumerate(SENSOR_COLUMNS)}
+            for f in range(N_FAULTS - 1)
+        }

@@ -1,0 +1,62 @@
+/*
+ * engine_bench - solver throughput on one core.
+ *   warm: consecutive random points of an envelope, each warm-started from
+ *         the previous converged point (how engine_sim and the trainer run);
+ *   cold: every point started from the design point (warm start reset).
+ * Prints converged points per second, Newton iterations and residual
+ * evaluations per point, and failures. Usage: engine_bench [N_warm] [N_cold]
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "engine.h"
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void run(engine_phase phase, int warm, long n) {
+    engine eng;
+    engine_init(&eng);
+    engine_rng rng;
+    engine_rng_seed(&rng, 12345);
+    engine_health h;
+    memset(&h, 0, sizeof h);
+    /* draw the points first so only solves are timed */
+    engine_conditions *pts = malloc((size_t)n * sizeof *pts);
+    if (!pts) return;
+    for (long i = 0; i < n; ++i) engine_envelope_sample(&eng, phase, &rng, &pts[i]);
+    long ok = 0, iters = 0, evals = 0;
+    const double t0 = now_s();
+    for (long i = 0; i < n; ++i) {
+        engine_point p;
+        if (!warm) engine_reset_warm_start(&eng);
+        if (engine_solve(&eng, &pts[i], &h, &p) == ENGINE_OK) {
+            ++ok;
+            iters += p.iterations;
+            evals += p.residual_evals;
+        }
+    }
+    const double dt = now_s() - t0;
+    printf("%-8s %-5s %8ld %10.0f %8.2f %8.2f %8ld\n", engine_phase_name(phase),
+           warm ? "warm" : "cold", n, (double)ok / dt, (double)iters / (double)(ok ? ok : 1),
+           (double)evals / (double)(ok ? ok : 1), n - ok);
+    free(pts);
+}
+
+int main(int argc, char **argv) {
+    const long n_warm = argc > 1 ? atol(argv[1]) : 50000;
+    const long n_cold = argc > 2 ? atol(argv[2]) : 5000;
+    printf("%-8s %-5s %8s %10s %8s %8s %8s\n", "phase", "start", "points", "points/s", "iter/pt",
+           "evals/pt", "failed");
+    for (int ph = 0; ph < ENGINE_PHASE_COUNT; ++ph) {
+        run((engine_phase)ph, 1, n_warm);
+        run((engine_phase)ph, 0, n_cold);
+    }
+    return 0;
+}

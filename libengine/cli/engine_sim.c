@@ -1,0 +1,258 @@
+/*
+ * engine_sim - command-line front end of libengine.
+ *
+ *   engine_sim generate --phase takeoff|cruise [--fault F --severity PCT]
+ *                       --n N --seed S [--noise default|none] [--onset K]
+ *       snapshot CSV (DESIGN.md contract) on stdout; with --onset K the first
+ *       K rows are healthy and the fault is present from row K on.
+ *   engine_sim signatures --phase takeoff|cruise --severity PCT [--n N] [--seed S]
+ *       fault signature matrix: mean percent change of every sensor per fault
+ *       against the healthy engine at the same operating points, CSV.
+ *   engine_sim design
+ *       the design point, key,value CSV.
+ *
+ * Exit status: 0 ok, 2 bad arguments, 1 simulation failure.
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine.h"
+
+static const char *const kSensorColumns[ENGINE_SENSOR_COUNT] = {
+    "Wf_kgps", "N1_rpm",  "N2_rpm",   "T_lpc_K", "P_lpc_Pa", "T_hpc_K",
+    "P_hpc_Pa", "T_hpt_K", "P_hpt_Pa", "T_lpt_K", "P_lpt_Pa"};
+
+static void usage(FILE *f) {
+    fprintf(f,
+            "usage:\n"
+            "  engine_sim generate --phase takeoff|cruise [--fault F --severity PCT]\n"
+            "                      --n N --seed S [--noise default|none] [--onset K]\n"
+            "  engine_sim signatures --phase takeoff|cruise --severity PCT [--n N] [--seed S]\n"
+            "  engine_sim design\n"
+            "faults: none LC_eff LC_flow HC_eff HC_flow HT_eff HT_flow LT_eff LT_flow\n"
+            "severity: percent loss of the component's efficiency or flow capacity, 0-10\n");
+}
+
+static int fail_arg(const char *msg, const char *opt, const char *val) {
+    fprintf(stderr, "engine_sim: %s %s%s%s%s\n", opt, msg, val ? " (got '" : "", val ? val : "",
+            val ? "')" : "");
+    return 2;
+}
+
+static int parse_double(const char *s, double *out) {
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end != '\0' || !isfinite(v)) return 0;
+    *out = v;
+    return 1;
+}
+
+static int parse_count(const char *s, long long max, long long *out) {
+    char *end = NULL;
+    errno = 0;
+    long long v = strtoll(s, &end, 10);
+    if (errno || end == s || *end != '\0' || v < 0 || v > max) return 0;
+    *out = v;
+    return 1;
+}
+
+typedef struct options {
+    engine_phase phase;
+    engine_fault fault;
+    double severity;
+    long long n, seed, onset;
+    int noise; /* 1 default, 0 none */
+    int have_phase, have_severity, have_n, have_seed;
+} options;
+
+/* Parses the options after the subcommand; returns 0 or an exit code. */
+static int parse_options(int argc, char **argv, options *o) {
+    memset(o, 0, sizeof *o);
+    o->fault = ENGINE_FAULT_NONE;
+    o->noise = 1;
+    for (int i = 0; i < argc; ++i) {
+        const char *opt = argv[i];
+        if (strcmp(opt, "--help") == 0 || strcmp(opt, "-h") == 0) {
+            usage(stdout);
+            exit(0);
+        }
+        if (strncmp(opt, "--", 2) != 0) return fail_arg("is not an option", opt, NULL);
+        if (i + 1 >= argc) return fail_arg("needs a value", opt, NULL);
+        const char *val = argv[++i];
+        if (strcmp(opt, "--phase") == 0) {
+            o->phase = engine_phase_from_name(val);
+            if (o->phase == ENGINE_PHASE_COUNT)
+                return fail_arg("must be takeoff or cruise", opt, val);
+            o->have_phase = 1;
+        } else if (strcmp(opt, "--fault") == 0) {
+            o->fault = engine_fault_from_name(val);
+            if (o->fault == ENGINE_FAULT_COUNT)
+                return fail_arg("must be one of none LC_eff LC_flow HC_eff HC_flow HT_eff HT_flow "
+                                "LT_eff LT_flow",
+                                opt, val);
+        } else if (strcmp(opt, "--severity") == 0) {
+            if (!parse_double(val, &o->severity) || o->severity < 0.0 ||
+                o->severity > ENGINE_MAX_SEVERITY_PCT)
+                return fail_arg("must be a number of percent in [0, 10]", opt, val);
+            o->have_severity = 1;
+        } else if (strcmp(opt, "--n") == 0) {
+            if (!parse_count(val, 100000000LL, &o->n) || o->n < 1)
+                return fail_arg("must be an integer in [1, 100000000]", opt, val);
+            o->have_n = 1;
+        } else if (strcmp(opt, "--seed") == 0) {
+            if (!parse_count(val, 0x7fffffffffffffffLL, &o->seed))
+                return fail_arg("must be a non-negative integer", opt, val);
+            o->have_seed = 1;
+        } else if (strcmp(opt, "--onset") == 0) {
+            if (!parse_count(val, 100000000LL, &o->onset))
+                return fail_arg("must be a non-negative integer", opt, val);
+        } else if (strcmp(opt, "--noise") == 0) {
+            if (strcmp(val, "default") == 0)
+                o->noise = 1;
+            else if (strcmp(val, "none") == 0)
+                o->noise = 0;
+            else
+                return fail_arg("must be default or none", opt, val);
+        } else {
+            return fail_arg("is not a known option", opt, NULL);
+        }
+    }
+    return 0;
+}
+
+static int init_engine(engine *eng) {
+    engine_status s = engine_init(eng);
+    if (s != ENGINE_OK) fprintf(stderr, "engine_sim: design point: %s\n", engine_status_str(s));
+    return s == ENGINE_OK;
+}
+
+static int cmd_generate(int argc, char **argv) {
+    options o;
+    int rc = parse_options(argc, argv, &o);
+    if (rc) return rc;
+    if (!o.have_phase) return fail_arg("is required", "--phase", NULL);
+    if (!o.have_n) return fail_arg("is required", "--n", NULL);
+    if (!o.have_seed) return fail_arg("is required", "--seed", NULL);
+    if (o.fault != ENGINE_FAULT_NONE && !o.have_severity)
+        return fail_arg("is required with a fault", "--severity", NULL);
+    if (o.fault == ENGINE_FAULT_NONE && o.severity != 0.0)
+        return fail_arg("must be 0 with --fault none", "--severity", NULL);
+
+    engine eng;
+    if (!init_engine(&eng)) return 1;
+    engine_sampler sampler;
+    engine_status s = engine_sampler_init(&sampler, o.phase, o.fault, o.severity, o.onset,
+                                          o.noise, (uint64_t)o.seed);
+    if (s != ENGINE_OK) {
+        fprintf(stderr, "engine_sim: %s\n", engine_status_str(s));
+        return 2;
+    }
+    printf("phase,H_m,Mach,Tamb_K");
+    for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%s", kSensorColumns[i]);
+    printf(",fault,severity_pct,flight\n");
+    const char *phase = engine_phase_name(o.phase);
+    for (long long row = 0; row < o.n; ++row) {
+        engine_sample r;
+        s = engine_sampler_fill(&eng, &sampler, &r, 1, NULL);
+        if (s != ENGINE_OK) {
+            fprintf(stderr, "engine_sim: row %lld: %s after %d draws\n", row + 1,
+                    engine_status_str(s), ENGINE_SAMPLER_MAX_REDRAWS);
+            return 1;
+        }
+        const double *v = &r.measured.wf_kgps;
+        printf("%s,%.10g,%.10g,%.10g", phase, r.cond.alt_m, r.cond.mach, r.cond.tamb_K);
+        for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%.10g", v[i]);
+        printf(",%s,%.10g,%lld\n", engine_fault_name((engine_fault)r.fault), r.severity_pct,
+               row + 1);
+    }
+    if (sampler.redraws)
+        fprintf(stderr, "engine_sim: note: %lld operating points redrawn after failed solves\n",
+                sampler.redraws);
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "engine_sim: write error on stdout\n");
+        return 1;
+    }
+    return 0;
+}
+
+static int cmd_signatures(int argc, char **argv) {
+    options o;
+    int rc = parse_options(argc, argv, &o);
+    if (rc) return rc;
+    if (!o.have_phase) return fail_arg("is required", "--phase", NULL);
+    if (!o.have_severity) return fail_arg("is required", "--severity", NULL);
+    if (o.fault != ENGINE_FAULT_NONE) return fail_arg("does not apply here", "--fault", NULL);
+    if (!o.have_n) o.n = 100;
+    if (!o.have_seed) o.seed = 1;
+
+    engine eng;
+    if (!init_engine(&eng)) return 1;
+    double sig[ENGINE_FAULT_COUNT - 1][ENGINE_SENSOR_COUNT];
+    engine_status s = engine_signatures(&eng, o.phase, o.severity, o.n, (uint64_t)o.seed, sig);
+    if (s != ENGINE_OK) {
+        fprintf(stderr, "engine_sim: signatures: %s\n", engine_status_str(s));
+        return 1;
+    }
+    printf("fault");
+    for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%s", kSensorColumns[i]);
+    printf("\n");
+    for (int f = 1; f < ENGINE_FAULT_COUNT; ++f) {
+        printf("%s", engine_fault_name((engine_fault)f));
+        for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%.6f", sig[f - 1][i]);
+        printf("\n");
+    }
+    return 0;
+}
+
+static int cmd_design(int argc, char **argv) {
+    (void)argv;
+    if (argc > 0) return fail_arg("takes no options", "design", NULL);
+    engine eng;
+    if (!init_engine(&eng)) return 1;
+    const engine_design *d = &eng.design;
+    printf("key,value\n");
+#define ROW(name, v) printf("%s,%.10g\n", name, v)
+    ROW("airflow_kgps", d->w2_kgps);
+    ROW("bypass_ratio", d->bpr);
+    ROW("fan_pressure_ratio", d->fan_pr);
+    ROW("hpc_pressure_ratio", d->hpc_pr);
+    ROW("overall_pressure_ratio", d->opr);
+    ROW("turbine_entry_temperature_K", d->t4_K);
+    ROW("fuel_flow_kgps", d->wf_kgps);
+    ROW("n1_rpm", d->n1_rpm);
+    ROW("n2_rpm", d->n2_rpm);
+    ROW("hpt_pressure_ratio", d->hpt_pr);
+    ROW("lpt_pressure_ratio", d->lpt_pr);
+    ROW("t3_K", d->t3_K);
+    ROW("t45_K", d->t45_K);
+    ROW("egt_K", d->t5_K);
+    ROW("thrust_N", d->thrust_N);
+    ROW("core_nozzle_area_m2", d->a_core_m2);
+    ROW("bypass_nozzle_area_m2", d->a_bypass_m2);
+    ROW("inertia_lp_kgm2", d->inertia_lp_kgm2);
+    ROW("inertia_hp_kgm2", d->inertia_hp_kgm2);
+#undef ROW
+    return 0;
+}
+
+int main(int argc, char **argv) {
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "generate") == 0) return cmd_generate(argc - 2, argv + 2);
+    if (strcmp(cmd, "signatures") == 0) return cmd_signatures(argc - 2, argv + 2);
+    if (strcmp(cmd, "design") == 0) return cmd_design(argc - 2, argv + 2);
+    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0) {
+        usage(stdout);
+        return 0;
+    }
+    fprintf(stderr, "engine_sim: unknown command '%s'\n", cmd);
+    usage(stderr);
+    return 2;
+}

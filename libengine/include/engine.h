@@ -1,0 +1,333 @@
+/*
+ * engine.h - C API of libengine, a steady-state two-spool separate-flow
+ * turbofan simulator (0-D component matching) with component faults and
+ * sensor noise. C++17 + Eigen inside; this header is plain C99.
+ *
+ * All quantities are SI: m, K, Pa, kg/s, rpm (spool speeds), N, W.
+ * Every struct is caller-owned; nothing in the library allocates on the heap
+ * during a solve.
+ *
+ * Typical use:
+ *     engine eng;
+ *     engine_init(&eng);                       // design-point sizing
+ *     engine_conditions c = {0.0, 0.5, 298.15, 1.8};
+ *     engine_health h = {{0}};                 // healthy
+ *     engine_point p;
+ *     if (engine_solve(&eng, &c, &h, &p) == ENGINE_OK) use(p.sensors);
+ */
+#ifndef JETFDI_ENGINE_H
+#define JETFDI_ENGINE_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define ENGINE_API_VERSION 1
+
+/* ---- status ------------------------------------------------------------ */
+
+/* One code per outcome. The solver's own stopping tests map one to one onto
+ * ENGINE_ERR_MAX_ITER .. ENGINE_ERR_NONFINITE. A point is only ever handed
+ * back with ENGINE_OK; on any other status the output is zero-filled. */
+typedef enum engine_status {
+    ENGINE_OK = 0,               /* converged, on the maps */
+    ENGINE_ERR_NULL = 1,         /* a required pointer was NULL */
+    ENGINE_ERR_INVALID_INPUT = 2,/* NaN/Inf, or an input outside its range */
+    ENGINE_ERR_MAX_ITER = 3,     /* not converged after max_iterations */
+    ENGINE_ERR_STALLED = 4,      /* line search could not reduce the residual */
+    ENGINE_ERR_SINGULAR = 5,     /* Jacobian singular */
+    ENGINE_ERR_NONFINITE = 6,    /* residual became NaN/Inf */
+    ENGINE_ERR_OFF_MAP = 7,      /* converged, but outside a component map */
+    ENGINE_ERR_NOT_INITIALISED = 8 /* engine_init was not called (or failed) */
+} engine_status;
+
+/* Short constant string for a status ("ok", "invalid input", ...). */
+const char *engine_status_str(engine_status s);
+
+/* ---- inputs ------------------------------------------------------------ */
+
+/* Operating conditions. tamb_K is the ambient static temperature. */
+typedef struct engine_conditions {
+    double alt_m;   /* geopotential altitude, [-1000, 20000] m */
+    double mach;    /* flight Mach number, [0, 0.98] (subsonic inlet) */
+    double tamb_K;  /* ambient static temperature, [180, 340] K */
+    double wf_kgps; /* fuel flow, (0, 5] kg/s */
+} engine_conditions;
+
+/* Component faults (thesis Table 2.2): each scales one map quantity by
+ * (1 - severity/100). The order is the contract order of DESIGN.md. */
+typedef enum engine_fault {
+    ENGINE_FAULT_NONE = 0,
+    ENGINE_FAULT_LC_EFF,
+    ENGINE_FAULT_LC_FLOW,
+    ENGINE_FAULT_HC_EFF,
+    ENGINE_FAULT_HC_FLOW,
+    ENGINE_FAULT_HT_EFF,
+    ENGINE_FAULT_HT_FLOW,
+    ENGINE_FAULT_LT_EFF,
+    ENGINE_FAULT_LT_FLOW,
+    ENGINE_FAULT_COUNT
+} engine_fault;
+
+#define ENGINE_MAX_SEVERITY_PCT 10.0
+
+/* Health state: severity (percent, [0, 10]) of each fault; index
+ * ENGINE_FAULT_NONE is ignored. Several faults may be set at once. */
+typedef struct engine_health {
+    double severity_pct[ENGINE_FAULT_COUNT];
+} engine_health;
+
+/* Contract label ("none", "LC_eff", ...) of a fault; NULL if out of range. */
+const char *engine_fault_name(engine_fault f);
+/* Parse a contract label; returns ENGINE_FAULT_COUNT if unknown. */
+engine_fault engine_fault_from_name(const char *name);
+
+/* ---- outputs ----------------------------------------------------------- */
+
+/* The thesis's measured variables (Table 2.3); N1 = low-pressure spool,
+ * N2 = high-pressure spool (the thesis's table swaps the labels). */
+typedef struct engine_snapshot {
+    double wf_kgps;
+    double n1_rpm, n2_rpm;
+    double t_lpc_K, p_lpc_Pa;  /* after the LPC (fan), core side, station 21 */
+    double t_hpc_K, p_hpc_Pa;  /* after the HPC, station 3 */
+    double t_hpt_K, p_hpt_Pa;  /* after the HPT, station 45 */
+    double t_lpt_K, p_lpt_Pa;  /* after the LPT, station 5; t_lpt_K is EGT */
+} engine_snapshot;
+
+#define ENGINE_SENSOR_COUNT 11
+
+/* Gas-path stations (total conditions). */
+typedef enum engine_station_id {
+    ENGINE_ST_0 = 0,   /* free stream (total) */
+    ENGINE_ST_2,       /* fan face, after inlet */
+    ENGINE_ST_13,      /* fan exit, bypass side */
+    ENGINE_ST_21,      /* fan exit, core side (LPC exit) */
+    ENGINE_ST_25,      /* HPC inlet, after the core duct */
+    ENGINE_ST_3,       /* HPC exit */
+    ENGINE_ST_4,       /* combustor exit = HPT inlet */
+    ENGINE_ST_45,      /* HPT exit = LPT inlet */
+    ENGINE_ST_5,       /* LPT exit (EGT) */
+    ENGINE_ST_8,       /* core nozzle inlet */
+    ENGINE_ST_18,      /* bypass nozzle inlet */
+    ENGINE_STATION_COUNT
+} engine_station_id;
+
+typedef struct engine_station {
+    double w_kgps; /* mass flow */
+    double tt_K;   /* total temperature */
+    double pt_Pa;  /* total pressure */
+    double far;    /* fuel-air ratio */
+    double ht_Jpkg;/* total specific enthalpy (reference 298.15 K) */
+} engine_station;
+
+/* One turbomachine's operating point on its map. */
+typedef struct engine_map_point {
+    double nc_rel;   /* corrected speed / design corrected speed */
+    double beta;     /* compressors: map coordinate, 0 = surge, 1 = choke;
+                        turbines: pressure ratio / design pressure ratio */
+    double wc_kgps;  /* corrected flow at the component inlet */
+    double pr;       /* total pressure ratio (>1 for compressors and turbines) */
+    double eff;      /* isentropic efficiency including any fault */
+    double surge_margin; /* compressors: (PR_surge - PR)/PR at this speed; 0 for turbines */
+} engine_map_point;
+
+typedef struct engine_point {
+    engine_snapshot sensors;     /* noise-free measured variables */
+    engine_station st[ENGINE_STATION_COUNT];
+    engine_map_point fan, hpc, hpt, lpt;
+    double bpr;                  /* bypass ratio W13 / W21 */
+    double pamb_Pa;              /* ambient static pressure */
+    double power_fan_W, power_hpc_W, power_hpt_W, power_lpt_W;
+    double thrust_N;             /* net thrust */
+    double core_nozzle_choked, bypass_nozzle_choked; /* 1.0 or 0.0 */
+    int iterations;              /* Newton iterations used */
+    int residual_evals;          /* residual evaluations used */
+    double residual_norm;        /* max |balance| at the solution */
+} engine_point;
+
+/* ---- engine ------------------------------------------------------------ */
+
+/* Design-point results that the off-design model takes (the map scalars,
+ * areas and design values: pyCycle's design -> off-design connections). */
+typedef struct engine_design {
+    /* design specification (inputs of the sizing) */
+    double w2_kgps, bpr, fan_pr, hpc_pr, t4_K;
+    double eff_fan, eff_hpc, eff_hpt, eff_lpt;
+    double n1_rpm, n2_rpm;
+    /* design results */
+    double wf_kgps, opr, hpt_pr, lpt_pr, thrust_N;
+    double t3_K, t45_K, t5_K;
+    double a_core_m2, a_bypass_m2;
+    /* map scalars: design corrected flow and corrected speed of each map */
+    double wc_fan, wc_hpc, wc_hpt, wc_lpt;      /* kg/s */
+    double ncd_fan, ncd_hpc, ncd_hpt, ncd_lpt; /* rpm / sqrt(K) */
+    double dh_hpt, dh_lpt;                      /* design isentropic loading dh_is/Tt, J/(kg K) */
+    double wc_duct21, wc_burner, wc_duct5, wc_duct13; /* pressure-loss scaling */
+    /* spool inertias, kept for the transient work to come */
+    double inertia_lp_kgm2, inertia_hp_kgm2;
+} engine_design;
+
+#define ENGINE_UNKNOWNS 7
+
+typedef struct engine_solver_options {
+    int max_iterations;       /* Newton iterations per solve (default 40) */
+    double tolerance;         /* max |normalised balance| (default 1e-11) */
+    int warm_start;           /* 1: start from the last converged point (default 1) */
+} engine_solver_options;
+
+/* Caller-owned engine instance. engine_init fills it; engine_solve updates
+ * only the warm-start fields. */
+typedef struct engine {
+    engine_design design;
+    engine_solver_options options;
+    double warm_x[ENGINE_UNKNOWNS];
+    double warm_jac[ENGINE_UNKNOWNS * ENGINE_UNKNOWNS];
+    int warm_valid;
+    int jac_valid;
+    uint32_t magic;            /* set by engine_init */
+} engine;
+
+/* Size the engine at its design point (sea-level static ISA take-off) and set
+ * default solver options. */
+engine_status engine_init(engine *eng);
+
+/* Solve the matched steady operating point. On ENGINE_OK *out holds the
+ * point; otherwise *out is zeroed and the warm start is left untouched.
+ * Tries a warm-started Newton solve first, then a cold start, then a
+ * continuation path from the design point. */
+engine_status engine_solve(engine *eng, const engine_conditions *cond,
+                           const engine_health *health, engine_point *out);
+
+/* Forget the warm start (next solve starts from the design point). */
+void engine_reset_warm_start(engine *eng);
+
+/* ---- atmosphere and gas properties (exposed for tests and tools) ------- */
+
+/* ISA static temperature [K] and pressure [Pa] at altitude; returns
+ * ENGINE_ERR_INVALID_INPUT outside [-1000, 32000] m. */
+engine_status engine_isa(double alt_m, double *t_K, double *p_Pa);
+
+/* Specific heat [J/(kg K)], enthalpy [J/kg, 0 at 298.15 K] and entropy
+ * function phi(T) = int cp/T dT [J/(kg K)] of air (far = 0) or kerosene
+ * combustion products, valid 200-2200 K. */
+double engine_gas_cp(double t_K, double far);
+double engine_gas_h(double t_K, double far);
+double engine_gas_phi(double t_K, double far);
+#define ENGINE_GAS_R 287.05       /* J/(kg K) */
+#define ENGINE_FUEL_LHV 43.124e6  /* J/kg, Jet-A */
+
+/* ---- random numbers and sensor noise ----------------------------------- */
+
+/* xoshiro256** generator; its output (and engine_rng_normal's) is the same
+ * bit for bit on every IEEE-754 platform: the normal deviates use only
+ * + - * / sqrt and an own logarithm, never the C library's. */
+typedef struct engine_rng {
+    uint64_t s[4];
+} engine_rng;
+
+void engine_rng_seed(engine_rng *rng, uint64_t seed);
+uint64_t engine_rng_next(engine_rng *rng);
+double engine_rng_uniform(engine_rng *rng);  /* [0, 1) */
+double engine_rng_normal(engine_rng *rng);   /* N(0, 1) */
+
+/* One standard deviation per sensor, relative to the reading (0.005 = 0.5%). */
+typedef struct engine_noise {
+    double wf, n1, n2, t_lpc, p_lpc, t_hpc, p_hpc, t_hpt, p_hpt, t_lpt, p_lpt;
+} engine_noise;
+
+/* The default noise model (values and sources in libengine/README.md). */
+void engine_noise_default(engine_noise *noise);
+/* noisy = clean * (1 + sigma * N(0,1)), sensor by sensor, in struct order. */
+void engine_add_noise(const engine_snapshot *clean, const engine_noise *noise,
+                      engine_rng *rng, engine_snapshot *noisy);
+
+/* ---- flight envelopes -------------------------------------------------- */
+
+typedef enum engine_phase {
+    ENGINE_PHASE_TAKEOFF = 0,
+    ENGINE_PHASE_CRUISE = 1,
+    ENGINE_PHASE_COUNT
+} engine_phase;
+
+const char *engine_phase_name(engine_phase p);
+engine_phase engine_phase_from_name(const char *name); /* COUNT if unknown */
+
+/* Envelope of a phase (thesis Tables 3.3 and 3.9), plus the limits that keep
+ * every sampled point flyable (see libengine/README.md, "Envelopes"). */
+typedef struct engine_envelope {
+    double alt_min_m, alt_max_m;
+    double mach_min, mach_max;
+    double tamb_min_K, tamb_max_K;   /* thesis range of ambient temperature */
+    double isa_dev_min_K, isa_dev_max_K; /* flyable ISA deviation band */
+    double wf_min_kgps, wf_max_kgps; /* thesis range of fuel flow */
+    double wfc_min_rel, wfc_max_rel; /* flyable corrected fuel flow / design */
+} engine_envelope;
+
+engine_status engine_envelope_get(engine_phase phase, engine_envelope *env);
+
+/* Draw one operating point uniformly over the phase's envelope, clamped to
+ * what the engine can fly. Uses exactly 4 draws of rng. */
+engine_status engine_envelope_sample(const engine *eng, engine_phase phase,
+                                     engine_rng *rng, engine_conditions *out);
+
+/* ---- snapshot generation (shared by engine_sim and the Python binding) -- */
+
+/* One generated snapshot: the operating point, the measured (noisy) and the
+ * noise-free sensors, and the fault truth. */
+typedef struct engine_sample {
+    engine_conditions cond;
+    engine_snapshot measured;
+    engine_snapshot clean;
+    int fault;             /* engine_fault actually present in this row */
+    double severity_pct;   /* 0 when fault is ENGINE_FAULT_NONE */
+} engine_sample;
+
+/* A stream of snapshots over one phase's envelope. Rows [0, onset) are
+ * healthy; from row `onset` on the fault is present. Deterministic in seed:
+ * per row, 4 draws for the operating point, then 11 normals for the noise
+ * (when enabled); a point that fails to solve is redrawn (counted in
+ * `redraws`; never happened in the convergence tests). */
+typedef struct engine_sampler {
+    engine_phase phase;
+    engine_fault fault;
+    double severity_pct;
+    long long onset;
+    int noise_on;
+    engine_noise noise;
+    engine_rng rng;
+    long long row;      /* rows produced so far */
+    long long redraws;  /* operating points redrawn after a failed solve */
+} engine_sampler;
+
+#define ENGINE_SAMPLER_MAX_REDRAWS 20
+
+/* Validates and fills *s (noise = engine_noise_default when noise_on). */
+engine_status engine_sampler_init(engine_sampler *s, engine_phase phase, engine_fault fault,
+                                  double severity_pct, long long onset, int noise_on,
+                                  uint64_t seed);
+/* Produces n rows into out[0..n-1]; stops at the first failure (a point that
+ * did not solve in ENGINE_SAMPLER_MAX_REDRAWS draws) and returns its status;
+ * *done (may be NULL) receives the number of rows written. */
+engine_status engine_sampler_fill(engine *eng, engine_sampler *s, engine_sample *out,
+                                  long long n, long long *done);
+
+/* Fault signature matrix: for each fault f (rows 0..7 = LC_eff..LT_flow) the
+ * mean over n operating points of the percent change of every sensor
+ * (engine_snapshot order) against the healthy engine at the same point, at
+ * the given severity. The points are the same for every fault (seed). */
+engine_status engine_signatures(engine *eng, engine_phase phase, double severity_pct, long long n,
+                                uint64_t seed,
+                                double out[ENGINE_FAULT_COUNT - 1][ENGINE_SENSOR_COUNT]);
+
+/* sizeof of a public struct by name ("engine", "engine_point", ...), for
+ * bindings to check their mirrors; 0 if the name is unknown. */
+unsigned long engine_abi_sizeof(const char *struct_name);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* JETFDI_ENGINE_H */

@@ -1,0 +1,221 @@
+// engine_api.cpp - the C API (engine.h) over the C++ cycle.
+#include <cmath>
+#include <cstring>
+
+#include "atmosphere.hpp"
+#include "engine.h"
+#include "gas.hpp"
+#include "newton.hpp"
+#include "turbofan.hpp"
+
+using namespace eng;
+
+namespace {
+
+constexpr uint32_t kMagic = 0x6a657466u;  // "jetf"
+
+// Validity ranges of the inputs (engine.h documents the same numbers).
+constexpr double kAltLo = -1000.0, kAltHi = 20000.0;
+constexpr double kMachLo = 0.0, kMachHi = 0.98;
+constexpr double kTambLo = 180.0, kTambHi = 340.0;
+constexpr double kWfHi = 5.0;
+
+engine_status from_newton(NewtonStatus s) {
+    switch (s) {
+        case NewtonStatus::Converged: return ENGINE_OK;
+        case NewtonStatus::MaxIterations: return ENGINE_ERR_MAX_ITER;
+        case NewtonStatus::LineSearchFailed: return ENGINE_ERR_STALLED;
+        case NewtonStatus::SingularJacobian: return ENGINE_ERR_SINGULAR;
+        case NewtonStatus::NonFiniteResidual: return ENGINE_ERR_NONFINITE;
+    }
+    return ENGINE_ERR_NONFINITE;
+}
+
+bool finite_in(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+bool valid_inputs(const engine_conditions& c, const engine_health& h) {
+    if (!finite_in(c.alt_m, kAltLo, kAltHi) || !finite_in(c.mach, kMachLo, kMachHi) ||
+        !finite_in(c.tamb_K, kTambLo, kTambHi) || !finite_in(c.wf_kgps, 0.0, kWfHi) ||
+        !(c.wf_kgps > 0.0))
+        return false;
+    for (int i = 1; i < ENGINE_FAULT_COUNT; ++i)
+        if (!finite_in(h.severity_pct[i], 0.0, ENGINE_MAX_SEVERITY_PCT)) return false;
+    return true;
+}
+
+OperatingInput make_input(const engine_conditions& c, const engine_health& h) {
+    OperatingInput in;
+    double T_isa;
+    isa(c.alt_m, T_isa, in.P_amb);
+    in.T_amb = c.tamb_K;
+    in.mach = c.mach;
+    in.Wf = c.wf_kgps;
+    // fault order: LC_eff, LC_flow, HC_eff, HC_flow, HT_eff, HT_flow, LT_eff, LT_flow
+    for (int comp = 0; comp < 4; ++comp) {
+        in.eff_mult[comp] = 1.0 - h.severity_pct[1 + 2 * comp] / 100.0;
+        in.flow_mult[comp] = 1.0 - h.severity_pct[2 + 2 * comp] / 100.0;
+    }
+    return in;
+}
+
+struct Attempt {
+    NewtonSummary summary;
+    Vec x;
+    Mat J;
+    bool J_valid;
+};
+
+Attempt run_newton(const Turbofan& tf, const OperatingInput& in, const Vec& x0, const Mat& J0,
+                   bool J_valid, const NewtonOptions& opt) {
+    Attempt a{{}, x0, J0, J_valid};
+    Vec lo, hi;
+    for (int i = 0; i < kN; ++i) {
+        lo[i] = kUnknowns[i].lo;
+        hi[i] = kUnknowns[i].hi;
+    }
+    auto f = [&](const Vec& x, Vec& r) { return tf.residual(x, in, r, nullptr); };
+    a.summary = newton_solve<kN>(f, a.x, a.J, a.J_valid, lo, hi, opt);
+    return a;
+}
+
+// Blend of the design condition and the target, t in [0, 1].
+OperatingInput blend(const engine_design& d, const OperatingInput& target, double t) {
+    OperatingInput in = target;
+    double T0, P0;
+    isa(0.0, T0, P0);
+    in.T_amb = T0 + t * (target.T_amb - T0);
+    in.P_amb = P0 + t * (target.P_amb - P0);
+    in.mach = t * target.mach;
+    in.Wf = d.wf_kgps + t * (target.Wf - d.wf_kgps);
+    for (int i = 0; i < 4; ++i) {
+        in.flow_mult[i] = 1.0 + t * (target.flow_mult[i] - 1.0);
+        in.eff_mult[i] = 1.0 + t * (target.eff_mult[i] - 1.0);
+    }
+    return in;
+}
+
+}  // namespace
+
+extern "C" {
+
+const char* engine_status_str(engine_status s) {
+    switch (s) {
+        case ENGINE_OK: return "ok";
+        case ENGINE_ERR_NULL: return "null pointer";
+        case ENGINE_ERR_INVALID_INPUT: return "invalid input";
+        case ENGINE_ERR_MAX_ITER: return "not converged (iteration limit)";
+        case ENGINE_ERR_STALLED: return "not converged (line search stalled)";
+        case ENGINE_ERR_SINGULAR: return "not converged (singular Jacobian)";
+        case ENGINE_ERR_NONFINITE: return "not converged (non-finite residual)";
+        case ENGINE_ERR_OFF_MAP: return "off the component maps";
+        case ENGINE_ERR_NOT_INITIALISED: return "engine not initialised";
+    }
+    return "unknown status";
+}
+
+static const char* const kFaultNames[ENGINE_FAULT_COUNT] = {
+    "none", "LC_eff", "LC_flow", "HC_eff", "HC_flow", "HT_eff", "HT_flow", "LT_eff", "LT_flow"};
+
+const char* engine_fault_name(engine_fault f) {
+    return (f >= 0 && f < ENGINE_FAULT_COUNT) ? kFaultNames[f] : nullptr;
+}
+
+engine_fault engine_fault_from_name(const char* name) {
+    if (name)
+        for (int i = 0; i < ENGINE_FAULT_COUNT; ++i)
+            if (std::strcmp(name, kFaultNames[i]) == 0) return static_cast<engine_fault>(i);
+    return ENGINE_FAULT_COUNT;
+}
+
+engine_status engine_init(engine* eng) {
+    if (!eng) return ENGINE_ERR_NULL;
+    std::memset(eng, 0, sizeof *eng);
+    design_spec_default(eng->design);
+    if (!Turbofan::size(eng->design)) return ENGINE_ERR_INVALID_INPUT;
+    eng->options.max_iterations = 40;
+    eng->options.tolerance = 1e-11;
+    eng->options.warm_start = 1;
+    eng->magic = kMagic;
+    return ENGINE_OK;
+}
+
+void engine_reset_warm_start(engine* eng) {
+    if (!eng) return;
+    eng->warm_valid = 0;
+    eng->jac_valid = 0;
+}
+
+engine_status engine_solve(engine* eng, const engine_conditions* cond, const engine_health* health,
+                           engine_point* out) {
+    if (!eng || !cond || !health || !out) return ENGINE_ERR_NULL;
+    std::memset(out, 0, sizeof *out);
+    if (eng->magic != kMagic) return ENGINE_ERR_NOT_INITIALISED;
+    if (!valid_inputs(*cond, *health)) return ENGINE_ERR_INVALID_INPUT;
+
+    const Turbofan tf(eng->design);
+    const OperatingInput in = make_input(*cond, *health);
+    NewtonOptions opt;
+    opt.max_iterations = eng->options.max_iterations > 0 ? eng->options.max_iterations : 40;
+    opt.tolerance = eng->options.tolerance > 0.0 ? eng->options.tolerance : 1e-11;
+
+    int iterations = 0, evals = 0;
+    Attempt a;
+    bool done = false;
+    auto account = [&](const Attempt& t) {
+        iterations += t.summary.iterations;
+        evals += t.summary.evals;
+        return t.summary.status == NewtonStatus::Converged;
+    };
+    // 1. warm start from the last converged point and its Jacobian
+    if (eng->options.warm_start && eng->warm_valid) {
+        Vec x0 = Eigen::Map<const Vec>(eng->warm_x);
+        Mat J0 = Eigen::Map<const Mat>(eng->warm_jac);
+        a = run_newton(tf, in, x0, J0, eng->jac_valid != 0, opt);
+        done = account(a);
+    }
+    // 2. cold start from the design point
+    if (!done) {
+        a = run_newton(tf, in, tf.design_x(), Mat::Zero(), false, opt);
+        done = account(a);
+    }
+    // 3. continuation from the design condition, finer on each retry
+    for (int steps = 8; !done && steps <= 64; steps *= 4) {
+        Attempt c{{}, tf.design_x(), Mat::Zero(), false};
+        bool path_ok = true;
+        for (int k = 1; k <= steps && path_ok; ++k) {
+            const OperatingInput step_in = blend(eng->design, in, double(k) / steps);
+            c = run_newton(tf, step_in, c.x, c.J, c.J_valid, opt);
+            path_ok = account(c);
+        }
+        a = c;
+        done = path_ok;
+    }
+    if (!done) return from_newton(a.summary.status);
+
+    Vec r;
+    tf.residual(a.x, in, r, out);
+    ++evals;
+    out->iterations = iterations;
+    out->residual_evals = evals;
+    out->residual_norm = r.cwiseAbs().maxCoeff();
+    if (!Turbofan::on_map(*out)) {
+        std::memset(out, 0, sizeof *out);
+        return ENGINE_ERR_OFF_MAP;
+    }
+    Eigen::Map<Vec>(eng->warm_x) = a.x;
+    Eigen::Map<Mat>(eng->warm_jac) = a.J;
+    eng->warm_valid = 1;
+    eng->jac_valid = a.J_valid ? 1 : 0;
+    return ENGINE_OK;
+}
+
+engine_status engine_isa(double alt_m, double* t_K, double* p_Pa) {
+    if (!t_K || !p_Pa) return ENGINE_ERR_NULL;
+    return isa(alt_m, *t_K, *p_Pa) ? ENGINE_OK : ENGINE_ERR_INVALID_INPUT;
+}
+
+double engine_gas_cp(double t_K, double far) { return gas_cp(t_K, far); }
+double engine_gas_h(double t_K, double far) { return gas_h(t_K, far); }
+double engine_gas_phi(double t_K, double far) { return gas_phi(t_K, far); }
+
+}  // extern "C"
