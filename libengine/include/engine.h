@@ -289,7 +289,9 @@ typedef struct engine_sample {
  * healthy; from row `onset` on the fault is present. Deterministic in seed:
  * per row, 4 draws for the operating point, then 11 normals for the noise
  * (when enabled); a point that fails to solve is redrawn (counted in
- * `redraws`; never happened in the convergence tests). */
+ * `redraws`; never happened in the convergence tests). The first fill of a
+ * stream resets the engine's warm start, so the rows' bytes depend on the
+ * seed alone, not on what the engine solved before. */
 typedef struct engine_sampler {
     engine_phase phase;
     engine_fault fault;

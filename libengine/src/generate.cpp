@@ -48,6 +48,9 @@ engine_status engine_sampler_fill(engine* eng, engine_sampler* s, engine_sample*
                                   long long* done) {
     if (done) *done = 0;
     if (!eng || !s || (!out && n > 0)) return ENGINE_ERR_NULL;
+    // A converged point depends on its starting guess in the last bits; a
+    // stream starts from the design point so its bytes depend on the seed alone.
+    if (s->row == 0) engine_reset_warm_start(eng);
     for (long long i = 0; i < n; ++i) {
         engine_health h;
         std::memset(&h, 0, sizeof h);
@@ -76,6 +79,7 @@ engine_status engine_signatures(engine* eng, engine_phase phase, double severity
         severity_pct < 0.0 || severity_pct > ENGINE_MAX_SEVERITY_PCT || n < 1)
         return ENGINE_ERR_INVALID_INPUT;
     for (int f = 1; f < ENGINE_FAULT_COUNT; ++f) {
+        engine_reset_warm_start(eng);  // each fault's pass is independent of history
         double sum[ENGINE_SENSOR_COUNT] = {0};
         engine_rng rng;
         engine_rng_seed(&rng, seed);

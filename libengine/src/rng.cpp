@@ -3,9 +3,11 @@
 // natural logarithm, so the stream is bit-identical on every IEEE-754 target
 // (the C library's log may differ in the last bit between platforms). The
 // library is built with -ffp-contract=off so no FMA changes the rounding.
+#include <cmath>
 #include <cstdint>
 
 #include "engine.h"
+#include "rng.hpp"
 
 namespace {
 
@@ -18,14 +20,19 @@ inline uint64_t splitmix64(uint64_t& x) {
     return z ^ (z >> 31);
 }
 
+}  // namespace
+
+namespace eng {
 // ln(x) for x > 0 with only exact IEEE operations: x = m * 2^e with m in
 // [sqrt(1/2), sqrt(2)), ln m = 2 atanh(s), s = (m-1)/(m+1), |s| < 0.1716;
 // the series to s^31 is below 1e-17 relative.
 double portable_log(double x) {
     int e = 0;
-    double m = x;
-    while (m >= 1.4142135623730951) { m *= 0.5; ++e; }
-    while (m < 0.7071067811865476) { m *= 2.0; --e; }
+    double m = std::frexp(x, &e);  // exact: x = m 2^e, m in [0.5, 1)
+    if (m < 0.7071067811865476) {
+        m *= 2.0;
+        --e;
+    }
     const double s = (m - 1.0) / (m + 1.0), s2 = s * s;
     double term = s, sum = 0.0;
     for (int k = 1; k <= 31; k += 2) {
@@ -35,7 +42,7 @@ double portable_log(double x) {
     return 2.0 * sum + e * 0.6931471805599453;
 }
 
-}  // namespace
+}  // namespace eng
 
 extern "C" {
 
@@ -72,7 +79,7 @@ double engine_rng_normal(engine_rng* rng) {
         const double v = 2.0 * engine_rng_uniform(rng) - 1.0;
         const double q = u * u + v * v;
         if (q > 0.0 && q < 1.0) {
-            double r = -2.0 * portable_log(q) / q;
+            double r = -2.0 * eng::portable_log(q) / q;
             // sqrt is correctly rounded by IEEE-754, so portable.
             return u * __builtin_sqrt(r);
         }
