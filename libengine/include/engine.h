@@ -287,8 +287,9 @@ typedef struct engine_sample {
 
 /* A stream of snapshots over one phase's envelope. Rows [0, onset) are
  * healthy; from row `onset` on the fault is present. Deterministic in seed:
- * per row, 4 draws for the operating point, then 11 normals for the noise
- * (when enabled); a point that fails to solve is redrawn (counted in
+ * operating points come from one stream (4 draws a row) and sensor noise from
+ * a second, independent one (11 normals a row), so the same seed gives the
+ * same flights with and without noise; a point that fails to solve is redrawn (counted in
  * `redraws`; never happened in the convergence tests). The first fill of a
  * stream resets the engine's warm start, so the rows' bytes depend on the
  * seed alone, not on what the engine solved before. */
@@ -299,7 +300,8 @@ typedef struct engine_sampler {
     long long onset;
     int noise_on;
     engine_noise noise;
-    engine_rng rng;
+    engine_rng rng;       /* operating points */
+    engine_rng noise_rng; /* sensor noise */
     long long row;      /* rows produced so far */
     long long redraws;  /* operating points redrawn after a failed solve */
 } engine_sampler;

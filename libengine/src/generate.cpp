@@ -41,6 +41,8 @@ engine_status engine_sampler_init(engine_sampler* s, engine_phase phase, engine_
     s->noise_on = noise_on ? 1 : 0;
     engine_noise_default(&s->noise);
     engine_rng_seed(&s->rng, seed);
+    // An independent stream: seeding splitmix64 from a different start.
+    engine_rng_seed(&s->noise_rng, seed ^ 0x6e6f697365ULL /* "noise" */);
     return ENGINE_OK;
 }
 
@@ -62,7 +64,7 @@ engine_status engine_sampler_fill(engine* eng, engine_sampler* s, engine_sample*
         if (st != ENGINE_OK) return st;
         o.clean = p.sensors;
         o.measured = p.sensors;
-        if (s->noise_on) engine_add_noise(&p.sensors, &s->noise, &s->rng, &o.measured);
+        if (s->noise_on) engine_add_noise(&p.sensors, &s->noise, &s->noise_rng, &o.measured);
         o.fault = faulty ? s->fault : ENGINE_FAULT_NONE;
         o.severity_pct = faulty ? s->severity_pct : 0.0;
         ++s->row;

@@ -151,6 +151,7 @@ class Sampler(C.Structure):
         ("noise_on", C.c_int),
         ("noise", Noise),
         ("rng", Rng),
+        ("noise_rng", Rng),
         ("row", C.c_longlong),
         ("redraws", C.c_longlong),
     ]

@@ -1,0 +1,42 @@
+"""The jetfdi command."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from jetfdi.cli import main
+
+
+def test_design_json(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["design"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["bpr"] == 5.0
+
+
+def test_signatures_json(capsys: pytest.CaptureFixture[str]) -> None:
+    assert (
+        main(["signatures", "--phase", "takeoff", "--severity", "2", "--n", "5"]) == 0
+    )
+    sig = json.loads(capsys.readouterr().out)
+    assert set(sig) == {
+        "LC_eff",
+        "LC_flow",
+        "HC_eff",
+        "HC_flow",
+        "HT_eff",
+        "HT_flow",
+        "LT_eff",
+        "LT_flow",
+    }
+
+
+def test_bad_severity_is_an_error(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["signatures", "--phase", "takeoff", "--severity", "40"]) == 1
+    assert "invalid input" in capsys.readouterr().err
+
+
+def test_version() -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
