@@ -8,6 +8,9 @@
  *   engine_sim signatures --phase takeoff|cruise --severity PCT [--n N] [--seed S]
  *       fault signature matrix: mean percent change of every sensor per fault
  *       against the healthy engine at the same operating points, CSV.
+ *   engine_sim point --alt M --mach M (--tamb K | --isa-dev K) --wf KGPS
+ *                    [--fault F --severity PCT]
+ *       one matched operating point, key,value CSV.
  *   engine_sim design
  *       the design point, key,value CSV.
  *
@@ -31,6 +34,8 @@ static void usage(FILE *f) {
             "  engine_sim generate --phase takeoff|cruise [--fault F --severity PCT]\n"
             "                      --n N --seed S [--noise default|none] [--onset K]\n"
             "  engine_sim signatures --phase takeoff|cruise --severity PCT [--n N] [--seed S]\n"
+            "  engine_sim point --alt M --mach M (--tamb K | --isa-dev K) --wf KGPS\n"
+            "                   [--fault F --severity PCT]\n"
             "  engine_sim design\n"
             "faults: none LC_eff LC_flow HC_eff HC_flow HT_eff HT_flow LT_eff LT_flow\n"
             "severity: percent loss of the component's efficiency or flow capacity, 0-10\n");
@@ -66,7 +71,9 @@ typedef struct options {
     double severity;
     long long n, seed, onset;
     int noise; /* 1 default, 0 none */
+    double alt, mach, tamb, isa_dev, wf;
     int have_phase, have_severity, have_n, have_seed;
+    int have_alt, have_mach, have_tamb, have_isa_dev, have_wf;
 } options;
 
 /* Parses the options after the subcommand; returns 0 or an exit code. */
@@ -110,6 +117,17 @@ static int parse_options(int argc, char **argv, options *o) {
         } else if (strcmp(opt, "--onset") == 0) {
             if (!parse_count(val, 100000000LL, &o->onset))
                 return fail_arg("must be a non-negative integer", opt, val);
+        } else if (strcmp(opt, "--alt") == 0 || strcmp(opt, "--mach") == 0 ||
+                   strcmp(opt, "--tamb") == 0 || strcmp(opt, "--isa-dev") == 0 ||
+                   strcmp(opt, "--wf") == 0) {
+            double v;
+            if (!parse_double(val, &v)) return fail_arg("must be a finite number", opt, val);
+            /* ranges are the engine's to check: it says which input is invalid */
+            if (strcmp(opt, "--alt") == 0) o->alt = v, o->have_alt = 1;
+            else if (strcmp(opt, "--mach") == 0) o->mach = v, o->have_mach = 1;
+            else if (strcmp(opt, "--tamb") == 0) o->tamb = v, o->have_tamb = 1;
+            else if (strcmp(opt, "--isa-dev") == 0) o->isa_dev = v, o->have_isa_dev = 1;
+            else o->wf = v, o->have_wf = 1;
         } else if (strcmp(opt, "--noise") == 0) {
             if (strcmp(val, "default") == 0)
                 o->noise = 1;
@@ -208,6 +226,55 @@ static int cmd_signatures(int argc, char **argv) {
     return 0;
 }
 
+static int cmd_point(int argc, char **argv) {
+    options o;
+    int rc = parse_options(argc, argv, &o);
+    if (rc) return rc;
+    if (!o.have_alt) return fail_arg("is required", "--alt", NULL);
+    if (!o.have_mach) return fail_arg("is required", "--mach", NULL);
+    if (!o.have_wf) return fail_arg("is required", "--wf", NULL);
+    if (o.have_tamb == o.have_isa_dev) return fail_arg("or --isa-dev: give exactly one", "--tamb", NULL);
+    if (o.fault != ENGINE_FAULT_NONE && !o.have_severity)
+        return fail_arg("is required with a fault", "--severity", NULL);
+    engine_conditions c = {o.alt, o.mach, o.tamb, o.wf};
+    if (o.have_isa_dev && engine_conditions_isa(o.alt, o.mach, o.isa_dev, o.wf, &c) != ENGINE_OK)
+        return fail_arg("is outside the ISA range -1000..32000 m", "--alt", NULL);
+    engine eng;
+    if (!init_engine(&eng)) return 1;
+    engine_health h;
+    memset(&h, 0, sizeof h);
+    if (o.fault != ENGINE_FAULT_NONE) h.severity_pct[o.fault] = o.severity;
+    engine_point p;
+    engine_status s = engine_solve(&eng, &c, &h, &p);
+    if (s != ENGINE_OK) {
+        fprintf(stderr, "engine_sim: point H=%g M=%g Tamb=%g Wf=%g: %s\n", c.alt_m, c.mach,
+                c.tamb_K, c.wf_kgps, engine_status_str(s));
+        return s == ENGINE_ERR_INVALID_INPUT ? 2 : 1;
+    }
+    printf("key,value\n");
+    printf("H_m,%.10g\nMach,%.10g\nTamb_K,%.10g\n", c.alt_m, c.mach, c.tamb_K);
+    const double *v = &p.sensors.wf_kgps;
+    for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf("%s,%.10g\n", kSensorColumns[i], v[i]);
+#define ROW(name, x) printf("%s,%.10g\n", name, x)
+    ROW("T4_K", p.st[ENGINE_ST_4].tt_K);
+    ROW("airflow_kgps", p.st[ENGINE_ST_2].w_kgps);
+    ROW("bypass_ratio", p.bpr);
+    ROW("thrust_N", p.thrust_N);
+    ROW("fan_beta", p.fan.beta);
+    ROW("fan_nc_rel", p.fan.nc_rel);
+    ROW("fan_surge_margin", p.fan.surge_margin);
+    ROW("hpc_beta", p.hpc.beta);
+    ROW("hpc_nc_rel", p.hpc.nc_rel);
+    ROW("hpc_surge_margin", p.hpc.surge_margin);
+    ROW("hpt_pr", p.hpt.pr);
+    ROW("lpt_pr", p.lpt.pr);
+    ROW("core_nozzle_choked", p.core_nozzle_choked);
+    ROW("bypass_nozzle_choked", p.bypass_nozzle_choked);
+#undef ROW
+    printf("iterations,%d\nresidual_norm,%.3g\n", p.iterations, p.residual_norm);
+    return 0;
+}
+
 static int cmd_design(int argc, char **argv) {
     (void)argv;
     if (argc > 0) return fail_arg("takes no options", "design", NULL);
@@ -248,6 +315,7 @@ int main(int argc, char **argv) {
     if (strcmp(cmd, "generate") == 0) return cmd_generate(argc - 2, argv + 2);
     if (strcmp(cmd, "signatures") == 0) return cmd_signatures(argc - 2, argv + 2);
     if (strcmp(cmd, "design") == 0) return cmd_design(argc - 2, argv + 2);
+    if (strcmp(cmd, "point") == 0) return cmd_point(argc - 2, argv + 2);
     if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0) {
         usage(stdout);
         return 0;

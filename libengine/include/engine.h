@@ -56,6 +56,12 @@ typedef struct engine_conditions {
     double wf_kgps; /* fuel flow, (0, 5] kg/s */
 } engine_conditions;
 
+/* Conditions with the ambient temperature given as an offset from ISA at
+ * that altitude (Tamb = T_ISA(alt) + isa_dev_K). ENGINE_ERR_INVALID_INPUT if
+ * the altitude is outside the ISA range or a value is not finite. */
+engine_status engine_conditions_isa(double alt_m, double mach, double isa_dev_K, double wf_kgps,
+                                    engine_conditions *out);
+
 /* Component faults (thesis Table 2.2): each scales one map quantity by
  * (1 - severity/100). The order is the contract order of DESIGN.md. */
 typedef enum engine_fault {

@@ -214,6 +214,15 @@ engine_status engine_isa(double alt_m, double* t_K, double* p_Pa) {
     return isa(alt_m, *t_K, *p_Pa) ? ENGINE_OK : ENGINE_ERR_INVALID_INPUT;
 }
 
+engine_status engine_conditions_isa(double alt_m, double mach, double isa_dev_K, double wf_kgps,
+                                    engine_conditions* out) {
+    if (!out) return ENGINE_ERR_NULL;
+    double T, P;
+    if (!std::isfinite(isa_dev_K) || !isa(alt_m, T, P)) return ENGINE_ERR_INVALID_INPUT;
+    *out = {alt_m, mach, T + isa_dev_K, wf_kgps};
+    return ENGINE_OK;
+}
+
 double engine_gas_cp(double t_K, double far) { return gas_cp(t_K, far); }
 double engine_gas_h(double t_K, double far) { return gas_h(t_K, far); }
 double engine_gas_phi(double t_K, double far) { return gas_phi(t_K, far); }

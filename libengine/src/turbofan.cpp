@@ -62,7 +62,8 @@ Turbofan::Turbofan(const engine_design& d) : d_(d) {
     w21_d_ = d.w2_kgps / (1.0 + d.bpr);
     w13_d_ = d.w2_kgps - w21_d_;
     w4_d_ = w21_d_ + d.wf_kgps;
-    // Design powers, for scaling the shaft balances.
+    // Scales of the shaft balances: the order of the design powers (fan ~1e5,
+    // HPC ~4e5 J per kg of its flow), so the balances are O(1) like the rest.
     p_fan_d_ = d.w2_kgps * 1.0e5;
     p_hpc_d_ = w21_d_ * 4.0e5;
 }

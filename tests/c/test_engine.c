@@ -305,6 +305,17 @@ static void warm_and_cold_agree(void **state) {
     }
 }
 
+static void ambient_as_isa_offset(void **state) {
+    (void)state;
+    engine_conditions c;
+    assert_int_equal(engine_conditions_isa(11000.0, 0.8, -5.0, 0.6, &c), ENGINE_OK);
+    assert_rel(c.tamb_K, 216.65 - 5.0, 1e-12);
+    assert_true(c.alt_m == 11000.0 && c.mach == 0.8 && c.wf_kgps == 0.6);
+    assert_int_equal(engine_conditions_isa(40000.0, 0.8, 0.0, 0.6, &c), ENGINE_ERR_INVALID_INPUT);
+    assert_int_equal(engine_conditions_isa(1000.0, 0.8, NAN, 0.6, &c), ENGINE_ERR_INVALID_INPUT);
+    assert_int_equal(engine_conditions_isa(1000.0, 0.8, 0.0, 0.6, NULL), ENGINE_ERR_NULL);
+}
+
 static void faults_and_status_names(void **state) {
     (void)state;
     assert_string_equal(engine_fault_name(ENGINE_FAULT_HT_EFF), "HT_eff");
@@ -437,6 +448,7 @@ int main(void) {
         cmocka_unit_test(bad_input_gives_status),
         cmocka_unit_test(unflyable_point_is_reported),
         cmocka_unit_test(warm_and_cold_agree),
+        cmocka_unit_test(ambient_as_isa_offset),
         cmocka_unit_test(faults_and_status_names),
         cmocka_unit_test(envelope_samples_within_limits),
         cmocka_unit_test(sampler_is_deterministic),

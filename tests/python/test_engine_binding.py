@@ -96,3 +96,11 @@ def test_signatures_binding(eng: Engine) -> None:
     sig = eng.signatures("cruise", 2.0, n=10)
     assert len(sig) == 8
     assert sig["HT_eff"]["T_lpt_K"] > 0.0
+
+
+def test_solve_with_isa_offset(eng: Engine) -> None:
+    a = eng.solve_isa(11000.0, 0.8, 10.0, 0.6)
+    b = eng.solve(11000.0, 0.8, 216.65 + 10.0, 0.6)
+    assert a.sensors == pytest.approx(b.sensors, rel=1e-12)
+    with pytest.raises(EngineError):
+        eng.solve_isa(40000.0, 0.8, 0.0, 0.6)

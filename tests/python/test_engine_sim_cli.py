@@ -144,6 +144,33 @@ def test_design_prints_key_values(engine_sim: Run) -> None:
     )
 
 
+def test_point_with_tamb_or_isa_offset(engine_sim: Run) -> None:
+    def kv(*args: str) -> dict[str, float]:
+        out = engine_sim("point", *args)
+        assert out.returncode == 0, out.stderr
+        return {r["key"]: float(r["value"]) for r in rows(out.stdout)}
+
+    a = kv("--alt", "11000", "--mach", "0.8", "--isa-dev", "10", "--wf", "0.6")
+    b = kv("--alt", "11000", "--mach", "0.8", "--tamb", "226.65", "--wf", "0.6")
+    assert a["Tamb_K"] == pytest.approx(226.65, abs=1e-9)
+    assert a["T_lpt_K"] == pytest.approx(b["T_lpt_K"], rel=1e-9)
+    f = kv(
+        "--alt",
+        "11000",
+        "--mach",
+        "0.8",
+        "--isa-dev",
+        "10",
+        "--wf",
+        "0.6",
+        "--fault",
+        "HT_eff",
+        "--severity",
+        "2",
+    )
+    assert f["T_lpt_K"] > a["T_lpt_K"]
+
+
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
@@ -241,6 +268,31 @@ def test_design_prints_key_values(engine_sim: Run) -> None:
         ),
         (("generate", "--phase"), "--phase"),
         (("signatures", "--phase", "takeoff"), "--severity"),
+        (("point", "--alt", "0", "--mach", "0.5", "--wf", "1.8"), "--tamb"),
+        (
+            (
+                "point",
+                "--alt",
+                "0",
+                "--mach",
+                "0.5",
+                "--tamb",
+                "300",
+                "--isa-dev",
+                "5",
+                "--wf",
+                "1.8",
+            ),
+            "--tamb",
+        ),
+        (
+            ("point", "--alt", "0", "--mach", "3", "--tamb", "300", "--wf", "1.8"),
+            "invalid input",
+        ),
+        (
+            ("point", "--alt", "zero", "--mach", "0.5", "--tamb", "300", "--wf", "1.8"),
+            "--alt",
+        ),
         (("fly",), "fly"),
     ],
 )

@@ -11,6 +11,7 @@ from jetfdi import __version__
 
 
 def _cmd_design(args: argparse.Namespace) -> int:
+    """Print the simulator's design point as JSON."""
     from jetfdi.engine import Engine
 
     json.dump(Engine().design, sys.stdout, indent=2, sort_keys=True)
@@ -19,6 +20,7 @@ def _cmd_design(args: argparse.Namespace) -> int:
 
 
 def _cmd_signatures(args: argparse.Namespace) -> int:
+    """Print the fault signature matrix (mean % change per sensor) as JSON."""
     from jetfdi.engine import Engine
 
     sig = Engine().signatures(args.phase, args.severity, n=args.n, seed=args.seed)

@@ -235,6 +235,10 @@ def library() -> C.CDLL:
             C.c_int,
             [p(EngineStruct), C.c_int, C.c_double, C.c_longlong, C.c_uint64, C.c_void_p],
         ),
+        "engine_conditions_isa": (
+            C.c_int,
+            [C.c_double, C.c_double, C.c_double, C.c_double, p(Conditions)],
+        ),
         "engine_gas_h": (C.c_double, [C.c_double, C.c_double]),
         "engine_gas_cp": (C.c_double, [C.c_double, C.c_double]),
         "engine_gas_phi": (C.c_double, [C.c_double, C.c_double]),
@@ -344,6 +348,20 @@ class Engine:
         return OperatingPoint(
             sensors, out.bpr, out.thrust_N, out.iterations, out.residual_norm, out
         )
+
+    def solve_isa(
+        self,
+        alt_m: float,
+        mach: float,
+        isa_dev_K: float,
+        wf_kgps: float,
+        faults: Mapping[str, float] | None = None,
+    ) -> OperatingPoint:
+        """As ``solve``, with the ambient temperature as an offset from ISA."""
+        cond = Conditions()
+        status = self._lib.engine_conditions_isa(alt_m, mach, isa_dev_K, wf_kgps, C.byref(cond))
+        _check(status, f"ISA conditions at H={alt_m}, ISA{isa_dev_K:+g} K")
+        return self.solve(cond.alt_m, cond.mach, cond.tamb_K, cond.wf_kgps, faults)
 
     def generate(
         self,
