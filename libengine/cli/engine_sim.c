@@ -76,8 +76,17 @@ typedef struct options {
     int have_alt, have_mach, have_tamb, have_isa_dev, have_wf;
 } options;
 
-/* Parses the options after the subcommand; returns 0 or an exit code. */
-static int parse_options(int argc, char **argv, options *o) {
+/* 1 if opt is one of the space-separated words of allowed. */
+static int allowed_option(const char *allowed, const char *opt) {
+    const size_t n = strlen(opt);
+    for (const char *p = allowed; (p = strstr(p, opt)) != NULL; p += n)
+        if ((p == allowed || p[-1] == ' ') && (p[n] == ' ' || p[n] == '\0')) return 1;
+    return 0;
+}
+
+/* Parses the options after the subcommand, accepting only those in allowed;
+ * returns 0 or an exit code. */
+static int parse_options(int argc, char **argv, const char *allowed, options *o) {
     memset(o, 0, sizeof *o);
     o->fault = ENGINE_FAULT_NONE;
     o->noise = 1;
@@ -88,6 +97,8 @@ static int parse_options(int argc, char **argv, options *o) {
             exit(0);
         }
         if (strncmp(opt, "--", 2) != 0) return fail_arg("is not an option", opt, NULL);
+        if (!allowed_option(allowed, opt))
+            return fail_arg("is not an option of this command", opt, NULL);
         if (i + 1 >= argc) return fail_arg("needs a value", opt, NULL);
         const char *val = argv[++i];
         if (strcmp(opt, "--phase") == 0) {
@@ -150,7 +161,7 @@ static int init_engine(engine *eng) {
 
 static int cmd_generate(int argc, char **argv) {
     options o;
-    int rc = parse_options(argc, argv, &o);
+    int rc = parse_options(argc, argv, "--phase --fault --severity --n --seed --noise --onset", &o);
     if (rc) return rc;
     if (!o.have_phase) return fail_arg("is required", "--phase", NULL);
     if (!o.have_n) return fail_arg("is required", "--n", NULL);
@@ -199,11 +210,10 @@ static int cmd_generate(int argc, char **argv) {
 
 static int cmd_signatures(int argc, char **argv) {
     options o;
-    int rc = parse_options(argc, argv, &o);
+    int rc = parse_options(argc, argv, "--phase --severity --n --seed", &o);
     if (rc) return rc;
     if (!o.have_phase) return fail_arg("is required", "--phase", NULL);
     if (!o.have_severity) return fail_arg("is required", "--severity", NULL);
-    if (o.fault != ENGINE_FAULT_NONE) return fail_arg("does not apply here", "--fault", NULL);
     if (!o.have_n) o.n = 100;
     if (!o.have_seed) o.seed = 1;
 
@@ -228,7 +238,7 @@ static int cmd_signatures(int argc, char **argv) {
 
 static int cmd_point(int argc, char **argv) {
     options o;
-    int rc = parse_options(argc, argv, &o);
+    int rc = parse_options(argc, argv, "--alt --mach --tamb --isa-dev --wf --fault --severity", &o);
     if (rc) return rc;
     if (!o.have_alt) return fail_arg("is required", "--alt", NULL);
     if (!o.have_mach) return fail_arg("is required", "--mach", NULL);

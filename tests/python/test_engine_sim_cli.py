@@ -293,6 +293,22 @@ def test_point_with_tamb_or_isa_offset(engine_sim: Run) -> None:
             ("point", "--alt", "zero", "--mach", "0.5", "--tamb", "300", "--wf", "1.8"),
             "--alt",
         ),
+        (
+            ("generate", "--phase", "takeoff", "--n", "3", "--seed", "1", "--alt", "5"),
+            "--alt",
+        ),
+        (
+            (
+                "signatures",
+                "--phase",
+                "takeoff",
+                "--severity",
+                "2",
+                "--fault",
+                "HT_eff",
+            ),
+            "--fault",
+        ),
         (("fly",), "fly"),
     ],
 )
