@@ -1,0 +1,162 @@
+"""Parameter insertion and fitting (thesis 2.4.5, 3.1.2).
+
+A structure f(x) becomes ``p_a + p_b * f(x; p_0..p_k)``: its evolved
+constants turn into parameters (started at their evolved values) and, while
+slots remain, variable leaves are scaled (``x -> p x``, started at 1), up to
+``max_params`` in all. The outer two are the linear scaling: for given inner
+parameters they have a closed-form least-squares solution (variable
+projection), so Nelder-Mead searches only the inner ones — the thesis fitted
+all of them by simplex. Several initial simplices: the evolved values, then
+random points of ``init_range`` (thesis R_p). Fitness is 1/MSE (eq. 3.1.1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from jetfdi.gp.nelder_mead import nelder_mead
+from jetfdi.gp.primitives import ADD, MUL, Array
+from jetfdi.gp.program import Program
+from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Node, Tree
+
+
+@dataclass(frozen=True)
+class Parameterised:
+    tree: Tree            # full model: p_a + p_b * inner
+    n_inner: int          # parameters 0..n_inner-1 are inside f; then p_a, p_b
+    initial: tuple[float, ...]  # starting values of the inner parameters
+
+
+@dataclass(frozen=True)
+class FitResult:
+    params: tuple[float, ...]  # inner..., p_a, p_b
+    mse: float
+    evaluations: int
+
+    @property
+    def fitness(self) -> float:
+        return 0.0 if not math.isfinite(self.mse) else 1.0 / max(self.mse, 1e-300)
+
+
+def parameterise(structure: Tree, max_params: int) -> Parameterised:
+    """Insert up to ``max_params`` parameters (two of them the linear scaling)."""
+    slots = max_params - 2
+    inner: list[Node] = []
+    initial: list[float] = []
+    k = 0
+    for node in structure:  # constants first
+        if node[0] == CONST and k < slots:
+            inner.append((PARAM, k))
+            initial.append(float(node[1]))
+            k += 1
+        else:
+            inner.append(node)
+    if k < slots:  # then scale variable leaves, in order of appearance
+        scaled: list[Node] = []
+        for node in inner:
+            if node[0] == VAR and k < slots:
+                scaled.extend([(OP, MUL), (PARAM, k), node])
+                initial.append(1.0)
+                k += 1
+            else:
+                scaled.append(node)
+        inner = scaled
+    full = ((OP, ADD), (PARAM, k), (OP, MUL), (PARAM, k + 1), *inner)
+    return Parameterised(tuple(full), k, tuple(initial))
+
+
+def inner_tree(p: Parameterised) -> Tree:
+    return p.tree[4:]
+
+
+class LinearScaling:
+    """(a, b, mse) minimising mean((a + b f - y)^2) for a fixed target y;
+    mse is inf when f is not finite. Call with numpy errors silenced."""
+
+    __slots__ = ("dy", "n", "syy", "y", "ym")
+
+    def __init__(self, y: Array) -> None:
+        self.y = y
+        self.n = len(y)
+        self.ym = float(y.mean())
+        self.dy = y - self.ym
+        self.syy = float(self.dy @ self.dy)
+
+    def __call__(self, f: Array) -> tuple[float, float, float]:
+        fm = float(f.sum()) / self.n
+        if not math.isfinite(fm):
+            return 0.0, 0.0, math.inf
+        df = f - fm
+        sff = float(df @ df)
+        sfy = float(df @ self.dy)
+        if not (math.isfinite(sff) and math.isfinite(sfy)):
+            return 0.0, 0.0, math.inf
+        if sff <= 1e-24 * max(1.0, fm * fm) * self.n:  # f is (numerically) constant
+            return self.ym, 0.0, self.syy / self.n
+        b = sfy / sff
+        a = self.ym - b * fm
+        mse = max(self.syy - b * sfy, 0.0) / self.n  # residual sum of squares, closed form
+        return a, b, mse
+
+
+def linear_scaling(f: Array, y: Array) -> tuple[float, float, float]:
+    with np.errstate(all="ignore"):
+        return LinearScaling(y)(f)
+
+
+def fit(
+    p: Parameterised,
+    X: Array,
+    y: Array,
+    rng: np.random.Generator,
+    starts: int,
+    iterations: int,
+    min_error: float,
+    init_range: tuple[float, float],
+    first_guess: tuple[float, ...] | None = None,
+) -> FitResult:
+    """Best of ``starts`` Nelder-Mead runs over the inner parameters."""
+    with np.errstate(all="ignore"):
+        return _fit(p, X, y, rng, starts, iterations, min_error, init_range, first_guess)
+
+
+def _fit(
+    p: Parameterised,
+    X: Array,
+    y: Array,
+    rng: np.random.Generator,
+    starts: int,
+    iterations: int,
+    min_error: float,
+    init_range: tuple[float, float],
+    first_guess: tuple[float, ...] | None,
+) -> FitResult:
+    program = Program(inner_tree(p), X)
+    scale = LinearScaling(y)
+    evals = 0
+
+    def objective(theta: Array) -> float:
+        return scale(program(theta))[2]
+
+    if p.n_inner == 0:
+        a, b, mse = scale(program(()))
+        return FitResult((a, b), mse, 1)
+    guesses = [np.array(first_guess if first_guess is not None else p.initial, dtype=np.float64)]
+    if first_guess is not None:
+        guesses.append(np.array(p.initial, dtype=np.float64))
+    lo, hi = init_range
+    while len(guesses) < starts:
+        guesses.append(rng.uniform(lo, hi, p.n_inner))
+    best_theta, best = guesses[0], math.inf
+    for g in guesses[:max(starts, 1)]:
+        r = nelder_mead(objective, g, iterations, f_stop=min_error)
+        evals += r.evaluations
+        if r.fun < best:
+            best, best_theta = r.fun, r.x
+        if best <= min_error:
+            break
+    a, b, mse = scale(program(best_theta))
+    return FitResult((*map(float, best_theta), a, b), mse, evals)

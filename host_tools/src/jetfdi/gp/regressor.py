@@ -1,0 +1,213 @@
+"""The GP loop (thesis Fig. 2.9, Table 3.2), estimator-shaped (gplearn style):
+the constructor stores settings, ``fit`` validates them and sets attributes
+ending in ``_``.
+
+Per generation ``newborns`` children are made, each by subtree mutation
+(probability p_mutation) of a tournament-selected parent or by subtree
+crossover (p_crossover) of two; a child that breaks the size limits is
+replaced by its parent (DEAP's static limit). The ``elites`` best of the
+current generation join the children and the best ``population`` of that
+pool survive. Scores: log(MSE) + parsimony x nodes (parsimony is its own
+term, never mixed into the error); fitness 1/MSE is reported as in the
+thesis. Only new structures are fitted: a cache keyed by the simplified
+structure holds every fit.
+
+Randomness: one master generator from ``seed``; each fit gets its own
+generator seeded from the master in a fixed order, so a run is a function of
+(data, settings, seed) alone, and runs in parallel equal runs in series.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from jetfdi.gp import fitting
+from jetfdi.gp.primitives import Array
+from jetfdi.gp.settings import GPSettings, SettingError
+from jetfdi.gp.simplify import SimplifyStats, simplify
+from jetfdi.gp.tree import (
+    Tree, depth, random_tree, replace_subtree, size, subtree_end, to_infix, variables,
+)  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Individual:
+    structure: Tree        # simplified structure (evolved constants, no parameters)
+    model: Tree            # parameterised tree
+    params: tuple[float, ...]
+    mse: float
+    score: float
+
+    @property
+    def fitness(self) -> float:
+        return 0.0 if not math.isfinite(self.mse) else 1.0 / max(self.mse, 1e-300)
+
+
+@dataclass(frozen=True)
+class Progress:
+    generation: int
+    generations: int
+    best_mse: float
+    best_formula: str
+    fits: int
+    cache_hits: int
+    elapsed_s: float
+
+
+class GPRegressor:
+    def __init__(self, settings: GPSettings | None = None, seed: int = 0,
+                 progress: Callable[[Progress], None] | None = None) -> None:  # fmt: skip
+        self.settings = settings if settings is not None else GPSettings()
+        self.seed = seed
+        self.progress = progress
+
+    # ---- public -----------------------------------------------------------
+    def fit(self, X: Array, y: Array, names: Sequence[str]) -> GPRegressor:
+        """X: (n_rows, n_vars) raw inputs; y: (n_rows,). Normalises inputs min-max."""
+        s = self.settings.validate()
+        X = np.asarray(X, dtype=np.float64)
+        y = np.asarray(y, dtype=np.float64)
+        if X.ndim != 2 or y.ndim != 1 or X.shape[0] != y.shape[0]:
+            raise SettingError(f"X must be (n, k) and y (n,): got {X.shape} and {y.shape}")
+        if X.shape[1] != len(names):
+            raise SettingError(f"{X.shape[1]} input columns but {len(names)} names")
+        if X.shape[0] < 3:
+            raise SettingError(f"need at least 3 training rows, got {X.shape[0]}")
+        if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
+            raise SettingError("training data contain NaN or Inf")
+        self.names_ = tuple(names)
+        self.lo_ = X.min(axis=0)
+        self.hi_ = X.max(axis=0)
+        Xn = self.normalise(X).T.copy()  # (n_vars, n_rows) for the interpreter
+        self._X, self._y = Xn, y
+        self._cache: dict[Tree, Individual] = {}
+        self._fits = self._hits = 0
+        self.simplify_stats_ = SimplifyStats()
+        master = np.random.default_rng(self.seed)
+        t0 = time.perf_counter()
+
+        lo_d, hi_d = s.init_depth
+        pop: list[Individual] = []
+        for i in range(s.population):
+            d = lo_d + i % (hi_d - lo_d + 1)
+            t = random_tree(master, Xn.shape[0], d, full=bool(i % 2), p_const=s.p_constant,
+                            constants=s.constants)  # fmt: skip
+            pop.append(self._evaluate(t, master))
+        self.history_: list[Progress] = []
+        for gen in range(s.generations):
+            children: list[Individual] = []
+            while len(children) < s.newborns:
+                if master.random() < s.p_mutation:
+                    parent = self._select(pop, master)
+                    kids = [self._mutate(parent.structure, master)]
+                else:
+                    a, b = self._select(pop, master), self._select(pop, master)
+                    kids = list(self._crossover(a.structure, b.structure, master))
+                for k in kids[: s.newborns - len(children)]:
+                    children.append(self._evaluate(k, master))
+            elites = sorted(pop, key=lambda ind: ind.score)[: s.elites]
+            pool = self._unique(elites + children)
+            pop = sorted(pool, key=lambda ind: ind.score)[: s.population]
+            best = pop[0]
+            p = Progress(gen + 1, s.generations, best.mse, self._formula(best), self._fits,
+                         self._hits, time.perf_counter() - t0)  # fmt: skip
+            self.history_.append(p)
+            if self.progress:
+                self.progress(p)
+        best = min(pop, key=lambda ind: ind.score)
+        self.evolved_ = best
+        self.best_ = self._finetune(best, master)
+        self.fits_, self.cache_hits_ = self._fits, self._hits
+        self.elapsed_s_ = time.perf_counter() - t0
+        return self
+
+    def normalise(self, X: Array) -> Array:
+        span = np.where(self.hi_ > self.lo_, self.hi_ - self.lo_, 1.0)
+        return (np.asarray(X, dtype=np.float64) - self.lo_) / span
+
+    def formula(self) -> str:
+        return self._formula(self.best_)
+
+    # ---- internals ----------------------------------------------------------
+    def _formula(self, ind: Individual) -> str:
+        return to_infix(ind.model, self.names_)
+
+    def _evaluate(self, structure: Tree, master: np.random.Generator) -> Individual:
+        s = self.settings
+        fit_seed = int(master.integers(2**63 - 1))  # drawn always: fixed stream
+        simple = simplify(structure, len(self.names_), s.simplify_budget_s, max_nodes=s.max_nodes + 10,
+                          stats=self.simplify_stats_)  # fmt: skip
+        hit = self._cache.get(simple)
+        if hit is not None:
+            self._hits += 1
+            return hit
+        self._fits += 1
+        p = fitting.parameterise(simple, s.max_params)
+        r = fitting.fit(p, self._X, self._y, np.random.default_rng(fit_seed), s.nm_starts,
+                        s.nm_iterations, s.nm_min_error, s.init_range)  # fmt: skip
+        ind = Individual(simple, p.tree, r.params, r.mse, self._score(r.mse, p.tree))
+        self._cache[simple] = ind
+        return ind
+
+    def _score(self, mse: float, model: Tree) -> float:
+        if not math.isfinite(mse):
+            return math.inf
+        return math.log(max(mse, 1e-300)) + self.settings.parsimony * size(model)
+
+    def _select(self, pop: list[Individual], rng: np.random.Generator) -> Individual:
+        picks = rng.integers(len(pop), size=self.settings.tournament)
+        return min((pop[int(i)] for i in picks), key=lambda ind: ind.score)
+
+    def _within_limits(self, t: Tree) -> bool:
+        return size(t) <= self.settings.max_nodes and depth(t) <= self.settings.max_depth
+
+    def _mutate(self, t: Tree, rng: np.random.Generator) -> Tree:
+        s = self.settings
+        at = int(rng.integers(len(t)))
+        new = random_tree(rng, len(self.names_), int(rng.integers(0, s.mutation_depth + 1)),
+                          full=False, p_const=s.p_constant, constants=s.constants)  # fmt: skip
+        child = replace_subtree(t, at, new)
+        return child if self._within_limits(child) else t
+
+    def _crossover(self, a: Tree, b: Tree, rng: np.random.Generator) -> tuple[Tree, Tree]:
+        i, j = int(rng.integers(len(a))), int(rng.integers(len(b)))
+        sa, sb = a[i : subtree_end(a, i)], b[j : subtree_end(b, j)]
+        c1, c2 = replace_subtree(a, i, sb), replace_subtree(b, j, sa)
+        return (c1 if self._within_limits(c1) else a, c2 if self._within_limits(c2) else b)
+
+    @staticmethod
+    def _unique(inds: list[Individual]) -> list[Individual]:
+        seen: set[Tree] = set()
+        out = []
+        for ind in inds:
+            if ind.structure not in seen:
+                seen.add(ind.structure)
+                out.append(ind)
+        return out
+
+    def _finetune(self, best: Individual, master: np.random.Generator) -> Individual:
+        """Thesis 3.1.2: refit the winning structure with more parameters and
+        more initial simplices; keep it only if the training MSE improves."""
+        s = self.settings
+        if not math.isfinite(best.mse):
+            return best
+        seed = int(master.integers(2**63 - 1))
+        p = fitting.parameterise(best.structure, s.finetune_params)
+        # Start from the evolved fit where the parameters coincide.
+        n_old = len(best.params) - 2
+        first = tuple(best.params[:n_old]) + p.initial[n_old:]
+        r = fitting.fit(p, self._X, self._y, np.random.default_rng(seed), s.finetune_starts,
+                        s.finetune_iterations, 0.0, s.init_range, first_guess=first)  # fmt: skip
+        if r.mse < best.mse:
+            return replace(best, model=p.tree, params=r.params, mse=r.mse,
+                           score=self._score(r.mse, p.tree))  # fmt: skip
+        return best
+
+
+def uses_inputs(ind: Individual) -> set[int]:
+    return variables(ind.model)

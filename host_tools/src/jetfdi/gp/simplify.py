@@ -1,0 +1,191 @@
+"""Symbolic simplification of structures with sympy before parameter fitting
+(thesis 3.1.2, Fig. 3.1).
+
+A tree goes to sympy (whose constructors already collect like terms and
+powers), optionally through ``sympy.cancel``, and comes back as a tree. The
+way back respects ``primitives``: sympy's ``b**n`` for odd n is rebuilt as
+``b * b^(n-1)`` (|b|^even = b^even), ``Abs(b)**e`` as ``b ^ e``, and a
+non-integer power of a base sympy cannot prove non-negative is refused, so
+the result computes exactly the function the input did. The shortest of the
+candidates wins; the input is always a candidate.
+
+Time cap: sympy cannot be interrupted safely from another thread, so the
+cap is cooperative: structures above ``max_nodes`` are not sent to sympy at
+all, which bounds every stage, and once ``budget_s`` is spent no further
+stage starts. ``SimplifyStats`` counts what happened.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import sympy
+
+from jetfdi.gp.primitives import ADD, DIV, MUL, POW, SUB
+from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Node, Tree, size, to_sympy
+
+
+class Unconvertible(ValueError):
+    """A sympy expression has no exact equivalent in the operator set."""
+
+
+@dataclass
+class SimplifyStats:
+    calls: int = 0
+    shortened: int = 0
+    skipped_large: int = 0
+    over_budget: int = 0
+    unconvertible: int = 0
+    seconds: float = 0.0
+    slowest_s: float = 0.0
+    per_stage: dict[str, int] = field(default_factory=dict)
+
+
+def symbols(n_vars: int) -> tuple[sympy.Symbol, ...]:
+    return tuple(sympy.Symbol(f"x{i}", real=True) for i in range(n_vars))
+
+
+def param_symbols(n: int) -> tuple[sympy.Symbol, ...]:
+    return tuple(sympy.Symbol(f"p{i}", real=True) for i in range(n))
+
+
+def _bin(op: int, a: Tree, b: Tree) -> Tree:
+    return ((OP, op),) + a + b
+
+
+def _const(v: float) -> Tree:
+    return ((CONST, float(v)),)
+
+
+def _fold(op: int, parts: list[Tree]) -> Tree:
+    out = parts[0]
+    for p in parts[1:]:
+        out = _bin(op, out, p)
+    return out
+
+
+def from_sympy(expr: sympy.Expr, var_symbols: tuple[sympy.Symbol, ...],
+               par_symbols: tuple[sympy.Symbol, ...] = ()) -> Tree:  # fmt: skip
+    """Exact conversion back to a tree; raises Unconvertible."""
+    index = {s: i for i, s in enumerate(var_symbols)}
+    pindex = {s: i for i, s in enumerate(par_symbols)}
+
+    # Explicit work stack instead of recursion (deep expressions are legal).
+    # Each frame: (expr, phase, collected children)
+    def leaf(e: sympy.Expr) -> Tree | None:
+        if e.is_Symbol:
+            if e in index:
+                return ((VAR, index[e]),)
+            if e in pindex:
+                return ((PARAM, pindex[e]),)
+            raise Unconvertible(f"unknown symbol {e}")
+        if e.is_Number or e.is_NumberSymbol:
+            if e.is_finite is False or e is sympy.nan or e.is_real is False:
+                raise Unconvertible(f"non-finite constant {e}")
+            return _const(float(e))
+        return None
+
+    def convert(e: sympy.Expr) -> Tree:
+        t = leaf(e)
+        if t is not None:
+            return t
+        if isinstance(e, sympy.Add):
+            pos, neg = [], []
+            for term in e.as_ordered_terms():
+                c, rest = term.as_coeff_Mul()
+                if c.is_Number and c < 0:
+                    neg.append(convert(-term))
+                else:
+                    pos.append(convert(term))
+            if not pos:
+                return _bin(SUB, _const(0.0), _fold(ADD, neg))
+            out = _fold(ADD, pos)
+            return _bin(SUB, out, _fold(ADD, neg)) if neg else out
+        if isinstance(e, sympy.Mul):
+            c, factors = e.as_coeff_mul()
+            num: list[Tree] = []
+            den: list[Tree] = []
+            for f in factors:
+                if isinstance(f, sympy.Pow) and f.exp.is_Integer and f.exp < 0:
+                    den.append(convert(f.base ** (-f.exp)))
+                else:
+                    num.append(convert(f))
+            if c != 1:
+                num.insert(0, _const(float(c)))
+            top = _fold(MUL, num) if num else _const(1.0)
+            return _bin(DIV, top, _fold(MUL, den)) if den else top
+        if isinstance(e, sympy.Pow):
+            b, x = e.base, e.exp
+            if x.is_Integer:
+                n = int(x)
+                if n < 0:
+                    return _bin(DIV, _const(1.0), convert(b ** (-n)))
+                if n % 2 == 0:
+                    return _bin(POW, convert(b), _const(float(n)))
+                if n == 1:
+                    return convert(b)
+                return _bin(MUL, convert(b), _bin(POW, convert(b), _const(float(n - 1))))
+            if isinstance(b, sympy.Abs):
+                return _bin(POW, convert(b.args[0]), convert(x))
+            if b.is_nonnegative:
+                return _bin(POW, convert(b), convert(x))
+            raise Unconvertible(f"power of a possibly negative base: {e}")
+        if isinstance(e, sympy.Abs):
+            return _bin(POW, convert(e.args[0]), _const(1.0))
+        raise Unconvertible(f"no operator for {type(e).__name__}: {e}")
+
+    try:
+        return convert(expr)
+    except RecursionError as exc:  # pragma: no cover - bounded by max_nodes upstream
+        raise Unconvertible("expression too deep") from exc
+
+
+def _has_symbolic_exponent(expr: sympy.Expr) -> bool:
+    return any(not p.exp.is_Number for p in expr.atoms(sympy.Pow))
+
+
+def simplify(tree: Tree, n_vars: int, budget_s: float = 0.05, max_nodes: int = 40,
+             stats: SimplifyStats | None = None) -> Tree:  # fmt: skip
+    """The shortest exact equivalent found within the budget (the input if none)."""
+    st = stats if stats is not None else SimplifyStats()
+    st.calls += 1
+    if size(tree) > max_nodes:
+        st.skipped_large += 1
+        return tree
+    t0 = time.perf_counter()
+    syms = symbols(n_vars)
+    best = tree
+    try:
+        expr = to_sympy(tree, syms)
+        stages: list[tuple[str, sympy.Expr]] = [("construct", expr)]
+        if not _has_symbolic_exponent(expr) and time.perf_counter() - t0 < budget_s:
+            stages.append(("cancel", sympy.cancel(expr)))
+        for name, e in stages:
+            if e.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
+                continue
+            try:
+                cand = from_sympy(e, syms)
+            except Unconvertible:
+                st.unconvertible += 1
+                continue
+            if size(cand) < size(best):
+                best = cand
+                st.per_stage[name] = st.per_stage.get(name, 0) + 1
+    except (TypeError, ValueError, ZeroDivisionError, OverflowError, RecursionError):
+        st.unconvertible += 1
+    dt = time.perf_counter() - t0
+    st.seconds += dt
+    st.slowest_s = max(st.slowest_s, dt)
+    if dt > budget_s:
+        st.over_budget += 1
+    if best is not tree:
+        st.shortened += 1
+    return best
+
+
+__all__ = ["SimplifyStats", "Unconvertible", "from_sympy", "param_symbols", "simplify", "symbols"]
+
+
+def _node_is_param(n: Node) -> bool:  # used by fitting to keep params out of sympy
+    return n[0] == PARAM

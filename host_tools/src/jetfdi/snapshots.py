@@ -1,0 +1,158 @@
+"""Snapshot CSV files (the contract of DESIGN.md): reading with errors that
+name file, line and column, and atomic writing.
+
+One row a steady-state snapshot, SI units, header row required, column order
+free, extra columns ignored. Any source works (engine_sim, other simulators,
+flight records): nothing here assumes the data came from libengine.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+PHASES = ("takeoff", "cruise")
+FAULTS = ("none", "LC_eff", "LC_flow", "HC_eff", "HC_flow", "HT_eff", "HT_flow", "LT_eff", "LT_flow")
+NUMERIC = (
+    "H_m", "Mach", "Tamb_K", "Wf_kgps", "N1_rpm", "N2_rpm", "T_lpc_K", "P_lpc_Pa",
+    "T_hpc_K", "P_hpc_Pa", "T_hpt_K", "P_hpt_Pa", "T_lpt_K", "P_lpt_Pa", "severity_pct",
+)  # fmt: skip
+REQUIRED = ("phase", *NUMERIC[:-1], "fault", "severity_pct")
+EGT = "T_lpt_K"
+
+
+class SnapshotError(ValueError):
+    """Bad snapshot data; the message starts with file:line[:column]."""
+
+
+@dataclass(frozen=True)
+class SnapshotTable:
+    """Rows of one or more CSV files; numeric columns as float arrays."""
+
+    columns: dict[str, npt.NDArray[np.float64]]
+    phase: npt.NDArray[np.str_]
+    fault: npt.NDArray[np.str_]
+    source: tuple[str, ...]  # "file:line" of every row
+
+    def __len__(self) -> int:
+        return len(self.phase)
+
+    def select(self, mask: npt.NDArray[np.bool_]) -> SnapshotTable:
+        return SnapshotTable(
+            {k: v[mask] for k, v in self.columns.items()},
+            self.phase[mask],
+            self.fault[mask],
+            tuple(s for s, m in zip(self.source, mask, strict=True) if m),
+        )
+
+    def matrix(self, names: Sequence[str]) -> npt.NDArray[np.float64]:
+        return np.column_stack([self.columns[n] for n in names])
+
+    def healthy(self) -> SnapshotTable:
+        return self.select(self.fault == "none")
+
+    def of_phase(self, phase: str) -> SnapshotTable:
+        return self.select(self.phase == phase)
+
+
+def read_csv(paths: Iterable[str | os.PathLike[str]]) -> SnapshotTable:
+    cols: dict[str, list[float]] = {c: [] for c in NUMERIC}
+    phase: list[str] = []
+    fault: list[str] = []
+    source: list[str] = []
+    for path in paths:
+        p = Path(path)
+        try:
+            fh = p.open(newline="", encoding="utf-8")
+        except OSError as exc:
+            raise SnapshotError(f"{p}: cannot open: {exc.strerror}") from None
+        with fh:
+            reader = csv.reader(fh)
+            try:
+                header = next(reader)
+            except StopIteration:
+                raise SnapshotError(f"{p}:1: empty file (a header row is required)") from None
+            except csv.Error as exc:
+                raise SnapshotError(f"{p}:1: {exc}") from None
+            header = [h.strip() for h in header]
+            missing = [c for c in REQUIRED if c not in header]
+            if missing:
+                raise SnapshotError(f"{p}:1: missing column(s) {', '.join(missing)}")
+            dup = {h for h in header if header.count(h) > 1 and h in REQUIRED}
+            if dup:
+                raise SnapshotError(f"{p}:1: duplicate column(s) {', '.join(sorted(dup))}")
+            at = {h: i for i, h in enumerate(header)}
+            try:
+                for row in reader:
+                    line = reader.line_num
+                    if not row or all(not c.strip() for c in row):
+                        continue
+                    if len(row) != len(header):
+                        raise SnapshotError(
+                            f"{p}:{line}: {len(row)} fields, the header has {len(header)}"
+                        )
+                    ph = row[at["phase"]].strip()
+                    if ph not in PHASES:
+                        raise SnapshotError(
+                            f"{p}:{line}:phase: unknown phase {ph!r} (expected takeoff or cruise)"
+                        )
+                    fl = row[at["fault"]].strip()
+                    if fl not in FAULTS:
+                        raise SnapshotError(
+                            f"{p}:{line}:fault: unknown fault label {fl!r} "
+                            f"(expected one of {', '.join(FAULTS)})"
+                        )
+                    for c in NUMERIC:
+                        text = row[at[c]].strip()
+                        try:
+                            v = float(text)
+                        except ValueError:
+                            raise SnapshotError(
+                                f"{p}:{line}:{c}: not a number: {text!r}"
+                            ) from None
+                        if not math.isfinite(v):
+                            raise SnapshotError(f"{p}:{line}:{c}: {text} is not a finite value")
+                        cols[c].append(v)
+                    sev = cols["severity_pct"][-1]
+                    if fl == "none" and sev != 0.0:
+                        raise SnapshotError(
+                            f"{p}:{line}:severity_pct: must be 0 for fault none (got {sev:g})"
+                        )
+                    phase.append(ph)
+                    fault.append(fl)
+                    source.append(f"{p}:{line}")
+            except csv.Error as exc:
+                raise SnapshotError(f"{p}:{reader.line_num}: {exc}") from None
+    if not phase:
+        raise SnapshotError("no snapshot rows in " + ", ".join(map(str, paths)))
+    return SnapshotTable(
+        {c: np.asarray(v, dtype=np.float64) for c, v in cols.items()},
+        np.asarray(phase),
+        np.asarray(fault),
+        tuple(source),
+    )
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
+    """Write via a temporary file in the same directory and rename: readers see
+    the old file or the whole new one, never a part."""
+    dest = Path(path)
+    dest.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, dest)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
