@@ -64,9 +64,11 @@ $(ENGINE_A): $(ENGINE_OBJ)
 	@mkdir -p $(@D)
 	ar rcs $@ $^
 
+# Linked to a temporary name and renamed: a process that has the library
+# mapped (a running trainer) keeps its copy instead of seeing it rewritten.
 $(ENGINE_SO): $(ENGINE_OBJ)
 	@mkdir -p $(@D)
-	$(CXX) -shared $(SAN) -o $@ $^ -lm
+	$(CXX) -shared $(SAN) -o $@.tmp $^ -lm && mv -f $@.tmp $@
 
 $(ENGINE_SIM): libengine/cli/engine_sim.c $(ENGINE_A)
 	@mkdir -p $(@D)
@@ -104,10 +106,11 @@ test-c: $(C_TEST_BINS)
 test-py: engine venv
 	$(VENV)/bin/python -m pytest -q tests/python
 
+PYCONF := host_tools/pyproject.toml
 lint: venv
-	$(VENV)/bin/ruff check host_tools tests/python
-	$(VENV)/bin/ruff format --check host_tools tests/python
-	$(VENV)/bin/mypy host_tools/src
+	$(VENV)/bin/ruff check --config $(PYCONF) host_tools tests/python
+	$(VENV)/bin/ruff format --config $(PYCONF) --check host_tools tests/python
+	$(VENV)/bin/mypy --config-file $(PYCONF) host_tools/src
 
 test: all test-c test-py lint
 
@@ -117,16 +120,33 @@ test-sanitize: $(DEPS_STAMP)
 	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" test-c
 
 # ---- benchmarks and demo -------------------------------------------------------
-bench: $(ENGINE_BENCH)
-	$(ENGINE_BENCH)
+BENCH_STAMP := $(VENV)/.bench-installed
+$(BENCH_STAMP): $(VENV_STAMP)
+	$(VENV)/bin/python -m pip install -q -e 'host_tools[dev,bench]'
+	@touch $@
 
+bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine
+	$(ENGINE_BENCH)
+	$(VENV)/bin/python host_tools/bench/gp_budget.py
+	$(VENV)/bin/python host_tools/bench/compare_sr.py --seeds 5 --json $(BUILD)/compare_sr.json
+
+# The chain on the built-in simulator: snapshot files from engine_sim, GP
+# detection models for both phases (cruise split into altitude regimes), then
+# the thesis studies (modelling error, confusion matrices, minimum detectable
+# faults with and without noise, the oracle) and the figures.
+DEMO      := $(BUILD)/demo
+DEMO_JOBS ?= --restarts 1
 demo: all
-	@mkdir -p $(BUILD)/demo
-	$(ENGINE_SIM) design
-	$(ENGINE_SIM) generate --phase takeoff --n 100 --seed 1 --noise none > $(BUILD)/demo/takeoff_healthy.csv
-	$(ENGINE_SIM) generate --phase takeoff --fault HT_eff --severity 2 --onset 50 --n 100 --seed 2 --noise none > $(BUILD)/demo/takeoff_HT_eff.csv
-	$(ENGINE_SIM) signatures --phase takeoff --severity 2
-	@echo "snapshot files in $(BUILD)/demo/"
+	@mkdir -p $(DEMO)
+	$(ENGINE_SIM) design > $(DEMO)/design.csv
+	$(ENGINE_SIM) generate --phase takeoff --n 1520 --seed 1 --noise none > $(DEMO)/takeoff.csv
+	$(ENGINE_SIM) generate --phase cruise --n 2400 --seed 2 --noise none > $(DEMO)/cruise.csv
+	$(ENGINE_SIM) signatures --phase takeoff --severity 2 > $(DEMO)/signatures_takeoff.csv
+	$(VENV)/bin/jetfdi train --data $(DEMO)/takeoff.csv $(DEMO)/cruise.csv --out $(DEMO)/bundle.json \
+	  --regimes cruise=H_m:6000,9000,11500 $(DEMO_JOBS)
+	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle.json --simulate --sequences 200 \
+	  --out $(DEMO)/evaluation.json --plots $(DEMO)/plots
+	@echo "demo outputs in $(DEMO)/ (bundle.json, evaluation.json, plots/)"
 
 clean:
 	rm -rf $(BUILD)

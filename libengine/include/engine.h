@@ -207,6 +207,15 @@ engine_status engine_init(engine *eng);
 engine_status engine_solve(engine *eng, const engine_conditions *cond,
                            const engine_health *health, engine_point *out);
 
+/* Solve n points with one health state, warm-starting each from the last:
+ * out[i] gets the sensors of point i and status[i] its status (out[i] is
+ * zeroed where status[i] != ENGINE_OK). Returns ENGINE_OK if every point
+ * solved, else the first failing status. Resets the warm start first, so the
+ * result does not depend on what was solved before. */
+engine_status engine_solve_many(engine *eng, const engine_conditions *cond,
+                                const engine_health *health, long long n,
+                                engine_snapshot *out, int *status);
+
 /* Forget the warm start (next solve starts from the design point). */
 void engine_reset_warm_start(engine *eng);
 

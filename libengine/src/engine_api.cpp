@@ -209,6 +209,22 @@ engine_status engine_solve(engine* eng, const engine_conditions* cond, const eng
     return ENGINE_OK;
 }
 
+engine_status engine_solve_many(engine* eng, const engine_conditions* cond,
+                                const engine_health* health, long long n, engine_snapshot* out,
+                                int* status) {
+    if (!eng || !health || ((!cond || !out || !status) && n > 0)) return ENGINE_ERR_NULL;
+    engine_reset_warm_start(eng);
+    engine_status first = ENGINE_OK;
+    for (long long i = 0; i < n; ++i) {
+        engine_point p;
+        const engine_status s = engine_solve(eng, &cond[i], health, &p);
+        status[i] = s;
+        out[i] = p.sensors;  // zeroed by engine_solve on failure
+        if (s != ENGINE_OK && first == ENGINE_OK) first = s;
+    }
+    return first;
+}
+
 engine_status engine_isa(double alt_m, double* t_K, double* p_Pa) {
     if (!t_K || !p_Pa) return ENGINE_ERR_NULL;
     return isa(alt_m, *t_K, *p_Pa) ? ENGINE_OK : ENGINE_ERR_INVALID_INPUT;

@@ -43,9 +43,7 @@ def test_solve_returns_contract_sensors(eng: Engine) -> None:
         ({"mach": 3.0}, 2),
     ],
 )
-def test_bad_input_raises_with_status(
-    eng: Engine, kwargs: dict[str, float], status: int
-) -> None:
+def test_bad_input_raises_with_status(eng: Engine, kwargs: dict[str, float], status: int) -> None:
     args = {"alt_m": 0.0, "mach": 0.5, "tamb_K": 298.15, "wf_kgps": 1.8, **kwargs}
     with pytest.raises(EngineError) as exc:
         eng.solve(**args)
@@ -65,13 +63,22 @@ def test_bad_fault_and_severity(eng: Engine) -> None:
 def test_generate_equals_engine_sim_rows(eng: Engine, engine_sim: Run) -> None:
     # the binding's engine has solved other points before: the stream must not care
     eng.solve(0.0, 0.5, 298.15, 1.9)
-    batch = eng.generate(
-        "cruise", 40, seed=9, fault="LT_flow", severity_pct=4.0, onset=20
-    )
+    batch = eng.generate("cruise", 40, seed=9, fault="LT_flow", severity_pct=4.0, onset=20)
     out = engine_sim(
-        "generate", "--phase", "cruise", "--n", "40", "--seed", "9", "--fault", "LT_flow",
-        "--severity", "4", "--onset", "20",
-    )  # fmt: skip
+        "generate",
+        "--phase",
+        "cruise",
+        "--n",
+        "40",
+        "--seed",
+        "9",
+        "--fault",
+        "LT_flow",
+        "--severity",
+        "4",
+        "--onset",
+        "20",
+    )
     assert out.returncode == 0, out.stderr
     rows = list(csv.DictReader(io.StringIO(out.stdout)))
     for i, r in enumerate(rows):
@@ -104,3 +111,14 @@ def test_solve_with_isa_offset(eng: Engine) -> None:
     assert a.sensors == pytest.approx(b.sensors, rel=1e-12)
     with pytest.raises(EngineError):
         eng.solve_isa(40000.0, 0.8, 0.0, 0.6)
+
+
+def test_solve_many_matches_solve(eng: Engine) -> None:
+    cond = np.array([[500.0, 0.5, 298.15, 1.8], [0.0, 0.45, 300.0, 1.7], [0.0, 3.0, 300.0, 1.7]])
+    out, status = eng.solve_many(cond, {"HT_eff": 1.0})
+    assert list(status) == [0, 0, 2]  # the last row is invalid input (Mach 3)
+    one = eng.solve(500.0, 0.5, 298.15, 1.8, {"HT_eff": 1.0})
+    assert out[0, SENSOR_COLUMNS.index("T_lpt_K")] == pytest.approx(
+        one.sensors["T_lpt_K"], rel=1e-9
+    )
+    assert np.all(out[2] == 0.0)

@@ -80,10 +80,7 @@ def test_noise_none_is_exact_and_default_is_noisy(engine_sim: Run) -> None:
     # the same operating points: the conditions come before the noise draws
     for a, b in zip(clean, noisy, strict=True):
         assert a["H_m"] == b["H_m"] and a["Mach"] == b["Mach"]
-    dev = [
-        float(b["T_lpt_K"]) / float(a["T_lpt_K"]) - 1
-        for a, b in zip(clean, noisy, strict=True)
-    ]
+    dev = [float(b["T_lpt_K"]) / float(a["T_lpt_K"]) - 1 for a, b in zip(clean, noisy, strict=True)]
     assert max(abs(d) for d in dev) > 1e-4
     assert max(abs(d) for d in dev) < 0.05  # 0.75 % sigma: 5 % is beyond 6 sigma
 
@@ -127,9 +124,7 @@ def test_signatures_matrix(engine_sim: Run) -> None:
         "LT_flow",
     ]
     by = {r["fault"]: r for r in data}
-    assert (
-        float(by["HT_eff"]["T_lpt_K"]) > 0.5
-    )  # % EGT rise for a 2 % HPT efficiency loss
+    assert float(by["HT_eff"]["T_lpt_K"]) > 0.5  # % EGT rise for a 2 % HPT efficiency loss
     assert float(by["HT_eff"]["N2_rpm"]) < 0.0
     assert all(abs(float(r["Wf_kgps"])) < 1e-9 for r in data)  # fuel flow is an input
 

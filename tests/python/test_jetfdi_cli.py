@@ -15,9 +15,7 @@ def test_design_json(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_signatures_json(capsys: pytest.CaptureFixture[str]) -> None:
-    assert (
-        main(["signatures", "--phase", "takeoff", "--severity", "2", "--n", "5"]) == 0
-    )
+    assert main(["signatures", "--phase", "takeoff", "--severity", "2", "--n", "5"]) == 0
     sig = json.loads(capsys.readouterr().out)
     assert set(sig) == {
         "LC_eff",

@@ -75,7 +75,9 @@ def validate(bundle: Any, where: str) -> None:
     if not isinstance(bundle, dict):
         raise BundleError(f"{where}: a bundle is a JSON object")
     if bundle.get("schema") != SCHEMA:
-        raise BundleError(f"{where}: schema {bundle.get('schema')!r}, this jetfdi reads schema {SCHEMA}")
+        raise BundleError(
+            f"{where}: schema {bundle.get('schema')!r}, this jetfdi reads schema {SCHEMA}"
+        )
     models = bundle.get("detection", {}).get("models")
     if not isinstance(models, list):
         raise BundleError(f"{where}: detection.models must be a list")

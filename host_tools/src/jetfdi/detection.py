@@ -7,6 +7,11 @@ the threshold on its residual.
 * Regimes (thesis 3.1.1): a phase may be split into bands of one column
   (e.g. cruise by altitude), each with its own model and threshold; bands are
   half-open [lo, hi) with open outer ends, so every snapshot has one regime.
+* Model selection: each GP run hands back its best few distinct structures;
+  the one with the smallest max |error| on held-out selection rows wins (the
+  thesis kept the best training fitness, which on 20 points rewards formulas
+  that blow up between and beyond them). Selection rows are never used for
+  the threshold.
 * Residual r = measured EGT - model EGT; the detection statistic is the mean
   of the last ``window`` residuals; its threshold is the largest |statistic|
   seen on the calibration rows (the thesis's "maximum modelling error", for
@@ -18,10 +23,11 @@ the threshold on its residual.
 
 from __future__ import annotations
 
+import itertools
 import math
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -63,9 +69,12 @@ class Regime:
     def to_dict(self) -> dict[str, Any]:
         if self.column is None:
             return {"name": self.name, "column": None}
-        return {"name": self.name, "column": self.column,
-                "min": None if math.isinf(self.lo) else self.lo,
-                "max": None if math.isinf(self.hi) else self.hi}  # fmt: skip
+        return {
+            "name": self.name,
+            "column": self.column,
+            "min": None if math.isinf(self.lo) else self.lo,
+            "max": None if math.isinf(self.hi) else self.hi,
+        }
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Regime:
@@ -89,7 +98,7 @@ def parse_regimes(spec: str) -> list[Regime]:
     if not col or not edges or sorted(edges) != edges or len(set(edges)) != len(edges):
         raise TrainingError(f"regimes {spec!r}: expected COLUMN:e1,e2,... with ascending edges")
     bounds = [-math.inf, *edges, math.inf]
-    return [Regime(f"{col}[{lo:g},{hi:g})", col, lo, hi) for lo, hi in zip(bounds, bounds[1:], strict=False)]
+    return [Regime(f"{col}[{lo:g},{hi:g})", col, lo, hi) for lo, hi in itertools.pairwise(bounds)]
 
 
 def spread_rows(X: Array, n: int) -> npt.NDArray[np.intp]:
@@ -114,27 +123,40 @@ def moving_mean(r: Array, window: int) -> Array:
     if window <= 1:
         return r.copy()
     c = np.cumsum(np.concatenate(([0.0], r)))
-    return (c[window:] - c[:-window]) / window
+    out: Array = (c[window:] - c[:-window]) / window
+    return out
 
 
-def gp_task(X: Array, y: Array, names: tuple[str, ...], settings: dict[str, Any], seed: int,
-            label: str) -> dict[str, Any]:  # fmt: skip
+def gp_task(
+    X: Array, y: Array, names: tuple[str, ...], settings: dict[str, Any], seed: int, label: str
+) -> dict[str, Any]:
     """One GP run (a Dask task): returns the model and its training figures."""
 
     def report(p: Progress) -> None:
         if p.generation % 10 == 0 or p.generation == p.generations:
-            print(f"[{label}] gen {p.generation}/{p.generations} best MSE {p.best_mse:.4g} K^2 "
-                  f"({p.fits} fits, {p.elapsed_s:.0f} s): {p.best_formula}",
-                  file=sys.stderr, flush=True)  # fmt: skip
+            print(
+                f"[{label}] gen {p.generation}/{p.generations} best MSE {p.best_mse:.4g} K^2 "
+                f"({p.fits} fits, {p.elapsed_s:.0f} s): {p.best_formula}",
+                file=sys.stderr,
+                flush=True,
+            )
 
     g = GPRegressor(GPSettings.from_dict(settings), seed=seed, progress=report).fit(X, y, names)
-    model = ExplicitModel(names, tuple(map(float, g.lo_)), tuple(map(float, g.hi_)),
-                          g.best_.model, tuple(map(float, g.best_.params)))  # fmt: skip
-    err = model.predict(X) - y
+    lo, hi = tuple(map(float, g.lo_)), tuple(map(float, g.hi_))
+    candidates = []
+    for rank, ind in enumerate(g.candidates_):
+        model = ExplicitModel(names, lo, hi, ind.model, tuple(map(float, ind.params)))
+        err = model.predict(X) - y
+        candidates.append(
+            {
+                "model": model.to_dict(),
+                "rank": rank,
+                "train_mse": float(np.mean(err**2)),
+                "train_max_abs_K": float(np.max(np.abs(err))),
+            }
+        )
     return {
-        "model": model.to_dict(),
-        "train_mse": float(np.mean(err**2)),
-        "train_max_abs_K": float(np.max(np.abs(err))),
+        "candidates": candidates,
         "evolved_mse": float(g.evolved_.mse),
         "fits": g.fits_,
         "cache_hits": g.cache_hits_,
@@ -143,8 +165,40 @@ def gp_task(X: Array, y: Array, names: tuple[str, ...], settings: dict[str, Any]
     }
 
 
-def calibrate(model: ExplicitModel, X: Array, y: Array, window: int, margin: float,
-              set_size: int, n_sets: int, refit_rows: int, seed: int) -> dict[str, Any]:  # fmt: skip
+def choose(
+    runs: Sequence[dict[str, Any]], X: Array, y: Array
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The candidate with the smallest max |error| on the selection rows (then
+    RMSE, run order, rank): the max error is what becomes the threshold."""
+    scored = []
+    for i, run in enumerate(runs):
+        for c in run["candidates"]:
+            e = ExplicitModel.from_dict(c["model"]).predict(X) - y
+            bad = not np.all(np.isfinite(e))
+            mx = math.inf if bad else float(np.max(np.abs(e)))
+            rms = math.inf if bad else float(np.sqrt(np.mean(e**2)))
+            scored.append(((mx, rms, i, c["rank"]), run, c))
+    scored.sort(key=lambda t: t[0])
+    (mx, rms, _, _), run, cand = scored[0]
+    return run, {
+        **cand,
+        "selection_max_abs_K": mx,
+        "selection_rmse_K": rms,
+        "candidates_considered": len(scored),
+    }
+
+
+def calibrate(
+    model: ExplicitModel,
+    X: Array,
+    y: Array,
+    window: int,
+    margin: float,
+    set_size: int,
+    n_sets: int,
+    refit_rows: int,
+    seed: int,
+) -> dict[str, Any]:
     """Threshold from the deployed model's residuals, plus the thesis protocol."""
     r = y - model.predict(X)
     if not np.all(np.isfinite(r)):
@@ -185,6 +239,7 @@ class TrainConfig:
     regimes: tuple[tuple[str, str], ...] = tuple(DEFAULT_REGIMES.items())
     n_train: int = 20
     train_select: str = "spread"  # or "first": the first n_train rows, as the thesis
+    select_rows: int = 200  # held-out rows that choose among GP candidates (max 1/4)
     restarts: int = 2
     seed: int = 0
     window: int = 1
@@ -192,7 +247,7 @@ class TrainConfig:
     set_size: dict[str, int] | None = None  # thesis: 100 take-off, 65 cruise
     n_sets: int = 15
     refit_rows: int = 20
-    settings: GPSettings = GPSettings()
+    settings: GPSettings = field(default_factory=GPSettings)
     scheduler: str | None = None
 
 
@@ -216,7 +271,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> list[dict[str, Any]]:
             continue
         for regime in parse_regimes(regime_spec.get(phase, "none")):
             sub = rows.select(regime.mask(rows))
-            need = cfg.n_train + max(cfg.refit_rows + 1, 10)
+            need = cfg.n_train + 2 * max(cfg.refit_rows + 1, 10)
             if len(sub) < need:
                 raise TrainingError(
                     f"{phase} regime {regime.name}: {len(sub)} healthy snapshots; need at least "
@@ -229,7 +284,9 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> list[dict[str, Any]]:
                 elif cfg.train_select == "spread":
                     is_train[spread_rows(sub.matrix(VARIANTS[variant]), cfg.n_train)] = True
                 else:
-                    raise TrainingError(f"train_select {cfg.train_select!r}: expected first or spread")
+                    raise TrainingError(
+                        f"train_select {cfg.train_select!r}: expected first or spread"
+                    )
                 jobs.append((phase, regime, variant, sub.select(is_train), sub.select(~is_train)))
     if not jobs:
         raise TrainingError("no healthy snapshots of the requested phase(s) in the data")
@@ -243,37 +300,66 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> list[dict[str, Any]]:
             tasks.append((tr.matrix(names), tr.columns[EGT], names, settings, seed, label))
     results = run_all(gp_task, tasks, cfg.scheduler, label="gp runs")
     entries = []
-    for j, (phase, regime, variant, _, cal) in enumerate(jobs):
+    for j, (phase, regime, variant, _, rest) in enumerate(jobs):
         runs = results[j * cfg.restarts : (j + 1) * cfg.restarts]
-        best = min(runs, key=lambda r: (r["train_mse"], r["seed"]))
-        model = ExplicitModel.from_dict(best["model"])
         names = VARIANTS[variant]
+        # held-out rows: the first ones choose the model, the others calibrate
+        n_sel = min(cfg.select_rows, len(rest) // 4)
+        idx = np.arange(len(rest))
+        sel, cal = rest.select(idx < n_sel), rest.select(idx >= n_sel)
+        best_run, best = choose(runs, sel.matrix(names), sel.columns[EGT])
+        model = ExplicitModel.from_dict(best["model"])
         size = (cfg.set_size or THESIS_SET_SIZE).get(phase, 100)
-        cal_fig = calibrate(model, cal.matrix(names), cal.columns[EGT], cfg.window,
-                            cfg.threshold_margin, size, cfg.n_sets, cfg.refit_rows,
-                            seed=int(best["seed"]) % (2**32))  # fmt: skip
-        entries.append({
-            "id": f"{phase}.{variant}.{regime.name}",
-            "phase": phase,
-            "variant": variant,
-            "regime": regime.to_dict(),
-            "model": best["model"],
-            "threshold_K": cal_fig["threshold_K"],
-            "window": cfg.window,
-            "training": {
-                "rows": cfg.n_train,
-                "train_mse": best["train_mse"],
-                "train_max_abs_K": best["train_max_abs_K"],
-                "restarts": [{"seed": r["seed"], "train_mse": r["train_mse"], "fits": r["fits"]}
-                             for r in runs],  # fmt: skip
-            },
-            "calibration": cal_fig,
-        })
+        cal_fig = calibrate(
+            model,
+            cal.matrix(names),
+            cal.columns[EGT],
+            cfg.window,
+            cfg.threshold_margin,
+            size,
+            cfg.n_sets,
+            cfg.refit_rows,
+            seed=int(best_run["seed"]) % (2**32),
+        )
+        entries.append(
+            {
+                "id": f"{phase}.{variant}.{regime.name}",
+                "phase": phase,
+                "variant": variant,
+                "regime": regime.to_dict(),
+                "model": best["model"],
+                "threshold_K": cal_fig["threshold_K"],
+                "window": cfg.window,
+                "training": {
+                    "rows": cfg.n_train,
+                    "selection_rows": n_sel,
+                    "train_mse": best["train_mse"],
+                    "train_max_abs_K": best["train_max_abs_K"],
+                    "selection_max_abs_K": best["selection_max_abs_K"],
+                    "selection_rmse_K": best["selection_rmse_K"],
+                    "chosen": {
+                        "seed": best_run["seed"],
+                        "rank": best["rank"],
+                        "of": best["candidates_considered"],
+                    },
+                    "restarts": [
+                        {
+                            "seed": r["seed"],
+                            "fits": r["fits"],
+                            "best_train_mse": r["candidates"][0]["train_mse"],
+                        }
+                        for r in runs
+                    ],
+                },
+                "calibration": cal_fig,
+            }
+        )
     return entries
 
 
-def select_model(entries: Sequence[dict[str, Any]], phase: str, variant: str,
-                 values: dict[str, float]) -> dict[str, Any] | None:  # fmt: skip
+def select_model(
+    entries: Sequence[dict[str, Any]], phase: str, variant: str, values: dict[str, float]
+) -> dict[str, Any] | None:
     """The entry whose regime contains this snapshot."""
     for e in entries:
         if e["phase"] != phase or e["variant"] != variant:

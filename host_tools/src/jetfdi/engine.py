@@ -66,9 +66,18 @@ class Health(C.Structure):
 
 class Snapshot(C.Structure):
     _fields_ = _doubles(
-        "wf_kgps", "n1_rpm", "n2_rpm", "t_lpc_K", "p_lpc_Pa", "t_hpc_K", "p_hpc_Pa",
-        "t_hpt_K", "p_hpt_Pa", "t_lpt_K", "p_lpt_Pa",
-    )  # fmt: skip
+        "wf_kgps",
+        "n1_rpm",
+        "n2_rpm",
+        "t_lpc_K",
+        "p_lpc_Pa",
+        "t_hpc_K",
+        "p_hpc_Pa",
+        "t_hpt_K",
+        "p_hpt_Pa",
+        "t_lpt_K",
+        "p_lpt_Pa",
+    )
 
 
 class Station(C.Structure):
@@ -88,28 +97,61 @@ class Point(C.Structure):
         ("hpt", MapPoint),
         ("lpt", MapPoint),
         *_doubles(
-            "bpr", "pamb_Pa", "power_fan_W", "power_hpc_W", "power_hpt_W", "power_lpt_W",
-            "thrust_N", "core_nozzle_choked", "bypass_nozzle_choked",
+            "bpr",
+            "pamb_Pa",
+            "power_fan_W",
+            "power_hpc_W",
+            "power_hpt_W",
+            "power_lpt_W",
+            "thrust_N",
+            "core_nozzle_choked",
+            "bypass_nozzle_choked",
         ),
         ("iterations", C.c_int),
         ("residual_evals", C.c_int),
         ("residual_norm", C.c_double),
-    ]  # fmt: skip
+    ]
 
 
 DESIGN_FIELDS: tuple[str, ...] = (
-    "w2_kgps", "bpr", "fan_pr", "hpc_pr", "t4_K",
-    "eff_fan", "eff_hpc", "eff_hpt", "eff_lpt",
-    "n1_rpm", "n2_rpm",
-    "wf_kgps", "opr", "hpt_pr", "lpt_pr", "thrust_N",
-    "t3_K", "t45_K", "t5_K",
-    "a_core_m2", "a_bypass_m2",
-    "wc_fan", "wc_hpc", "wc_hpt", "wc_lpt",
-    "ncd_fan", "ncd_hpc", "ncd_hpt", "ncd_lpt",
-    "dh_hpt", "dh_lpt",
-    "wc_duct21", "wc_burner", "wc_duct5", "wc_duct13",
-    "inertia_lp_kgm2", "inertia_hp_kgm2",
-)  # fmt: skip
+    "w2_kgps",
+    "bpr",
+    "fan_pr",
+    "hpc_pr",
+    "t4_K",
+    "eff_fan",
+    "eff_hpc",
+    "eff_hpt",
+    "eff_lpt",
+    "n1_rpm",
+    "n2_rpm",
+    "wf_kgps",
+    "opr",
+    "hpt_pr",
+    "lpt_pr",
+    "thrust_N",
+    "t3_K",
+    "t45_K",
+    "t5_K",
+    "a_core_m2",
+    "a_bypass_m2",
+    "wc_fan",
+    "wc_hpc",
+    "wc_hpt",
+    "wc_lpt",
+    "ncd_fan",
+    "ncd_hpc",
+    "ncd_hpt",
+    "ncd_lpt",
+    "dh_hpt",
+    "dh_lpt",
+    "wc_duct21",
+    "wc_burner",
+    "wc_duct5",
+    "wc_duct13",
+    "inertia_lp_kgm2",
+    "inertia_hp_kgm2",
+)
 
 
 class Design(C.Structure):
@@ -221,6 +263,10 @@ def library() -> C.CDLL:
         "engine_init": (C.c_int, [p(EngineStruct)]),
         "engine_solve": (C.c_int, [p(EngineStruct), p(Conditions), p(Health), p(Point)]),
         "engine_reset_warm_start": (None, [p(EngineStruct)]),
+        "engine_solve_many": (
+            C.c_int,
+            [p(EngineStruct), C.c_void_p, p(Health), C.c_longlong, C.c_void_p, C.c_void_p],
+        ),
         "engine_status_str": (C.c_char_p, [C.c_int]),
         "engine_abi_sizeof": (C.c_ulong, [C.c_char_p]),
         "engine_sampler_init": (
@@ -319,6 +365,16 @@ class Engine:
         d = self._eng.design
         return {name: float(getattr(d, name)) for name in DESIGN_FIELDS}
 
+    @staticmethod
+    def _health(faults: Mapping[str, float] | None) -> Health:
+        health = Health()
+        for name, sev in (faults or {}).items():
+            i = _index(name, FAULTS, "fault")
+            if i == 0:
+                raise ValueError("fault 'none' takes no severity")
+            health.severity_pct[i] = sev
+        return health
+
     def reset_warm_start(self) -> None:
         self._lib.engine_reset_warm_start(C.byref(self._eng))
 
@@ -332,22 +388,39 @@ class Engine:
     ) -> OperatingPoint:
         """Matched operating point; raises EngineError on any non-OK status."""
         cond = Conditions(alt_m, mach, tamb_K, wf_kgps)
-        health = Health()
-        for name, sev in (faults or {}).items():
-            i = _index(name, FAULTS, "fault")
-            if i == 0:
-                raise ValueError("fault 'none' takes no severity")
-            health.severity_pct[i] = sev
+        health = self._health(faults)
         out = Point()
         status = self._lib.engine_solve(
             C.byref(self._eng), C.byref(cond), C.byref(health), C.byref(out)
         )
         _check(status, f"engine_solve(H={alt_m}, M={mach}, Tamb={tamb_K}, Wf={wf_kgps})")
-        sensors = {col: float(getattr(out.sensors, f)) for col, f in zip(
-            SENSOR_COLUMNS, [f for f, _ in Snapshot._fields_], strict=True)}  # fmt: skip
+        sensors = {
+            col: float(getattr(out.sensors, f))
+            for col, f in zip(SENSOR_COLUMNS, [f for f, _ in Snapshot._fields_], strict=True)
+        }
         return OperatingPoint(
             sensors, out.bpr, out.thrust_N, out.iterations, out.residual_norm, out
         )
+
+    def solve_many(
+        self, conditions: npt.NDArray[np.float64], faults: Mapping[str, float] | None = None
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]:
+        """Sensors (n, 11) and statuses (n,) at rows (H_m, Mach, Tamb_K, Wf_kgps)."""
+        cond = np.ascontiguousarray(conditions, dtype=np.float64)
+        if cond.ndim != 2 or cond.shape[1] != 4:
+            raise ValueError(f"conditions must be (n, 4): got {cond.shape}")
+        health = self._health(faults)
+        out = np.zeros((len(cond), N_SENSORS), dtype=np.float64)
+        status = np.zeros(len(cond), dtype=np.int32)
+        self._lib.engine_solve_many(
+            C.byref(self._eng),
+            cond.ctypes.data,
+            C.byref(health),
+            len(cond),
+            out.ctypes.data,
+            status.ctypes.data,
+        )
+        return out, status
 
     def solve_isa(
         self,

@@ -42,7 +42,8 @@ class ExplicitModel:
         lo = np.asarray(self.lo)
         hi = np.asarray(self.hi)
         span = np.where(hi > lo, hi - lo, 1.0)
-        return (np.asarray(X, dtype=np.float64) - lo) / span
+        out: Array = (np.asarray(X, dtype=np.float64) - lo) / span
+        return out
 
     def predict(self, X: Array) -> Array:
         """X: (n_rows, len(inputs)) raw values."""
@@ -66,15 +67,25 @@ class ExplicitModel:
     def used_inputs(self) -> list[str]:
         return [self.inputs[i] for i in sorted({int(v) for k, v in self.tree if k == VAR})]
 
-    def refit(self, X: Array, y: Array, rng: np.random.Generator, starts: int = 5,
-              iterations: int = 2000) -> ExplicitModel:  # fmt: skip
+    def refit(
+        self, X: Array, y: Array, rng: np.random.Generator, starts: int = 5, iterations: int = 2000
+    ) -> ExplicitModel:
         """Same structure and normalisation, constants re-fitted on (X, y)."""
         n_inner = len(self.params) - 2
         inner = self.tree[4:]
         p = fitting.Parameterised(self.tree, n_inner, tuple(self.params[:n_inner]))
         Xn = self.normalise(X).T.copy()
-        r = fitting.fit(p, Xn, np.asarray(y, dtype=np.float64), rng, starts, iterations, 0.0,
-                        (-1000.0, 1000.0), first_guess=tuple(self.params[:n_inner]))  # fmt: skip
+        r = fitting.fit(
+            p,
+            Xn,
+            np.asarray(y, dtype=np.float64),
+            rng,
+            starts,
+            iterations,
+            0.0,
+            (-1000.0, 1000.0),
+            first_guess=tuple(self.params[:n_inner]),
+        )
         del inner
         return ExplicitModel(self.inputs, self.lo, self.hi, self.tree, r.params)
 
@@ -114,8 +125,9 @@ class ExplicitModel:
         except (KeyError, TypeError, ValueError) as exc:
             raise ModelError(f"{where}: malformed model ({exc!r})") from None
         if not (len(lo) == len(hi) == len(inputs)):
-            raise ModelError(f"{where}: normalisation has {len(lo)}/{len(hi)} entries for "
-                             f"{len(inputs)} inputs")  # fmt: skip
+            raise ModelError(
+                f"{where}: normalisation has {len(lo)}/{len(hi)} entries for {len(inputs)} inputs"
+            )
         index = {n: i for i, n in enumerate(inputs)}
         tree: list[tuple[int, float]] = []
         for t in tokens:
@@ -129,7 +141,12 @@ class ExplicitModel:
                 tree.append((OP, OP_INDEX[t]))
             elif t in index:
                 tree.append((VAR, index[t]))
-            elif isinstance(t, str) and t.startswith("p") and t[1:].isdigit() and int(t[1:]) < len(params):
+            elif (
+                isinstance(t, str)
+                and t.startswith("p")
+                and t[1:].isdigit()
+                and int(t[1:]) < len(params)
+            ):
                 tree.append((PARAM, int(t[1:])))
             else:
                 raise ModelError(f"{where}: unknown token {t!r} in prefix")

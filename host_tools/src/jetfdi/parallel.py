@@ -14,8 +14,13 @@ from typing import Any, TypeVar
 T = TypeVar("T")
 
 
-def run_all(fn: Callable[..., T], tasks: Sequence[tuple[Any, ...]], scheduler: str | None = None,
-            workers: int | None = None, label: str = "task") -> list[T]:  # fmt: skip
+def run_all(
+    fn: Callable[..., T],
+    tasks: Sequence[tuple[Any, ...]],
+    scheduler: str | None = None,
+    workers: int | None = None,
+    label: str = "task",
+) -> list[T]:
     if not tasks:
         return []
     if scheduler == "serial":
@@ -31,14 +36,17 @@ def run_all(fn: Callable[..., T], tasks: Sequence[tuple[Any, ...]], scheduler: s
         client = Client(scheduler)
     else:
         n = workers or min(len(tasks), os.cpu_count() or 1)
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=40)  # fmt: skip
+        cluster = LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=40,
+        )
         client = Client(cluster)
     try:
         futures = [client.submit(fn, *args, pure=False) for args in tasks]
-        done = 0
-        for _ in as_completed(futures):
-            done += 1
+        for done, _ in enumerate(as_completed(futures), start=1):
             print(f"[{label}] {done}/{len(tasks)} done", file=sys.stderr, flush=True)
         return [f.result() for f in futures]
     finally:

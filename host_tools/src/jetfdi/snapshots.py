@@ -20,11 +20,34 @@ import numpy as np
 import numpy.typing as npt
 
 PHASES = ("takeoff", "cruise")
-FAULTS = ("none", "LC_eff", "LC_flow", "HC_eff", "HC_flow", "HT_eff", "HT_flow", "LT_eff", "LT_flow")
+FAULTS = (
+    "none",
+    "LC_eff",
+    "LC_flow",
+    "HC_eff",
+    "HC_flow",
+    "HT_eff",
+    "HT_flow",
+    "LT_eff",
+    "LT_flow",
+)
 NUMERIC = (
-    "H_m", "Mach", "Tamb_K", "Wf_kgps", "N1_rpm", "N2_rpm", "T_lpc_K", "P_lpc_Pa",
-    "T_hpc_K", "P_hpc_Pa", "T_hpt_K", "P_hpt_Pa", "T_lpt_K", "P_lpt_Pa", "severity_pct",
-)  # fmt: skip
+    "H_m",
+    "Mach",
+    "Tamb_K",
+    "Wf_kgps",
+    "N1_rpm",
+    "N2_rpm",
+    "T_lpc_K",
+    "P_lpc_Pa",
+    "T_hpc_K",
+    "P_hpc_Pa",
+    "T_hpt_K",
+    "P_hpt_Pa",
+    "T_lpt_K",
+    "P_lpt_Pa",
+    "severity_pct",
+)
 REQUIRED = ("phase", *NUMERIC[:-1], "fault", "severity_pct")
 EGT = "T_lpt_K"
 
@@ -115,9 +138,7 @@ def read_csv(paths: Iterable[str | os.PathLike[str]]) -> SnapshotTable:
                         try:
                             v = float(text)
                         except ValueError:
-                            raise SnapshotError(
-                                f"{p}:{line}:{c}: not a number: {text!r}"
-                            ) from None
+                            raise SnapshotError(f"{p}:{line}:{c}: not a number: {text!r}") from None
                         if not math.isfinite(v):
                             raise SnapshotError(f"{p}:{line}:{c}: {text} is not a finite value")
                         cols[c].append(v)

@@ -25,8 +25,8 @@ from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Node, Tree
 
 @dataclass(frozen=True)
 class Parameterised:
-    tree: Tree            # full model: p_a + p_b * inner
-    n_inner: int          # parameters 0..n_inner-1 are inside f; then p_a, p_b
+    tree: Tree  # full model: p_a + p_b * inner
+    n_inner: int  # parameters 0..n_inner-1 are inside f; then p_a, p_b
     initial: tuple[float, ...]  # starting values of the inner parameters
 
 
@@ -151,7 +151,7 @@ def _fit(
     while len(guesses) < starts:
         guesses.append(rng.uniform(lo, hi, p.n_inner))
     best_theta, best = guesses[0], math.inf
-    for g in guesses[:max(starts, 1)]:
+    for g in guesses[: max(starts, 1)]:
         r = nelder_mead(objective, g, iterations, f_stop=min_error)
         evals += r.evaluations
         if r.fun < best:

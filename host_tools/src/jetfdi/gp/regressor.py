@@ -31,14 +31,21 @@ from jetfdi.gp.primitives import Array
 from jetfdi.gp.settings import GPSettings, SettingError
 from jetfdi.gp.simplify import SimplifyStats, simplify
 from jetfdi.gp.tree import (
-    Tree, depth, random_tree, replace_subtree, size, subtree_end, to_infix, variables,
-)  # fmt: skip
+    Tree,
+    depth,
+    random_tree,
+    replace_subtree,
+    size,
+    subtree_end,
+    to_infix,
+    variables,
+)
 
 
 @dataclass(frozen=True)
 class Individual:
-    structure: Tree        # simplified structure (evolved constants, no parameters)
-    model: Tree            # parameterised tree
+    structure: Tree  # simplified structure (evolved constants, no parameters)
+    model: Tree  # parameterised tree
     params: tuple[float, ...]
     mse: float
     score: float
@@ -60,8 +67,12 @@ class Progress:
 
 
 class GPRegressor:
-    def __init__(self, settings: GPSettings | None = None, seed: int = 0,
-                 progress: Callable[[Progress], None] | None = None) -> None:  # fmt: skip
+    def __init__(
+        self,
+        settings: GPSettings | None = None,
+        seed: int = 0,
+        progress: Callable[[Progress], None] | None = None,
+    ) -> None:
         self.settings = settings if settings is not None else GPSettings()
         self.seed = seed
         self.progress = progress
@@ -86,7 +97,7 @@ class GPRegressor:
         Xn = self.normalise(X).T.copy()  # (n_vars, n_rows) for the interpreter
         self._X, self._y = Xn, y
         self._cache: dict[Tree, Individual] = {}
-        self._fits = self._hits = 0
+        self._fits = self._hits = self._evals = 0
         self.simplify_stats_ = SimplifyStats()
         master = np.random.default_rng(self.seed)
         t0 = time.perf_counter()
@@ -95,8 +106,14 @@ class GPRegressor:
         pop: list[Individual] = []
         for i in range(s.population):
             d = lo_d + i % (hi_d - lo_d + 1)
-            t = random_tree(master, Xn.shape[0], d, full=bool(i % 2), p_const=s.p_constant,
-                            constants=s.constants)  # fmt: skip
+            t = random_tree(
+                master,
+                Xn.shape[0],
+                d,
+                full=bool(i % 2),
+                p_const=s.p_constant,
+                constants=s.constants,
+            )
             pop.append(self._evaluate(t, master))
         self.history_: list[Progress] = []
         for gen in range(s.generations):
@@ -114,21 +131,36 @@ class GPRegressor:
             pool = self._unique(elites + children)
             pop = sorted(pool, key=lambda ind: ind.score)[: s.population]
             best = pop[0]
-            p = Progress(gen + 1, s.generations, best.mse, self._formula(best), self._fits,
-                         self._hits, time.perf_counter() - t0)  # fmt: skip
+            p = Progress(
+                gen + 1,
+                s.generations,
+                best.mse,
+                self._formula(best),
+                self._fits,
+                self._hits,
+                time.perf_counter() - t0,
+            )
             self.history_.append(p)
             if self.progress:
                 self.progress(p)
         best = min(pop, key=lambda ind: ind.score)
         self.evolved_ = best
         self.best_ = self._finetune(best, master)
+        # The next best distinct structures, for model selection on held-out
+        # data by the caller (20 training points cannot tell a formula that
+        # extrapolates from one that does not).
+        ranked = sorted(self._unique(pop), key=lambda ind: ind.score)
+        others = [i for i in ranked if i.structure != best.structure]
+        self.candidates_ = [self.best_, *others[: max(0, s.candidates - 1)]]
         self.fits_, self.cache_hits_ = self._fits, self._hits
+        self.evaluations_ = self._evals  # model evaluations on the training rows
         self.elapsed_s_ = time.perf_counter() - t0
         return self
 
     def normalise(self, X: Array) -> Array:
         span = np.where(self.hi_ > self.lo_, self.hi_ - self.lo_, 1.0)
-        return (np.asarray(X, dtype=np.float64) - self.lo_) / span
+        out: Array = (np.asarray(X, dtype=np.float64) - self.lo_) / span
+        return out
 
     def formula(self) -> str:
         return self._formula(self.best_)
@@ -140,16 +172,30 @@ class GPRegressor:
     def _evaluate(self, structure: Tree, master: np.random.Generator) -> Individual:
         s = self.settings
         fit_seed = int(master.integers(2**63 - 1))  # drawn always: fixed stream
-        simple = simplify(structure, len(self.names_), s.simplify_budget_s, max_nodes=s.max_nodes + 10,
-                          stats=self.simplify_stats_)  # fmt: skip
+        simple = simplify(
+            structure,
+            len(self.names_),
+            s.simplify_budget_s,
+            max_nodes=s.max_nodes + 10,
+            stats=self.simplify_stats_,
+        )
         hit = self._cache.get(simple)
         if hit is not None:
             self._hits += 1
             return hit
         self._fits += 1
         p = fitting.parameterise(simple, s.max_params)
-        r = fitting.fit(p, self._X, self._y, np.random.default_rng(fit_seed), s.nm_starts,
-                        s.nm_iterations, s.nm_min_error, s.init_range)  # fmt: skip
+        r = fitting.fit(
+            p,
+            self._X,
+            self._y,
+            np.random.default_rng(fit_seed),
+            s.nm_starts,
+            s.nm_iterations,
+            s.nm_min_error,
+            s.init_range,
+        )
+        self._evals += r.evaluations
         ind = Individual(simple, p.tree, r.params, r.mse, self._score(r.mse, p.tree))
         self._cache[simple] = ind
         return ind
@@ -169,8 +215,14 @@ class GPRegressor:
     def _mutate(self, t: Tree, rng: np.random.Generator) -> Tree:
         s = self.settings
         at = int(rng.integers(len(t)))
-        new = random_tree(rng, len(self.names_), int(rng.integers(0, s.mutation_depth + 1)),
-                          full=False, p_const=s.p_constant, constants=s.constants)  # fmt: skip
+        new = random_tree(
+            rng,
+            len(self.names_),
+            int(rng.integers(0, s.mutation_depth + 1)),
+            full=False,
+            p_const=s.p_constant,
+            constants=s.constants,
+        )
         child = replace_subtree(t, at, new)
         return child if self._within_limits(child) else t
 
@@ -201,11 +253,22 @@ class GPRegressor:
         # Start from the evolved fit where the parameters coincide.
         n_old = len(best.params) - 2
         first = tuple(best.params[:n_old]) + p.initial[n_old:]
-        r = fitting.fit(p, self._X, self._y, np.random.default_rng(seed), s.finetune_starts,
-                        s.finetune_iterations, 0.0, s.init_range, first_guess=first)  # fmt: skip
+        r = fitting.fit(
+            p,
+            self._X,
+            self._y,
+            np.random.default_rng(seed),
+            s.finetune_starts,
+            s.finetune_iterations,
+            0.0,
+            s.init_range,
+            first_guess=first,
+        )
+        self._evals += r.evaluations
         if r.mse < best.mse:
-            return replace(best, model=p.tree, params=r.params, mse=r.mse,
-                           score=self._score(r.mse, p.tree))  # fmt: skip
+            return replace(
+                best, model=p.tree, params=r.params, mse=r.mse, score=self._score(r.mse, p.tree)
+            )
         return best
 
 

@@ -15,49 +15,74 @@ class SettingError(ValueError):
 @dataclass(frozen=True)
 class GPSettings:
     # ---- thesis Table 3.2 -------------------------------------------------
-    population: int = 30          # N_P
-    newborns: int = 60            # N_TB, new individuals per generation
-    p_mutation: float = 0.7       # P_mut
-    p_crossover: float = 0.3      # P_cross
-    generations: int = 50         # N_gen
-    elites: int = 3               # N_past, best kept from the current generation
-    max_params: int = 5           # N_param, parameters inserted per individual
-    nm_min_error: float = 0.02    # Min_err: Nelder-Mead stops below this MSE (K^2)
-    nm_iterations: int = 150      # It_max
+    population: int = 30  # N_P
+    newborns: int = 60  # N_TB, new individuals per generation
+    p_mutation: float = 0.7  # P_mut
+    p_crossover: float = 0.3  # P_cross
+    generations: int = 50  # N_gen
+    elites: int = 3  # N_past, best kept from the current generation
+    max_params: int = 5  # N_param, parameters inserted per individual
+    nm_min_error: float = 0.02  # Min_err: Nelder-Mead stops below this MSE (K^2)
+    nm_iterations: int = 150  # It_max
     init_range: tuple[float, float] = (-1000.0, 1000.0)  # R_p, random initial guesses
     # ---- ours ---------------------------------------------------------------
-    nm_starts: int = 3            # initial simplices per fit (thesis 3.1.2: "several")
+    nm_starts: int = 3  # initial simplices per fit (thesis 3.1.2: "several")
     init_depth: tuple[int, int] = (2, 4)  # ramped half-and-half initial depths
-    max_depth: int = 7            # size limits keep trees readable and sympy fast
+    max_depth: int = 7  # size limits keep trees readable and sympy fast
     max_nodes: int = 31
-    mutation_depth: int = 3       # depth of the subtree a mutation grows
-    tournament: int = 3           # selection: tournament on the penalised score
-    p_constant: float = 0.2       # leaf is an evolved constant, not a variable
+    mutation_depth: int = 3  # depth of the subtree a mutation grows
+    tournament: int = 3  # selection: tournament on the penalised score
+    p_constant: float = 0.2  # leaf is an evolved constant, not a variable
     constants: tuple[float, ...] = (0.5, 1.0, 2.0, 3.0, 5.0, 10.0)
-    parsimony: float = 0.01       # score = log(MSE) + parsimony * nodes
+    parsimony: float = 0.01  # score = log(MSE) + parsimony * nodes
     simplify_budget_s: float = 0.05
-    finetune_params: int = 8      # final stage (thesis 3.1.2): more parameters,
-    finetune_starts: int = 20     # more initial simplices,
+    finetune_params: int = 8  # final stage (thesis 3.1.2): more parameters,
+    finetune_starts: int = 20  # more initial simplices,
     finetune_iterations: int = 3000  # more iterations, no early stop
+    candidates: int = 5  # best distinct structures handed back for held-out selection
 
     def validate(self) -> GPSettings:
         def need(ok: bool, name: str, rule: str) -> None:
             if not ok:
                 raise SettingError(f"GP setting {name}={getattr(self, name)!r}: {rule}")
 
-        for name in ("population", "newborns", "generations", "nm_iterations", "nm_starts",
-                     "max_depth", "max_nodes", "tournament", "finetune_starts",
-                     "finetune_iterations", "mutation_depth"):  # fmt: skip
-            need(isinstance(getattr(self, name), int) and getattr(self, name) >= 1, name,
-                 "must be an integer >= 1")  # fmt: skip
+        for name in (
+            "population",
+            "newborns",
+            "generations",
+            "nm_iterations",
+            "nm_starts",
+            "max_depth",
+            "max_nodes",
+            "tournament",
+            "finetune_starts",
+            "finetune_iterations",
+            "mutation_depth",
+            "candidates",
+        ):
+            need(
+                isinstance(getattr(self, name), int) and getattr(self, name) >= 1,
+                name,
+                "must be an integer >= 1",
+            )
         need(0 <= self.elites <= self.population, "elites", "must be in [0, population]")
-        need(2 <= self.max_params <= 12, "max_params", "must be in [2, 12] (2 are the linear scaling)")
-        need(self.max_params <= self.finetune_params <= 16, "finetune_params",
-             "must be in [max_params, 16]")  # fmt: skip
+        need(
+            2 <= self.max_params <= 12,
+            "max_params",
+            "must be in [2, 12] (2 are the linear scaling)",
+        )
+        need(
+            self.max_params <= self.finetune_params <= 16,
+            "finetune_params",
+            "must be in [max_params, 16]",
+        )
         for name in ("p_mutation", "p_crossover", "p_constant"):
             need(0.0 <= getattr(self, name) <= 1.0, name, "must be a probability in [0, 1]")
-        need(math.isclose(self.p_mutation + self.p_crossover, 1.0), "p_mutation",
-             "p_mutation + p_crossover must be 1")  # fmt: skip
+        need(
+            math.isclose(self.p_mutation + self.p_crossover, 1.0),
+            "p_mutation",
+            "p_mutation + p_crossover must be 1",
+        )
         need(self.nm_min_error >= 0.0, "nm_min_error", "must be >= 0")
         need(self.parsimony >= 0.0, "parsimony", "must be >= 0")
         lo, hi = self.init_range
@@ -77,5 +102,5 @@ class GPSettings:
         unknown = set(data) - known
         if unknown:
             raise SettingError(f"unknown GP setting(s): {', '.join(sorted(unknown))}")
-        kw = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
+        kw: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in data.items()}
         return cls(**kw).validate()

@@ -26,7 +26,7 @@ from jetfdi.gp.primitives import ADD, DIV, MUL, POW, SUB
 from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Node, Tree, size, to_sympy
 
 
-class Unconvertible(ValueError):
+class UnconvertibleError(ValueError):
     """A sympy expression has no exact equivalent in the operator set."""
 
 
@@ -51,7 +51,7 @@ def param_symbols(n: int) -> tuple[sympy.Symbol, ...]:
 
 
 def _bin(op: int, a: Tree, b: Tree) -> Tree:
-    return ((OP, op),) + a + b
+    return ((OP, op), *a, *b)
 
 
 def _const(v: float) -> Tree:
@@ -65,9 +65,12 @@ def _fold(op: int, parts: list[Tree]) -> Tree:
     return out
 
 
-def from_sympy(expr: sympy.Expr, var_symbols: tuple[sympy.Symbol, ...],
-               par_symbols: tuple[sympy.Symbol, ...] = ()) -> Tree:  # fmt: skip
-    """Exact conversion back to a tree; raises Unconvertible."""
+def from_sympy(
+    expr: sympy.Expr,
+    var_symbols: tuple[sympy.Symbol, ...],
+    par_symbols: tuple[sympy.Symbol, ...] = (),
+) -> Tree:
+    """Exact conversion back to a tree; raises UnconvertibleError."""
     index = {s: i for i, s in enumerate(var_symbols)}
     pindex = {s: i for i, s in enumerate(par_symbols)}
 
@@ -79,10 +82,10 @@ def from_sympy(expr: sympy.Expr, var_symbols: tuple[sympy.Symbol, ...],
                 return ((VAR, index[e]),)
             if e in pindex:
                 return ((PARAM, pindex[e]),)
-            raise Unconvertible(f"unknown symbol {e}")
+            raise UnconvertibleError(f"unknown symbol {e}")
         if e.is_Number or e.is_NumberSymbol:
             if e.is_finite is False or e is sympy.nan or e.is_real is False:
-                raise Unconvertible(f"non-finite constant {e}")
+                raise UnconvertibleError(f"non-finite constant {e}")
             return _const(float(e))
         return None
 
@@ -93,7 +96,7 @@ def from_sympy(expr: sympy.Expr, var_symbols: tuple[sympy.Symbol, ...],
         if isinstance(e, sympy.Add):
             pos, neg = [], []
             for term in e.as_ordered_terms():
-                c, rest = term.as_coeff_Mul()
+                c, _ = term.as_coeff_Mul()
                 if c.is_Number and c < 0:
                     neg.append(convert(-term))
                 else:
@@ -130,23 +133,28 @@ def from_sympy(expr: sympy.Expr, var_symbols: tuple[sympy.Symbol, ...],
                 return _bin(POW, convert(b.args[0]), convert(x))
             if b.is_nonnegative:
                 return _bin(POW, convert(b), convert(x))
-            raise Unconvertible(f"power of a possibly negative base: {e}")
+            raise UnconvertibleError(f"power of a possibly negative base: {e}")
         if isinstance(e, sympy.Abs):
             return _bin(POW, convert(e.args[0]), _const(1.0))
-        raise Unconvertible(f"no operator for {type(e).__name__}: {e}")
+        raise UnconvertibleError(f"no operator for {type(e).__name__}: {e}")
 
     try:
         return convert(expr)
     except RecursionError as exc:  # pragma: no cover - bounded by max_nodes upstream
-        raise Unconvertible("expression too deep") from exc
+        raise UnconvertibleError("expression too deep") from exc
 
 
 def _has_symbolic_exponent(expr: sympy.Expr) -> bool:
     return any(not p.exp.is_Number for p in expr.atoms(sympy.Pow))
 
 
-def simplify(tree: Tree, n_vars: int, budget_s: float = 0.05, max_nodes: int = 40,
-             stats: SimplifyStats | None = None) -> Tree:  # fmt: skip
+def simplify(
+    tree: Tree,
+    n_vars: int,
+    budget_s: float = 0.05,
+    max_nodes: int = 40,
+    stats: SimplifyStats | None = None,
+) -> Tree:
     """The shortest exact equivalent found within the budget (the input if none)."""
     st = stats if stats is not None else SimplifyStats()
     st.calls += 1
@@ -166,7 +174,7 @@ def simplify(tree: Tree, n_vars: int, budget_s: float = 0.05, max_nodes: int = 4
                 continue
             try:
                 cand = from_sympy(e, syms)
-            except Unconvertible:
+            except UnconvertibleError:
                 st.unconvertible += 1
                 continue
             if size(cand) < size(best):
@@ -184,7 +192,14 @@ def simplify(tree: Tree, n_vars: int, budget_s: float = 0.05, max_nodes: int = 4
     return best
 
 
-__all__ = ["SimplifyStats", "Unconvertible", "from_sympy", "param_symbols", "simplify", "symbols"]
+__all__ = [
+    "SimplifyStats",
+    "UnconvertibleError",
+    "from_sympy",
+    "param_symbols",
+    "simplify",
+    "symbols",
+]
 
 
 def _node_is_param(n: Node) -> bool:  # used by fitting to keep params out of sympy

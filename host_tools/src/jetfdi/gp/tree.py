@@ -67,7 +67,7 @@ def random_tree(
     while pending:
         d = pending.pop()
         leaf_p = 0.0 if (full and d < max_depth) else (1.0 if d >= max_depth else 0.3)
-        if d > 0 and rng.random() < leaf_p or d >= max_depth:
+        if (d > 0 and rng.random() < leaf_p) or d >= max_depth:
             if rng.random() < p_const:
                 out.append((CONST, float(constants[int(rng.integers(len(constants)))])))
             else:
@@ -141,11 +141,17 @@ def to_infix(tree: Tree, names: Sequence[str], param_names: Sequence[str] | None
             if int(value) == POW:
                 even = b.lstrip("-").isdigit() and int(b) % 2 == 0
                 base = f"({a})" if pa < 9 else a
-                stack.append((f"{base if even else '|' + a + '|'}^{b if pb >= 9 else '(' + b + ')'}", 3))
+                stack.append(
+                    (f"{base if even else '|' + a + '|'}^{b if pb >= 9 else '(' + b + ')'}", 3)
+                )
                 continue
             right_strict = int(value) in (SUB, DIV)
             left = a if pa >= op.precedence else f"({a})"
-            right = b if (pb > op.precedence or (pb == op.precedence and not right_strict)) else f"({b})"
+            right = (
+                b
+                if (pb > op.precedence or (pb == op.precedence and not right_strict))
+                else f"({b})"
+            )
             stack.append((f"{left} {op.symbol} {right}", op.precedence))
     return stack[0][0]
 
@@ -163,7 +169,26 @@ def is_constant(tree: Tree) -> bool:
 
 
 __all__ = [
-    "CONST", "DIV", "MUL", "OP", "PARAM", "POW", "SUB", "VAR", "Node", "Tree",
-    "arity", "depth", "evaluate", "is_constant", "n_params", "random_tree",
-    "replace_subtree", "size", "subtree_end", "to_infix", "to_sympy", "variables",
-]  # fmt: skip
+    "CONST",
+    "DIV",
+    "MUL",
+    "OP",
+    "PARAM",
+    "POW",
+    "SUB",
+    "VAR",
+    "Node",
+    "Tree",
+    "arity",
+    "depth",
+    "evaluate",
+    "is_constant",
+    "n_params",
+    "random_tree",
+    "replace_subtree",
+    "size",
+    "subtree_end",
+    "to_infix",
+    "to_sympy",
+    "variables",
+]

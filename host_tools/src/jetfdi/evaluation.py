@@ -1,0 +1,611 @@
+"""Evaluation of detection bundles (thesis 3.2.1.3-3.2.1.6, 3.2.2.2-3.2.2.4).
+
+Two entry points:
+
+* ``evaluate_files``: the bundle on the user's snapshot files, each file one
+  sequence (flight order). Healthy rows give the modelling error; a file
+  with faulty rows is a faulty sequence whose onset is its first faulty row.
+* ``evaluate_simulated``: the thesis studies run on libengine in memory:
+  modelling error over 15 validation sets (100 take-off / 65 cruise flights;
+  constants re-fitted on 20 points of each, errors on the rest), the
+  training-point-count study (Fig. 3.10), and detection on 100-snapshot
+  sequences with the fault from snapshot 50, with and without sensor noise,
+  for the GP models and for an oracle (the simulator's healthy engine at the
+  measured operating point, same noise and window).
+
+Classification of a sequence (same rule for every detector): the statistic
+is the mean of the last ``window`` residuals; a faulty sequence is a true
+positive if the statistic exceeds the threshold at or after the onset
+(latency = first such snapshot - onset, in flights), a false negative
+otherwise; a healthy sequence is a false positive if it exceeds the
+threshold anywhere. Alarms before the onset of a faulty sequence are counted
+as ``early_alarms``.
+
+Metrics: accuracy (tp+tn)/all, precision tp/(tp+fp), negative predictive
+value tn/(tn+fn), TPR, FPR, TNR, FNR. The thesis's eq. 3.2.4 calls
+tn/(tn+fn) "precision": that is the negative predictive value; we report
+both under their standard names.
+
+Thresholds: the largest |statistic| over the 15 healthy validation sets of
+the same noise setting and window (the thesis's "maximum modelling error"),
+so a bundle trained on noise-free data is judged on noisy data with a
+threshold that knows the noise. The bundle's own threshold is reported too.
+
+Minimum detectable fault at an accuracy level: the smallest severity on the
+grid whose accuracy reaches the level, found by bisection; every severity
+uses the same operating points and noise (common random numbers), so
+accuracy grows with severity and bisection is sound.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from jetfdi.detection import VARIANTS, Regime, moving_mean
+from jetfdi.model import ExplicitModel
+from jetfdi.parallel import run_all
+from jetfdi.snapshots import EGT, FAULTS, SnapshotTable
+
+Array = npt.NDArray[np.float64]
+SEVERITY_GRID = (
+    0.1,
+    0.2,
+    0.3,
+    0.4,
+    0.5,
+    0.6,
+    0.8,
+    1.0,
+    1.25,
+    1.5,
+    2.0,
+    2.5,
+    3.0,
+    4.0,
+    5.0,
+    6.0,
+    7.0,
+    8.0,
+    9.0,
+    10.0,
+)
+COND_COLUMNS = ("H_m", "Mach", "Tamb_K")
+SENSORS = (
+    "Wf_kgps",
+    "N1_rpm",
+    "N2_rpm",
+    "T_lpc_K",
+    "P_lpc_Pa",
+    "T_hpc_K",
+    "P_hpc_Pa",
+    "T_hpt_K",
+    "P_hpt_Pa",
+    "T_lpt_K",
+    "P_lpt_Pa",
+)
+EGT_INDEX = SENSORS.index(EGT)
+
+
+# ---- detectors ---------------------------------------------------------------
+@dataclass(frozen=True)
+class GPDetector:
+    """The bundle's models of one phase and variant, with their regimes."""
+
+    name: str
+    regimes: tuple[Regime, ...]
+    models: tuple[ExplicitModel, ...]
+    bundle_thresholds: tuple[float, ...]
+
+    @classmethod
+    def from_bundle(cls, bundle: dict[str, Any], phase: str, variant: str) -> GPDetector | None:
+        es = [
+            e
+            for e in bundle["detection"]["models"]
+            if e["phase"] == phase and e["variant"] == variant
+        ]
+        if not es:
+            return None
+        return cls(
+            variant,
+            tuple(Regime.from_dict(e["regime"]) for e in es),
+            tuple(ExplicitModel.from_dict(e["model"]) for e in es),
+            tuple(float(e["threshold_K"]) for e in es),
+        )
+
+    def residual(self, cols: dict[str, Array]) -> Array:
+        """Measured EGT minus model EGT, row by row (each row's own regime)."""
+        n = len(cols[EGT])
+        r = np.full(n, np.nan)
+        for reg, m in zip(self.regimes, self.models, strict=True):
+            mask = (
+                np.ones(n, dtype=bool)
+                if reg.column is None
+                else ((cols[reg.column] >= reg.lo) & (cols[reg.column] < reg.hi))
+            )
+            if mask.any():
+                X = np.column_stack([cols[c][mask] for c in m.inputs])
+                r[mask] = cols[EGT][mask] - m.predict(X)
+        return r
+
+
+def columns_of(conds: Array, measured: Array) -> dict[str, Array]:
+    cols = {c: conds[:, i] for i, c in enumerate(COND_COLUMNS)}
+    cols.update({c: measured[:, i] for i, c in enumerate(SENSORS)})
+    return cols
+
+
+# ---- metrics -------------------------------------------------------------------
+@dataclass
+class Outcome:
+    """Classification of a set of sequences by one detector."""
+
+    tp: int = 0
+    fn: int = 0
+    fp: int = 0
+    tn: int = 0
+    early_alarms: int = 0
+    latencies: list[int] = field(default_factory=list)
+
+    def metrics(self) -> dict[str, Any]:
+        tp, fn, fp, tn = self.tp, self.fn, self.fp, self.tn
+
+        def ratio(a: int, b: int) -> float | None:
+            return a / b if b else None
+
+        lat = self.latencies
+        return {
+            "confusion": {"tp": tp, "fn": fn, "fp": fp, "tn": tn},
+            "accuracy": ratio(tp + tn, tp + tn + fp + fn),
+            "precision": ratio(tp, tp + fp),
+            "npv": ratio(tn, tn + fn),
+            "tpr": ratio(tp, tp + fn),
+            "fpr": ratio(fp, fp + tn),
+            "tnr": ratio(tn, tn + fp),
+            "fnr": ratio(fn, tp + fn),
+            "early_alarms": self.early_alarms,
+            "latency_mean": float(np.mean(lat)) if lat else None,
+            "latency_median": float(np.median(lat)) if lat else None,
+            "latency_max": int(max(lat)) if lat else None,
+        }
+
+
+def classify(
+    r: Array, threshold: float, window: int, onset: int | None
+) -> tuple[bool, int | None, bool]:
+    """(alarm at/after onset, latency, alarm before onset) for one sequence;
+    healthy sequences have onset None and 'alarm' means anywhere."""
+    stat = moving_mean(r, window)
+    # stat[j] covers rows j .. j+window-1: it belongs to row j+window-1
+    idx = np.nonzero(~(np.abs(stat) <= threshold))[0] + (window - 1)  # NaN counts as alarm
+    if onset is None:
+        return bool(idx.size), None, False
+    after = idx[idx >= onset]
+    early = bool((idx < onset).any())
+    if after.size:
+        return True, int(after[0] - onset), early
+    return False, None, early
+
+
+THRESHOLD_FLOOR_K = 1e-6  # a noise-free oracle's residual is 0 up to solver tolerance
+
+
+def threshold_from(residual_sets: Sequence[Array], window: int) -> float:
+    worst = max(float(np.max(np.abs(moving_mean(r, window)))) for r in residual_sets)
+    return max(worst, THRESHOLD_FLOOR_K)
+
+
+# ---- simulated studies ---------------------------------------------------------------
+@dataclass(frozen=True)
+class SimConfig:
+    phases: tuple[str, ...] = ("takeoff", "cruise")
+    noises: tuple[bool, ...] = (False, True)
+    sequences: int = 200  # healthy and faulty sequences per cell (large protocol)
+    thesis_faulty: int = 10  # thesis protocol: 10 faulty + 5 healthy = 15 sequences
+    thesis_healthy: int = 5
+    length: int = 100
+    onset: int = 50
+    levels: tuple[float, ...] = (0.70, 0.95)
+    windows: dict[bool, int] = field(default_factory=lambda: {False: 1, True: 10})
+    n_sets: int = 15
+    refit_rows: int = 20
+    set_size: dict[str, int] = field(default_factory=lambda: {"takeoff": 100, "cruise": 65})
+    training_counts: tuple[int, ...] = (3, 5, 8, 10, 15, 20, 30, 45)
+    grid: tuple[float, ...] = SEVERITY_GRID
+    seed: int = 1000
+    faults: tuple[str, ...] = FAULTS[1:]
+    oracle: bool = True
+    scheduler: str | None = None
+
+
+def _seed(*parts: int) -> int:
+    return int(np.random.SeedSequence(list(parts)).generate_state(1)[0])
+
+
+def _phase_index(phase: str) -> int:
+    return ("takeoff", "cruise").index(phase)
+
+
+def _sequences(
+    eng: Any,
+    phase: str,
+    n: int,
+    length: int,
+    noise: bool,
+    fault: str,
+    severity: float,
+    onset: int,
+    seed_parts: tuple[int, ...],
+) -> list[Any]:
+    out = []
+    for k in range(n):
+        s = _seed(*seed_parts, k)
+        if fault == "none":
+            out.append(eng.generate(phase, length, seed=s, noise=noise))
+        else:
+            out.append(
+                eng.generate(
+                    phase,
+                    length,
+                    seed=s,
+                    fault=fault,
+                    severity_pct=severity,
+                    noise=noise,
+                    onset=onset,
+                )
+            )
+    return out
+
+
+def _residuals(det: GPDetector | str, eng: Any, batch: Any) -> Array:
+    cols = columns_of(batch.conditions, batch.measured)
+    if isinstance(det, GPDetector):
+        return det.residual(cols)
+    # the oracle: the healthy engine at the measured operating point
+    cond = np.column_stack([batch.conditions, batch.measured[:, 0]])
+    healthy, status = eng.solve_many(cond)
+    r: Array = batch.measured[:, EGT_INDEX] - healthy[:, EGT_INDEX]
+    r[status != 0] = np.nan
+    return r
+
+
+def _detectors(bundle: dict[str, Any], phase: str, oracle: bool) -> list[GPDetector | str]:
+    dets: list[GPDetector | str] = []
+    for v in VARIANTS:
+        d = GPDetector.from_bundle(bundle, phase, v)
+        if d is not None:
+            dets.append(d)
+    if oracle:
+        dets.append("oracle")
+    return dets
+
+
+def _name(det: GPDetector | str) -> str:
+    return det.name if isinstance(det, GPDetector) else det
+
+
+def healthy_stage(
+    bundle: dict[str, Any], phase: str, noise: bool, cfg: SimConfig
+) -> dict[str, Any]:
+    """Validation sets (thresholds, modelling error, training count) and the
+    healthy sequences' outcomes, for one phase and noise setting."""
+    from jetfdi.engine import Engine
+
+    eng = Engine()
+    window = cfg.windows[noise]
+    size = cfg.set_size[phase]
+    pi = _phase_index(phase)
+    sets = [
+        eng.generate(phase, size, seed=_seed(cfg.seed, 1, pi, int(noise), k), noise=noise)
+        for k in range(cfg.n_sets)
+    ]
+    healthy = _sequences(
+        eng,
+        phase,
+        cfg.sequences,
+        cfg.length,
+        noise,
+        "none",
+        0.0,
+        cfg.onset,
+        (cfg.seed, 2, pi, int(noise)),
+    )
+    out: dict[str, Any] = {"window": window, "detectors": {}}
+    for det in _detectors(bundle, phase, cfg.oracle):
+        name = _name(det)
+        res_sets = [_residuals(det, eng, s) for s in sets]
+        thr = threshold_from(res_sets, window)
+        d: dict[str, Any] = {"threshold_K": thr}
+        allr = np.concatenate(res_sets)
+        d["validation"] = {
+            "max_abs_residual_K": float(np.nanmax(np.abs(allr))),
+            "rmse_K": float(np.sqrt(np.nanmean(allr**2))),
+        }
+        if isinstance(det, GPDetector):
+            d["bundle_threshold_K"] = max(det.bundle_thresholds)
+            d["thesis_protocol"] = _thesis_protocol(det, sets, cfg.refit_rows, cfg.seed)
+            if not noise:
+                d["training_count"] = _training_count(det, sets, cfg.training_counts, cfg.seed)
+        flags = [classify(_residuals(det, eng, h), thr, window, None)[0] for h in healthy]
+        d["healthy_alarms"] = flags
+        out["detectors"][name] = d
+    return out
+
+
+def _thesis_protocol(
+    det: GPDetector, sets: Sequence[Any], refit_rows: int, seed: int
+) -> dict[str, Any]:
+    """Constants re-fitted on the first 20 points of each set, errors on the rest
+    (single-regime models only: a regime split has too few points per set)."""
+    if len(det.models) != 1:
+        return {"skipped": "regime split: per-regime sets too small for the thesis refit"}
+    m = det.models[0]
+    rng = np.random.default_rng(seed)
+    rows = []
+    for s in sets:
+        cols = columns_of(s.conditions, s.measured)
+        X = np.column_stack([cols[c] for c in m.inputs])
+        y = cols[EGT]
+        fitted = m.refit(X[:refit_rows], y[:refit_rows], rng)
+        e = fitted.predict(X[refit_rows:]) - y[refit_rows:]
+        rows.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
+    return {"sets": rows, "max_error_K": max(r["max_error_K"] for r in rows)}
+
+
+def _training_count(
+    det: GPDetector, sets: Sequence[Any], counts: Sequence[int], seed: int
+) -> list[dict[str, Any]]:
+    if len(det.models) != 1:
+        return []
+    m = det.models[0]
+    rng = np.random.default_rng(seed)
+    out = []
+    for n in counts:
+        errs = []
+        for s in sets:
+            cols = columns_of(s.conditions, s.measured)
+            X = np.column_stack([cols[c] for c in m.inputs])
+            y = cols[EGT]
+            if n >= len(y):
+                continue
+            fitted = m.refit(X[:n], y[:n], rng, starts=3, iterations=1000)
+            errs.append(float(np.mean(np.abs(fitted.predict(X[n:]) - y[n:]))))
+        if errs:
+            out.append(
+                {
+                    "n": n,
+                    "mean_abs_error_K": float(np.mean(errs)),
+                    "max_mean_abs_error_K": float(np.max(errs)),
+                }
+            )
+    return out
+
+
+def fault_stage(
+    bundle: dict[str, Any],
+    phase: str,
+    noise: bool,
+    fault: str,
+    cfg: SimConfig,
+    thresholds: dict[str, float],
+    healthy_alarms: dict[str, list[bool]],
+) -> dict[str, Any]:
+    """Minimum detectable severity of one fault for every detector and level,
+    in the large and the thesis protocol."""
+    from jetfdi.engine import Engine
+
+    eng = Engine()
+    window = cfg.windows[noise]
+    pi, fi = _phase_index(phase), FAULTS.index(fault)
+    dets = _detectors(bundle, phase, cfg.oracle)
+    cache: dict[int, dict[str, list[tuple[bool, int | None, bool]]]] = {}
+
+    def at(level_index: int) -> dict[str, list[tuple[bool, int | None, bool]]]:
+        if level_index not in cache:
+            sev = cfg.grid[level_index]
+            seqs = _sequences(
+                eng,
+                phase,
+                cfg.sequences,
+                cfg.length,
+                noise,
+                fault,
+                sev,
+                cfg.onset,
+                (cfg.seed, 3, pi, int(noise), fi),
+            )
+            cache[level_index] = {
+                _name(d): [
+                    classify(_residuals(d, eng, s), thresholds[_name(d)], window, cfg.onset)
+                    for s in seqs
+                ]
+                for d in dets
+            }
+        return cache[level_index]
+
+    def outcome(name: str, level_index: int, n_faulty: int, n_healthy: int) -> Outcome:
+        o = Outcome()
+        for hit, lat, early in at(level_index)[name][:n_faulty]:
+            if hit:
+                o.tp += 1
+                o.latencies.append(int(lat or 0))
+            else:
+                o.fn += 1
+            o.early_alarms += int(early)
+        for alarm in healthy_alarms[name][:n_healthy]:
+            o.fp += int(alarm)
+            o.tn += int(not alarm)
+        return o
+
+    result: dict[str, Any] = {}
+    protocols = {
+        "large": (cfg.sequences, cfg.sequences),
+        "thesis": (cfg.thesis_faulty, cfg.thesis_healthy),
+    }
+    for d in dets:
+        name = _name(d)
+        result[name] = {}
+        for proto, (nf, nh) in protocols.items():
+            result[name][proto] = {}
+            for level in cfg.levels:
+
+                def acc(i: int, name: str = name, nf: int = nf, nh: int = nh) -> float:
+                    return outcome(name, i, nf, nh).metrics()["accuracy"] or 0.0
+
+                lo, hi = 0, len(cfg.grid) - 1
+                if acc(hi) < level:
+                    result[name][proto][f"{level:.2f}"] = {
+                        "min_detectable_pct": None,
+                        "note": f"not detectable up to {cfg.grid[hi]:g} %",
+                        **outcome(name, hi, nf, nh).metrics(),
+                    }
+                    continue
+                while lo < hi:  # smallest index with acc >= level
+                    mid = (lo + hi) // 2
+                    if acc(mid) >= level:
+                        hi = mid
+                    else:
+                        lo = mid + 1
+                result[name][proto][f"{level:.2f}"] = {
+                    "min_detectable_pct": cfg.grid[lo],
+                    **outcome(name, lo, nf, nh).metrics(),
+                }
+    return result
+
+
+def evaluate_simulated(bundle: dict[str, Any], cfg: SimConfig) -> dict[str, Any]:
+    phases = [p for p in cfg.phases if any(e["phase"] == p for e in bundle["detection"]["models"])]
+    stage1 = run_all(
+        healthy_stage,
+        [(bundle, p, n, cfg) for p in phases for n in cfg.noises],
+        cfg.scheduler,
+        label="validation",
+    )
+    keyed = {
+        (p, n): r
+        for (p, n), r in zip([(p, n) for p in phases for n in cfg.noises], stage1, strict=True)
+    }
+    tasks = []
+    for (p, n), r in keyed.items():
+        thr = {k: v["threshold_K"] for k, v in r["detectors"].items()}
+        alarms = {k: v["healthy_alarms"] for k, v in r["detectors"].items()}
+        for f in cfg.faults:
+            tasks.append((bundle, p, n, f, cfg, thr, alarms))
+    stage2 = run_all(fault_stage, tasks, cfg.scheduler, label="fault sequences")
+    report: dict[str, Any] = {"config": _config_dict(cfg), "phases": {}}
+    for (bundle_, p, n, f, *_), res in zip(tasks, stage2, strict=True):
+        del bundle_
+        noise_key = "noise_default" if n else "noise_none"
+        ph = report["phases"].setdefault(p, {})
+        cell = ph.setdefault(
+            noise_key, {"window": keyed[(p, n)]["window"], "detectors": {}, "faults": {}}
+        )
+        if not cell["detectors"]:
+            for name, d in keyed[(p, n)]["detectors"].items():
+                d = dict(d)
+                flags = d.pop("healthy_alarms")
+                d["healthy_false_alarm_rate"] = sum(flags) / len(flags) if flags else None
+                cell["detectors"][name] = d
+        cell["faults"][f] = res
+    for ph in report["phases"].values():
+        for cell in ph.values():
+            cell["oracle_ratio"] = _oracle_ratio(cell)
+    return report
+
+
+def _oracle_ratio(cell: dict[str, Any]) -> dict[str, Any]:
+    """Our minimum detectable fault / the oracle's, per detector, fault and level."""
+    out: dict[str, Any] = {}
+    for f, res in cell["faults"].items():
+        if "oracle" not in res:
+            continue
+        for name, protos in res.items():
+            if name == "oracle":
+                continue
+            for level, r in protos["large"].items():
+                ours = r["min_detectable_pct"]
+                ref = res["oracle"]["large"][level]["min_detectable_pct"]
+                ratio = ours / ref if ours is not None and ref else None
+                out.setdefault(name, {}).setdefault(level, {})[f] = ratio
+    return out
+
+
+def _config_dict(cfg: SimConfig) -> dict[str, Any]:
+    d = {k: getattr(cfg, k) for k in cfg.__dataclass_fields__ if k not in ("scheduler",)}
+    d["windows"] = {("noise_default" if k else "noise_none"): v for k, v in cfg.windows.items()}
+    d["noises"] = ["noise_default" if n else "noise_none" for n in cfg.noises]
+    return d
+
+
+# ---- user files ----------------------------------------------------------------------
+def evaluate_files(
+    bundle: dict[str, Any], tables: Sequence[tuple[str, SnapshotTable]], window: int | None = None
+) -> dict[str, Any]:
+    """Each (name, table) is one sequence; thresholds are the bundle's."""
+    out: dict[str, Any] = {"sequences": len(tables), "detectors": {}}
+    for e_phase in sorted({e["phase"] for e in bundle["detection"]["models"]}):
+        for variant in VARIANTS:
+            det = GPDetector.from_bundle(bundle, e_phase, variant)
+            if det is None:
+                continue
+            w = window or int(
+                next(
+                    e["window"]
+                    for e in bundle["detection"]["models"]
+                    if e["phase"] == e_phase and e["variant"] == variant
+                )
+            )
+            thr = max(det.bundle_thresholds)
+            o = Outcome()
+            healthy_r: list[Array] = []
+            per_file = []
+            for name, t in tables:
+                t = t.of_phase(e_phase)
+                if len(t) == 0:
+                    continue
+                r = det.residual(t.columns | {EGT: t.columns[EGT]})
+                faulty = t.fault != "none"
+                onset = int(np.argmax(faulty)) if faulty.any() else None
+                healthy_r.append(r[:onset] if onset is not None else r)
+                hit, lat, early = classify(r, thr, w, onset)
+                if onset is None:
+                    o.fp += int(hit)
+                    o.tn += int(not hit)
+                elif hit:
+                    o.tp += 1
+                    o.latencies.append(int(lat or 0))
+                else:
+                    o.fn += 1
+                o.early_alarms += int(early)
+                per_file.append(
+                    {
+                        "file": name,
+                        "rows": len(t),
+                        "faulty": onset is not None,
+                        "onset_row": onset,
+                        "alarm": hit,
+                        "latency": lat,
+                    }
+                )
+            if not per_file:
+                continue
+            hr = np.concatenate(healthy_r) if healthy_r else np.array([])
+            out["detectors"][f"{e_phase}.{variant}"] = {
+                "threshold_K": thr,
+                "window": w,
+                "healthy_rows": int(hr.size),
+                "max_abs_residual_K": float(np.nanmax(np.abs(hr))) if hr.size else None,
+                "rmse_K": float(np.sqrt(np.nanmean(hr**2))) if hr.size else None,
+                **o.metrics(),
+                "files": per_file,
+            }
+    return out
+
+
+def nan_to_none(x: float) -> float | None:
+    return None if not math.isfinite(x) else x

@@ -1,0 +1,248 @@
+"""GP engine: operators and their protected semantics, trees, simplification,
+Nelder-Mead, parameter fitting, formula recovery and determinism."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sympy
+from jetfdi.gp import fitting
+from jetfdi.gp.nelder_mead import nelder_mead
+from jetfdi.gp.primitives import OP_INDEX, OPERATORS, check_operators
+from jetfdi.gp.program import Program
+from jetfdi.gp.regressor import GPRegressor
+from jetfdi.gp.settings import GPSettings, SettingError
+from jetfdi.gp.simplify import SimplifyStats, from_sympy, simplify, symbols
+from jetfdi.gp.tree import (
+    CONST,
+    OP,
+    VAR,
+    depth,
+    evaluate,
+    random_tree,
+    replace_subtree,
+    subtree_end,
+    to_infix,
+    to_sympy,
+)
+
+OPS = OP_INDEX
+
+
+def v(i: int) -> tuple[int, float]:
+    return (VAR, i)
+
+
+def c(x: float) -> tuple[int, float]:
+    return (CONST, x)
+
+
+def op(s: str) -> tuple[int, float]:
+    return (OP, OPS[s])
+
+
+# ---- operators ---------------------------------------------------------------
+def test_operator_semantics_agree_on_zero_and_negatives() -> None:
+    check_operators()  # raises on any disagreement
+
+
+@pytest.mark.parametrize(
+    ("sym", "a", "b", "expected"),
+    [
+        ("/", 1.0, 0.0, math.inf),  # IEEE, never a silent fallback value
+        ("^", -2.0, 3.0, 8.0),  # |a|^b: real for a negative base
+        ("^", -2.0, 0.5, math.sqrt(2.0)),
+        ("^", 0.0, -1.0, math.inf),
+        ("^", 3.0, 2.0, 9.0),
+    ],
+)
+def test_protected_values(sym: str, a: float, b: float, expected: float) -> None:
+    with np.errstate(all="ignore"):
+        got = float(OPERATORS[OPS[sym]].numpy(np.float64(a), np.float64(b)))
+    assert got == pytest.approx(expected) if math.isfinite(expected) else got == expected
+
+
+def test_nan_division_makes_an_individual_invalid() -> None:
+    # x0 / (x1 - x1) is 0/0 or x/0 everywhere: the fit must report inf MSE, not a number
+    t = (op("/"), v(0), op("-"), v(1), v(1))
+    p = fitting.parameterise(t, 2)  # only the linear scaling: the structure stays as it is
+    X = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    r = fitting.fit(p, X, np.array([1.0, 2.0, 3.0]), np.random.default_rng(0), 2, 50, 0.0, (-1, 1))
+    assert math.isinf(r.mse) and r.fitness == 0.0
+
+
+# ---- trees -------------------------------------------------------------------
+def test_subtrees_and_evaluation() -> None:
+    t = (op("+"), v(0), op("*"), c(2.0), op("^"), v(1), c(3.0))  # x0 + 2 |x1|^3
+    assert subtree_end(t, 0) == len(t)
+    assert subtree_end(t, 2) == len(t)
+    assert subtree_end(t, 4) == len(t)
+    assert subtree_end(t, 1) == 2
+    assert depth(t) == 3
+    X = np.array([[1.0, 2.0], [-2.0, 3.0]])
+    assert list(evaluate(t, X)) == [17.0, 56.0]
+    assert to_infix(t, ["x", "y"]) == "x + 2 * |y|^3"
+    x, y = sympy.symbols("x y", real=True)
+    assert sympy.simplify(to_sympy(t, (x, y)) - (x + 2 * sympy.Abs(y) ** 3)) == 0
+    swapped = replace_subtree(t, 2, (v(1),))
+    assert swapped == (op("+"), v(0), v(1))
+
+
+def test_random_trees_are_complete_and_bounded() -> None:
+    rng = np.random.default_rng(3)
+    for i in range(300):
+        t = random_tree(rng, 4, 4, bool(i % 2), 0.2, (1.0, 2.0))
+        assert subtree_end(t, 0) == len(t)
+        assert depth(t) <= 4
+
+
+def test_partial_evaluation_equals_interpreter() -> None:
+    rng = np.random.default_rng(5)
+    X = rng.uniform(0, 1, (3, 25))
+    for _ in range(200):
+        t = random_tree(rng, 3, 4, False, 0.3, (1.0, 2.0, 0.5))
+        p = fitting.parameterise(t, 5)
+        theta = rng.uniform(0.5, 2.0, p.n_inner)
+        with np.errstate(all="ignore"):
+            a = evaluate(fitting.inner_tree(p), X, theta)
+            b = Program(fitting.inner_tree(p), X)(theta)
+        assert np.array_equal(np.isfinite(a), np.isfinite(b))
+        m = np.isfinite(a)
+        assert np.array_equal(a[m], b[m])
+
+
+# ---- simplification ----------------------------------------------------------------
+def test_simplification_is_exact_and_shorter() -> None:
+    rng = np.random.default_rng(0)
+    X = rng.uniform(-1.5, 2.0, (4, 40))
+    stats = SimplifyStats()
+    for i in range(400):
+        t = random_tree(rng, 4, int(rng.integers(2, 6)), bool(i % 2), 0.25, (1.0, 2.0, 3.0, 0.5))
+        s = simplify(t, 4, stats=stats)
+        assert len(s) <= len(t)
+        with np.errstate(all="ignore"):
+            a, b = evaluate(t, X), evaluate(s, X)
+        assert np.array_equal(np.isfinite(a), np.isfinite(b))
+        m = np.isfinite(a)
+        np.testing.assert_allclose(b[m], a[m], rtol=1e-8, atol=1e-8)
+    assert stats.shortened > 50
+
+
+def test_simplify_collects_terms() -> None:
+    t = (op("+"), v(0), op("+"), v(0), op("-"), v(1), v(1))  # x0 + (x0 + (x1 - x1))
+    s = simplify(t, 2)
+    assert to_infix(s, ["a", "b"]) == "2 * a"
+
+
+def test_odd_powers_keep_their_sign() -> None:
+    x = symbols(1)
+    t = from_sympy(x[0] ** 3, x)  # sympy's x**3 is x * |x|^2, not |x|^3
+    X = np.array([[-2.0, 2.0]])
+    assert list(evaluate(t, X)) == [-8.0, 8.0]
+
+
+def test_simplify_skips_large_trees() -> None:
+    t = (op("+"),) * 30 + (v(0),) * 31
+    stats = SimplifyStats()
+    assert simplify(t, 1, max_nodes=20, stats=stats) is t
+    assert stats.skipped_large == 1
+
+
+# ---- Nelder-Mead and fitting ---------------------------------------------------------
+def test_nelder_mead_rosenbrock() -> None:
+    def rosen(x: np.ndarray) -> float:
+        return float(100.0 * (x[1] - x[0] ** 2) ** 2 + (1 - x[0]) ** 2)
+
+    r = nelder_mead(rosen, np.array([-1.2, 1.0]), 5000)
+    np.testing.assert_allclose(r.x, [1.0, 1.0], atol=1e-4)
+
+
+def test_nelder_mead_stops_at_min_error_and_budget() -> None:
+    def quad(x: np.ndarray) -> float:
+        return float(np.sum((x - 3.0) ** 2))
+
+    r = nelder_mead(quad, np.zeros(3), 10_000, f_stop=0.02)
+    assert r.fun <= 0.02 and r.iterations < 10_000
+    r2 = nelder_mead(quad, np.zeros(3), 5)
+    assert r2.iterations == 5
+
+
+def test_fit_recovers_known_constants() -> None:
+    # y = 4 + 7 * x0 / (x1 + 2.5): the structure x0 / (x1 + c) with c evolved as 1
+    rng = np.random.default_rng(1)
+    X = rng.uniform(0, 1, (2, 30))
+    y = 4.0 + 7.0 * X[0] / (X[1] + 2.5)
+    t = (op("/"), v(0), op("+"), v(1), c(1.0))
+    p = fitting.parameterise(t, 3)
+    r = fitting.fit(p, X, y, np.random.default_rng(0), 3, 2000, 0.0, (-10, 10))
+    assert r.mse < 1e-16
+    assert r.params[0] == pytest.approx(2.5, rel=1e-6)
+    assert r.params[1:] == pytest.approx((4.0, 7.0), rel=1e-6)
+
+
+# ---- the regressor ----------------------------------------------------------------
+def _truth(X: np.ndarray) -> np.ndarray:
+    return 800.0 + 50.0 * X[:, 0] * X[:, 1] + 10.0 * X[:, 2] ** 2
+
+
+def _known_problem() -> tuple[np.ndarray, np.ndarray]:
+    # rows at exactly 0 and 1 make the min-max normalisation the identity, so
+    # the formula to find is the one that made the samples
+    rng = np.random.default_rng(2)
+    X = np.vstack([np.zeros(3), np.ones(3), rng.uniform(0.0, 1.0, (18, 3))])
+    return X, _truth(X)
+
+
+def test_regressor_recovers_a_formula_from_its_samples() -> None:
+    X, y = _known_problem()
+    g = GPRegressor(GPSettings(generations=20), seed=1).fit(X, y, ["a", "b", "c"])
+    assert g.best_.mse < 1e-6, g.formula()
+    Xt = np.random.default_rng(9).uniform(0.0, 1.0, (200, 3))
+    yt = _truth(Xt)
+    pred = evaluate(g.best_.model, g.normalise(Xt).T, g.best_.params)
+    assert np.max(np.abs(pred - yt)) < 1e-3, g.formula()
+
+
+def test_regressor_is_deterministic() -> None:
+    X, y = _known_problem()
+    s = GPSettings(generations=3, population=10, newborns=20)
+    a = GPRegressor(s, seed=7).fit(X, y, ["a", "b", "c"])
+    b = GPRegressor(s, seed=7).fit(X, y, ["a", "b", "c"])
+    assert a.best_.model == b.best_.model and a.best_.params == b.best_.params
+    c2 = GPRegressor(s, seed=8).fit(X, y, ["a", "b", "c"])
+    assert c2.history_ != a.history_ or c2.best_.params != a.best_.params
+
+
+@pytest.mark.parametrize(
+    ("kw", "name"),
+    [
+        ({"population": 0}, "population"),
+        ({"p_mutation": 0.5}, "p_mutation"),
+        ({"max_params": 1}, "max_params"),
+        ({"init_range": (5.0, -5.0)}, "init_range"),
+        ({"elites": 99}, "elites"),
+    ],
+)
+def test_bad_settings_name_the_setting(kw: dict[str, object], name: str) -> None:
+    with pytest.raises(SettingError, match=name):
+        GPSettings(**kw).validate()  # type: ignore[arg-type]
+
+
+def test_thesis_defaults() -> None:
+    s = GPSettings()
+    assert (
+        s.population,
+        s.newborns,
+        s.p_mutation,
+        s.p_crossover,
+        s.generations,
+        s.elites,
+    ) == (30, 60, 0.7, 0.3, 50, 3)
+    assert (s.max_params, s.nm_iterations, s.nm_min_error, s.init_range) == (
+        5,
+        150,
+        0.02,
+        (-1000.0, 1000.0),
+    )

@@ -1,0 +1,236 @@
+"""jetfdi train / retune / evaluate end to end with tiny GP budgets."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from jetfdi import bundle
+from jetfdi.cli import main
+
+Run = Callable[..., subprocess.CompletedProcess[str]]
+TINY = [
+    "--set",
+    "generations=2",
+    "--set",
+    "population=8",
+    "--set",
+    "newborns=8",
+    "--set",
+    "finetune_starts=2",
+    "--set",
+    "finetune_iterations=200",
+    "--restarts",
+    "1",
+    "--scheduler",
+    "serial",
+]
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory: pytest.TempPathFactory, engine_sim: Run) -> Path:
+    d = tmp_path_factory.mktemp("data")
+    out = engine_sim(
+        "generate", "--phase", "takeoff", "--n", "170", "--seed", "3", "--noise", "none"
+    )
+    assert out.returncode == 0
+    (d / "to.csv").write_text(out.stdout)
+    faulty = engine_sim(
+        "generate",
+        "--phase",
+        "takeoff",
+        "--n",
+        "60",
+        "--seed",
+        "4",
+        "--noise",
+        "none",
+        "--fault",
+        "HT_eff",
+        "--severity",
+        "3",
+        "--onset",
+        "30",
+    )
+    (d / "faulty.csv").write_text(faulty.stdout)
+    return d
+
+
+def test_train_writes_a_valid_deterministic_bundle(data: Path, tmp_path: Path) -> None:
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    assert main(["train", "--data", str(data / "to.csv"), "--out", str(a), *TINY]) == 0
+    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+    assert a.read_bytes() == b.read_bytes()  # same data + seed: same bytes
+    doc = bundle.load(a)
+    assert doc["schema"] == 1
+    ids = [m["id"] for m in doc["detection"]["models"]]
+    assert ids == ["takeoff.external.all", "takeoff.internal.all"]
+    for m in doc["detection"]["models"]:
+        assert m["threshold_K"] > 0
+        assert m["calibration"]["rows"] == 113  # 170 - 20 train - 37 selection
+        assert len(m["calibration"]["thesis_protocol"]["sets"]) == 1  # one full set of 100
+    assert doc["training"]["settings"]["generations"] == 2
+    assert "timestamp" not in a.read_text()
+
+
+def test_train_rejects_bad_input_without_writing(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bad = tmp_path / "bad.csv"
+    lines = (data / "to.csv").read_text().splitlines()
+    lines[5] = lines[5].replace("takeoff", "taxi", 1)
+    bad.write_text("\n".join(lines) + "\n")
+    out = tmp_path / "never.json"
+    assert main(["train", "--data", str(bad), "--out", str(out), *TINY]) == 1
+    err = capsys.readouterr().err
+    assert f"{bad}:6:phase" in err
+    assert not out.exists()
+    assert (
+        main(
+            [
+                "train",
+                "--data",
+                str(data / "to.csv"),
+                "--out",
+                str(out),
+                *TINY,
+                "--set",
+                "p_mutation=2",
+            ]
+        )
+        == 1
+    )
+    assert "p_mutation" in capsys.readouterr().err
+    assert not out.exists()
+    # too little data for training + calibration: named phase and counts
+    small = tmp_path / "small.csv"
+    clean = (data / "to.csv").read_text().splitlines()
+    small.write_text("\n".join(clean[:25]) + "\n")
+    assert main(["train", "--data", str(small), "--out", str(out), *TINY]) == 1
+    assert "takeoff regime all: 24 healthy snapshots" in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_retune_keeps_structures_and_reports_moves(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    b = tmp_path / "b.json"
+    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+    before = bundle.load(b)
+    capsys.readouterr()
+    out = tmp_path / "retuned.json"
+    assert (
+        main(
+            [
+                "retune",
+                "--bundle",
+                str(b),
+                "--data",
+                str(data / "to.csv"),
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    text = capsys.readouterr().out
+    assert "largest relative constant change" in text
+    after = bundle.load(out)
+    for m0, m1 in zip(before["detection"]["models"], after["detection"]["models"], strict=True):
+        assert m0["model"]["prefix"] == m1["model"]["prefix"]  # structure kept
+        assert m1["retuned"][0]["constants"].keys() == m0["model"]["constants"].keys()
+
+
+def test_evaluate_files(data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    b = tmp_path / "b.json"
+    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+    capsys.readouterr()
+    assert (
+        main(
+            [
+                "evaluate",
+                "--bundle",
+                str(b),
+                "--data",
+                str(data / "to.csv"),
+                str(data / "faulty.csv"),
+                "--json",
+            ]
+        )
+        == 0
+    )
+    rep = json.loads(capsys.readouterr().out)
+    d = rep["files"]["detectors"]["takeoff.internal"]
+    assert d["confusion"]["tp"] + d["confusion"]["fn"] == 1  # the faulty file
+    assert d["confusion"]["fp"] + d["confusion"]["tn"] == 1  # the healthy file
+    assert d["confusion"]["tp"] == 1  # a 3 % HPT efficiency loss is found
+    assert d["files"][1]["onset_row"] == 30
+
+
+def test_evaluate_simulated_small(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    b = tmp_path / "b.json"
+    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+    capsys.readouterr()
+    assert (
+        main(
+            [
+                "evaluate",
+                "--bundle",
+                str(b),
+                "--simulate",
+                "--phase",
+                "takeoff",
+                "--fault",
+                "HT_eff",
+                "--noise",
+                "none",
+                "--sequences",
+                "6",
+                "--scheduler",
+                "serial",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    rep = json.loads(capsys.readouterr().out)["simulated"]
+    cell = rep["phases"]["takeoff"]["noise_none"]
+    res = cell["faults"]["HT_eff"]
+    for det in ("internal", "external", "oracle"):
+        r = res[det]["large"]["0.70"]
+        assert r["min_detectable_pct"] is not None
+        c = r["confusion"]
+        assert c["tp"] + c["fn"] == 6 and c["fp"] + c["tn"] == 6
+        assert r["accuracy"] >= 0.70
+    # the noise-free oracle sees any fault at all
+    assert res["oracle"]["large"]["0.70"]["min_detectable_pct"] == 0.1
+    assert len(cell["detectors"]["internal"]["thesis_protocol"]["sets"]) == 15
+
+
+def test_parallel_training_equals_serial(data: Path, tmp_path: Path) -> None:
+    """A local Dask cluster (two worker processes) gives the same bundle bytes."""
+    serial, par = tmp_path / "serial.json", tmp_path / "dask.json"
+    base = [a for a in TINY if a not in ("--scheduler", "serial")]
+    base[base.index("--restarts") + 1] = "2"
+    assert (
+        main(
+            [
+                "train",
+                "--data",
+                str(data / "to.csv"),
+                "--out",
+                str(serial),
+                *base,
+                "--scheduler",
+                "serial",
+            ]
+        )
+        == 0
+    )
+    assert main(["train", "--data", str(data / "to.csv"), "--out", str(par), *base]) == 0
+    assert serial.read_bytes() == par.read_bytes()
