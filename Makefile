@@ -135,7 +135,7 @@ bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine
 # the thesis studies (modelling error, confusion matrices, minimum detectable
 # faults with and without noise, the oracle) and the figures.
 DEMO      := $(BUILD)/demo
-DEMO_JOBS ?= --restarts 1
+DEMO_JOBS ?= --restarts 2
 demo: all
 	@mkdir -p $(DEMO)
 	$(ENGINE_SIM) design > $(DEMO)/design.csv
@@ -143,7 +143,7 @@ demo: all
 	$(ENGINE_SIM) generate --phase cruise --n 2400 --seed 2 --noise none > $(DEMO)/cruise.csv
 	$(ENGINE_SIM) signatures --phase takeoff --severity 2 > $(DEMO)/signatures_takeoff.csv
 	$(VENV)/bin/jetfdi train --data $(DEMO)/takeoff.csv $(DEMO)/cruise.csv --out $(DEMO)/bundle.json \
-	  --regimes cruise=H_m:6000,9000,11500 $(DEMO_JOBS)
+	  $(DEMO_JOBS)
 	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle.json --simulate --sequences 200 \
 	  --out $(DEMO)/evaluation.json --plots $(DEMO)/plots
 	@echo "demo outputs in $(DEMO)/ (bundle.json, evaluation.json, plots/)"

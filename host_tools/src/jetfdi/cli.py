@@ -128,11 +128,7 @@ def _cmd_retune(args: argparse.Namespace) -> int:
         old = ExplicitModel.from_dict(e["model"])
         idx = np.arange(len(rows))
         fit_rows, cal_rows = rows.select(idx < n_train), rows.select(idx >= n_train)
-        new = old.refit(
-            fit_rows.matrix(old.inputs),
-            fit_rows.columns[EGT],
-            np.random.default_rng(int(tr["seed"])),
-        )
+        new = old.refit(fit_rows.matrix(old.inputs), fit_rows.columns[EGT])
         cal = detection.calibrate(
             new,
             cal_rows.matrix(new.inputs),
@@ -142,7 +138,6 @@ def _cmd_retune(args: argparse.Namespace) -> int:
             detection.THESIS_SET_SIZE.get(e["phase"], 100),
             15,
             20,
-            int(tr["seed"]),
         )
         moved = {
             f"p{k}": {"old": a, "new": c, "relative_change": (c - a) / abs(a) if a else None}

@@ -18,7 +18,8 @@ the threshold on its residual.
   the model as deployed), times ``threshold_margin``.
 * The thesis protocol (3.2.1.3: constants re-fitted on 20 points of each
   validation set, errors on the rest) is reported beside it, for comparison
-  with Tables 3.4/3.5/3.10/3.11.
+  with Tables 3.4/3.5/3.10/3.11; the 20 points are chosen by the same
+  spread rule as the training snapshots.
 """
 
 from __future__ import annotations
@@ -46,7 +47,12 @@ VARIANTS: dict[str, tuple[str, ...]] = {
     "external": EXTERNAL,
     "internal": (*EXTERNAL, "N1_rpm", "N2_rpm", "P_hpc_Pa"),
 }
-DEFAULT_REGIMES: dict[str, str] = {"takeoff": "none", "cruise": "none"}
+# Cruise spans 3-14 km: one formula cannot cover it (measured: a single
+# external-input model misses by 70 K); 1.5 km altitude bands can (thesis 3.1.1).
+DEFAULT_REGIMES: dict[str, str] = {
+    "takeoff": "none",
+    "cruise": "H_m:4500,6000,7500,9000,10500,12000",
+}
 
 
 class TrainingError(ValueError):
@@ -197,7 +203,6 @@ def calibrate(
     set_size: int,
     n_sets: int,
     refit_rows: int,
-    seed: int,
 ) -> dict[str, Any]:
     """Threshold from the deployed model's residuals, plus the thesis protocol."""
     r = y - model.predict(X)
@@ -216,12 +221,13 @@ def calibrate(
     }
     out["threshold_K"] = out["max_abs_statistic_K"] * margin
     sets = []
-    rng = np.random.default_rng(seed)
     for k in range(min(n_sets, len(y) // set_size)):
         sl = slice(k * set_size, (k + 1) * set_size)
         Xs, ys = X[sl], y[sl]
-        m = model.refit(Xs[:refit_rows], ys[:refit_rows], rng)
-        e = m.predict(Xs[refit_rows:]) - ys[refit_rows:]
+        fit = np.zeros(len(ys), dtype=bool)
+        fit[spread_rows(Xs, refit_rows)] = True  # chosen as training chooses
+        m = model.refit(Xs[fit], ys[fit])
+        e = m.predict(Xs[~fit]) - ys[~fit]
         sets.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
     out["thesis_protocol"] = {
         "set_size": set_size,
@@ -319,7 +325,6 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> list[dict[str, Any]]:
             size,
             cfg.n_sets,
             cfg.refit_rows,
-            seed=int(best_run["seed"]) % (2**32),
         )
         entries.append(
             {

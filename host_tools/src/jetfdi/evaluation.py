@@ -26,10 +26,15 @@ value tn/(tn+fn), TPR, FPR, TNR, FNR. The thesis's eq. 3.2.4 calls
 tn/(tn+fn) "precision": that is the negative predictive value; we report
 both under their standard names.
 
-Thresholds: the largest |statistic| over the 15 healthy validation sets of
-the same noise setting and window (the thesis's "maximum modelling error"),
-so a bundle trained on noise-free data is judged on noisy data with a
-threshold that knows the noise. The bundle's own threshold is reported too.
+Thresholds: the largest |statistic| over healthy validation sets of the same
+noise setting and window (the thesis's "maximum modelling error"), so a
+bundle trained on noise-free data is judged on noisy data with a threshold
+that knows the noise. Without noise, 15 sets as in the thesis. With noise the
+maximum of 15 sets is itself random: it can land anywhere from about the
+80th to the 99th percentile of a healthy sequence's maximum (one draw gave a
+19 % false-alarm rate per sequence), so 100 sets are used, for an expected
+false-alarm rate near 1 % per 100-flight sequence. The bundle's own
+threshold is reported too.
 
 Minimum detectable fault at an accuracy level: the smallest severity on the
 grid whose accuracy reaches the level, found by bisection; every severity
@@ -47,7 +52,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.detection import VARIANTS, Regime, moving_mean
+from jetfdi.detection import VARIANTS, Regime, moving_mean, spread_rows
 from jetfdi.model import ExplicitModel
 from jetfdi.parallel import run_all
 from jetfdi.snapshots import EGT, FAULTS, SnapshotTable
@@ -212,7 +217,8 @@ class SimConfig:
     onset: int = 50
     levels: tuple[float, ...] = (0.70, 0.95)
     windows: dict[bool, int] = field(default_factory=lambda: {False: 1, True: 10})
-    n_sets: int = 15
+    n_sets: int = 15  # validation sets without noise (thesis)
+    n_sets_noisy: int = 100  # with noise: see "Thresholds" above
     refit_rows: int = 20
     set_size: dict[str, int] = field(default_factory=lambda: {"takeoff": 100, "cruise": 65})
     training_counts: tuple[int, ...] = (3, 5, 8, 10, 15, 20, 30, 45)
@@ -300,9 +306,10 @@ def healthy_stage(
     window = cfg.windows[noise]
     size = cfg.set_size[phase]
     pi = _phase_index(phase)
+    n_sets = cfg.n_sets_noisy if noise else cfg.n_sets
     sets = [
         eng.generate(phase, size, seed=_seed(cfg.seed, 1, pi, int(noise), k), noise=noise)
-        for k in range(cfg.n_sets)
+        for k in range(n_sets)
     ]
     healthy = _sequences(
         eng,
@@ -328,42 +335,40 @@ def healthy_stage(
         }
         if isinstance(det, GPDetector):
             d["bundle_threshold_K"] = max(det.bundle_thresholds)
-            d["thesis_protocol"] = _thesis_protocol(det, sets, cfg.refit_rows, cfg.seed)
+            d["thesis_protocol"] = _thesis_protocol(det, sets[: cfg.n_sets], cfg.refit_rows)
             if not noise:
-                d["training_count"] = _training_count(det, sets, cfg.training_counts, cfg.seed)
+                d["training_count"] = _training_count(det, sets, cfg.training_counts)
         flags = [classify(_residuals(det, eng, h), thr, window, None)[0] for h in healthy]
         d["healthy_alarms"] = flags
         out["detectors"][name] = d
     return out
 
 
-def _thesis_protocol(
-    det: GPDetector, sets: Sequence[Any], refit_rows: int, seed: int
-) -> dict[str, Any]:
-    """Constants re-fitted on the first 20 points of each set, errors on the rest
+def _thesis_protocol(det: GPDetector, sets: Sequence[Any], refit_rows: int) -> dict[str, Any]:
+    """Constants re-fitted on 20 spread points of each set, errors on the rest
     (single-regime models only: a regime split has too few points per set)."""
     if len(det.models) != 1:
         return {"skipped": "regime split: per-regime sets too small for the thesis refit"}
     m = det.models[0]
-    rng = np.random.default_rng(seed)
     rows = []
     for s in sets:
         cols = columns_of(s.conditions, s.measured)
         X = np.column_stack([cols[c] for c in m.inputs])
         y = cols[EGT]
-        fitted = m.refit(X[:refit_rows], y[:refit_rows], rng)
-        e = fitted.predict(X[refit_rows:]) - y[refit_rows:]
+        fit = np.zeros(len(y), dtype=bool)
+        fit[spread_rows(X, refit_rows)] = True
+        fitted = m.refit(X[fit], y[fit])
+        e = fitted.predict(X[~fit]) - y[~fit]
         rows.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
     return {"sets": rows, "max_error_K": max(r["max_error_K"] for r in rows)}
 
 
 def _training_count(
-    det: GPDetector, sets: Sequence[Any], counts: Sequence[int], seed: int
+    det: GPDetector, sets: Sequence[Any], counts: Sequence[int]
 ) -> list[dict[str, Any]]:
     if len(det.models) != 1:
         return []
     m = det.models[0]
-    rng = np.random.default_rng(seed)
     out = []
     for n in counts:
         errs = []
@@ -373,8 +378,10 @@ def _training_count(
             y = cols[EGT]
             if n >= len(y):
                 continue
-            fitted = m.refit(X[:n], y[:n], rng, starts=3, iterations=1000)
-            errs.append(float(np.mean(np.abs(fitted.predict(X[n:]) - y[n:]))))
+            fit = np.zeros(len(y), dtype=bool)
+            fit[spread_rows(X, n)] = True
+            fitted = m.refit(X[fit], y[fit], iterations=1000)
+            errs.append(float(np.mean(np.abs(fitted.predict(X[~fit]) - y[~fit]))))
         if errs:
             out.append(
                 {

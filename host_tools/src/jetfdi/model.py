@@ -67,26 +67,24 @@ class ExplicitModel:
     def used_inputs(self) -> list[str]:
         return [self.inputs[i] for i in sorted({int(v) for k, v in self.tree if k == VAR})]
 
-    def refit(
-        self, X: Array, y: Array, rng: np.random.Generator, starts: int = 5, iterations: int = 2000
-    ) -> ExplicitModel:
-        """Same structure and normalisation, constants re-fitted on (X, y)."""
+    def refit(self, X: Array, y: Array, iterations: int = 2000) -> ExplicitModel:
+        """Same structure and normalisation, constants re-fitted on (X, y) by
+        Nelder-Mead from the current constants (a local re-tune: no random
+        starts, which on 20 points can 'win' with constants that are absurd
+        elsewhere)."""
         n_inner = len(self.params) - 2
-        inner = self.tree[4:]
         p = fitting.Parameterised(self.tree, n_inner, tuple(self.params[:n_inner]))
         Xn = self.normalise(X).T.copy()
         r = fitting.fit(
             p,
             Xn,
             np.asarray(y, dtype=np.float64),
-            rng,
-            starts,
+            np.random.default_rng(0),
+            1,
             iterations,
             0.0,
             (-1000.0, 1000.0),
-            first_guess=tuple(self.params[:n_inner]),
         )
-        del inner
         return ExplicitModel(self.inputs, self.lo, self.hi, self.tree, r.params)
 
     # ---- serialisation ----------------------------------------------------

@@ -27,10 +27,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from jetfdi.gp import fitting
-from jetfdi.gp.primitives import Array
+from jetfdi.gp.primitives import ADD, Array
 from jetfdi.gp.settings import GPSettings, SettingError
 from jetfdi.gp.simplify import SimplifyStats, simplify
 from jetfdi.gp.tree import (
+    OP,
+    VAR,
     Tree,
     depth,
     random_tree,
@@ -151,7 +153,7 @@ class GPRegressor:
         # extrapolates from one that does not).
         ranked = sorted(self._unique(pop), key=lambda ind: ind.score)
         others = [i for i in ranked if i.structure != best.structure]
-        self.candidates_ = [self.best_, *others[: max(0, s.candidates - 1)]]
+        self.candidates_ = [self.best_, *others[: max(0, s.candidates - 1)], self._linear(master)]
         self.fits_, self.cache_hits_ = self._fits, self._hits
         self.evaluations_ = self._evals  # model evaluations on the training rows
         self.elapsed_s_ = time.perf_counter() - t0
@@ -241,6 +243,26 @@ class GPRegressor:
                 seen.add(ind.structure)
                 out.append(ind)
         return out
+
+    def _linear(self, master: np.random.Generator) -> Individual:
+        """The linear model in every input, fitted like any structure: a standing
+        candidate, so an evolved formula is only chosen when it beats it."""
+        n = len(self.names_)
+        structure: Tree = tuple([(OP, ADD)] * (n - 1) + [(VAR, i) for i in range(n)])
+        seed = int(master.integers(2**63 - 1))
+        p = fitting.parameterise(structure, max(self.settings.finetune_params, n + 1))
+        r = fitting.fit(
+            p,
+            self._X,
+            self._y,
+            np.random.default_rng(seed),
+            1,
+            self.settings.finetune_iterations,
+            0.0,
+            self.settings.init_range,
+        )
+        self._evals += r.evaluations
+        return Individual(structure, p.tree, r.params, r.mse, self._score(r.mse, p.tree))
 
     def _finetune(self, best: Individual, master: np.random.Generator) -> Individual:
         """Thesis 3.1.2: refit the winning structure with more parameters and
