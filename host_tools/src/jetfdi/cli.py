@@ -220,8 +220,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
                 written.append(p)
             for phase, ph in sim["phases"].items():
                 for nk, cell in ph.items():
-                    thr = {k: v["threshold_K"] for k, v in cell["detectors"].items()}
-                    for variant in thr:
+                    for variant in cell["detectors"]:
                         if variant == "oracle":
                             continue
                         sev = {}
@@ -233,7 +232,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
                                 b,
                                 phase,
                                 variant,
-                                thr,
+                                cell["detectors"][variant],
                                 sev,
                                 nk == "noise_default",
                                 cell["window"],
@@ -269,15 +268,19 @@ def _print_report(report: dict[str, Any]) -> None:
             print(f"== {phase}, {nk.replace('_', ' ')}, window {cell['window']}")
             for name, d in cell["detectors"].items():
                 tp = d.get("thesis_protocol", {})
-                extra = (
-                    f", thesis-protocol max error {tp['max_error_K']:.3f} K"
-                    if "max_error_K" in tp
-                    else ""
-                )
+                extra = ""
+                if "max_error_K" in tp:
+                    extra = f", thesis-protocol max error {tp['max_error_K']:.3f} K"
+                if d["threshold_K"] is None:
+                    regs = ", ".join(f"{k} {v:.2f}" for k, v in d["regime_thresholds_K"].items())
+                    thr_text = f"thresholds per regime (K): {regs}"
+                else:
+                    thr_text = f"threshold {d['threshold_K']:.3f} K"
+                v = d["validation"]
                 print(
-                    f"  {name}: threshold {d['threshold_K']:.3f} K (validation max |r| "
-                    f"{d['validation']['max_abs_residual_K']:.3f} K, rmse "
-                    f"{d['validation']['rmse_K']:.3f} K){extra}"
+                    f"  {name}: {thr_text} (validation max |r| {v['max_abs_residual_K']:.3f} K, "
+                    f"rmse {v['rmse_K']:.3f} K, healthy false-alarm rate "
+                    f"{d['healthy_false_alarm_rate']:.1%}){extra}"
                 )
             names = list(cell["detectors"])
             print("  min detectable fault % (large protocol, 70 % / 95 % accuracy):")

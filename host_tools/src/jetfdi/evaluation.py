@@ -29,12 +29,16 @@ both under their standard names.
 Thresholds: the largest |statistic| over healthy validation sets of the same
 noise setting and window (the thesis's "maximum modelling error"), so a
 bundle trained on noise-free data is judged on noisy data with a threshold
-that knows the noise. Without noise, 15 sets as in the thesis. With noise the
-maximum of 15 sets is itself random: it can land anywhere from about the
-80th to the 99th percentile of a healthy sequence's maximum (one draw gave a
-19 % false-alarm rate per sequence), so 100 sets are used, for an expected
-false-alarm rate near 1 % per 100-flight sequence. The bundle's own
-threshold is reported too.
+that knows the noise. The thesis used 15 sets; the maximum of 15 is itself
+random and lands anywhere from about the 80th to the 99th percentile of a
+healthy sequence's maximum (one draw gave a 19 % false-alarm rate per
+sequence with noise, and about 6 % is typical without), which makes 95 %
+accuracy unreachable whatever the model. Thresholds therefore come from 100
+validation sets (expected false-alarm rate near 1 % per 100-flight
+sequence); the thesis-protocol modelling-error table uses the first 15. With
+several regimes, each residual is divided by its regime's validation max
+|residual| before windowing, and the threshold is in those units (reported
+per regime in K). The bundle's own threshold is reported too.
 
 Minimum detectable fault at an accuracy level: the smallest severity on the
 grid whose accuracy reaches the level, found by bisection; every severity
@@ -44,6 +48,7 @@ accuracy grows with severity and bisection is sound.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -106,6 +111,10 @@ class GPDetector:
     regimes: tuple[Regime, ...]
     models: tuple[ExplicitModel, ...]
     bundle_thresholds: tuple[float, ...]
+    # Residuals are divided by their regime's scale before windowing, so one
+    # threshold serves a sequence whose flights move between regimes (the
+    # scales are the regimes' validation max |residual|; 1 for one regime).
+    scales: tuple[float, ...] | None = None
 
     @classmethod
     def from_bundle(cls, bundle: dict[str, Any], phase: str, variant: str) -> GPDetector | None:
@@ -137,6 +146,22 @@ class GPDetector:
                 X = np.column_stack([cols[c][mask] for c in m.inputs])
                 r[mask] = cols[EGT][mask] - m.predict(X)
         return r
+
+    def regime_of(self, cols: dict[str, Array]) -> npt.NDArray[np.intp]:
+        n = len(cols[EGT])
+        out = np.zeros(n, dtype=np.intp)
+        for k, reg in enumerate(self.regimes):
+            if reg.column is not None:
+                out[(cols[reg.column] >= reg.lo) & (cols[reg.column] < reg.hi)] = k
+        return out
+
+    def statistic_input(self, cols: dict[str, Array]) -> Array:
+        """The residual in threshold units of its regime (K when scales is None)."""
+        r = self.residual(cols)
+        if self.scales is None:
+            return r
+        out: Array = r / np.asarray(self.scales)[self.regime_of(cols)]
+        return out
 
 
 def columns_of(conds: Array, measured: Array) -> dict[str, Array]:
@@ -217,8 +242,8 @@ class SimConfig:
     onset: int = 50
     levels: tuple[float, ...] = (0.70, 0.95)
     windows: dict[bool, int] = field(default_factory=lambda: {False: 1, True: 10})
-    n_sets: int = 15  # validation sets without noise (thesis)
-    n_sets_noisy: int = 100  # with noise: see "Thresholds" above
+    n_sets: int = 15  # validation sets of the thesis protocol (modelling error)
+    threshold_sets: int = 100  # validation sets the thresholds come from: see "Thresholds"
     refit_rows: int = 20
     set_size: dict[str, int] = field(default_factory=lambda: {"takeoff": 100, "cruise": 65})
     training_counts: tuple[int, ...] = (3, 5, 8, 10, 15, 20, 30, 45)
@@ -271,7 +296,7 @@ def _sequences(
 def _residuals(det: GPDetector | str, eng: Any, batch: Any) -> Array:
     cols = columns_of(batch.conditions, batch.measured)
     if isinstance(det, GPDetector):
-        return det.residual(cols)
+        return det.statistic_input(cols)
     # the oracle: the healthy engine at the measured operating point
     cond = np.column_stack([batch.conditions, batch.measured[:, 0]])
     healthy, status = eng.solve_many(cond)
@@ -280,11 +305,18 @@ def _residuals(det: GPDetector | str, eng: Any, batch: Any) -> Array:
     return r
 
 
-def _detectors(bundle: dict[str, Any], phase: str, oracle: bool) -> list[GPDetector | str]:
+def _detectors(
+    bundle: dict[str, Any],
+    phase: str,
+    oracle: bool,
+    scales: dict[str, tuple[float, ...] | None] | None = None,
+) -> list[GPDetector | str]:
     dets: list[GPDetector | str] = []
     for v in VARIANTS:
         d = GPDetector.from_bundle(bundle, phase, v)
         if d is not None:
+            if scales is not None and scales.get(v) is not None:
+                d = dataclasses.replace(d, scales=scales[v])
             dets.append(d)
     if oracle:
         dets.append("oracle")
@@ -306,10 +338,9 @@ def healthy_stage(
     window = cfg.windows[noise]
     size = cfg.set_size[phase]
     pi = _phase_index(phase)
-    n_sets = cfg.n_sets_noisy if noise else cfg.n_sets
     sets = [
         eng.generate(phase, size, seed=_seed(cfg.seed, 1, pi, int(noise), k), noise=noise)
-        for k in range(n_sets)
+        for k in range(cfg.threshold_sets)
     ]
     healthy = _sequences(
         eng,
@@ -325,10 +356,39 @@ def healthy_stage(
     out: dict[str, Any] = {"window": window, "detectors": {}}
     for det in _detectors(bundle, phase, cfg.oracle):
         name = _name(det)
+        if isinstance(det, GPDetector) and len(det.regimes) > 1:
+            raw = [
+                (det.residual(c), det.regime_of(c))
+                for c in (columns_of(s.conditions, s.measured) for s in sets)
+            ]
+            r_all = np.concatenate([r for r, _ in raw])
+            k_all = np.concatenate([k for _, k in raw])
+            scales = tuple(
+                max(
+                    float(np.nanmax(np.abs(r_all[k_all == k]))) if (k_all == k).any() else 1.0,
+                    THRESHOLD_FLOOR_K,
+                )
+                for k in range(len(det.regimes))
+            )
+            det = dataclasses.replace(det, scales=scales)
         res_sets = [_residuals(det, eng, s) for s in sets]
         thr = threshold_from(res_sets, window)
         d: dict[str, Any] = {"threshold_K": thr}
-        allr = np.concatenate(res_sets)
+        if isinstance(det, GPDetector) and det.scales is not None:
+            d["threshold_K"] = None  # per regime, below; the statistic is in units of them
+            d["threshold_scaled"] = thr
+            d["regime_scales_K"] = list(det.scales)
+            d["regime_thresholds_K"] = {
+                reg.name: thr * s for reg, s in zip(det.regimes, det.scales, strict=True)
+            }
+        allr = np.concatenate(
+            [
+                det.residual(columns_of(s.conditions, s.measured))
+                if isinstance(det, GPDetector)
+                else _residuals(det, eng, s)
+                for s in sets
+            ]
+        )
         d["validation"] = {
             "max_abs_residual_K": float(np.nanmax(np.abs(allr))),
             "rmse_K": float(np.sqrt(np.nanmean(allr**2))),
@@ -340,6 +400,7 @@ def healthy_stage(
                 d["training_count"] = _training_count(det, sets, cfg.training_counts)
         flags = [classify(_residuals(det, eng, h), thr, window, None)[0] for h in healthy]
         d["healthy_alarms"] = flags
+        d["_threshold"] = thr
         out["detectors"][name] = d
     return out
 
@@ -401,6 +462,7 @@ def fault_stage(
     cfg: SimConfig,
     thresholds: dict[str, float],
     healthy_alarms: dict[str, list[bool]],
+    scales: dict[str, tuple[float, ...] | None] | None = None,
 ) -> dict[str, Any]:
     """Minimum detectable severity of one fault for every detector and level,
     in the large and the thesis protocol."""
@@ -409,7 +471,7 @@ def fault_stage(
     eng = Engine()
     window = cfg.windows[noise]
     pi, fi = _phase_index(phase), FAULTS.index(fault)
-    dets = _detectors(bundle, phase, cfg.oracle)
+    dets = _detectors(bundle, phase, cfg.oracle, scales)
     cache: dict[int, dict[str, list[tuple[bool, int | None, bool]]]] = {}
 
     def at(level_index: int) -> dict[str, list[tuple[bool, int | None, bool]]]:
@@ -499,10 +561,14 @@ def evaluate_simulated(bundle: dict[str, Any], cfg: SimConfig) -> dict[str, Any]
     }
     tasks = []
     for (p, n), r in keyed.items():
-        thr = {k: v["threshold_K"] for k, v in r["detectors"].items()}
+        thr = {k: v["_threshold"] for k, v in r["detectors"].items()}
         alarms = {k: v["healthy_alarms"] for k, v in r["detectors"].items()}
+        scales = {
+            k: tuple(v["regime_scales_K"]) if "regime_scales_K" in v else None
+            for k, v in r["detectors"].items()
+        }
         for f in cfg.faults:
-            tasks.append((bundle, p, n, f, cfg, thr, alarms))
+            tasks.append((bundle, p, n, f, cfg, thr, alarms, scales))
     stage2 = run_all(fault_stage, tasks, cfg.scheduler, label="fault sequences")
     report: dict[str, Any] = {"config": _config_dict(cfg), "phases": {}}
     for (bundle_, p, n, f, *_), res in zip(tasks, stage2, strict=True):
@@ -516,6 +582,7 @@ def evaluate_simulated(bundle: dict[str, Any], cfg: SimConfig) -> dict[str, Any]
             for name, d in keyed[(p, n)]["detectors"].items():
                 d = dict(d)
                 flags = d.pop("healthy_alarms")
+                d.pop("_threshold")
                 d["healthy_false_alarm_rate"] = sum(flags) / len(flags) if flags else None
                 cell["detectors"][name] = d
         cell["faults"][f] = res

@@ -5,6 +5,7 @@ study (Fig. 3.10). Written as PNG with matplotlib's Agg backend."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -56,7 +57,7 @@ def residual_sequences(
     bundle: dict[str, Any],
     phase: str,
     variant: str,
-    thresholds: dict[str, float],
+    detector: dict[str, Any],
     faults: dict[str, float],
     noise: bool,
     window: int,
@@ -72,14 +73,18 @@ def residual_sequences(
     det = GPDetector.from_bundle(bundle, phase, variant)
     if det is None:
         raise ValueError(f"bundle has no {phase}/{variant} model")
-    thr = thresholds[variant]
+    if detector.get("regime_scales_K"):
+        det = dataclasses.replace(det, scales=tuple(detector["regime_scales_K"]))
+        thr, unit = float(detector["threshold_scaled"]), "residual / regime scale"
+    else:
+        thr, unit = float(detector["threshold_K"]), "residual [K]"
     n = len(faults)
     fig, axes = plt.subplots((n + 1) // 2, 2, figsize=(11, 2.2 * ((n + 1) // 2)), sharex=True)
     for ax, (fault, sev) in zip(np.ravel(axes), faults.items(), strict=False):
         b = eng.generate(
             phase, 100, seed=seed, fault=fault, severity_pct=sev, noise=noise, onset=50
         )
-        r = det.residual(columns_of(b.conditions, b.measured))
+        r = det.statistic_input(columns_of(b.conditions, b.measured))
         stat = moving_mean(r, window)
         x = np.arange(window - 1, window - 1 + len(stat))
         ax.plot(x, stat, "C0-", lw=0.9)
@@ -87,6 +92,7 @@ def residual_sequences(
         ax.axhline(-thr, color="C3", lw=0.8)
         ax.axvline(50, color="k", ls=":", lw=0.8)
         ax.set_title(f"{fault} {sev:g} %", fontsize=9)
+        ax.set_ylabel(unit, fontsize=7)
         ax.tick_params(labelsize=8)
     fig.suptitle(
         f"{phase} {variant}: residual (window {window}) and threshold; fault from flight 50"
