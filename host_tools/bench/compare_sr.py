@@ -4,9 +4,9 @@ Data: healthy noise-free snapshots from libengine; per case 20 training
 snapshots spread over the envelope (as `jetfdi train` picks them) and the
 next 1500 (take-off) / 1000 (cruise) as the test set. Every tool gets the
 same min-max normalised inputs and raw EGT. Budget: our GP at the thesis
-settings (Table 3.2) uses about 1e6 model evaluations on the training set
-(structures x Nelder-Mead evaluations; printed per run); pyoperon is given
-max_evaluations=1e6 and otherwise its defaults; gplearn has no constant
+settings (Table 3.2) uses about 2.5e6 model evaluations on the training set
+(structures x Nelder-Mead evaluations, measured by gp_budget.py); pyoperon is given
+max_evaluations=2.5e6 and otherwise its defaults; gplearn has no constant
 fitting, so its defaults (population 1000 x 20 generations = 2e4 formula
 evaluations) are used and the count is printed. Medians over 5 seeds.
 
@@ -91,9 +91,9 @@ def run_operon(
 ) -> tuple[np.ndarray, int, dict[str, Any]]:
     from pyoperon.sklearn import SymbolicRegressor
 
-    m = SymbolicRegressor(random_state=seed, n_threads=1, max_evaluations=1_000_000)
+    m = SymbolicRegressor(random_state=seed, n_threads=1, max_evaluations=2_500_000)
     m.fit(Xtr, ytr)
-    return m.predict(Xte), int(m.model_.Length), {"evaluations": 1_000_000}
+    return m.predict(Xte), int(m.model_.Length), {"evaluations": 2_500_000}
 
 
 TOOLS: dict[str, Callable[..., tuple[np.ndarray, int, dict[str, Any]]]] = {

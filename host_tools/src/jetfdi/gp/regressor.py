@@ -10,7 +10,10 @@ current generation join the children and the best ``population`` of that
 pool survive. Scores: log(MSE) + parsimony x nodes (parsimony is its own
 term, never mixed into the error); fitness 1/MSE is reported as in the
 thesis. Only new structures are fitted: a cache keyed by the simplified
-structure holds every fit.
+structure holds every fit. After the last generation the winner is
+fine-tuned (``best_``), and ``candidates_`` holds it, the next best distinct
+structures and the linear model in every input, for the caller to choose
+among on held-out data.
 
 Randomness: one master generator from ``seed``; each fit gets its own
 generator seeded from the master in a fixed order, so a run is a function of
