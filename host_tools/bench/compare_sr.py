@@ -18,9 +18,10 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import sys
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import Any
 
 import numpy as np
@@ -127,16 +128,22 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json")
+    ap.add_argument("--case", action="append", choices=list(CASES), help="default: all")
     args = ap.parse_args()
-    jobs = [(c, t, s) for c in CASES for t in TOOLS for s in range(args.seeds)]
+    cases = args.case or list(CASES)
+    jobs = [(c, t, s) for c in cases for t in TOOLS for s in range(args.seeds)]
+    rows = []
     with ProcessPoolExecutor(args.workers) as ex:
-        rows = list(ex.map(one, *zip(*jobs, strict=True)))
+        futures = [ex.submit(one, *j) for j in jobs]
+        for f in as_completed(futures):  # stream: a long run loses nothing done
+            rows.append(f.result())
+            print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     print(
         "| case | tool | test max error (K) | test RMSE (K) | formula size (nodes) "
         "| wall time (s) | evaluations |"
     )
     print("| --- | --- | --- | --- | --- | --- | --- |")
-    for c in CASES:
+    for c in cases:
         for t in TOOLS:
             r = [x for x in rows if x["case"] == c and x["tool"] == t]
             keys = ("max_abs_K", "rmse_K", "size", "wall_s", "evaluations")

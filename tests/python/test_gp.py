@@ -246,3 +246,19 @@ def test_thesis_defaults() -> None:
         0.02,
         (-1000.0, 1000.0),
     )
+
+
+def test_pathological_expansion_does_not_stall() -> None:
+    """((x0+...+x6)^20 + 1) / (x0 + x1): cancel() would expand it into 230,000
+    terms (this stalled a benchmark run); simplification must stay fast."""
+    import time
+
+    s7 = (op("+"), v(0), op("+"), v(1), op("+"), v(2), op("+"), v(3), op("+"), v(4),
+          op("+"), v(5), v(6))  # fmt: skip
+    for power in (20.0, 10.0, 3.0):
+        t = (op("/"), op("+"), op("^"), *s7, c(power), c(1.0), op("+"), v(0), v(1))
+        t0 = time.perf_counter()
+        s = simplify(t, 7, max_nodes=60)
+        assert time.perf_counter() - t0 < 2.0, power
+        X = np.random.default_rng(0).uniform(0.1, 1.0, (7, 10))
+        np.testing.assert_allclose(evaluate(s, X), evaluate(t, X), rtol=1e-9)

@@ -10,9 +10,12 @@ the result computes exactly the function the input did. The shortest of the
 candidates wins; the input is always a candidate.
 
 Time cap: sympy cannot be interrupted safely from another thread, so the
-cap is cooperative: structures above ``max_nodes`` are not sent to sympy at
-all, which bounds every stage, and once ``budget_s`` is spent no further
-stage starts. ``SimplifyStats`` counts what happened.
+cap is cooperative and bounds every stage's input instead: structures above
+``max_nodes`` are not sent to sympy; ``cancel`` (which multiplies
+polynomials out) only sees expressions with numeric exponents of magnitude
+at most 4 and few operations; converting back stops as soon as the result
+would be longer than the best so far; and once ``budget_s`` is spent no
+further stage starts. ``SimplifyStats`` counts what happened.
 """
 
 from __future__ import annotations
@@ -69,8 +72,11 @@ def from_sympy(
     expr: sympy.Expr,
     var_symbols: tuple[sympy.Symbol, ...],
     par_symbols: tuple[sympy.Symbol, ...] = (),
+    max_nodes: int = 10_000,
 ) -> Tree:
-    """Exact conversion back to a tree; raises UnconvertibleError."""
+    """Exact conversion back to a tree; raises UnconvertibleError, also as soon
+    as an Add or Mul has more operands than ``max_nodes`` allows (an expanded
+    polynomial can have thousands of terms, and folding them is quadratic)."""
     index = {s: i for i, s in enumerate(var_symbols)}
     pindex = {s: i for i, s in enumerate(par_symbols)}
 
@@ -93,6 +99,8 @@ def from_sympy(
         t = leaf(e)
         if t is not None:
             return t
+        if isinstance(e, sympy.Add | sympy.Mul) and 2 * len(e.args) > max_nodes:
+            raise UnconvertibleError(f"{len(e.args)} operands exceed the {max_nodes}-node limit")
         if isinstance(e, sympy.Add):
             pos, neg = [], []
             for term in e.as_ordered_terms():
@@ -144,8 +152,13 @@ def from_sympy(
         raise UnconvertibleError("expression too deep") from exc
 
 
-def _has_symbolic_exponent(expr: sympy.Expr) -> bool:
-    return any(not p.exp.is_Number for p in expr.atoms(sympy.Pow))
+def _cancel_is_bounded(expr: sympy.Expr, max_nodes: int) -> bool:
+    """cancel() multiplies polynomials out: only try it where that stays small
+    (numeric exponents of magnitude <= 4, few operations)."""
+    for p in expr.atoms(sympy.Pow):
+        if not p.exp.is_Number or abs(float(p.exp)) > 4:
+            return False
+    return bool(sympy.count_ops(expr) <= max_nodes)
 
 
 def simplify(
@@ -167,13 +180,13 @@ def simplify(
     try:
         expr = to_sympy(tree, syms)
         stages: list[tuple[str, sympy.Expr]] = [("construct", expr)]
-        if not _has_symbolic_exponent(expr) and time.perf_counter() - t0 < budget_s:
+        if _cancel_is_bounded(expr, max_nodes) and time.perf_counter() - t0 < budget_s:
             stages.append(("cancel", sympy.cancel(expr)))
         for name, e in stages:
             if e.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
                 continue
             try:
-                cand = from_sympy(e, syms)
+                cand = from_sympy(e, syms, max_nodes=len(best))
             except UnconvertibleError:
                 st.unconvertible += 1
                 continue
