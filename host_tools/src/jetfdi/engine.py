@@ -19,32 +19,8 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-FAULTS: tuple[str, ...] = (
-    "none",
-    "LC_eff",
-    "LC_flow",
-    "HC_eff",
-    "HC_flow",
-    "HT_eff",
-    "HT_flow",
-    "LT_eff",
-    "LT_flow",
-)
-PHASES: tuple[str, ...] = ("takeoff", "cruise")
-CONDITION_COLUMNS: tuple[str, ...] = ("H_m", "Mach", "Tamb_K")
-SENSOR_COLUMNS: tuple[str, ...] = (
-    "Wf_kgps",
-    "N1_rpm",
-    "N2_rpm",
-    "T_lpc_K",
-    "P_lpc_Pa",
-    "T_hpc_K",
-    "P_hpc_Pa",
-    "T_hpt_K",
-    "P_hpt_Pa",
-    "T_lpt_K",
-    "P_lpt_Pa",
-)
+from jetfdi.snapshots import CONDITION_COLUMNS, FAULTS, PHASES, SENSOR_COLUMNS
+
 N_SENSORS = len(SENSOR_COLUMNS)
 N_FAULTS = len(FAULTS)
 N_STATIONS = 11

@@ -60,7 +60,7 @@ import numpy.typing as npt
 from jetfdi.detection import VARIANTS, Regime, moving_mean, spread_rows
 from jetfdi.model import ExplicitModel
 from jetfdi.parallel import run_all
-from jetfdi.snapshots import EGT, FAULTS, SnapshotTable
+from jetfdi.snapshots import CONDITION_COLUMNS, EGT, FAULTS, SENSOR_COLUMNS, SnapshotTable
 
 Array = npt.NDArray[np.float64]
 SEVERITY_GRID = (
@@ -85,21 +85,7 @@ SEVERITY_GRID = (
     9.0,
     10.0,
 )
-COND_COLUMNS = ("H_m", "Mach", "Tamb_K")
-SENSORS = (
-    "Wf_kgps",
-    "N1_rpm",
-    "N2_rpm",
-    "T_lpc_K",
-    "P_lpc_Pa",
-    "T_hpc_K",
-    "P_hpc_Pa",
-    "T_hpt_K",
-    "P_hpt_Pa",
-    "T_lpt_K",
-    "P_lpt_Pa",
-)
-EGT_INDEX = SENSORS.index(EGT)
+EGT_INDEX = SENSOR_COLUMNS.index(EGT)
 
 
 # ---- detectors ---------------------------------------------------------------
@@ -165,8 +151,8 @@ class GPDetector:
 
 
 def columns_of(conds: Array, measured: Array) -> dict[str, Array]:
-    cols = {c: conds[:, i] for i, c in enumerate(COND_COLUMNS)}
-    cols.update({c: measured[:, i] for i, c in enumerate(SENSORS)})
+    cols = {c: conds[:, i] for i, c in enumerate(CONDITION_COLUMNS)}
+    cols.update({c: measured[:, i] for i, c in enumerate(SENSOR_COLUMNS)})
     return cols
 
 

@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-PHASES = ("takeoff", "cruise")
-FAULTS = (
+PHASES: tuple[str, ...] = ("takeoff", "cruise")
+FAULTS: tuple[str, ...] = (
     "none",
     "LC_eff",
     "LC_flow",
@@ -31,10 +31,8 @@ FAULTS = (
     "LT_eff",
     "LT_flow",
 )
-NUMERIC = (
-    "H_m",
-    "Mach",
-    "Tamb_K",
+CONDITION_COLUMNS: tuple[str, ...] = ("H_m", "Mach", "Tamb_K")
+SENSOR_COLUMNS: tuple[str, ...] = (  # the order of libengine's engine_snapshot
     "Wf_kgps",
     "N1_rpm",
     "N2_rpm",
@@ -46,8 +44,8 @@ NUMERIC = (
     "P_hpt_Pa",
     "T_lpt_K",
     "P_lpt_Pa",
-    "severity_pct",
 )
+NUMERIC = (*CONDITION_COLUMNS, *SENSOR_COLUMNS, "severity_pct")
 REQUIRED = ("phase", *NUMERIC[:-1], "fault", "severity_pct")
 EGT = "T_lpt_K"
 
