@@ -107,6 +107,7 @@ def linear_scaling(f: Array, y: Array) -> tuple[float, float, float]:
         return LinearScaling(y)(f)
 
 
+@np.errstate(all="ignore")  # non-finite values are handled, never warned about
 def fit(
     p: Parameterised,
     X: Array,
@@ -119,21 +120,6 @@ def fit(
     first_guess: tuple[float, ...] | None = None,
 ) -> FitResult:
     """Best of ``starts`` Nelder-Mead runs over the inner parameters."""
-    with np.errstate(all="ignore"):
-        return _fit(p, X, y, rng, starts, iterations, min_error, init_range, first_guess)
-
-
-def _fit(
-    p: Parameterised,
-    X: Array,
-    y: Array,
-    rng: np.random.Generator,
-    starts: int,
-    iterations: int,
-    min_error: float,
-    init_range: tuple[float, float],
-    first_guess: tuple[float, ...] | None,
-) -> FitResult:
     program = Program(inner_tree(p), X)
     scale = LinearScaling(y)
     evals = 0
