@@ -40,7 +40,7 @@ def run_all(
             n_workers=n,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # any free port: two trainers may run at once
             silence_logs=40,
         )
         client = Client(cluster)
