@@ -262,3 +262,23 @@ def test_pathological_expansion_does_not_stall() -> None:
         assert time.perf_counter() - t0 < 2.0, power
         X = np.random.default_rng(0).uniform(0.1, 1.0, (7, 10))
         np.testing.assert_allclose(evaluate(s, X), evaluate(t, X), rtol=1e-9)
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        (op("/"), c(2.0), op("-"), c(3.0), c(3.0)),  # 2 / (3 - 3)
+        (op("^"), c(0.0), c(-1.0)),  # |0|^-1
+        (op("^"), c(10.0), c(1000.0)),
+    ],
+)  # overflow
+def test_constant_subtrees_follow_ieee_not_python(bad: tuple[tuple[int, float], ...]) -> None:
+    """Python floats raise on 1/0 and overflow; the protected semantics say inf,
+    and a GP run must not crash on such a structure."""
+    X = np.array([[0.1, 0.2, 0.3]])
+    t = (op("+"), v(0), *bad)
+    with np.errstate(all="ignore"):
+        assert not np.all(np.isfinite(evaluate(t, X)))
+    p = fitting.parameterise(t, 2)
+    r = fitting.fit(p, X, np.array([1.0, 2.0, 3.0]), np.random.default_rng(0), 1, 10, 0.0, (-1, 1))
+    assert math.isinf(r.mse)

@@ -30,8 +30,8 @@ class Program:
             for kind, value in reversed(tree):
                 if kind == VAR:
                     stack.append((True, X[int(value)]))
-                elif kind == CONST:
-                    stack.append((True, value))
+                elif kind == CONST:  # numpy scalar: 1/0 is inf, not ZeroDivisionError
+                    stack.append((True, np.float64(value)))
                 elif kind == PARAM:
                     instrs.append((0, int(value)))
                     stack.append((False, None))
@@ -63,7 +63,7 @@ class Program:
         for ins in self.instrs:
             op = ins[0]
             if op == 0:
-                push(params[ins[1]])
+                push(np.float64(params[ins[1]]))
             elif op == 1:
                 a = pop()
                 push(ins[1](a, pop()))

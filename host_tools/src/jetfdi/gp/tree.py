@@ -86,10 +86,10 @@ def evaluate(tree: Tree, X: Array, params: Sequence[float] | Array = ()) -> Arra
     for kind, value in reversed(tree):
         if kind == VAR:
             stack.append(X[int(value)])
-        elif kind == CONST:
-            stack.append(value)
+        elif kind == CONST:  # numpy scalars: IEEE inf/nan, never a Python exception
+            stack.append(np.float64(value))
         elif kind == PARAM:
-            stack.append(float(params[int(value)]))
+            stack.append(np.float64(params[int(value)]))
         else:
             a = stack.pop()
             b = stack.pop()
