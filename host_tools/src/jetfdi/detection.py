@@ -360,16 +360,3 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> list[dict[str, Any]]:
             }
         )
     return entries
-
-
-def select_model(
-    entries: Sequence[dict[str, Any]], phase: str, variant: str, values: dict[str, float]
-) -> dict[str, Any] | None:
-    """The entry whose regime contains this snapshot."""
-    for e in entries:
-        if e["phase"] != phase or e["variant"] != variant:
-            continue
-        reg = Regime.from_dict(e["regime"])
-        if reg.column is None or reg.lo <= values[reg.column] < reg.hi:
-            return e
-    return None

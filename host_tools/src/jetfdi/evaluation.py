@@ -49,7 +49,6 @@ accuracy grows with severity and bisection is sound.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -665,7 +664,3 @@ def evaluate_files(
                 "files": per_file,
             }
     return out
-
-
-def nan_to_none(x: float) -> float | None:
-    return None if not math.isfinite(x) else x

@@ -102,11 +102,6 @@ class LinearScaling:
         return a, b, mse
 
 
-def linear_scaling(f: Array, y: Array) -> tuple[float, float, float]:
-    with np.errstate(all="ignore"):
-        return LinearScaling(y)(f)
-
-
 @np.errstate(all="ignore")  # non-finite values are handled, never warned about
 def fit(
     p: Parameterised,

@@ -43,7 +43,6 @@ from jetfdi.gp.tree import (
     size,
     subtree_end,
     to_infix,
-    variables,
 )
 
 
@@ -295,7 +294,3 @@ class GPRegressor:
                 best, model=p.tree, params=r.params, mse=r.mse, score=self._score(r.mse, p.tree)
             )
         return best
-
-
-def uses_inputs(ind: Individual) -> set[int]:
-    return variables(ind.model)

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import sympy
 
 from jetfdi.gp.primitives import ADD, DIV, MUL, POW, SUB
-from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Node, Tree, size, to_sympy
+from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Tree, size, to_sympy
 
 
 class UnconvertibleError(ValueError):
@@ -213,7 +213,3 @@ __all__ = [
     "simplify",
     "symbols",
 ]
-
-
-def _node_is_param(n: Node) -> bool:  # used by fitting to keep params out of sympy
-    return n[0] == PARAM

@@ -45,10 +45,6 @@ def depth(tree: Tree) -> int:
     return best
 
 
-def n_params(tree: Tree) -> int:
-    return 1 + max((int(v) for k, v in tree if k == PARAM), default=-1)
-
-
 def variables(tree: Tree) -> set[int]:
     return {int(v) for k, v in tree if k == VAR}
 
@@ -164,10 +160,6 @@ def replace_subtree(tree: Tree, start: int, new: Tree) -> Tree:
     return tree[:start] + new + tree[subtree_end(tree, start) :]
 
 
-def is_constant(tree: Tree) -> bool:
-    return all(k in (OP, CONST) for k, _ in tree)
-
-
 __all__ = [
     "CONST",
     "DIV",
@@ -182,8 +174,6 @@ __all__ = [
     "arity",
     "depth",
     "evaluate",
-    "is_constant",
-    "n_params",
     "random_tree",
     "replace_subtree",
     "size",
