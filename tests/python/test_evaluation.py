@@ -6,8 +6,15 @@ import math
 
 import numpy as np
 import pytest
-from jetfdi.detection import Regime, moving_mean, parse_regimes, spread_rows
-from jetfdi.evaluation import GPDetector, Outcome, classify, threshold_from
+from jetfdi.detection import Regime, TrainingError, moving_mean, parse_regimes, spread_rows
+from jetfdi.evaluation import (
+    CombinedDetector,
+    GPDetector,
+    Outcome,
+    classify,
+    classify_statistic,
+    threshold_from,
+)
 from jetfdi.gp.primitives import OP_INDEX
 from jetfdi.gp.tree import OP, PARAM, VAR
 from jetfdi.model import ExplicitModel
@@ -54,10 +61,46 @@ def test_threshold_floor() -> None:
 def test_regimes_partition_every_value() -> None:
     regs = parse_regimes("H_m:6000,9000")
     assert [r.name for r in regs] == ["H_m[-inf,6000)", "H_m[6000,9000)", "H_m[9000,inf)"]
-    for h in (-5.0, 5999.9, 6000.0, 8999.0, 9000.0, 1e9):
-        hits = [r for r in regs if r.lo <= h < r.hi]
-        assert len(hits) == 1
+    hs = np.array([-5.0, 5999.9, 6000.0, 8999.0, 9000.0, 1e9])
+    hits = np.array([r.mask_of({"H_m": hs}) for r in regs])
+    assert (hits.sum(axis=0) == 1).all()
+    assert list(np.argmax(hits, axis=0)) == [0, 0, 1, 1, 2, 2]
     assert Regime.from_dict(regs[1].to_dict()) == regs[1]
+
+
+def test_nested_quantile_regimes_follow_the_parent_band() -> None:
+    rng = np.random.default_rng(3)
+    h = rng.uniform(0.0, 10.0, 400)
+    wf = h + rng.uniform(0.0, 1.0, 400)  # fuel flow range moves with altitude
+    data = {"H_m": h, "Wf_kgps": wf}
+    regs = parse_regimes("H_m:5/Wf_kgps:q=2", data)
+    assert len(regs) == 4
+    masks = np.array([r.mask_of(data) for r in regs])
+    assert (masks.sum(axis=0) == 1).all()  # a tiling: one regime per row
+    counts = masks.sum(axis=1)
+    low, high = counts[:2].sum(), counts[2:].sum()
+    assert abs(counts[0] - counts[1]) <= 2 and abs(counts[2] - counts[3]) <= 2
+    assert low + high == 400
+    # the fuel-flow edge of each altitude band is that band's median
+    lo_edge = regs[0].bounds[1].hi
+    hi_edge = regs[2].bounds[1].hi
+    assert lo_edge == pytest.approx(np.median(wf[h < 5]), rel=1e-3)
+    assert hi_edge == pytest.approx(np.median(wf[h >= 5]), rel=1e-3)
+    assert regs[0].name == f"H_m[-inf,5) Wf_kgps[-inf,{lo_edge:g})"
+    assert [Regime.from_dict(r.to_dict()) for r in regs] == regs
+
+
+@pytest.mark.parametrize(
+    "spec", ["H_m", "H_m:", "H_m:9,5", "H_m:a", "H_m:q=1", "H_m:q=x", "H_m:5/Wf_kgps"]
+)
+def test_bad_regime_specs_are_named(spec: str) -> None:
+    with pytest.raises(TrainingError, match="regimes"):
+        parse_regimes(spec)
+
+
+def test_quantile_regime_on_a_missing_column() -> None:
+    with pytest.raises(TrainingError, match="no column 'Wf'"):
+        parse_regimes("Wf:q=2", {"H_m": np.zeros(3)})
 
 
 def _const_model(value: float) -> ExplicitModel:
@@ -84,3 +127,20 @@ def test_spread_rows_cover_the_corners() -> None:
     X = np.array([[0.5, 0.5], [0.0, 0.0], [1.0, 1.0], [0.49, 0.51], [0.0, 1.0], [1.0, 0.0]])
     idx = spread_rows(X, 5)
     assert set(idx) == {0, 1, 2, 4, 5}
+
+
+def test_combined_statistic_is_the_larger_part_in_threshold_units() -> None:
+    regs = (Regime("all"),)
+    a = GPDetector("external", regs, (_const_model(900.0),), (2.0,))
+    b = GPDetector("internal", regs, (_const_model(905.0),), (10.0,))
+    both = CombinedDetector((a, b), (2.0, 10.0))
+    egt = np.array([900.0, 901.0, 905.0, np.nan])
+    cols = {"H_m": np.zeros(4), "T_lpt_K": egt}
+    s = both.statistic(cols, 1)
+    # external residuals 0, 1, 5 -> /2; internal -5, -4, 0 -> /10
+    assert list(s[:3]) == [0.5, 0.5, 2.5]
+    assert np.isnan(s[3])  # a NaN reading is an alarm, never hidden by max
+    assert classify_statistic(s, 1.0, 1, onset=None)[0]
+    assert classify_statistic(s[:2], 1.0, 1, onset=None) == (False, None, False)
+    w = both.statistic(cols, 2)  # each part windowed before it is compared
+    assert list(w[:2]) == pytest.approx([0.45, 1.5])  # internal |-4.5|/10, then external 3/2

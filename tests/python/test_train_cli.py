@@ -168,6 +168,9 @@ def test_evaluate_files(data: Path, tmp_path: Path, capsys: pytest.CaptureFixtur
     assert d["confusion"]["fp"] + d["confusion"]["tn"] == 1  # the healthy file
     assert d["confusion"]["tp"] == 1  # a 3 % HPT efficiency loss is found
     assert d["files"][1]["onset_row"] == 30
+    both = rep["files"]["detectors"]["takeoff.combined"]
+    assert both["combines"] == ["external", "internal"]
+    assert both["confusion"]["tp"] == 1  # either part's alarm is the combination's
 
 
 def test_evaluate_simulated_small(
@@ -210,6 +213,14 @@ def test_evaluate_simulated_small(
     # the noise-free oracle sees any fault at all
     assert res["oracle"]["large"]["0.70"]["min_detectable_pct"] == 0.1
     assert len(cell["detectors"]["internal"]["thesis_protocol"]["sets"]) == 15
+    # the combination alarms when either variant does: on the same sequences it
+    # finds at least what each part finds, at the severity it reports
+    both = res["combined"]["large"]["0.70"]
+    sev = both["min_detectable_pct"]
+    assert sev is not None and sev <= min(
+        res[v]["large"]["0.70"]["min_detectable_pct"] for v in ("external", "internal")
+    ) or both["confusion"]["fp"] > 0
+    assert cell["detectors"]["combined"]["threshold_scaled"] == pytest.approx(1.0)
 
 
 def test_parallel_training_equals_serial(data: Path, tmp_path: Path) -> None:

@@ -44,7 +44,8 @@ def _regimes(items: Sequence[str] | None) -> dict[str, str]:
         phase, eq, spec = item.partition("=")
         if not eq or phase not in out:
             raise TrainingError(
-                f"--regimes {item!r}: expected PHASE=none or PHASE=COLUMN:e1,e2,..."
+                f"--regimes {item!r}: expected PHASE=none or PHASE=LEVEL[/LEVEL...], "
+                "LEVEL = COLUMN:e1,e2,... or COLUMN:q=K"
             )
         parse_regimes(spec)
         out[phase] = spec
@@ -175,6 +176,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from jetfdi import bundle, evaluation
+    from jetfdi.detection import VARIANTS
     from jetfdi.snapshots import FAULTS, atomic_write_text, read_csv
 
     b = bundle.load(args.bundle)
@@ -221,7 +223,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             for phase, ph in sim["phases"].items():
                 for nk, cell in ph.items():
                     for variant in cell["detectors"]:
-                        if variant == "oracle":
+                        if variant not in VARIANTS:  # the oracle, the combination
                             continue
                         sev = {}
                         for f, res in cell["faults"].items():
@@ -255,9 +257,16 @@ def _print_report(report: dict[str, Any]) -> None:
         for name, d in files["detectors"].items():
             c = d["confusion"]
             acc = d["accuracy"]
+            if "combines" in d:
+                head = f"alarm when {' or '.join(d['combines'])} does"
+            elif d["threshold_K"] is None:
+                head = f"{len(d['regime_thresholds_K'])} regime thresholds"
+            else:
+                head = f"threshold {d['threshold_K']:.3f} K"
+            if "max_abs_residual_K" in d:
+                head += f", healthy max |r| {_fmt(d['max_abs_residual_K'])}"
             print(
-                f"{name}: threshold {d['threshold_K']:.3f} K, healthy max |r| "
-                f"{_fmt(d['max_abs_residual_K'])}; tp {c['tp']} fn {c['fn']} fp {c['fp']} "
+                f"{name}: {head}; tp {c['tp']} fn {c['fn']} fp {c['fp']} "
                 f"tn {c['tn']}, accuracy {'n/a' if acc is None else f'{acc:.1%}'}"
             )
     sim = report.get("simulated")
@@ -267,6 +276,12 @@ def _print_report(report: dict[str, Any]) -> None:
         for nk, cell in ph.items():
             print(f"== {phase}, {nk.replace('_', ' ')}, window {cell['window']}")
             for name, d in cell["detectors"].items():
+                if "combines" in d:
+                    print(
+                        f"  {name}: alarm when {' or '.join(d['combines'])} does (healthy "
+                        f"false-alarm rate {d['healthy_false_alarm_rate']:.1%})"
+                    )
+                    continue
                 tp = d.get("thesis_protocol", {})
                 extra = ""
                 if "max_error_K" in tp:
@@ -313,6 +328,8 @@ def _cmd_signatures(args: argparse.Namespace) -> int:
 
 
 def _train_args(p: argparse.ArgumentParser) -> None:
+    from jetfdi.detection import DEFAULT_REGIMES
+
     p.add_argument("--data", nargs="+", required=True, metavar="CSV", help="snapshot CSV file(s)")
     p.add_argument("--out", required=True, help="bundle to write (atomically)")
     p.add_argument(
@@ -331,7 +348,9 @@ def _train_args(p: argparse.ArgumentParser) -> None:
         "--regimes",
         action="append",
         metavar="PHASE=SPEC",
-        help="operating regimes, e.g. cruise=H_m:6000,9000,11500 (default none)",
+        help="operating regimes: PHASE=none or levels joined by '/', each COLUMN:e1,e2,... "
+        "(band edges) or COLUMN:q=K (K equal-count bands per parent band); default "
+        + ", ".join(f"{k}={v}" for k, v in DEFAULT_REGIMES.items()),
     )
     p.add_argument("--n-train", type=int, default=20, help="training snapshots (thesis: 20)")
     p.add_argument(

@@ -4,9 +4,10 @@ the threshold on its residual.
 
 * Variants (thesis 3.2.1.2): ``external`` = H, M, Tamb, Wf; ``internal`` =
   those plus N1, N2 and P after the HPC.
-* Regimes (thesis 3.1.1): a phase may be split into bands of one column
-  (e.g. cruise by altitude), each with its own model and threshold; bands are
-  half-open [lo, hi) with open outer ends, so every snapshot has one regime.
+* Regimes (thesis 3.1.1): a phase may be split into boxes of bands of its
+  columns (e.g. cruise by altitude, then each altitude band by fuel flow),
+  each with its own model and threshold; bands are half-open [lo, hi) with
+  open outer ends, so every snapshot has exactly one regime.
 * Model selection: each GP run hands back its best few distinct structures;
   the one with the smallest max |error| on held-out selection rows wins (the
   thesis kept the best training fitness, which on 20 points rewards formulas
@@ -27,7 +28,7 @@ from __future__ import annotations
 import itertools
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -60,51 +61,115 @@ class TrainingError(ValueError):
 
 
 @dataclass(frozen=True)
-class Regime:
-    name: str
-    column: str | None = None
+class Bound:
+    """One half-open band lo <= column < hi of a regime (infinite = open end)."""
+
+    column: str
     lo: float = -math.inf
     hi: float = math.inf
 
-    def mask(self, table: SnapshotTable) -> npt.NDArray[np.bool_]:
-        if self.column is None:
-            return np.ones(len(table), dtype=bool)
-        v = table.columns[self.column]
-        return (v >= self.lo) & (v < self.hi)
-
     def to_dict(self) -> dict[str, Any]:
-        if self.column is None:
-            return {"name": self.name, "column": None}
         return {
-            "name": self.name,
             "column": self.column,
             "min": None if math.isinf(self.lo) else self.lo,
             "max": None if math.isinf(self.hi) else self.hi,
         }
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Regime:
-        if d.get("column") is None:
-            return cls(str(d["name"]))
+    def from_dict(cls, d: dict[str, Any]) -> Bound:
         lo = -math.inf if d.get("min") is None else float(d["min"])
         hi = math.inf if d.get("max") is None else float(d["max"])
-        return cls(str(d["name"]), str(d["column"]), lo, hi)
+        return cls(str(d["column"]), lo, hi)
 
 
-def parse_regimes(spec: str) -> list[Regime]:
-    """``none`` or ``COLUMN:e1,e2,...`` (band edges, ascending)."""
+@dataclass(frozen=True)
+class Regime:
+    """An operating regime: a box, the conjunction of its bounds (none = all)."""
+
+    name: str
+    bounds: tuple[Bound, ...] = ()
+
+    def mask_of(self, cols: Mapping[str, Array]) -> npt.NDArray[np.bool_]:
+        n = len(next(iter(cols.values())))
+        m = np.ones(n, dtype=bool)
+        for b in self.bounds:
+            v = cols[b.column]
+            m &= (v >= b.lo) & (v < b.hi)
+        return m
+
+    def mask(self, table: SnapshotTable) -> npt.NDArray[np.bool_]:
+        return self.mask_of(table.columns)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"name": self.name, "bounds": [b.to_dict() for b in self.bounds]}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Regime:
+        return cls(str(d["name"]), tuple(Bound.from_dict(b) for b in d.get("bounds", [])))
+
+
+def _regime_name(bounds: Sequence[Bound]) -> str:
+    return " ".join(f"{b.column}[{b.lo:g},{b.hi:g})" for b in bounds) or "all"
+
+
+def _level(level: str, spec: str) -> tuple[str, list[float] | int]:
+    col, colon, rest = level.partition(":")
+    col, rest = col.strip(), rest.strip()
+    if not col or not colon or not rest:
+        raise TrainingError(f"regimes {spec!r}: {level!r} is not COLUMN:e1,e2,... or COLUMN:q=K")
+    if rest.startswith("q="):
+        try:
+            k = int(rest[2:])
+        except ValueError:
+            k = 0
+        if k < 2:
+            raise TrainingError(f"regimes {spec!r}: {level!r}: q=K needs an integer K >= 2")
+        return col, k
+    try:
+        edges = [float(e) for e in rest.split(",") if e.strip()]
+    except ValueError:
+        raise TrainingError(f"regimes {spec!r}: edges must be numbers") from None
+    if not edges or sorted(edges) != edges or len(set(edges)) != len(edges):
+        raise TrainingError(f"regimes {spec!r}: {level!r}: band edges must be ascending")
+    return col, edges
+
+
+def parse_regimes(spec: str, data: Mapping[str, Array] | None = None) -> list[Regime]:
+    """Regimes from ``none`` or levels joined by ``/``, each splitting every
+    band of the level before it:
+
+    * ``COLUMN:e1,e2,...``: fixed band edges (ascending);
+    * ``COLUMN:q=K``: K bands of equal count, edges (4 significant digits) from
+      the healthy ``data`` inside each parent band, so a fuel-flow split can
+      follow the altitude: ``H_m:6000,9000,12000/Wf_kgps:q=2``.
+
+    The outer bands are open, so the regimes tile the space and every
+    snapshot has exactly one. Without ``data`` a ``q=`` level is only checked."""
     spec = spec.strip()
     if spec in ("", "none"):
         return [Regime("all")]
-    col, _, edges_s = spec.partition(":")
-    try:
-        edges = [float(e) for e in edges_s.split(",") if e.strip()]
-    except ValueError:
-        raise TrainingError(f"regimes {spec!r}: edges must be numbers") from None
-    if not col or not edges or sorted(edges) != edges or len(set(edges)) != len(edges):
-        raise TrainingError(f"regimes {spec!r}: expected COLUMN:e1,e2,... with ascending edges")
-    bounds = [-math.inf, *edges, math.inf]
-    return [Regime(f"{col}[{lo:g},{hi:g})", col, lo, hi) for lo, hi in itertools.pairwise(bounds)]
+    boxes: list[tuple[Bound, ...]] = [()]
+    for level in spec.split("/"):
+        col, how = _level(level, spec)
+        if data is not None and col not in data:
+            raise TrainingError(f"regimes {spec!r}: no column {col!r} in the data")
+        new: list[tuple[Bound, ...]] = []
+        for box in boxes:
+            if isinstance(how, int):
+                if data is None:
+                    new.append((*box, Bound(col)))
+                    continue
+                v = data[col][Regime("", box).mask_of(data)]
+                if len(v) == 0:
+                    raise TrainingError(f"regimes {spec!r}: no data in {_regime_name(box)}")
+                qs = np.quantile(v, np.arange(1, how) / how)
+                edges = sorted({float(f"{q:.4g}") for q in qs})
+            else:
+                edges = how
+            bounds = [-math.inf, *edges, math.inf]
+            new.extend((*box, Bound(col, lo, hi)) for lo, hi in itertools.pairwise(bounds))
+        boxes = new
+    return [Regime(_regime_name(b), b) for b in boxes]
 
 
 def spread_rows(X: Array, n: int) -> npt.NDArray[np.intp]:
@@ -275,7 +340,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> list[dict[str, Any]]:
         rows = healthy.of_phase(phase)
         if len(rows) == 0:
             continue
-        for regime in parse_regimes(regime_spec.get(phase, "none")):
+        for regime in parse_regimes(regime_spec.get(phase, "none"), rows.columns):
             sub = rows.select(regime.mask(rows))
             need = cfg.n_train + 2 * max(cfg.refit_rows + 1, 10)
             if len(sub) < need:

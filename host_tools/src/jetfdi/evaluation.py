@@ -122,11 +122,7 @@ class GPDetector:
         n = len(cols[EGT])
         r = np.full(n, np.nan)
         for reg, m in zip(self.regimes, self.models, strict=True):
-            mask = (
-                np.ones(n, dtype=bool)
-                if reg.column is None
-                else ((cols[reg.column] >= reg.lo) & (cols[reg.column] < reg.hi))
-            )
+            mask = reg.mask_of(cols)
             if mask.any():
                 X = np.column_stack([cols[c][mask] for c in m.inputs])
                 r[mask] = cols[EGT][mask] - m.predict(X)
@@ -136,8 +132,7 @@ class GPDetector:
         n = len(cols[EGT])
         out = np.zeros(n, dtype=np.intp)
         for k, reg in enumerate(self.regimes):
-            if reg.column is not None:
-                out[(cols[reg.column] >= reg.lo) & (cols[reg.column] < reg.hi)] = k
+            out[reg.mask_of(cols)] = k
         return out
 
     def statistic_input(self, cols: dict[str, Array]) -> Array:
@@ -147,6 +142,32 @@ class GPDetector:
             return r
         out: Array = r / np.asarray(self.scales)[self.regime_of(cols)]
         return out
+
+
+@dataclass(frozen=True)
+class CombinedDetector:
+    """Both variants of a phase at once: an alarm when either one's windowed
+    statistic exceeds its own threshold. Each variant is blind where the
+    other is not (the external model misses LC_flow; the internal one is
+    weaker on LT_eff with noise, because its inputs carry noise and mask part
+    of that fault), and two formulas cost little onboard. The statistic is
+    the larger of the two in units of their thresholds, so its threshold is 1
+    by construction; its false-alarm rate is at most the sum of the parts'."""
+
+    parts: tuple[GPDetector, ...]
+    thresholds: tuple[float, ...]
+    name: str = "combined"
+
+    def statistic(self, cols: dict[str, Array], window: int) -> Array:
+        out: Array | None = None
+        for det, thr in zip(self.parts, self.thresholds, strict=True):
+            s = np.abs(moving_mean(det.statistic_input(cols), window)) / thr
+            out = s if out is None else np.maximum(out, s)  # NaN propagates: an alarm
+        assert out is not None
+        return out
+
+
+Detector = GPDetector | CombinedDetector | str  # str: "oracle"
 
 
 def columns_of(conds: Array, measured: Array) -> dict[str, Array]:
@@ -193,9 +214,15 @@ class Outcome:
 def classify(
     r: Array, threshold: float, window: int, onset: int | None
 ) -> tuple[bool, int | None, bool]:
-    """(alarm at/after onset, latency, alarm before onset) for one sequence;
-    healthy sequences have onset None and 'alarm' means anywhere."""
-    stat = moving_mean(r, window)
+    """(alarm at/after onset, latency, alarm before onset) for one sequence of
+    residuals; healthy sequences have onset None and 'alarm' means anywhere."""
+    return classify_statistic(moving_mean(r, window), threshold, window, onset)
+
+
+def classify_statistic(
+    stat: Array, threshold: float, window: int, onset: int | None
+) -> tuple[bool, int | None, bool]:
+    """``classify`` on a windowed statistic (of ``moving_mean``'s alignment)."""
     # stat[j] covers rows j .. j+window-1: it belongs to row j+window-1
     idx = np.nonzero(~(np.abs(stat) <= threshold))[0] + (window - 1)  # NaN counts as alarm
     if onset is None:
@@ -211,7 +238,11 @@ THRESHOLD_FLOOR_K = 1e-6  # a noise-free oracle's residual is 0 up to solver tol
 
 
 def threshold_from(residual_sets: Sequence[Array], window: int) -> float:
-    worst = max(float(np.max(np.abs(moving_mean(r, window)))) for r in residual_sets)
+    return threshold_of([moving_mean(r, window) for r in residual_sets])
+
+
+def threshold_of(statistic_sets: Sequence[Array]) -> float:
+    worst = max(float(np.max(np.abs(s))) for s in statistic_sets)
     return max(worst, THRESHOLD_FLOOR_K)
 
 
@@ -278,6 +309,13 @@ def _sequences(
     return out
 
 
+def _statistic(det: Detector, eng: Any, batch: Any, window: int) -> Array:
+    """The windowed detection statistic of one sequence."""
+    if isinstance(det, CombinedDetector):
+        return det.statistic(columns_of(batch.conditions, batch.measured), window)
+    return moving_mean(_residuals(det, eng, batch), window)
+
+
 def _residuals(det: GPDetector | str, eng: Any, batch: Any) -> Array:
     cols = columns_of(batch.conditions, batch.measured)
     if isinstance(det, GPDetector):
@@ -295,21 +333,27 @@ def _detectors(
     phase: str,
     oracle: bool,
     scales: dict[str, tuple[float, ...] | None] | None = None,
-) -> list[GPDetector | str]:
-    dets: list[GPDetector | str] = []
+    thresholds: dict[str, float] | None = None,
+) -> list[Detector]:
+    """The phase's GP detectors, then (given the variants' thresholds) their
+    combination, then the oracle."""
+    gp = []
     for v in VARIANTS:
         d = GPDetector.from_bundle(bundle, phase, v)
         if d is not None:
             if scales is not None and scales.get(v) is not None:
                 d = dataclasses.replace(d, scales=scales[v])
-            dets.append(d)
+            gp.append(d)
+    dets: list[Detector] = list(gp)
+    if thresholds is not None and len(gp) > 1:
+        dets.append(CombinedDetector(tuple(gp), tuple(thresholds[d.name] for d in gp)))
     if oracle:
         dets.append("oracle")
     return dets
 
 
-def _name(det: GPDetector | str) -> str:
-    return det.name if isinstance(det, GPDetector) else det
+def _name(det: Detector) -> str:
+    return det if isinstance(det, str) else det.name
 
 
 def healthy_stage(
@@ -339,7 +383,9 @@ def healthy_stage(
         (cfg.seed, 2, pi, int(noise)),
     )
     out: dict[str, Any] = {"window": window, "detectors": {}}
+    gp_dets: list[GPDetector] = []
     for det in _detectors(bundle, phase, cfg.oracle):
+        assert not isinstance(det, CombinedDetector)  # no thresholds yet: built below
         name = _name(det)
         if isinstance(det, GPDetector) and len(det.regimes) > 1:
             raw = [
@@ -387,6 +433,23 @@ def healthy_stage(
         d["healthy_alarms"] = flags
         d["_threshold"] = thr
         out["detectors"][name] = d
+        if isinstance(det, GPDetector):
+            gp_dets.append(det)
+    if len(gp_dets) > 1:
+        both = CombinedDetector(
+            tuple(gp_dets), tuple(out["detectors"][g.name]["_threshold"] for g in gp_dets)
+        )
+        thr = threshold_of([_statistic(both, eng, s, window) for s in sets])
+        out["detectors"][both.name] = {
+            "combines": [g.name for g in gp_dets],
+            "threshold_K": None,  # each part's own; the statistic is in units of them
+            "threshold_scaled": thr,
+            "healthy_alarms": [
+                classify_statistic(_statistic(both, eng, h, window), thr, window, None)[0]
+                for h in healthy
+            ],
+            "_threshold": thr,
+        }
     return out
 
 
@@ -456,7 +519,7 @@ def fault_stage(
     eng = Engine()
     window = cfg.windows[noise]
     pi, fi = _phase_index(phase), FAULTS.index(fault)
-    dets = _detectors(bundle, phase, cfg.oracle, scales)
+    dets = _detectors(bundle, phase, cfg.oracle, scales, thresholds)
     cache: dict[int, dict[str, list[tuple[bool, int | None, bool]]]] = {}
 
     def at(level_index: int) -> dict[str, list[tuple[bool, int | None, bool]]]:
@@ -475,7 +538,9 @@ def fault_stage(
             )
             cache[level_index] = {
                 _name(d): [
-                    classify(_residuals(d, eng, s), thresholds[_name(d)], window, cfg.onset)
+                    classify_statistic(
+                        _statistic(d, eng, s, window), thresholds[_name(d)], window, cfg.onset
+                    )
                     for s in seqs
                 ]
                 for d in dets
@@ -605,33 +670,42 @@ def _config_dict(cfg: SimConfig) -> dict[str, Any]:
 def evaluate_files(
     bundle: dict[str, Any], tables: Sequence[tuple[str, SnapshotTable]], window: int | None = None
 ) -> dict[str, Any]:
-    """Each (name, table) is one sequence; thresholds are the bundle's."""
+    """Each (name, table) is one sequence; thresholds are the bundle's, each
+    regime's own: residuals are divided by their regime's threshold, so the
+    statistic's threshold is 1 (with one regime that is the threshold in K)."""
     out: dict[str, Any] = {"sequences": len(tables), "detectors": {}}
-    for e_phase in sorted({e["phase"] for e in bundle["detection"]["models"]}):
+    models = bundle["detection"]["models"]
+    for phase in sorted({e["phase"] for e in models}):
+        windows = {e["variant"]: int(e["window"]) for e in models if e["phase"] == phase}
+        gp: list[GPDetector] = []
         for variant in VARIANTS:
-            det = GPDetector.from_bundle(bundle, e_phase, variant)
-            if det is None:
-                continue
-            w = window or int(
-                next(
-                    e["window"]
-                    for e in bundle["detection"]["models"]
-                    if e["phase"] == e_phase and e["variant"] == variant
-                )
+            found = GPDetector.from_bundle(bundle, phase, variant)
+            if found is not None:
+                gp.append(dataclasses.replace(found, scales=found.bundle_thresholds))
+        dets: list[GPDetector | CombinedDetector] = list(gp)
+        if len(gp) > 1:
+            dets.append(CombinedDetector(tuple(gp), tuple(1.0 for _ in gp)))
+        for det in dets:
+            w = window or max(
+                windows[p.name] for p in (det.parts if isinstance(det, CombinedDetector) else [det])
             )
-            thr = max(det.bundle_thresholds)
             o = Outcome()
             healthy_r: list[Array] = []
             per_file = []
             for name, t in tables:
-                t = t.of_phase(e_phase)
+                t = t.of_phase(phase)
                 if len(t) == 0:
                     continue
-                r = det.residual(t.columns | {EGT: t.columns[EGT]})
+                cols = t.columns | {EGT: t.columns[EGT]}
                 faulty = t.fault != "none"
                 onset = int(np.argmax(faulty)) if faulty.any() else None
-                healthy_r.append(r[:onset] if onset is not None else r)
-                hit, lat, early = classify(r, thr, w, onset)
+                if isinstance(det, CombinedDetector):
+                    stat = det.statistic(cols, w)
+                else:
+                    r = det.residual(cols)
+                    healthy_r.append(r[:onset] if onset is not None else r)
+                    stat = moving_mean(det.statistic_input(cols), w)
+                hit, lat, early = classify_statistic(stat, 1.0, w, onset)
                 if onset is None:
                     o.fp += int(hit)
                     o.tn += int(not hit)
@@ -653,14 +727,18 @@ def evaluate_files(
                 )
             if not per_file:
                 continue
-            hr = np.concatenate(healthy_r) if healthy_r else np.array([])
-            out["detectors"][f"{e_phase}.{variant}"] = {
-                "threshold_K": thr,
-                "window": w,
-                "healthy_rows": int(hr.size),
-                "max_abs_residual_K": float(np.nanmax(np.abs(hr))) if hr.size else None,
-                "rmse_K": float(np.sqrt(np.nanmean(hr**2))) if hr.size else None,
-                **o.metrics(),
-                "files": per_file,
-            }
+            d: dict[str, Any] = {"window": w, **o.metrics(), "files": per_file}
+            if isinstance(det, CombinedDetector):
+                d["combines"] = [p.name for p in det.parts]
+                d["threshold_K"] = None
+            else:
+                hr = np.concatenate(healthy_r) if healthy_r else np.array([])
+                d["threshold_K"] = det.bundle_thresholds[0] if len(det.regimes) == 1 else None
+                d["regime_thresholds_K"] = {
+                    reg.name: t for reg, t in zip(det.regimes, det.bundle_thresholds, strict=True)
+                }
+                d["healthy_rows"] = int(hr.size)
+                d["max_abs_residual_K"] = float(np.nanmax(np.abs(hr))) if hr.size else None
+                d["rmse_K"] = float(np.sqrt(np.nanmean(hr**2))) if hr.size else None
+            out["detectors"][f"{phase}.{det.name}"] = d
     return out
