@@ -131,9 +131,9 @@ bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine
 	$(VENV)/bin/python host_tools/bench/compare_sr.py --seeds 5 --json $(BUILD)/compare_sr.json
 
 # The chain on the built-in simulator: snapshot files from engine_sim, GP
-# detection models for both phases (cruise split into altitude regimes), then
-# the thesis studies (modelling error, confusion matrices, minimum detectable
-# faults with and without noise, the oracle) and the figures.
+# detection models for both phases (cruise split into altitude x fuel-flow
+# regimes), then the thesis studies (modelling error, confusion matrices,
+# minimum detectable faults with and without noise, the oracle) and the figures.
 DEMO      := $(BUILD)/demo
 DEMO_JOBS ?= --restarts 2
 demo: all

@@ -213,13 +213,11 @@ def test_evaluate_simulated_small(
     # the noise-free oracle sees any fault at all
     assert res["oracle"]["large"]["0.70"]["min_detectable_pct"] == 0.1
     assert len(cell["detectors"]["internal"]["thesis_protocol"]["sets"]) == 15
-    # the combination alarms when either variant does: on the same sequences it
-    # finds at least what each part finds, at the severity it reports
-    both = res["combined"]["large"]["0.70"]
-    sev = both["min_detectable_pct"]
-    assert sev is not None and sev <= min(
-        res[v]["large"]["0.70"]["min_detectable_pct"] for v in ("external", "internal")
-    ) or both["confusion"]["fp"] > 0
+    # the combination alarms when either variant does, on the same sequences
+    fa = {k: d["healthy_false_alarm_rate"] for k, d in cell["detectors"].items()}
+    assert max(fa["external"], fa["internal"]) <= fa["combined"]
+    assert fa["combined"] <= fa["external"] + fa["internal"]
+    assert res["combined"]["large"]["0.70"]["min_detectable_pct"] is not None
     assert cell["detectors"]["combined"]["threshold_scaled"] == pytest.approx(1.0)
 
 

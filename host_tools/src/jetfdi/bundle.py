@@ -86,6 +86,7 @@ def validate(bundle: Any, where: str) -> None:
         for key in ("id", "phase", "variant", "regime", "model", "threshold_K", "window"):
             if key not in m:
                 raise BundleError(f"{at}: missing {key!r}")
+        _validate_regime(m["regime"], f"{at}.regime")
         try:
             ExplicitModel.from_dict(m["model"], at)
         except ModelError as exc:
@@ -93,3 +94,25 @@ def validate(bundle: Any, where: str) -> None:
         t = m["threshold_K"]
         if not isinstance(t, int | float) or not math.isfinite(t) or t < 0:
             raise BundleError(f"{at}: threshold_K must be a finite number >= 0")
+
+
+def _validate_regime(reg: Any, at: str) -> None:
+    """A regime is a box: a name and a list of bounds, each a column with a
+    lower and an upper edge (null = open)."""
+    if not isinstance(reg, dict) or not isinstance(reg.get("name"), str):
+        raise BundleError(f"{at}: a regime is an object with a name")
+    bounds = reg.get("bounds")
+    if not isinstance(bounds, list):
+        raise BundleError(f"{at}: bounds must be a list (of column, min, max)")
+    for k, b in enumerate(bounds):
+        here = f"{at}.bounds[{k}]"
+        if not isinstance(b, dict) or not isinstance(b.get("column"), str):
+            raise BundleError(f"{here}: needs a column name")
+        edges = []
+        for key in ("min", "max"):
+            v = b.get(key)
+            if v is not None and (not isinstance(v, int | float) or not math.isfinite(v)):
+                raise BundleError(f"{here}.{key}: must be a finite number or null")
+            edges.append(v)
+        if edges[0] is not None and edges[1] is not None and not edges[0] < edges[1]:
+            raise BundleError(f"{here}: min must be below max")

@@ -49,10 +49,13 @@ VARIANTS: dict[str, tuple[str, ...]] = {
     "internal": (*EXTERNAL, "N1_rpm", "N2_rpm", "P_hpc_Pa"),
 }
 # Cruise spans 3-14 km: one formula cannot cover it (measured: a single
-# external-input model misses by 70 K); 1.5 km altitude bands can (thesis 3.1.1).
+# external-input model misses by 70 K), nor can 1.5 km altitude bands alone
+# (42 K in the worst), because the flyable fuel flow spans 35-100 % of design
+# corrected fuel flow at every altitude. Four 3 km altitude bands, each split
+# at its median fuel flow, can (thesis 3.1.1: 13 K at worst, host_tools/README.md).
 DEFAULT_REGIMES: dict[str, str] = {
     "takeoff": "none",
-    "cruise": "H_m:4500,6000,7500,9000,10500,12000",
+    "cruise": "H_m:6000,9000,12000/Wf_kgps:q=2",
 }
 
 

@@ -10,8 +10,9 @@ Two entry points:
   constants re-fitted on 20 points of each, errors on the rest), the
   training-point-count study (Fig. 3.10), and detection on 100-snapshot
   sequences with the fault from snapshot 50, with and without sensor noise,
-  for the GP models and for an oracle (the simulator's healthy engine at the
-  measured operating point, same noise and window).
+  for the GP models, for their combination (an alarm when either variant's
+  statistic exceeds its threshold) and for an oracle (the simulator's healthy
+  engine at the measured operating point, same noise and window).
 
 Classification of a sequence (same rule for every detector): the statistic
 is the mean of the last ``window`` residuals; a faulty sequence is a true
