@@ -4,12 +4,12 @@ Nelder-Mead, parameter fitting, formula recovery and determinism."""
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
 import sympy
-from jetfdi.gp import fitting
-from jetfdi.gp.nelder_mead import nelder_mead
+from jetfdi.gp import fitting, kernel
 from jetfdi.gp.primitives import OP_INDEX, OPERATORS, check_operators
 from jetfdi.gp.program import Program
 from jetfdi.gp.regressor import GPRegressor
@@ -18,6 +18,7 @@ from jetfdi.gp.simplify import SimplifyStats, from_sympy, simplify, symbols
 from jetfdi.gp.tree import (
     CONST,
     OP,
+    PARAM,
     VAR,
     depth,
     evaluate,
@@ -151,22 +152,47 @@ def test_simplify_skips_large_trees() -> None:
 
 
 # ---- Nelder-Mead and fitting ---------------------------------------------------------
-def test_nelder_mead_rosenbrock() -> None:
-    def rosen(x: np.ndarray) -> float:
-        return float(100.0 * (x[1] - x[0] ** 2) ** 2 + (1 - x[0]) ** 2)
+def _valley() -> tuple[Program, np.ndarray]:
+    """y = 3 + 2 |x - 0.3|^1.7, fitted as |x - p0|^p1: a curved valley whose
+    floor (scaled MSE 0) is at p = (0.3, 1.7)."""
+    x = np.linspace(0.0, 1.0, 25)
+    y = 3.0 + 2.0 * np.abs(x - 0.3) ** 1.7
+    t = (op("^"), op("-"), v(0), (PARAM, 0), (PARAM, 1))
+    return Program(t, x[None, :]), y
 
-    r = nelder_mead(rosen, np.array([-1.2, 1.0]), 5000)
-    np.testing.assert_allclose(r.x, [1.0, 1.0], atol=1e-4)
+
+def _nm(prog: Program, y: np.ndarray, x0: list[float], iters: int, f_stop: float = 0.0) -> Any:
+    ym, dy, syy = kernel.target(y)
+    ctx = (prog.code, prog.static, np.empty((prog.depth, len(y))), ym, dy, syy)
+    return kernel.nelder_mead(ctx, np.array(x0), iters, f_stop)
+
+
+def test_nelder_mead_finds_a_known_minimum() -> None:
+    prog, y = _valley()
+    for start in ([0.5, 1.2], [0.1, 1.0], [0.2, 2.5]):
+        x, fx, it, evals = _nm(prog, y, start, 5000)
+        np.testing.assert_allclose(x, [0.3, 1.7], atol=1e-5)
+        assert fx < 1e-12 and it < 5000 and evals > it
 
 
 def test_nelder_mead_stops_at_min_error_and_budget() -> None:
-    def quad(x: np.ndarray) -> float:
-        return float(np.sum((x - 3.0) ** 2))
+    prog, y = _valley()
+    _, fx, it, _ = _nm(prog, y, [0.5, 1.2], 10_000, f_stop=0.02)
+    assert fx <= 0.02 and it < 50
+    _, _, it2, _ = _nm(prog, y, [0.5, 1.2], 5)
+    assert it2 == 5
 
-    r = nelder_mead(quad, np.zeros(3), 10_000, f_stop=0.02)
-    assert r.fun <= 0.02 and r.iterations < 10_000
-    r2 = nelder_mead(quad, np.zeros(3), 5)
-    assert r2.iterations == 5
+
+def test_kernel_operators_are_the_primitives() -> None:
+    """The compiled arithmetic equals primitives.OPERATORS bit for bit, NaN and
+    inf included, on a grid with zeros and negatives."""
+    g = np.array([-3.0, -1.5, -1.0, -0.5, -0.0, 0.0, 0.5, 1.0, 2.0, 3.0, np.inf, -np.inf, np.nan])
+    a, b = (m.ravel() for m in np.meshgrid(g, g))
+    for k, operator in enumerate(OPERATORS):
+        with np.errstate(all="ignore"):
+            want = operator.numpy(a, b)
+        got = kernel.apply_rows(k, a, b)
+        assert np.array_equal(got, want, equal_nan=True), operator.symbol
 
 
 def test_fit_recovers_known_constants() -> None:

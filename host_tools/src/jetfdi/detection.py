@@ -234,6 +234,7 @@ def gp_task(
         "evolved_mse": float(g.evolved_.mse),
         "fits": g.fits_,
         "cache_hits": g.cache_hits_,
+        "simplify_over_budget": g.simplify_stats_.over_budget,
         "elapsed_s": g.elapsed_s_,
         "seed": seed,
     }
@@ -420,6 +421,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> list[dict[str, Any]]:
                             "seed": r["seed"],
                             "fits": r["fits"],
                             "best_train_mse": r["candidates"][0]["train_mse"],
+                            "simplify_over_budget": r["simplify_over_budget"],
                         }
                         for r in runs
                     ],

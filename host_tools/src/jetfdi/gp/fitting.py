@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from jetfdi.gp.nelder_mead import nelder_mead
+from jetfdi.gp import kernel
 from jetfdi.gp.primitives import ADD, MUL, Array
 from jetfdi.gp.program import Program
 from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Node, Tree
@@ -72,36 +72,6 @@ def inner_tree(p: Parameterised) -> Tree:
     return p.tree[4:]
 
 
-class LinearScaling:
-    """(a, b, mse) minimising mean((a + b f - y)^2) for a fixed target y;
-    mse is inf when f is not finite. Call with numpy errors silenced."""
-
-    __slots__ = ("dy", "n", "syy", "y", "ym")
-
-    def __init__(self, y: Array) -> None:
-        self.y = y
-        self.n = len(y)
-        self.ym = float(y.mean())
-        self.dy = y - self.ym
-        self.syy = float(self.dy @ self.dy)
-
-    def __call__(self, f: Array) -> tuple[float, float, float]:
-        fm = float(f.sum()) / self.n
-        if not math.isfinite(fm):
-            return 0.0, 0.0, math.inf
-        df = f - fm
-        sff = float(df @ df)
-        sfy = float(df @ self.dy)
-        if not (math.isfinite(sff) and math.isfinite(sfy)):
-            return 0.0, 0.0, math.inf
-        if sff <= 1e-24 * max(1.0, fm * fm) * self.n:  # f is (numerically) constant
-            return self.ym, 0.0, self.syy / self.n
-        b = sfy / sff
-        a = self.ym - b * fm
-        mse = max(self.syy - b * sfy, 0.0) / self.n  # residual sum of squares, closed form
-        return a, b, mse
-
-
 @np.errstate(all="ignore")  # non-finite values are handled, never warned about
 def fit(
     p: Parameterised,
@@ -114,16 +84,13 @@ def fit(
     init_range: tuple[float, float],
     first_guess: tuple[float, ...] | None = None,
 ) -> FitResult:
-    """Best of ``starts`` Nelder-Mead runs over the inner parameters."""
+    """Best of ``starts`` Nelder-Mead runs over the inner parameters (compiled:
+    ``gp.kernel``); stops early once the MSE is below ``min_error``."""
     program = Program(inner_tree(p), X)
-    scale = LinearScaling(y)
-    evals = 0
-
-    def objective(theta: Array) -> float:
-        return scale(program(theta))[2]
-
-    if p.n_inner == 0:
-        a, b, mse = scale(program(()))
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    if program.constant is not None:  # no parameter inside: only the linear scaling
+        assert p.n_inner == 0  # a parameter always reaches the output
+        a, b, mse = kernel.scale(program.constant, y)
         return FitResult((a, b), mse, 1)
     guesses = [np.array(first_guess if first_guess is not None else p.initial, dtype=np.float64)]
     if first_guess is not None:
@@ -131,13 +98,13 @@ def fit(
     lo, hi = init_range
     while len(guesses) < starts:
         guesses.append(rng.uniform(lo, hi, p.n_inner))
-    best_theta, best = guesses[0], math.inf
-    for g in guesses[: max(starts, 1)]:
-        r = nelder_mead(objective, g, iterations, f_stop=min_error)
-        evals += r.evaluations
-        if r.fun < best:
-            best, best_theta = r.fun, r.x
-        if best <= min_error:
-            break
-    a, b, mse = scale(program(best_theta))
-    return FitResult((*map(float, best_theta), a, b), mse, evals)
+    theta, a, b, mse, evals = kernel.fit_starts(
+        program.code,
+        program.static,
+        program.depth,
+        y,
+        np.array(guesses[: max(starts, 1)]),
+        iterations,
+        min_error,
+    )
+    return FitResult((*map(float, theta), a, b), mse, evals)

@@ -8,8 +8,9 @@ Protected semantics (the only two operators that can leave the reals):
   gplearn's 1.0 for small divisors is): a non-finite value on any row makes
   the individual invalid, i.e. fitness 0, and the C runtime rejects a
   non-finite output with a status code.
-* ``a ^ b`` is ``|a| ** b`` — ``np.abs(a) ** b``, ``sympy.Abs(a) ** b``,
-  ``pow(fabs(a), b)`` — real for every base and exponent. ``|0| ^ b`` with
+* ``a ^ b`` is ``|a| ** b`` — C ``pow(fabs(a), b)`` (a compiled ufunc for
+  numpy, the fitting kernel and the generated C alike), ``sympy.Abs(a) ** b``
+  — real for every base and exponent. ``|0| ^ b`` with
   ``b < 0`` and overflow give ``inf``, which invalidates as above. For an
   even integer exponent this is the ordinary power.
 
@@ -25,6 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numba as nb
 import numpy as np
 import numpy.typing as npt
 import sympy
@@ -43,8 +45,16 @@ class Operator:
     precedence: int  # for infix printing
 
 
+@nb.vectorize(["float64(float64, float64)"], cache=True)  # type: ignore[untyped-decorator,no-untyped-call]
+def _pow_abs(a: float, b: float) -> float:
+    return abs(a) ** b  # type: ignore[no-any-return]  # compiled: C pow(), as kernel and C
+
+
 def _np_pow(a: Value, b: Value) -> Value:
-    return np.abs(a) ** b
+    # numpy's own power is vectorised and differs from C pow() in the last
+    # bit on about 5 % of arguments; this ufunc is C pow(), bit for bit the
+    # fitting kernel's (gp.kernel) and what the generated C computes.
+    return _pow_abs(a, b)  # type: ignore[no-any-return]
 
 
 OPERATORS: tuple[Operator, ...] = (

@@ -1,31 +1,34 @@
 """Partial evaluation for fitting: inside Nelder-Mead only the parameters
-change, so every parameter-free subtree is computed once per fit and the
-rest becomes a short instruction list. Same operator semantics as
-``tree.evaluate`` (the same ``OPERATORS``), so the values are identical."""
+change, so every parameter-free subtree is computed once per fit (with the
+numpy forms of ``primitives.OPERATORS``) and the rest becomes a short
+instruction list for the compiled stack machine of ``gp.kernel``."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
+from jetfdi.gp import kernel
 from jetfdi.gp.primitives import OPERATORS, Array
 from jetfdi.gp.tree import CONST, PARAM, VAR, Tree
 
-# instructions: (0, k) push param k; (1, fn) a=pop, b=pop, push fn(a, b);
-# (2, fn, b) a=pop, push fn(a, b); (3, fn, a) b=pop, push fn(a, b)
-Instr = tuple[Any, ...]
-
 
 class Program:
-    __slots__ = ("constant", "instrs", "n_rows")
+    """``code`` rows are (kind, operator, argument), kinds as in ``gp.kernel``;
+    ``static`` holds the precomputed operands, one row each; ``depth`` is the
+    stack the code needs."""
+
+    __slots__ = ("code", "constant", "depth", "n_rows", "static")
 
     def __init__(self, tree: Tree, X: Array) -> None:
         self.n_rows = X.shape[1]
-        instrs: list[Instr] = []
-        # stack of (static?, value)
-        stack: list[tuple[bool, Any]] = []
+        code: list[tuple[int, int, int]] = []
+        static: list[Array] = []
+        stack: list[tuple[bool, Any]] = []  # (parameter-free?, value)
+        dyn = depth = 0  # values on the kernel's stack, and their maximum
         with np.errstate(all="ignore"):
             for kind, value in reversed(tree):
                 if kind == VAR:
@@ -33,45 +36,43 @@ class Program:
                 elif kind == CONST:  # numpy scalar: 1/0 is inf, not ZeroDivisionError
                     stack.append((True, np.float64(value)))
                 elif kind == PARAM:
-                    instrs.append((0, int(value)))
+                    code.append((kernel.PUSH_PARAM, 0, int(value)))
                     stack.append((False, None))
+                    dyn += 1
+                    depth = max(depth, dyn)
                 else:
-                    fn: Callable[[Any, Any], Any] = OPERATORS[int(value)].numpy
+                    op = int(value)
                     sa, a = stack.pop()
                     sb, b = stack.pop()
                     if sa and sb:
-                        stack.append((True, fn(a, b)))
+                        stack.append((True, OPERATORS[op].numpy(a, b)))
                         continue
                     if sa:
-                        instrs.append((3, fn, a))
+                        code.append((kernel.APPLY_STATIC_A, op, len(static)))
+                        static.append(self._row(a))
                     elif sb:
-                        instrs.append((2, fn, b))
+                        code.append((kernel.APPLY_STATIC_B, op, len(static)))
+                        static.append(self._row(b))
                     else:
-                        instrs.append((1, fn))
+                        code.append((kernel.APPLY, op, 0))
+                        dyn -= 1
                     stack.append((False, None))
-        static, val = stack[0]
-        self.constant: Array | None = None
-        if static:
-            self.constant = np.broadcast_to(np.asarray(val, dtype=np.float64), (self.n_rows,))
-        self.instrs = instrs
+        is_static, val = stack[0]
+        self.constant: Array | None = self._row(val) if is_static else None
+        self.code: npt.NDArray[np.int64] = np.array(code, dtype=np.int64).reshape(-1, 3)
+        self.static: Array = (
+            np.array(static) if static else np.zeros((0, self.n_rows), dtype=np.float64)
+        )
+        self.depth = max(depth, 1)
+
+    def _row(self, v: Any) -> Array:
+        out: Array = np.array(np.broadcast_to(np.asarray(v, dtype=np.float64), (self.n_rows,)))
+        return out
 
     def __call__(self, params: Sequence[float] | Array) -> Array:
         if self.constant is not None:
-            return self.constant
-        stack: list[Any] = []
-        push, pop = stack.append, stack.pop
-        for ins in self.instrs:
-            op = ins[0]
-            if op == 0:
-                push(np.float64(params[ins[1]]))
-            elif op == 1:
-                a = pop()
-                push(ins[1](a, pop()))
-            elif op == 2:
-                push(ins[1](pop(), ins[2]))
-            else:
-                push(ins[1](ins[2], pop()))
-        out = stack[0]
-        if np.ndim(out) == 0:
-            return np.full(self.n_rows, float(out))
-        return out  # type: ignore[no-any-return]
+            return self.constant.copy()
+        stack = np.empty((self.depth, self.n_rows))
+        theta = np.asarray(params, dtype=np.float64)
+        out: Array = kernel.run(self.code, self.static, theta, stack).copy()
+        return out

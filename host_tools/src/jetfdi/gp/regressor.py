@@ -100,7 +100,8 @@ class GPRegressor:
         self.hi_ = X.max(axis=0)
         Xn = self.normalise(X).T.copy()  # (n_vars, n_rows) for the interpreter
         self._X, self._y = Xn, y
-        self._cache: dict[Tree, Individual] = {}
+        self._cache: dict[Tree, Individual] = {}  # simplified structure -> fit
+        self._simplified: dict[Tree, Tree] = {}  # raw structure -> simplified
         self._fits = self._hits = self._evals = 0
         self.simplify_stats_ = SimplifyStats()
         master = np.random.default_rng(self.seed)
@@ -176,13 +177,16 @@ class GPRegressor:
     def _evaluate(self, structure: Tree, master: np.random.Generator) -> Individual:
         s = self.settings
         fit_seed = int(master.integers(2**63 - 1))  # drawn always: fixed stream
-        simple = simplify(
-            structure,
-            len(self.names_),
-            s.simplify_budget_s,
-            max_nodes=s.max_nodes + 10,
-            stats=self.simplify_stats_,
-        )
+        simple = self._simplified.get(structure)
+        if simple is None:
+            simple = simplify(
+                structure,
+                len(self.names_),
+                s.simplify_budget_s,
+                max_nodes=s.max_nodes + 10,
+                stats=self.simplify_stats_,
+            )
+            self._simplified[structure] = simple
         hit = self._cache.get(simple)
         if hit is not None:
             self._hits += 1
