@@ -243,3 +243,27 @@ def test_parallel_training_equals_serial(data: Path, tmp_path: Path) -> None:
     )
     assert main(["train", "--data", str(data / "to.csv"), "--out", str(par), *base]) == 0
     assert serial.read_bytes() == par.read_bytes()
+
+
+def test_regimes_get_validation_sets_in_proportion(
+    engine_sim: Run, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A phase split into k regimes is calibrated on k x 100 validation sets,
+    so each regime's maximum is taken over as many flights as one regime's."""
+    out = engine_sim(
+        "generate", "--phase", "cruise", "--n", "400", "--seed", "5", "--noise", "none"
+    )
+    data = tmp_path / "cr.csv"
+    data.write_text(out.stdout)
+    b = tmp_path / "b.json"
+    args = ["train", "--data", str(data), "--out", str(b), "--variant", "internal"]
+    assert main([*args, "--regimes", "cruise=H_m:8500", *TINY]) == 0
+    capsys.readouterr()
+    ev = ["evaluate", "--bundle", str(b), "--simulate", "--fault", "HT_eff", "--noise", "none"]
+    assert main([*ev, "--sequences", "4", "--scheduler", "serial", "--json"]) == 0
+    cell = json.loads(capsys.readouterr().out)["simulated"]["phases"]["cruise"]["noise_none"]
+    assert cell["validation_sets"] == 200
+    assert set(cell["detectors"]["internal"]["regime_thresholds_K"]) == {
+        "H_m[-inf,8500)",
+        "H_m[8500,inf)",
+    }

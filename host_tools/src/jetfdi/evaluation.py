@@ -39,7 +39,12 @@ validation sets (expected false-alarm rate near 1 % per 100-flight
 sequence); the thesis-protocol modelling-error table uses the first 15. With
 several regimes, each residual is divided by its regime's validation max
 |residual| before windowing, and the threshold is in those units (reported
-per regime in K). The bundle's own threshold is reported too.
+per regime in K). Each regime's maximum is then taken over that regime's
+flights only; a new flight beats the maximum of n earlier ones with
+probability 1/(n+1), so with 8 regimes and the same 100 sets the
+false-alarm rate per sequence rose from 1 % to 15 % (measured). A phase with
+k regimes therefore gets k x 100 validation sets. The bundle's own
+threshold is reported too.
 
 Minimum detectable fault at an accuracy level: the smallest severity on the
 grid whose accuracy reaches the level, found by bisection; every severity
@@ -368,9 +373,16 @@ def healthy_stage(
     window = cfg.windows[noise]
     size = cfg.set_size[phase]
     pi = _phase_index(phase)
+    # as many validation flights per regime as a one-regime phase has in all
+    # (see "Thresholds"): the threshold is a maximum, and a maximum over fewer
+    # flights is exceeded more often
+    n_regimes = max(
+        (len(d.regimes) for d in _detectors(bundle, phase, False) if isinstance(d, GPDetector)),
+        default=1,
+    )
     sets = [
         eng.generate(phase, size, seed=_seed(cfg.seed, 1, pi, int(noise), k), noise=noise)
-        for k in range(cfg.threshold_sets)
+        for k in range(cfg.threshold_sets * n_regimes)
     ]
     healthy = _sequences(
         eng,
@@ -383,7 +395,7 @@ def healthy_stage(
         cfg.onset,
         (cfg.seed, 2, pi, int(noise)),
     )
-    out: dict[str, Any] = {"window": window, "detectors": {}}
+    out: dict[str, Any] = {"window": window, "validation_sets": len(sets), "detectors": {}}
     gp_dets: list[GPDetector] = []
     for det in _detectors(bundle, phase, cfg.oracle):
         assert not isinstance(det, CombinedDetector)  # no thresholds yet: built below
@@ -627,7 +639,13 @@ def evaluate_simulated(bundle: dict[str, Any], cfg: SimConfig) -> dict[str, Any]
         noise_key = "noise_default" if n else "noise_none"
         ph = report["phases"].setdefault(p, {})
         cell = ph.setdefault(
-            noise_key, {"window": keyed[(p, n)]["window"], "detectors": {}, "faults": {}}
+            noise_key,
+            {
+                "window": keyed[(p, n)]["window"],
+                "validation_sets": keyed[(p, n)]["validation_sets"],
+                "detectors": {},
+                "faults": {},
+            },
         )
         if not cell["detectors"]:
             for name, d in keyed[(p, n)]["detectors"].items():
