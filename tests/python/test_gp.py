@@ -290,6 +290,28 @@ def test_pathological_expansion_does_not_stall() -> None:
         np.testing.assert_allclose(evaluate(s, X), evaluate(t, X), rtol=1e-9)
 
 
+def test_huge_constant_powers_do_not_stall() -> None:
+    """x0 * 7^(10^9) and x0 + 3^(10^1.5): sympy's exact integer powers would
+    never finish (this stalled a benchmark run); numbers fold as doubles."""
+    import time
+
+    for t, finite in (
+        ((op("*"), v(0), op("^"), c(7.0), op("^"), c(10.0), c(9.0)), False),
+        ((op("+"), v(0), op("^"), c(3.0), op("^"), c(10.0), c(1.5)), True),
+        ((op("+"), v(0), op("^"), c(5.0), op("/"), c(1.0), c(3.0)), True),
+    ):
+        t0 = time.perf_counter()
+        s = simplify(t, 1)
+        assert time.perf_counter() - t0 < 2.0
+        X = np.array([[0.5, 2.0]])
+        with np.errstate(all="ignore"):
+            a, b = evaluate(t, X), evaluate(s, X)
+        assert np.all(np.isfinite(a)) == finite
+        assert np.array_equal(a, b)  # folding is exactly the evaluator's arithmetic
+        if finite:
+            assert len(s) < len(t)
+
+
 @pytest.mark.parametrize(
     "bad",
     [

@@ -10,6 +10,7 @@ slice swaps. The same walk evaluates (numpy), converts to sympy and prints.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -110,8 +111,20 @@ def to_sympy(
         else:
             a = stack.pop()
             b = stack.pop()
-            stack.append(OPERATORS[int(value)].sympy(a, b))
+            if a.is_Number and b.is_Number:
+                stack.append(_fold(int(value), a, b))
+            else:
+                stack.append(OPERATORS[int(value)].sympy(a, b))
     return stack[0]
+
+
+def _fold(op: int, a: sympy.Expr, b: sympy.Expr) -> sympy.Expr:
+    """Two numbers combine as the evaluators compute them (IEEE doubles), not
+    exactly: sympy's exact 7**(10**9) would never finish. Non-finite -> nan,
+    which simplification leaves alone."""
+    with np.errstate(all="ignore"):
+        v = float(OPERATORS[op].numpy(np.float64(float(a)), np.float64(float(b))))
+    return _sympy_number(v) if math.isfinite(v) else sympy.nan
 
 
 def _sympy_number(value: float) -> sympy.Expr:
