@@ -59,9 +59,16 @@ def data(tmp_path_factory: pytest.TempPathFactory, engine_sim: Run) -> Path:
     return d
 
 
-def test_train_writes_a_valid_deterministic_bundle(data: Path, tmp_path: Path) -> None:
+def test_train_writes_a_valid_deterministic_bundle(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     a, b = tmp_path / "a.json", tmp_path / "b.json"
     assert main(["train", "--data", str(data / "to.csv"), "--out", str(a), *TINY]) == 0
+    # 113 calibration rows: a maximum over them is a threshold that healthy
+    # 100-flight sequences beat about 100/213 of the time, and the user is told
+    err = capsys.readouterr().err
+    assert "warning: takeoff.internal.all: threshold from 113 calibration rows" in err
+    assert "expect about 47%" in err
     assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
     assert a.read_bytes() == b.read_bytes()  # same data + seed: same bytes
     doc = bundle.load(a)
@@ -72,6 +79,9 @@ def test_train_writes_a_valid_deterministic_bundle(data: Path, tmp_path: Path) -
         assert m["threshold_K"] > 0
         assert m["calibration"]["rows"] == 113  # 170 - 20 train - 37 selection
         assert len(m["calibration"]["thesis_protocol"]["sets"]) == 1  # one full set of 100
+        fa = m["calibration"]["false_alarm_estimate"]
+        assert fa["per_flight"] == pytest.approx(1 / 114)
+        assert fa["per_100_flights"] == pytest.approx(100 / 213)
     assert doc["training"]["settings"]["generations"] == 2
     assert "timestamp" not in a.read_text()
 

@@ -101,8 +101,26 @@ def _cmd_train(args: argparse.Namespace) -> int:
             f"{c['max_abs_residual_K']:.3f} K, rmse {c['rmse_K']:.3f} K, thesis-protocol max "
             f"{c['thesis_protocol']['max_error_K']:.3f} K\n    EGT = {e['model']['expression']}"
         )
+    _warn_few_calibration_rows(entries)
     print(f"wrote {args.out}")
     return 0
+
+
+def _warn_few_calibration_rows(entries: Sequence[dict[str, Any]]) -> None:
+    few = [
+        (e["id"], e["calibration"])
+        for e in entries
+        if e["calibration"]["false_alarm_estimate"]["per_100_flights"] > 0.05
+        and e["calibration"]["margin"] <= 1.0
+    ]
+    for mid, c in few:
+        print(
+            f"warning: {mid}: threshold from {c['rows']} calibration rows: expect about "
+            f"{c['false_alarm_estimate']['per_100_flights']:.0%} of healthy 100-flight "
+            "sequences to alarm; calibrate on more healthy snapshots (about 2,000 per model "
+            "for 5 %) or raise --threshold-margin",
+            file=sys.stderr,
+        )
 
 
 def _cmd_retune(args: argparse.Namespace) -> int:

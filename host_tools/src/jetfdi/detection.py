@@ -289,6 +289,15 @@ def calibrate(
         "max_abs_statistic_K": float(np.max(np.abs(stat))) if len(stat) else math.nan,
     }
     out["threshold_K"] = out["max_abs_statistic_K"] * margin
+    # A threshold that is the maximum of n statistics is exceeded by the next
+    # healthy flight with probability 1/(n + 1) (exchangeable residuals), so
+    # by a 100-flight sequence with probability about 100/(n + 100): what the
+    # calibration row count buys (with margin 1; a margin > 1 lowers it).
+    n_stat = max(len(stat), 1)
+    out["false_alarm_estimate"] = {
+        "per_flight": 1.0 / (n_stat + 1),
+        "per_100_flights": 100.0 / (n_stat + 100),
+    }
     sets = []
     for k in range(min(n_sets, len(y) // set_size)):
         sl = slice(k * set_size, (k + 1) * set_size)
