@@ -146,7 +146,8 @@ demo: all
 	  $(DEMO_JOBS)
 	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle.json --simulate --sequences 200 \
 	  --out $(DEMO)/evaluation.json --plots $(DEMO)/plots
-	@echo "demo outputs in $(DEMO)/ (bundle.json, evaluation.json, plots/)"
+	$(VENV)/bin/python host_tools/bench/demo_tables.py --demo $(DEMO) > $(DEMO)/tables.md
+	@echo "demo outputs in $(DEMO)/ (bundle.json, evaluation.json, tables.md, plots/)"
 
 clean:
 	rm -rf $(BUILD)
