@@ -2,6 +2,7 @@
 
 Trees are flat prefix tuples (``tree``), evaluated by a numpy stack
 interpreter, simplified with sympy (``simplify``), parameterised and fitted
-by Nelder-Mead (``fitting``), and evolved by ``GPRegressor`` (``regressor``)
-under the settings of thesis Table 3.2 (``settings``).
+by Nelder-Mead (``fitting``, on the compiled stack machine of ``program`` and
+``kernel``), and evolved by ``GPRegressor`` (``regressor``) under the
+settings of thesis Table 3.2 (``settings``).
 """
