@@ -7,9 +7,12 @@ import subprocess
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 from jetfdi import bundle
 from jetfdi.cli import main
+from jetfdi.model import ExplicitModel
+from jetfdi.snapshots import read_csv
 
 Run = Callable[..., subprocess.CompletedProcess[str]]
 TINY = [
@@ -152,6 +155,35 @@ def test_retune_keeps_structures_and_reports_moves(
     for m0, m1 in zip(before["detection"]["models"], after["detection"]["models"], strict=True):
         assert m0["model"]["prefix"] == m1["model"]["prefix"]  # structure kept
         assert m1["retuned"][0]["constants"].keys() == m0["model"]["constants"].keys()
+
+
+def test_retune_keep_constants_recalibrates_on_more_rows(
+    data: Path, engine_sim: Run, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    b = tmp_path / "b.json"
+    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+    before = bundle.load(b)
+    more = engine_sim(
+        "generate", "--phase", "takeoff", "--n", "2500", "--seed", "8", "--noise", "none"
+    )
+    (tmp_path / "more.csv").write_text(more.stdout)
+    capsys.readouterr()
+    out = tmp_path / "recal.json"
+    args = ["retune", "--bundle", str(b), "--data", str(tmp_path / "more.csv"), "--out", str(out)]
+    assert main([*args, "--keep-constants"]) == 0
+    err = capsys.readouterr().err
+    assert "warning" not in err  # 2,500 rows: about 4 % per 100 flights
+    after = bundle.load(out)
+    table = read_csv([tmp_path / "more.csv"])
+    for m0, m1 in zip(before["detection"]["models"], after["detection"]["models"], strict=True):
+        assert m1["model"] == m0["model"]  # structure and constants kept
+        assert m1["calibration"]["rows"] == 2500
+        assert m1["calibration"]["false_alarm_estimate"]["per_100_flights"] < 0.05
+        assert m1["retuned"][0]["kept_constants"] is True
+        # the threshold is the unchanged model's largest error on all the new rows
+        model = ExplicitModel.from_dict(m1["model"])
+        err = table.columns["T_lpt_K"] - model.predict(table.matrix(model.inputs))
+        assert m1["threshold_K"] == pytest.approx(float(np.max(np.abs(err))), rel=1e-12)
 
 
 def test_evaluate_files(data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

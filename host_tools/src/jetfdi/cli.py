@@ -125,6 +125,7 @@ def _warn_few_calibration_rows(entries: Sequence[dict[str, Any]]) -> None:
 
 def _cmd_retune(args: argparse.Namespace) -> int:
     """Re-fit the constants of a bundle's models on newer data; recalibrate."""
+    # --keep-constants: the same models, thresholds from all the new healthy rows
     import numpy as np
 
     from jetfdi import bundle, detection
@@ -140,14 +141,19 @@ def _cmd_retune(args: argparse.Namespace) -> int:
         reg = detection.Regime.from_dict(e["regime"])
         rows = table.of_phase(e["phase"])
         rows = rows.select(reg.mask(rows))
-        if len(rows) < n_train + 10:
+        fit_n = 0 if args.keep_constants else n_train
+        if len(rows) < fit_n + 10:
             raise detection.TrainingError(
-                f"{e['id']}: {len(rows)} healthy snapshots in the new data; need {n_train + 10}"
+                f"{e['id']}: {len(rows)} healthy snapshots in the new data; need {fit_n + 10}"
             )
         old = ExplicitModel.from_dict(e["model"])
         idx = np.arange(len(rows))
-        fit_rows, cal_rows = rows.select(idx < n_train), rows.select(idx >= n_train)
-        new = old.refit(fit_rows.matrix(old.inputs), fit_rows.columns[EGT])
+        fit_rows, cal_rows = rows.select(idx < fit_n), rows.select(idx >= fit_n)
+        new = (
+            old
+            if args.keep_constants
+            else old.refit(fit_rows.matrix(old.inputs), fit_rows.columns[EGT])
+        )
         cal = detection.calibrate(
             new,
             cal_rows.matrix(new.inputs),
@@ -169,6 +175,7 @@ def _cmd_retune(args: argparse.Namespace) -> int:
             {
                 "data": [bundle.file_digest(p) for p in args.data],
                 "constants": moved,
+                "kept_constants": bool(args.keep_constants),
             }
         )
         worst = max(
@@ -177,6 +184,7 @@ def _cmd_retune(args: argparse.Namespace) -> int:
         )
         report.append((e["id"], worst, cal["threshold_K"], moved))
     bundle.save(args.out or args.bundle, b)
+    _warn_few_calibration_rows(b["detection"]["models"])
     for mid, worst, thr, moved in report:
         print(f"{mid}: largest relative constant change {worst:.3%}, new threshold {thr:.3f} K")
         for k, m in moved.items():
@@ -434,6 +442,12 @@ def _retune_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--data", nargs="+", required=True, metavar="CSV")
     p.add_argument("--out", help="bundle to write (default: replace --bundle atomically)")
     p.add_argument("--n-train", type=int, help="snapshots to re-fit on (default: the bundle's)")
+    p.add_argument(
+        "--keep-constants",
+        action="store_true",
+        help="keep the constants too; recalibrate the thresholds on all the healthy rows "
+        "(more healthy snapshots: thresholds that false-alarm less)",
+    )
 
 
 def _signature_args(p: argparse.ArgumentParser) -> None:
