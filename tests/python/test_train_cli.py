@@ -70,8 +70,8 @@ def test_train_writes_a_valid_deterministic_bundle(
     # 113 calibration rows: a maximum over them is a threshold that healthy
     # 100-flight sequences beat about 100/213 of the time, and the user is told
     err = capsys.readouterr().err
-    assert "warning: takeoff.internal.all: threshold from 113 calibration rows" in err
-    assert "expect about 47%" in err
+    assert "warning: 2 of 2 thresholds come from 113-113 calibration rows" in err
+    assert "expect 47%-47%" in err
     assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
     assert a.read_bytes() == b.read_bytes()  # same data + seed: same bytes
     doc = bundle.load(a)

@@ -107,20 +107,25 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def _warn_few_calibration_rows(entries: Sequence[dict[str, Any]]) -> None:
+    """One warning when thresholds from few calibration rows will false-alarm."""
     few = [
-        (e["id"], e["calibration"])
+        e["calibration"]
         for e in entries
         if e["calibration"]["false_alarm_estimate"]["per_100_flights"] > 0.05
         and e["calibration"]["margin"] <= 1.0
     ]
-    for mid, c in few:
-        print(
-            f"warning: {mid}: threshold from {c['rows']} calibration rows: expect about "
-            f"{c['false_alarm_estimate']['per_100_flights']:.0%} of healthy 100-flight "
-            "sequences to alarm; calibrate on more healthy snapshots (about 2,000 per model "
-            "for 5 %) or raise --threshold-margin",
-            file=sys.stderr,
-        )
+    if not few:
+        return
+    rows = [c["rows"] for c in few]
+    fa = [c["false_alarm_estimate"]["per_100_flights"] for c in few]
+    print(
+        f"warning: {len(few)} of {len(entries)} thresholds come from {min(rows)}-{max(rows)} "
+        f"calibration rows: expect {min(fa):.0%}-{max(fa):.0%} of healthy 100-flight "
+        "sequences to alarm (calibration.false_alarm_estimate). About 2,000 healthy rows per "
+        "model give 5 %: add them with `jetfdi retune --keep-constants`, or raise "
+        "--threshold-margin",
+        file=sys.stderr,
+    )
 
 
 def _cmd_retune(args: argparse.Namespace) -> int:
