@@ -141,9 +141,10 @@ class GPDetector:
             out[reg.mask_of(cols)] = k
         return out
 
-    def statistic_input(self, cols: dict[str, Array]) -> Array:
-        """The residual in threshold units of its regime (K when scales is None)."""
-        r = self.residual(cols)
+    def statistic_input(self, cols: dict[str, Array], r: Array | None = None) -> Array:
+        """The residual (``r`` if already computed) in threshold units of its
+        regime (K when scales is None)."""
+        r = self.residual(cols) if r is None else r
         if self.scales is None:
             return r
         out: Array = r / np.asarray(self.scales)[self.regime_of(cols)]
@@ -193,6 +194,18 @@ class Outcome:
     tn: int = 0
     early_alarms: int = 0
     latencies: list[int] = field(default_factory=list)
+
+    def count(self, faulty: bool, alarm: bool, latency: int | None, early: bool) -> None:
+        """Add one sequence: faulty ones are tp/fn (latency of a tp kept), healthy fp/tn."""
+        if not faulty:
+            self.fp += int(alarm)
+            self.tn += int(not alarm)
+        elif alarm:
+            self.tp += 1
+            self.latencies.append(int(latency or 0))
+        else:
+            self.fn += 1
+        self.early_alarms += int(early)
 
     def metrics(self) -> dict[str, Any]:
         tp, fn, fp, tn = self.tp, self.fn, self.fp, self.tn
@@ -400,13 +413,11 @@ def healthy_stage(
     for det in _detectors(bundle, phase, cfg.oracle):
         assert not isinstance(det, CombinedDetector)  # no thresholds yet: built below
         name = _name(det)
+        raw = [_residuals(det, eng, s) for s in sets]  # K: no scales yet
+        res_sets = raw
         if isinstance(det, GPDetector) and len(det.regimes) > 1:
-            raw = [
-                (det.residual(c), det.regime_of(c))
-                for c in (columns_of(s.conditions, s.measured) for s in sets)
-            ]
-            r_all = np.concatenate([r for r, _ in raw])
-            k_all = np.concatenate([k for _, k in raw])
+            kk = [det.regime_of(columns_of(s.conditions, s.measured)) for s in sets]
+            r_all, k_all = np.concatenate(raw), np.concatenate(kk)
             scales = tuple(
                 max(
                     float(np.nanmax(np.abs(r_all[k_all == k]))) if (k_all == k).any() else 1.0,
@@ -415,7 +426,7 @@ def healthy_stage(
                 for k in range(len(det.regimes))
             )
             det = dataclasses.replace(det, scales=scales)
-        res_sets = [_residuals(det, eng, s) for s in sets]
+            res_sets = [r / np.asarray(scales)[k] for r, k in zip(raw, kk, strict=True)]
         thr = threshold_from(res_sets, window)
         d: dict[str, Any] = {"threshold_K": thr}
         if isinstance(det, GPDetector) and det.scales is not None:
@@ -425,14 +436,7 @@ def healthy_stage(
             d["regime_thresholds_K"] = {
                 reg.name: thr * s for reg, s in zip(det.regimes, det.scales, strict=True)
             }
-        allr = np.concatenate(
-            [
-                det.residual(columns_of(s.conditions, s.measured))
-                if isinstance(det, GPDetector)
-                else _residuals(det, eng, s)
-                for s in sets
-            ]
-        )
+        allr = np.concatenate(raw)
         d["validation"] = {
             "max_abs_residual_K": float(np.nanmax(np.abs(allr))),
             "rmse_K": float(np.sqrt(np.nanmean(allr**2))),
@@ -563,15 +567,9 @@ def fault_stage(
     def outcome(name: str, level_index: int, n_faulty: int, n_healthy: int) -> Outcome:
         o = Outcome()
         for hit, lat, early in at(level_index)[name][:n_faulty]:
-            if hit:
-                o.tp += 1
-                o.latencies.append(int(lat or 0))
-            else:
-                o.fn += 1
-            o.early_alarms += int(early)
+            o.count(True, hit, lat, early)
         for alarm in healthy_alarms[name][:n_healthy]:
-            o.fp += int(alarm)
-            o.tn += int(not alarm)
+            o.count(False, alarm, None, False)
         return o
 
     result: dict[str, Any] = {}
@@ -723,17 +721,9 @@ def evaluate_files(
                 else:
                     r = det.residual(cols)
                     healthy_r.append(r[:onset] if onset is not None else r)
-                    stat = moving_mean(det.statistic_input(cols), w)
+                    stat = moving_mean(det.statistic_input(cols, r), w)
                 hit, lat, early = classify_statistic(stat, 1.0, w, onset)
-                if onset is None:
-                    o.fp += int(hit)
-                    o.tn += int(not hit)
-                elif hit:
-                    o.tp += 1
-                    o.latencies.append(int(lat or 0))
-                else:
-                    o.fn += 1
-                o.early_alarms += int(early)
+                o.count(onset is not None, hit, lat, early)
                 per_file.append(
                     {
                         "file": name,
