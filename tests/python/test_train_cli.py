@@ -62,6 +62,15 @@ def data(tmp_path_factory: pytest.TempPathFactory, engine_sim: Run) -> Path:
     return d
 
 
+@pytest.fixture(scope="module")
+def tiny_bundle(data: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One bundle trained on to.csv with the tiny budget, shared by the tests
+    that only read it."""
+    b = tmp_path_factory.mktemp("bundle") / "b.json"
+    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+    return b
+
+
 def test_train_writes_a_valid_deterministic_bundle(
     data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -128,10 +137,9 @@ def test_train_rejects_bad_input_without_writing(
 
 
 def test_retune_keeps_structures_and_reports_moves(
-    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    data: Path, tiny_bundle: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    b = tmp_path / "b.json"
-    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+    b = tiny_bundle  # read only: every command below writes elsewhere
     before = bundle.load(b)
     capsys.readouterr()
     out = tmp_path / "retuned.json"
@@ -158,10 +166,9 @@ def test_retune_keeps_structures_and_reports_moves(
 
 
 def test_retune_keep_constants_recalibrates_on_more_rows(
-    data: Path, engine_sim: Run, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tiny_bundle: Path, engine_sim: Run, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    b = tmp_path / "b.json"
-    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+    b = tiny_bundle  # read only: every command below writes elsewhere
     before = bundle.load(b)
     more = engine_sim(
         "generate", "--phase", "takeoff", "--n", "2500", "--seed", "8", "--noise", "none"
@@ -186,9 +193,8 @@ def test_retune_keep_constants_recalibrates_on_more_rows(
         assert m1["threshold_K"] == pytest.approx(float(np.max(np.abs(err))), rel=1e-12)
 
 
-def test_evaluate_files(data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    b = tmp_path / "b.json"
-    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+def test_evaluate_files(data: Path, tiny_bundle: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    b = tiny_bundle  # read only: every command below writes elsewhere
     capsys.readouterr()
     assert (
         main(
@@ -215,11 +221,8 @@ def test_evaluate_files(data: Path, tmp_path: Path, capsys: pytest.CaptureFixtur
     assert both["confusion"]["tp"] == 1  # either part's alarm is the combination's
 
 
-def test_evaluate_simulated_small(
-    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    b = tmp_path / "b.json"
-    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
+def test_evaluate_simulated_small(tiny_bundle: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    b = tiny_bundle  # read only: every command below writes elsewhere
     capsys.readouterr()
     assert (
         main(
