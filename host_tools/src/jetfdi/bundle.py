@@ -1,44 +1,205 @@
 """The model bundle: versioned JSON, the single source the C is generated
-from (DESIGN.md "Model bundle"). Written atomically with sorted keys and
-round-tripping floats, so the same data and seed give the same bytes; no
-timestamps, paths or timings go in."""
+from (DESIGN.md "Model bundle"), as typed classes.
+
+Layout (schema 2; the JSON Schema is published beside the package, see
+``jetfdi.bundle_schema``)::
+
+    Bundle
+      budget        the stated false-alarm budget and how thresholds were set
+      phases[]      PhaseDetection: phase, envelope, rule ("any"), variants[]
+        variants[]  VariantDetector: variant, inputs, window, threshold (on
+                    the window mean of r / scale), its fit, regimes[]
+          regimes[] RegimeModel: regime box, model, scale_K (window-1
+                    threshold in K) and its fit, free-form figures
+      training      what trained it (settings, seed, data digests)
+
+Written atomically with sorted keys and round-tripping floats, so the same
+data and seed give the same bytes; no timestamps, paths or timings go in.
+``content_sha256`` is the hash of the rest of the file: ``load`` refuses a
+bundle whose content does not match it, so a hand edit is caught before
+anything is generated from it. Loading validates every field and names the
+first bad one by its path (``phases[1].variants[0].regimes[3].scale_K``).
+"""
 
 from __future__ import annotations
 
 import hashlib
 import json
 import math
+import os
+import stat
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from jetfdi import __version__
+from jetfdi.calibration import CONFIDENCE, Budget, CalibrationError, ThresholdFit
 from jetfdi.model import ExplicitModel, ModelError
-from jetfdi.snapshots import atomic_write_text
+from jetfdi.regimes import Bound, Regime
+from jetfdi.snapshots import CONDITION_COLUMNS, EGT, PHASES, SENSOR_COLUMNS, atomic_write_text
 
-SCHEMA = 1
+SCHEMA = 2
+RULES = ("any",)
+# Snapshot columns a model may read and a regime or envelope may bound.
+INPUT_COLUMNS: tuple[str, ...] = tuple(c for c in (*CONDITION_COLUMNS, *SENSOR_COLUMNS) if c != EGT)
+BOUND_COLUMNS: tuple[str, ...] = (*CONDITION_COLUMNS, *SENSOR_COLUMNS)
+METHODS = ("order-statistic", "normal-tail", "thesis-max", "unit")
+SENSOR_NOISE = ("none", "default", "unknown")
+CALIBRATION_SOURCES = ("data", "simulator")
 
 
 class BundleError(ValueError):
     pass
 
 
-def file_digest(path: str | Path) -> dict[str, Any]:
-    data = Path(path).read_bytes()
-    return {"sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data)}
+# ---- typed bundle ----------------------------------------------------------------
+@dataclass(frozen=True)
+class Envelope:
+    """Where the phase's models were validated: per column [min, max] of the
+    healthy rows, widened by ``margin`` x span on each side. A snapshot
+    outside it gets OUT_OF_ENVELOPE and changes nothing."""
+
+    bounds: tuple[Bound, ...]
+    margin: float
+
+    def widened(self) -> tuple[Bound, ...]:
+        out = []
+        for b in self.bounds:
+            w = self.margin * (b.hi - b.lo)
+            out.append(Bound(b.column, b.lo - w, b.hi + w))
+        return tuple(out)
 
 
-def make_bundle(detection: list[dict[str, Any]], training: dict[str, Any]) -> dict[str, Any]:
+@dataclass(frozen=True)
+class RegimeModel:
+    regime: Regime
+    model: ExplicitModel
+    scale_K: float  # window-1 threshold of this regime in K; residuals are divided by it
+    scale_fit: ThresholdFit
+    figures: dict[str, Any] = field(default_factory=dict)  # training / calibration figures
+
+
+@dataclass(frozen=True)
+class VariantDetector:
+    variant: str
+    window: int
+    threshold: float  # on |window mean of r / scale_K|; 1 for a window of 1
+    threshold_fit: ThresholdFit
+    regimes: tuple[RegimeModel, ...]
+
+    @property
+    def id(self) -> str:
+        return self.variant
+
+    def threshold_K(self, k: int) -> float:
+        return self.threshold * self.regimes[k].scale_K
+
+
+@dataclass(frozen=True)
+class PhaseDetection:
+    phase: str
+    envelope: Envelope
+    rule: str  # "any": the phase alarms when any variant does
+    variants: tuple[VariantDetector, ...]
+
+    def regime_boxes(self) -> tuple[Regime, ...]:
+        """The phase's regimes (every variant has the same boxes, in order)."""
+        return tuple(rm.regime for rm in self.variants[0].regimes)
+
+    def variant(self, name: str) -> VariantDetector | None:
+        return next((v for v in self.variants if v.variant == name), None)
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """How the thresholds were set: the budget, where the healthy statistics
+    came from, and the sensor noise they carried."""
+
+    budget: Budget
+    source: str  # data | simulator
+    sensor_noise: str  # none | default (simulator) | unknown (the user's data)
+    engine: str | None = None  # the simulator's engine model when source is simulator
+
+
+@dataclass(frozen=True)
+class Bundle:
+    calibration: Calibration
+    phases: tuple[PhaseDetection, ...]
+    training: dict[str, Any]
+    generator: dict[str, str] = field(
+        default_factory=lambda: {"tool": "jetfdi", "version": __version__}
+    )
+
+    def phase(self, name: str) -> PhaseDetection | None:
+        return next((p for p in self.phases if p.phase == name), None)
+
+    def with_phases(self, phases: Sequence[PhaseDetection], **training: Any) -> Bundle:
+        return replace(self, phases=tuple(phases), training={**self.training, **training})
+
+
+# ---- JSON -------------------------------------------------------------------------
+def _fit_json(f: ThresholdFit) -> dict[str, Any]:
+    return f.to_json()
+
+
+def to_json(b: Bundle) -> dict[str, Any]:
+    c = b.calibration
     return {
         "schema": SCHEMA,
-        "generator": {"tool": "jetfdi", "version": __version__},
-        "training": training,
-        "detection": {"models": detection},
+        "generator": dict(b.generator),
+        "calibration": {
+            "false_alarm_rate": c.budget.per_sequence,
+            "sequence_flights": c.budget.sequence_flights,
+            "rule": c.budget.rule,
+            "margin": c.budget.margin,
+            "source": c.source,
+            "sensor_noise": c.sensor_noise,
+            "engine": c.engine,
+        },
+        "phases": [
+            {
+                "phase": p.phase,
+                "rule": p.rule,
+                "envelope": {
+                    "margin": p.envelope.margin,
+                    "bounds": [bd.to_dict() for bd in p.envelope.bounds],
+                },
+                "variants": [
+                    {
+                        "variant": v.variant,
+                        "window": v.window,
+                        "threshold": v.threshold,
+                        "threshold_fit": _fit_json(v.threshold_fit),
+                        "regimes": [
+                            {
+                                "regime": rm.regime.to_dict(),
+                                "model": rm.model.to_dict(),
+                                "scale_K": rm.scale_K,
+                                "scale_fit": _fit_json(rm.scale_fit),
+                                "threshold_K": v.threshold * rm.scale_K,
+                                "figures": rm.figures,
+                            }
+                            for rm in v.regimes
+                        ],
+                    }
+                    for v in p.variants
+                ],
+            }
+            for p in b.phases
+        ],
+        "training": b.training,
         "isolation": None,  # the fault tree and fault indices join here (next stage)
     }
 
 
+def _canonical(obj: dict[str, Any]) -> str:
+    body = {k: v for k, v in obj.items() if k != "content_sha256"}
+    return json.dumps(_clean(body), indent=1, sort_keys=True, allow_nan=False) + "\n"
+
+
 def _clean(obj: Any) -> Any:
-    """JSON has no NaN/Inf: store them as null."""
+    """JSON has no NaN/Inf: figures that could not be computed are null."""
     if isinstance(obj, float) and not math.isfinite(obj):
         return None
     if isinstance(obj, dict):
@@ -48,71 +209,292 @@ def _clean(obj: Any) -> Any:
     return obj
 
 
-def dumps(bundle: dict[str, Any]) -> str:
-    return json.dumps(_clean(bundle), indent=1, sort_keys=True, allow_nan=False) + "\n"
+def dumps(b: Bundle) -> str:
+    obj = to_json(b)
+    digest = hashlib.sha256(_canonical(obj).encode()).hexdigest()
+    obj = _clean(obj)
+    obj["content_sha256"] = digest
+    return json.dumps(obj, indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
-def save(path: str | Path, bundle: dict[str, Any]) -> None:
-    validate(bundle, str(path))
-    atomic_write_text(path, dumps(bundle))
+def content_hash(text: str) -> str:
+    """The content hash a bundle file records (of everything but itself)."""
+    return str(json.loads(text)["content_sha256"])
 
 
-def load(path: str | Path) -> dict[str, Any]:
+def save(
+    path: str | os.PathLike[str], b: Bundle, inputs: Sequence[str | os.PathLike[str]] = ()
+) -> None:
+    """Validate (by a round trip through the loader) and write atomically."""
+    text = dumps(b)
+    from_json(json.loads(text), str(path))
+    check_output_path(path, inputs)
+    atomic_write_text(path, text)
+
+
+def loads(text: str, where: str) -> Bundle:
+    try:
+        obj = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise BundleError(f"{where}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+    if not isinstance(obj, dict):
+        raise BundleError(f"{where}: a bundle is a JSON object")
+    _check_schema(obj, where)
+    recorded = obj.get("content_sha256")
+    if not isinstance(recorded, str):
+        raise BundleError(f"{where}: content_sha256 missing")
+    actual = hashlib.sha256(_canonical(obj).encode()).hexdigest()
+    if actual != recorded:
+        raise BundleError(
+            f"{where}: content does not match its content_sha256 (edited after jetfdi wrote "
+            "it?); retrain or retune to change a bundle"
+        )
+    return from_json(obj, where)
+
+
+def load(path: str | os.PathLike[str]) -> Bundle:
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise BundleError(f"{p}: cannot read: {exc.strerror}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
+        raise BundleError(f"{p}: cannot read: {why}") from None
+    return loads(text, str(p))
+
+
+def file_digest(path: str | os.PathLike[str]) -> dict[str, Any]:
+    data = Path(path).read_bytes()
+    return {"sha256": hashlib.sha256(data).hexdigest(), "bytes": len(data)}
+
+
+# ---- output paths --------------------------------------------------------------------
+def check_output_path(
+    path: str | os.PathLike[str], inputs: Sequence[str | os.PathLike[str]] = ()
+) -> None:
+    """An output may be a new path or an existing regular file, never a
+    symlink, FIFO, device or directory, and never one of the inputs."""
+    p = Path(path)
     try:
-        bundle = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise BundleError(f"{p}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
-    validate(bundle, str(p))
-    return bundle  # type: ignore[no-any-return]
-
-
-def validate(bundle: Any, where: str) -> None:
-    if not isinstance(bundle, dict):
-        raise BundleError(f"{where}: a bundle is a JSON object")
-    if bundle.get("schema") != SCHEMA:
-        raise BundleError(
-            f"{where}: schema {bundle.get('schema')!r}, this jetfdi reads schema {SCHEMA}"
-        )
-    models = bundle.get("detection", {}).get("models")
-    if not isinstance(models, list):
-        raise BundleError(f"{where}: detection.models must be a list")
-    for i, m in enumerate(models):
-        at = f"{where}: detection.models[{i}]"
-        for key in ("id", "phase", "variant", "regime", "model", "threshold_K", "window"):
-            if key not in m:
-                raise BundleError(f"{at}: missing {key!r}")
-        _validate_regime(m["regime"], f"{at}.regime")
+        st = os.lstat(p)
+    except FileNotFoundError:
+        if not p.parent.is_dir():
+            raise OSError(f"{p}: directory {p.parent} does not exist") from None
+        return
+    if stat.S_ISLNK(st.st_mode):
+        raise OSError(f"{p}: is a symbolic link; give the real path or a new one")
+    if not stat.S_ISREG(st.st_mode):
+        raise OSError(f"{p}: not a regular file; refusing to replace it")
+    for q in inputs:
         try:
-            ExplicitModel.from_dict(m["model"], at)
-        except ModelError as exc:
-            raise BundleError(str(exc)) from None
-        t = m["threshold_K"]
-        if not isinstance(t, int | float) or not math.isfinite(t) or t < 0:
-            raise BundleError(f"{at}: threshold_K must be a finite number >= 0")
+            if os.path.samefile(p, q):
+                raise OSError(f"{p}: is also an input (--data/--bundle); choose another --out")
+        except FileNotFoundError:
+            continue
 
 
-def _validate_regime(reg: Any, at: str) -> None:
-    """A regime is a box: a name and a list of bounds, each a column with a
-    lower and an upper edge (null = open)."""
-    if not isinstance(reg, dict) or not isinstance(reg.get("name"), str):
-        raise BundleError(f"{at}: a regime is an object with a name")
-    bounds = reg.get("bounds")
-    if not isinstance(bounds, list):
-        raise BundleError(f"{at}: bounds must be a list (of column, min, max)")
-    for k, b in enumerate(bounds):
-        here = f"{at}.bounds[{k}]"
-        if not isinstance(b, dict) or not isinstance(b.get("column"), str):
-            raise BundleError(f"{here}: needs a column name")
-        edges = []
+# ---- validation ----------------------------------------------------------------------
+def _check_schema(obj: dict[str, Any], where: str) -> None:
+    s = obj.get("schema")
+    if s == SCHEMA:
+        return
+    if isinstance(s, int) and not isinstance(s, bool) and s < SCHEMA:
+        raise BundleError(
+            f"{where}: schema {s} (written by an older jetfdi); this jetfdi "
+            f"{__version__} reads schema {SCHEMA}: thresholds are now set for a stated "
+            "false-alarm rate per detector, so train the bundle again"
+        )
+    raise BundleError(f"{where}: schema {s!r}; this jetfdi {__version__} reads schema {SCHEMA}")
+
+
+def _need(ok: bool, at: str, rule: str) -> None:
+    if not ok:
+        raise BundleError(f"{at}: {rule}")
+
+
+def _obj(d: Any, at: str, keys: Sequence[str]) -> dict[str, Any]:
+    _need(isinstance(d, dict), at, "must be an object")
+    for k in keys:
+        _need(k in d, at, f"missing {k!r}")
+    return d  # type: ignore[no-any-return]
+
+
+def _num(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _positive(d: dict[str, Any], key: str, at: str) -> float:
+    v = d[key]
+    _need(_num(v) and v > 0, f"{at}.{key}", f"must be a finite number > 0 (got {v!r})")
+    return float(v)
+
+
+def _int(d: dict[str, Any], key: str, at: str, lo: int = 1) -> int:
+    v = d[key]
+    _need(
+        isinstance(v, int) and not isinstance(v, bool) and v >= lo,
+        f"{at}.{key}",
+        f"must be an integer >= {lo} (got {v!r})",
+    )
+    return int(v)
+
+
+def _rate(d: dict[str, Any], key: str, at: str) -> float:
+    v = d[key]
+    _need(_num(v) and 0 <= v <= 1, f"{at}.{key}", f"must be a probability (got {v!r})")
+    return float(v)
+
+
+def _fit(d: Any, at: str) -> ThresholdFit:
+    keys = (
+        "method",
+        "value",
+        "samples",
+        "target_per_flight",
+        "expected_per_flight",
+        "upper_per_flight",
+        "largest_abs",
+    )
+    d = _obj(d, at, keys)
+    _need(d["method"] in METHODS, f"{at}.method", f"one of {', '.join(METHODS)}")
+    _need(d.get("confidence", CONFIDENCE) == CONFIDENCE, f"{at}.confidence", f"{CONFIDENCE}")
+    largest = d["largest_abs"]
+    _need(_num(largest) and largest >= 0, f"{at}.largest_abs", "a finite number >= 0")
+    return ThresholdFit(
+        str(d["method"]),
+        _positive(d, "value", at),
+        _int(d, "samples", at, 0),
+        _rate(d, "target_per_flight", at),
+        _rate(d, "expected_per_flight", at),
+        _rate(d, "upper_per_flight", at),
+        float(largest),
+    )
+
+
+def _bounds(d: Any, at: str, closed: bool) -> tuple[Bound, ...]:
+    _need(isinstance(d, list), at, "must be a list of {column, min, max}")
+    out = []
+    for k, b in enumerate(d):
+        here = f"{at}[{k}]"
+        b = _obj(b, here, ("column", "min", "max"))
+        _need(
+            b["column"] in BOUND_COLUMNS,
+            f"{here}.column",
+            f"{b['column']!r} is not a snapshot column ({', '.join(BOUND_COLUMNS)})",
+        )
         for key in ("min", "max"):
-            v = b.get(key)
-            if v is not None and (not isinstance(v, int | float) or not math.isfinite(v)):
-                raise BundleError(f"{here}.{key}: must be a finite number or null")
-            edges.append(v)
-        if edges[0] is not None and edges[1] is not None and not edges[0] < edges[1]:
-            raise BundleError(f"{here}: min must be below max")
+            v = b[key]
+            ok = _num(v) if closed else (v is None or _num(v))
+            _need(ok, f"{here}.{key}", "must be a finite number" + ("" if closed else " or null"))
+        bd = Bound.from_dict(b)
+        _need(bd.lo < bd.hi or (closed and bd.lo <= bd.hi), here, "min must be below max")
+        out.append(bd)
+    return tuple(out)
+
+
+def _regime(d: Any, at: str) -> Regime:
+    d = _obj(d, at, ("name", "bounds"))
+    _need(isinstance(d["name"], str), f"{at}.name", "must be a string")
+    return Regime(d["name"], _bounds(d["bounds"], f"{at}.bounds", closed=False))
+
+
+def _model(d: Any, at: str) -> ExplicitModel:
+    try:
+        m = ExplicitModel.from_dict(d, at)
+    except ModelError as exc:
+        raise BundleError(str(exc)) from None
+    for c in m.inputs:
+        _need(c in INPUT_COLUMNS, f"{at}.inputs", f"{c!r} is not a model input column")
+    return m
+
+
+def from_json(obj: Any, where: str) -> Bundle:
+    obj = _obj(obj, where, ("schema", "generator", "calibration", "phases", "training"))
+    _check_schema(obj, where)
+    gen = _obj(obj["generator"], f"{where}: generator", ("tool", "version"))
+    c = _obj(
+        obj["calibration"],
+        f"{where}: calibration",
+        ("false_alarm_rate", "sequence_flights", "rule", "margin", "source", "sensor_noise"),
+    )
+    at = f"{where}: calibration"
+    try:
+        budget = Budget(
+            _rate(c, "false_alarm_rate", at),
+            _int(c, "sequence_flights", at),
+            str(c["rule"]),
+            _positive(c, "margin", at),
+        )
+    except CalibrationError as exc:
+        raise BundleError(f"{at}: {exc}") from None
+    _need(c["source"] in CALIBRATION_SOURCES, f"{at}.source", " or ".join(CALIBRATION_SOURCES))
+    _need(c["sensor_noise"] in SENSOR_NOISE, f"{at}.sensor_noise", " or ".join(SENSOR_NOISE))
+    engine = c.get("engine")
+    _need(engine is None or isinstance(engine, str), f"{at}.engine", "a model name or null")
+    cal = Calibration(budget, str(c["source"]), str(c["sensor_noise"]), engine)
+    _need(isinstance(obj["training"], dict), f"{where}: training", "must be an object")
+    _need(
+        isinstance(obj["phases"], list) and bool(obj["phases"]),
+        f"{where}: phases",
+        "a non-empty list",
+    )
+    phases = []
+    seen: set[str] = set()
+    for i, p in enumerate(obj["phases"]):
+        at = f"{where}: phases[{i}]"
+        p = _obj(p, at, ("phase", "rule", "envelope", "variants"))
+        _need(p["phase"] in PHASES, f"{at}.phase", f"one of {', '.join(PHASES)}")
+        _need(p["phase"] not in seen, f"{at}.phase", f"{p['phase']} appears twice")
+        seen.add(p["phase"])
+        _need(p["rule"] in RULES, f"{at}.rule", f"one of {', '.join(RULES)}")
+        env = _obj(p["envelope"], f"{at}.envelope", ("margin", "bounds"))
+        margin = env["margin"]
+        _need(_num(margin) and 0 <= margin <= 1, f"{at}.envelope.margin", "a number in [0, 1]")
+        envelope = Envelope(_bounds(env["bounds"], f"{at}.envelope.bounds", True), float(margin))
+        _need(
+            isinstance(p["variants"], list) and bool(p["variants"]),
+            f"{at}.variants",
+            "a non-empty list",
+        )
+        variants = []
+        for j, v in enumerate(p["variants"]):
+            vat = f"{at}.variants[{j}]"
+            v = _obj(v, vat, ("variant", "window", "threshold", "threshold_fit", "regimes"))
+            _need(isinstance(v["variant"], str), f"{vat}.variant", "must be a string")
+            _need(
+                isinstance(v["regimes"], list) and bool(v["regimes"]),
+                f"{vat}.regimes",
+                "a non-empty list",
+            )
+            regs = []
+            for k, r in enumerate(v["regimes"]):
+                rat = f"{vat}.regimes[{k}]"
+                r = _obj(r, rat, ("regime", "model", "scale_K", "scale_fit", "figures"))
+                _need(isinstance(r["figures"], dict), f"{rat}.figures", "must be an object")
+                regs.append(
+                    RegimeModel(
+                        _regime(r["regime"], f"{rat}.regime"),
+                        _model(r["model"], f"{rat}.model"),
+                        _positive(r, "scale_K", rat),
+                        _fit(r["scale_fit"], f"{rat}.scale_fit"),
+                        r["figures"],
+                    )
+                )
+            vd = VariantDetector(
+                str(v["variant"]),
+                _int(v, "window", vat),
+                _positive(v, "threshold", vat),
+                _fit(v["threshold_fit"], f"{vat}.threshold_fit"),
+                tuple(regs),
+            )
+            variants.append(vd)
+        boxes = [tuple(rm.regime for rm in v.regimes) for v in variants]
+        _need(all(b == boxes[0] for b in boxes), f"{at}.variants", "must share the same regimes")
+        names = [v.variant for v in variants]
+        _need(len(set(names)) == len(names), f"{at}.variants", "a variant appears twice")
+        phases.append(PhaseDetection(str(p["phase"]), envelope, str(p["rule"]), tuple(variants)))
+    return Bundle(
+        cal,
+        tuple(phases),
+        dict(obj["training"]),
+        {"tool": str(gen["tool"]), "version": str(gen["version"])},
+    )

@@ -1,7 +1,9 @@
-"""The ``jetfdi`` command: train, retune, evaluate, and simulator helpers.
+"""The jetfdi command: train, retune, evaluate, and simulator helpers.
 
 Errors in the user's input (data, bundle, settings) print one line naming
-the file, line or setting and exit 1; nothing is written on failure.
+the file, line or setting and exit 1; nothing is written on failure. This
+module only parses and prints: the work is in jetfdi.detection (train),
+jetfdi.retune, jetfdi.file_evaluation and jetfdi.studies (evaluate).
 """
 
 from __future__ import annotations
@@ -37,12 +39,13 @@ def _settings(args: argparse.Namespace) -> Any:
 
 
 def _regimes(items: Sequence[str] | None) -> dict[str, str]:
-    from jetfdi.detection import DEFAULT_REGIMES, TrainingError, parse_regimes
+    from jetfdi.detection import DEFAULT_REGIMES, TrainingError
+    from jetfdi.regimes import parse_regimes
 
-    out = dict(DEFAULT_REGIMES)
+    out: dict[str, str] = {}
     for item in items or []:
         phase, eq, spec = item.partition("=")
-        if not eq or phase not in out:
+        if not eq or phase not in DEFAULT_REGIMES:
             raise TrainingError(
                 f"--regimes {item!r}: expected PHASE=none or PHASE=LEVEL[/LEVEL...], "
                 "LEVEL = COLUMN:e1,e2,... or COLUMN:q=K"
@@ -52,24 +55,77 @@ def _regimes(items: Sequence[str] | None) -> dict[str, str]:
     return out
 
 
+def _budget(args: argparse.Namespace, default: Any = None) -> Any:
+    from jetfdi.calibration import Budget
+
+    base = default or Budget()
+    return Budget(
+        args.false_alarm_rate if args.false_alarm_rate is not None else base.per_sequence,
+        args.sequence_flights if args.sequence_flights is not None else base.sequence_flights,
+        args.threshold_rule or base.rule,
+        args.threshold_margin if args.threshold_margin is not None else base.margin,
+    )
+
+
+def _fmt(x: float | None, unit: str = " K", digits: int = 3) -> str:
+    return "n/a" if x is None else f"{x:.{digits}f}{unit}"
+
+
+def _print_phases(phases: Sequence[Any], budget: Any) -> None:
+    for ph in phases:
+        for v in ph.variants:
+            w = (
+                f"window {v.window}, threshold {v.threshold:.4g} on r/scale"
+                if v.window > 1
+                else "window 1"
+            )
+            print(f"{ph.phase}.{v.variant} ({w}):")
+            for k, rm in enumerate(v.regimes):
+                f, fig = rm.scale_fit, rm.figures
+                sel = fig.get("selection_max_abs_K")
+                tp = fig.get("thesis_protocol", {})
+                thesis = (
+                    f", thesis-protocol max {_fmt(tp['max_error_K'])}"
+                    if "max_error_K" in tp
+                    else ""
+                )
+                print(
+                    f"  {rm.regime.name}: threshold {_fmt(v.threshold_K(k))} ({f.method}, "
+                    f"{f.samples} healthy rows), out-of-sample max |r| {_fmt(sel)} "
+                    f"({fig.get('out_of_sample', 'retuned')}){thesis}\n"
+                    f"    EGT = {rm.model.expression()}"
+                )
+    print(
+        f"false-alarm budget: {budget.per_sequence:.2%} of healthy "
+        f"{budget.sequence_flights}-flight sequences per phase ({budget.rule})"
+    )
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
-    """Train detection models (GP) and calibrate thresholds into a bundle."""
+    """Train detection models (GP) and calibrate their thresholds into a bundle."""
     from jetfdi import bundle, detection
     from jetfdi.snapshots import PHASES, read_csv
 
+    bundle.check_output_path(args.out, args.data)
     settings = _settings(args)
+    budget = _budget(args)
     table = read_csv(args.data)
     regimes = _regimes(args.regimes)
     cfg = detection.TrainConfig(
         phases=tuple(args.phase or PHASES),
         variants=tuple(args.variant or ("external", "internal")),
         regimes=tuple(regimes.items()),
+        min_regime_rows=args.min_regime_rows,
         n_train=args.n_train,
         train_select=args.train_select,
         restarts=args.restarts,
         seed=args.seed,
         window=args.window,
-        threshold_margin=args.threshold_margin,
+        budget=budget,
+        calibration=args.calibration,
+        engine=args.engine,
+        sensor_noise=args.sensor_noise,
+        calibration_flights=args.calibration_flights,
         settings=settings,
         scheduler=args.scheduler,
     )
@@ -79,159 +135,108 @@ def _cmd_train(args: argparse.Namespace) -> int:
             f"jetfdi train: note: {faulty} faulty rows are not used for detection training",
             file=sys.stderr,
         )
-    entries = detection.train(table, cfg)
+    result = detection.train(table, cfg)
     training = {
         "seed": cfg.seed,
         "restarts": cfg.restarts,
         "n_train": cfg.n_train,
         "train_select": cfg.train_select,
         "window": cfg.window,
-        "threshold_margin": cfg.threshold_margin,
         "settings": settings.to_dict(),
-        "regimes": {p: regimes[p] for p in cfg.phases},
+        "regimes": {
+            p.phase: [rm.regime.name for rm in p.variants[0].regimes] for p in result.phases
+        },
         "variants": list(cfg.variants),
         "data": [bundle.file_digest(p) for p in args.data],
     }
-    b = bundle.make_bundle(entries, training)
-    bundle.save(args.out, b)
-    for e in entries:
-        c = e["calibration"]
-        print(
-            f"{e['id']}: threshold {e['threshold_K']:.3f} K, calibration max |r| "
-            f"{c['max_abs_residual_K']:.3f} K, rmse {c['rmse_K']:.3f} K, thesis-protocol max "
-            f"{c['thesis_protocol']['max_error_K']:.3f} K\n    EGT = {e['model']['expression']}"
-        )
-    _warn_few_calibration_rows(entries)
+    b = bundle.Bundle(result.calibration, tuple(result.phases), training)
+    bundle.save(args.out, b, args.data)
+    _print_phases(result.phases, budget)
+    for n in result.notes:
+        print(f"note: {n}", file=sys.stderr)
     print(f"wrote {args.out}")
     return 0
 
 
-def _warn_few_calibration_rows(entries: Sequence[dict[str, Any]]) -> None:
-    """One warning when thresholds from few calibration rows will false-alarm."""
-    few = [
-        e["calibration"]
-        for e in entries
-        if e["calibration"]["false_alarm_estimate"]["per_100_flights"] > 0.05
-        and e["calibration"]["margin"] <= 1.0
-    ]
-    if not few:
-        return
-    rows = [c["rows"] for c in few]
-    fa = [c["false_alarm_estimate"]["per_100_flights"] for c in few]
-    print(
-        f"warning: {len(few)} of {len(entries)} thresholds come from {min(rows)}-{max(rows)} "
-        f"calibration rows: expect {min(fa):.0%}-{max(fa):.0%} of healthy 100-flight "
-        "sequences to alarm (calibration.false_alarm_estimate). About 2,000 healthy rows per "
-        "model give 5 %: add them with `jetfdi retune --keep-constants`, or raise "
-        "--threshold-margin",
-        file=sys.stderr,
-    )
-
-
 def _cmd_retune(args: argparse.Namespace) -> int:
-    """Re-fit the constants of a bundle's models on newer data; recalibrate."""
-    # --keep-constants: the same models, thresholds from all the new healthy rows
-    import numpy as np
+    """Re-fit a bundle's constants on newer data (or keep them); recalibrate its thresholds."""
+    from jetfdi import bundle
+    from jetfdi.retune import RetuneConfig, retune
+    from jetfdi.snapshots import read_csv
 
-    from jetfdi import bundle, detection
-    from jetfdi.model import ExplicitModel
-    from jetfdi.snapshots import EGT, read_csv
-
+    out = args.out or args.bundle
+    inputs = [args.bundle, *(args.data or [])]
+    if args.out:
+        bundle.check_output_path(out, inputs)
     b = bundle.load(args.bundle)
-    table = read_csv(args.data).healthy()
-    tr = b["training"]
-    n_train = args.n_train or int(tr["n_train"])
-    report = []
-    for e in b["detection"]["models"]:
-        reg = detection.Regime.from_dict(e["regime"])
-        rows = table.of_phase(e["phase"])
-        rows = rows.select(reg.mask(rows))
-        fit_n = 0 if args.keep_constants else n_train
-        if len(rows) < fit_n + 10:
-            raise detection.TrainingError(
-                f"{e['id']}: {len(rows)} healthy snapshots in the new data; need {fit_n + 10}"
-            )
-        old = ExplicitModel.from_dict(e["model"])
-        idx = np.arange(len(rows))
-        fit_rows, cal_rows = rows.select(idx < fit_n), rows.select(idx >= fit_n)
-        new = (
-            old
-            if args.keep_constants
-            else old.refit(fit_rows.matrix(old.inputs), fit_rows.columns[EGT])
-        )
-        cal = detection.calibrate(
-            new,
-            cal_rows.matrix(new.inputs),
-            cal_rows.columns[EGT],
-            int(e["window"]),
-            float(tr.get("threshold_margin", 1.0)),
-            detection.THESIS_SET_SIZE.get(e["phase"], 100),
-            15,
-            20,
-        )
-        moved = {
-            f"p{k}": {"old": a, "new": c, "relative_change": (c - a) / abs(a) if a else None}
-            for k, (a, c) in enumerate(zip(old.params, new.params, strict=True))
-        }
-        e["model"] = new.to_dict()
-        e["threshold_K"] = cal["threshold_K"]
-        e["calibration"] = cal
-        e.setdefault("retuned", []).append(
-            {
-                "data": [bundle.file_digest(p) for p in args.data],
-                "constants": moved,
-                "kept_constants": bool(args.keep_constants),
-            }
-        )
-        worst = max(
-            (abs(m["relative_change"]) for m in moved.values() if m["relative_change"] is not None),
-            default=0.0,
-        )
-        report.append((e["id"], worst, cal["threshold_K"], moved))
-    bundle.save(args.out or args.bundle, b)
-    _warn_few_calibration_rows(b["detection"]["models"])
-    for mid, worst, thr, moved in report:
-        print(f"{mid}: largest relative constant change {worst:.3%}, new threshold {thr:.3f} K")
-        for k, m in moved.items():
-            rc = m["relative_change"]
-            print(
-                f"    {k}: {m['old']:.9g} -> {m['new']:.9g}"
-                + (f" ({rc:+.3%})" if rc is not None else "")
-            )
-    print(f"wrote {args.out or args.bundle}")
+    table = read_csv(args.data) if args.data else None
+    cfg = RetuneConfig(
+        keep_constants=args.keep_constants,
+        n_train=args.n_train,
+        window=args.window,
+        budget=_budget(args, b.calibration.budget),
+        calibration=args.calibration,
+        engine=args.engine,
+        sensor_noise=args.sensor_noise,
+        flights=args.calibration_flights,
+        seed=args.seed,
+    )
+    res = retune(b, table, cfg)
+    bundle.save(out, res.bundle, args.data or [])
+    for m in res.moves:
+        print(f"{m.model}: largest relative constant change {m.largest_relative():.3%}")
+        for k, (a, c) in enumerate(zip(m.old, m.new, strict=True)):
+            rel = f" ({(c - a) / abs(a):+.3%})" if a else ""
+            print(f"    p{k}: {a:.9g} -> {c:.9g}{rel}")
+    _print_phases(res.bundle.phases, res.bundle.calibration.budget)
+    for n in res.notes:
+        print(f"note: {n}", file=sys.stderr)
+    print(f"wrote {out}")
     return 0
 
 
 def _cmd_evaluate(args: argparse.Namespace) -> int:
-    """Confusion matrices, minimum detectable faults and modelling errors of a bundle."""
+    """Detection figures of a bundle, on snapshot files and/or the simulator."""
     from pathlib import Path
 
-    from jetfdi import bundle, evaluation
-    from jetfdi.detection import VARIANTS
-    from jetfdi.snapshots import FAULTS, atomic_write_text, read_csv
+    from jetfdi import bundle
+    from jetfdi.snapshots import FAULTS, PHASES, atomic_write_text, read_csv
 
+    if not (args.data or args.simulate):
+        raise ValueError("give --data CSV... and/or --simulate")
+    if args.out:
+        bundle.check_output_path(args.out, [args.bundle, *(args.data or [])])
     b = bundle.load(args.bundle)
     report: dict[str, Any] = {"bundle": bundle.file_digest(args.bundle)}
     if args.data:
+        from jetfdi.file_evaluation import evaluate_files
+
         tables = [(str(p), read_csv([p])) for p in args.data]
-        report["files"] = evaluation.evaluate_files(b, tables, args.window)
+        report["files"] = evaluate_files(b, tables)
     if args.simulate:
-        cfg = evaluation.SimConfig(
-            phases=tuple(args.phase or ("takeoff", "cruise")),
-            noises=tuple(
-                {"none": False, "default": True}[n] for n in (args.noise or ["none", "default"])
-            ),
+        from jetfdi.studies import SimConfig, evaluate_simulated
+
+        cal = b.calibration
+        noise = args.noise or (
+            cal.sensor_noise if cal.sensor_noise in ("none", "default") else "none"
+        )
+        cfg = SimConfig(
+            phases=tuple(args.phase or PHASES),
+            noise=noise == "default",
+            engine=args.engine or cal.engine or "reference",
             sequences=args.sequences,
             seed=args.seed,
-            windows={False: args.window or 1, True: args.noisy_window},
             faults=tuple(args.fault or FAULTS[1:]),
             oracle=not args.no_oracle,
             scheduler=args.scheduler,
         )
-        report["simulated"] = evaluation.evaluate_simulated(b, cfg)
-    if not (args.data or args.simulate):
-        raise ValueError("give --data CSV... and/or --simulate")
-    text = json.dumps(report, indent=1, sort_keys=True, default=float) + "\n"
+        for f in cfg.faults:
+            if f not in FAULTS[1:]:
+                raise ValueError(f"--fault {f!r}: one of {', '.join(FAULTS[1:])}")
+        if cfg.sequences < 1:
+            raise ValueError(f"--sequences {cfg.sequences}: must be at least 1")
+        report["simulated"] = evaluate_simulated(b, cfg)
+    text = json.dumps(report, indent=1, sort_keys=True) + "\n"
     if args.out:
         atomic_write_text(args.out, text)
     if args.json:
@@ -241,128 +246,143 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if args.plots:
         from jetfdi import plots
 
-        out = Path(args.plots)
-        out.mkdir(parents=True, exist_ok=True)
-        written = []
-        for phase in sorted({e["phase"] for e in b["detection"]["models"]}):
-            written.append(plots.model_vs_simulator(b, phase, out))
-        sim = report.get("simulated")
-        if sim:
-            p = plots.training_count(sim, out)
-            if p:
-                written.append(p)
-            for phase, ph in sim["phases"].items():
-                for nk, cell in ph.items():
-                    for variant in cell["detectors"]:
-                        if variant not in VARIANTS:  # the oracle, the combination
-                            continue
-                        sev = {}
-                        for f, res in cell["faults"].items():
-                            s = res[variant]["large"]["0.70"]["min_detectable_pct"]
-                            sev[f] = s if s is not None else 10.0
-                        written.append(
-                            plots.residual_sequences(
-                                b,
-                                phase,
-                                variant,
-                                cell["detectors"][variant],
-                                sev,
-                                nk == "noise_default",
-                                cell["window"],
-                                out,
-                            )
-                        )
-        for p in written:
+        for p in plots.all_figures(b, report, Path(args.plots)):
             print(f"plot: {p}", file=sys.stderr)
     return 0
 
 
-def _fmt(x: float | None, unit: str = " K") -> str:
-    return "n/a" if x is None else f"{x:.3f}{unit}"
+def _rate(x: float | None) -> str:
+    return "n/a" if x is None else f"{x:.1%}"
 
 
 def _print_report(report: dict[str, Any]) -> None:
     files = report.get("files")
     if files:
-        print(f"== {files['sequences']} sequence file(s), bundle thresholds")
-        for name, d in files["detectors"].items():
-            c = d["confusion"]
-            acc = d["accuracy"]
-            if "combines" in d:
-                head = f"alarm when {' or '.join(d['combines'])} does"
-            elif d["threshold_K"] is None:
-                head = f"{len(d['regime_thresholds_K'])} regime thresholds"
-            else:
-                head = f"threshold {d['threshold_K']:.3f} K"
-            if "max_abs_residual_K" in d:
-                head += f", healthy max |r| {_fmt(d['max_abs_residual_K'])}"
-            print(
-                f"{name}: {head}; tp {c['tp']} fn {c['fn']} fp {c['fp']} "
-                f"tn {c['tn']}, accuracy {'n/a' if acc is None else f'{acc:.1%}'}"
-            )
+        print(f"== {files['sequences']} sequence file(s), the bundle's thresholds")
+        for phase, ph in files["phases"].items():
+            st = ", ".join(f"{k} {v}" for k, v in ph["statuses"].items())
+            print(f"{phase}: rows by status: {st}")
+            for name, d in ph["detectors"].items():
+                c = d["confusion"]
+                extra = ""
+                if "max_abs_residual_K" in d:
+                    extra = f", healthy max |r| {_fmt(d['max_abs_residual_K'])}"
+                print(
+                    f"  {name}: tp {c['tp']} fn {c['fn']} fp {c['fp']} tn {c['tn']}, accuracy "
+                    f"{_rate(d['accuracy'])}{extra}"
+                )
     sim = report.get("simulated")
     if not sim:
         return
+    for n in sim["notes"]:
+        print(f"note: {n}")
     for phase, ph in sim["phases"].items():
-        for nk, cell in ph.items():
-            print(f"== {phase}, {nk.replace('_', ' ')}, window {cell['window']}")
-            for name, d in cell["detectors"].items():
-                if "combines" in d:
-                    print(
-                        f"  {name}: alarm when {' or '.join(d['combines'])} does (healthy "
-                        f"false-alarm rate {d['healthy_false_alarm_rate']:.1%})"
-                    )
-                    continue
-                tp = d.get("thesis_protocol", {})
-                extra = ""
-                if "max_error_K" in tp:
-                    extra = f", thesis-protocol max error {tp['max_error_K']:.3f} K"
-                if d["threshold_K"] is None:
-                    regs = ", ".join(f"{k} {v:.2f}" for k, v in d["regime_thresholds_K"].items())
-                    thr_text = f"thresholds per regime (K): {regs}"
-                else:
-                    thr_text = f"threshold {d['threshold_K']:.3f} K"
-                v = d["validation"]
-                print(
-                    f"  {name}: {thr_text} (validation max |r| {v['max_abs_residual_K']:.3f} K, "
-                    f"rmse {v['rmse_K']:.3f} K, healthy false-alarm rate "
-                    f"{d['healthy_false_alarm_rate']:.1%}){extra}"
-                )
-            names = list(cell["detectors"])
-            print("  min detectable fault % (large protocol, 70 % / 95 % accuracy):")
-            print("    " + "fault".ljust(9) + "".join(n.rjust(18) for n in names))
-            for f, res in cell["faults"].items():
-                row = []
-                for n in names:
-                    vals = [res[n]["large"][lv]["min_detectable_pct"] for lv in ("0.70", "0.95")]
-                    row.append(" / ".join("-" if v is None else f"{v:g}" for v in vals))
-                print("    " + f.ljust(9) + "".join(r.rjust(18) for r in row))
+        print(f"== {phase}, sensor noise {sim['noise']}, window {ph['window']}")
+        for name, d in ph["detectors"].items():
+            print(
+                f"  {name}: healthy false alarms {d['false_alarms']}/{d['healthy_sequences']} "
+                f"sequences ({_rate(d['false_alarm_rate'])}, 95 % bound "
+                f"{_rate(d['false_alarm_upper95'])}; budget {_rate(d['budget'])})"
+            )
+            tp = d.get("thesis_protocol", {})
+            if "max_error_K" in tp:
+                print(f"    thesis-protocol max error {_fmt(tp['max_error_K'])}")
+        names = list(ph["detectors"])
+        print("  min detectable fault % (large protocol, 70 % / 95 % accuracy):")
+        print("    " + "fault".ljust(9) + "".join(n.rjust(14) for n in names))
+        for f, res in ph["faults"].items():
+            row = []
+            for n in names:
+                vals = [res[n]["large"][lv]["min_detectable_pct"] for lv in ("0.70", "0.95")]
+                row.append(" / ".join("-" if v is None else f"{v:g}" for v in vals))
+            print("    " + f.ljust(9) + "".join(r.rjust(14) for r in row))
 
 
 def _cmd_design(args: argparse.Namespace) -> int:
     """Print the simulator's design point as JSON."""
     from jetfdi.engine import Engine
 
-    json.dump(Engine().design, sys.stdout, indent=2, sort_keys=True)
+    json.dump(Engine(args.engine).design, sys.stdout, indent=2, sort_keys=True)
     sys.stdout.write("\n")
     return 0
 
 
 def _cmd_signatures(args: argparse.Namespace) -> int:
-    """Print the fault signature matrix (mean % change per sensor) as JSON."""
+    """Print the fault signature matrix (mean percent change per sensor) as JSON."""
     from jetfdi.engine import Engine
 
-    sig = Engine().signatures(args.phase, args.severity, n=args.n, seed=args.seed)
+    sig = Engine(args.engine).signatures(args.phase, args.severity, n=args.n, seed=args.seed)
     json.dump(sig, sys.stdout, indent=2)
     sys.stdout.write("\n")
     return 0
 
 
+# ---- arguments ---------------------------------------------------------------------
+def _engine_arg(p: argparse.ArgumentParser, default: str | None = "reference") -> None:
+    p.add_argument(
+        "--engine",
+        default=default,
+        help="libengine model of the built-in simulator (reference, regional)",
+    )
+
+
+def _calibration_args(p: argparse.ArgumentParser, defaults: bool) -> None:
+    """Threshold options shared by train and retune (retune: None = the bundle's)."""
+    p.add_argument(
+        "--false-alarm-rate",
+        type=float,
+        default=None,
+        help="budget: the fraction of healthy sequences a phase may alarm on (default 0.01)",
+    )
+    p.add_argument(
+        "--sequence-flights",
+        type=int,
+        default=None,
+        help="flights in the sequence the budget is stated for (default 100)",
+    )
+    p.add_argument(
+        "--threshold-rule",
+        choices=("rate", "thesis-max"),
+        default=None,
+        help="rate: thresholds for the budget (default); thesis-max: the largest healthy "
+        "statistic x --threshold-margin (thesis 3.2.1.3)",
+    )
+    p.add_argument("--threshold-margin", type=float, default=None, help="thesis-max only (>= 1)")
+    p.add_argument(
+        "--calibration",
+        choices=("data", "simulator"),
+        default="data",
+        help="where the healthy statistics come from: the data's rows (default), or as many "
+        "flights of the built-in simulator as the budget needs",
+    )
+    _engine_arg(p)
+    p.add_argument(
+        "--sensor-noise",
+        choices=("none", "default"),
+        default="none",
+        help="simulator sensor noise for --calibration simulator",
+    )
+    p.add_argument(
+        "--calibration-flights",
+        type=int,
+        default=None,
+        help="simulated calibration flights per phase (default: as many as the budget needs)",
+    )
+    p.add_argument(
+        "--window",
+        type=int,
+        default=1 if defaults else None,
+        help="residual smoothing window (snapshots)",
+    )
+
+
 def _train_args(p: argparse.ArgumentParser) -> None:
-    from jetfdi.detection import DEFAULT_REGIMES
+    from jetfdi.detection import DEFAULT_MIN_REGIME_ROWS, DEFAULT_REGIMES
 
     p.add_argument("--data", nargs="+", required=True, metavar="CSV", help="snapshot CSV file(s)")
-    p.add_argument("--out", required=True, help="bundle to write (atomically)")
+    p.add_argument(
+        "--out", required=True, help="bundle to write (atomically; a new path or a regular file)"
+    )
     p.add_argument(
         "--phase",
         action="append",
@@ -381,7 +401,14 @@ def _train_args(p: argparse.ArgumentParser) -> None:
         metavar="PHASE=SPEC",
         help="operating regimes: PHASE=none or levels joined by '/', each COLUMN:e1,e2,... "
         "(band edges) or COLUMN:q=K (K equal-count bands per parent band); default "
-        + ", ".join(f"{k}={v}" for k, v in DEFAULT_REGIMES.items()),
+        + ", ".join(f"{k}={v}" for k, v in DEFAULT_REGIMES.items())
+        + ", with fewer regimes where the data cannot fill them",
+    )
+    p.add_argument(
+        "--min-regime-rows",
+        type=int,
+        default=DEFAULT_MIN_REGIME_ROWS,
+        help="healthy rows each default regime needs, else fewer regimes are used",
     )
     p.add_argument("--n-train", type=int, default=20, help="training snapshots (thesis: 20)")
     p.add_argument(
@@ -392,13 +419,7 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--restarts", type=int, default=2, help="independent GP runs per model")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--window", type=int, default=1, help="residual smoothing window (snapshots)")
-    p.add_argument(
-        "--threshold-margin",
-        type=float,
-        default=1.0,
-        help="threshold = margin x largest calibration residual statistic",
-    )
+    _calibration_args(p, defaults=True)
     p.add_argument(
         "--set",
         action="append",
@@ -408,6 +429,20 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--scheduler", help="Dask scheduler address, or 'serial' (default: local cluster)"
     )
+
+
+def _retune_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--bundle", required=True)
+    p.add_argument("--data", nargs="+", metavar="CSV", help="newer snapshot files")
+    p.add_argument("--out", help="bundle to write (default: replace --bundle atomically)")
+    p.add_argument("--n-train", type=int, help="snapshots to re-fit on (default: the bundle's)")
+    p.add_argument(
+        "--keep-constants",
+        action="store_true",
+        help="keep the constants; recalibrate the thresholds on all the healthy rows",
+    )
+    p.add_argument("--seed", type=int, default=0, help="simulator seed for --calibration simulator")
+    _calibration_args(p, defaults=False)
 
 
 def _evaluate_args(p: argparse.ArgumentParser) -> None:
@@ -421,19 +456,22 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--simulate",
         action="store_true",
-        help="run the thesis studies on libengine: validation sets, detection sequences, oracle",
+        help="run the thesis studies on libengine with the bundle's thresholds",
     )
     p.add_argument("--phase", action="append", choices=("takeoff", "cruise"))
     p.add_argument("--fault", action="append", help="faults to study (default: all eight)")
-    p.add_argument("--noise", action="append", choices=("none", "default"))
+    p.add_argument(
+        "--noise",
+        choices=("none", "default"),
+        help="simulated sensor noise (default: what the bundle was calibrated for)",
+    )
+    _engine_arg(p, default=None)
     p.add_argument(
         "--sequences",
         type=int,
         default=200,
         help="healthy and faulty sequences per cell (large protocol)",
     )
-    p.add_argument("--window", type=int, help="smoothing window without noise (default 1 / bundle)")
-    p.add_argument("--noisy-window", type=int, default=10, help="smoothing window with noise")
     p.add_argument("--no-oracle", action="store_true")
     p.add_argument("--seed", type=int, default=1000)
     p.add_argument("--scheduler", help="Dask scheduler address, or 'serial'")
@@ -442,24 +480,12 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plots", metavar="DIR", help="write PNG figures here")
 
 
-def _retune_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--bundle", required=True)
-    p.add_argument("--data", nargs="+", required=True, metavar="CSV")
-    p.add_argument("--out", help="bundle to write (default: replace --bundle atomically)")
-    p.add_argument("--n-train", type=int, help="snapshots to re-fit on (default: the bundle's)")
-    p.add_argument(
-        "--keep-constants",
-        action="store_true",
-        help="keep the constants too; recalibrate the thresholds on all the healthy rows "
-        "(more healthy snapshots: thresholds that false-alarm less)",
-    )
-
-
 def _signature_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--phase", choices=("takeoff", "cruise"), required=True)
     p.add_argument("--severity", type=float, required=True, help="percent, 0-10")
     p.add_argument("--n", type=int, default=100, help="operating points averaged")
     p.add_argument("--seed", type=int, default=1)
+    _engine_arg(p)
 
 
 Command = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
@@ -468,7 +494,7 @@ COMMANDS: list[Command] = [
     ("train", _train_args, _cmd_train),
     ("retune", _retune_args, _cmd_retune),
     ("evaluate", _evaluate_args, _cmd_evaluate),
-    ("design", lambda p: None, _cmd_design),
+    ("design", _engine_arg, _cmd_design),
     ("signatures", _signature_args, _cmd_signatures),
 ]
 

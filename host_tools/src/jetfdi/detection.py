@@ -1,44 +1,53 @@
-"""EGT fault detection models (thesis chapter 3): per flight phase, per
-input variant and per operating regime, an explicit GP formula for EGT and
-the threshold on its residual.
+"""Training EGT detection models (thesis chapter 3) into the bundle's
+detectors: per flight phase, per input variant and per operating regime, an
+explicit GP formula for EGT, screened, chosen on data it was not fitted to,
+and calibrated for the stated false-alarm budget (``jetfdi.calibration``).
 
 * Variants (thesis 3.2.1.2): ``external`` = H, M, Tamb, Wf; ``internal`` =
   those plus N1, N2 and P after the HPC.
-* Regimes (thesis 3.1.1): a phase may be split into boxes of bands of its
-  columns (e.g. cruise by altitude, then each altitude band by fuel flow),
-  each with its own model and threshold; bands are half-open [lo, hi) with
-  open outer ends, so every snapshot has exactly one regime.
-* Model selection: each GP run hands back its best few distinct structures;
-  the one with the smallest max |error| on held-out selection rows wins (the
-  thesis kept the best training fitness, which on 20 points rewards formulas
-  that blow up between and beyond them). Selection rows are never used for
-  the threshold.
-* Residual r = measured EGT - model EGT; the detection statistic is the mean
-  of the last ``window`` residuals; its threshold is the largest |statistic|
-  seen on the calibration rows (the thesis's "maximum modelling error", for
-  the model as deployed), times ``threshold_margin``.
-* The thesis protocol (3.2.1.3: constants re-fitted on 20 points of each
-  validation set, errors on the rest) is reported beside it, for comparison
-  with Tables 3.4/3.5/3.10/3.11; the 20 points are chosen by the same
-  spread rule as the training snapshots.
+* Regimes (``jetfdi.regimes``): the default spec falls back to fewer regimes
+  where the data cannot fill them; a spec the user gives is used as given.
+* Every healthy row serves. The GP trains on ``n_train`` rows spread over
+  the regime. With at least ``HOLDOUT_ROWS`` rows left, the first of those
+  choose among the candidates and the rest calibrate (held out). With fewer,
+  each candidate's constants are re-fitted K times, each time without one
+  fold of all the regime's rows, and predict that fold: out-of-fold
+  residuals for every row, which both choose the candidate and calibrate
+  it; the shipped constants are then fitted on all rows.
+* Screening: a candidate is rejected when it is not finite on every healthy
+  row, when it has a pole between neighbouring rows (a divisor or a
+  negative-power base that changes sign on the segment joining two nearby
+  snapshots: it explodes between the points it was checked on), or when its
+  error on rows it was not fitted to exceeds the regime's whole healthy EGT
+  span (a constant would do better). If every candidate is rejected,
+  training stops and says why.
+* A threshold that is not finite, not positive or larger than the healthy
+  EGT span is never written: training stops instead.
+* With ``calibration="simulator"`` the thresholds come from as many healthy
+  libengine flights as the budget needs instead of from the data's rows.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import calibration, normalisation
+from jetfdi.bundle import Calibration, Envelope, PhaseDetection, RegimeModel, VariantDetector
+from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
+from jetfdi.gp.primitives import DIV, POW
 from jetfdi.gp.regressor import GPRegressor, Progress
 from jetfdi.gp.settings import GPSettings
+from jetfdi.gp.tree import OP, evaluate, subtree_end
 from jetfdi.model import ExplicitModel
 from jetfdi.parallel import run_all
+from jetfdi.regimes import Bound, Regime, RegimeError, parse_regimes, supported_regimes
 from jetfdi.snapshots import EGT, PHASES, SnapshotTable
 
 Array = npt.NDArray[np.float64]
@@ -48,131 +57,29 @@ VARIANTS: dict[str, tuple[str, ...]] = {
     "external": EXTERNAL,
     "internal": (*EXTERNAL, "N1_rpm", "N2_rpm", "P_hpc_Pa"),
 }
+ENVELOPE_COLUMNS = EXTERNAL  # operating conditions; sensors move with faults, so never these
+ENVELOPE_MARGIN = 0.05
 # Cruise spans 3-14 km: one formula cannot cover it (measured: a single
 # external-input model misses by 70 K), nor can 1.5 km altitude bands alone
 # (42 K in the worst), because the flyable fuel flow spans 35-100 % of design
 # corrected fuel flow at every altitude. Four 3 km altitude bands, each split
-# at its median fuel flow, can (thesis 3.1.1: 13 K at worst, host_tools/README.md).
+# at its median fuel flow, can (host_tools/README.md).
 DEFAULT_REGIMES: dict[str, str] = {
     "takeoff": "none",
     "cruise": "H_m:6000,9000,12000/Wf_kgps:q=2",
 }
+# The thesis trains on 20 snapshots; a model needs that many healthy rows,
+# and a threshold needs calibration.MIN_SAMPLES out-of-sample residuals,
+# which cross-fitting gives from the same 20.
+MIN_ROWS = 20
+DEFAULT_MIN_REGIME_ROWS = 60  # a default split is only made where each box gets this many
+HOLDOUT_ROWS = 100  # fewer rows left after training: cross-fit instead of holding out
+FOLDS = 5
+THESIS_SET_SIZE = {"takeoff": 100, "cruise": 65}
 
 
 class TrainingError(ValueError):
     pass
-
-
-@dataclass(frozen=True)
-class Bound:
-    """One half-open band lo <= column < hi of a regime (infinite = open end)."""
-
-    column: str
-    lo: float = -math.inf
-    hi: float = math.inf
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "column": self.column,
-            "min": None if math.isinf(self.lo) else self.lo,
-            "max": None if math.isinf(self.hi) else self.hi,
-        }
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Bound:
-        lo = -math.inf if d.get("min") is None else float(d["min"])
-        hi = math.inf if d.get("max") is None else float(d["max"])
-        return cls(str(d["column"]), lo, hi)
-
-
-@dataclass(frozen=True)
-class Regime:
-    """An operating regime: a box, the conjunction of its bounds (none = all)."""
-
-    name: str
-    bounds: tuple[Bound, ...] = ()
-
-    def mask_of(self, cols: Mapping[str, Array]) -> npt.NDArray[np.bool_]:
-        n = len(next(iter(cols.values())))
-        m = np.ones(n, dtype=bool)
-        for b in self.bounds:
-            v = cols[b.column]
-            m &= (v >= b.lo) & (v < b.hi)
-        return m
-
-    def mask(self, table: SnapshotTable) -> npt.NDArray[np.bool_]:
-        return self.mask_of(table.columns)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"name": self.name, "bounds": [b.to_dict() for b in self.bounds]}
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Regime:
-        return cls(str(d["name"]), tuple(Bound.from_dict(b) for b in d.get("bounds", [])))
-
-
-def _regime_name(bounds: Sequence[Bound]) -> str:
-    return " ".join(f"{b.column}[{b.lo:g},{b.hi:g})" for b in bounds) or "all"
-
-
-def _level(level: str, spec: str) -> tuple[str, list[float] | int]:
-    col, colon, rest = level.partition(":")
-    col, rest = col.strip(), rest.strip()
-    if not col or not colon or not rest:
-        raise TrainingError(f"regimes {spec!r}: {level!r} is not COLUMN:e1,e2,... or COLUMN:q=K")
-    if rest.startswith("q="):
-        try:
-            k = int(rest[2:])
-        except ValueError:
-            k = 0
-        if k < 2:
-            raise TrainingError(f"regimes {spec!r}: {level!r}: q=K needs an integer K >= 2")
-        return col, k
-    try:
-        edges = [float(e) for e in rest.split(",") if e.strip()]
-    except ValueError:
-        raise TrainingError(f"regimes {spec!r}: edges must be numbers") from None
-    if not edges or sorted(edges) != edges or len(set(edges)) != len(edges):
-        raise TrainingError(f"regimes {spec!r}: {level!r}: band edges must be ascending")
-    return col, edges
-
-
-def parse_regimes(spec: str, data: Mapping[str, Array] | None = None) -> list[Regime]:
-    """Regimes from ``none`` or levels joined by ``/``, each splitting every
-    band of the level before it:
-
-    * ``COLUMN:e1,e2,...``: fixed band edges (ascending);
-    * ``COLUMN:q=K``: K bands of equal count, edges (4 significant digits) from
-      the healthy ``data`` inside each parent band, so a fuel-flow split can
-      follow the altitude: ``H_m:6000,9000,12000/Wf_kgps:q=2``.
-
-    The outer bands are open, so the regimes tile the space and every
-    snapshot has exactly one. Without ``data`` a ``q=`` level is only checked."""
-    spec = spec.strip()
-    if spec in ("", "none"):
-        return [Regime("all")]
-    boxes: list[tuple[Bound, ...]] = [()]
-    for level in spec.split("/"):
-        col, how = _level(level, spec)
-        if data is not None and col not in data:
-            raise TrainingError(f"regimes {spec!r}: no column {col!r} in the data")
-        new: list[tuple[Bound, ...]] = []
-        for box in boxes:
-            if isinstance(how, int):
-                if data is None:
-                    new.append((*box, Bound(col)))
-                    continue
-                v = data[col][Regime("", box).mask_of(data)]
-                if len(v) == 0:
-                    raise TrainingError(f"regimes {spec!r}: no data in {_regime_name(box)}")
-                qs = np.quantile(v, np.arange(1, how) / how)
-                edges = sorted({float(f"{q:.4g}") for q in qs})
-            else:
-                edges = how
-            bounds = [-math.inf, *edges, math.inf]
-            new.extend((*box, Bound(col, lo, hi)) for lo, hi in itertools.pairwise(bounds))
-        boxes = new
-    return [Regime(_regime_name(b), b) for b in boxes]
 
 
 def spread_rows(X: Array, n: int) -> npt.NDArray[np.intp]:
@@ -180,8 +87,7 @@ def spread_rows(X: Array, n: int) -> npt.NDArray[np.intp]:
     min-max scaled inputs, starting from the row nearest the centre): fewer
     test points fall outside what the model was trained on than with the
     first n rows. Deterministic; ties go to the lower index."""
-    lo, hi = X.min(axis=0), X.max(axis=0)
-    Z = (X - lo) / np.where(hi > lo, hi - lo, 1.0)
+    Z = normalisation.normalise(X, *normalisation.bounds_of(X))
     first = int(np.argmin(((Z - 0.5) ** 2).sum(axis=1)))
     chosen = [first]
     d = ((Z - Z[first]) ** 2).sum(axis=1)
@@ -192,250 +98,498 @@ def spread_rows(X: Array, n: int) -> npt.NDArray[np.intp]:
     return np.sort(np.asarray(chosen, dtype=np.intp))
 
 
-def moving_mean(r: Array, window: int) -> Array:
-    """Mean of the last ``window`` values, defined from the window-th value on."""
-    if window <= 1:
-        return r.copy()
-    c = np.cumsum(np.concatenate(([0.0], r)))
-    out: Array = (c[window:] - c[:-window]) / window
-    return out
-
-
+# ---- one GP run ------------------------------------------------------------------
 def gp_task(
     X: Array, y: Array, names: tuple[str, ...], settings: dict[str, Any], seed: int, label: str
 ) -> dict[str, Any]:
-    """One GP run (a Dask task): returns the model and its training figures."""
+    """One GP run (a Dask task): its candidate models and training figures."""
 
     def report(p: Progress) -> None:
         if p.generation % 10 == 0 or p.generation == p.generations:
             print(
                 f"[{label}] gen {p.generation}/{p.generations} best MSE {p.best_mse:.4g} K^2 "
-                f"({p.fits} fits, {p.elapsed_s:.0f} s): {p.best_formula}",
+                f"({p.fits} fits): {p.best_formula}",
                 file=sys.stderr,
                 flush=True,
             )
 
     g = GPRegressor(GPSettings.from_dict(settings), seed=seed, progress=report).fit(X, y, names)
     lo, hi = tuple(map(float, g.lo_)), tuple(map(float, g.hi_))
-    candidates = []
-    for rank, ind in enumerate(g.candidates_):
-        model = ExplicitModel(names, lo, hi, ind.model, tuple(map(float, ind.params)))
-        err = model.predict(X) - y
-        candidates.append(
-            {
-                "model": model.to_dict(),
-                "rank": rank,
-                "train_mse": float(np.mean(err**2)),
-                "train_max_abs_K": float(np.max(np.abs(err))),
-            }
-        )
+    models = [
+        ExplicitModel(names, lo, hi, ind.model, tuple(map(float, ind.params)))
+        for ind in g.candidates_
+    ]
     return {
-        "candidates": candidates,
-        "evolved_mse": float(g.evolved_.mse),
+        "models": models,
         "fits": g.fits_,
-        "cache_hits": g.cache_hits_,
-        "simplify_over_budget": g.simplify_stats_.over_budget,
-        "elapsed_s": g.elapsed_s_,
         "seed": seed,
+        "simplify_skipped_cancel": g.simplify_stats_.skipped_cancel,
     }
 
 
-def choose(
-    runs: Sequence[dict[str, Any]], X: Array, y: Array
-) -> tuple[dict[str, Any], dict[str, Any]]:
-    """The candidate with the smallest max |error| on the selection rows (then
-    RMSE, run order, rank): the max error is what becomes the threshold."""
-    scored = []
-    for i, run in enumerate(runs):
-        for c in run["candidates"]:
-            e = ExplicitModel.from_dict(c["model"]).predict(X) - y
-            bad = not np.all(np.isfinite(e))
-            mx = math.inf if bad else float(np.max(np.abs(e)))
-            rms = math.inf if bad else float(np.sqrt(np.mean(e**2)))
-            scored.append(((mx, rms, i, c["rank"]), run, c))
-    scored.sort(key=lambda t: t[0])
-    (mx, rms, _, _), run, cand = scored[0]
-    return run, {
-        **cand,
-        "selection_max_abs_K": mx,
-        "selection_rmse_K": rms,
-        "candidates_considered": len(scored),
-    }
+# ---- screening ------------------------------------------------------------------------
+def neighbour_segments(X: Array, k: int = 3, max_rows: int = 1500) -> tuple[Array, Array]:
+    """Endpoints (raw inputs) of the segments joining each row to its k
+    nearest rows in min-max scaled inputs: where a formula must stay smooth
+    between snapshots."""
+    if len(X) > max_rows:  # deterministic thinning keeps the cost bounded
+        X = X[np.linspace(0, len(X) - 1, max_rows).astype(np.intp)]
+    Z = normalisation.normalise(X, *normalisation.bounds_of(X))
+    d = ((Z[:, None, :] - Z[None, :, :]) ** 2).sum(axis=2)
+    np.fill_diagonal(d, np.inf)
+    kk = min(k, len(Z) - 1)
+    if kk < 1:
+        return np.zeros((0, X.shape[1])), np.zeros((0, X.shape[1]))
+    nn = np.argsort(d, axis=1, kind="stable")[:, :kk]
+    a = np.repeat(np.arange(len(Z)), kk)
+    b = nn.ravel()
+    pairs = np.unique(np.sort(np.column_stack([a, b]), axis=1), axis=0)
+    return X[pairs[:, 0]], X[pairs[:, 1]]
 
 
-def calibrate(
-    model: ExplicitModel,
-    X: Array,
-    y: Array,
-    window: int,
-    margin: float,
-    set_size: int,
-    n_sets: int,
-    refit_rows: int,
-) -> dict[str, Any]:
-    """Threshold from the deployed model's residuals, plus the thesis protocol."""
-    r = y - model.predict(X)
-    if not np.all(np.isfinite(r)):
-        bad = int(np.argmax(~np.isfinite(r)))
-        raise TrainingError(f"model is not finite on calibration row {bad}")
-    stat = moving_mean(r, window)
-    out: dict[str, Any] = {
-        "rows": len(y),
-        "window": window,
-        "margin": margin,
-        "max_abs_residual_K": float(np.max(np.abs(r))),
-        "rmse_K": float(np.sqrt(np.mean(r**2))),
-        "mean_residual_K": float(np.mean(r)),
-        "max_abs_statistic_K": float(np.max(np.abs(stat))) if len(stat) else math.nan,
-    }
-    out["threshold_K"] = out["max_abs_statistic_K"] * margin
-    # A threshold that is the maximum of n statistics is exceeded by the next
-    # healthy flight with probability 1/(n + 1) (exchangeable residuals), so
-    # by a 100-flight sequence with probability about 100/(n + 100): what the
-    # calibration row count buys (with margin 1; a margin > 1 lowers it).
-    n_stat = max(len(stat), 1)
-    out["false_alarm_estimate"] = {
-        "per_flight": 1.0 / (n_stat + 1),
-        "per_100_flights": 100.0 / (n_stat + 100),
-    }
-    sets = []
-    for k in range(min(n_sets, len(y) // set_size)):
-        sl = slice(k * set_size, (k + 1) * set_size)
-        Xs, ys = X[sl], y[sl]
-        fit = np.zeros(len(ys), dtype=bool)
-        fit[spread_rows(Xs, refit_rows)] = True  # chosen as training chooses
-        m = model.refit(Xs[fit], ys[fit])
-        e = m.predict(Xs[~fit]) - ys[~fit]
-        sets.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
-    out["thesis_protocol"] = {
-        "set_size": set_size,
-        "refit_rows": refit_rows,
-        "sets": sets,
-        "max_error_K": max((s["max_error_K"] for s in sets), default=math.nan),
-    }
-    return out
+def pole_between(model: ExplicitModel, A: Array, B: Array, points: int = 9) -> bool:
+    """True if a divisor, or the base of a negative power, changes sign or
+    reaches zero along a segment A->B (raw inputs), or the formula is not
+    finite on it: it is unbounded there, whatever it does at the rows."""
+    if len(A) == 0:
+        return False
+    t = np.linspace(0.0, 1.0, points)
+    P = (A[:, None, :] + t[None, :, None] * (B - A)[:, None, :]).reshape(-1, A.shape[1])
+    X = model.normalise(P).T.copy()
+    tree, params = model.tree, model.params
+    with np.errstate(all="ignore"):
+        for i, (kind, v) in enumerate(tree):
+            if kind != OP or int(v) not in (DIV, POW):
+                continue
+            a_end = subtree_end(tree, i + 1)
+            left = np.broadcast_to(evaluate(tree[i + 1 : a_end], X, params), (len(P),))
+            right = np.broadcast_to(
+                evaluate(tree[a_end : subtree_end(tree, a_end)], X, params), (len(P),)
+            )
+            if int(v) == DIV:
+                base, neg = right, np.ones(len(P), dtype=bool)
+            else:
+                base, neg = left, right < 0
+            seg_base = base.reshape(len(A), points)
+            seg_neg = neg.reshape(len(A), points)
+            sign = np.sign(seg_base)
+            crosses = (sign.min(axis=1) < 0) & (sign.max(axis=1) > 0)
+            zero = (sign == 0).any(axis=1)
+            if np.any((crosses | zero) & seg_neg.any(axis=1)):
+                return True
+            if not np.all(np.isfinite(left)) or not np.all(np.isfinite(right)):
+                return True
+        y = evaluate(tree, X, params)
+        return not bool(np.all(np.isfinite(y)))
 
 
+@dataclass
+class Screen:
+    """Why candidates were rejected (counts), for the message if all are."""
+
+    nonfinite: int = 0
+    pole: int = 0
+    far: int = 0
+
+    def text(self) -> str:
+        parts = [
+            f"{self.nonfinite} not finite on a healthy row",
+            f"{self.pole} with a pole between neighbouring rows",
+            f"{self.far} with an out-of-sample error above the healthy EGT span",
+        ]
+        return ", ".join(parts)
+
+
+def cross_fitted(model: ExplicitModel, X: Array, y: Array, folds: int) -> Array:
+    """Out-of-fold residuals y - f(x): constants re-fitted without each fold."""
+    n = len(y)
+    fold = np.arange(n) % folds
+    r = np.full(n, np.nan)
+    for f in range(folds):
+        test = fold == f
+        m = model.refit(X[~test], y[~test], iterations=600)
+        r[test] = y[test] - m.predict(X[test])
+    return r
+
+
+# ---- configuration --------------------------------------------------------------------
 @dataclass(frozen=True)
 class TrainConfig:
     phases: tuple[str, ...] = PHASES
     variants: tuple[str, ...] = ("external", "internal")
-    regimes: tuple[tuple[str, str], ...] = tuple(DEFAULT_REGIMES.items())
+    regimes: tuple[tuple[str, str], ...] = ()  # user specs; phases not named use the default
+    min_regime_rows: int = DEFAULT_MIN_REGIME_ROWS
     n_train: int = 20
     train_select: str = "spread"  # or "first": the first n_train rows, as the thesis
     select_rows: int = 200  # held-out rows that choose among GP candidates (max 1/4)
     restarts: int = 2
     seed: int = 0
     window: int = 1
-    threshold_margin: float = 1.0
-    set_size: dict[str, int] | None = None  # thesis: 100 take-off, 65 cruise
+    budget: Budget = field(default_factory=Budget)
+    calibration: str = "data"  # or "simulator"
+    engine: str = "reference"  # simulator model for calibration="simulator"
+    sensor_noise: str = "none"  # simulator noise for calibration="simulator"
+    calibration_flights: int | None = None  # simulator flights per phase (None: as needed)
     n_sets: int = 15
     refit_rows: int = 20
     settings: GPSettings = field(default_factory=GPSettings)
     scheduler: str | None = None
 
+    def validate(self) -> None:
+        self.settings.validate()
+        for v in self.variants:
+            if v not in VARIANTS:
+                raise TrainingError(f"unknown variant {v!r} (expected {', '.join(VARIANTS)})")
+        if not self.n_train >= MIN_ROWS // 2:
+            raise TrainingError(f"--n-train {self.n_train}: must be at least {MIN_ROWS // 2}")
+        if self.restarts < 1:
+            raise TrainingError(f"--restarts {self.restarts}: must be at least 1")
+        if self.window < 1:
+            raise TrainingError(f"--window {self.window}: must be at least 1")
+        if self.train_select not in ("spread", "first"):
+            raise TrainingError(f"--train-select {self.train_select!r}: spread or first")
+        if self.calibration not in ("data", "simulator"):
+            raise TrainingError(f"--calibration {self.calibration!r}: data or simulator")
+        if self.min_regime_rows < MIN_ROWS:
+            raise TrainingError(f"--min-regime-rows {self.min_regime_rows}: at least {MIN_ROWS}")
 
-THESIS_SET_SIZE = {"takeoff": 100, "cruise": 65}
+
+@dataclass
+class Job:
+    phase: str
+    regime: Regime
+    variant: str
+    rows: SnapshotTable  # the regime's healthy rows
+    train: npt.NDArray[np.bool_]
 
 
-def train(table: SnapshotTable, cfg: TrainConfig) -> list[dict[str, Any]]:
-    """All detection models of the bundle (one entry per phase x regime x variant)."""
-    cfg.settings.validate()
-    for v in cfg.variants:
-        if v not in VARIANTS:
-            raise TrainingError(f"unknown variant {v!r} (expected {', '.join(VARIANTS)})")
-    if cfg.n_train < 3:
-        raise TrainingError(f"n_train={cfg.n_train}: need at least 3 training snapshots")
+@dataclass
+class Chosen:
+    model: ExplicitModel
+    residuals: Array  # out-of-sample residuals used for calibration, row order
+    figures: dict[str, Any]
+
+
+@dataclass
+class TrainResult:
+    phases: list[PhaseDetection]
+    calibration: Calibration
+    notes: list[str]  # one line each: fallbacks, confidence
+
+
+# ---- training ---------------------------------------------------------------------
+def _phase_regimes(
+    phase: str, rows: SnapshotTable, cfg: TrainConfig, notes: list[str]
+) -> list[Regime]:
+    user = dict(cfg.regimes)
+    try:
+        if phase in user:
+            regs = parse_regimes(user[phase], rows.columns)
+            for r in regs:
+                n = int(r.mask_of(rows.columns).sum())
+                if n < MIN_ROWS:
+                    raise TrainingError(
+                        f"{phase} regime {r.name}: {n} healthy snapshots; a model needs at least "
+                        f"{MIN_ROWS} (use fewer regimes: --regimes {phase}=none)"
+                    )
+            return regs
+        spec = DEFAULT_REGIMES.get(phase, "none")
+        used, regs, why = supported_regimes(spec, rows.columns, cfg.min_regime_rows)
+    except RegimeError as exc:
+        raise TrainingError(str(exc)) from None
+    if why is not None:
+        notes.append(
+            f"{phase}: regimes {used!r} instead of the default {spec!r}: {why} "
+            f"({len(rows)} healthy rows)"
+        )
+    return regs
+
+
+def _jobs(
+    table: SnapshotTable, cfg: TrainConfig, notes: list[str]
+) -> tuple[list[Job], dict[str, Envelope]]:
     healthy = table.healthy()
-    regime_spec = dict(cfg.regimes)
-    jobs: list[tuple[str, Regime, str, SnapshotTable, SnapshotTable]] = []
+    jobs: list[Job] = []
+    envelopes: dict[str, Envelope] = {}
     for phase in cfg.phases:
         rows = healthy.of_phase(phase)
         if len(rows) == 0:
             continue
-        for regime in parse_regimes(regime_spec.get(phase, "none"), rows.columns):
-            sub = rows.select(regime.mask(rows))
-            need = cfg.n_train + 2 * max(cfg.refit_rows + 1, 10)
-            if len(sub) < need:
-                raise TrainingError(
-                    f"{phase} regime {regime.name}: {len(sub)} healthy snapshots; need at least "
-                    f"{need} ({cfg.n_train} to train, the rest to calibrate the threshold)"
-                )
+        if len(rows) < MIN_ROWS:
+            raise TrainingError(
+                f"{phase}: {len(rows)} healthy snapshots; training needs at least {MIN_ROWS} "
+                "per phase (20 fit the formula, and out-of-fold residuals of the same rows "
+                "calibrate its threshold)"
+            )
+        envelopes[phase] = Envelope(
+            tuple(
+                Bound(c, float(rows.columns[c].min()), float(rows.columns[c].max()))
+                for c in ENVELOPE_COLUMNS
+            ),
+            ENVELOPE_MARGIN,
+        )
+        for regime in _phase_regimes(phase, rows, cfg, notes):
+            sub = rows.select(regime.mask_of(rows.columns))
             for variant in cfg.variants:
                 is_train = np.zeros(len(sub), dtype=bool)
                 if cfg.train_select == "first":
                     is_train[: cfg.n_train] = True
-                elif cfg.train_select == "spread":
-                    is_train[spread_rows(sub.matrix(VARIANTS[variant]), cfg.n_train)] = True
                 else:
-                    raise TrainingError(
-                        f"train_select {cfg.train_select!r}: expected first or spread"
-                    )
-                jobs.append((phase, regime, variant, sub.select(is_train), sub.select(~is_train)))
+                    is_train[spread_rows(sub.matrix(VARIANTS[variant]), cfg.n_train)] = True
+                jobs.append(Job(phase, regime, variant, sub, is_train))
     if not jobs:
         raise TrainingError("no healthy snapshots of the requested phase(s) in the data")
+    return jobs, envelopes
+
+
+def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chosen:
+    names = VARIANTS[job.variant]
+    X, y = job.rows.matrix(names), job.rows.columns[EGT]
+    span = float(np.ptp(y))
+    if span <= 0.0:
+        raise TrainingError(
+            f"{job.phase}/{job.regime.name}: EGT ({EGT}) is constant on the healthy rows"
+        )
+    rest = ~job.train
+    held_out = int(rest.sum()) >= HOLDOUT_ROWS
+    seg_a, seg_b = neighbour_segments(X)
+    screen = Screen()
+    scored: list[tuple[tuple[float, float, int], ExplicitModel, Array]] = []
+    if held_out:
+        idx = np.flatnonzero(rest)
+        n_sel = min(cfg.select_rows, len(idx) // 4)
+        sel, cal = idx[:n_sel], idx[n_sel:]
+    for order, m in enumerate(models):
+        with np.errstate(all="ignore"):
+            pred = m.predict(X)
+        if not np.all(np.isfinite(pred)):
+            screen.nonfinite += 1
+            continue
+        if pole_between(m, seg_a, seg_b):
+            screen.pole += 1
+            continue
+        if held_out:
+            e = y[sel] - pred[sel]
+            resid = y[cal] - pred[cal]
+        else:
+            with np.errstate(all="ignore"):
+                resid = cross_fitted(m, X, y, min(FOLDS, len(y)))
+            e = resid
+        if not np.all(np.isfinite(e)) or float(np.max(np.abs(e))) > span:
+            screen.far += 1
+            continue
+        mx = float(np.max(np.abs(e)))
+        scored.append(((mx, float(np.sqrt(np.mean(e**2))), order), m, resid))
+    if not scored:
+        raise TrainingError(
+            f"{job.phase}/{job.regime.name}/{job.variant}: all {len(models)} candidate formulas "
+            f"were rejected ({screen.text()}); try more rows, --restarts or another --seed"
+        )
+    scored.sort(key=lambda t: t[0])
+    (mx, rms, order), model, resid = scored[0]
+    tr = job.train
+    fig: dict[str, Any] = {
+        "train_rows": int(tr.sum()),
+        "train_max_abs_K": float(np.max(np.abs(y[tr] - model.predict(X[tr])))),
+        "out_of_sample": "held-out" if held_out else f"{min(FOLDS, len(y))}-fold cross-fitted",
+        "selection_max_abs_K": mx,
+        "selection_rmse_K": rms,
+        "candidates": len(models),
+        "rejected": {"nonfinite": screen.nonfinite, "pole": screen.pole, "far": screen.far},
+        "chosen": order,
+    }
+    if not held_out:
+        refit = model.refit(X, y, iterations=2000)
+        with np.errstate(all="ignore"):
+            ok = np.all(np.isfinite(refit.predict(X)))
+        if ok and not pole_between(refit, seg_a, seg_b):
+            model = refit
+            fig["constants"] = "re-fitted on all rows"
+        fig["selection_rows"] = len(y)
+        fig["calibration_rows"] = len(y)
+    else:
+        fig["selection_rows"] = len(sel)
+        fig["calibration_rows"] = len(cal)
+        fig["thesis_protocol"] = _thesis_protocol(
+            model, X[cal], y[cal], THESIS_SET_SIZE.get(job.phase, 100), cfg
+        )
+    return Chosen(model, resid, fig)
+
+
+def _thesis_protocol(
+    model: ExplicitModel, X: Array, y: Array, set_size: int, cfg: TrainConfig
+) -> dict[str, Any]:
+    """Thesis 3.2.1.3: constants re-fitted on 20 spread points of each set of
+    ``set_size`` calibration rows, max error on the rest of the set."""
+    n_sets = min(cfg.n_sets, len(y) // set_size)
+    if n_sets < 1:
+        return {"skipped": f"needs {set_size} calibration rows, has {len(y)}"}
+    sets = []
+    for k in range(n_sets):
+        sl = slice(k * set_size, (k + 1) * set_size)
+        Xs, ys = X[sl], y[sl]
+        fit = np.zeros(len(ys), dtype=bool)
+        fit[spread_rows(Xs, cfg.refit_rows)] = True
+        m = model.refit(Xs[fit], ys[fit])
+        e = m.predict(Xs[~fit]) - ys[~fit]
+        sets.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
+    return {
+        "set_size": set_size,
+        "sets": sets,
+        "max_error_K": max(s["max_error_K"] for s in sets),
+    }
+
+
+def _placeholder(
+    phase: str, envelope: Envelope, per_variant: dict[str, list[tuple[Regime, ExplicitModel]]]
+) -> PhaseDetection:
+    """The phase's detector with unit scales: its spec run gives residuals in K."""
+    unit = ThresholdFit("unit", 1.0, 0, 0.0, 0.0, 0.0, 0.0)
+    return PhaseDetection(
+        phase,
+        envelope,
+        "any",
+        tuple(
+            VariantDetector(
+                v, 1, 1.0, unit, tuple(RegimeModel(reg, m, 1.0, unit) for reg, m in items)
+            )
+            for v, items in per_variant.items()
+        ),
+    )
+
+
+def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
+    """The bundle's detection: one PhaseDetection per phase in the data."""
+    cfg.validate()
+    notes: list[str] = []
+    jobs, envelopes = _jobs(table, cfg, notes)
     settings = cfg.settings.to_dict()
     tasks = []
-    for j, (phase, regime, variant, tr, _) in enumerate(jobs):
-        names = VARIANTS[variant]
+    for j, job in enumerate(jobs):
+        names = VARIANTS[job.variant]
+        tr = job.rows.select(job.train)
         for k in range(cfg.restarts):
             seed = int(np.random.SeedSequence([cfg.seed, j, k]).generate_state(1)[0])
-            label = f"{phase}/{regime.name}/{variant}#{k}"
+            label = f"{job.phase}/{job.regime.name}/{job.variant}#{k}"
             tasks.append((tr.matrix(names), tr.columns[EGT], names, settings, seed, label))
     results = run_all(gp_task, tasks, cfg.scheduler, label="gp runs")
-    entries = []
-    for j, (phase, regime, variant, _, rest) in enumerate(jobs):
+    chosen: list[Chosen] = []
+    for j, job in enumerate(jobs):
         runs = results[j * cfg.restarts : (j + 1) * cfg.restarts]
-        names = VARIANTS[variant]
-        # held-out rows: the first ones choose the model, the others calibrate
-        n_sel = min(cfg.select_rows, len(rest) // 4)
-        idx = np.arange(len(rest))
-        sel, cal = rest.select(idx < n_sel), rest.select(idx >= n_sel)
-        best_run, best = choose(runs, sel.matrix(names), sel.columns[EGT])
-        model = ExplicitModel.from_dict(best["model"])
-        size = (cfg.set_size or THESIS_SET_SIZE).get(phase, 100)
-        cal_fig = calibrate(
-            model,
-            cal.matrix(names),
-            cal.columns[EGT],
-            cfg.window,
-            cfg.threshold_margin,
-            size,
-            cfg.n_sets,
-            cfg.refit_rows,
-        )
-        entries.append(
+        models = [m for r in runs for m in r["models"]]
+        c = _choose(job, models, cfg)
+        c.figures["restarts"] = [
             {
-                "id": f"{phase}.{variant}.{regime.name}",
-                "phase": phase,
-                "variant": variant,
-                "regime": regime.to_dict(),
-                "model": best["model"],
-                "threshold_K": cal_fig["threshold_K"],
-                "window": cfg.window,
-                "training": {
-                    "rows": cfg.n_train,
-                    "selection_rows": n_sel,
-                    "train_mse": best["train_mse"],
-                    "train_max_abs_K": best["train_max_abs_K"],
-                    "selection_max_abs_K": best["selection_max_abs_K"],
-                    "selection_rmse_K": best["selection_rmse_K"],
-                    "chosen": {
-                        "seed": best_run["seed"],
-                        "rank": best["rank"],
-                        "of": best["candidates_considered"],
-                    },
-                    "restarts": [
-                        {
-                            "seed": r["seed"],
-                            "fits": r["fits"],
-                            "best_train_mse": r["candidates"][0]["train_mse"],
-                            "simplify_over_budget": r["simplify_over_budget"],
-                        }
-                        for r in runs
-                    ],
-                },
-                "calibration": cal_fig,
+                "seed": r["seed"],
+                "fits": r["fits"],
+                "simplify_skipped_cancel": r["simplify_skipped_cancel"],
             }
+            for r in runs
+        ]
+        chosen.append(c)
+    cal = Calibration(
+        cfg.budget,
+        cfg.calibration,
+        cfg.sensor_noise if cfg.calibration == "simulator" else "unknown",
+        cfg.engine if cfg.calibration == "simulator" else None,
+    )
+    phases = []
+    for phase in dict.fromkeys(j.phase for j in jobs):
+        idx = [i for i, j in enumerate(jobs) if j.phase == phase]
+        per_variant: dict[str, list[tuple[Regime, ExplicitModel]]] = {}
+        for i in idx:
+            per_variant.setdefault(jobs[i].variant, []).append((jobs[i].regime, chosen[i].model))
+        placeholder = _placeholder(phase, envelopes[phase], per_variant)
+        if cfg.calibration == "simulator":
+            from jetfdi.simulation import healthy_residuals
+
+            sets = healthy_residuals(
+                placeholder,
+                cfg.engine,
+                cfg.sensor_noise == "default",
+                cfg.budget,
+                cfg.calibration_flights,
+                cfg.seed,
+            )
+        else:
+            sets = {
+                v: [
+                    (chosen[i].residuals, np.full(len(chosen[i].residuals), k, dtype=np.intp))
+                    for k, i in enumerate(i for i in idx if jobs[i].variant == v)
+                ]
+                for v in per_variant
+            }
+        figures = {(jobs[i].variant, jobs[i].regime.name): chosen[i].figures for i in idx}
+        phases.append(
+            calibrated_phase(placeholder, sets, cfg.window, cfg.budget, figures, spans(jobs, idx))
         )
-    return entries
+        notes.extend(confidence_notes(phases[-1], cfg.budget))
+    return TrainResult(phases, cal, notes)
+
+
+def spans(jobs: Sequence[Job], idx: Sequence[int]) -> dict[str, float]:
+    return {jobs[i].regime.name: float(np.ptp(jobs[i].rows.columns[EGT])) for i in idx}
+
+
+def calibrated_phase(
+    phase: PhaseDetection,
+    sets: dict[str, list[tuple[Array, npt.NDArray[np.intp]]]],
+    window: int,
+    budget: Budget,
+    figures: dict[tuple[str, str], dict[str, Any]] | None = None,
+    egt_span: dict[str, float] | None = None,
+) -> PhaseDetection:
+    """``phase`` with every scale and threshold calibrated from healthy
+    residual sequences per variant (the one way thresholds are made: train,
+    retune and the simulator path all come here)."""
+    per_flight = budget.per_flight(len(phase.variants))
+    variants = []
+    for v in phase.variants:
+        names = [rm.regime.name for rm in v.regimes]
+        try:
+            vc = calibration.calibrate_variant(
+                sets[v.variant], len(v.regimes), window, per_flight, budget, names
+            )
+        except CalibrationError as exc:
+            raise TrainingError(f"{phase.phase}/{v.variant}: {exc}") from None
+        regs = []
+        for rm, fit in zip(v.regimes, vc.scales, strict=True):
+            span = (egt_span or {}).get(rm.regime.name)
+            if not (math.isfinite(fit.value) and fit.value > 0):
+                raise TrainingError(
+                    f"{phase.phase}/{rm.regime.name}/{v.variant}: threshold {fit.value!r}"
+                )
+            if span is not None and fit.value * vc.window.value > span:
+                raise TrainingError(
+                    f"{phase.phase}/{rm.regime.name}/{v.variant}: threshold "
+                    f"{fit.value * vc.window.value:.4g} K exceeds the whole healthy EGT span "
+                    f"({span:.4g} K): the model does not fit these data; nothing written"
+                )
+            fig = dict(rm.figures)
+            if figures is not None:
+                fig.update(figures.get((v.variant, rm.regime.name), {}))
+            regs.append(RegimeModel(rm.regime, rm.model, fit.value, fit, fig))
+        variants.append(VariantDetector(v.variant, window, vc.window.value, vc.window, tuple(regs)))
+    return PhaseDetection(phase.phase, phase.envelope, phase.rule, tuple(variants))
+
+
+def confidence_notes(phase: PhaseDetection, budget: Budget) -> list[str]:
+    """One line per variant whose thresholds rest on few rows: what the data
+    support (the upper confidence bound of the false-alarm rate)."""
+    out = []
+    for v in phase.variants:
+        fits = [rm.scale_fit for rm in v.regimes] + ([v.threshold_fit] if v.window > 1 else [])
+        upper = max(f.upper_per_flight for f in fits)
+        methods = sorted({f.method for f in fits})
+        rows = min(f.samples for f in fits)
+        up_seq = budget.per_sequence_of(upper)
+        share = budget.per_sequence / len(phase.variants)
+        if up_seq > 2 * share:
+            out.append(
+                f"{phase.phase}/{v.variant}: thresholds from as few as {rows} healthy rows "
+                f"({', '.join(methods)}): expected false alarms {share:.2%} of healthy "
+                f"{budget.sequence_flights}-flight sequences, {up_seq:.1%} at "
+                f"{calibration.CONFIDENCE:.0%} confidence; more healthy rows "
+                "(jetfdi retune --keep-constants) tighten this"
+            )
+    return out

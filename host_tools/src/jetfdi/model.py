@@ -1,27 +1,20 @@
 """An explicit model: a prefix tree over named inputs with fitted constants
-and the min-max normalisation of its inputs (thesis eq. 3.1.2), as stored in
-the bundle and compiled to C.
-
-Normalisation: x_n = (x - min) / (max - min) over the training rows. The
-thesis writes (max - x)/(max - min); that maps into [0, 1] as well but
-reverses every input's direction for no gain, so we use the usual form.
-"""
+and the min-max normalisation of its inputs over its training rows
+(``jetfdi.normalisation``), as stored in the bundle and compiled to C."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import sympy
 
+from jetfdi import normalisation
 from jetfdi.gp import fitting
 from jetfdi.gp.primitives import OP_INDEX, OPERATORS
-from jetfdi.gp.simplify import param_symbols
-from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Tree, evaluate, to_infix, to_sympy
+from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Tree, evaluate, to_infix
 
 Array = npt.NDArray[np.float64]
 
@@ -39,11 +32,7 @@ class ExplicitModel:
     params: tuple[float, ...]
 
     def normalise(self, X: Array) -> Array:
-        lo = np.asarray(self.lo)
-        hi = np.asarray(self.hi)
-        span = np.where(hi > lo, hi - lo, 1.0)
-        out: Array = (np.asarray(X, dtype=np.float64) - lo) / span
-        return out
+        return normalisation.normalise(X, np.asarray(self.lo), np.asarray(self.hi))
 
     def predict(self, X: Array) -> Array:
         """X: (n_rows, len(inputs)) raw values."""
@@ -59,10 +48,6 @@ class ExplicitModel:
     def expression(self) -> str:
         """Readable formula over the normalised inputs, constants as p0, p1, ..."""
         return to_infix(self.tree, self.inputs, self.param_names())
-
-    def sympy_expression(self) -> sympy.Expr:
-        syms = tuple(sympy.Symbol(n, real=True) for n in self.inputs)
-        return to_sympy(self.tree, syms, param_symbols(len(self.params)))
 
     def used_inputs(self) -> list[str]:
         return [self.inputs[i] for i in sorted({int(v) for k, v in self.tree if k == VAR})]
@@ -112,47 +97,82 @@ class ExplicitModel:
         }
 
     @classmethod
-    def from_dict(cls, d: dict[str, Any], where: str = "model") -> ExplicitModel:
-        try:
-            inputs = tuple(str(x) for x in d["inputs"])
-            lo = tuple(float(x) for x in d["normalisation"]["min"])
-            hi = tuple(float(x) for x in d["normalisation"]["max"])
-            consts = d["constants"]
-            params = tuple(float(consts[f"p{k}"]) for k in range(len(consts)))
-            tokens: Sequence[Any] = d["prefix"]
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ModelError(f"{where}: malformed model ({exc!r})") from None
-        if not (len(lo) == len(hi) == len(inputs)):
-            raise ModelError(
-                f"{where}: normalisation has {len(lo)}/{len(hi)} entries for {len(inputs)} inputs"
-            )
+    def from_dict(cls, d: Any, where: str = "model") -> ExplicitModel:
+        """Validates every field; errors name ``where`` and the field."""
+        if not isinstance(d, dict):
+            raise ModelError(f"{where}: a model is an object")
+        for key in ("inputs", "normalisation", "prefix", "constants"):
+            if key not in d:
+                raise ModelError(f"{where}: missing {key!r}")
+        inputs_raw, norm, consts, tokens = (
+            d["inputs"],
+            d["normalisation"],
+            d["constants"],
+            d["prefix"],
+        )
+        if (
+            not isinstance(inputs_raw, list)
+            or not inputs_raw
+            or not all(isinstance(x, str) for x in inputs_raw)
+        ):
+            raise ModelError(f"{where}.inputs: a non-empty list of column names")
+        inputs = tuple(inputs_raw)
+        if len(set(inputs)) != len(inputs):
+            raise ModelError(f"{where}.inputs: duplicate column")
+        if not isinstance(norm, dict) or set(norm) != {"min", "max"}:
+            raise ModelError(f"{where}.normalisation: an object with min and max lists")
+        edges = []
+        for key in ("min", "max"):
+            v = norm[key]
+            if not isinstance(v, list) or len(v) != len(inputs):
+                raise ModelError(
+                    f"{where}.normalisation.{key}: a list of {len(inputs)} numbers (one per input)"
+                )
+            if not all(_finite_number(x) for x in v):
+                raise ModelError(f"{where}.normalisation.{key}: every entry a finite number")
+            edges.append(tuple(float(x) for x in v))
+        lo, hi = edges
+        if any(a > b for a, b in zip(lo, hi, strict=True)):
+            raise ModelError(f"{where}.normalisation: a min above its max")
+        if not isinstance(consts, dict):
+            raise ModelError(f"{where}.constants: an object p0, p1, ...")
+        if set(consts) != {f"p{k}" for k in range(len(consts))}:
+            raise ModelError(f"{where}.constants: keys must be p0..p{len(consts) - 1}")
+        for k, v in consts.items():
+            if not _finite_number(v):
+                raise ModelError(f"{where}.constants.{k}: {v!r} is not a finite number")
+        params = tuple(float(consts[f"p{k}"]) for k in range(len(consts)))
+        if not isinstance(tokens, list) or not tokens:
+            raise ModelError(f"{where}.prefix: a non-empty list of tokens")
         index = {n: i for i, n in enumerate(inputs)}
         tree: list[tuple[int, float]] = []
-        for t in tokens:
+        for pos, t in enumerate(tokens):
+            at = f"{where}.prefix[{pos}]"
             if isinstance(t, bool):
-                raise ModelError(f"{where}: bad token {t!r}")
+                raise ModelError(f"{at}: bad token {t!r}")
             if isinstance(t, int | float):
                 if not math.isfinite(float(t)):
-                    raise ModelError(f"{where}: non-finite constant {t!r}")
+                    raise ModelError(f"{at}: non-finite constant {t!r}")
                 tree.append((CONST, float(t)))
             elif t in OP_INDEX:
                 tree.append((OP, OP_INDEX[t]))
             elif t in index:
                 tree.append((VAR, index[t]))
-            elif (
-                isinstance(t, str)
-                and t.startswith("p")
-                and t[1:].isdigit()
-                and int(t[1:]) < len(params)
-            ):
+            elif isinstance(t, str) and t.startswith("p") and t[1:].isdigit():
+                if int(t[1:]) >= len(params):
+                    raise ModelError(f"{at}: {t} has no entry in constants")
                 tree.append((PARAM, int(t[1:])))
             else:
-                raise ModelError(f"{where}: unknown token {t!r} in prefix")
+                raise ModelError(f"{at}: unknown token {t!r} (not an operator, input or constant)")
         need = 1
-        for kind, v in tree:
+        for pos, (kind, v) in enumerate(tree):
             if need <= 0:
-                break
+                raise ModelError(f"{where}.prefix[{pos}]: tokens after the end of the expression")
             need += (OPERATORS[int(v)].arity if kind == OP else 0) - 1
-        if need != 0 or not tree:
-            raise ModelError(f"{where}: prefix is not one complete expression")
+        if need != 0:
+            raise ModelError(f"{where}.prefix: incomplete expression ({need} operand(s) missing)")
         return cls(inputs, lo, hi, tuple(tree), params)
+
+
+def _finite_number(x: Any) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)

@@ -5,13 +5,15 @@ study (Fig. 3.10). Written as PNG with matplotlib's Agg backend."""
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from jetfdi.evaluation import EGT_INDEX, GPDetector, columns_of
+from jetfdi.bundle import Bundle
+from jetfdi.detector import PhaseDetector
+from jetfdi.simulation import columns_of
+from jetfdi.snapshots import EGT
 
 
 def _plt() -> Any:
@@ -23,21 +25,20 @@ def _plt() -> Any:
     return plt
 
 
-def model_vs_simulator(bundle: dict[str, Any], phase: str, out: Path, seed: int = 7) -> Path:
+def model_vs_simulator(bundle: Bundle, phase: str, out: Path, engine: str, seed: int = 7) -> Path:
     from jetfdi.engine import Engine
 
     plt = _plt()
-    eng = Engine()
-    batch = eng.generate(phase, 100, seed=seed, noise=False)
-    cols = columns_of(batch.conditions, batch.measured)
+    batch = Engine(engine).generate(phase, 100, seed=seed, noise=False)
+    cols = columns_of(batch)
+    ph = bundle.phase(phase)
+    assert ph is not None
+    run = PhaseDetector(ph).run(cols)
     fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    egt = batch.measured[:, EGT_INDEX]
+    egt = cols[EGT]
     ax[0].plot(egt, "k.-", lw=0.8, label="simulator EGT")
-    for variant, style in (("external", "C0x"), ("internal", "C1+")):
-        det = GPDetector.from_bundle(bundle, phase, variant)
-        if det is None:
-            continue
-        r = det.residual(cols)
+    for j, (variant, style) in enumerate(zip(run.variants, ("C0x", "C1+"), strict=False)):
+        r = run.residual_K[j]
         ax[0].plot(egt - r, style, ms=5, label=f"GP model ({variant})")
         ax[1].plot(-r, style + "-", lw=0.6, ms=4, label=f"model - simulator ({variant})")
     ax[0].set_ylabel("EGT [K]")
@@ -54,53 +55,47 @@ def model_vs_simulator(bundle: dict[str, Any], phase: str, out: Path, seed: int 
 
 
 def residual_sequences(
-    bundle: dict[str, Any],
+    bundle: Bundle,
     phase: str,
-    variant: str,
-    detector: dict[str, Any],
     faults: dict[str, float],
     noise: bool,
-    window: int,
     out: Path,
+    engine: str,
     seed: int = 11,
 ) -> Path:
-    """One panel per fault at the given severity, residual statistic vs threshold."""
-    from jetfdi.detection import moving_mean
+    """One panel per fault at the given severity: each variant's statistic
+    (the window mean of residual / regime scale) against its threshold, as
+    the detector specification computes them."""
     from jetfdi.engine import Engine
 
     plt = _plt()
-    eng = Engine()
-    det = GPDetector.from_bundle(bundle, phase, variant)
-    if det is None:
-        raise ValueError(f"bundle has no {phase}/{variant} model")
-    if detector.get("regime_scales_K"):
-        det = dataclasses.replace(det, scales=tuple(detector["regime_scales_K"]))
-        thr, unit = float(detector["threshold_scaled"]), "residual / regime scale"
-    else:
-        thr, unit = float(detector["threshold_K"]), "residual [K]"
+    eng = Engine(engine)
+    ph = bundle.phase(phase)
+    assert ph is not None
+    det = PhaseDetector(ph)
     n = len(faults)
     fig, axes = plt.subplots((n + 1) // 2, 2, figsize=(11, 2.2 * ((n + 1) // 2)), sharex=True)
     for ax, (fault, sev) in zip(np.ravel(axes), faults.items(), strict=False):
         b = eng.generate(
             phase, 100, seed=seed, fault=fault, severity_pct=sev, noise=noise, onset=50
         )
-        r = det.statistic_input(columns_of(b.conditions, b.measured))
-        stat = moving_mean(r, window)
-        x = np.arange(window - 1, window - 1 + len(stat))
-        ax.plot(x, stat, "C0-", lw=0.9)
-        ax.axhline(thr, color="C3", lw=0.8)
-        ax.axhline(-thr, color="C3", lw=0.8)
+        run = det.run(columns_of(b))
+        for j, v in enumerate(run.variants):
+            ax.plot(run.statistic[j] / det.thresholds[j], f"C{j}-", lw=0.9, label=v)
+        ax.axhline(1.0, color="C3", lw=0.8)
+        ax.axhline(-1.0, color="C3", lw=0.8)
         ax.axvline(50, color="k", ls=":", lw=0.8)
         ax.set_title(f"{fault} {sev:g} %", fontsize=9)
-        ax.set_ylabel(unit, fontsize=7)
+        ax.set_ylabel("statistic / threshold", fontsize=7)
         ax.tick_params(labelsize=8)
+    np.ravel(axes)[0].legend(fontsize=7)
     fig.suptitle(
-        f"{phase} {variant}: residual (window {window}) and threshold; fault from flight 50"
-        f"{', sensor noise' if noise else ''}",
+        f"{phase}: detection statistics in units of their thresholds (window {det.windows[0]}); "
+        f"fault from flight 50{', sensor noise' if noise else ''}",
         fontsize=10,
     )
     fig.tight_layout()
-    path = out / f"{phase}_{variant}_{'noisy' if noise else 'clean'}_residuals.png"
+    path = out / f"{phase}_{'noisy' if noise else 'clean'}_residuals.png"
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
@@ -111,7 +106,7 @@ def training_count(report: dict[str, Any], out: Path) -> Path | None:
     fig, ax = plt.subplots(figsize=(6, 4))
     any_line = False
     for phase, ph in report["phases"].items():
-        for name, d in ph.get("noise_none", {}).get("detectors", {}).items():
+        for name, d in ph.get("detectors", {}).items():
             tc = d.get("training_count")
             if tc:
                 ax.plot(
@@ -134,3 +129,25 @@ def training_count(report: dict[str, Any], out: Path) -> Path | None:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def all_figures(bundle: Bundle, report: dict[str, Any], out: Path) -> list[Path]:
+    """Every figure the report supports, into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    sim = report.get("simulated")
+    engine = (sim or {}).get("config", {}).get("engine") or bundle.calibration.engine or "reference"
+    written = [model_vs_simulator(bundle, p.phase, out, engine) for p in bundle.phases]
+    if sim:
+        p = training_count(sim, out)
+        if p:
+            written.append(p)
+        for phase, ph in sim["phases"].items():
+            sev = {}
+            for f, res in ph["faults"].items():
+                name = "combined" if "combined" in res else next(iter(res))
+                s = res[name]["large"]["0.70"]["min_detectable_pct"]
+                sev[f] = s if s is not None else 10.0
+            written.append(
+                residual_sequences(bundle, phase, sev, sim["noise"] == "default", out, engine)
+            )
+    return written

@@ -29,6 +29,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from jetfdi import normalisation
 from jetfdi.gp import fitting
 from jetfdi.gp.primitives import ADD, Array
 from jetfdi.gp.settings import GPSettings, SettingError
@@ -96,8 +97,7 @@ class GPRegressor:
         if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
             raise SettingError("training data contain NaN or Inf")
         self.names_ = tuple(names)
-        self.lo_ = X.min(axis=0)
-        self.hi_ = X.max(axis=0)
+        self.lo_, self.hi_ = normalisation.bounds_of(X)
         Xn = self.normalise(X).T.copy()  # (n_vars, n_rows) for the interpreter
         self._X, self._y = Xn, y
         self._cache: dict[Tree, Individual] = {}  # simplified structure -> fit
@@ -163,9 +163,7 @@ class GPRegressor:
         return self
 
     def normalise(self, X: Array) -> Array:
-        span = np.where(self.hi_ > self.lo_, self.hi_ - self.lo_, 1.0)
-        out: Array = (np.asarray(X, dtype=np.float64) - self.lo_) / span
-        return out
+        return normalisation.normalise(X, self.lo_, self.hi_)
 
     def formula(self) -> str:
         return self._formula(self.best_)
@@ -182,7 +180,6 @@ class GPRegressor:
             simple = simplify(
                 structure,
                 len(self.names_),
-                s.simplify_budget_s,
                 max_nodes=s.max_nodes + 10,
                 stats=self.simplify_stats_,
             )

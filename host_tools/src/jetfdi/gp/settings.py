@@ -35,12 +35,6 @@ class GPSettings:
     p_constant: float = 0.2  # leaf is an evolved constant, not a variable
     constants: tuple[float, ...] = (0.5, 1.0, 2.0, 3.0, 5.0, 10.0)
     parsimony: float = 0.01  # score = log(MSE) + parsimony * nodes
-    # Last-resort wall-clock guard per simplification. The work is bounded by
-    # structure first (gp/simplify.py), and the slowest call measured in a
-    # thesis-budget run takes 0.1 s; a guard that fired would make the result
-    # depend on machine load, so it sits far above that (counted in the
-    # bundle as simplify_over_budget when it fires).
-    simplify_budget_s: float = 1.0
     finetune_params: int = 8  # final stage (thesis 3.1.2): more parameters,
     finetune_starts: int = 20  # more initial simplices,
     finetune_iterations: int = 3000  # more iterations, no early stop
@@ -95,7 +89,6 @@ class GPSettings:
         a, b = self.init_depth
         need(1 <= a <= b <= self.max_depth, "init_depth", "must be 1 <= min <= max <= max_depth")
         need(len(self.constants) >= 1, "constants", "must not be empty")
-        need(self.simplify_budget_s > 0, "simplify_budget_s", "must be > 0")
         return self
 
     def to_dict(self) -> dict[str, Any]:

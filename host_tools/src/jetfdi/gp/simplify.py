@@ -9,19 +9,24 @@ non-integer power of a base sympy cannot prove non-negative is refused, so
 the result computes exactly the function the input did. The shortest of the
 candidates wins; the input is always a candidate.
 
-Time cap: sympy cannot be interrupted safely from another thread, so the
-cap is cooperative and bounds every stage's input instead: structures above
-``max_nodes`` are not sent to sympy; ``cancel`` (which multiplies
+Bounded by structure, never by the clock, so a result cannot depend on
+machine load and no input can make a run grow without limit: structures
+above ``max_nodes`` are not sent to sympy; ``cancel`` (which multiplies
 polynomials out) only sees expressions with numeric exponents of magnitude
-at most 4 and few operations; converting back stops as soon as the result
-would be longer than the best so far; and once ``budget_s`` is spent no
-further stage starts. ``SimplifyStats`` counts what happened.
+at most 4, few operations, and an expansion whose term count, bounded from
+the expression's shape (``expansion_terms``), stays under
+``MAX_EXPANSION_TERMS``: nested powers of sums, ((a + b + ...)^4)^4, would
+otherwise expand to millions of terms (a training run once grew past 4 GiB);
+converting back stops as soon as the result would be longer than the best so
+far. ``SimplifyStats`` counts what happened; the time taken is measured for
+the report only.
 """
 
 from __future__ import annotations
 
+import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import sympy
 
@@ -33,16 +38,16 @@ class UnconvertibleError(ValueError):
     """A sympy expression has no exact equivalent in the operator set."""
 
 
+MAX_EXPANSION_TERMS = 2000
+
+
 @dataclass
 class SimplifyStats:
     calls: int = 0
     shortened: int = 0
-    skipped_large: int = 0
-    over_budget: int = 0
-    unconvertible: int = 0
-    seconds: float = 0.0
-    slowest_s: float = 0.0
-    per_stage: dict[str, int] = field(default_factory=dict)
+    skipped_large: int = 0  # over max_nodes: not sent to sympy
+    skipped_cancel: int = 0  # cancel not tried: its expansion could be large
+    slowest_s: float = 0.0  # measured, never used to decide anything
 
 
 def symbols(n_vars: int) -> tuple[sympy.Symbol, ...]:
@@ -152,23 +157,49 @@ def from_sympy(
         raise UnconvertibleError("expression too deep") from exc
 
 
+def expansion_terms(expr: sympy.Expr) -> float:
+    """An upper bound on the number of terms of ``expr`` multiplied out: a
+    sum adds its parts' counts, a product multiplies them, an integer power n
+    of t terms has at most C(t + n - 1, n), and anything else counts as one
+    generator whose arguments are counted too (largest wins). Iterative."""
+    counts: dict[sympy.Basic, float] = {}
+    for node in sympy.postorder_traversal(expr):
+        if node in counts:
+            continue
+        args = [counts[a] for a in node.args]
+        if not args:
+            c = 1.0
+        elif isinstance(node, sympy.Add):
+            c = sum(args)
+        elif isinstance(node, sympy.Mul):
+            c = math.prod(args)
+        elif isinstance(node, sympy.Pow) and node.exp.is_Integer:
+            n, t = abs(int(node.exp)), args[0]
+            c = math.comb(int(min(t, 1e6)) + n - 1, n) if n <= 64 else math.inf
+        else:
+            c = max(args)
+        counts[node] = min(c, math.inf)
+    return counts.get(expr, 1.0)
+
+
 def _cancel_is_bounded(expr: sympy.Expr, max_nodes: int) -> bool:
     """cancel() multiplies polynomials out: only try it where that stays small
-    (numeric exponents of magnitude <= 4, few operations)."""
+    (numeric exponents of magnitude <= 4, few operations, few terms)."""
     for p in expr.atoms(sympy.Pow):
         if not p.exp.is_Number or abs(float(p.exp)) > 4:
             return False
-    return bool(sympy.count_ops(expr) <= max_nodes)
+    if sympy.count_ops(expr) > max_nodes:
+        return False
+    return expansion_terms(expr) <= MAX_EXPANSION_TERMS
 
 
 def simplify(
     tree: Tree,
     n_vars: int,
-    budget_s: float = 0.05,
     max_nodes: int = 40,
     stats: SimplifyStats | None = None,
 ) -> Tree:
-    """The shortest exact equivalent found within the budget (the input if none)."""
+    """The shortest exact equivalent found (the input if none)."""
     st = stats if stats is not None else SimplifyStats()
     st.calls += 1
     if size(tree) > max_nodes:
@@ -180,26 +211,22 @@ def simplify(
     try:
         expr = to_sympy(tree, syms)
         stages: list[tuple[str, sympy.Expr]] = [("construct", expr)]
-        if _cancel_is_bounded(expr, max_nodes) and time.perf_counter() - t0 < budget_s:
+        if _cancel_is_bounded(expr, max_nodes):
             stages.append(("cancel", sympy.cancel(expr)))
-        for name, e in stages:
+        else:
+            st.skipped_cancel += 1
+        for _, e in stages:
             if e.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
                 continue
             try:
                 cand = from_sympy(e, syms, max_nodes=len(best))
             except UnconvertibleError:
-                st.unconvertible += 1
                 continue
             if size(cand) < size(best):
                 best = cand
-                st.per_stage[name] = st.per_stage.get(name, 0) + 1
     except (TypeError, ValueError, ZeroDivisionError, OverflowError, RecursionError):
-        st.unconvertible += 1
-    dt = time.perf_counter() - t0
-    st.seconds += dt
-    st.slowest_s = max(st.slowest_s, dt)
-    if dt > budget_s:
-        st.over_budget += 1
+        pass
+    st.slowest_s = max(st.slowest_s, time.perf_counter() - t0)
     if best is not tree:
         st.shortened += 1
     return best
@@ -208,6 +235,7 @@ def simplify(
 __all__ = [
     "SimplifyStats",
     "UnconvertibleError",
+    "expansion_terms",
     "from_sympy",
     "param_symbols",
     "simplify",

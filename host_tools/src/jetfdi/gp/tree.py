@@ -46,10 +46,6 @@ def depth(tree: Tree) -> int:
     return best
 
 
-def variables(tree: Tree) -> set[int]:
-    return {int(v) for k, v in tree if k == VAR}
-
-
 def random_tree(
     rng: np.random.Generator,
     n_vars: int,
@@ -193,5 +189,4 @@ __all__ = [
     "subtree_end",
     "to_infix",
     "to_sympy",
-    "variables",
 ]

@@ -1,0 +1,271 @@
+"""Threshold calibration for a stated false-alarm rate: the one place that
+decides what a threshold is.
+
+The budget is stated per healthy sequence of ``L`` flights (default: 1 % of
+100-flight sequences alarm). A phase's detector alarms when any of its V
+variants does, so each variant gets alpha / V (Bonferroni: the union stays
+within alpha whatever their dependence), and per statistic (one per flight)
+that is p = 1 - (1 - alpha / V) ** (1 / L).
+
+A threshold on |statistic| for per-statistic rate p comes from the healthy
+samples at hand:
+
+* ``order-statistic`` when there are enough (k = floor(p (n + 1)) >= 1): the
+  k-th largest |s|. A new healthy statistic exceeds it with probability
+  k / (n + 1) <= p (exchangeable samples); that probability is Beta(k,
+  n + 1 - k) distributed, which gives the stated upper confidence bound.
+* ``normal-tail`` when there are not: a normal fit (mean, sd) of the signed
+  samples, the threshold where its two-sided tail is p, never below the
+  largest |s| seen. Its upper bound takes the sd at its upper confidence
+  limit (chi-square, n - 1 degrees of freedom) and the mean at its upper
+  limit; it covers the estimation error, not a tail that is not normal.
+* ``thesis-max`` (thesis 3.2.1.3: the maximum modelling error) on request:
+  the largest |s| times a margin; a new statistic exceeds it with probability
+  1 / (n + 1).
+
+Per detector variant, the residual r of each regime k is divided by a
+regime scale s_k (its window-1 threshold for rate p, in K), so that one
+threshold T serves a window of statistics that spans regimes: T = 1 for a
+window of 1, else T is calibrated the same way on the windowed means of
+r / s_k. The regime's threshold in K is T * s_k.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+Array = npt.NDArray[np.float64]
+
+RULES = ("rate", "thesis-max")
+CONFIDENCE = 0.90
+THRESHOLD_FLOOR_K = 1e-6  # an exact model's residual is 0 up to rounding: never a 0 threshold
+MIN_SAMPLES = 10  # fewer statistics cannot support a tail fit
+
+
+class CalibrationError(ValueError):
+    pass
+
+
+@dataclass(frozen=True)
+class Budget:
+    """The stated false-alarm budget: ``per_sequence`` of healthy sequences of
+    ``sequence_flights`` flights may alarm."""
+
+    per_sequence: float = 0.01
+    sequence_flights: int = 100
+    rule: str = "rate"  # or "thesis-max"
+    margin: float = 1.0  # thesis-max only: threshold = margin x largest |statistic|
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.per_sequence < 1.0:
+            raise CalibrationError(
+                f"false-alarm rate {self.per_sequence!r}: must be in (0, 1) per sequence"
+            )
+        if self.sequence_flights < 1:
+            raise CalibrationError(f"sequence length {self.sequence_flights}: must be >= 1")
+        if self.rule not in RULES:
+            raise CalibrationError(f"threshold rule {self.rule!r}: expected {' or '.join(RULES)}")
+        if not (math.isfinite(self.margin) and self.margin >= 1.0):
+            raise CalibrationError(f"threshold margin {self.margin!r}: must be >= 1")
+
+    def per_flight(self, variants: int) -> float:
+        """Per-statistic rate of one of ``variants`` variants."""
+        share = self.per_sequence / max(variants, 1)
+        return float(1.0 - (1.0 - share) ** (1.0 / self.sequence_flights))
+
+    def per_sequence_of(self, per_flight: float) -> float:
+        return float(1.0 - (1.0 - per_flight) ** self.sequence_flights)
+
+
+@dataclass(frozen=True)
+class ThresholdFit:
+    """A threshold and how it was obtained."""
+
+    method: str  # order-statistic | normal-tail | thesis-max | unit
+    value: float
+    samples: int
+    target_per_flight: float
+    expected_per_flight: float
+    upper_per_flight: float  # at CONFIDENCE
+    largest_abs: float  # the largest |statistic| among the samples
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "method": self.method,
+            "value": self.value,
+            "samples": self.samples,
+            "target_per_flight": self.target_per_flight,
+            "expected_per_flight": self.expected_per_flight,
+            "upper_per_flight": self.upper_per_flight,
+            "confidence": CONFIDENCE,
+            "largest_abs": self.largest_abs,
+        }
+
+
+# ---- distributions (no scipy: a normal cdf and two bisections suffice) -------
+def _norm_sf(x: float) -> float:
+    return float(0.5 * math.erfc(x / math.sqrt(2.0)))
+
+
+def _two_sided_rate(t: float, mu: float, sd: float) -> float:
+    return _norm_sf((t - mu) / sd) + _norm_sf((t + mu) / sd)
+
+
+def _bisect(f: Callable[[float], float], lo: float, hi: float, iters: int = 200) -> float:
+    """Root of a decreasing f on [lo, hi] (f(lo) >= 0 >= f(hi))."""
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        if f(mid) > 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+def _chi2_quantile(q: float, dof: int) -> float:
+    """Wilson-Hilferty: within 1 % of the exact chi-square quantile for dof >= 3."""
+    z = _norm_quantile(q)
+    a = 2.0 / (9.0 * dof)
+    return float(dof * (1.0 - a + z * math.sqrt(a)) ** 3)
+
+
+def _norm_quantile(q: float) -> float:
+    return _bisect(lambda x: _norm_sf(x) - (1.0 - q), -40.0, 40.0)
+
+
+def _binom_cdf(k: int, n: int, u: float) -> float:
+    """P(Binomial(n, u) <= k)."""
+    if u <= 0.0:
+        return 1.0
+    if u >= 1.0:
+        return 0.0 if k < n else 1.0
+    lu, l1u = math.log(u), math.log1p(-u)
+    total = 0.0
+    for j in range(k + 1):
+        total += math.exp(
+            math.lgamma(n + 1)
+            - math.lgamma(j + 1)
+            - math.lgamma(n - j + 1)
+            + j * lu
+            + (n - j) * l1u
+        )
+    return min(total, 1.0)
+
+
+def order_upper(k: int, n: int, confidence: float = CONFIDENCE) -> float:
+    """Upper confidence bound of the exceedance probability of the k-th
+    largest of n samples (Beta(k, n + 1 - k)): P(Bin(n, u) <= k - 1) = 1 - conf."""
+    return _bisect(lambda u: _binom_cdf(k - 1, n, u) - (1.0 - confidence), 0.0, 1.0, iters=80)
+
+
+def rate_upper(events: int, trials: int, confidence: float = 0.95) -> float:
+    """One-sided upper bound of a rate measured as events / trials (Clopper-Pearson)."""
+    if trials <= 0:
+        return 1.0
+    if events >= trials:
+        return 1.0
+    return _bisect(lambda u: _binom_cdf(events, trials, u) - (1.0 - confidence), 0.0, 1.0, 80)
+
+
+# ---- thresholds ----------------------------------------------------------------
+def threshold_for_rate(samples: Array, per_flight: float, budget: Budget) -> ThresholdFit:
+    """Threshold on |statistic| for the given per-statistic rate (see module)."""
+    s = np.asarray(samples, dtype=np.float64)
+    s = s[np.isfinite(s)]
+    n = len(s)
+    if n < MIN_SAMPLES:
+        raise CalibrationError(f"{n} healthy statistics; a threshold needs at least {MIN_SAMPLES}")
+    a = np.sort(np.abs(s))[::-1]
+    largest = float(a[0])
+    if budget.rule == "thesis-max":
+        value = max(largest * budget.margin, THRESHOLD_FLOOR_K)
+        e = 1.0 / (n + 1)
+        return ThresholdFit("thesis-max", value, n, per_flight, e, order_upper(1, n), largest)
+    k = math.floor(per_flight * (n + 1))
+    if k >= 1:
+        value = max(float(a[k - 1]), THRESHOLD_FLOOR_K)
+        return ThresholdFit(
+            "order-statistic", value, n, per_flight, k / (n + 1), order_upper(k, n), largest
+        )
+    mu, sd = float(np.mean(s)), float(np.std(s, ddof=1))
+    if sd <= 0.0:
+        sd = THRESHOLD_FLOOR_K
+    t_fit = _bisect(lambda t: _two_sided_rate(t, mu, sd) - per_flight, abs(mu), abs(mu) + 60.0 * sd)
+    value = max(t_fit, largest, THRESHOLD_FLOOR_K)
+    sd_up = sd * math.sqrt((n - 1) / _chi2_quantile(1.0 - CONFIDENCE, n - 1))
+    mu_up = abs(mu) + _norm_quantile(CONFIDENCE) * sd / math.sqrt(n)
+    return ThresholdFit(
+        "normal-tail",
+        value,
+        n,
+        per_flight,
+        min(_two_sided_rate(value, mu, sd), per_flight),
+        _two_sided_rate(value, mu_up, sd_up),
+        largest,
+    )
+
+
+def windowed(z: Array, window: int) -> Array:
+    """Means of ``window`` consecutive values (defined from the window-th on)."""
+    if window <= 1:
+        return np.asarray(z, dtype=np.float64).copy()
+    if len(z) < window:
+        return np.zeros(0)
+    c = np.cumsum(np.concatenate(([0.0], z)))
+    out: Array = (c[window:] - c[:-window]) / window
+    return out
+
+
+@dataclass(frozen=True)
+class VariantCalibration:
+    scales: tuple[ThresholdFit, ...]  # per regime: window-1 threshold in K
+    window: ThresholdFit  # on the windowed statistic of r / scale; "unit" for window 1
+
+
+def calibrate_variant(
+    residual_sets: Sequence[tuple[Array, npt.NDArray[np.intp]]],
+    n_regimes: int,
+    window: int,
+    per_flight: float,
+    budget: Budget,
+    regime_names: Sequence[str] | None = None,
+) -> VariantCalibration:
+    """Regime scales and the window threshold of one detector variant from
+    healthy residual sequences: each item is (residuals in K, regime index),
+    rows in flight order; windows never span two sequences."""
+    names = regime_names or [str(k) for k in range(n_regimes)]
+    r_all = np.concatenate([r for r, _ in residual_sets]) if residual_sets else np.zeros(0)
+    k_all = np.concatenate([k for _, k in residual_sets]) if residual_sets else np.zeros(0, int)
+    scales = []
+    for k in range(n_regimes):
+        rk = r_all[k_all == k]
+        if not np.all(np.isfinite(rk)):
+            raise CalibrationError(f"regime {names[k]}: non-finite healthy residuals")
+        try:
+            scales.append(threshold_for_rate(rk, per_flight, budget))
+        except CalibrationError as exc:
+            raise CalibrationError(f"regime {names[k]}: {exc}") from None
+    if window <= 1:  # r / s_k against 1: each regime's own fit is the threshold
+        unit = ThresholdFit(
+            "unit",
+            1.0,
+            len(r_all),
+            per_flight,
+            max(f.expected_per_flight for f in scales),
+            max(f.upper_per_flight for f in scales),
+            max(f.largest_abs / f.value for f in scales),
+        )
+        return VariantCalibration(tuple(scales), unit)
+    scale = np.array([f.value for f in scales])
+    stats = [windowed(r / scale[k], window) for r, k in residual_sets]
+    s_all = np.concatenate(stats) if stats else np.zeros(0)
+    try:
+        win = threshold_for_rate(s_all, per_flight, budget)
+    except CalibrationError as exc:
+        raise CalibrationError(f"window {window}: {exc}") from None
+    return VariantCalibration(tuple(scales), win)

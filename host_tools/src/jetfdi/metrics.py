@@ -1,0 +1,92 @@
+"""Classification of sequences and the detection metrics (thesis 3.2.1.4).
+
+A sequence is judged from its per-row alarms (``detector.Run``): a faulty
+sequence is a true positive if an alarm is raised at or after its onset
+(latency = that row - onset, in flights), a false negative otherwise; a
+healthy sequence is a false positive if it alarms anywhere. Alarms before
+the onset of a faulty sequence are counted as ``early_alarms``.
+
+Metrics: accuracy (tp+tn)/all, precision tp/(tp+fp), negative predictive
+value tn/(tn+fn), TPR, FPR, TNR, FNR. The thesis's eq. 3.2.4 calls
+tn/(tn+fn) "precision": that is the negative predictive value; both are
+reported under their standard names. A figure that cannot be computed (no
+sequences of a kind) is ``None`` and prints as "n/a", never as NaN.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+
+@dataclass(frozen=True)
+class Verdict:
+    alarm: bool  # faulty: at/after the onset; healthy: anywhere
+    latency: int | None
+    early: bool
+
+
+def judge(alarms: npt.NDArray[np.bool_], onset: int | None) -> Verdict:
+    idx = np.flatnonzero(alarms)
+    if onset is None:
+        return Verdict(bool(idx.size), None, False)
+    after = idx[idx >= onset]
+    early = bool((idx < onset).any())
+    if after.size:
+        return Verdict(True, int(after[0] - onset), early)
+    return Verdict(False, None, early)
+
+
+@dataclass
+class Outcome:
+    """Classification of a set of sequences by one detector."""
+
+    tp: int = 0
+    fn: int = 0
+    fp: int = 0
+    tn: int = 0
+    early_alarms: int = 0
+    latencies: list[int] = field(default_factory=list)
+
+    def count(self, faulty: bool, v: Verdict) -> None:
+        if not faulty:
+            self.fp += int(v.alarm)
+            self.tn += int(not v.alarm)
+        elif v.alarm:
+            self.tp += 1
+            self.latencies.append(int(v.latency or 0))
+        else:
+            self.fn += 1
+        self.early_alarms += int(v.early)
+
+    def accuracy(self) -> float | None:
+        return ratio(self.tp + self.tn, self.tp + self.tn + self.fp + self.fn)
+
+    def metrics(self) -> dict[str, Any]:
+        tp, fn, fp, tn = self.tp, self.fn, self.fp, self.tn
+        lat = self.latencies
+        return {
+            "confusion": {"tp": tp, "fn": fn, "fp": fp, "tn": tn},
+            "accuracy": self.accuracy(),
+            "precision": ratio(tp, tp + fp),
+            "npv": ratio(tn, tn + fn),
+            "tpr": ratio(tp, tp + fn),
+            "fpr": ratio(fp, fp + tn),
+            "tnr": ratio(tn, tn + fp),
+            "fnr": ratio(fn, tp + fn),
+            "early_alarms": self.early_alarms,
+            "latency_mean": float(np.mean(lat)) if lat else None,
+            "latency_median": float(np.median(lat)) if lat else None,
+            "latency_max": int(max(lat)) if lat else None,
+        }
+
+
+def ratio(a: int, b: int) -> float | None:
+    return a / b if b else None
+
+
+def fmt_rate(x: float | None, digits: int = 1) -> str:
+    return "n/a" if x is None else f"{x:.{digits}%}"

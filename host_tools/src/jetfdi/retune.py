@@ -1,0 +1,173 @@
+"""Retuning a bundle on newer data (or the simulator): the same formula
+structures, constants re-fitted (unless kept), thresholds recalibrated for
+the budget through the same path as training (``detection.calibrated_phase``).
+
+* ``keep_constants``: no constant changes; every healthy row of the new data
+  (or every simulated flight) calibrates. The way to tighten a threshold's
+  confidence once more healthy flights are at hand.
+* otherwise: per regime and variant, the constants are re-fitted from their
+  current values on ``n_train`` rows spread over the regime's new healthy
+  rows, and the remaining rows calibrate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from jetfdi.bundle import Bundle, Calibration, PhaseDetection, RegimeModel, VariantDetector
+from jetfdi.calibration import MIN_SAMPLES, Budget
+from jetfdi.detection import (
+    MIN_ROWS,
+    TrainingError,
+    calibrated_phase,
+    confidence_notes,
+    spread_rows,
+)
+from jetfdi.detector import PhaseDetector, Status
+from jetfdi.snapshots import EGT, SnapshotTable
+
+
+@dataclass(frozen=True)
+class RetuneConfig:
+    keep_constants: bool = False
+    n_train: int | None = None  # default: the bundle's
+    window: int | None = None  # default: the bundle's
+    budget: Budget | None = None  # default: the bundle's
+    calibration: str = "data"  # or "simulator"
+    engine: str = "reference"
+    sensor_noise: str = "none"
+    flights: int | None = None
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class ConstantMove:
+    model: str
+    old: tuple[float, ...]
+    new: tuple[float, ...]
+
+    def largest_relative(self) -> float:
+        rel = [abs(b - a) / abs(a) for a, b in zip(self.old, self.new, strict=True) if a]
+        return max(rel, default=0.0)
+
+
+@dataclass(frozen=True)
+class RetuneResult:
+    bundle: Bundle
+    moves: list[ConstantMove]
+    notes: list[str]
+
+
+def _sequences(det: PhaseDetector, rows: SnapshotTable) -> dict[str, list[tuple[Any, Any]]]:
+    run = det.run(rows.columns)
+    ok = run.status == Status.OK
+    return {v: [(run.residual_K[j, ok], run.regime[ok])] for j, v in enumerate(det.variants)}
+
+
+def retune(b: Bundle, table: SnapshotTable | None, cfg: RetuneConfig) -> RetuneResult:
+    budget = cfg.budget or b.calibration.budget
+    n_train = cfg.n_train if cfg.n_train is not None else int(b.training.get("n_train", 20))
+    if not cfg.keep_constants and n_train < MIN_ROWS // 2:
+        raise TrainingError(f"--n-train {n_train}: must be at least {MIN_ROWS // 2}")
+    if cfg.window is not None and cfg.window < 1:
+        raise TrainingError(f"--window {cfg.window}: must be at least 1")
+    if cfg.calibration == "data" and table is None:
+        raise TrainingError("give --data CSV..., or --calibration simulator")
+    if cfg.calibration == "simulator" and not cfg.keep_constants and table is None:
+        raise TrainingError("re-fitting constants needs --data; or add --keep-constants")
+    healthy = table.healthy() if table is not None else None
+    moves: list[ConstantMove] = []
+    notes: list[str] = []
+    phases: list[PhaseDetection] = []
+    for ph in b.phases:
+        window = cfg.window or ph.variants[0].window
+        rows = healthy.of_phase(ph.phase) if healthy is not None else None
+        if rows is not None and len(rows) == 0 and cfg.calibration == "data":
+            raise TrainingError(f"{ph.phase}: no healthy snapshots of this phase in --data")
+        current = ph
+        cal_rows = rows
+        if not cfg.keep_constants:
+            assert rows is not None
+            current, cal_rows, moved = _refit(ph, rows, n_train)
+            moves.extend(moved)
+        spans = None
+        if cfg.calibration == "simulator":
+            from jetfdi.simulation import healthy_residuals
+
+            sets = healthy_residuals(
+                current, cfg.engine, cfg.sensor_noise == "default", budget, cfg.flights, cfg.seed
+            )
+        else:
+            assert cal_rows is not None
+            det = PhaseDetector(current)
+            sets = _sequences(det, cal_rows)
+            spans = {}
+            for k, box in enumerate(det.boxes):
+                egt = cal_rows.columns[EGT][box.mask_of(cal_rows.columns)]
+                if len(egt) < MIN_SAMPLES:
+                    raise TrainingError(
+                        f"{ph.phase} regime {box.name}: {len(egt)} healthy calibration rows in "
+                        f"the new data; a threshold needs at least {MIN_SAMPLES}"
+                    )
+                spans[box.name] = float(np.ptp(egt))
+                del k
+        new = calibrated_phase(current, sets, window, budget, None, spans)
+        phases.append(new)
+        notes.extend(confidence_notes(new, budget))
+    cal = Calibration(
+        budget,
+        cfg.calibration,
+        cfg.sensor_noise if cfg.calibration == "simulator" else "unknown",
+        cfg.engine if cfg.calibration == "simulator" else None,
+    )
+    retunes = [*b.training.get("retuned", [])]
+    retunes.append(
+        {
+            "kept_constants": cfg.keep_constants,
+            "calibration": cfg.calibration,
+            "rows": 0 if healthy is None else len(healthy),
+        }
+    )
+    out = replace(
+        b, calibration=cal, phases=tuple(phases), training={**b.training, "retuned": retunes}
+    )
+    return RetuneResult(out, moves, notes)
+
+
+def _refit(
+    ph: PhaseDetection, rows: SnapshotTable, n_train: int
+) -> tuple[PhaseDetection, SnapshotTable, list[ConstantMove]]:
+    """Constants re-fitted per regime on n_train spread rows; the other rows
+    (every regime's) are returned to calibrate."""
+    boxes = ph.regime_boxes()
+    cal_mask = np.ones(len(rows), dtype=bool)
+    fitted: dict[tuple[str, int], Any] = {}
+    moves = []
+    for k, box in enumerate(boxes):
+        m = box.mask_of(rows.columns)
+        idx = np.flatnonzero(m)
+        if len(idx) < n_train + MIN_SAMPLES:
+            raise TrainingError(
+                f"{ph.phase} regime {box.name}: {len(idx)} healthy snapshots in the new data; "
+                f"re-fitting needs {n_train + MIN_SAMPLES} ({n_train} to fit, {MIN_SAMPLES} to "
+                "calibrate), or use --keep-constants"
+            )
+        for v in ph.variants:
+            old = v.regimes[k].model
+            sub = rows.select(m)
+            pick = spread_rows(sub.matrix(old.inputs), n_train)
+            cal_mask[idx[pick]] = False
+            new = old.refit(sub.matrix(old.inputs)[pick], sub.columns[EGT][pick])
+            fitted[(v.variant, k)] = new
+            moves.append(ConstantMove(f"{ph.phase}.{v.variant}.{box.name}", old.params, new.params))
+    variants = []
+    for v in ph.variants:
+        regs = tuple(
+            RegimeModel(rm.regime, fitted[(v.variant, k)], rm.scale_K, rm.scale_fit, rm.figures)
+            for k, rm in enumerate(v.regimes)
+        )
+        variants.append(VariantDetector(v.variant, v.window, v.threshold, v.threshold_fit, regs))
+    return replace(ph, variants=tuple(variants)), rows.select(cal_mask), moves

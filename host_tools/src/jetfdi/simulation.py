@@ -1,0 +1,85 @@
+"""Flights from the built-in simulator for calibration and the simulated
+studies: libengine batches as snapshot columns, and healthy residuals of a
+phase's detector over as many flights as a false-alarm budget needs."""
+
+from __future__ import annotations
+
+import math
+import sys
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from jetfdi.bundle import PhaseDetection
+from jetfdi.calibration import Budget
+from jetfdi.snapshots import CONDITION_COLUMNS, PHASES, SENSOR_COLUMNS
+
+Array = npt.NDArray[np.float64]
+
+BATCH = 20_000
+EXCEEDANCES = 3  # order statistic: draw until the k-th largest has k >= this, per regime
+MAX_FLIGHTS = 2_000_000
+THESIS_MAX_FLIGHTS = 10_000  # thesis-max: a maximum over this many flights
+
+
+def seed_of(*parts: int) -> int:
+    return int(np.random.SeedSequence(list(parts)).generate_state(1)[0])
+
+
+def columns_of(batch: Any) -> dict[str, Array]:
+    """Snapshot columns (contract names) of a libengine batch."""
+    cols = {c: batch.conditions[:, i] for i, c in enumerate(CONDITION_COLUMNS)}
+    cols.update({c: batch.measured[:, i] for i, c in enumerate(SENSOR_COLUMNS)})
+    return cols
+
+
+def flights_needed(budget: Budget, variants: int) -> int:
+    """Flights per regime for an order-statistic threshold at the budget."""
+    if budget.rule == "thesis-max":
+        return THESIS_MAX_FLIGHTS
+    return math.ceil(EXCEEDANCES / budget.per_flight(variants))
+
+
+def healthy_residuals(
+    phase: PhaseDetection,
+    engine: str,
+    noise: bool,
+    budget: Budget,
+    flights: int | None,
+    seed: int,
+) -> dict[str, list[tuple[Array, npt.NDArray[np.intp]]]]:
+    """Per variant, healthy residual sequences (K, regime index) of the
+    phase's models on simulated flights, through the detector specification
+    (rows it would not judge, e.g. out of envelope, are left out). Draws
+    batches until every regime has enough flights for the budget, or
+    ``flights`` in all."""
+    from jetfdi.detector import PhaseDetector, Status
+    from jetfdi.engine import Engine
+
+    eng = Engine(engine)
+    det = PhaseDetector(phase)
+    n_reg = len(det.boxes)
+    need = flights_needed(budget, len(det.variants))
+    cap = flights or (THESIS_MAX_FLIGHTS if budget.rule == "thesis-max" else MAX_FLIGHTS)
+    out: dict[str, list[tuple[Array, npt.NDArray[np.intp]]]] = {v: [] for v in det.variants}
+    counts = np.zeros(n_reg, dtype=np.int64)
+    drawn = b = 0
+    pi = PHASES.index(phase.phase)
+    while drawn < cap and (counts.min() < need or drawn == 0):
+        n = min(BATCH, cap - drawn)
+        batch = eng.generate(phase.phase, n, seed=seed_of(seed, 77, pi, int(noise), b), noise=noise)
+        run = det.run(columns_of(batch))
+        ok = run.status == Status.OK
+        for j, v in enumerate(det.variants):
+            out[v].append((run.residual_K[j, ok], run.regime[ok]))
+        counts += np.bincount(run.regime[ok], minlength=n_reg)
+        drawn += n
+        b += 1
+        print(
+            f"[calibration {phase.phase}] {drawn} simulated flights, fewest in a regime "
+            f"{int(counts.min())} (need {need})",
+            file=sys.stderr,
+            flush=True,
+        )
+    return out

@@ -1,0 +1,491 @@
+"""The thesis studies on the built-in simulator (thesis 3.2.1.3-3.2.1.6,
+3.2.2.2-3.2.2.4), run on the bundle as it ships: every detection figure
+comes from ``detector.PhaseDetector`` with the bundle's own scales,
+thresholds and window. Nothing here sets a threshold for a GP model.
+
+Per phase, with the sensor noise the bundle was calibrated for (or the one
+asked for, with a warning when they differ):
+
+* modelling error: the thesis protocol (15 fresh validation sets of 100
+  take-off / 65 cruise flights, constants re-fitted on 20 spread points of
+  each, errors on the rest; single-regime models) and the deployed models'
+  errors per regime, plus the training-point count study (Fig. 3.10);
+* healthy false alarms: ``sequences`` healthy 100-flight sequences; the
+  measured rate per sequence for each variant and for the phase's rule
+  (``combined``), and per regime the measured per-flight exceedance rate,
+  each beside the rate the bundle expects, with a 95 % upper bound;
+* minimum detectable fault: per fault, the smallest severity on the grid at
+  which accuracy over ``sequences`` faulty plus the healthy sequences reaches
+  each level (bisection; every severity uses the same operating points and
+  noise, so accuracy grows with severity), fault from flight ``onset``; and
+  the thesis's small protocol (10 faulty + 5 healthy sequences);
+* the oracle: the simulator's own healthy engine at the measured operating
+  point, same noise and window, its threshold calibrated by the same
+  ``calibration`` code for the same budget (as one detector, it gets the
+  whole budget; the bundle's variants split it).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from jetfdi import calibration
+from jetfdi.bundle import Bundle, PhaseDetection
+from jetfdi.calibration import Budget
+from jetfdi.detection import spread_rows
+from jetfdi.detector import PhaseDetector, Status, window_decisions
+from jetfdi.metrics import Outcome, Verdict, judge
+from jetfdi.parallel import run_all
+from jetfdi.simulation import columns_of, flights_needed, seed_of
+from jetfdi.snapshots import EGT, FAULTS, PHASES, SENSOR_COLUMNS
+
+Array = npt.NDArray[np.float64]
+EGT_INDEX = SENSOR_COLUMNS.index(EGT)
+SEVERITY_GRID = (
+    0.1,
+    0.2,
+    0.3,
+    0.4,
+    0.5,
+    0.6,
+    0.8,
+    1.0,
+    1.25,
+    1.5,
+    2.0,
+    2.5,
+    3.0,
+    4.0,
+    5.0,
+    6.0,
+    7.0,
+    8.0,
+    9.0,
+    10.0,
+)
+COMBINED = "combined"
+ORACLE = "oracle"
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    phases: tuple[str, ...] = PHASES
+    noise: bool = False
+    engine: str = "reference"
+    sequences: int = 200  # healthy and faulty sequences per cell (large protocol)
+    thesis_faulty: int = 10  # thesis protocol: 10 faulty + 5 healthy = 15 sequences
+    thesis_healthy: int = 5
+    length: int = 100
+    onset: int = 50
+    levels: tuple[float, ...] = (0.70, 0.95)
+    n_sets: int = 15
+    refit_rows: int = 20
+    set_size: dict[str, int] = field(default_factory=lambda: {"takeoff": 100, "cruise": 65})
+    training_counts: tuple[int, ...] = (3, 5, 8, 10, 15, 20, 30, 45)
+    grid: tuple[float, ...] = SEVERITY_GRID
+    seed: int = 1000
+    faults: tuple[str, ...] = FAULTS[1:]
+    oracle: bool = True
+    oracle_flights: int | None = None
+    scheduler: str | None = None
+
+
+# ---- the oracle ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class Oracle:
+    """The healthy simulator at the measured operating point, as a detector."""
+
+    scale_K: float
+    threshold: float
+    window: int
+
+    @staticmethod
+    def residuals(eng: Any, batch: Any) -> tuple[Array, npt.NDArray[np.bool_]]:
+        cond = np.column_stack([batch.conditions, batch.measured[:, 0]])
+        healthy, status = eng.solve_many(cond)
+        r: Array = batch.measured[:, EGT_INDEX] - healthy[:, EGT_INDEX]
+        return r, status == 0
+
+    def alarms(self, eng: Any, batch: Any) -> npt.NDArray[np.bool_]:
+        r, ok = self.residuals(eng, batch)
+        return window_decisions(r / self.scale_K, ok, self.window, self.threshold)[1]
+
+
+def calibrate_oracle(
+    eng: Any, phase: str, noise: bool, window: int, budget: Budget, cfg: SimConfig
+) -> tuple[Oracle, dict[str, Any]]:
+    need = cfg.oracle_flights or flights_needed(budget, 1)
+    sets = []
+    drawn, b = 0, 0
+    while drawn < need:
+        n = min(20_000, need - drawn)
+        batch = eng.generate(
+            phase, n, seed=seed_of(cfg.seed, 9, PHASES.index(phase), int(noise), b), noise=noise
+        )
+        r, ok = Oracle.residuals(eng, batch)
+        sets.append((r[ok], np.zeros(int(ok.sum()), dtype=np.intp)))
+        drawn += n
+        b += 1
+    vc = calibration.calibrate_variant(sets, 1, window, budget.per_flight(1), budget)
+    o = Oracle(vc.scales[0].value, vc.window.value, window)
+    return o, {
+        "scale_K": o.scale_K,
+        "threshold": o.threshold,
+        "flights": drawn,
+        "scale_fit": vc.scales[0].to_json(),
+        "threshold_fit": vc.window.to_json(),
+    }
+
+
+# ---- sequences --------------------------------------------------------------------------
+def _sequences(
+    eng: Any,
+    phase: str,
+    n: int,
+    cfg: SimConfig,
+    fault: str,
+    severity: float,
+    parts: tuple[int, ...],
+) -> list[Any]:
+    out = []
+    for k in range(n):
+        s = seed_of(*parts, k)
+        if fault == "none":
+            out.append(eng.generate(phase, cfg.length, seed=s, noise=cfg.noise))
+        else:
+            out.append(
+                eng.generate(
+                    phase,
+                    cfg.length,
+                    seed=s,
+                    fault=fault,
+                    severity_pct=severity,
+                    noise=cfg.noise,
+                    onset=cfg.onset,
+                )
+            )
+    return out
+
+
+def _verdicts(
+    det: PhaseDetector, oracle: Oracle | None, eng: Any, batch: Any, onset: int | None
+) -> dict[str, Verdict]:
+    run = det.run(columns_of(batch))
+    out = {v: judge(run.alarms[j], onset) for j, v in enumerate(det.variants)}
+    if len(det.variants) > 1:
+        out[COMBINED] = judge(run.alarm, onset)
+    if oracle is not None:
+        out[ORACLE] = judge(oracle.alarms(eng, batch), onset)
+    return out
+
+
+# ---- healthy stage ------------------------------------------------------------------------
+def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, Any]:
+    from jetfdi.engine import Engine
+
+    eng = Engine(cfg.engine)
+    phase = bundle.phase(phase_name)
+    assert phase is not None
+    det = PhaseDetector(phase)
+    budget = bundle.calibration.budget
+    pi = PHASES.index(phase_name)
+    window = det.windows[0]
+    report: dict[str, Any] = {"window": window, "detectors": {}}
+    oracle = None
+    if cfg.oracle:
+        oracle, report["oracle_calibration"] = calibrate_oracle(
+            eng, phase_name, cfg.noise, window, budget, cfg
+        )
+    # validation sets: modelling error as the thesis measured it, and as deployed
+    size = cfg.set_size.get(phase_name, 100)
+    sets = [
+        eng.generate(
+            phase_name, size, seed=seed_of(cfg.seed, 1, pi, int(cfg.noise), k), noise=cfg.noise
+        )
+        for k in range(cfg.n_sets)
+    ]
+    modelling = _modelling(phase, det, sets, cfg)
+    # healthy sequences
+    healthy = _sequences(
+        eng, phase_name, cfg.sequences, cfg, "none", 0.0, (cfg.seed, 2, pi, int(cfg.noise))
+    )
+    flags: dict[str, list[bool]] = {}
+    windows_in = np.zeros((len(det.variants), len(det.boxes)), dtype=np.int64)
+    exceed = np.zeros_like(windows_in)
+    statuses: dict[str, int] = {}
+    for h in healthy:
+        run = det.run(columns_of(h))
+        for s in Status:
+            statuses[s.name.lower()] = statuses.get(s.name.lower(), 0) + int(
+                (run.status == s).sum()
+            )
+        for j in range(len(det.variants)):
+            ready = np.isfinite(run.statistic[j])
+            for k in range(len(det.boxes)):
+                at = ready & (run.regime == k)
+                windows_in[j, k] += int(at.sum())
+                exceed[j, k] += int((run.alarms[j] & at).sum())
+        for name, verdict in _verdicts(det, oracle, eng, h, None).items():
+            flags.setdefault(name, []).append(verdict.alarm)
+    share = budget.per_sequence / len(det.variants)
+    # the per-regime expected rate: the window threshold's when the window
+    # is longer than 1, else the regime's own scale fit
+    for name, fl in flags.items():
+        n_alarm = int(sum(fl))
+        d: dict[str, Any] = {
+            "healthy_sequences": len(fl),
+            "false_alarms": n_alarm,
+            "false_alarm_rate": n_alarm / len(fl) if fl else None,
+            "false_alarm_upper95": calibration.rate_upper(n_alarm, len(fl)),
+            "budget": budget.per_sequence
+            if name in (COMBINED, ORACLE) or len(det.variants) == 1
+            else share,
+        }
+        if name in det.variants:
+            j = det.variants.index(name)
+            vd = phase.variants[j]
+            d["threshold"] = vd.threshold
+            d["regimes"] = {}
+            for k, rm in enumerate(vd.regimes):
+                w, e = int(windows_in[j, k]), int(exceed[j, k])
+                d["regimes"][rm.regime.name] = {
+                    "threshold_K": vd.threshold_K(k),
+                    "scale_method": rm.scale_fit.method,
+                    "calibration_samples": rm.scale_fit.samples,
+                    "statistics": w,
+                    "exceedances": e,
+                    "measured_per_flight": e / w if w else None,
+                    "upper95_per_flight": calibration.rate_upper(e, w),
+                    "expected_per_flight": max(
+                        rm.scale_fit.expected_per_flight, vd.threshold_fit.expected_per_flight
+                    )
+                    if vd.window > 1
+                    else rm.scale_fit.expected_per_flight,
+                    **modelling["regimes"].get((name, rm.regime.name), {}),
+                }
+            d.update(modelling["variants"].get(name, {}))
+        report["detectors"][name] = d
+    report["statuses"] = {k: v for k, v in statuses.items() if v}
+    report["_flags"] = flags
+    report["_oracle"] = asdict(oracle) if oracle is not None else None
+    return report
+
+
+def _modelling(
+    phase: PhaseDetection, det: PhaseDetector, sets: list[Any], cfg: SimConfig
+) -> dict[str, Any]:
+    out: dict[str, Any] = {"variants": {}, "regimes": {}}
+    runs = [det.run(columns_of(s)) for s in sets]
+    for j, v in enumerate(phase.variants):
+        r = np.concatenate([run.residual_K[j] for run in runs])
+        k = np.concatenate([run.regime for run in runs])
+        for kk, rm in enumerate(v.regimes):
+            rk = r[k == kk]
+            if rk.size:
+                out["regimes"][(v.variant, rm.regime.name)] = {
+                    "validation_rows": int(rk.size),
+                    "validation_max_abs_K": float(np.max(np.abs(rk))),
+                    "validation_rmse_K": float(np.sqrt(np.mean(rk**2))),
+                }
+        vd: dict[str, Any] = {}
+        if len(v.regimes) == 1:
+            m = v.regimes[0].model
+            vd["thesis_protocol"] = _thesis_protocol(m, sets, cfg.refit_rows)
+            if not cfg.noise:
+                vd["training_count"] = _training_count(m, sets, cfg.training_counts)
+        else:
+            vd["thesis_protocol"] = {
+                "skipped": "regime split: per-regime sets too small for the thesis refit"
+            }
+        out["variants"][v.variant] = vd
+    return out
+
+
+def _xy(m: Any, s: Any) -> tuple[Array, Array]:
+    cols = columns_of(s)
+    return np.column_stack([cols[c] for c in m.inputs]), cols[EGT]
+
+
+def _thesis_protocol(m: Any, sets: list[Any], refit_rows: int) -> dict[str, Any]:
+    rows = []
+    for s in sets:
+        X, y = _xy(m, s)
+        fit = np.zeros(len(y), dtype=bool)
+        fit[spread_rows(X, refit_rows)] = True
+        e = m.refit(X[fit], y[fit]).predict(X[~fit]) - y[~fit]
+        rows.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
+    return {"sets": rows, "max_error_K": max(r["max_error_K"] for r in rows)}
+
+
+def _training_count(m: Any, sets: list[Any], counts: tuple[int, ...]) -> list[dict[str, Any]]:
+    out = []
+    for n in counts:
+        errs = []
+        for s in sets:
+            X, y = _xy(m, s)
+            if n >= len(y):
+                continue
+            fit = np.zeros(len(y), dtype=bool)
+            fit[spread_rows(X, n)] = True
+            fitted = m.refit(X[fit], y[fit], iterations=1000)
+            errs.append(float(np.mean(np.abs(fitted.predict(X[~fit]) - y[~fit]))))
+        if errs:
+            out.append(
+                {
+                    "n": n,
+                    "mean_abs_error_K": float(np.mean(errs)),
+                    "max_mean_abs_error_K": float(np.max(errs)),
+                }
+            )
+    return out
+
+
+# ---- fault stage ---------------------------------------------------------------------------
+def fault_stage(
+    bundle: Bundle,
+    phase_name: str,
+    fault: str,
+    cfg: SimConfig,
+    flags: dict[str, list[bool]],
+    oracle: dict[str, Any] | None,
+) -> dict[str, Any]:
+    from jetfdi.engine import Engine
+
+    eng = Engine(cfg.engine)
+    phase = bundle.phase(phase_name)
+    assert phase is not None
+    det = PhaseDetector(phase)
+    orc = Oracle(**oracle) if oracle is not None else None
+    pi, fi = PHASES.index(phase_name), FAULTS.index(fault)
+    cache: dict[int, dict[str, list[Verdict]]] = {}
+
+    def at(i: int) -> dict[str, list[Verdict]]:
+        if i not in cache:
+            seqs = _sequences(
+                eng,
+                phase_name,
+                cfg.sequences,
+                cfg,
+                fault,
+                cfg.grid[i],
+                (cfg.seed, 3, pi, int(cfg.noise), fi),
+            )
+            per: dict[str, list[Verdict]] = {}
+            for s in seqs:
+                for name, v in _verdicts(det, orc, eng, s, cfg.onset).items():
+                    per.setdefault(name, []).append(v)
+            cache[i] = per
+        return cache[i]
+
+    def outcome(name: str, i: int, nf: int, nh: int) -> Outcome:
+        o = Outcome()
+        for v in at(i)[name][:nf]:
+            o.count(True, v)
+        for alarm in flags[name][:nh]:
+            o.count(False, Verdict(alarm, None, False))
+        return o
+
+    protocols = {
+        "large": (cfg.sequences, cfg.sequences),
+        "thesis": (cfg.thesis_faulty, cfg.thesis_healthy),
+    }
+    result: dict[str, Any] = {}
+    for name in flags:
+        result[name] = {}
+        for proto, (nf, nh) in protocols.items():
+            result[name][proto] = {}
+            for level in cfg.levels:
+
+                def acc(i: int, name: str = name, nf: int = nf, nh: int = nh) -> float:
+                    return outcome(name, i, nf, nh).accuracy() or 0.0
+
+                lo, hi = 0, len(cfg.grid) - 1
+                key = f"{level:.2f}"
+                if acc(hi) < level:
+                    result[name][proto][key] = {
+                        "min_detectable_pct": None,
+                        "note": f"not detectable up to {cfg.grid[hi]:g} %",
+                        **outcome(name, hi, nf, nh).metrics(),
+                    }
+                    continue
+                while lo < hi:
+                    mid = (lo + hi) // 2
+                    if acc(mid) >= level:
+                        hi = mid
+                    else:
+                        lo = mid + 1
+                result[name][proto][key] = {
+                    "min_detectable_pct": cfg.grid[lo],
+                    **outcome(name, lo, nf, nh).metrics(),
+                }
+    return result
+
+
+# ---- the whole study -------------------------------------------------------------------------
+def evaluate_simulated(bundle: Bundle, cfg: SimConfig) -> dict[str, Any]:
+    phases = [p for p in cfg.phases if bundle.phase(p) is not None]
+    noise_name = "default" if cfg.noise else "none"
+    notes = []
+    cal = bundle.calibration
+    if cal.source != "simulator" or cal.sensor_noise != noise_name:
+        notes.append(
+            f"the bundle's thresholds were calibrated on {cal.source} data with sensor noise "
+            f"{cal.sensor_noise!r}; this study simulates noise {noise_name!r}: its false-alarm "
+            "figures measure that mismatch"
+        )
+    if cal.engine is not None and cal.engine != cfg.engine:
+        notes.append(
+            f"the bundle was calibrated on engine {cal.engine!r}; simulating {cfg.engine!r}"
+        )
+    for n in notes:
+        print(f"jetfdi evaluate: note: {n}", file=sys.stderr)
+    stage1 = run_all(
+        healthy_stage, [(bundle, p, cfg) for p in phases], cfg.scheduler, label="healthy"
+    )
+    tasks = []
+    for p, r in zip(phases, stage1, strict=True):
+        for f in cfg.faults:
+            tasks.append((bundle, p, f, cfg, r["_flags"], r["_oracle"]))
+    stage2 = run_all(fault_stage, tasks, cfg.scheduler, label="fault sequences")
+    report: dict[str, Any] = {
+        "config": _config_dict(cfg),
+        "noise": noise_name,
+        "notes": notes,
+        "phases": {},
+    }
+    for p, r in zip(phases, stage1, strict=True):
+        r = dict(r)
+        r.pop("_flags")
+        r.pop("_oracle")
+        report["phases"][p] = {**r, "faults": {}}
+    for (_, p, f, *_), res in zip(tasks, stage2, strict=True):
+        report["phases"][p]["faults"][f] = res
+    for ph in report["phases"].values():
+        ph["oracle_ratio"] = _oracle_ratio(ph)
+    return report
+
+
+def _oracle_ratio(cell: dict[str, Any]) -> dict[str, Any]:
+    """Our minimum detectable fault / the oracle's, per detector, fault and level."""
+    out: dict[str, Any] = {}
+    for f, res in cell["faults"].items():
+        if ORACLE not in res:
+            continue
+        for name, protos in res.items():
+            if name == ORACLE:
+                continue
+            for level, r in protos["large"].items():
+                ours = r["min_detectable_pct"]
+                ref = res[ORACLE]["large"][level]["min_detectable_pct"]
+                ratio = ours / ref if ours is not None and ref else None
+                out.setdefault(name, {}).setdefault(level, {})[f] = ratio
+    return out
+
+
+def _config_dict(cfg: SimConfig) -> dict[str, Any]:
+    return {k: getattr(cfg, k) for k in cfg.__dataclass_fields__ if k != "scheduler"}
