@@ -13,11 +13,6 @@ const Unknown kUnknowns[kN] = {
     {"beta_hpc", -1.5, 2.5},     {"BPR/BPRd", 0.2, 5.0},      {"PR_HPT/PR_HPTd", 0.26, 3.0},
     {"PR_LPT/PR_LPTd", 0.2, 3.0},
 };
-const char* const kBalances[kN] = {
-    "HPC flow = core flow",   "HPT capacity = W4",     "LPT capacity = W45",
-    "core nozzle = W5",       "bypass nozzle = W13",   "HP shaft power",
-    "LP shaft power",
-};
 
 namespace {
 // Fixed losses of the reference engine (design values).

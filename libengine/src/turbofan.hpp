@@ -34,7 +34,6 @@ struct Unknown {
     double lo, hi;  // box the Newton iterates stay in
 };
 extern const Unknown kUnknowns[kN];
-extern const char* const kBalances[kN];
 
 // Flight condition and health of one solve, in the form the cycle uses.
 struct OperatingInput {
