@@ -9,7 +9,8 @@
  *
  * Typical use:
  *     engine eng;
- *     engine_init(&eng);                       // design-point sizing
+ *     engine_init(&eng);                       // design-point sizing (reference model)
+ *     // or engine_init_model(&eng, "regional") for another engine model
  *     engine_conditions c = {0.0, 0.5, 298.15, 1.8};
  *     engine_health h = {{0}};                 // healthy
  *     engine_point p;
@@ -24,7 +25,15 @@
 extern "C" {
 #endif
 
-#define ENGINE_API_VERSION 1
+/* Version of this API. Bumped when a change breaks a caller or a binding
+ * (struct layout, function signature, meaning of a value); bindings compare
+ * engine_api_version() of the library they load with the version they were
+ * written for. 2: engine models (engine_init_model, engine_envelope_of, the
+ * `model` field of struct engine). */
+#define ENGINE_API_VERSION 2
+
+/* ENGINE_API_VERSION of the library as built (not of the header included). */
+int engine_api_version(void);
 
 /* ---- status ------------------------------------------------------------ */
 
@@ -184,8 +193,8 @@ typedef struct engine_solver_options {
     int warm_start;           /* 1: start from the last converged point (default 1) */
 } engine_solver_options;
 
-/* Caller-owned engine instance. engine_init fills it; engine_solve updates
- * only the warm-start fields. */
+/* Caller-owned engine instance. engine_init / engine_init_model fill it;
+ * engine_solve updates only the warm-start fields. */
 typedef struct engine {
     engine_design design;
     engine_solver_options options;
@@ -193,12 +202,34 @@ typedef struct engine {
     double warm_jac[ENGINE_UNKNOWNS * ENGINE_UNKNOWNS];
     int warm_valid;
     int jac_valid;
-    uint32_t magic;            /* set by engine_init */
+    int model;                 /* index of its model (engine_model_at) */
+    uint32_t magic;            /* set by engine_init / engine_init_model */
 } engine;
 
-/* Size the engine at its design point (sea-level static ISA take-off) and set
- * default solver options. */
+/* ---- engine models ----------------------------------------------------- */
+
+/* The library simulates several engine designs ("models"). They share the
+ * component maps, elements and losses; each has its own design point and
+ * its own take-off and cruise envelopes (libengine/README.md):
+ *   "reference"  the default: 530 kg/s, bypass ratio 5, the thesis's envelopes
+ *   "regional"   a smaller, lower-bypass engine with hot-and-high take-offs
+ * Models are listed by index: engine_model_at(0 .. engine_model_count()-1);
+ * index 0 is "reference". */
+int engine_model_count(void);
+/* Name of model `index`; NULL if out of range. */
+const char *engine_model_at(int index);
+
+/* Size the named model at its design point (sea-level static ISA take-off)
+ * and set default solver options. ENGINE_ERR_NULL if a pointer is NULL,
+ * ENGINE_ERR_INVALID_INPUT if the name is unknown; on any failure *eng is
+ * zeroed (not initialised). */
+engine_status engine_init_model(engine *eng, const char *model_name);
+
+/* engine_init_model(eng, "reference"). */
 engine_status engine_init(engine *eng);
+
+/* Name of the engine's model; NULL if eng is NULL or not initialised. */
+const char *engine_model_name(const engine *eng);
 
 /* Solve the matched steady operating point. On ENGINE_OK *out holds the
  * point; otherwise *out is zeroed and the warm start is left untouched.
@@ -270,21 +301,29 @@ typedef enum engine_phase {
 const char *engine_phase_name(engine_phase p);
 engine_phase engine_phase_from_name(const char *name); /* COUNT if unknown */
 
-/* Envelope of a phase (thesis Tables 3.3 and 3.9), plus the limits that keep
- * every sampled point flyable (see libengine/README.md, "Envelopes"). */
+/* Envelope of a phase for one engine model (the reference model's are the
+ * thesis's Tables 3.3 and 3.9), plus the limits that keep every sampled
+ * point flyable (see libengine/README.md, "Envelopes"). */
 typedef struct engine_envelope {
     double alt_min_m, alt_max_m;
     double mach_min, mach_max;
-    double tamb_min_K, tamb_max_K;   /* thesis range of ambient temperature */
+    double tamb_min_K, tamb_max_K;   /* stated range of ambient temperature */
     double isa_dev_min_K, isa_dev_max_K; /* flyable ISA deviation band */
-    double wf_min_kgps, wf_max_kgps; /* thesis range of fuel flow */
+    double wf_min_kgps, wf_max_kgps; /* stated range of fuel flow */
     double wfc_min_rel, wfc_max_rel; /* flyable corrected fuel flow / design */
 } engine_envelope;
 
+/* The envelope of the engine's own model. ENGINE_ERR_NOT_INITIALISED if eng
+ * is not initialised, ENGINE_ERR_INVALID_INPUT for a bad phase. */
+engine_status engine_envelope_of(const engine *eng, engine_phase phase, engine_envelope *env);
+
+/* The reference model's envelope (as engine_envelope_of on an engine from
+ * engine_init). */
 engine_status engine_envelope_get(engine_phase phase, engine_envelope *env);
 
-/* Draw one operating point uniformly over the phase's envelope, clamped to
- * what the engine can fly. Uses exactly 4 draws of rng. */
+/* Draw one operating point uniformly over the phase's envelope of the
+ * engine's model, clamped to what that engine can fly. Uses exactly 4 draws
+ * of rng. ENGINE_ERR_NOT_INITIALISED if eng is not initialised. */
 engine_status engine_envelope_sample(const engine *eng, engine_phase phase,
                                      engine_rng *rng, engine_conditions *out);
 
@@ -300,7 +339,8 @@ typedef struct engine_sample {
     double severity_pct;   /* 0 when fault is ENGINE_FAULT_NONE */
 } engine_sample;
 
-/* A stream of snapshots over one phase's envelope. Rows [0, onset) are
+/* A stream of snapshots over one phase's envelope of the engine the stream
+ * is filled with (engine_sampler_fill's eng). Rows [0, onset) are
  * healthy; from row `onset` on the fault is present. Deterministic in seed:
  * operating points come from one stream (4 draws a row) and sensor noise from
  * a second, independent one (11 normals a row), so the same seed gives the
@@ -336,7 +376,8 @@ engine_status engine_sampler_fill(engine *eng, engine_sampler *s, engine_sample 
 /* Fault signature matrix: for each fault f (rows 0..7 = LC_eff..LT_flow) the
  * mean over n operating points of the percent change of every sensor
  * (engine_snapshot order) against the healthy engine at the same point, at
- * the given severity. The points are the same for every fault (seed). */
+ * the given severity. The points are drawn over the engine's own envelope
+ * and are the same for every fault (seed). */
 engine_status engine_signatures(engine *eng, engine_phase phase, double severity_pct, long long n,
                                 uint64_t seed,
                                 double out[ENGINE_FAULT_COUNT - 1][ENGINE_SENSOR_COUNT]);

@@ -5,14 +5,13 @@
 #include "atmosphere.hpp"
 #include "engine.h"
 #include "gas.hpp"
+#include "models.hpp"
 #include "newton.hpp"
 #include "turbofan.hpp"
 
 using namespace eng;
 
 namespace {
-
-constexpr uint32_t kMagic = 0x6a657466u;  // "jetf"
 
 // Validity ranges of the inputs (engine.h documents the same numbers).
 constexpr double kAltLo = -1000.0, kAltHi = 20000.0;
@@ -127,17 +126,28 @@ engine_fault engine_fault_from_name(const char* name) {
     return ENGINE_FAULT_COUNT;
 }
 
-engine_status engine_init(engine* eng) {
+int engine_api_version(void) { return ENGINE_API_VERSION; }
+
+engine_status engine_init_model(engine* eng, const char* model_name) {
     if (!eng) return ENGINE_ERR_NULL;
     std::memset(eng, 0, sizeof *eng);
-    design_spec_default(eng->design);
-    if (!Turbofan::size(eng->design)) return ENGINE_ERR_INVALID_INPUT;
+    if (!model_name) return ENGINE_ERR_NULL;
+    const int m = model_index(model_name);
+    if (m < 0) return ENGINE_ERR_INVALID_INPUT;
+    design_from_spec(kModels[m].spec, eng->design);
+    if (!Turbofan::size(eng->design)) {
+        std::memset(eng, 0, sizeof *eng);
+        return ENGINE_ERR_INVALID_INPUT;
+    }
     eng->options.max_iterations = 40;
     eng->options.tolerance = 1e-11;
     eng->options.warm_start = 1;
+    eng->model = m;
     eng->magic = kMagic;
     return ENGINE_OK;
 }
+
+engine_status engine_init(engine* eng) { return engine_init_model(eng, kModels[0].name); }
 
 void engine_reset_warm_start(engine* eng) {
     if (!eng) return;

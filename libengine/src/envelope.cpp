@@ -1,26 +1,23 @@
-// envelope.cpp - flight envelopes of the thesis (Tables 3.3, 3.9) and the
-// sampling rule that keeps every point flyable:
-//  - ambient temperature: uniform over the thesis range intersected with the
+// envelope.cpp - the sampling rule that keeps every point of an engine
+// model's flight envelope (models.cpp; the reference model's are the thesis's
+// Tables 3.3, 3.9) flyable:
+//  - ambient temperature: uniform over the stated range intersected with the
 //    band ISA-30 K .. ISA+35 K at the sampled altitude (34 C at 14 km, say,
 //    is 90 K above ISA and never occurs);
-//  - fuel flow: uniform over the thesis range intersected with the corrected
+//  - fuel flow: uniform over the stated range intersected with the corrected
 //    fuel-flow band wfc_min..wfc_max x design, Wfc = Wf / (delta2 sqrt(theta2))
-//    with the inlet total conditions at gamma = 1.4; where the thesis range
+//    with the inlet total conditions at gamma = 1.4; where the stated range
 //    lies wholly outside that band (high cruise altitudes, where 0.9 kg/s is
-//    more than the engine can burn), the whole flyable band is used instead.
+//    more than the reference engine can burn), the whole flyable band is used
+//    instead.
 #include <cmath>
 #include <cstring>
 
 #include "atmosphere.hpp"
 #include "engine.h"
+#include "models.hpp"
 
 namespace {
-const engine_envelope kEnvelopes[ENGINE_PHASE_COUNT] = {
-    // take-off (Table 3.3)
-    {0.0, 1000.0, 0.42, 0.56, 296.15, 301.15, -30.0, 35.0, 1.6, 2.0, 0.35, 1.0},
-    // cruise (Table 3.9)
-    {3000.0, 14000.0, 0.55, 0.95, 229.15, 307.15, -30.0, 35.0, 0.9, 1.55, 0.35, 1.0},
-};
 const char* const kPhaseNames[ENGINE_PHASE_COUNT] = {"takeoff", "cruise"};
 }  // namespace
 
@@ -40,15 +37,26 @@ engine_phase engine_phase_from_name(const char* name) {
 engine_status engine_envelope_get(engine_phase phase, engine_envelope* env) {
     if (!env) return ENGINE_ERR_NULL;
     if (phase < 0 || phase >= ENGINE_PHASE_COUNT) return ENGINE_ERR_INVALID_INPUT;
-    *env = kEnvelopes[phase];
+    *env = eng::kModels[0].envelope[phase];
+    return ENGINE_OK;
+}
+
+engine_status engine_envelope_of(const engine* eng, engine_phase phase, engine_envelope* env) {
+    if (!eng || !env) return ENGINE_ERR_NULL;
+    const eng::EngineModel* m = eng::model_of(eng);
+    if (!m) return ENGINE_ERR_NOT_INITIALISED;
+    if (phase < 0 || phase >= ENGINE_PHASE_COUNT) return ENGINE_ERR_INVALID_INPUT;
+    *env = m->envelope[phase];
     return ENGINE_OK;
 }
 
 engine_status engine_envelope_sample(const engine* eng, engine_phase phase, engine_rng* rng,
                                      engine_conditions* out) {
     if (!eng || !rng || !out) return ENGINE_ERR_NULL;
+    const eng::EngineModel* m = eng::model_of(eng);
+    if (!m) return ENGINE_ERR_NOT_INITIALISED;
     if (phase < 0 || phase >= ENGINE_PHASE_COUNT) return ENGINE_ERR_INVALID_INPUT;
-    const engine_envelope& e = kEnvelopes[phase];
+    const engine_envelope& e = m->envelope[phase];
     const double u_alt = engine_rng_uniform(rng), u_mach = engine_rng_uniform(rng);
     const double u_t = engine_rng_uniform(rng), u_wf = engine_rng_uniform(rng);
 

@@ -12,7 +12,8 @@ engine_status solve_drawn(engine* eng, engine_phase phase, engine_rng* rng, cons
                           engine_conditions& c, engine_point& p, long long& redraws) {
     engine_status s = ENGINE_ERR_MAX_ITER;
     for (int k = 0; k < ENGINE_SAMPLER_MAX_REDRAWS; ++k) {
-        engine_envelope_sample(eng, phase, rng, &c);
+        s = engine_envelope_sample(eng, phase, rng, &c);
+        if (s != ENGINE_OK) return s;
         s = engine_solve(eng, &c, &h, &p);
         if (s == ENGINE_OK) return s;
         ++redraws;

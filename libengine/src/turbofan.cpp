@@ -15,29 +15,12 @@ const Unknown kUnknowns[kN] = {
 };
 
 namespace {
-// Fixed losses of the reference engine (design values).
+// Fixed losses (design values), the same for every engine model.
 constexpr double kInletRecovery = 0.995;
 constexpr double kLossDuct21 = 0.015, kLossBurner = 0.05, kLossDuct5 = 0.01, kLossDuct13 = 0.02;
 constexpr double kBurnerEff = 0.995, kMechEff = 0.99;
 constexpr double kDesignAlt = 0.0, kDesignMach = 0.0;
 }  // namespace
-
-void design_spec_default(engine_design& d) {
-    d = engine_design{};
-    d.w2_kgps = 530.0;  // total airflow
-    d.bpr = 5.0;
-    d.fan_pr = 1.65;
-    d.hpc_pr = 17.0;    // OPR 28
-    d.t4_K = 1600.0;
-    d.eff_fan = 0.89;
-    d.eff_hpc = 0.855;
-    d.eff_hpt = 0.895;
-    d.eff_lpt = 0.915;
-    d.n1_rpm = 3600.0;
-    d.n2_rpm = 10400.0;
-    d.inertia_lp_kgm2 = 300.0;
-    d.inertia_hp_kgm2 = 40.0;
-}
 
 Turbofan::Turbofan(const engine_design& d) : d_(d) {
     inlet_.duct_recovery = kInletRecovery;

@@ -72,7 +72,4 @@ private:
     double w21_d_, w4_d_, w13_d_, p_hpc_d_, p_fan_d_;
 };
 
-// Design-point specification (sea-level static ISA, take-off rating).
-void design_spec_default(engine_design& d);
-
 }  // namespace eng

@@ -2,16 +2,18 @@
  * (default 10,000; JETFDI_CONVERGENCE_POINTS overrides, e.g. under
  * sanitizers) must solve, healthy and with each of the eight faults at a
  * severity drawn uniformly in [1, 5] %, and at 10 % on a tenth as many. Points are warm-started from the
- * previous one, as engine_sim runs them. */
+ * previous one, as engine_sim runs them. The reference model runs N points,
+ * every other model (over its own envelopes) N/2. */
 #include <string.h>
 
 #include "engine.h"
 #include "test_util.h"
 
 /* sev_lo..sev_hi: severity range (percent) drawn for the faulty states. */
-static void converge_everywhere(engine_phase phase, long n, double sev_lo, double sev_hi) {
+static void converge_everywhere(const char *model, engine_phase phase, long n, double sev_lo,
+                                double sev_hi) {
     engine eng;
-    assert_int_equal(engine_init(&eng), ENGINE_OK);
+    assert_int_equal(engine_init_model(&eng, model), ENGINE_OK);
     long failures[ENGINE_FAULT_COUNT] = {0};
     long worst_iters = 0;
     for (int f = 0; f < ENGINE_FAULT_COUNT; ++f) {
@@ -27,8 +29,8 @@ static void converge_everywhere(engine_phase phase, long n, double sev_lo, doubl
             const engine_status s = engine_solve(&eng, &c, &h, &p);
             if (s != ENGINE_OK) {
                 if (failures[f] < 5)
-                    print_error("%s %s %.2f%%: H=%.1f M=%.4f T=%.2f Wf=%.4f -> %s\n",
-                                engine_phase_name(phase), engine_fault_name((engine_fault)f),
+                    print_error("%s %s %s %.2f%%: H=%.1f M=%.4f T=%.2f Wf=%.4f -> %s\n",
+                                model, engine_phase_name(phase), engine_fault_name((engine_fault)f),
                                 h.severity_pct[f], c.alt_m, c.mach, c.tamb_K, c.wf_kgps,
                                 engine_status_str(s));
                 ++failures[f];
@@ -39,8 +41,10 @@ static void converge_everywhere(engine_phase phase, long n, double sev_lo, doubl
     }
     long total = 0;
     for (int f = 0; f < ENGINE_FAULT_COUNT; ++f) total += failures[f];
-    printf("%s, faults %g-%g %%: %ld points x %d health states, %ld failures, worst %ld iterations\n",
-           engine_phase_name(phase), sev_lo, sev_hi, n, ENGINE_FAULT_COUNT, total, worst_iters);
+    printf("%s %s, faults %g-%g %%: %ld points x %d health states, %ld failures, worst %ld "
+           "iterations\n",
+           model, engine_phase_name(phase), sev_lo, sev_hi, n, ENGINE_FAULT_COUNT, total,
+           worst_iters);
     assert_int_equal(total, 0);
 }
 
@@ -48,19 +52,36 @@ static long points(void) { return env_long("JETFDI_CONVERGENCE_POINTS", 10000); 
 
 static void takeoff_converges(void **state) {
     (void)state;
-    converge_everywhere(ENGINE_PHASE_TAKEOFF, points(), 1.0, 5.0);
+    converge_everywhere("reference", ENGINE_PHASE_TAKEOFF, points(), 1.0, 5.0);
 }
 
 static void cruise_converges(void **state) {
     (void)state;
-    converge_everywhere(ENGINE_PHASE_CRUISE, points(), 1.0, 5.0);
+    converge_everywhere("reference", ENGINE_PHASE_CRUISE, points(), 1.0, 5.0);
 }
 
 /* The largest severity the API accepts, on a tenth of the points. */
 static void severe_faults_converge(void **state) {
     (void)state;
-    converge_everywhere(ENGINE_PHASE_TAKEOFF, points() / 10, 10.0, 10.0);
-    converge_everywhere(ENGINE_PHASE_CRUISE, points() / 10, 10.0, 10.0);
+    converge_everywhere("reference", ENGINE_PHASE_TAKEOFF, points() / 10, 10.0, 10.0);
+    converge_everywhere("reference", ENGINE_PHASE_CRUISE, points() / 10, 10.0, 10.0);
+}
+
+/* The regional model over its own envelopes (hot-and-high take-offs). */
+static void regional_takeoff_converges(void **state) {
+    (void)state;
+    converge_everywhere("regional", ENGINE_PHASE_TAKEOFF, points() / 2, 1.0, 5.0);
+}
+
+static void regional_cruise_converges(void **state) {
+    (void)state;
+    converge_everywhere("regional", ENGINE_PHASE_CRUISE, points() / 2, 1.0, 5.0);
+}
+
+static void regional_severe_faults_converge(void **state) {
+    (void)state;
+    converge_everywhere("regional", ENGINE_PHASE_TAKEOFF, points() / 20, 10.0, 10.0);
+    converge_everywhere("regional", ENGINE_PHASE_CRUISE, points() / 20, 10.0, 10.0);
 }
 
 int main(void) {
@@ -68,6 +89,9 @@ int main(void) {
         cmocka_unit_test(takeoff_converges),
         cmocka_unit_test(cruise_converges),
         cmocka_unit_test(severe_faults_converge),
+        cmocka_unit_test(regional_takeoff_converges),
+        cmocka_unit_test(regional_cruise_converges),
+        cmocka_unit_test(regional_severe_faults_converge),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

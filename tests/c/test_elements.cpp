@@ -251,22 +251,24 @@ static void newton_reports_each_stop(void**) {
     assert_true(newton_solve<3>(slow, x, J, jv, lo, hi, opt).status == NewtonStatus::MaxIterations);
 }
 
-// ---- the whole solve allocates nothing
+// ---- the whole solve allocates nothing (nor does sizing), for every model
 static void solve_allocates_nothing(void**) {
-    engine e;
-    assert_int_equal(engine_init(&e), ENGINE_OK);
-    engine_health h{};
-    engine_point p;
-    engine_rng rng;
-    engine_rng_seed(&rng, 11);
     const long before = g_allocs;
-    for (int i = 0; i < 200; ++i) {
-        engine_conditions c;
-        engine_envelope_sample(&e, (engine_phase)(i % 2), &rng, &c);
-        if (i % 7 == 0) engine_reset_warm_start(&e);  // cold starts and continuation too
-        h.severity_pct[1 + i % 8] = (i % 5);
-        assert_int_equal(engine_solve(&e, &c, &h, &p), ENGINE_OK);
-        h.severity_pct[1 + i % 8] = 0.0;
+    for (int m = 0; m < engine_model_count(); ++m) {
+        engine e;
+        assert_int_equal(engine_init_model(&e, engine_model_at(m)), ENGINE_OK);
+        engine_health h{};
+        engine_point p;
+        engine_rng rng;
+        engine_rng_seed(&rng, 11);
+        for (int i = 0; i < 200; ++i) {
+            engine_conditions c;
+            engine_envelope_sample(&e, (engine_phase)(i % 2), &rng, &c);
+            if (i % 7 == 0) engine_reset_warm_start(&e);  // cold starts and continuation too
+            h.severity_pct[1 + i % 8] = (i % 5);
+            assert_int_equal(engine_solve(&e, &c, &h, &p), ENGINE_OK);
+            h.severity_pct[1 + i % 8] = 0.0;
+        }
     }
     assert_int_equal(g_allocs - before, 0);
     // sanity: the counter does count (through a volatile pointer, since the

@@ -1,16 +1,38 @@
 /* libengine solve tests: design point, conservation, physics trends, fault
- * signature signs, bad input, warm/cold agreement, determinism. */
+ * signature signs, bad input, warm/cold agreement, determinism; the engine
+ * models (names, API version, bad names).
+ *
+ * The model-independent tests run once per engine model (one cmocka group
+ * each, g_eng is that model's engine). Their fuel flows are the reference
+ * engine's, scaled for another model by the ratio of design fuel flows
+ * (exactly 1 for the reference), so a point sits at the same fraction of
+ * design power in every model. */
 #include <string.h>
 
 #include "engine.h"
 #include "test_util.h"
 
 static engine g_eng;
+static double g_wf_scale = 1.0;
 static const engine_health k_healthy = {{0}};
 
-static int setup(void **state) {
+static double wf_of(double wf_reference) { return wf_reference * g_wf_scale; }
+
+static int setup_model(const char *name) {
+    engine ref;
+    if (engine_init(&ref) != ENGINE_OK || engine_init_model(&g_eng, name) != ENGINE_OK) return -1;
+    g_wf_scale = g_eng.design.wf_kgps / ref.design.wf_kgps;
+    return 0;
+}
+
+static int setup_reference(void **state) {
     (void)state;
-    return engine_init(&g_eng) == ENGINE_OK ? 0 : -1;
+    return setup_model("reference");
+}
+
+static int setup_regional(void **state) {
+    (void)state;
+    return setup_model("regional");
 }
 
 static engine_point solve_ok(const engine_conditions *c, const engine_health *h) {
@@ -40,6 +62,34 @@ static void design_point_is_documented_engine(void **state) {
     assert_between(d->wf_kgps, 2.0, 2.49); /* thesis: combustor max 2.49 kg/s */
     assert_between(d->t4_K, 1500.0, 1700.0);
     assert_between(d->thrust_N, 1.5e5, 2.5e5);
+    assert_true(d->inertia_lp_kgm2 > 0 && d->inertia_hp_kgm2 > 0);
+}
+
+/* The regional model: a smaller, lower-bypass engine with faster spools. */
+static void design_point_is_regional_engine(void **state) {
+    (void)state;
+    const engine_design *d = &g_eng.design;
+    assert_string_equal(engine_model_name(&g_eng), "regional");
+    assert_rel(d->opr, d->fan_pr * d->hpc_pr, 1e-12);
+    assert_between(d->w2_kgps, 120.0, 150.0);
+    assert_between(d->bpr, 2.5, 3.0);
+    assert_between(d->fan_pr, 1.7, 1.8);
+    assert_between(d->hpc_pr, 11.0, 13.0);
+    assert_between(d->t4_K, 1450.0, 1500.0);
+    assert_between(d->n1_rpm, 7000.0, 8000.0);
+    assert_between(d->n2_rpm, 15000.0, 19000.0);
+    assert_between(d->wf_kgps, 0.6, 0.9);
+    assert_between(d->thrust_N, 4.0e4, 7.0e4);
+    /* a smaller engine than the reference in every size, faster in both spools */
+    engine ref;
+    assert_int_equal(engine_init(&ref), ENGINE_OK);
+    assert_true(d->w2_kgps < 0.3 * ref.design.w2_kgps);
+    assert_true(d->a_core_m2 < ref.design.a_core_m2 && d->a_bypass_m2 < ref.design.a_bypass_m2);
+    assert_true(d->thrust_N < ref.design.thrust_N && d->wf_kgps < ref.design.wf_kgps);
+    assert_true(d->n1_rpm > ref.design.n1_rpm && d->n2_rpm > ref.design.n2_rpm);
+    /* higher specific thrust, as a lower bypass ratio gives */
+    assert_true(d->thrust_N / d->w2_kgps > ref.design.thrust_N / ref.design.w2_kgps);
+    assert_true(d->t3_K < d->t4_K && d->t5_K < d->t45_K && d->t45_K < d->t4_K);
     assert_true(d->inertia_lp_kgm2 > 0 && d->inertia_hp_kgm2 > 0);
 }
 
@@ -127,7 +177,7 @@ static void trends_with_fuel_flow(void **state) {
     engine_point prev;
     memset(&prev, 0, sizeof prev);
     for (double wf = 1.0; wf <= 2.3001; wf += 0.1) {
-        const engine_conditions c = {500.0, 0.5, 298.15, wf};
+        const engine_conditions c = {500.0, 0.5, 298.15, wf_of(wf)};
         const engine_point p = solve_ok(&c, &k_healthy);
         if (wf > 1.0) {
             assert_true(p.sensors.t_lpt_K > prev.sensors.t_lpt_K);
@@ -150,7 +200,8 @@ static void trends_with_fuel_flow(void **state) {
  * but the gas is hotter at the same physical fuel flow: EGT/theta falls less). */
 static void hotter_day_raises_egt(void **state) {
     (void)state;
-    const engine_conditions cold = {500.0, 0.5, 290.0, 1.8}, hot = {500.0, 0.5, 305.0, 1.8};
+    const engine_conditions cold = {500.0, 0.5, 290.0, wf_of(1.8)};
+    const engine_conditions hot = {500.0, 0.5, 305.0, wf_of(1.8)};
     const engine_point a = solve_ok(&cold, &k_healthy), b = solve_ok(&hot, &k_healthy);
     assert_true(b.sensors.t_lpt_K > a.sensors.t_lpt_K);
     assert_true(b.sensors.t_lpc_K > a.sensors.t_lpc_K);
@@ -164,7 +215,7 @@ static void hotter_day_raises_egt(void **state) {
  * the HPC (P3 up); an HPC flow capacity loss speeds up the HP spool. */
 static void fault_signature_signs(void **state) {
     (void)state;
-    const engine_conditions c = {500.0, 0.5, 298.15, 1.8};
+    const engine_conditions c = {500.0, 0.5, 298.15, wf_of(1.8)};
     const engine_point b = solve_ok(&c, &k_healthy);
     engine_health h;
     engine_point p;
@@ -211,7 +262,7 @@ static void fault_signature_signs(void **state) {
  * map coordinates: the fault enters where the thesis puts it. */
 static void fault_scales_the_right_quantity(void **state) {
     (void)state;
-    const engine_conditions c = {500.0, 0.5, 298.15, 1.8};
+    const engine_conditions c = {500.0, 0.5, 298.15, wf_of(1.8)};
     const engine_point b = solve_ok(&c, &k_healthy);
     engine_health h = one_fault(ENGINE_FAULT_HC_EFF, 3.0);
     engine_point p = solve_ok(&c, &h);
@@ -225,10 +276,10 @@ static void fault_scales_the_right_quantity(void **state) {
 
 static void choked_core_nozzle_at_takeoff(void **state) {
     (void)state;
-    const engine_conditions c = {0.0, 0.5, 298.15, 2.0};
+    const engine_conditions c = {0.0, 0.5, 298.15, wf_of(2.0)};
     const engine_point p = solve_ok(&c, &k_healthy);
     assert_true(p.core_nozzle_choked == 1.0);
-    const engine_conditions low = {0.0, 0.0, 288.15, 0.6};
+    const engine_conditions low = {0.0, 0.0, 288.15, wf_of(0.6)};
     const engine_point q = solve_ok(&low, &k_healthy);
     assert_true(q.core_nozzle_choked == 0.0);
     assert_true(q.bypass_nozzle_choked == 0.0);
@@ -241,7 +292,7 @@ static void bad_input_gives_status(void **state) {
     (void)state;
     engine_point p;
     memset(&p, 0x5a, sizeof p);
-    const engine_conditions good = {500.0, 0.5, 298.15, 1.8};
+    const engine_conditions good = {500.0, 0.5, 298.15, wf_of(1.8)};
     engine_conditions c = good;
     c.alt_m = NAN;
     assert_int_equal(engine_solve(&g_eng, &c, &k_healthy, &p), ENGINE_ERR_INVALID_INPUT);
@@ -283,7 +334,7 @@ static void bad_input_gives_status(void **state) {
 static void unflyable_point_is_reported(void **state) {
     (void)state;
     engine_point p;
-    const engine_conditions c = {0.0, 0.5, 298.15, 0.05};
+    const engine_conditions c = {0.0, 0.5, 298.15, wf_of(0.05)};
     const engine_status s = engine_solve(&g_eng, &c, &k_healthy, &p);
     assert_true(s != ENGINE_OK);
     assert_true(p.sensors.t_lpt_K == 0.0);
@@ -328,15 +379,15 @@ static void faults_and_status_names(void **state) {
         assert_true(strlen(engine_status_str((engine_status)s)) > 1);
 }
 
-/* Envelope sampling stays inside the thesis ranges where the engine can fly
- * them and inside the flyable band always. */
+/* Envelope sampling stays inside the model's own stated ranges where the
+ * engine can fly them and inside the flyable band always. */
 static void envelope_samples_within_limits(void **state) {
     (void)state;
     engine_rng rng;
     engine_rng_seed(&rng, 3);
     for (int phase = 0; phase < ENGINE_PHASE_COUNT; ++phase) {
         engine_envelope e;
-        assert_int_equal(engine_envelope_get((engine_phase)phase, &e), ENGINE_OK);
+        assert_int_equal(engine_envelope_of(&g_eng, (engine_phase)phase, &e), ENGINE_OK);
         for (int i = 0; i < 5000; ++i) {
             engine_conditions c;
             assert_int_equal(engine_envelope_sample(&g_eng, (engine_phase)phase, &rng, &c),
@@ -368,7 +419,7 @@ static void sampler_is_deterministic(void **state) {
                      ENGINE_OK);
     assert_int_equal(engine_sampler_fill(&g_eng, &s, a, N, NULL), ENGINE_OK);
     engine eng2;
-    engine_init(&eng2);
+    assert_int_equal(engine_init_model(&eng2, engine_model_name(&g_eng)), ENGINE_OK);
     assert_int_equal(engine_sampler_init(&s, ENGINE_PHASE_CRUISE, ENGINE_FAULT_LT_EFF, 2.0, 100, 1, 42),
                      ENGINE_OK);
     assert_int_equal(engine_sampler_fill(&eng2, &s, b, N, NULL), ENGINE_OK);
@@ -434,26 +485,137 @@ static void signatures_match_individual_solves(void **state) {
                      ENGINE_ERR_INVALID_INPUT);
 }
 
+/* Models by name: the list, the default, the API version, unknown names. */
+static void engine_models_by_name(void **state) {
+    (void)state;
+    assert_int_equal(engine_api_version(), ENGINE_API_VERSION);
+    assert_int_equal(ENGINE_API_VERSION, 2);
+    assert_int_equal(engine_model_count(), 2);
+    assert_string_equal(engine_model_at(0), "reference");
+    assert_string_equal(engine_model_at(1), "regional");
+    assert_null(engine_model_at(-1));
+    assert_null(engine_model_at(engine_model_count()));
+
+    /* engine_init is the reference model, byte for byte */
+    engine a, b;
+    assert_int_equal(engine_init(&a), ENGINE_OK);
+    assert_int_equal(engine_init_model(&b, "reference"), ENGINE_OK);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_string_equal(engine_model_name(&a), "reference");
+    engine_envelope ea, eb;
+    for (int ph = 0; ph < ENGINE_PHASE_COUNT; ++ph) {
+        assert_int_equal(engine_envelope_of(&a, (engine_phase)ph, &ea), ENGINE_OK);
+        assert_int_equal(engine_envelope_get((engine_phase)ph, &eb), ENGINE_OK);
+        assert_memory_equal(&ea, &eb, sizeof ea);
+    }
+    /* another model: another design and other envelopes */
+    assert_int_equal(engine_init_model(&b, "regional"), ENGINE_OK);
+    assert_string_equal(engine_model_name(&b), "regional");
+    assert_true(b.design.w2_kgps != a.design.w2_kgps && b.design.bpr != a.design.bpr);
+    for (int ph = 0; ph < ENGINE_PHASE_COUNT; ++ph) {
+        assert_int_equal(engine_envelope_of(&a, (engine_phase)ph, &ea), ENGINE_OK);
+        assert_int_equal(engine_envelope_of(&b, (engine_phase)ph, &eb), ENGINE_OK);
+        assert_true(ea.alt_max_m != eb.alt_max_m && ea.wf_max_kgps != eb.wf_max_kgps);
+    }
+    assert_int_equal(engine_envelope_of(&b, ENGINE_PHASE_COUNT, &eb), ENGINE_ERR_INVALID_INPUT);
+    assert_int_equal(engine_envelope_of(&b, ENGINE_PHASE_CRUISE, NULL), ENGINE_ERR_NULL);
+    assert_int_equal(engine_envelope_of(NULL, ENGINE_PHASE_CRUISE, &eb), ENGINE_ERR_NULL);
+
+    /* unknown names: invalid input, and the engine is left not initialised
+     * (even one that was initialised before) */
+    assert_int_equal(engine_init_model(&b, "nope"), ENGINE_ERR_INVALID_INPUT);
+    assert_int_equal(engine_init_model(&b, ""), ENGINE_ERR_INVALID_INPUT);
+    assert_int_equal(engine_init_model(&b, "Reference"), ENGINE_ERR_INVALID_INPUT);
+    assert_null(engine_model_name(&b));
+    engine_point p;
+    const engine_conditions c = {500.0, 0.5, 298.15, 1.8};
+    assert_int_equal(engine_solve(&b, &c, &k_healthy, &p), ENGINE_ERR_NOT_INITIALISED);
+    engine_rng rng;
+    engine_rng_seed(&rng, 1);
+    engine_conditions drawn;
+    assert_int_equal(engine_envelope_sample(&b, ENGINE_PHASE_TAKEOFF, &rng, &drawn),
+                     ENGINE_ERR_NOT_INITIALISED);
+    assert_int_equal(engine_envelope_of(&b, ENGINE_PHASE_TAKEOFF, &eb), ENGINE_ERR_NOT_INITIALISED);
+    engine_sampler sampler;
+    engine_sample row;
+    assert_int_equal(engine_sampler_init(&sampler, ENGINE_PHASE_TAKEOFF, ENGINE_FAULT_NONE, 0.0, 0,
+                                         0, 1),
+                     ENGINE_OK);
+    assert_int_equal(engine_sampler_fill(&b, &sampler, &row, 1, NULL), ENGINE_ERR_NOT_INITIALISED);
+    assert_int_equal(engine_init_model(&b, NULL), ENGINE_ERR_NULL);
+    assert_int_equal(engine_init_model(NULL, "regional"), ENGINE_ERR_NULL);
+    assert_null(engine_model_name(NULL));
+    /* a struct with a model index out of range is not an engine */
+    assert_int_equal(engine_init_model(&b, "regional"), ENGINE_OK);
+    b.model = 99;
+    assert_null(engine_model_name(&b));
+    assert_int_equal(engine_envelope_sample(&b, ENGINE_PHASE_TAKEOFF, &rng, &drawn),
+                     ENGINE_ERR_NOT_INITIALISED);
+}
+
+/* The two models' signature matrices (mean over each one's own take-off and
+ * cruise envelopes) have the same sign wherever either entry is 0.15 % or
+ * more: the fault patterns carry over, the magnitudes differ. Only entries
+ * of a few hundredths of a percent (LC_flow off N1, LT_eff on P_lpt) differ
+ * in sign (libengine/README.md, "Faults"). */
+static void signature_signs_agree_across_models(void **state) {
+    (void)state;
+    engine ref, reg;
+    assert_int_equal(engine_init(&ref), ENGINE_OK);
+    assert_int_equal(engine_init_model(&reg, "regional"), ENGINE_OK);
+    for (int ph = 0; ph < ENGINE_PHASE_COUNT; ++ph) {
+        double a[ENGINE_FAULT_COUNT - 1][ENGINE_SENSOR_COUNT];
+        double b[ENGINE_FAULT_COUNT - 1][ENGINE_SENSOR_COUNT];
+        assert_int_equal(engine_signatures(&ref, (engine_phase)ph, 2.0, 20, 1, a), ENGINE_OK);
+        assert_int_equal(engine_signatures(&reg, (engine_phase)ph, 2.0, 20, 1, b), ENGINE_OK);
+        int compared = 0;
+        for (int f = 0; f < ENGINE_FAULT_COUNT - 1; ++f)
+            for (int i = 1; i < ENGINE_SENSOR_COUNT; ++i) {
+                if (fmax(fabs(a[f][i]), fabs(b[f][i])) < 0.15) continue;
+                ++compared;
+                if ((a[f][i] > 0) != (b[f][i] > 0)) {
+                    print_error("%s %s sensor %d: reference %+.3f %%, regional %+.3f %%\n",
+                                engine_phase_name((engine_phase)ph),
+                                engine_fault_name((engine_fault)(f + 1)), i, a[f][i], b[f][i]);
+                    fail();
+                }
+            }
+        assert_true(compared >= 50); /* most of the 80 entries */
+    }
+}
+
 int main(void) {
-    const struct CMUnitTest tests[] = {
+    /* every model */
+#define MODEL_TESTS                                              \
+    cmocka_unit_test(off_design_reproduces_design),              \
+        cmocka_unit_test(conservation_at_design),                \
+        cmocka_unit_test(conservation_off_design),               \
+        cmocka_unit_test(trends_with_fuel_flow),                 \
+        cmocka_unit_test(hotter_day_raises_egt),                 \
+        cmocka_unit_test(fault_signature_signs),                 \
+        cmocka_unit_test(fault_scales_the_right_quantity),       \
+        cmocka_unit_test(choked_core_nozzle_at_takeoff),         \
+        cmocka_unit_test(bad_input_gives_status),                \
+        cmocka_unit_test(unflyable_point_is_reported),           \
+        cmocka_unit_test(warm_and_cold_agree),                   \
+        cmocka_unit_test(envelope_samples_within_limits),        \
+        cmocka_unit_test(sampler_is_deterministic),              \
+        cmocka_unit_test(signatures_match_individual_solves)
+    const struct CMUnitTest reference[] = {
         cmocka_unit_test(design_point_is_documented_engine),
-        cmocka_unit_test(off_design_reproduces_design),
-        cmocka_unit_test(conservation_at_design),
-        cmocka_unit_test(conservation_off_design),
-        cmocka_unit_test(trends_with_fuel_flow),
-        cmocka_unit_test(hotter_day_raises_egt),
-        cmocka_unit_test(fault_signature_signs),
-        cmocka_unit_test(fault_scales_the_right_quantity),
-        cmocka_unit_test(choked_core_nozzle_at_takeoff),
-        cmocka_unit_test(bad_input_gives_status),
-        cmocka_unit_test(unflyable_point_is_reported),
-        cmocka_unit_test(warm_and_cold_agree),
+        MODEL_TESTS,
         cmocka_unit_test(ambient_as_isa_offset),
         cmocka_unit_test(faults_and_status_names),
-        cmocka_unit_test(envelope_samples_within_limits),
-        cmocka_unit_test(sampler_is_deterministic),
         cmocka_unit_test(rng_stream_is_fixed),
-        cmocka_unit_test(signatures_match_individual_solves),
+        cmocka_unit_test(engine_models_by_name),
+        cmocka_unit_test(signature_signs_agree_across_models),
     };
-    return cmocka_run_group_tests(tests, setup, NULL);
+    const struct CMUnitTest regional[] = {
+        cmocka_unit_test(design_point_is_regional_engine),
+        MODEL_TESTS,
+    };
+#undef MODEL_TESTS
+    int failed = cmocka_run_group_tests_name("reference", reference, setup_reference, NULL);
+    failed += cmocka_run_group_tests_name("regional", regional, setup_regional, NULL);
+    return failed;
 }
