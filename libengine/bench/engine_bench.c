@@ -4,7 +4,8 @@
  *         the previous converged point (how engine_sim and the trainer run);
  *   cold: every point started from the design point (warm start reset).
  * Prints converged points per second, Newton iterations and residual
- * evaluations per point, and failures. Usage: engine_bench [N_warm] [N_cold]
+ * evaluations per point, and failures.
+ * Usage: engine_bench [N_warm] [N_cold] [MODEL] (MODEL: an engine model, default reference)
  */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
@@ -20,9 +21,9 @@ static double now_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void run(engine_phase phase, int warm, long n) {
+static void run(const char *model, engine_phase phase, int warm, long n) {
     engine eng;
-    engine_init(&eng);
+    if (engine_init_model(&eng, model) != ENGINE_OK) return;
     engine_rng rng;
     engine_rng_seed(&rng, 12345);
     engine_health h;
@@ -43,7 +44,7 @@ static void run(engine_phase phase, int warm, long n) {
         }
     }
     const double dt = now_s() - t0;
-    printf("%-8s %-5s %8ld %10.0f %8.2f %8.2f %8ld\n", engine_phase_name(phase),
+    printf("%-10s %-8s %-5s %8ld %10.0f %8.2f %8.2f %8ld\n", model, engine_phase_name(phase),
            warm ? "warm" : "cold", n, (double)ok / dt, (double)iters / (double)(ok ? ok : 1),
            (double)evals / (double)(ok ? ok : 1), n - ok);
     free(pts);
@@ -52,11 +53,17 @@ static void run(engine_phase phase, int warm, long n) {
 int main(int argc, char **argv) {
     const long n_warm = argc > 1 ? atol(argv[1]) : 50000;
     const long n_cold = argc > 2 ? atol(argv[2]) : 5000;
-    printf("%-8s %-5s %8s %10s %8s %8s %8s\n", "phase", "start", "points", "points/s", "iter/pt",
-           "evals/pt", "failed");
+    const char *model = argc > 3 ? argv[3] : engine_model_at(0);
+    engine probe;
+    if (engine_init_model(&probe, model) != ENGINE_OK) {
+        fprintf(stderr, "engine_bench: unknown engine model '%s'\n", model);
+        return 2;
+    }
+    printf("%-10s %-8s %-5s %8s %10s %8s %8s %8s\n", "engine", "phase", "start", "points",
+           "points/s", "iter/pt", "evals/pt", "failed");
     for (int ph = 0; ph < ENGINE_PHASE_COUNT; ++ph) {
-        run((engine_phase)ph, 1, n_warm);
-        run((engine_phase)ph, 0, n_cold);
+        run(model, (engine_phase)ph, 1, n_warm);
+        run(model, (engine_phase)ph, 0, n_cold);
     }
     return 0;
 }

@@ -14,6 +14,9 @@
  *   engine_sim design
  *       the design point, key,value CSV.
  *
+ * Every command takes --engine NAME (an engine model of libengine; default
+ * reference); `engine_sim --help` lists them.
+ *
  * Exit status: 0 ok, 2 bad arguments, 1 simulation failure.
  */
 #include <errno.h>
@@ -37,8 +40,22 @@ static void usage(FILE *f) {
             "  engine_sim point --alt M --mach M (--tamb K | --isa-dev K) --wf KGPS\n"
             "                   [--fault F --severity PCT]\n"
             "  engine_sim design\n"
+            "every command: [--engine NAME] (default %s)\n"
             "faults: none LC_eff LC_flow HC_eff HC_flow HT_eff HT_flow LT_eff LT_flow\n"
-            "severity: percent loss of the component's efficiency or flow capacity, 0-10\n");
+            "severity: percent loss of the component's efficiency or flow capacity, 0-10\n"
+            "engines (design point, sea-level static ISA):\n",
+            engine_model_at(0));
+    for (int m = 0; m < engine_model_count(); ++m) {
+        engine eng;
+        const char *name = engine_model_at(m);
+        if (engine_init_model(&eng, name) != ENGINE_OK) {
+            fprintf(f, "  %-10s (does not size)\n", name);
+            continue;
+        }
+        const engine_design *d = &eng.design;
+        fprintf(f, "  %-10s %.0f kg/s, BPR %.3g, OPR %.4g, T4 %.0f K, Wf %.3f kg/s, %.1f kN\n",
+                name, d->w2_kgps, d->bpr, d->opr, d->t4_K, d->wf_kgps, d->thrust_N / 1000.0);
+    }
 }
 
 static int fail_arg(const char *msg, const char *opt, const char *val) {
@@ -66,6 +83,7 @@ static int parse_count(const char *s, long long max, long long *out) {
 }
 
 typedef struct options {
+    const char *model;
     engine_phase phase;
     engine_fault fault;
     double severity;
@@ -88,6 +106,7 @@ static int allowed_option(const char *allowed, const char *opt) {
  * returns 0 or an exit code. */
 static int parse_options(int argc, char **argv, const char *allowed, options *o) {
     memset(o, 0, sizeof *o);
+    o->model = engine_model_at(0);
     o->fault = ENGINE_FAULT_NONE;
     o->noise = 1;
     for (int i = 0; i < argc; ++i) {
@@ -101,7 +120,20 @@ static int parse_options(int argc, char **argv, const char *allowed, options *o)
             return fail_arg("is not an option of this command", opt, NULL);
         if (i + 1 >= argc) return fail_arg("needs a value", opt, NULL);
         const char *val = argv[++i];
-        if (strcmp(opt, "--phase") == 0) {
+        if (strcmp(opt, "--engine") == 0) {
+            int known = 0;
+            for (int m = 0; m < engine_model_count(); ++m)
+                if (strcmp(val, engine_model_at(m)) == 0) known = 1;
+            if (!known) {
+                char msg[256] = "must be one of";
+                for (int m = 0; m < engine_model_count(); ++m) {
+                    strncat(msg, " ", sizeof msg - strlen(msg) - 1);
+                    strncat(msg, engine_model_at(m), sizeof msg - strlen(msg) - 1);
+                }
+                return fail_arg(msg, opt, val);
+            }
+            o->model = val;
+        } else if (strcmp(opt, "--phase") == 0) {
             o->phase = engine_phase_from_name(val);
             if (o->phase == ENGINE_PHASE_COUNT)
                 return fail_arg("must be takeoff or cruise", opt, val);
@@ -153,15 +185,16 @@ static int parse_options(int argc, char **argv, const char *allowed, options *o)
     return 0;
 }
 
-static int init_engine(engine *eng) {
-    engine_status s = engine_init(eng);
-    if (s != ENGINE_OK) fprintf(stderr, "engine_sim: design point: %s\n", engine_status_str(s));
+static int init_engine(engine *eng, const char *model) {
+    engine_status s = engine_init_model(eng, model);
+    if (s != ENGINE_OK)
+        fprintf(stderr, "engine_sim: design point of %s: %s\n", model, engine_status_str(s));
     return s == ENGINE_OK;
 }
 
 static int cmd_generate(int argc, char **argv) {
     options o;
-    int rc = parse_options(argc, argv, "--phase --fault --severity --n --seed --noise --onset", &o);
+    int rc = parse_options(argc, argv, "--engine --phase --fault --severity --n --seed --noise --onset", &o);
     if (rc) return rc;
     if (!o.have_phase) return fail_arg("is required", "--phase", NULL);
     if (!o.have_n) return fail_arg("is required", "--n", NULL);
@@ -172,7 +205,7 @@ static int cmd_generate(int argc, char **argv) {
         return fail_arg("must be 0 with --fault none", "--severity", NULL);
 
     engine eng;
-    if (!init_engine(&eng)) return 1;
+    if (!init_engine(&eng, o.model)) return 1;
     engine_sampler sampler;
     engine_status s = engine_sampler_init(&sampler, o.phase, o.fault, o.severity, o.onset,
                                           o.noise, (uint64_t)o.seed);
@@ -210,7 +243,7 @@ static int cmd_generate(int argc, char **argv) {
 
 static int cmd_signatures(int argc, char **argv) {
     options o;
-    int rc = parse_options(argc, argv, "--phase --severity --n --seed", &o);
+    int rc = parse_options(argc, argv, "--engine --phase --severity --n --seed", &o);
     if (rc) return rc;
     if (!o.have_phase) return fail_arg("is required", "--phase", NULL);
     if (!o.have_severity) return fail_arg("is required", "--severity", NULL);
@@ -218,7 +251,7 @@ static int cmd_signatures(int argc, char **argv) {
     if (!o.have_seed) o.seed = 1;
 
     engine eng;
-    if (!init_engine(&eng)) return 1;
+    if (!init_engine(&eng, o.model)) return 1;
     double sig[ENGINE_FAULT_COUNT - 1][ENGINE_SENSOR_COUNT];
     engine_status s = engine_signatures(&eng, o.phase, o.severity, o.n, (uint64_t)o.seed, sig);
     if (s != ENGINE_OK) {
@@ -238,7 +271,7 @@ static int cmd_signatures(int argc, char **argv) {
 
 static int cmd_point(int argc, char **argv) {
     options o;
-    int rc = parse_options(argc, argv, "--alt --mach --tamb --isa-dev --wf --fault --severity", &o);
+    int rc = parse_options(argc, argv, "--engine --alt --mach --tamb --isa-dev --wf --fault --severity", &o);
     if (rc) return rc;
     if (!o.have_alt) return fail_arg("is required", "--alt", NULL);
     if (!o.have_mach) return fail_arg("is required", "--mach", NULL);
@@ -250,7 +283,7 @@ static int cmd_point(int argc, char **argv) {
     if (o.have_isa_dev && engine_conditions_isa(o.alt, o.mach, o.isa_dev, o.wf, &c) != ENGINE_OK)
         return fail_arg("is outside the ISA range -1000..32000 m", "--alt", NULL);
     engine eng;
-    if (!init_engine(&eng)) return 1;
+    if (!init_engine(&eng, o.model)) return 1;
     engine_health h;
     memset(&h, 0, sizeof h);
     if (o.fault != ENGINE_FAULT_NONE) h.severity_pct[o.fault] = o.severity;
@@ -286,10 +319,11 @@ static int cmd_point(int argc, char **argv) {
 }
 
 static int cmd_design(int argc, char **argv) {
-    (void)argv;
-    if (argc > 0) return fail_arg("takes no options", "design", NULL);
+    options o;
+    int rc = parse_options(argc, argv, "--engine", &o);
+    if (rc) return rc;
     engine eng;
-    if (!init_engine(&eng)) return 1;
+    if (!init_engine(&eng, o.model)) return 1;
     const engine_design *d = &eng.design;
     printf("key,value\n");
 #define ROW(name, v) printf("%s,%.10g\n", name, v)
