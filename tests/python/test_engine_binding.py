@@ -6,7 +6,9 @@ import csv
 import io
 import subprocess
 from collections.abc import Callable
+from pathlib import Path
 
+import jetfdi.engine as engine_mod
 import numpy as np
 import pytest
 from jetfdi.engine import SENSOR_COLUMNS, Engine, EngineError
@@ -122,3 +124,163 @@ def test_solve_many_matches_solve(eng: Engine) -> None:
         one.sensors["T_lpt_K"], rel=1e-9
     )
     assert np.all(out[2] == 0.0)
+
+
+# ---- engine models -----------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def regional() -> Engine:
+    return Engine("regional")
+
+
+def test_models_are_the_librarys() -> None:
+    lib = engine_mod.library()
+    native = tuple(lib.engine_model_at(i).decode() for i in range(lib.engine_model_count()))
+    assert native == engine_mod.MODELS
+    assert engine_mod.MODELS[0] == "reference" and "regional" in engine_mod.MODELS
+    assert lib.engine_api_version() == engine_mod.API_VERSION == 2
+    assert Engine().model == "reference"
+    assert [Engine(m).model for m in engine_mod.MODELS] == list(engine_mod.MODELS)
+
+
+def test_unknown_model_raises_value_error() -> None:
+    with pytest.raises(ValueError, match="unknown engine model 'nope'") as exc:
+        Engine("nope")
+    for name in engine_mod.MODELS:
+        assert name in str(exc.value)
+
+
+def test_mismatching_library_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(engine_mod, "_lib", None)
+    monkeypatch.setattr(engine_mod, "API_VERSION", 3)
+    with pytest.raises(ImportError, match="version 2, but this binding was written for version 3"):
+        engine_mod.library()
+    monkeypatch.setattr(engine_mod, "API_VERSION", 2)
+    monkeypatch.setattr(engine_mod, "MODELS", ("reference",))
+    with pytest.raises(ImportError, match="engine models reference, regional"):
+        engine_mod.library()
+
+    class OldLibrary:  # a version-1 library has no engine_api_version()
+        pass
+
+    with pytest.raises(ImportError, match="API version 1"):
+        engine_mod._check_api_version(OldLibrary(), Path("old/libengine.so"))  # type: ignore[arg-type]
+
+
+def test_envelope_follows_the_model(eng: Engine, regional: Engine) -> None:
+    ref = eng.envelope("takeoff")
+    assert list(ref) == list(engine_mod.ENVELOPE_FIELDS)
+    assert (ref["alt_max_m"], ref["mach_min"], ref["wf_min_kgps"]) == (1000.0, 0.42, 1.6)
+    assert eng.envelope("cruise")["alt_max_m"] == 14000.0
+    reg = regional.envelope("takeoff")
+    assert (reg["alt_max_m"], reg["mach_min"], reg["mach_max"]) == (2500.0, 0.30, 0.45)
+    assert reg["tamb_max_K"] - reg["tamb_min_K"] > 50.0  # a wide ambient band
+    assert reg["wf_max_kgps"] < regional.design["wf_kgps"] < ref["wf_min_kgps"]
+    assert regional.envelope("cruise")["alt_max_m"] == 12500.0
+    with pytest.raises(ValueError, match="unknown phase"):
+        regional.envelope("landing")
+
+
+def test_regional_design_differs(eng: Engine, regional: Engine) -> None:
+    d, r = regional.design, eng.design
+    assert d["opr"] == pytest.approx(d["fan_pr"] * d["hpc_pr"])
+    assert 120.0 <= d["w2_kgps"] <= 150.0 and 2.5 <= d["bpr"] <= 3.0
+    assert d["n1_rpm"] > r["n1_rpm"] and d["wf_kgps"] < r["wf_kgps"]
+
+
+@pytest.mark.parametrize(
+    ("phase", "fault", "severity", "onset"),
+    [("takeoff", "none", 0.0, 0), ("cruise", "HC_eff", 3.0, 15)],
+)
+def test_regional_generate_equals_engine_sim_rows(
+    regional: Engine, engine_sim: Run, phase: str, fault: str, severity: float, onset: int
+) -> None:
+    regional.solve(0.0, 0.4, 300.0, 0.65)  # history must not matter
+    batch = regional.generate(phase, 30, seed=21, fault=fault, severity_pct=severity, onset=onset)
+    assert batch.model == "regional"
+    out = engine_sim(
+        "generate",
+        "--engine",
+        "regional",
+        "--phase",
+        phase,
+        "--n",
+        "30",
+        "--seed",
+        "21",
+        "--fault",
+        fault,
+        "--severity",
+        f"{severity:g}",
+        "--onset",
+        str(onset),
+    )
+    assert out.returncode == 0, out.stderr
+    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    assert len(rows) == 30
+    for i, r in enumerate(rows):
+        for j, col in enumerate(SENSOR_COLUMNS):
+            assert float(r[col]) == float(f"{batch.measured[i, j]:.10g}")
+        for j, col in enumerate(("H_m", "Mach", "Tamb_K")):
+            assert float(r[col]) == float(f"{batch.conditions[i, j]:.10g}")
+        assert r["fault"] == batch.fault[i]
+    ref = Engine().generate(phase, 30, seed=21, fault=fault, severity_pct=severity, onset=onset)
+    assert not np.any(np.isclose(ref.clean, batch.clean, rtol=1e-6)[:, 1:])
+
+
+def test_regional_rows_lie_in_its_envelope(regional: Engine) -> None:
+    for phase in ("takeoff", "cruise"):
+        env = regional.envelope(phase)
+        b = regional.generate(phase, 300, seed=5, noise=False)
+        h, mach, tamb = b.conditions.T
+        assert env["alt_min_m"] <= h.min() and h.max() <= env["alt_max_m"]
+        assert env["mach_min"] <= mach.min() and mach.max() <= env["mach_max"]
+        assert env["tamb_min_K"] <= tamb.min() and tamb.max() <= env["tamb_max_K"]
+        wf = b.column("Wf_kgps")
+        assert wf.max() <= env["wf_max_kgps"]
+        if phase == "takeoff":
+            assert wf.min() >= env["wf_min_kgps"]
+        assert h.max() > 0.9 * env["alt_max_m"]  # the hot-and-high corner is reached
+        assert b.redraws == 0
+
+
+def test_regional_instance_methods(eng: Engine, regional: Engine) -> None:
+    p = regional.solve(1500.0, 0.4, 303.15, 0.62)
+    ref = eng.solve(1500.0, 0.4, 303.15, 0.62)
+    assert p.sensors["N1_rpm"] > 2.0 * ref.sensors["N1_rpm"]  # the faster LP spool
+    assert p.residual_norm < 1e-10
+    faulty = regional.solve(1500.0, 0.4, 303.15, 0.62, {"HT_eff": 2.0})
+    assert faulty.sensors["T_lpt_K"] > p.sensors["T_lpt_K"]
+    cond = np.array([[1500.0, 0.4, 303.15, 0.62], [0.0, 3.0, 300.0, 0.6]])
+    out, status = regional.solve_many(cond)
+    assert list(status) == [0, 2]
+    assert out[0, SENSOR_COLUMNS.index("T_lpt_K")] == pytest.approx(p.sensors["T_lpt_K"], rel=1e-9)
+    isa = regional.solve_isa(9000.0, 0.75, 0.0, 0.2)
+    assert isa.sensors["N2_rpm"] > 10000.0
+    sig = regional.signatures("cruise", 2.0, n=10)
+    sig_ref = eng.signatures("cruise", 2.0, n=10)
+    assert sig["HT_eff"]["T_lpt_K"] > 0.5 and sig["HT_eff"]["N2_rpm"] < 0.0
+    assert sig["LT_flow"]["N1_rpm"] != pytest.approx(sig_ref["LT_flow"]["N1_rpm"], rel=0.05)
+
+
+def test_reference_output_unchanged(eng: Engine) -> None:
+    # rows of `engine_sim generate --phase P --n 200 --seed 3` before engine models existed
+    pinned = {
+        "cruise": (
+            [10597.02125, 0.8062324027, 234.6326115, 0.5201369329, 3134.016519, 783.2762854],
+            [13543.62456, 0.6060671158, 248.1715877, 0.2300991906, 3001.499759, 743.7862233],
+        ),
+        "takeoff": (
+            [690.6382951, 0.5096813409, 297.2413119, 1.843839606, 3448.500378, 946.8175991],
+            [958.5113234, 0.4396234905, 300.3770195, 1.743815029, 3483.495544, 954.9268395],
+        ),
+    }
+    cols = ("Wf_kgps", "N1_rpm", "T_lpt_K")
+    for phase, (first, last) in pinned.items():
+        b = eng.generate(phase, 200, seed=3)
+        for i, want in ((0, first), (199, last)):
+            got = [*b.conditions[i], *(b.column(c)[i] for c in cols)]
+            assert got == pytest.approx(want, rel=1e-9)
+    assert eng.design["wf_kgps"] == pytest.approx(2.096582781, rel=1e-9)
+    assert eng.design["thrust_N"] == pytest.approx(188046.4073, rel=1e-9)

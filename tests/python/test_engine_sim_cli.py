@@ -314,3 +314,105 @@ def test_bad_arguments_exit_2_with_a_message(
     assert out.returncode == 2
     assert needle in out.stderr
     assert out.stdout == ""
+
+
+# ---- engine models -------------------------------------------------------------
+
+SUBCOMMANDS = {
+    "generate": ("generate", "--phase", "takeoff", "--n", "20", "--seed", "3"),
+    "signatures": ("signatures", "--phase", "cruise", "--severity", "2", "--n", "10"),
+    "point": ("point", "--alt", "1000", "--mach", "0.4", "--isa-dev", "15", "--wf", "0.65"),
+    "design": ("design",),
+}
+
+
+@pytest.mark.parametrize("command", list(SUBCOMMANDS))
+def test_every_subcommand_takes_engine(engine_sim: Run, command: str) -> None:
+    args = SUBCOMMANDS[command]
+    default = engine_sim(*args)
+    reference = engine_sim(*args, "--engine", "reference")
+    regional = engine_sim(*args, "--engine", "regional")
+    for out in (default, reference, regional):
+        assert out.returncode == 0, out.stderr
+    assert reference.stdout == default.stdout  # reference is the default, byte for byte
+    assert regional.stdout != reference.stdout
+    # the same columns (keys), other numbers
+    a, b = rows(reference.stdout), rows(regional.stdout)
+    assert len(a) == len(b) and list(a[0]) == list(b[0])
+
+
+def test_regional_design_and_envelope(engine_sim: Run) -> None:
+    out = engine_sim("design", "--engine", "regional")
+    kv = {r["key"]: float(r["value"]) for r in rows(out.stdout)}
+    assert 120.0 <= kv["airflow_kgps"] <= 150.0
+    assert 2.5 <= kv["bypass_ratio"] <= 3.0
+    assert kv["overall_pressure_ratio"] == pytest.approx(
+        kv["fan_pressure_ratio"] * kv["hpc_pressure_ratio"]
+    )
+    gen = engine_sim(
+        "generate",
+        "--engine",
+        "regional",
+        "--phase",
+        "takeoff",
+        "--n",
+        "200",
+        "--seed",
+        "8",
+        "--noise",
+        "none",
+    )
+    assert gen.returncode == 0, gen.stderr
+    data = rows(gen.stdout)
+    h = [float(r["H_m"]) for r in data]
+    mach = [float(r["Mach"]) for r in data]
+    tamb = [float(r["Tamb_K"]) for r in data]
+    wf = [float(r["Wf_kgps"]) for r in data]
+    assert min(h) >= 0.0 and max(h) <= 2500.0 and max(h) > 2000.0  # hot-and-high airports
+    assert min(mach) >= 0.30 and max(mach) <= 0.45
+    assert min(tamb) >= 258.15 and max(tamb) <= 318.15 and max(tamb) - min(tamb) > 40.0
+    assert min(wf) >= 0.55 and max(wf) <= 0.75  # a fuel-flow range of its own design
+
+
+@pytest.mark.parametrize("command", list(SUBCOMMANDS))
+def test_bad_engine_name_exits_2_with_one_line(engine_sim: Run, command: str) -> None:
+    out = engine_sim(*SUBCOMMANDS[command], "--engine", "nope")
+    assert out.returncode == 2
+    assert out.stdout == ""
+    lines = out.stderr.splitlines()
+    assert len(lines) == 1
+    assert "--engine" in lines[0] and "'nope'" in lines[0]
+    assert "reference" in lines[0] and "regional" in lines[0]
+
+
+def test_help_lists_the_models(engine_sim: Run) -> None:
+    out = engine_sim("--help")
+    assert out.returncode == 0
+    assert "--engine NAME" in out.stdout
+    listed = [line.split()[0] for line in out.stdout.split("engines")[1].splitlines()[1:]]
+    assert listed == ["reference", "regional"]
+
+
+def test_reference_rows_unchanged(engine_sim: Run) -> None:
+    # first and last rows of `generate --phase P --n 200 --seed 3` before engine models existed
+    pinned = {
+        "cruise": (
+            "cruise,10597.02125,0.8062324027,234.6326115,0.5201369329,3134.016519,9338.479969",
+            "cruise,13543.62456,0.6060671158,248.1715877,0.2300991906,3001.499759,9044.25855",
+        ),
+        "takeoff": (
+            "takeoff,690.6382951,0.5096813409,297.2413119,1.843839606,3448.500378,10230.61702",
+            "takeoff,958.5113234,0.4396234905,300.3770195,1.743815029,3483.495544,10283.5224",
+        ),
+    }
+    for phase, (first, last) in pinned.items():
+        out = engine_sim("generate", "--phase", phase, "--n", "200", "--seed", "3")
+        assert out.returncode == 0, out.stderr
+        lines = out.stdout.splitlines()
+        assert len(lines) == 201
+        for line, want in ((lines[1], first), (lines[200], last)):
+            got = line.split(",")[:7]
+            assert got[0] == want.split(",")[0]
+            assert [float(x) for x in got[1:]] == pytest.approx(
+                [float(x) for x in want.split(",")[1:]], rel=1e-9
+            )

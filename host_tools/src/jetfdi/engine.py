@@ -1,8 +1,10 @@
 """ctypes binding to libengine (``libengine/include/engine.h``).
 
-The structs below mirror the C header; at load time their sizes are checked
-against ``engine_abi_sizeof`` so a header change that the mirror missed fails
-loudly instead of reading garbage.
+The structs below mirror the C header. At load time the library's
+``engine_api_version()`` must equal ``API_VERSION`` (the version this binding
+was written for), its engine models must be ``MODELS``, and the struct sizes
+are checked against ``engine_abi_sizeof``: a library that the binding does not
+match fails loudly instead of reading garbage.
 
 The shared library is found through ``$JETFDI_LIBENGINE`` or, in a source
 checkout, at ``build/lib/libengine.so`` (``make`` builds it).
@@ -20,6 +22,12 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi.snapshots import CONDITION_COLUMNS, FAULTS, PHASES, SENSOR_COLUMNS
+
+# ENGINE_API_VERSION of engine.h that this binding mirrors.
+API_VERSION = 2
+# The library's engine models (engine_model_at order; checked on load); the
+# first is the default.
+MODELS: tuple[str, ...] = ("reference", "regional")
 
 N_SENSORS = len(SENSOR_COLUMNS)
 N_FAULTS = len(FAULTS)
@@ -146,8 +154,29 @@ class EngineStruct(C.Structure):
         ("warm_jac", C.c_double * (N_UNKNOWNS * N_UNKNOWNS)),
         ("warm_valid", C.c_int),
         ("jac_valid", C.c_int),
+        ("model", C.c_int),
         ("magic", C.c_uint32),
     ]
+
+
+ENVELOPE_FIELDS: tuple[str, ...] = (
+    "alt_min_m",
+    "alt_max_m",
+    "mach_min",
+    "mach_max",
+    "tamb_min_K",
+    "tamb_max_K",
+    "isa_dev_min_K",
+    "isa_dev_max_K",
+    "wf_min_kgps",
+    "wf_max_kgps",
+    "wfc_min_rel",
+    "wfc_max_rel",
+)
+
+
+class Envelope(C.Structure):
+    _fields_ = _doubles(*ENVELOPE_FIELDS)
 
 
 class Rng(C.Structure):
@@ -198,6 +227,7 @@ _MIRRORS: dict[str, int] = {
     "engine_design": C.sizeof(Design),
     "engine_rng": C.sizeof(Rng),
     "engine_noise": C.sizeof(Noise),
+    "engine_envelope": C.sizeof(Envelope),
     "engine_sampler": C.sizeof(Sampler),
     "engine_sample": SAMPLE_DTYPE.itemsize,
 }
@@ -228,15 +258,40 @@ def _find_library() -> Path:
 _lib: C.CDLL | None = None
 
 
+def _check_api_version(lib: C.CDLL, path: Path) -> None:
+    try:
+        fn = lib.engine_api_version
+    except AttributeError:
+        native = 1  # engine_api_version() came with version 2
+    else:
+        fn.restype = C.c_int
+        fn.argtypes = []
+        native = int(fn())
+    if native != API_VERSION:
+        raise ImportError(
+            f"jetfdi.engine: {path} has libengine API version {native}, but this binding "
+            f"was written for version {API_VERSION}: rebuild the library from the same "
+            "checkout (`make engine`) or point JETFDI_LIBENGINE at a matching one"
+        )
+
+
 def library() -> C.CDLL:
-    """Load libengine once, declare its signatures and check the struct mirrors."""
+    """Load libengine once, check its API version, declare its signatures and
+    check the engine models and struct mirrors."""
     global _lib
     if _lib is not None:
         return _lib
-    lib = C.CDLL(str(_find_library()))
+    path = _find_library()
+    lib = C.CDLL(str(path))
+    _check_api_version(lib, path)
     p = C.POINTER
     sigs: dict[str, tuple[object, list[object]]] = {
         "engine_init": (C.c_int, [p(EngineStruct)]),
+        "engine_init_model": (C.c_int, [p(EngineStruct), C.c_char_p]),
+        "engine_model_name": (C.c_char_p, [p(EngineStruct)]),
+        "engine_model_count": (C.c_int, []),
+        "engine_model_at": (C.c_char_p, [C.c_int]),
+        "engine_envelope_of": (C.c_int, [p(EngineStruct), C.c_int, p(Envelope)]),
         "engine_solve": (C.c_int, [p(EngineStruct), p(Conditions), p(Health), p(Point)]),
         "engine_reset_warm_start": (None, [p(EngineStruct)]),
         "engine_solve_many": (
@@ -276,6 +331,13 @@ def library() -> C.CDLL:
                 f"jetfdi.engine: struct {name} is {native} bytes in libengine but {size} in "
                 "the Python mirror: update host_tools/src/jetfdi/engine.py to match engine.h"
             )
+    native_models = tuple(lib.engine_model_at(i).decode() for i in range(lib.engine_model_count()))
+    if native_models != MODELS:
+        raise ImportError(
+            f"jetfdi.engine: {path} has the engine models {', '.join(native_models)}, but "
+            f"this binding lists {', '.join(MODELS)}: update MODELS in "
+            "host_tools/src/jetfdi/engine.py"
+        )
     _lib = lib
     return lib
 
@@ -320,6 +382,7 @@ class Snapshots:
     fault: list[str]
     severity_pct: npt.NDArray[np.float64]
     redraws: int
+    model: str = MODELS[0]  # the engine model that made the batch
 
     def column(self, name: str, clean: bool = False) -> npt.NDArray[np.float64]:
         if name in CONDITION_COLUMNS:
@@ -329,17 +392,38 @@ class Snapshots:
 
 
 class Engine:
-    """One simulator instance (its own warm start). Not thread-safe; make one per thread."""
+    """One simulator instance of an engine model (``MODELS``; its own design
+    point, envelopes and warm start). Not thread-safe; make one per thread."""
 
-    def __init__(self) -> None:
+    def __init__(self, model: str = MODELS[0]) -> None:
+        _index(model, MODELS, "engine model")
         self._lib = library()
         self._eng = EngineStruct()
-        _check(self._lib.engine_init(C.byref(self._eng)), "engine_init")
+        _check(self._lib.engine_init_model(C.byref(self._eng), model.encode()), "engine_init_model")
+
+    def __repr__(self) -> str:
+        return f"Engine({self.model!r})"
+
+    @property
+    def model(self) -> str:
+        """Name of the engine model, as the library reports it."""
+        name: bytes = self._lib.engine_model_name(C.byref(self._eng))
+        return name.decode()
 
     @property
     def design(self) -> dict[str, float]:
         d = self._eng.design
         return {name: float(getattr(d, name)) for name in DESIGN_FIELDS}
+
+    def envelope(self, phase: str) -> dict[str, float]:
+        """The model's envelope of a phase (engine_envelope fields, SI units);
+        the operating points of ``generate`` and ``signatures`` are drawn over it."""
+        env = Envelope()
+        status = self._lib.engine_envelope_of(
+            C.byref(self._eng), _index(phase, PHASES, "phase"), C.byref(env)
+        )
+        _check(status, f"envelope(phase={phase})")
+        return {name: float(getattr(env, name)) for name in ENVELOPE_FIELDS}
 
     @staticmethod
     def _health(faults: Mapping[str, float] | None) -> Health:
@@ -422,7 +506,8 @@ class Engine:
         noise: bool = True,
         onset: int = 0,
     ) -> Snapshots:
-        """The same rows as ``engine_sim generate`` with the same arguments, in memory."""
+        """The same rows as ``engine_sim generate --engine MODEL`` with the same
+        arguments, in memory (operating points over this model's envelope)."""
         if n < 1:
             raise ValueError(f"n must be >= 1 (got {n})")
         sampler = Sampler()
@@ -450,12 +535,14 @@ class Engine:
             fault=[FAULTS[int(f)] for f in rows["fault"]],
             severity_pct=rows["severity_pct"].copy(),
             redraws=int(sampler.redraws),
+            model=self.model,
         )
 
     def signatures(
         self, phase: str, severity_pct: float, n: int = 100, seed: int = 1
     ) -> dict[str, dict[str, float]]:
-        """Fault signature matrix: {fault: {sensor column: mean % change}}."""
+        """Fault signature matrix: {fault: {sensor column: mean % change}} over
+        this model's envelope (``engine_sim signatures --engine MODEL``)."""
         out = np.zeros((N_FAULTS - 1, N_SENSORS), dtype=np.float64)
         status = self._lib.engine_signatures(
             C.byref(self._eng),
