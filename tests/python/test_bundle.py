@@ -1,60 +1,150 @@
-"""The bundle's validation names what is wrong and where."""
+"""The bundle: typed round trip, content hash, validation that names the
+field, the published JSON Schema, and safe output paths."""
 
 from __future__ import annotations
 
-import copy
+import json
+import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import jsonschema
 import pytest
-from jetfdi import bundle
-from jetfdi.detection import parse_regimes
-from jetfdi.gp.primitives import OP_INDEX
-from jetfdi.gp.tree import OP, PARAM, VAR
-from jetfdi.model import ExplicitModel
+from helpers import bundle as make_bundle
+from jetfdi import bundle, bundle_schema
+
+SCHEMA_FILE = (
+    Path(__file__).resolve().parents[2] / "host_tools" / "schema" / "jetfdi-bundle-2.schema.json"
+)
 
 
-def _bundle() -> dict[str, Any]:
-    tree = ((OP, OP_INDEX["+"]), (PARAM, 0), (OP, OP_INDEX["*"]), (PARAM, 1), (VAR, 0))
-    model = ExplicitModel(("H_m",), (0.0,), (1.0,), tree, (900.0, 2.0)).to_dict()
-    entries = [
-        {
-            "id": f"cruise.external.{r.name}",
-            "phase": "cruise",
-            "variant": "external",
-            "regime": r.to_dict(),
-            "model": model,
-            "threshold_K": 3.0,
-            "window": 1,
-        }
-        for r in parse_regimes("H_m:6000/Wf_kgps:0.5")
-    ]
-    return bundle.make_bundle(entries, {"seed": 0})
-
-
-def test_round_trip(tmp_path: Path) -> None:
-    b = _bundle()
+def test_round_trip_is_byte_identical(tmp_path: Path) -> None:
+    b = make_bundle()
     p = tmp_path / "b.json"
     bundle.save(p, b)
-    assert bundle.load(p)["detection"]["models"][3]["regime"]["bounds"] == [
-        {"column": "H_m", "min": 6000.0, "max": None},
-        {"column": "Wf_kgps", "min": 0.5, "max": None},
-    ]
+    again = bundle.load(p)
+    assert again == b
+    q = tmp_path / "c.json"
+    bundle.save(q, again)
+    assert p.read_bytes() == q.read_bytes()
+    assert "timestamp" not in p.read_text()
 
 
-@pytest.mark.parametrize(
-    ("edit", "message"),
-    [
-        (lambda r: r.pop("bounds"), r"models\[1\]\.regime: bounds must be a list"),
-        # the one-column form of earlier builds must not be read as "everywhere"
-        (lambda r: r.update(column="H_m", bounds=None), r"bounds must be a list"),
-        (lambda r: r["bounds"][0].pop("column"), r"regime\.bounds\[0\]: needs a column"),
-        (lambda r: r["bounds"][1].update(max="x"), r"bounds\[1\]\.max: must be a finite"),
-        (lambda r: r["bounds"][0].update(min=7000.0), r"bounds\[0\]: min must be below max"),
-    ],
-)
-def test_bad_regimes_are_named(edit: Any, message: str) -> None:
-    b = copy.deepcopy(_bundle())
-    edit(b["detection"]["models"][1]["regime"])
+def test_published_schema_is_current_and_validates_bundles(tmp_path: Path) -> None:
+    assert SCHEMA_FILE.read_text() == bundle_schema.text()
+    p = tmp_path / "b.json"
+    bundle.save(p, make_bundle())
+    jsonschema.validate(json.loads(p.read_text()), json.loads(SCHEMA_FILE.read_text()))
+
+
+def test_a_hand_edit_is_caught_by_the_content_hash(tmp_path: Path) -> None:
+    p = tmp_path / "b.json"
+    bundle.save(p, make_bundle())
+    text = p.read_text().replace('"p0": 900.0', '"p0": 901.0', 1)
+    assert text != p.read_text()
+    p.write_text(text)
+    with pytest.raises(bundle.BundleError, match="does not match its content_sha256"):
+        bundle.load(p)
+
+
+def test_older_schema_gets_a_clear_message(tmp_path: Path) -> None:
+    p = tmp_path / "old.json"
+    p.write_text(json.dumps({"schema": 1, "detection": {"models": []}}))
+    with pytest.raises(bundle.BundleError, match="schema 1 .written by an older jetfdi"):
+        bundle.load(p)
+    p.write_text("[1, 2]")
+    with pytest.raises(bundle.BundleError, match="a bundle is a JSON object"):
+        bundle.load(p)
+    p.write_text("{")
+    with pytest.raises(bundle.BundleError, match=r"old.json:1:2: invalid JSON"):
+        bundle.load(p)
+
+
+def _regime(d: dict[str, Any]) -> dict[str, Any]:
+    return d["phases"][0]["variants"][1]["regimes"][0]  # type: ignore[no-any-return]
+
+
+Edit = Callable[[dict[str, Any]], None]
+EDITS: list[tuple[Edit, str]] = [
+    (lambda d: _regime(d)["model"]["constants"].update(p0="nan"), r"constants.p0: 'nan' is not"),
+    (lambda d: _regime(d)["model"]["constants"].update(p1=float("inf")), r"constants.p1"),
+    (lambda d: _regime(d)["model"]["prefix"].append("H_m"), r"prefix\[5\]: tokens after the end"),
+    (lambda d: _regime(d)["model"]["prefix"].pop(), r"incomplete expression"),
+    (lambda d: _regime(d)["model"]["prefix"].__setitem__(1, "p7"), r"p7 has no entry"),
+    (
+        lambda d: _regime(d)["model"]["inputs"].__setitem__(2, "H_ft"),
+        r"'H_ft' is not a model input",
+    ),
+    (lambda d: _regime(d)["model"]["inputs"].__setitem__(2, "T_lpt_K"), r"is not a model input"),
+    (
+        lambda d: d["phases"][0]["variants"][1].update(window=-4),
+        r"variants\[1\]\.window: must be an integer >= 1",
+    ),
+    (lambda d: d["phases"][0]["variants"][1].update(window=2.5), r"window: must be an integer"),
+    (
+        lambda d: d["phases"][0]["variants"][0].update(threshold=0),
+        r"variants\[0\]\.threshold: must be a finite number > 0",
+    ),
+    (
+        lambda d: _regime(d).update(scale_K=-1.0),
+        r"regimes\[0\]\.scale_K: must be a finite number > 0",
+    ),
+    (
+        lambda d: _regime(d)["regime"]["bounds"][0].update(column="alt"),
+        r"'alt' is not a snapshot column",
+    ),
+    (
+        lambda d: _regime(d)["regime"]["bounds"][0].update(max="x"),
+        r"bounds\[0\]\.max: must be a finite",
+    ),
+    (lambda d: _regime(d)["regime"].pop("bounds"), r"regime: missing 'bounds'"),
+    (lambda d: d["phases"][0].update(phase="taxi"), r"phases\[0\]\.phase: one of"),
+    (lambda d: d["phases"][0]["envelope"].update(margin=5), r"envelope.margin"),
+    (
+        lambda d: d["calibration"].update(false_alarm_rate=1.5),
+        r"false_alarm_rate: must be a probability",
+    ),
+    (lambda d: _regime(d)["scale_fit"].update(method="guess"), r"scale_fit.method"),
+]
+
+
+@pytest.mark.parametrize(("edit", "message"), EDITS)
+def test_every_field_is_validated_and_named(edit: Edit, message: str) -> None:
+    d = json.loads(bundle.dumps(make_bundle()))
+    edit(d)
     with pytest.raises(bundle.BundleError, match=message):
-        bundle.validate(b, "b.json")
+        bundle.from_json(d, "b.json")
+
+
+def test_output_paths(tmp_path: Path) -> None:
+    inp = tmp_path / "data.csv"
+    inp.write_text("x\n")
+    bundle.check_output_path(tmp_path / "new.json", [inp])  # a new path is fine
+    bundle.check_output_path(tmp_path / "old.json", [inp])
+    with pytest.raises(OSError, match="is also an input"):
+        bundle.check_output_path(inp, [inp])
+    link = tmp_path / "link.json"
+    link.symlink_to(tmp_path / "target.json")
+    with pytest.raises(OSError, match="symbolic link"):
+        bundle.check_output_path(link)
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(OSError, match="not a regular file"):
+        bundle.check_output_path(fifo)
+    with pytest.raises(OSError, match="not a regular file"):
+        bundle.check_output_path("/dev/null")
+    with pytest.raises(OSError, match="not a regular file"):
+        bundle.check_output_path(tmp_path)
+    with pytest.raises(OSError, match="does not exist"):
+        bundle.check_output_path(tmp_path / "no" / "b.json")
+
+
+def test_written_files_keep_the_umask(tmp_path: Path) -> None:
+    old = os.umask(0o027)
+    try:
+        p = tmp_path / "b.json"
+        bundle.save(p, make_bundle())
+    finally:
+        os.umask(old)
+    assert p.stat().st_mode & 0o777 == 0o640

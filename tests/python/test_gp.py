@@ -238,7 +238,9 @@ def test_regressor_is_deterministic() -> None:
     b = GPRegressor(s, seed=7).fit(X, y, ["a", "b", "c"])
     assert a.best_.model == b.best_.model and a.best_.params == b.best_.params
     c2 = GPRegressor(s, seed=8).fit(X, y, ["a", "b", "c"])
-    assert c2.history_ != a.history_ or c2.best_.params != a.best_.params
+    # run history without its wall times: another seed, another search
+    assert [(p.best_mse, p.fits) for p in c2.history_] != [(p.best_mse, p.fits) for p in a.history_]
+    assert [(p.best_mse, p.fits) for p in b.history_] == [(p.best_mse, p.fits) for p in a.history_]
 
 
 @pytest.mark.parametrize(
@@ -288,6 +290,29 @@ def test_pathological_expansion_does_not_stall() -> None:
         assert time.perf_counter() - t0 < 2.0, power
         X = np.random.default_rng(0).uniform(0.1, 1.0, (7, 10))
         np.testing.assert_allclose(evaluate(s, X), evaluate(t, X), rtol=1e-9)
+
+
+def test_nested_powers_of_sums_are_not_expanded() -> None:
+    """((x0 + ... + x6)^4)^4 multiplied out has C(22, 6) = 74,613 terms, and one
+    level deeper 1.3e8: cancel() is not tried on it (a training run once grew
+    past 4 GiB). The bound comes from the expression's shape."""
+    import sympy
+    from jetfdi.gp.simplify import MAX_EXPANSION_TERMS, expansion_terms
+
+    x = symbols(7)
+    s = sum(x)
+    assert expansion_terms(s) == 7
+    assert expansion_terms(s**4) == 210  # C(10, 4)
+    assert expansion_terms((s**4 + x[0]) ** 4) > MAX_EXPANSION_TERMS
+    assert expansion_terms(sympy.Abs(s) ** sympy.Rational(1, 2)) == 7
+    s7 = (op("+"), v(0), op("+"), v(1), op("+"), v(2), op("+"), v(3), op("+"), v(4),
+          op("+"), v(5), v(6))  # fmt: skip
+    t = (op("^"), op("+"), op("^"), *s7, c(4.0), v(0), c(4.0))
+    stats = SimplifyStats()
+    out = simplify(t, 7, max_nodes=60, stats=stats)
+    assert stats.skipped_cancel == 1
+    X = np.random.default_rng(0).uniform(0.1, 1.0, (7, 10))
+    np.testing.assert_allclose(evaluate(out, X), evaluate(t, X), rtol=1e-9)
 
 
 def test_huge_constant_powers_do_not_stall() -> None:

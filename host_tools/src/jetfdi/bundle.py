@@ -44,7 +44,7 @@ RULES = ("any",)
 # Snapshot columns a model may read and a regime or envelope may bound.
 INPUT_COLUMNS: tuple[str, ...] = tuple(c for c in (*CONDITION_COLUMNS, *SENSOR_COLUMNS) if c != EGT)
 BOUND_COLUMNS: tuple[str, ...] = (*CONDITION_COLUMNS, *SENSOR_COLUMNS)
-METHODS = ("order-statistic", "normal-tail", "thesis-max", "unit")
+METHODS = ("order-statistic", "exponential-tail", "thesis-max", "unit")
 SENSOR_NOISE = ("none", "default", "unknown")
 CALIBRATION_SOURCES = ("data", "simulator")
 

@@ -14,11 +14,14 @@ samples at hand:
   k-th largest |s|. A new healthy statistic exceeds it with probability
   k / (n + 1) <= p (exchangeable samples); that probability is Beta(k,
   n + 1 - k) distributed, which gives the stated upper confidence bound.
-* ``normal-tail`` when there are not: a normal fit (mean, sd) of the signed
-  samples, the threshold where its two-sided tail is p, never below the
-  largest |s| seen. Its upper bound takes the sd at its upper confidence
-  limit (chi-square, n - 1 degrees of freedom) and the mean at its upper
-  limit; it covers the estimation error, not a tail that is not normal.
+* ``exponential-tail`` when there are not: above the (k+1)-th largest |s|
+  (k = 20 % of the samples, at least 10) the tail is taken as exponential
+  (peaks over threshold, generalised Pareto with shape 0), fitted by its
+  mean excess; the threshold is where that tail falls to p, never below the
+  largest |s| seen. Its upper bound takes the mean excess at its upper
+  confidence limit (chi-square, 2k degrees of freedom); it covers the
+  estimation error, not a tail heavier than exponential. A normal fit was
+  tried first and rejected: GP model errors have heavier tails.
 * ``thesis-max`` (thesis 3.2.1.3: the maximum modelling error) on request:
   the largest |s| times a margin; a new statistic exceeds it with probability
   1 / (n + 1).
@@ -45,6 +48,8 @@ RULES = ("rate", "thesis-max")
 CONFIDENCE = 0.90
 THRESHOLD_FLOOR_K = 1e-6  # an exact model's residual is 0 up to rounding: never a 0 threshold
 MIN_SAMPLES = 10  # fewer statistics cannot support a tail fit
+MIN_TAIL = 10  # exceedances an exponential tail is fitted to, at least
+TAIL_FRACTION = 0.2  # ... or this fraction of the samples
 
 
 class CalibrationError(ValueError):
@@ -110,10 +115,6 @@ class ThresholdFit:
 # ---- distributions (no scipy: a normal cdf and two bisections suffice) -------
 def _norm_sf(x: float) -> float:
     return float(0.5 * math.erfc(x / math.sqrt(2.0)))
-
-
-def _two_sided_rate(t: float, mu: float, sd: float) -> float:
-    return _norm_sf((t - mu) / sd) + _norm_sf((t + mu) / sd)
 
 
 def _bisect(f: Callable[[float], float], lo: float, hi: float, iters: int = 200) -> float:
@@ -192,22 +193,24 @@ def threshold_for_rate(samples: Array, per_flight: float, budget: Budget) -> Thr
         return ThresholdFit(
             "order-statistic", value, n, per_flight, k / (n + 1), order_upper(k, n), largest
         )
-    mu, sd = float(np.mean(s)), float(np.std(s, ddof=1))
-    if sd <= 0.0:
-        sd = THRESHOLD_FLOOR_K
-    t_fit = _bisect(lambda t: _two_sided_rate(t, mu, sd) - per_flight, abs(mu), abs(mu) + 60.0 * sd)
+    # Too few samples for the order statistic: an exponential tail (peaks
+    # over a threshold, generalised Pareto with shape 0) fitted to the
+    # largest TAIL_FRACTION of |s|. Model errors of GP formulas have heavier
+    # tails than a normal fit assumes (measured: a normal fit on 113 rows
+    # gave a threshold that 0.7 % of new flights beat, 140 x its target); an
+    # exponential tail overstates a normal tail, so it errs towards fewer
+    # false alarms.
+    k = min(max(MIN_TAIL, math.ceil(TAIL_FRACTION * n)), n - 1)
+    u = float(a[k])  # the tail starts above the (k+1)-th largest
+    beta = max(float(np.mean(a[:k] - u)), THRESHOLD_FLOOR_K)
+    frac = k / n
+    t_fit = u + beta * math.log(frac / per_flight)
     value = max(t_fit, largest, THRESHOLD_FLOOR_K)
-    sd_up = sd * math.sqrt((n - 1) / _chi2_quantile(1.0 - CONFIDENCE, n - 1))
-    mu_up = abs(mu) + _norm_quantile(CONFIDENCE) * sd / math.sqrt(n)
-    return ThresholdFit(
-        "normal-tail",
-        value,
-        n,
-        per_flight,
-        min(_two_sided_rate(value, mu, sd), per_flight),
-        _two_sided_rate(value, mu_up, sd_up),
-        largest,
-    )
+    # 2 k beta_hat / beta ~ chi-square(2 k): the mean excess at its upper limit
+    beta_up = 2 * k * beta / _chi2_quantile(1.0 - CONFIDENCE, 2 * k)
+    expected = min(frac * math.exp(-(value - u) / beta), per_flight)
+    upper = min(1.0, frac * math.exp(-(value - u) / beta_up))
+    return ThresholdFit("exponential-tail", value, n, per_flight, expected, upper, largest)
 
 
 def windowed(z: Array, window: int) -> Array:

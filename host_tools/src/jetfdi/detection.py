@@ -195,7 +195,7 @@ class Screen:
         parts = [
             f"{self.nonfinite} not finite on a healthy row",
             f"{self.pole} with a pole between neighbouring rows",
-            f"{self.far} with an out-of-sample error above the healthy EGT span",
+            f"{self.far} with an out-of-sample error above the healthy EGT spread",
         ]
         return ", ".join(parts)
 
@@ -345,7 +345,7 @@ def _jobs(
 def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chosen:
     names = VARIANTS[job.variant]
     X, y = job.rows.matrix(names), job.rows.columns[EGT]
-    span = float(np.ptp(y))
+    span = egt_spread(y)
     if span <= 0.0:
         raise TrainingError(
             f"{job.phase}/{job.regime.name}: EGT ({EGT}) is constant on the healthy rows"
@@ -528,7 +528,15 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
 
 
 def spans(jobs: Sequence[Job], idx: Sequence[int]) -> dict[str, float]:
-    return {jobs[i].regime.name: float(np.ptp(jobs[i].rows.columns[EGT])) for i in idx}
+    return {jobs[i].regime.name: egt_spread(jobs[i].rows.columns[EGT]) for i in idx}
+
+
+def egt_spread(y: Array) -> float:
+    """The healthy EGT spread a model and a threshold are judged against:
+    twice the central 95 % range, so one wild cell cannot widen it. An
+    out-of-sample error or a threshold above it is worse than a constant."""
+    lo, hi = np.percentile(y, [2.5, 97.5])
+    return float(2.0 * (hi - lo))
 
 
 def calibrated_phase(
@@ -563,7 +571,8 @@ def calibrated_phase(
                 raise TrainingError(
                     f"{phase.phase}/{rm.regime.name}/{v.variant}: threshold "
                     f"{fit.value * vc.window.value:.4g} K exceeds the whole healthy EGT span "
-                    f"({span:.4g} K): the model does not fit these data; nothing written"
+                    f"({span:.4g} K, twice its central 95 %): the model does not fit these data; "
+                    "nothing written"
                 )
             fig = dict(rm.figures)
             if figures is not None:

@@ -58,6 +58,11 @@ class ExplicitModel:
         starts, which on 20 points can 'win' with constants that are absurd
         elsewhere)."""
         n_inner = len(self.params) - 2
+        scaling = ((OP, OP_INDEX["+"]), (PARAM, n_inner), (OP, OP_INDEX["*"]), (PARAM, n_inner + 1))
+        if n_inner < 0 or self.tree[:4] != scaling:
+            raise ModelError(
+                "only a model of the form p_a + p_b * f(x) (as GP makes) can be re-fitted"
+            )
         p = fitting.Parameterised(self.tree, n_inner, tuple(self.params[:n_inner]))
         Xn = self.normalise(X).T.copy()
         r = fitting.fit(

@@ -24,6 +24,7 @@ from jetfdi.detection import (
     TrainingError,
     calibrated_phase,
     confidence_notes,
+    egt_spread,
     spread_rows,
 )
 from jetfdi.detector import PhaseDetector, Status
@@ -105,15 +106,14 @@ def retune(b: Bundle, table: SnapshotTable | None, cfg: RetuneConfig) -> RetuneR
             det = PhaseDetector(current)
             sets = _sequences(det, cal_rows)
             spans = {}
-            for k, box in enumerate(det.boxes):
+            for box in det.boxes:
                 egt = cal_rows.columns[EGT][box.mask_of(cal_rows.columns)]
                 if len(egt) < MIN_SAMPLES:
                     raise TrainingError(
                         f"{ph.phase} regime {box.name}: {len(egt)} healthy calibration rows in "
                         f"the new data; a threshold needs at least {MIN_SAMPLES}"
                     )
-                spans[box.name] = float(np.ptp(egt))
-                del k
+                spans[box.name] = egt_spread(egt)
         new = calibrated_phase(current, sets, window, budget, None, spans)
         phases.append(new)
         notes.extend(confidence_notes(new, budget))

@@ -48,6 +48,20 @@ SENSOR_COLUMNS: tuple[str, ...] = (  # the order of libengine's engine_snapshot
 NUMERIC = (*CONDITION_COLUMNS, *SENSOR_COLUMNS, "severity_pct")
 REQUIRED = ("phase", *NUMERIC[:-1], "fault", "severity_pct")
 EGT = "T_lpt_K"
+# Plausible ranges (SI units) of each numeric column: a value outside is a
+# unit mix-up or a corrupt cell (1e300 K), refused with its file:line:column
+# before it can become a model or a threshold. Wide on purpose: any engine.
+PLAUSIBLE: dict[str, tuple[float, float]] = {
+    "H_m": (-1000.0, 25000.0),
+    "Mach": (0.0, 1.5),
+    "Tamb_K": (150.0, 350.0),
+    "Wf_kgps": (0.0, 50.0),
+    "N1_rpm": (0.0, 100000.0),
+    "N2_rpm": (0.0, 100000.0),
+    **dict.fromkeys(("T_lpc_K", "T_hpc_K", "T_hpt_K", "T_lpt_K"), (100.0, 3000.0)),
+    **dict.fromkeys(("P_lpc_Pa", "P_hpc_Pa", "P_hpt_Pa", "P_lpt_Pa"), (1000.0, 20000000.0)),
+    "severity_pct": (0.0, 100.0),
+}
 
 
 class SnapshotError(ValueError):
@@ -139,6 +153,12 @@ def read_csv(paths: Iterable[str | os.PathLike[str]]) -> SnapshotTable:
                             raise SnapshotError(f"{p}:{line}:{c}: not a number: {text!r}") from None
                         if not math.isfinite(v):
                             raise SnapshotError(f"{p}:{line}:{c}: {text} is not a finite value")
+                        lo, hi = PLAUSIBLE[c]
+                        if not lo <= v <= hi:
+                            raise SnapshotError(
+                                f"{p}:{line}:{c}: {text} is outside the plausible range "
+                                f"[{lo:g}, {hi:g}] (SI units)"
+                            )
                         cols[c].append(v)
                     sev = cols["severity_pct"][-1]
                     if fl == "none" and sev != 0.0:
@@ -160,13 +180,21 @@ def read_csv(paths: Iterable[str | os.PathLike[str]]) -> SnapshotTable:
     )
 
 
+def _umask() -> int:
+    old = os.umask(0o022)
+    os.umask(old)
+    return old
+
+
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
     """Write via a temporary file in the same directory and rename: readers see
-    the old file or the whole new one, never a part."""
+    the old file or the whole new one, never a part. The file gets the
+    permissions of a new file under the user's umask (mkstemp's are 0600)."""
     dest = Path(path)
     dest.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
     try:
+        os.fchmod(fd, 0o666 & ~_umask())
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
             fh.write(text)
             fh.flush()
