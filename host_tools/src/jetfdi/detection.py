@@ -18,8 +18,8 @@ and calibrated for the stated false-alarm budget (``jetfdi.calibration``).
   row, when it has a pole between neighbouring rows (a divisor or a
   negative-power base that changes sign on the segment joining two nearby
   snapshots: it explodes between the points it was checked on), or when its
-  error on rows it was not fitted to exceeds the regime's whole healthy EGT
-  span (a constant would do better). If every candidate is rejected,
+  error on rows it was not fitted to exceeds the regime's healthy EGT
+  spread (twice its central 95 %: a constant would do better). If every candidate is rejected,
   training stops and says why.
 * A threshold that is not finite, not positive or larger than the healthy
   EGT span is never written: training stops instead.
@@ -570,7 +570,7 @@ def calibrated_phase(
             if span is not None and fit.value * vc.window.value > span:
                 raise TrainingError(
                     f"{phase.phase}/{rm.regime.name}/{v.variant}: threshold "
-                    f"{fit.value * vc.window.value:.4g} K exceeds the whole healthy EGT span "
+                    f"{fit.value * vc.window.value:.4g} K exceeds the whole healthy EGT spread "
                     f"({span:.4g} K, twice its central 95 %): the model does not fit these data; "
                     "nothing written"
                 )
