@@ -1,6 +1,11 @@
 """The result tables of host_tools/README.md, rendered from the outputs of
-`make demo` (build/demo/bundle.json and build/demo/evaluation.json), so every
-figure there comes from a command.
+`make demo`, so every figure there comes from a command:
+
+* build/demo/bundle.json: the shipped bundle (noise-free calibration, window 1)
+* build/demo/bundle_noisy.json: the same formulas, thresholds for the default
+  sensor noise and a window of 10 (jetfdi retune --keep-constants)
+* build/demo/evaluation.json, evaluation_noisy.json: jetfdi evaluate --simulate
+  of each, with its own thresholds
 
     python demo_tables.py [--demo build/demo]
 """
@@ -42,74 +47,86 @@ def _pct(v: float | None) -> str:
     return "\u2013" if v is None else f"{v:g}"  # en dash: not detectable up to 10 %
 
 
+def _per100(p: float | None) -> str:
+    return "n/a" if p is None else f"{100 * (1 - (1 - p) ** 100):.2g} %"
+
+
 def _cell(res: dict[str, Any], det: str) -> str:
     lv = res[det]["large"]
     return f"{_pct(lv['0.70']['min_detectable_pct'])} / {_pct(lv['0.95']['min_detectable_pct'])}"
 
 
-def modelling(bundle: dict[str, Any]) -> None:
-    print("Deployed |EGT error| (K) on each model's calibration flights:")
-    print("| model | regime | rows | max error | RMSE | thesis protocol max |")
+def thresholds(bundle: dict[str, Any], sim: dict[str, Any], title: str) -> None:
+    cal = bundle["calibration"]
+    print(
+        f"\n{title}: budget {cal['false_alarm_rate']:.0%} of healthy "
+        f"{cal['sequence_flights']}-flight sequences per phase, split between the variants; "
+        f"calibrated on {cal['source']} (sensor noise {cal['sensor_noise']})"
+    )
+    print(
+        "| phase | variant | regime | threshold (K) | method | healthy flights | "
+        "expected / 100 flights | 90 % bound | measured / 100 flights (95 % bound) | "
+        "validation max error (K) |"
+    )
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for ph in bundle["phases"]:
+        det = sim["phases"].get(ph["phase"], {}).get("detectors", {})
+        for v in ph["variants"]:
+            meas = det.get(v["variant"], {}).get("regimes", {})
+            for rm in v["regimes"]:
+                f = rm["scale_fit"] if v["window"] == 1 else v["threshold_fit"]
+                m = meas.get(rm["regime"]["name"], {})
+                print(
+                    f"| {ph['phase']} | {v['variant']} | {rm['regime']['name']} "
+                    f"| {rm['threshold_K']:.3g} | {f['method']} | {f['samples']} "
+                    f"| {_per100(f['expected_per_flight'])} | {_per100(f['upper_per_flight'])} "
+                    f"| {_per100(m.get('measured_per_flight'))} "
+                    f"({_per100(m.get('upper95_per_flight'))}) "
+                    f"| {m.get('validation_max_abs_K', float('nan')):.2f} |"
+                )
+
+
+def false_alarms(sim: dict[str, Any]) -> None:
+    print("\n| phase | detector | healthy sequences alarmed | measured | 95 % bound | budget |")
     print("| --- | --- | --- | --- | --- | --- |")
-    for e in bundle["detection"]["models"]:
-        c = e["calibration"]
-        print(
-            f"| {e['phase']} {e['variant']} | {e['regime']['name']} | {c['rows']} "
-            f"| {c['max_abs_residual_K']:.2f} | {c['rmse_K']:.2f} "
-            f"| {c['thesis_protocol']['max_error_K']:.2f} |"
-        )
+    for phase, ph in sim["phases"].items():
+        for name, d in ph["detectors"].items():
+            print(
+                f"| {phase} | {name} | {d['false_alarms']} / {d['healthy_sequences']} "
+                f"| {d['false_alarm_rate']:.1%} | {d['false_alarm_upper95']:.1%} "
+                f"| {d['budget']:.1%} |"
+            )
 
 
-def detection(sim: dict[str, Any]) -> None:
-    for noise in ("noise_none", "noise_default"):
-        for phase in ("takeoff", "cruise"):
-            cell = sim["phases"].get(phase, {}).get(noise)
-            if not cell:
+def detection(sim: dict[str, Any], thesis: bool) -> None:
+    for phase in ("takeoff", "cruise"):
+        ph = sim["phases"].get(phase)
+        if not ph:
+            continue
+        dets = list(ph["detectors"])
+        print(f"\n{phase}, sensor noise {sim['noise']}, window {ph['window']} (70 % / 95 %):")
+        print("| fault | " + " | ".join(dets) + (" | thesis ext / int |" if thesis else " |"))
+        print("| --- |" + " --- |" * (len(dets) + int(thesis)))
+        for f in FAULTS[1:]:
+            res = ph["faults"].get(f)
+            if res is None:
                 continue
-            dets = list(cell["detectors"])
-            print(f"\n{phase}, {noise.replace('_', ' ')}, window {cell['window']} (70 % / 95 %):")
-            thesis = noise == "noise_none"
-            print("| fault | " + " | ".join(dets) + (" | thesis ext / int |" if thesis else " |"))
-            print("| --- |" + " --- |" * (len(dets) + int(thesis)))
-            for f in FAULTS[1:]:
-                res = cell["faults"][f]
-                row = [_cell(res, d) for d in dets]
-                if thesis:
-                    te, ti = THESIS_70[phase][f]
-                    row.append(f"{_pct(te)} / {_pct(ti)}")
-                print(f"| {f} | " + " | ".join(row) + " |")
-            fa = {d: cell["detectors"][d]["healthy_false_alarm_rate"] for d in dets}
-            print(
-                "healthy false-alarm rate per sequence: "
-                + ", ".join(f"{d} {v:.1%}" for d, v in fa.items())
-            )
-            for d, levels in cell.get("oracle_ratio", {}).items():
-                r = levels.get("0.70", {})
-                vals = [f"{f} {v:.2g}" for f, v in r.items() if v is not None]
-                print(f"  / oracle at 70 %, {d}: " + ", ".join(vals))
+            row = [_cell(res, d) for d in dets]
+            if thesis:
+                te, ti = THESIS_70[phase][f]
+                row.append(f"{_pct(te)} / {_pct(ti)}")
+            print(f"| {f} | " + " | ".join(row) + " |")
+        for d, levels in ph.get("oracle_ratio", {}).items():
+            r = levels.get("0.70", {})
+            vals = [f"{f} {v:.2g}" for f, v in r.items() if v is not None]
+            worst = max((v for v in r.values() if v is not None), default=None)
+            w = "n/a" if worst is None else f"{worst:.2g}"
+            print(f"  / oracle at 70 %, {d} (worst {w}): " + ", ".join(vals))
 
 
-def training_count(sim: dict[str, Any]) -> None:
-    cell = sim["phases"].get("takeoff", {}).get("noise_none", {})
-    for d, v in cell.get("detectors", {}).items():
-        tc = v.get("training_count")
-        if tc:
-            print(
-                f"training count, takeoff {d}: "
-                + ", ".join(f"n={t['n']} {t['mean_abs_error_K']:.3f} K" for t in tc)
-            )
-
-
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--demo", default="build/demo")
-    args = ap.parse_args()
-    d = Path(args.demo)
-    bundle = json.loads((d / "bundle.json").read_text())
-    sim = json.loads((d / "evaluation.json").read_text())["simulated"]
-    modelling(bundle)
-    for phase in ("takeoff",):
-        for det, v in sim["phases"][phase]["noise_none"]["detectors"].items():
+def modelling(sim: dict[str, Any]) -> None:
+    for phase, ph in sim["phases"].items():
+        for det, v in ph["detectors"].items():
             tp = v.get("thesis_protocol", {})
             if "max_error_K" in tp:
                 mses = [s["mse"] for s in tp["sets"]]
@@ -117,8 +134,32 @@ def main() -> None:
                     f"{phase} {det}: thesis protocol on 15 fresh sets: max "
                     f"{tp['max_error_K']:.2f} K, per-set MSE {min(mses):.3f}-{max(mses):.3f} K^2"
                 )
-    training_count(sim)
-    detection(sim)
+            tc = v.get("training_count")
+            if tc:
+                print(
+                    f"training count, {phase} {det}: "
+                    + ", ".join(f"n={t['n']} {t['mean_abs_error_K']:.3f} K" for t in tc)
+                )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--demo", default="build/demo")
+    args = ap.parse_args()
+    d = Path(args.demo)
+    for bname, ename, title in (
+        ("bundle.json", "evaluation.json", "Noise-free bundle"),
+        ("bundle_noisy.json", "evaluation_noisy.json", "Bundle for the default sensor noise"),
+    ):
+        if not (d / ename).exists():
+            continue
+        bundle = json.loads((d / bname).read_text())
+        sim = json.loads((d / ename).read_text())["simulated"]
+        thresholds(bundle, sim, title)
+        false_alarms(sim)
+        if sim["noise"] == "none":
+            modelling(sim)
+        detection(sim, thesis=sim["noise"] == "none")
 
 
 if __name__ == "__main__":

@@ -51,7 +51,7 @@ def test_a_hand_edit_is_caught_by_the_content_hash(tmp_path: Path) -> None:
 def test_older_schema_gets_a_clear_message(tmp_path: Path) -> None:
     p = tmp_path / "old.json"
     p.write_text(json.dumps({"schema": 1, "detection": {"models": []}}))
-    with pytest.raises(bundle.BundleError, match="schema 1 .written by an older jetfdi"):
+    with pytest.raises(bundle.BundleError, match=r"schema 1 .written by an older jetfdi"):
         bundle.load(p)
     p.write_text("[1, 2]")
     with pytest.raises(bundle.BundleError, match="a bundle is a JSON object"):

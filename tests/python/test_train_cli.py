@@ -1,8 +1,10 @@
-"""jetfdi train / retune / evaluate end to end with tiny GP budgets."""
+"""jetfdi train / retune / evaluate end to end, with tiny GP budgets, on data
+we did not tune for: small sets, another engine design, bad input."""
 
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 from collections.abc import Callable
 from pathlib import Path
@@ -10,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 from jetfdi import bundle
-from jetfdi.cli import main
-from jetfdi.model import ExplicitModel
+from jetfdi.cli import build_parser, main
+from jetfdi.detector import PhaseDetector, Status
 from jetfdi.snapshots import read_csv
 
 Run = Callable[..., subprocess.CompletedProcess[str]]
@@ -33,32 +35,23 @@ TINY = [
 ]
 
 
+def _gen(engine_sim: Run, path: Path, *args: str) -> Path:
+    out = engine_sim("generate", "--noise", "none", *args)
+    assert out.returncode == 0, out.stderr
+    path.write_text(out.stdout)
+    return path
+
+
 @pytest.fixture(scope="module")
 def data(tmp_path_factory: pytest.TempPathFactory, engine_sim: Run) -> Path:
     d = tmp_path_factory.mktemp("data")
-    out = engine_sim(
-        "generate", "--phase", "takeoff", "--n", "170", "--seed", "3", "--noise", "none"
+    _gen(engine_sim, d / "to.csv", "--phase", "takeoff", "--n", "170", "--seed", "3")
+    _gen(
+        engine_sim,
+        d / "faulty.csv",
+        *("--phase", "takeoff", "--n", "60", "--seed", "4", "--fault", "HT_eff"),
+        *("--severity", "3", "--onset", "30"),
     )
-    assert out.returncode == 0
-    (d / "to.csv").write_text(out.stdout)
-    faulty = engine_sim(
-        "generate",
-        "--phase",
-        "takeoff",
-        "--n",
-        "60",
-        "--seed",
-        "4",
-        "--noise",
-        "none",
-        "--fault",
-        "HT_eff",
-        "--severity",
-        "3",
-        "--onset",
-        "30",
-    )
-    (d / "faulty.csv").write_text(faulty.stdout)
     return d
 
 
@@ -71,199 +64,218 @@ def tiny_bundle(data: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     return b
 
 
+def test_help_of_every_command() -> None:
+    parser = build_parser()
+    with pytest.raises(SystemExit) as e:
+        parser.parse_args(["--help"])
+    assert e.value.code == 0
+    for cmd in ("train", "retune", "evaluate", "design", "signatures"):
+        with pytest.raises(SystemExit) as e:
+            parser.parse_args([cmd, "--help"])
+        assert e.value.code == 0
+
+
 def test_train_writes_a_valid_deterministic_bundle(
+    data: Path, tiny_bundle: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    a = tmp_path / "a.json"
+    assert main(["train", "--data", str(data / "to.csv"), "--out", str(a), *TINY]) == 0
+    out, err = capsys.readouterr()
+    assert a.read_bytes() == tiny_bundle.read_bytes()  # same data + seed: same bytes
+    assert "nan" not in out.lower() and "nan" not in err.lower()
+    b = bundle.load(a)
+    assert [p.phase for p in b.phases] == ["takeoff"]
+    ph = b.phases[0]
+    assert [v.variant for v in ph.variants] == ["external", "internal"]
+    for v in ph.variants:
+        rm = v.regimes[0]
+        # 170 rows: 20 train, 37 choose, 113 calibrate; too few for the order
+        # statistic at 1 % per 100 flights: a tail fit, with its confidence said
+        assert rm.figures["calibration_rows"] == 113
+        assert rm.scale_fit.method == "exponential-tail" and rm.scale_fit.samples == 113
+        assert rm.scale_K >= rm.scale_fit.largest_abs > 0
+        assert rm.scale_fit.upper_per_flight > rm.scale_fit.expected_per_flight
+        assert len(rm.figures["thesis_protocol"]["sets"]) == 1  # one full set of 100
+    assert "at 90% confidence" in err
+    assert b.calibration.budget.per_sequence == 0.01
+    assert b.training["settings"]["generations"] == 2
+
+
+def test_small_data_trains_with_cross_fitting_and_states_its_confidence(
     data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    a, b = tmp_path / "a.json", tmp_path / "b.json"
-    assert main(["train", "--data", str(data / "to.csv"), "--out", str(a), *TINY]) == 0
-    # 113 calibration rows: a maximum over them is a threshold that healthy
-    # 100-flight sequences beat about 100/213 of the time, and the user is told
+    lines = (data / "to.csv").read_text().splitlines()
+    small = tmp_path / "forty.csv"
+    small.write_text("\n".join(lines[:41]) + "\n")
+    out = tmp_path / "b.json"
+    assert main(["train", "--data", str(small), "--out", str(out), *TINY]) == 0
     err = capsys.readouterr().err
-    assert "warning: 2 of 2 thresholds come from 113-113 calibration rows" in err
-    assert "expect 47%-47%" in err
-    assert main(["train", "--data", str(data / "to.csv"), "--out", str(b), *TINY]) == 0
-    assert a.read_bytes() == b.read_bytes()  # same data + seed: same bytes
-    doc = bundle.load(a)
-    assert doc["schema"] == 1
-    ids = [m["id"] for m in doc["detection"]["models"]]
-    assert ids == ["takeoff.external.all", "takeoff.internal.all"]
-    for m in doc["detection"]["models"]:
-        assert m["threshold_K"] > 0
-        assert m["calibration"]["rows"] == 113  # 170 - 20 train - 37 selection
-        assert len(m["calibration"]["thesis_protocol"]["sets"]) == 1  # one full set of 100
-        fa = m["calibration"]["false_alarm_estimate"]
-        assert fa["per_flight"] == pytest.approx(1 / 114)
-        assert fa["per_100_flights"] == pytest.approx(100 / 213)
-    assert doc["training"]["settings"]["generations"] == 2
-    assert "timestamp" not in a.read_text()
+    assert "thresholds from as few as 40 healthy rows (exponential-tail)" in err
+    b = bundle.load(out)
+    for v in b.phases[0].variants:
+        assert v.regimes[0].figures["out_of_sample"] == "5-fold cross-fitted"
+        assert v.regimes[0].scale_fit.samples == 40
+    # fewer than 20: a clear refusal, nothing written
+    tiny = tmp_path / "tiny.csv"
+    tiny.write_text("\n".join(lines[:19]) + "\n")
+    assert main(["train", "--data", str(tiny), "--out", str(tmp_path / "no.json"), *TINY]) == 1
+    assert "takeoff: 18 healthy snapshots; training needs at least 20" in capsys.readouterr().err
+    assert not (tmp_path / "no.json").exists()
 
 
 def test_train_rejects_bad_input_without_writing(
     data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    bad = tmp_path / "bad.csv"
     lines = (data / "to.csv").read_text().splitlines()
-    lines[5] = lines[5].replace("takeoff", "taxi", 1)
-    bad.write_text("\n".join(lines) + "\n")
     out = tmp_path / "never.json"
+    for row, old, new, where in (
+        (5, "takeoff", "taxi", ":6:phase"),
+        (7, ",", ",1e300,", None),  # a field too many
+    ):
+        bad = tmp_path / "bad.csv"
+        edited = list(lines)
+        edited[row] = edited[row].replace(old, new, 1)
+        bad.write_text("\n".join(edited) + "\n")
+        assert main(["train", "--data", str(bad), "--out", str(out), *TINY]) == 1
+        err = capsys.readouterr().err
+        assert f"{bad}:{row + 1}" in err and (where is None or where in err)
+        assert err.count("\n") == 1 and "Traceback" not in err
+    # a wild cell: one line naming file, line and column
+    header = lines[0].split(",")
+    col = header.index("T_lpt_K")
+    cells = lines[9].split(",")
+    cells[col] = "1e300"
+    bad.write_text("\n".join([*lines[:9], ",".join(cells), *lines[10:]]) + "\n")
     assert main(["train", "--data", str(bad), "--out", str(out), *TINY]) == 1
-    err = capsys.readouterr().err
-    assert f"{bad}:6:phase" in err
-    assert not out.exists()
-    assert (
-        main(
-            [
-                "train",
-                "--data",
-                str(data / "to.csv"),
-                "--out",
-                str(out),
-                *TINY,
-                "--set",
-                "p_mutation=2",
-            ]
-        )
-        == 1
-    )
-    assert "p_mutation" in capsys.readouterr().err
-    assert not out.exists()
-    # too little data for training + calibration: named phase and counts
-    small = tmp_path / "small.csv"
-    clean = (data / "to.csv").read_text().splitlines()
-    small.write_text("\n".join(clean[:25]) + "\n")
-    assert main(["train", "--data", str(small), "--out", str(out), *TINY]) == 1
-    assert "takeoff regime all: 24 healthy snapshots" in capsys.readouterr().err
+    assert f"{bad}:10:T_lpt_K: 1e300 is outside the plausible range" in capsys.readouterr().err
+    for setting, name in (("p_mutation=2", "p_mutation"), ("generations=0", "generations")):
+        args = ["train", "--data", str(data / "to.csv"), "--out", str(out), *TINY]
+        assert main([*args, "--set", setting]) == 1
+        assert name in capsys.readouterr().err
+    for opt, val in (("--n-train", "-5"), ("--window", "0"), ("--false-alarm-rate", "2")):
+        args = ["train", "--data", str(data / "to.csv"), "--out", str(out), *TINY, opt, val]
+        assert main(args) == 1
+        assert capsys.readouterr().err.startswith("jetfdi train: error: ")
     assert not out.exists()
 
 
-def test_retune_keeps_structures_and_reports_moves(
+def test_out_never_replaces_an_input_or_a_special_file(
     data: Path, tiny_bundle: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    b = tiny_bundle  # read only: every command below writes elsewhere
-    before = bundle.load(b)
-    capsys.readouterr()
-    out = tmp_path / "retuned.json"
-    assert (
-        main(
-            [
-                "retune",
-                "--bundle",
-                str(b),
-                "--data",
-                str(data / "to.csv"),
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
-    text = capsys.readouterr().out
-    assert "largest relative constant change" in text
-    after = bundle.load(out)
-    for m0, m1 in zip(before["detection"]["models"], after["detection"]["models"], strict=True):
-        assert m0["model"]["prefix"] == m1["model"]["prefix"]  # structure kept
-        assert m1["retuned"][0]["constants"].keys() == m0["model"]["constants"].keys()
+    src = tmp_path / "to.csv"
+    src.write_bytes((data / "to.csv").read_bytes())
+    before = src.read_bytes()
+    link = tmp_path / "link.json"
+    link.symlink_to(tmp_path / "elsewhere.json")
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for out in (src, link, fifo, Path("/dev/null")):
+        assert main(["train", "--data", str(src), "--out", str(out), *TINY]) == 1
+        assert str(out) in capsys.readouterr().err
+    assert src.read_bytes() == before and not (tmp_path / "elsewhere.json").exists()
+    args = ["retune", "--bundle", str(tiny_bundle), "--data", str(src), "--keep-constants"]
+    assert main([*args, "--out", str(src)]) == 1
+    assert "is also an input" in capsys.readouterr().err
+    assert src.read_bytes() == before
 
 
-def test_retune_keep_constants_recalibrates_on_more_rows(
-    tiny_bundle: Path, engine_sim: Run, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+def test_retune_refits_or_keeps_constants(
+    data: Path,
+    tiny_bundle: Path,
+    engine_sim: Run,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
 ) -> None:
-    b = tiny_bundle  # read only: every command below writes elsewhere
-    before = bundle.load(b)
-    more = engine_sim(
-        "generate", "--phase", "takeoff", "--n", "2500", "--seed", "8", "--noise", "none"
-    )
-    (tmp_path / "more.csv").write_text(more.stdout)
-    capsys.readouterr()
-    out = tmp_path / "recal.json"
-    args = ["retune", "--bundle", str(b), "--data", str(tmp_path / "more.csv"), "--out", str(out)]
-    assert main([*args, "--keep-constants"]) == 0
-    err = capsys.readouterr().err
-    assert "warning" not in err  # 2,500 rows: about 4 % per 100 flights
+    before = bundle.load(tiny_bundle)
+    out = tmp_path / "retuned.json"
+    args = ["retune", "--bundle", str(tiny_bundle), "--data", str(data / "to.csv")]
+    assert main([*args, "--out", str(out)]) == 0
+    assert "largest relative constant change" in capsys.readouterr().out
     after = bundle.load(out)
-    table = read_csv([tmp_path / "more.csv"])
-    for m0, m1 in zip(before["detection"]["models"], after["detection"]["models"], strict=True):
-        assert m1["model"] == m0["model"]  # structure and constants kept
-        assert m1["calibration"]["rows"] == 2500
-        assert m1["calibration"]["false_alarm_estimate"]["per_100_flights"] < 0.05
-        assert m1["retuned"][0]["kept_constants"] is True
-        # the threshold is the unchanged model's largest error on all the new rows
-        model = ExplicitModel.from_dict(m1["model"])
-        err = table.columns["T_lpt_K"] - model.predict(table.matrix(model.inputs))
-        assert m1["threshold_K"] == pytest.approx(float(np.max(np.abs(err))), rel=1e-12)
-
-
-def test_evaluate_files(data: Path, tiny_bundle: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    b = tiny_bundle  # read only: every command below writes elsewhere
-    capsys.readouterr()
-    assert (
-        main(
-            [
-                "evaluate",
-                "--bundle",
-                str(b),
-                "--data",
-                str(data / "to.csv"),
-                str(data / "faulty.csv"),
-                "--json",
-            ]
-        )
-        == 0
+    for v0, v1 in zip(before.phases[0].variants, after.phases[0].variants, strict=True):
+        assert v0.regimes[0].model.tree == v1.regimes[0].model.tree  # structure kept
+    assert main([*args, "--out", str(out), "--n-train", "-5"]) == 1
+    assert "--n-train -5" in capsys.readouterr().err
+    # keep the constants, calibrate on many more rows: the order statistic
+    more = _gen(
+        engine_sim, tmp_path / "more.csv", "--phase", "takeoff", "--n", "2500", "--seed", "8"
     )
-    rep = json.loads(capsys.readouterr().out)
-    d = rep["files"]["detectors"]["takeoff.internal"]
+    args = ["retune", "--bundle", str(tiny_bundle), "--data", str(more), "--keep-constants"]
+    assert main([*args, "--out", str(out), "--false-alarm-rate", "0.2"]) == 0
+    after = bundle.load(out)
+    table = read_csv([more])
+    for v0, v1 in zip(before.phases[0].variants, after.phases[0].variants, strict=True):
+        assert v1.regimes[0].model == v0.regimes[0].model
+        fit = v1.regimes[0].scale_fit
+        assert fit.method == "order-statistic" and fit.samples == 2500
+        # the k-th largest healthy |residual| of the kept model on the new rows
+        m = v1.regimes[0].model
+        r = np.sort(np.abs(table.columns["T_lpt_K"] - m.predict(table.matrix(m.inputs))))[::-1]
+        k = int(np.floor(after.calibration.budget.per_flight(2) * 2501))
+        assert v1.regimes[0].scale_K == pytest.approx(r[k - 1], rel=1e-12)
+    assert after.calibration.budget.per_sequence == 0.2
+
+
+def test_evaluate_files_uses_the_bundle_as_it_ships(
+    data: Path, tiny_bundle: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    args = ["evaluate", "--bundle", str(tiny_bundle), "--json"]
+    assert main([*args, "--data", str(data / "to.csv"), str(data / "faulty.csv")]) == 0
+    rep = json.loads(capsys.readouterr().out)["files"]["phases"]["takeoff"]
+    d = rep["detectors"]["internal"]
     assert d["confusion"]["tp"] + d["confusion"]["fn"] == 1  # the faulty file
     assert d["confusion"]["fp"] + d["confusion"]["tn"] == 1  # the healthy file
     assert d["confusion"]["tp"] == 1  # a 3 % HPT efficiency loss is found
-    assert d["files"][1]["onset_row"] == 30
-    both = rep["files"]["detectors"]["takeoff.combined"]
-    assert both["combines"] == ["external", "internal"]
-    assert both["confusion"]["tp"] == 1  # either part's alarm is the combination's
+    assert rep["files"][1]["onset_row"] == 30
+    both = rep["detectors"]["combined"]
+    assert both["combines"] == ["external", "internal"] and both["confusion"]["tp"] == 1
+    # the same verdicts as the specification itself
+    b = bundle.load(tiny_bundle)
+    run = PhaseDetector(b.phases[0]).run(read_csv([data / "faulty.csv"]).columns)
+    assert bool(run.alarm[30:].any()) == rep["files"][1]["combined_alarm"]
+    assert (run.status == Status.OK).all()
 
 
 def test_evaluate_simulated_small(tiny_bundle: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    b = tiny_bundle  # read only: every command below writes elsewhere
-    capsys.readouterr()
-    assert (
-        main(
-            [
-                "evaluate",
-                "--bundle",
-                str(b),
-                "--simulate",
-                "--phase",
-                "takeoff",
-                "--fault",
-                "HT_eff",
-                "--noise",
-                "none",
-                "--sequences",
-                "6",
-                "--scheduler",
-                "serial",
-                "--json",
-            ]
-        )
-        == 0
-    )
-    rep = json.loads(capsys.readouterr().out)["simulated"]
-    cell = rep["phases"]["takeoff"]["noise_none"]
-    res = cell["faults"]["HT_eff"]
-    for det in ("internal", "external", "oracle"):
+    args = ["evaluate", "--bundle", str(tiny_bundle), "--simulate", "--phase", "takeoff"]
+    args += ["--fault", "HT_eff", "--sequences", "6", "--scheduler", "serial", "--json"]
+    assert main(args) == 0
+    captured = capsys.readouterr()
+    assert "calibrated on data data" not in captured.err
+    rep = json.loads(captured.out)["simulated"]
+    assert rep["noise"] == "none" and rep["notes"]  # calibrated on the user's data: said
+    ph = rep["phases"]["takeoff"]
+    res = ph["faults"]["HT_eff"]
+    for det in ("internal", "external", "combined", "oracle"):
         r = res[det]["large"]["0.70"]
-        assert r["min_detectable_pct"] is not None
         c = r["confusion"]
         assert c["tp"] + c["fn"] == 6 and c["fp"] + c["tn"] == 6
-        assert r["accuracy"] >= 0.70
-    # the noise-free oracle sees any fault at all
     assert res["oracle"]["large"]["0.70"]["min_detectable_pct"] == 0.1
-    assert len(cell["detectors"]["internal"]["thesis_protocol"]["sets"]) == 15
-    # the combination alarms when either variant does, on the same sequences
-    fa = {k: d["healthy_false_alarm_rate"] for k, d in cell["detectors"].items()}
-    assert max(fa["external"], fa["internal"]) <= fa["combined"]
-    assert fa["combined"] <= fa["external"] + fa["internal"]
-    assert res["combined"]["large"]["0.70"]["min_detectable_pct"] is not None
-    assert cell["detectors"]["combined"]["threshold_scaled"] == pytest.approx(1.0)
+    dets = ph["detectors"]
+    assert len(dets["internal"]["thesis_protocol"]["sets"]) == 15
+    for name in ("external", "internal"):  # the bundle's own thresholds, per regime
+        b = bundle.load(tiny_bundle)
+        v = b.phases[0].variant(name)
+        assert v is not None
+        assert dets[name]["regimes"]["all"]["threshold_K"] == pytest.approx(v.threshold_K(0))
+        assert dets[name]["regimes"]["all"]["statistics"] == 600
+    fa = {k: d["false_alarms"] for k, d in dets.items()}
+    assert max(fa["external"], fa["internal"]) <= fa["combined"] <= fa["external"] + fa["internal"]
+
+
+def test_train_calibrates_on_the_simulator(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "sim.json"
+    args = ["train", "--data", str(data / "to.csv"), "--out", str(out), *TINY]
+    args += ["--calibration", "simulator", "--calibration-flights", "4000", "--window", "3"]
+    assert main([*args, "--sensor-noise", "default"]) == 0
+    capsys.readouterr()
+    b = bundle.load(out)
+    assert b.calibration.source == "simulator" and b.calibration.sensor_noise == "default"
+    for v in b.phases[0].variants:
+        assert v.window == 3 and v.threshold_fit.samples > 3900
+        assert v.regimes[0].scale_fit.samples > 3900
 
 
 def test_parallel_training_equals_serial(data: Path, tmp_path: Path) -> None:
@@ -271,44 +283,73 @@ def test_parallel_training_equals_serial(data: Path, tmp_path: Path) -> None:
     serial, par = tmp_path / "serial.json", tmp_path / "dask.json"
     base = [a for a in TINY if a not in ("--scheduler", "serial")]
     base[base.index("--restarts") + 1] = "2"
-    assert (
-        main(
-            [
-                "train",
-                "--data",
-                str(data / "to.csv"),
-                "--out",
-                str(serial),
-                *base,
-                "--scheduler",
-                "serial",
-            ]
-        )
-        == 0
-    )
-    assert main(["train", "--data", str(data / "to.csv"), "--out", str(par), *base]) == 0
+    args = ["train", "--data", str(data / "to.csv")]
+    assert main([*args, "--out", str(serial), *base, "--scheduler", "serial"]) == 0
+    assert main([*args, "--out", str(par), *base]) == 0
     assert serial.read_bytes() == par.read_bytes()
 
 
-def test_regimes_get_validation_sets_in_proportion(
+def test_defaults_on_another_engine_and_small_data(
     engine_sim: Run, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """A phase split into k regimes is calibrated on k x 100 validation sets,
-    so each regime's maximum is taken over as many flights as one regime's."""
-    out = engine_sim(
-        "generate", "--phase", "cruise", "--n", "400", "--seed", "5", "--noise", "none"
+    """The regional engine (BPR 2.8, 135 kg/s, hot-and-high take-off, cruise
+    6-12.5 km): 40 take-off and 100 cruise rows, trained with no options at
+    all. The default cruise regimes cannot be filled (no data below 6 km, 100
+    rows): one line says which regimes were used instead."""
+    to = _gen(
+        engine_sim,
+        tmp_path / "to.csv",
+        "--engine",
+        "regional",
+        "--phase",
+        "takeoff",
+        "--n",
+        "40",
+        "--seed",
+        "31",
     )
-    data = tmp_path / "cr.csv"
-    data.write_text(out.stdout)
-    b = tmp_path / "b.json"
-    args = ["train", "--data", str(data), "--out", str(b), "--variant", "internal"]
-    assert main([*args, "--regimes", "cruise=H_m:8500", *TINY]) == 0
-    capsys.readouterr()
-    ev = ["evaluate", "--bundle", str(b), "--simulate", "--fault", "HT_eff", "--noise", "none"]
-    assert main([*ev, "--sequences", "4", "--scheduler", "serial", "--json"]) == 0
-    cell = json.loads(capsys.readouterr().out)["simulated"]["phases"]["cruise"]["noise_none"]
-    assert cell["validation_sets"] == 200
-    assert set(cell["detectors"]["internal"]["regime_thresholds_K"]) == {
-        "H_m[-inf,8500)",
-        "H_m[8500,inf)",
-    }
+    cr = _gen(
+        engine_sim,
+        tmp_path / "cr.csv",
+        "--engine",
+        "regional",
+        "--phase",
+        "cruise",
+        "--n",
+        "100",
+        "--seed",
+        "32",
+    )
+    out = tmp_path / "b.json"
+    assert main(["train", "--data", str(to), str(cr), "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "cruise: regimes 'none' instead of the default" in err
+    b = bundle.load(out)
+    assert [p.phase for p in b.phases] == ["takeoff", "cruise"]
+    faulty = _gen(
+        engine_sim,
+        tmp_path / "f.csv",
+        *("--engine", "regional", "--phase", "cruise", "--n", "60", "--seed", "33"),
+        *("--fault", "HT_eff", "--severity", "5", "--onset", "20"),
+    )
+    healthy = _gen(
+        engine_sim,
+        tmp_path / "h.csv",
+        "--engine",
+        "regional",
+        "--phase",
+        "cruise",
+        "--n",
+        "100",
+        "--seed",
+        "34",
+    )
+    assert (
+        main(["evaluate", "--bundle", str(out), "--data", str(healthy), str(faulty), "--json"]) == 0
+    )
+    rep = json.loads(capsys.readouterr().out)["files"]["phases"]["cruise"]
+    c = rep["detectors"]["combined"]["confusion"]
+    assert c["tp"] == 1  # a 5 % HPT efficiency loss on an engine we never tuned for
+    for v in b.phases[0].variants + b.phases[1].variants:
+        for rm in v.regimes:
+            assert 0 < rm.scale_K < 100

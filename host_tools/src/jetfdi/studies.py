@@ -433,10 +433,14 @@ def evaluate_simulated(bundle: Bundle, cfg: SimConfig) -> dict[str, Any]:
     notes = []
     cal = bundle.calibration
     if cal.source != "simulator" or cal.sensor_noise != noise_name:
+        where = (
+            "snapshot data (sensor noise unknown)"
+            if cal.source == "data"
+            else f"simulated flights with sensor noise {cal.sensor_noise!r}"
+        )
         notes.append(
-            f"the bundle's thresholds were calibrated on {cal.source} data with sensor noise "
-            f"{cal.sensor_noise!r}; this study simulates noise {noise_name!r}: its false-alarm "
-            "figures measure that mismatch"
+            f"the bundle's thresholds were calibrated on {where}; this study simulates sensor "
+            f"noise {noise_name!r}, so its false-alarm figures also measure that difference"
         )
     if cal.engine is not None and cal.engine != cfg.engine:
         notes.append(
