@@ -448,10 +448,15 @@ static void sampler_is_deterministic(void **state) {
 static void rng_stream_is_fixed(void **state) {
     (void)state;
     engine_rng r;
+    /* xoshiro256** seeded by splitmix64(1): the first outputs, computed by an
+     * independent implementation of the published algorithms (Python, exact
+     * 64-bit arithmetic), so a change of the stream on any platform fails */
+    const uint64_t expected[3] = {0xb3f2af6d0fc710c5ULL, 0x853b559647364ceaULL,
+                                  0x92f89756082a4514ULL};
     engine_rng_seed(&r, 1);
-    const uint64_t first = engine_rng_next(&r);
+    for (int i = 0; i < 3; ++i) assert_true(engine_rng_next(&r) == expected[i]);
     engine_rng_seed(&r, 1);
-    assert_true(engine_rng_next(&r) == first);
+    assert_true(engine_rng_next(&r) == expected[0]);
     /* moments of the normal deviates */
     engine_rng_seed(&r, 2024);
     double sum = 0, sum2 = 0, sum4 = 0;
