@@ -8,12 +8,14 @@ fault of given severity (noise-free, same operating points), at take-off.
 from __future__ import annotations
 
 import argparse
-import json
 
 import numpy as np
+from jetfdi import bundle
+from jetfdi.detector import PhaseDetector
 from jetfdi.engine import Engine
-from jetfdi.evaluation import GPDetector, _residuals
+from jetfdi.simulation import columns_of
 from jetfdi.snapshots import FAULTS
+from jetfdi.studies import Oracle
 
 
 def main() -> None:
@@ -23,30 +25,36 @@ def main() -> None:
     ap.add_argument("--severity", type=float, default=3.0)
     ap.add_argument("--n", type=int, default=3000)
     args = ap.parse_args()
-    with open(args.bundle) as fh:
-        b = json.load(fh)
+    b = bundle.load(args.bundle)
+    ph = b.phase(args.phase)
+    if ph is None:
+        raise SystemExit(f"{args.bundle}: no {args.phase} detector")
+    det = PhaseDetector(ph)
     eng = Engine()
-    dets: list[GPDetector | str] = []
-    for v in ("external", "internal"):
-        d = GPDetector.from_bundle(b, args.phase, v)
-        if d is not None:
-            dets.append(d)
-    dets.append("oracle")
-    noisy = eng.generate(args.phase, args.n, seed=5, noise=True)
-    clean = eng.generate(args.phase, args.n, seed=5, noise=False)
+
+    def residuals(batch: object) -> dict[str, np.ndarray]:
+        run = det.run(columns_of(batch))
+        out = {v: run.residual_K[j] for j, v in enumerate(det.variants)}
+        r, ok = Oracle.residuals(eng, batch)
+        out["oracle"] = np.where(ok, r, np.nan)
+        return out
+
+    noisy = residuals(eng.generate(args.phase, args.n, seed=5, noise=True))
+    clean = residuals(eng.generate(args.phase, args.n, seed=5, noise=False))
     print(
         f"| fault ({args.severity:g} %) | detector | healthy noisy residual sd (K) "
         "| fault shift of the residual (K) | shift / sd |"
     )
     print("| --- | --- | --- | --- | --- |")
     for f in FAULTS[1:]:
-        faulty = eng.generate(
-            args.phase, args.n, seed=5, noise=False, fault=f, severity_pct=args.severity, onset=0
+        faulty = residuals(
+            eng.generate(
+                args.phase, args.n, seed=5, noise=False, fault=f, severity_pct=args.severity
+            )
         )
-        for d in dets:
-            sd = float(np.nanstd(_residuals(d, eng, noisy)))
-            shift = float(np.nanmean(_residuals(d, eng, faulty) - _residuals(d, eng, clean)))
-            name = d if isinstance(d, str) else d.name
+        for name in noisy:
+            sd = float(np.nanstd(noisy[name]))
+            shift = float(np.nanmean(faulty[name] - clean[name]))
             print(f"| {f} | {name} | {sd:.2f} | {shift:+.2f} | {shift / sd:+.2f} |")
 
 
