@@ -296,54 +296,23 @@ def test_defaults_on_another_engine_and_small_data(
     6-12.5 km): 40 take-off and 100 cruise rows, trained with no options at
     all. The default cruise regimes cannot be filled (no data below 6 km, 100
     rows): one line says which regimes were used instead."""
-    to = _gen(
-        engine_sim,
-        tmp_path / "to.csv",
-        "--engine",
-        "regional",
-        "--phase",
-        "takeoff",
-        "--n",
-        "40",
-        "--seed",
-        "31",
-    )
-    cr = _gen(
-        engine_sim,
-        tmp_path / "cr.csv",
-        "--engine",
-        "regional",
-        "--phase",
-        "cruise",
-        "--n",
-        "100",
-        "--seed",
-        "32",
-    )
+
+    def regional(name: str, phase: str, n: int, seed: int, *extra: str) -> Path:
+        args = ("--engine", "regional", "--phase", phase, "--n", str(n), "--seed", str(seed))
+        return _gen(engine_sim, tmp_path / name, *args, *extra)
+
+    to = regional("to.csv", "takeoff", 40, 31)
+    cr = regional("cr.csv", "cruise", 100, 32)
     out = tmp_path / "b.json"
     assert main(["train", "--data", str(to), str(cr), "--out", str(out)]) == 0
     err = capsys.readouterr().err
     assert "cruise: regimes 'none' instead of the default" in err
     b = bundle.load(out)
     assert [p.phase for p in b.phases] == ["takeoff", "cruise"]
-    faulty = _gen(
-        engine_sim,
-        tmp_path / "f.csv",
-        *("--engine", "regional", "--phase", "cruise", "--n", "60", "--seed", "33"),
-        *("--fault", "HT_eff", "--severity", "5", "--onset", "20"),
+    faulty = regional(
+        "f.csv", "cruise", 60, 33, "--fault", "HT_eff", "--severity", "5", "--onset", "20"
     )
-    healthy = _gen(
-        engine_sim,
-        tmp_path / "h.csv",
-        "--engine",
-        "regional",
-        "--phase",
-        "cruise",
-        "--n",
-        "100",
-        "--seed",
-        "34",
-    )
+    healthy = regional("h.csv", "cruise", 100, 34)
     assert (
         main(["evaluate", "--bundle", str(out), "--data", str(healthy), str(faulty), "--json"]) == 0
     )

@@ -338,6 +338,12 @@ def _int(d: dict[str, Any], key: str, at: str, lo: int = 1) -> int:
     return int(v)
 
 
+def _list(d: dict[str, Any], key: str, at: str) -> list[Any]:
+    v = d[key]
+    _need(isinstance(v, list) and bool(v), f"{at}.{key}", "must be a non-empty list")
+    return v  # type: ignore[no-any-return]
+
+
 def _rate(d: dict[str, Any], key: str, at: str) -> float:
     v = d[key]
     _need(_num(v) and 0 <= v <= 1, f"{at}.{key}", f"must be a probability (got {v!r})")
@@ -439,7 +445,7 @@ def from_json(obj: Any, where: str) -> Bundle:
     )
     phases = []
     seen: set[str] = set()
-    for i, p in enumerate(obj["phases"]):
+    for i, p in enumerate(_list(obj, "phases", f"{where}:")):
         at = f"{where}: phases[{i}]"
         p = _obj(p, at, ("phase", "rule", "envelope", "variants"))
         _need(p["phase"] in PHASES, f"{at}.phase", f"one of {', '.join(PHASES)}")
@@ -450,23 +456,13 @@ def from_json(obj: Any, where: str) -> Bundle:
         margin = env["margin"]
         _need(_num(margin) and 0 <= margin <= 1, f"{at}.envelope.margin", "a number in [0, 1]")
         envelope = Envelope(_bounds(env["bounds"], f"{at}.envelope.bounds", True), float(margin))
-        _need(
-            isinstance(p["variants"], list) and bool(p["variants"]),
-            f"{at}.variants",
-            "a non-empty list",
-        )
         variants = []
-        for j, v in enumerate(p["variants"]):
+        for j, v in enumerate(_list(p, "variants", at)):
             vat = f"{at}.variants[{j}]"
             v = _obj(v, vat, ("variant", "window", "threshold", "threshold_fit", "regimes"))
             _need(isinstance(v["variant"], str), f"{vat}.variant", "must be a string")
-            _need(
-                isinstance(v["regimes"], list) and bool(v["regimes"]),
-                f"{vat}.regimes",
-                "a non-empty list",
-            )
             regs = []
-            for k, r in enumerate(v["regimes"]):
+            for k, r in enumerate(_list(v, "regimes", vat)):
                 rat = f"{vat}.regimes[{k}]"
                 r = _obj(r, rat, ("regime", "model", "scale_K", "scale_fit", "figures"))
                 _need(isinstance(r["figures"], dict), f"{rat}.figures", "must be an object")
