@@ -456,6 +456,17 @@ def evaluate_simulated(bundle: Bundle, cfg: SimConfig) -> dict[str, Any]:
         for f in cfg.faults:
             tasks.append((bundle, p, f, cfg, r["_flags"], r["_oracle"]))
     stage2 = run_all(fault_stage, tasks, cfg.scheduler, label="fault sequences")
+    for p, r in zip(phases, stage1, strict=True):
+        st = r["statuses"]
+        total = sum(st.values())
+        if total and st.get("ok", 0) < 0.5 * total:
+            n = (
+                f"{p}: {total - st.get('ok', 0)} of {total} simulated healthy flights of engine "
+                f"{cfg.engine!r} were not judged ({', '.join(f'{k} {v}' for k, v in st.items())}): "
+                "was the bundle trained on another engine? (--engine)"
+            )
+            notes.append(n)
+            print(f"jetfdi evaluate: note: {n}", file=sys.stderr)
     report: dict[str, Any] = {
         "config": _config_dict(cfg),
         "noise": noise_name,
