@@ -238,7 +238,8 @@ def test_evaluate_files_uses_the_bundle_as_it_ships(
 
 def test_evaluate_simulated_small(tiny_bundle: Path, capsys: pytest.CaptureFixture[str]) -> None:
     args = ["evaluate", "--bundle", str(tiny_bundle), "--simulate", "--phase", "takeoff"]
-    args += ["--fault", "HT_eff", "--sequences", "6", "--scheduler", "serial", "--json"]
+    args += ["--fault", "HT_eff", "--sequences", "6", "--healthy-sequences", "6"]
+    args += ["--scheduler", "serial", "--json"]
     assert main(args) == 0
     captured = capsys.readouterr()
     assert "calibrated on data data" not in captured.err

@@ -225,6 +225,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             noise=noise == "default",
             engine=args.engine or cal.engine or "reference",
             sequences=args.sequences,
+            healthy_sequences=args.healthy_sequences,
             seed=args.seed,
             faults=tuple(args.fault or FAULTS[1:]),
             oracle=not args.no_oracle,
@@ -233,8 +234,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         for f in cfg.faults:
             if f not in FAULTS[1:]:
                 raise ValueError(f"--fault {f!r}: one of {', '.join(FAULTS[1:])}")
-        if cfg.sequences < 1:
-            raise ValueError(f"--sequences {cfg.sequences}: must be at least 1")
+        if cfg.sequences < 1 or cfg.healthy_sequences < 1:
+            raise ValueError("--sequences and --healthy-sequences must be at least 1")
         report["simulated"] = evaluate_simulated(b, cfg)
     text = json.dumps(report, indent=1, sort_keys=True) + "\n"
     if args.out:
@@ -471,6 +472,12 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
         type=int,
         default=200,
         help="healthy and faulty sequences per cell (large protocol)",
+    )
+    p.add_argument(
+        "--healthy-sequences",
+        type=int,
+        default=2000,
+        help="healthy sequences for the measured false-alarm rates (default 2000)",
     )
     p.add_argument("--no-oracle", action="store_true")
     p.add_argument("--seed", type=int, default=1000)

@@ -10,7 +10,7 @@ asked for, with a warning when they differ):
   take-off / 65 cruise flights, constants re-fitted on 20 spread points of
   each, errors on the rest; single-regime models) and the deployed models'
   errors per regime, plus the training-point count study (Fig. 3.10);
-* healthy false alarms: ``sequences`` healthy 100-flight sequences; the
+* healthy false alarms: ``healthy_sequences`` healthy 100-flight sequences; the
   measured rate per sequence for each variant and for the phase's rule
   (``combined``), and per regime the measured per-flight exceedance rate,
   each beside the rate the bundle expects, with a 95 % upper bound;
@@ -78,6 +78,10 @@ class SimConfig:
     noise: bool = False
     engine: str = "reference"
     sequences: int = 200  # healthy and faulty sequences per cell (large protocol)
+    # healthy sequences for the false-alarm rates (the first `sequences` of
+    # them also enter the accuracies): a per-flight rate of 5e-5 needs
+    # tens of thousands of flights per regime to be seen at all
+    healthy_sequences: int = 2000
     thesis_faulty: int = 10  # thesis protocol: 10 faulty + 5 healthy = 15 sequences
     thesis_healthy: int = 5
     length: int = 100
@@ -212,7 +216,13 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
     modelling = _modelling(phase, det, sets, cfg)
     # healthy sequences
     healthy = _sequences(
-        eng, phase_name, cfg.sequences, cfg, "none", 0.0, (cfg.seed, 2, pi, int(cfg.noise))
+        eng,
+        phase_name,
+        max(cfg.healthy_sequences, cfg.sequences),
+        cfg,
+        "none",
+        0.0,
+        (cfg.seed, 2, pi, int(cfg.noise)),
     )
     flags: dict[str, list[bool]] = {}
     windows_in = np.zeros((len(det.variants), len(det.boxes)), dtype=np.int64)
