@@ -146,7 +146,7 @@ demo: all
 	$(ENGINE_SIM) generate --phase cruise --n 2400 --seed 2 --noise none > $(DEMO)/cruise.csv
 	$(ENGINE_SIM) signatures --phase takeoff --severity 2 > $(DEMO)/signatures_takeoff.csv
 	$(VENV)/bin/jetfdi train --data $(DEMO)/takeoff.csv $(DEMO)/cruise.csv --out $(DEMO)/bundle.json \
-	  --calibration simulator $(DEMO_JOBS)
+	  --calibration simulator --sensor-noise none $(DEMO_JOBS)
 	$(VENV)/bin/jetfdi retune --bundle $(DEMO)/bundle.json --keep-constants --calibration simulator \
 	  --sensor-noise default --window 10 --out $(DEMO)/bundle_noisy.json
 	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle.json --simulate --sequences 200 \

@@ -93,9 +93,9 @@ def test_when_every_candidate_is_rejected_training_stops_and_says_why() -> None:
         TrainingError, match=r"all 2 candidate formulas were rejected .0 not finite"
     ):
         _choose(job, [_pole(0.5), _pole(0.5, -3.0)], TrainConfig())
-    # far beyond: a constant 900 K against EGT of ~970 K with a spread of ~20 K
+    # a formula that predicts 5,000 K where healthy EGT spans 960-1,000 K
     const = ExplicitModel(EXT, LO, HI, (*SCALING, *INNER), (0.0, 0.0, 5000.0, 1.0))
-    with pytest.raises(TrainingError, match="1 with an out-of-sample error above"):
+    with pytest.raises(TrainingError, match="1 leaving the plausible EGT range"):
         _choose(job, [const], TrainConfig())
 
 

@@ -273,6 +273,8 @@ def check_output_path(
 ) -> None:
     """An output may be a new path or an existing regular file, never a
     symlink, FIFO, device or directory, and never one of the inputs."""
+    if str(path) == "":
+        raise OSError("an output path is empty")
     p = Path(path)
     try:
         st = os.lstat(p)
@@ -284,6 +286,8 @@ def check_output_path(
         raise OSError(f"{p}: is a symbolic link; give the real path or a new one")
     if not stat.S_ISREG(st.st_mode):
         raise OSError(f"{p}: not a regular file; refusing to replace it")
+    if not os.access(p, os.W_OK):
+        raise OSError(f"{p}: not writable; refusing to replace it")
     for q in inputs:
         try:
             if os.path.samefile(p, q):

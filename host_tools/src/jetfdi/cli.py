@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -67,6 +68,32 @@ def _budget(args: argparse.Namespace, default: Any = None) -> Any:
     )
 
 
+def _check_common(args: argparse.Namespace) -> None:
+    """Option values every command shares, checked before any work starts."""
+    from jetfdi.engine import MODELS
+
+    for name in ("seed", "calibration_flights", "sequences", "healthy_sequences"):
+        v = getattr(args, name, None)
+        if v is not None and (v < 0 or (name != "seed" and v < 1)):
+            flag = "--" + name.replace("_", "-")
+            raise ValueError(f"{flag} {v}: must be {'>= 0' if name == 'seed' else '>= 1'}")
+    engine = getattr(args, "engine", None)
+    if engine is not None and engine not in MODELS:
+        raise ValueError(f"--engine {engine!r}: one of {', '.join(MODELS)}")
+    if getattr(args, "calibration", None) == "simulator" and args.sensor_noise is None:
+        raise ValueError(
+            "--calibration simulator needs --sensor-noise none|default: the noise of the "
+            "flights it draws must be that of the data the bundle will judge (engine_sim "
+            "generate adds the default noise unless given --noise none)"
+        )
+    plots = getattr(args, "plots", None)
+    if plots is not None:
+        from pathlib import Path
+
+        if Path(plots).exists() and not Path(plots).is_dir():
+            raise ValueError(f"--plots {plots}: exists and is not a directory")
+
+
 def _fmt(x: float | None, unit: str = " K", digits: int = 3) -> str:
     return "n/a" if x is None else f"{x:.{digits}f}{unit}"
 
@@ -106,6 +133,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from jetfdi import bundle, detection
     from jetfdi.snapshots import PHASES, read_csv
 
+    _check_common(args)
     bundle.check_output_path(args.out, args.data)
     settings = _settings(args)
     budget = _budget(args)
@@ -124,7 +152,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         budget=budget,
         calibration=args.calibration,
         engine=args.engine,
-        sensor_noise=args.sensor_noise,
+        sensor_noise=args.sensor_noise or "none",
         calibration_flights=args.calibration_flights,
         settings=settings,
         scheduler=args.scheduler,
@@ -164,10 +192,13 @@ def _cmd_retune(args: argparse.Namespace) -> int:
     from jetfdi.retune import RetuneConfig, retune
     from jetfdi.snapshots import read_csv
 
+    _check_common(args)
     out = args.out or args.bundle
-    inputs = [args.bundle, *(args.data or [])]
-    if args.out:
-        bundle.check_output_path(out, inputs)
+    if args.out:  # replacing the bundle itself is what no --out does; any other input is not
+        same = os.path.exists(out) and os.path.samefile(out, args.bundle)
+        bundle.check_output_path(
+            out, (args.data or []) if same else [args.bundle, *(args.data or [])]
+        )
     b = bundle.load(args.bundle)
     table = read_csv(args.data) if args.data else None
     cfg = RetuneConfig(
@@ -177,7 +208,7 @@ def _cmd_retune(args: argparse.Namespace) -> int:
         budget=_budget(args, b.calibration.budget),
         calibration=args.calibration,
         engine=args.engine,
-        sensor_noise=args.sensor_noise,
+        sensor_noise=args.sensor_noise or "none",
         flights=args.calibration_flights,
         seed=args.seed,
     )
@@ -204,6 +235,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
 
     if not (args.data or args.simulate):
         raise ValueError("give --data CSV... and/or --simulate")
+    _check_common(args)
     if args.out:
         bundle.check_output_path(args.out, [args.bundle, *(args.data or [])])
     b = bundle.load(args.bundle)
@@ -320,10 +352,13 @@ def _cmd_signatures(args: argparse.Namespace) -> int:
 
 # ---- arguments ---------------------------------------------------------------------
 def _engine_arg(p: argparse.ArgumentParser, default: str | None = "reference") -> None:
+    from jetfdi.engine import MODELS
+
     p.add_argument(
         "--engine",
         default=default,
-        help="libengine model of the built-in simulator (reference, regional)",
+        help=f"libengine model of the built-in simulator: {', '.join(MODELS)}"
+        + (f" (default {default})" if default else ""),
     )
 
 
@@ -360,8 +395,8 @@ def _calibration_args(p: argparse.ArgumentParser, defaults: bool) -> None:
     p.add_argument(
         "--sensor-noise",
         choices=("none", "default"),
-        default="none",
-        help="simulator sensor noise for --calibration simulator",
+        default=None,
+        help="simulator sensor noise for --calibration simulator (required with it)",
     )
     p.add_argument(
         "--calibration-flights",
@@ -419,7 +454,7 @@ def _train_args(p: argparse.ArgumentParser) -> None:
         help="which snapshots train: spread over the envelope, or the first ones",
     )
     p.add_argument("--restarts", type=int, default=2, help="independent GP runs per model")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="seed of the GP runs (>= 0)")
     _calibration_args(p, defaults=True)
     p.add_argument(
         "--set",
@@ -433,7 +468,7 @@ def _train_args(p: argparse.ArgumentParser) -> None:
 
 
 def _retune_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--bundle", required=True)
+    p.add_argument("--bundle", required=True, help="the bundle to retune")
     p.add_argument("--data", nargs="+", metavar="CSV", help="newer snapshot files")
     p.add_argument("--out", help="bundle to write (default: replace --bundle atomically)")
     p.add_argument("--n-train", type=int, help="snapshots to re-fit on (default: the bundle's)")
@@ -447,7 +482,7 @@ def _retune_args(p: argparse.ArgumentParser) -> None:
 
 
 def _evaluate_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--bundle", required=True)
+    p.add_argument("--bundle", required=True, help="the bundle to evaluate")
     p.add_argument(
         "--data",
         nargs="+",
@@ -459,8 +494,12 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="run the thesis studies on libengine with the bundle's thresholds",
     )
-    p.add_argument("--phase", action="append", choices=("takeoff", "cruise"))
-    p.add_argument("--fault", action="append", help="faults to study (default: all eight)")
+    p.add_argument(
+        "--phase", action="append", choices=("takeoff", "cruise"), help="--simulate: phases"
+    )
+    p.add_argument(
+        "--fault", action="append", help="--simulate: faults to study (default: all eight)"
+    )
     p.add_argument(
         "--noise",
         choices=("none", "default"),
@@ -479,7 +518,9 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
         default=2000,
         help="healthy sequences for the measured false-alarm rates (default 2000)",
     )
-    p.add_argument("--no-oracle", action="store_true")
+    p.add_argument(
+        "--no-oracle", action="store_true", help="--simulate: skip the simulator-oracle detector"
+    )
     p.add_argument("--seed", type=int, default=1000)
     p.add_argument("--scheduler", help="Dask scheduler address, or 'serial'")
     p.add_argument("--json", action="store_true", help="print the report as JSON")

@@ -17,7 +17,9 @@ and calibrated for the stated false-alarm budget (``jetfdi.calibration``).
 * Screening: a candidate is rejected when it is not finite on every healthy
   row, when it has a pole between neighbouring rows (a divisor or a
   negative-power base that changes sign on the segment joining two nearby
-  snapshots: it explodes between the points it was checked on), or when its
+  snapshots: it explodes between the points it was checked on), when it
+  leaves the plausible EGT range on such segments or just beyond the rows
+  (within the envelope margin, where the detector still judges), or when its
   error on rows it was not fitted to exceeds the regime's healthy EGT
   spread (twice its central 95 %: a constant would do better). If every candidate is rejected,
   training stops and says why.
@@ -183,18 +185,49 @@ def pole_between(model: ExplicitModel, A: Array, B: Array, points: int = 9) -> b
         return not bool(np.all(np.isfinite(y)))
 
 
+def probes(X: Array, A: Array, B: Array, columns: Sequence[str]) -> Array:
+    """Points a flight may reach that no row shows: along each segment
+    between neighbouring rows, and each row moved by the envelope margin
+    along each operating-condition axis (the detector judges snapshots up
+    to ENVELOPE_MARGIN x span beyond the rows)."""
+    t = np.linspace(0.0, 1.0, 9)[1:-1]
+    seg = (A[:, None, :] + t[None, :, None] * (B - A)[:, None, :]).reshape(-1, X.shape[1])
+    lo, hi = normalisation.bounds_of(X)
+    out = [seg]
+    for j, c in enumerate(columns):
+        if c in ENVELOPE_COLUMNS:
+            for sign in (-1.0, 1.0):
+                Y = X.copy()
+                Y[:, j] += sign * ENVELOPE_MARGIN * (hi[j] - lo[j])
+                out.append(Y)
+    return np.concatenate(out)
+
+
+def wild(model: ExplicitModel, P: Array, y: Array) -> bool:
+    """True if the formula leaves the plausible EGT range at a probe: below
+    the healthy minimum or above the maximum by more than the healthy
+    spread. Growth that no row shows (|x|^(H Mach), a pole just outside the
+    rows) is caught here; a smooth formula stays near the data."""
+    with np.errstate(all="ignore"):
+        f = model.predict(P)
+    s = egt_spread(y)
+    return not bool(np.all(np.isfinite(f) & (f >= y.min() - s) & (f <= y.max() + s)))
+
+
 @dataclass
 class Screen:
     """Why candidates were rejected (counts), for the message if all are."""
 
     nonfinite: int = 0
     pole: int = 0
+    wild: int = 0
     far: int = 0
 
     def text(self) -> str:
         parts = [
             f"{self.nonfinite} not finite on a healthy row",
             f"{self.pole} with a pole between neighbouring rows",
+            f"{self.wild} leaving the plausible EGT range between or just beyond the rows",
             f"{self.far} with an out-of-sample error above the healthy EGT spread",
         ]
         return ", ".join(parts)
@@ -278,6 +311,15 @@ class TrainResult:
 
 
 # ---- training ---------------------------------------------------------------------
+def _without_duplicates(rows: SnapshotTable) -> tuple[SnapshotTable, int]:
+    """The rows with exact repeats of an earlier row removed, in order."""
+    M = np.column_stack([rows.columns[c] for c in sorted(rows.columns)])
+    _, first = np.unique(M, axis=0, return_index=True)
+    keep = np.zeros(len(rows), dtype=bool)
+    keep[first] = True
+    return rows.select(keep), int(len(rows) - keep.sum())
+
+
 def _phase_regimes(
     phase: str, rows: SnapshotTable, cfg: TrainConfig, notes: list[str]
 ) -> list[Regime]:
@@ -315,6 +357,12 @@ def _jobs(
         rows = healthy.of_phase(phase)
         if len(rows) == 0:
             continue
+        rows, dups = _without_duplicates(rows)
+        if dups:
+            notes.append(
+                f"{phase}: {dups} healthy rows repeat an earlier row exactly (the same file "
+                "twice?) and were left out: a repeated row is not another flight"
+            )
         if len(rows) < MIN_ROWS:
             raise TrainingError(
                 f"{phase}: {len(rows)} healthy snapshots; training needs at least {MIN_ROWS} "
@@ -353,6 +401,7 @@ def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chos
     rest = ~job.train
     held_out = int(rest.sum()) >= HOLDOUT_ROWS
     seg_a, seg_b = neighbour_segments(X)
+    P = probes(X, seg_a, seg_b, names)
     screen = Screen()
     scored: list[tuple[tuple[float, float, int], ExplicitModel, Array]] = []
     if held_out:
@@ -367,6 +416,9 @@ def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chos
             continue
         if pole_between(m, seg_a, seg_b):
             screen.pole += 1
+            continue
+        if wild(m, P, y):
+            screen.wild += 1
             continue
         if held_out:
             e = y[sel] - pred[sel]
@@ -395,14 +447,19 @@ def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chos
         "selection_max_abs_K": mx,
         "selection_rmse_K": rms,
         "candidates": len(models),
-        "rejected": {"nonfinite": screen.nonfinite, "pole": screen.pole, "far": screen.far},
+        "rejected": {
+            "nonfinite": screen.nonfinite,
+            "pole": screen.pole,
+            "wild": screen.wild,
+            "far": screen.far,
+        },
         "chosen": order,
     }
     if not held_out:
         refit = model.refit(X, y, iterations=2000)
         with np.errstate(all="ignore"):
             ok = np.all(np.isfinite(refit.predict(X)))
-        if ok and not pole_between(refit, seg_a, seg_b):
+        if ok and not pole_between(refit, seg_a, seg_b) and not wild(refit, P, y):
             model = refit
             fig["constants"] = "re-fitted on all rows"
         fig["selection_rows"] = len(y)

@@ -9,6 +9,7 @@ flight records): nothing here assumes the data came from libengine.
 from __future__ import annotations
 
 import csv
+import io
 import math
 import os
 import tempfile
@@ -106,10 +107,15 @@ def read_csv(paths: Iterable[str | os.PathLike[str]]) -> SnapshotTable:
     for path in paths:
         p = Path(path)
         try:
-            fh = p.open(newline="", encoding="utf-8")
+            raw = p.read_bytes()
         except OSError as exc:
             raise SnapshotError(f"{p}: cannot open: {exc.strerror}") from None
-        with fh:
+        try:
+            text = raw.decode("utf-8-sig")  # a byte-order mark is not part of a column name
+        except UnicodeDecodeError as exc:
+            line = raw[: exc.start].count(b"\n") + 1
+            raise SnapshotError(f"{p}:{line}: not UTF-8 text (byte {exc.start})") from None
+        with io.StringIO(text, newline="") as fh:
             reader = csv.reader(fh)
             try:
                 header = next(reader)
@@ -170,6 +176,7 @@ def read_csv(paths: Iterable[str | os.PathLike[str]]) -> SnapshotTable:
                     source.append(f"{p}:{line}")
             except csv.Error as exc:
                 raise SnapshotError(f"{p}:{reader.line_num}: {exc}") from None
+
     if not phase:
         raise SnapshotError("no snapshot rows in " + ", ".join(map(str, paths)))
     return SnapshotTable(

@@ -27,7 +27,6 @@ asked for, with a warning when they differ):
 
 from __future__ import annotations
 
-import sys
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -456,8 +455,6 @@ def evaluate_simulated(bundle: Bundle, cfg: SimConfig) -> dict[str, Any]:
         notes.append(
             f"the bundle was calibrated on engine {cal.engine!r}; simulating {cfg.engine!r}"
         )
-    for n in notes:
-        print(f"jetfdi evaluate: note: {n}", file=sys.stderr)
     stage1 = run_all(
         healthy_stage, [(bundle, p, cfg) for p in phases], cfg.scheduler, label="healthy"
     )
@@ -476,7 +473,6 @@ def evaluate_simulated(bundle: Bundle, cfg: SimConfig) -> dict[str, Any]:
                 "was the bundle trained on another engine? (--engine)"
             )
             notes.append(n)
-            print(f"jetfdi evaluate: note: {n}", file=sys.stderr)
     report: dict[str, Any] = {
         "config": _config_dict(cfg),
         "noise": noise_name,

@@ -45,6 +45,24 @@ class GPSettings:
             if not ok:
                 raise SettingError(f"GP setting {name}={getattr(self, name)!r}: {rule}")
 
+        def number(x: Any) -> bool:
+            return isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+
+        for f in fields(self):  # types first: every rule below assumes them
+            v, d = getattr(self, f.name), f.default
+            if isinstance(d, tuple):
+                need(
+                    isinstance(v, tuple) and all(number(x) for x in v),
+                    f.name,
+                    "must be a list of numbers, e.g. [2, 4]",
+                )
+                if len(d) == 2:
+                    need(len(v) == 2, f.name, "must be a pair [low, high]")
+            elif isinstance(d, int):
+                need(isinstance(v, int) and not isinstance(v, bool), f.name, "must be an integer")
+            else:
+                need(number(v), f.name, "must be a finite number")
+
         for name in (
             "population",
             "newborns",
