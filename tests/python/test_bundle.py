@@ -106,6 +106,9 @@ EDITS: list[tuple[Edit, str]] = [
         r"false_alarm_rate: must be a probability",
     ),
     (lambda d: _regime(d)["scale_fit"].update(method="guess"), r"scale_fit.method"),
+    (lambda d: d["phases"][0]["variants"][0].update(variant="foo"), r"variant: one of external"),
+    (lambda d: _regime(d).update(threshold_K=99.0), r"threshold_K: must equal threshold x scale_K"),
+    (lambda d: d.update(extra=1), r"extra: unknown field"),
 ]
 
 

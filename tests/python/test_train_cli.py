@@ -148,15 +148,62 @@ def test_train_rejects_bad_input_without_writing(
     bad.write_text("\n".join([*lines[:9], ",".join(cells), *lines[10:]]) + "\n")
     assert main(["train", "--data", str(bad), "--out", str(out), *TINY]) == 1
     assert f"{bad}:10:T_lpt_K: 1e300 is outside the plausible range" in capsys.readouterr().err
-    for setting, name in (("p_mutation=2", "p_mutation"), ("generations=0", "generations")):
+    # text that is not UTF-8: the file and the line
+    bad.write_bytes((data / "to.csv").read_bytes()[:3000] + b"caf\xe9\n")
+    assert main(["train", "--data", str(bad), "--out", str(out), *TINY]) == 1
+    assert f"{bad}:17: not UTF-8 text" in capsys.readouterr().err
+    for setting, name in (
+        ("p_mutation=2", "p_mutation"),
+        ("generations=0", "generations"),
+        ("init_depth=2", "init_depth=2: must be a list"),
+        ("population=true", "population=True: must be an integer"),
+    ):
         args = ["train", "--data", str(data / "to.csv"), "--out", str(out), *TINY]
         assert main([*args, "--set", setting]) == 1
         assert name in capsys.readouterr().err
-    for opt, val in (("--n-train", "-5"), ("--window", "0"), ("--false-alarm-rate", "2")):
+    for opt, val, says in (
+        ("--n-train", "-5", "--n-train -5"),
+        ("--window", "0", "--window 0"),
+        ("--false-alarm-rate", "2", "false-alarm rate 2.0"),
+        ("--seed", "-1", "--seed -1"),
+        ("--engine", "nope", "--engine 'nope'"),
+        ("--calibration", "simulator", "needs --sensor-noise"),
+    ):
         args = ["train", "--data", str(data / "to.csv"), "--out", str(out), *TINY, opt, val]
         assert main(args) == 1
-        assert capsys.readouterr().err.startswith("jetfdi train: error: ")
+        err = capsys.readouterr().err
+        assert err.startswith("jetfdi train: error: ") and says in err, err
     assert not out.exists()
+
+
+def test_repeated_rows_and_a_byte_order_mark(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bom = tmp_path / "bom.csv"
+    bom.write_bytes(b"\xef\xbb\xbf" + (data / "to.csv").read_bytes())
+    out = tmp_path / "b.json"
+    assert main(["train", "--data", str(bom), str(data / "to.csv"), "--out", str(out), *TINY]) == 0
+    err = capsys.readouterr().err
+    assert "takeoff: 170 healthy rows repeat an earlier row exactly" in err
+    assert bundle.load(out).phases[0].variants[0].regimes[0].figures["calibration_rows"] == 113
+
+
+def test_a_file_with_no_full_window_is_not_judged(
+    data: Path, tiny_bundle: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    lines = (data / "to.csv").read_text().splitlines()
+    col = lines[0].split(",").index("Mach")
+    rows = [lines[1].split(",") for _ in range(3)]
+    for r in rows:
+        r[col] = "0.99"  # far outside the take-off envelope
+    far = tmp_path / "far.csv"
+    far.write_text("\n".join([lines[0], *(",".join(r) for r in rows)]) + "\n")
+    assert main(["evaluate", "--bundle", str(tiny_bundle), "--data", str(far), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)["files"]["phases"]["takeoff"]
+    assert rep["statuses"] == {"out_of_envelope": 3}
+    d = rep["detectors"]["combined"]
+    assert d["unjudged"] == 1 and d["confusion"] == {"tp": 0, "fn": 0, "fp": 0, "tn": 0}
+    assert d["accuracy"] is None
 
 
 def test_out_never_replaces_an_input_or_a_special_file(
@@ -190,7 +237,9 @@ def test_retune_refits_or_keeps_constants(
     out = tmp_path / "retuned.json"
     args = ["retune", "--bundle", str(tiny_bundle), "--data", str(data / "to.csv")]
     assert main([*args, "--out", str(out)]) == 0
-    assert "largest relative constant change" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert "largest relative constant change" in captured.out
+    assert "a --data file is one the bundle was trained on" in captured.err
     after = bundle.load(out)
     for v0, v1 in zip(before.phases[0].variants, after.phases[0].variants, strict=True):
         assert v0.regimes[0].model.tree == v1.regimes[0].model.tree  # structure kept
@@ -269,14 +318,15 @@ def test_train_calibrates_on_the_simulator(
 ) -> None:
     out = tmp_path / "sim.json"
     args = ["train", "--data", str(data / "to.csv"), "--out", str(out), *TINY]
-    args += ["--calibration", "simulator", "--calibration-flights", "4000", "--window", "3"]
+    args += ["--calibration", "simulator", "--calibration-flights", "30000", "--window", "3"]
     assert main([*args, "--sensor-noise", "default"]) == 0
     capsys.readouterr()
     b = bundle.load(out)
     assert b.calibration.source == "simulator" and b.calibration.sensor_noise == "default"
     for v in b.phases[0].variants:
-        assert v.window == 3 and v.threshold_fit.samples > 3900
-        assert v.regimes[0].scale_fit.samples > 3900
+        assert v.window == 3 and v.threshold_fit.method == "order-statistic"
+        assert v.threshold < 1.0  # a mean of 3 noisy residuals spreads less than one
+        assert v.regimes[0].scale_fit.samples > 29_000
 
 
 def test_parallel_training_equals_serial(data: Path, tmp_path: Path) -> None:

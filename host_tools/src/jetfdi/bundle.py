@@ -41,6 +41,16 @@ from jetfdi.snapshots import CONDITION_COLUMNS, EGT, PHASES, SENSOR_COLUMNS, ato
 
 SCHEMA = 2
 RULES = ("any",)
+VARIANT_NAMES = ("external", "internal")
+TOP_LEVEL = (
+    "schema",
+    "generator",
+    "calibration",
+    "phases",
+    "training",
+    "isolation",
+    "content_sha256",
+)
 # Snapshot columns a model may read and a regime or envelope may bound.
 INPUT_COLUMNS: tuple[str, ...] = tuple(c for c in (*CONDITION_COLUMNS, *SENSOR_COLUMNS) if c != EGT)
 BOUND_COLUMNS: tuple[str, ...] = (*CONDITION_COLUMNS, *SENSOR_COLUMNS)
@@ -420,6 +430,9 @@ def _model(d: Any, at: str) -> ExplicitModel:
 def from_json(obj: Any, where: str) -> Bundle:
     obj = _obj(obj, where, ("schema", "generator", "calibration", "phases", "training"))
     _check_schema(obj, where)
+    extra = sorted(set(obj) - set(TOP_LEVEL))
+    _need(not extra, f"{where}: {', '.join(extra) if extra else ''}", "unknown field(s)")
+    _need(obj.get("isolation") is None, f"{where}: isolation", "must be null in schema 2")
     gen = _obj(obj["generator"], f"{where}: generator", ("tool", "version"))
     c = _obj(
         obj["calibration"],
@@ -464,7 +477,11 @@ def from_json(obj: Any, where: str) -> Bundle:
         for j, v in enumerate(_list(p, "variants", at)):
             vat = f"{at}.variants[{j}]"
             v = _obj(v, vat, ("variant", "window", "threshold", "threshold_fit", "regimes"))
-            _need(isinstance(v["variant"], str), f"{vat}.variant", "must be a string")
+            _need(
+                v["variant"] in VARIANT_NAMES,
+                f"{vat}.variant",
+                f"one of {', '.join(VARIANT_NAMES)}",
+            )
             regs = []
             for k, r in enumerate(_list(v, "regimes", vat)):
                 rat = f"{vat}.regimes[{k}]"
@@ -478,6 +495,15 @@ def from_json(obj: Any, where: str) -> Bundle:
                         _fit(r["scale_fit"], f"{rat}.scale_fit"),
                         r["figures"],
                     )
+                )
+            thr = _positive(v, "threshold", vat)
+            for k, (r, rm) in enumerate(zip(v["regimes"], regs, strict=True)):
+                t_k = r.get("threshold_K")
+                _need(
+                    t_k is None
+                    or (_num(t_k) and math.isclose(t_k, thr * rm.scale_K, rel_tol=1e-12)),
+                    f"{vat}.regimes[{k}].threshold_K",
+                    "must equal threshold x scale_K (it is derived, not a setting)",
                 )
             vd = VariantDetector(
                 str(v["variant"]),

@@ -269,6 +269,25 @@ def calibrate_variant(
     s_all = np.concatenate(stats) if stats else np.zeros(0)
     try:
         win = threshold_for_rate(s_all, per_flight, budget)
-    except CalibrationError as exc:
-        raise CalibrationError(f"window {window}: {exc}") from None
+    except CalibrationError:
+        win = None
+    # A window mean can only exceed 1 if one of its values does, so T = 1
+    # keeps the window-1 guarantee whatever the window: never more is needed.
+    # Below 1 is where averaging gains, and only an order statistic over
+    # enough windows is trusted for it: overlapping windows of few rows are
+    # too few independent samples for a tail fit (measured: 40 rows, window
+    # 10, a tail-fitted threshold alarmed on 13 % of healthy sequences).
+    if budget.rule == "rate" and (win is None or win.method != "order-statistic" or win.value > 1):
+        n = 0 if win is None else win.samples
+        win = ThresholdFit(
+            "unit",
+            1.0,
+            n,
+            per_flight,
+            max(f.expected_per_flight for f in scales),
+            max(f.upper_per_flight for f in scales),
+            max(f.largest_abs / f.value for f in scales),
+        )
+    if win is None:
+        raise CalibrationError(f"window {window}: fewer than {MIN_SAMPLES} window statistics")
     return VariantCalibration(tuple(scales), win)

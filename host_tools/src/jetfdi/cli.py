@@ -122,10 +122,16 @@ def _print_phases(phases: Sequence[Any], budget: Any) -> None:
                     f"({fig.get('out_of_sample', 'retuned')}){thesis}\n"
                     f"    EGT = {rm.model.expression()}"
                 )
-    print(
-        f"false-alarm budget: {budget.per_sequence:.2%} of healthy "
-        f"{budget.sequence_flights}-flight sequences per phase ({budget.rule})"
-    )
+    if budget.rule == "thesis-max":
+        print(
+            f"thresholds: thesis-max, the largest healthy statistic x {budget.margin:g} (no "
+            "false-alarm budget is targeted)"
+        )
+    else:
+        print(
+            f"false-alarm budget: {budget.per_sequence:.3g} of healthy "
+            f"{budget.sequence_flights}-flight sequences per phase"
+        )
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
@@ -212,7 +218,7 @@ def _cmd_retune(args: argparse.Namespace) -> int:
         flights=args.calibration_flights,
         seed=args.seed,
     )
-    res = retune(b, table, cfg)
+    res = retune(b, table, cfg, [bundle.file_digest(p) for p in args.data or []])
     bundle.save(out, res.bundle, args.data or [])
     for m in res.moves:
         print(f"{m.model}: largest relative constant change {m.largest_relative():.3%}")
@@ -300,10 +306,20 @@ def _print_report(report: dict[str, Any]) -> None:
                 extra = ""
                 if "max_abs_residual_K" in d:
                     extra = f", healthy max |r| {_fmt(d['max_abs_residual_K'])}"
+                if d.get("unjudged"):
+                    extra += f"; {d['unjudged']} file(s) not judged (no full window of valid rows)"
                 print(
                     f"  {name}: tp {c['tp']} fn {c['fn']} fp {c['fp']} tn {c['tn']}, accuracy "
                     f"{_rate(d['accuracy'])}{extra}"
                 )
+                for reg, r in d.get("regimes", {}).items():
+                    if r["healthy_statistics"]:
+                        print(
+                            f"    {reg}: healthy exceedances {r['exceedances']}/"
+                            f"{r['healthy_statistics']} (expected per flight "
+                            f"{r['expected_per_flight']:.2g}, 95 % bound of the measured "
+                            f"{r['upper95_per_flight']:.2g})"
+                        )
     sim = report.get("simulated")
     if not sim:
         return
@@ -312,10 +328,12 @@ def _print_report(report: dict[str, Any]) -> None:
     for phase, ph in sim["phases"].items():
         print(f"== {phase}, sensor noise {sim['noise']}, window {ph['window']}")
         for name, d in ph["detectors"].items():
+            un = d.get("unjudged_sequences", 0)
             print(
                 f"  {name}: healthy false alarms {d['false_alarms']}/{d['healthy_sequences']} "
-                f"sequences ({_rate(d['false_alarm_rate'])}, 95 % bound "
+                f"judged sequences ({_rate(d['false_alarm_rate'])}, 95 % bound "
                 f"{_rate(d['false_alarm_upper95'])}; budget {_rate(d['budget'])})"
+                + (f"; {un} sequences not judged (no full window)" if un else "")
             )
             tp = d.get("thesis_protocol", {})
             if "max_error_K" in tp:

@@ -311,7 +311,7 @@ class TrainResult:
 
 
 # ---- training ---------------------------------------------------------------------
-def _without_duplicates(rows: SnapshotTable) -> tuple[SnapshotTable, int]:
+def without_duplicates(rows: SnapshotTable) -> tuple[SnapshotTable, int]:
     """The rows with exact repeats of an earlier row removed, in order."""
     M = np.column_stack([rows.columns[c] for c in sorted(rows.columns)])
     _, first = np.unique(M, axis=0, return_index=True)
@@ -341,8 +341,8 @@ def _phase_regimes(
         raise TrainingError(str(exc)) from None
     if why is not None:
         notes.append(
-            f"{phase}: regimes {used!r} instead of the default {spec!r}: {why} "
-            f"({len(rows)} healthy rows)"
+            f"{phase}: regimes {used!r} instead of the default {spec!r}, from "
+            f"{len(rows)} healthy rows: {why}"
         )
     return regs
 
@@ -357,7 +357,7 @@ def _jobs(
         rows = healthy.of_phase(phase)
         if len(rows) == 0:
             continue
-        rows, dups = _without_duplicates(rows)
+        rows, dups = without_duplicates(rows)
         if dups:
             notes.append(
                 f"{phase}: {dups} healthy rows repeat an earlier row exactly (the same file "
@@ -650,7 +650,14 @@ def confidence_notes(phase: PhaseDetection, budget: Budget) -> list[str]:
         rows = min(f.samples for f in fits)
         up_seq = budget.per_sequence_of(upper)
         share = budget.per_sequence / len(phase.variants)
-        if up_seq > 2 * share:
+        if budget.rule == "thesis-max":
+            exp = budget.per_sequence_of(max(f.expected_per_flight for f in fits))
+            out.append(
+                f"{phase.phase}/{v.variant}: thresholds are the largest of as few as {rows} "
+                f"healthy statistics (thesis-max): a healthy {budget.sequence_flights}-flight "
+                f"sequence exceeds them with probability about {exp:.1%}"
+            )
+        elif up_seq > 2 * share:
             out.append(
                 f"{phase.phase}/{v.variant}: thresholds from as few as {rows} healthy rows "
                 f"({', '.join(methods)}): expected false alarms {share:.2%} of healthy "

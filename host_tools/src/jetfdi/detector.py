@@ -127,6 +127,7 @@ class PhaseDetector:
         )
 
     # ---- one snapshot ------------------------------------------------------
+    @np.errstate(all="ignore")
     def step(self, state: PhaseState, snapshot: Mapping[str, float]) -> StepResult:
         x = {}
         for c in self.columns:
@@ -176,6 +177,7 @@ class PhaseDetector:
         return StepResult(Status.OK, k, tuple(residuals), tuple(stats), tuple(alarms), any(alarms))
 
     # ---- a whole sequence ------------------------------------------------------
+    @np.errstate(all="ignore")  # non-finite values become statuses, never warnings
     def run(self, cols: Mapping[str, Array]) -> Run:
         """``step`` over every row from a fresh state, vectorised."""
         n = len(cols[EGT])

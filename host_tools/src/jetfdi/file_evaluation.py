@@ -44,9 +44,12 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
             statuses = np.concatenate([statuses, run.status])
             healthy_rows = np.arange(len(t)) < (onset if onset is not None else len(t))
             ok = run.status == Status.OK
-            verdicts = {v: judge(run.alarms[j], onset) for j, v in enumerate(det.variants)}
+            ready = np.isfinite(run.statistic)
+            verdicts = {
+                v: judge(run.alarms[j], onset, ready[j]) for j, v in enumerate(det.variants)
+            }
             if COMBINED in outcomes:
-                verdicts[COMBINED] = judge(run.alarm, onset)
+                verdicts[COMBINED] = judge(run.alarm, onset, np.asarray(ready.any(axis=0)))
             for n, v in verdicts.items():
                 outcomes[n].count(onset is not None, v)
             for j in range(len(det.variants)):

@@ -27,17 +27,27 @@ class Verdict:
     alarm: bool  # faulty: at/after the onset; healthy: anywhere
     latency: int | None
     early: bool
+    judged: bool = True  # False: the detector decided nothing (no full window) where it counts
 
 
-def judge(alarms: npt.NDArray[np.bool_], onset: int | None) -> Verdict:
+def judge(
+    alarms: npt.NDArray[np.bool_],
+    onset: int | None,
+    ready: npt.NDArray[np.bool_] | None = None,
+) -> Verdict:
+    """``ready``: rows where the detector decided (a full window of judged
+    snapshots); a sequence with none where it counts is not judged, and is
+    neither a true negative nor a miss."""
     idx = np.flatnonzero(alarms)
+    start = 0 if onset is None else onset
+    judged = True if ready is None else bool(np.asarray(ready)[start:].any())
     if onset is None:
-        return Verdict(bool(idx.size), None, False)
+        return Verdict(bool(idx.size), None, False, judged)
     after = idx[idx >= onset]
     early = bool((idx < onset).any())
     if after.size:
-        return Verdict(True, int(after[0] - onset), early)
-    return Verdict(False, None, early)
+        return Verdict(True, int(after[0] - onset), early, True)
+    return Verdict(False, None, early, judged)
 
 
 @dataclass
@@ -49,9 +59,13 @@ class Outcome:
     fp: int = 0
     tn: int = 0
     early_alarms: int = 0
+    unjudged: int = 0  # sequences the detector decided nothing on: in no cell
     latencies: list[int] = field(default_factory=list)
 
     def count(self, faulty: bool, v: Verdict) -> None:
+        if not v.judged:
+            self.unjudged += 1
+            return
         if not faulty:
             self.fp += int(v.alarm)
             self.tn += int(not v.alarm)
@@ -78,6 +92,7 @@ class Outcome:
             "tnr": ratio(tn, tn + fp),
             "fnr": ratio(fn, tp + fn),
             "early_alarms": self.early_alarms,
+            "unjudged": self.unjudged,
             "latency_mean": float(np.mean(lat)) if lat else None,
             "latency_median": float(np.median(lat)) if lat else None,
             "latency_max": int(max(lat)) if lat else None,

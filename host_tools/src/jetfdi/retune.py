@@ -12,6 +12,7 @@ the budget through the same path as training (``detection.calibrated_phase``).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -26,6 +27,7 @@ from jetfdi.detection import (
     confidence_notes,
     egt_spread,
     spread_rows,
+    without_duplicates,
 )
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.snapshots import EGT, SnapshotTable
@@ -68,7 +70,12 @@ def _sequences(det: PhaseDetector, rows: SnapshotTable) -> dict[str, list[tuple[
     return {v: [(run.residual_K[j, ok], run.regime[ok])] for j, v in enumerate(det.variants)}
 
 
-def retune(b: Bundle, table: SnapshotTable | None, cfg: RetuneConfig) -> RetuneResult:
+def retune(
+    b: Bundle,
+    table: SnapshotTable | None,
+    cfg: RetuneConfig,
+    data_digests: Sequence[dict[str, Any]] = (),
+) -> RetuneResult:
     budget = cfg.budget or b.calibration.budget
     n_train = cfg.n_train if cfg.n_train is not None else int(b.training.get("n_train", 20))
     if not cfg.keep_constants and n_train < MIN_ROWS // 2:
@@ -83,11 +90,27 @@ def retune(b: Bundle, table: SnapshotTable | None, cfg: RetuneConfig) -> RetuneR
     moves: list[ConstantMove] = []
     notes: list[str] = []
     phases: list[PhaseDetection] = []
+    if table is not None and cfg.calibration == "data":
+        trained_on = {d.get("sha256") for d in b.training.get("data", [])}
+        if trained_on & {d["sha256"] for d in data_digests}:
+            notes.append(
+                "a --data file is one the bundle was trained on: residuals of its training "
+                "rows are smaller than a new flight's, so thresholds from them alarm more often "
+                "than stated; calibrate on rows the models have not seen"
+            )
     for ph in b.phases:
         window = cfg.window or ph.variants[0].window
         rows = healthy.of_phase(ph.phase) if healthy is not None else None
+        if rows is not None:
+            rows, dups = without_duplicates(rows)
+            if dups:
+                notes.append(f"{ph.phase}: {dups} repeated healthy rows left out")
         if rows is not None and len(rows) == 0 and cfg.calibration == "data":
-            raise TrainingError(f"{ph.phase}: no healthy snapshots of this phase in --data")
+            notes.append(
+                f"{ph.phase}: no healthy snapshots of this phase in --data: kept as it was"
+            )
+            phases.append(ph)
+            continue
         current = ph
         cal_rows = rows
         if not cfg.keep_constants:
@@ -166,7 +189,13 @@ def _refit(
     variants = []
     for v in ph.variants:
         regs = tuple(
-            RegimeModel(rm.regime, fitted[(v.variant, k)], rm.scale_K, rm.scale_fit, rm.figures)
+            RegimeModel(
+                rm.regime,
+                fitted[(v.variant, k)],
+                rm.scale_K,
+                rm.scale_fit,
+                {"out_of_sample": f"retuned: constants re-fitted on {n_train} new rows"},
+            )
             for k, rm in enumerate(v.regimes)
         )
         variants.append(VariantDetector(v.variant, v.window, v.threshold, v.threshold_fit, regs))

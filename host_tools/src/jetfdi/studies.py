@@ -114,9 +114,9 @@ class Oracle:
         r: Array = batch.measured[:, EGT_INDEX] - healthy[:, EGT_INDEX]
         return r, status == 0
 
-    def alarms(self, eng: Any, batch: Any) -> npt.NDArray[np.bool_]:
+    def decisions(self, eng: Any, batch: Any) -> tuple[Array, npt.NDArray[np.bool_]]:
         r, ok = self.residuals(eng, batch)
-        return window_decisions(r / self.scale_K, ok, self.window, self.threshold)[1]
+        return window_decisions(r / self.scale_K, ok, self.window, self.threshold)
 
 
 def calibrate_oracle(
@@ -179,11 +179,13 @@ def _verdicts(
     det: PhaseDetector, oracle: Oracle | None, eng: Any, batch: Any, onset: int | None
 ) -> dict[str, Verdict]:
     run = det.run(columns_of(batch))
-    out = {v: judge(run.alarms[j], onset) for j, v in enumerate(det.variants)}
+    ready = np.isfinite(run.statistic)
+    out = {v: judge(run.alarms[j], onset, ready[j]) for j, v in enumerate(det.variants)}
     if len(det.variants) > 1:
-        out[COMBINED] = judge(run.alarm, onset)
+        out[COMBINED] = judge(run.alarm, onset, np.asarray(ready.any(axis=0)))
     if oracle is not None:
-        out[ORACLE] = judge(oracle.alarms(eng, batch), onset)
+        stat, alarms = oracle.decisions(eng, batch)
+        out[ORACLE] = judge(alarms, onset, np.isfinite(stat))
     return out
 
 
@@ -223,7 +225,9 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
         0.0,
         (cfg.seed, 2, pi, int(cfg.noise)),
     )
-    flags: dict[str, list[bool]] = {}
+    names = [*det.variants, *([COMBINED] if len(det.variants) > 1 else [])]
+    flags: dict[str, list[bool]] = {n: [] for n in [*names, *([ORACLE] if oracle else [])]}
+    unjudged: dict[str, int] = {}
     windows_in = np.zeros((len(det.variants), len(det.boxes)), dtype=np.int64)
     exceed = np.zeros_like(windows_in)
     statuses: dict[str, int] = {}
@@ -240,7 +244,10 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
                 windows_in[j, k] += int(at.sum())
                 exceed[j, k] += int((run.alarms[j] & at).sum())
         for name, verdict in _verdicts(det, oracle, eng, h, None).items():
-            flags.setdefault(name, []).append(verdict.alarm)
+            if verdict.judged:
+                flags.setdefault(name, []).append(verdict.alarm)
+            else:
+                unjudged[name] = unjudged.get(name, 0) + 1
     share = budget.per_sequence / len(det.variants)
     # the per-regime expected rate: the window threshold's when the window
     # is longer than 1, else the regime's own scale fit
@@ -248,9 +255,10 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
         n_alarm = int(sum(fl))
         d: dict[str, Any] = {
             "healthy_sequences": len(fl),
+            "unjudged_sequences": unjudged.get(name, 0),
             "false_alarms": n_alarm,
             "false_alarm_rate": n_alarm / len(fl) if fl else None,
-            "false_alarm_upper95": calibration.rate_upper(n_alarm, len(fl)),
+            "false_alarm_upper95": calibration.rate_upper(n_alarm, len(fl)) if fl else None,
             "budget": budget.per_sequence
             if name in (COMBINED, ORACLE) or len(det.variants) == 1
             else share,
