@@ -246,6 +246,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         bundle.check_output_path(args.out, [args.bundle, *(args.data or [])])
     b = bundle.load(args.bundle)
     report: dict[str, Any] = {"bundle": bundle.file_digest(args.bundle)}
+    tables = []
     if args.data:
         from jetfdi.file_evaluation import evaluate_files
 
@@ -285,7 +286,8 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if args.plots:
         from jetfdi import plots
 
-        for p in plots.all_figures(b, report, Path(args.plots)):
+        tables_ = tables if args.data else []
+        for p in plots.all_figures(b, report, Path(args.plots), tables_):
             print(f"plot: {p}", file=sys.stderr)
     return 0
 

@@ -581,7 +581,27 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
             calibrated_phase(placeholder, sets, cfg.window, cfg.budget, figures, spans(jobs, idx))
         )
         notes.extend(confidence_notes(phases[-1], cfg.budget))
+        if cfg.calibration == "simulator":
+            notes.extend(_simulator_mismatch(phases[-1], cfg))
     return TrainResult(phases, cal, notes)
+
+
+def _simulator_mismatch(phase: PhaseDetection, cfg: TrainConfig) -> list[str]:
+    """Thresholds from simulated flights that the data's own out-of-sample
+    residuals already exceed: the data are not like those flights."""
+    out = []
+    for v in phase.variants:
+        for k, rm in enumerate(v.regimes):
+            seen = rm.figures.get("selection_max_abs_K")
+            if v.window == 1 and seen is not None and seen > v.threshold_K(k):
+                out.append(
+                    f"{phase.phase}/{rm.regime.name}/{v.variant}: the threshold from simulated "
+                    f"flights ({v.threshold_K(k):.3g} K, engine {cfg.engine}, sensor noise "
+                    f"{cfg.sensor_noise}) is below the model's own out-of-sample error on the "
+                    f"data ({seen:.3g} K): the data are not like those flights (their sensor "
+                    "noise? another engine?) and would alarm; calibrate on the data instead"
+                )
+    return out
 
 
 def spans(jobs: Sequence[Job], idx: Sequence[int]) -> dict[str, float]:

@@ -5,6 +5,7 @@ study (Fig. 3.10). Written as PNG with matplotlib's Agg backend."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -13,7 +14,7 @@ import numpy as np
 from jetfdi.bundle import Bundle
 from jetfdi.detector import PhaseDetector
 from jetfdi.simulation import columns_of
-from jetfdi.snapshots import EGT
+from jetfdi.snapshots import EGT, SnapshotTable
 
 
 def _plt() -> Any:
@@ -131,13 +132,59 @@ def training_count(report: dict[str, Any], out: Path) -> Path | None:
     return path
 
 
-def all_figures(bundle: Bundle, report: dict[str, Any], out: Path) -> list[Path]:
-    """Every figure the report supports, into ``out``."""
+def file_statistics(
+    bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]], out: Path
+) -> list[Path]:
+    """Per phase, one panel per file (the first 8): each variant's statistic
+    in units of its threshold, as the detector specification computes it."""
+    plt = _plt()
+    written = []
+    for ph in bundle.phases:
+        det = PhaseDetector(ph)
+        files = [(n, t.of_phase(ph.phase)) for n, t in tables]
+        files = [(n, t) for n, t in files if len(t)][:8]
+        if not files:
+            continue
+        rows = (len(files) + 1) // 2
+        fig, axes = plt.subplots(rows, 2, figsize=(11, 2.2 * rows), squeeze=False)
+        for ax, (name, t) in zip(np.ravel(axes), files, strict=False):
+            run = det.run(t.columns)
+            for j, v in enumerate(run.variants):
+                ax.plot(run.statistic[j] / det.thresholds[j], f"C{j}-", lw=0.9, label=v)
+            faulty = np.flatnonzero(t.fault != "none")
+            if faulty.size:
+                ax.axvline(faulty[0], color="k", ls=":", lw=0.8)
+            ax.axhline(1.0, color="C3", lw=0.8)
+            ax.axhline(-1.0, color="C3", lw=0.8)
+            ax.set_title(Path(name).name, fontsize=9)
+            ax.tick_params(labelsize=8)
+        np.ravel(axes)[0].legend(fontsize=7)
+        fig.suptitle(
+            f"{ph.phase}: statistics in units of their thresholds; dotted: first faulty row",
+            fontsize=10,
+        )
+        fig.tight_layout()
+        path = out / f"{ph.phase}_files.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def all_figures(
+    bundle: Bundle,
+    report: dict[str, Any],
+    out: Path,
+    tables: Sequence[tuple[str, SnapshotTable]] = (),
+) -> list[Path]:
+    """Every figure the report supports, into ``out``: the user's files if
+    given, the simulated studies if run."""
     out.mkdir(parents=True, exist_ok=True)
+    written = file_statistics(bundle, tables, out) if tables else []
     sim = report.get("simulated")
-    engine = (sim or {}).get("config", {}).get("engine") or bundle.calibration.engine or "reference"
-    written = [model_vs_simulator(bundle, p.phase, out, engine) for p in bundle.phases]
     if sim:
+        engine = sim["config"]["engine"]
+        written += [model_vs_simulator(bundle, p.phase, out, engine) for p in bundle.phases]
         p = training_count(sim, out)
         if p:
             written.append(p)
