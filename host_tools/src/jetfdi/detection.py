@@ -311,6 +311,24 @@ class TrainResult:
 
 
 # ---- training ---------------------------------------------------------------------
+def _leave_one_out_outside(rows: SnapshotTable) -> float:
+    """The fraction of rows outside the widened envelope of all the others:
+    an estimate of how many new flights the envelope will not cover."""
+    n = len(rows)
+    if n < 3:
+        return 1.0
+    outside = np.zeros(n, dtype=bool)
+    for c in ENVELOPE_COLUMNS:
+        v = rows.columns[c]
+        order = np.argsort(v, kind="stable")
+        lo1, lo2, hi2, hi1 = v[order[0]], v[order[1]], v[order[-2]], v[order[-1]]
+        # without the lowest row the range is [lo2, hi1]; without the highest, [lo1, hi2]
+        m = ENVELOPE_MARGIN
+        outside[order[0]] |= lo1 < lo2 - m * (hi1 - lo2)
+        outside[order[-1]] |= hi1 > hi2 + m * (hi2 - lo1)
+    return float(outside.mean())
+
+
 def without_duplicates(rows: SnapshotTable) -> tuple[SnapshotTable, int]:
     """The rows with exact repeats of an earlier row removed, in order."""
     M = np.column_stack([rows.columns[c] for c in sorted(rows.columns)])
@@ -368,6 +386,13 @@ def _jobs(
                 f"{phase}: {len(rows)} healthy snapshots; training needs at least {MIN_ROWS} "
                 "per phase (20 fit the formula, and out-of-fold residuals of the same rows "
                 "calibrate its threshold)"
+            )
+        out_frac = _leave_one_out_outside(rows)
+        if out_frac >= 0.01:
+            notes.append(
+                f"{phase}: about {out_frac:.0%} of new flights like these {len(rows)} rows would "
+                "fall outside the envelope they span (leave-one-out) and not be judged "
+                "(OUT_OF_ENVELOPE); more rows widen it"
             )
         envelopes[phase] = Envelope(
             tuple(
