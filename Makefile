@@ -129,6 +129,7 @@ bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine
 	$(ENGINE_BENCH)
 	$(VENV)/bin/python host_tools/bench/gp_budget.py
 	$(VENV)/bin/python host_tools/bench/compare_sr.py --seeds 5 --json $(BUILD)/compare_sr.json
+	$(VENV)/bin/python host_tools/bench/small_data.py --out $(BUILD)/small_data
 
 # The chain on the built-in simulator: snapshot files from engine_sim, GP
 # detection models for both phases (cruise split into altitude x fuel-flow
