@@ -535,8 +535,8 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--healthy-sequences",
         type=int,
-        default=2000,
-        help="healthy sequences for the measured false-alarm rates (default 2000)",
+        default=5000,
+        help="healthy sequences for the measured false-alarm rates (default 5000)",
     )
     p.add_argument(
         "--no-oracle", action="store_true", help="--simulate: skip the simulator-oracle detector"

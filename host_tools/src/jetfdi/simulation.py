@@ -18,7 +18,7 @@ from jetfdi.snapshots import CONDITION_COLUMNS, PHASES, SENSOR_COLUMNS
 Array = npt.NDArray[np.float64]
 
 BATCH = 20_000
-EXCEEDANCES = 3  # order statistic: draw until the k-th largest has k >= this, per regime
+EXCEEDANCES = 10  # order statistic: draw until k >= this per regime (its rate varies by 1/sqrt(k))
 MAX_FLIGHTS = 2_000_000
 THESIS_MAX_FLIGHTS = 10_000  # thesis-max: a maximum over this many flights
 

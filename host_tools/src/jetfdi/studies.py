@@ -80,7 +80,7 @@ class SimConfig:
     # healthy sequences for the false-alarm rates (the first `sequences` of
     # them also enter the accuracies): a per-flight rate of 5e-5 needs
     # tens of thousands of flights per regime to be seen at all
-    healthy_sequences: int = 2000
+    healthy_sequences: int = 5000
     thesis_faulty: int = 10  # thesis protocol: 10 faulty + 5 healthy = 15 sequences
     thesis_healthy: int = 5
     length: int = 100
