@@ -42,6 +42,7 @@ CASES = {
 
 
 def data(case: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    from jetfdi import normalisation
     from jetfdi.detection import spread_rows
     from jetfdi.engine import Engine
 
@@ -52,9 +53,8 @@ def data(case: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     pool = np.arange(400)
     tr = spread_rows(X[pool], 20)
     Xtr, ytr, Xte, yte = X[tr], y[tr], X[400:], y[400:]
-    lo, hi = Xtr.min(0), Xtr.max(0)
-    norm = lambda A: (A - lo) / np.where(hi > lo, hi - lo, 1.0)  # noqa: E731
-    return norm(Xtr), ytr, norm(Xte), yte
+    lo, hi = normalisation.bounds_of(Xtr)
+    return normalisation.normalise(Xtr, lo, hi), ytr, normalisation.normalise(Xte, lo, hi), yte
 
 
 def run_ours(

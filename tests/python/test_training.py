@@ -111,3 +111,14 @@ def test_an_absurd_threshold_is_never_written() -> None:
     nan = {v: [(np.full(50, np.nan), np.zeros(50, dtype=np.intp))] for v in sets}
     with pytest.raises(TrainingError, match="non-finite healthy residuals"):
         calibrated_phase(ph, nan, 1, Budget(), None, None)
+
+
+def test_leave_one_out_estimates_flights_outside_a_small_envelope() -> None:
+    from jetfdi.detection import _leave_one_out_outside
+
+    rng = np.random.default_rng(7)
+    small = _table(rng.uniform(0, 1000, 20))
+    big = _table(rng.uniform(0, 1000, 2000))
+    est = _leave_one_out_outside(small)
+    assert 0.05 <= est <= 0.4  # 20 rows span little of a 4-D box
+    assert _leave_one_out_outside(big) < 0.01
