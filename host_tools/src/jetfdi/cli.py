@@ -315,10 +315,10 @@ def _print_report(report: dict[str, Any]) -> None:
                     f"{_rate(d['accuracy'])}{extra}"
                 )
                 for reg, r in d.get("regimes", {}).items():
-                    if r["healthy_statistics"]:
+                    if r["statistics"]:
                         print(
                             f"    {reg}: healthy exceedances {r['exceedances']}/"
-                            f"{r['healthy_statistics']} (expected per flight "
+                            f"{r['statistics']} (expected per flight "
                             f"{r['expected_per_flight']:.2g}, 95 % bound of the measured "
                             f"{r['upper95_per_flight']:.2g})"
                         )

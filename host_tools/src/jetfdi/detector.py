@@ -49,6 +49,7 @@ from jetfdi.snapshots import EGT
 
 Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+COMBINED = "combined"  # the name of a phase's rule as a detector in reports
 
 
 class Status(IntEnum):

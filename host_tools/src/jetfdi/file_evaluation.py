@@ -14,12 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi import calibration
 from jetfdi.bundle import Bundle
-from jetfdi.detector import PhaseDetector, Status, status_counts
-from jetfdi.metrics import Outcome, judge
+from jetfdi.detector import COMBINED, PhaseDetector, Status, status_counts
+from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, expected_rate, judge
 from jetfdi.snapshots import SnapshotTable
-from jetfdi.studies import COMBINED
 
 
 def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) -> dict[str, Any]:
@@ -30,8 +28,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
         names = [*det.variants, *([COMBINED] if len(det.variants) > 1 else [])]
         outcomes = {n: Outcome() for n in names}
         healthy_r: list[list[np.ndarray[Any, Any]]] = [[] for _ in det.variants]
-        exceed = np.zeros((len(det.variants), len(det.boxes)), dtype=np.int64)
-        stats = np.zeros_like(exceed)
+        counter = RegimeCounter(len(det.variants), len(det.boxes))
         files = []
         statuses = np.zeros(0, dtype=np.int8)
         for name, t in tables:
@@ -54,11 +51,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                 outcomes[n].count(onset is not None, v)
             for j in range(len(det.variants)):
                 healthy_r[j].append(run.residual_K[j, healthy_rows & ok])
-                ready = healthy_rows & np.isfinite(run.statistic[j])
-                for k in range(len(det.boxes)):
-                    at = ready & (run.regime == k)
-                    stats[j, k] += int(at.sum())
-                    exceed[j, k] += int((run.alarms[j] & at).sum())
+            counter.add(run, healthy_rows)
             files.append(
                 {
                     "file": name,
@@ -75,17 +68,15 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
         dets: dict[str, Any] = {}
         for j, vd in enumerate(phase.variants):
             hr = np.concatenate(healthy_r[j]) if healthy_r[j] else np.zeros(0)
-            regimes = {}
-            for k, rm in enumerate(vd.regimes):
-                w, e = int(stats[j, k]), int(exceed[j, k])
-                regimes[rm.regime.name] = {
-                    "threshold_K": vd.threshold_K(k),
-                    "healthy_statistics": w,
-                    "exceedances": e,
-                    "measured_per_flight": e / w if w else None,
-                    "upper95_per_flight": calibration.rate_upper(e, w) if w else None,
-                    "expected_per_flight": rm.scale_fit.expected_per_flight,
-                }
+            regimes = {
+                rm.regime.name: RegimeRate.of(
+                    vd.threshold_K(k),
+                    int(counter.statistics[j, k]),
+                    int(counter.exceedances[j, k]),
+                    expected_rate(vd, k),
+                ).to_json()
+                for k, rm in enumerate(vd.regimes)
+            }
             dets[vd.variant] = {
                 "window": vd.window,
                 **outcomes[vd.variant].metrics(),

@@ -15,11 +15,13 @@ sequences of a kind) is ``None`` and prints as "n/a", never as NaN.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+
+from jetfdi.bundle import VariantDetector
 
 
 @dataclass(frozen=True)
@@ -105,3 +107,70 @@ def ratio(a: int, b: int) -> float | None:
 
 def fmt_rate(x: float | None, digits: int = 1) -> str:
     return "n/a" if x is None else f"{x:.{digits}%}"
+
+
+@dataclass(frozen=True)
+class RegimeRate:
+    """A regime's healthy false-alarm figures: the threshold that ships, how
+    many decisions were made there and how many alarmed, the rate measured
+    (with its one-sided 95 % upper bound) beside the rate the bundle expects."""
+
+    threshold_K: float
+    statistics: int
+    exceedances: int
+    expected_per_flight: float
+    measured_per_flight: float | None
+    upper95_per_flight: float | None
+
+    @classmethod
+    def of(
+        cls, threshold_K: float, statistics: int, exceedances: int, expected: float
+    ) -> RegimeRate:
+        from jetfdi.calibration import rate_upper
+
+        return cls(
+            threshold_K,
+            statistics,
+            exceedances,
+            expected,
+            exceedances / statistics if statistics else None,
+            rate_upper(exceedances, statistics) if statistics else None,
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+@dataclass
+class RegimeCounter:
+    """Counts decisions and alarms per variant and regime over sequences
+    (a decision belongs to the regime of the snapshot that completed it)."""
+
+    variants: int
+    regimes: int
+    statistics: npt.NDArray[np.int64] = field(init=False)
+    exceedances: npt.NDArray[np.int64] = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.statistics = np.zeros((self.variants, self.regimes), dtype=np.int64)
+        self.exceedances = np.zeros((self.variants, self.regimes), dtype=np.int64)
+
+    def add(self, run: Any, rows: npt.NDArray[np.bool_] | None = None) -> None:
+        """``run``: a detector.Run; ``rows``: the rows that count (default all)."""
+        for j in range(self.variants):
+            ready = np.isfinite(run.statistic[j])
+            if rows is not None:
+                ready &= rows
+            for k in range(self.regimes):
+                at = ready & (run.regime == k)
+                self.statistics[j, k] += int(at.sum())
+                self.exceedances[j, k] += int((run.alarms[j] & at).sum())
+
+
+def expected_rate(v: VariantDetector, k: int) -> float:
+    """The per-flight rate the bundle expects of regime k's decisions: its
+    scale fit's, or the window threshold's when the window is longer."""
+    rm = v.regimes[k]
+    if v.window > 1:
+        return max(rm.scale_fit.expected_per_flight, v.threshold_fit.expected_per_flight)
+    return rm.scale_fit.expected_per_flight

@@ -37,8 +37,8 @@ from jetfdi import calibration
 from jetfdi.bundle import Bundle, PhaseDetection
 from jetfdi.calibration import Budget
 from jetfdi.detection import spread_rows
-from jetfdi.detector import PhaseDetector, Status, window_decisions
-from jetfdi.metrics import Outcome, Verdict, judge
+from jetfdi.detector import COMBINED, PhaseDetector, Status, window_decisions
+from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, Verdict, expected_rate, judge
 from jetfdi.parallel import run_all
 from jetfdi.simulation import columns_of, flights_needed, seed_of
 from jetfdi.snapshots import EGT, FAULTS, PHASES, SENSOR_COLUMNS
@@ -67,7 +67,6 @@ SEVERITY_GRID = (
     9.0,
     10.0,
 )
-COMBINED = "combined"
 ORACLE = "oracle"
 
 
@@ -228,8 +227,7 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
     names = [*det.variants, *([COMBINED] if len(det.variants) > 1 else [])]
     flags: dict[str, list[bool]] = {n: [] for n in [*names, *([ORACLE] if oracle else [])]}
     unjudged: dict[str, int] = {}
-    windows_in = np.zeros((len(det.variants), len(det.boxes)), dtype=np.int64)
-    exceed = np.zeros_like(windows_in)
+    counter = RegimeCounter(len(det.variants), len(det.boxes))
     statuses: dict[str, int] = {}
     for h in healthy:
         run = det.run(columns_of(h))
@@ -237,20 +235,13 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
             statuses[s.name.lower()] = statuses.get(s.name.lower(), 0) + int(
                 (run.status == s).sum()
             )
-        for j in range(len(det.variants)):
-            ready = np.isfinite(run.statistic[j])
-            for k in range(len(det.boxes)):
-                at = ready & (run.regime == k)
-                windows_in[j, k] += int(at.sum())
-                exceed[j, k] += int((run.alarms[j] & at).sum())
+        counter.add(run)
         for name, verdict in _verdicts(det, oracle, eng, h, None).items():
             if verdict.judged:
                 flags.setdefault(name, []).append(verdict.alarm)
             else:
                 unjudged[name] = unjudged.get(name, 0) + 1
     share = budget.per_sequence / len(det.variants)
-    # the per-regime expected rate: the window threshold's when the window
-    # is longer than 1, else the regime's own scale fit
     for name, fl in flags.items():
         n_alarm = int(sum(fl))
         d: dict[str, Any] = {
@@ -267,24 +258,20 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
             j = det.variants.index(name)
             vd = phase.variants[j]
             d["threshold"] = vd.threshold
-            d["regimes"] = {}
-            for k, rm in enumerate(vd.regimes):
-                w, e = int(windows_in[j, k]), int(exceed[j, k])
-                d["regimes"][rm.regime.name] = {
-                    "threshold_K": vd.threshold_K(k),
+            d["regimes"] = {
+                rm.regime.name: {
+                    **RegimeRate.of(
+                        vd.threshold_K(k),
+                        int(counter.statistics[j, k]),
+                        int(counter.exceedances[j, k]),
+                        expected_rate(vd, k),
+                    ).to_json(),
                     "scale_method": rm.scale_fit.method,
                     "calibration_samples": rm.scale_fit.samples,
-                    "statistics": w,
-                    "exceedances": e,
-                    "measured_per_flight": e / w if w else None,
-                    "upper95_per_flight": calibration.rate_upper(e, w),
-                    "expected_per_flight": max(
-                        rm.scale_fit.expected_per_flight, vd.threshold_fit.expected_per_flight
-                    )
-                    if vd.window > 1
-                    else rm.scale_fit.expected_per_flight,
                     **modelling["regimes"].get((name, rm.regime.name), {}),
                 }
+                for k, rm in enumerate(vd.regimes)
+            }
             d.update(modelling["variants"].get(name, {}))
         report["detectors"][name] = d
     report["statuses"] = {k: v for k, v in statuses.items() if v}
