@@ -113,7 +113,7 @@ def test_small_data_trains_with_cross_fitting_and_states_its_confidence(
     assert "thresholds from as few as 40 healthy rows (exponential-tail)" in err
     b = bundle.load(out)
     for v in b.phases[0].variants:
-        assert v.regimes[0].figures["out_of_sample"] == "5-fold cross-fitted"
+        assert v.regimes[0].figures["out_of_sample"] == "5-fold spatially cross-fitted"
         assert v.regimes[0].scale_fit.samples == 40
     # fewer than 20: a clear refusal, nothing written
     tiny = tmp_path / "tiny.csv"

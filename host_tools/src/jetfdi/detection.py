@@ -233,13 +233,38 @@ class Screen:
         return ", ".join(parts)
 
 
+def spatial_folds(X: Array, folds: int) -> npt.NDArray[np.intp]:
+    """Fold of each row: ``folds`` blocks of nearby rows (equal sizes, built
+    greedily around farthest-point centres in min-max scaled inputs). A block
+    held out is a region the refit does not see, as a new flight between
+    far-apart rows is; random folds leave a neighbour of every held-out row
+    in the fit."""
+    Z = normalisation.normalise(X, *normalisation.bounds_of(X))
+    n = len(X)
+    centres = spread_rows(X, folds)
+    d = ((Z[:, None, :] - Z[None, centres, :]) ** 2).sum(axis=2)
+    fold = np.full(n, -1, dtype=np.intp)
+    size = [0] * len(centres)
+    cap = -(-n // len(centres))
+    for i in np.argsort(d.min(axis=1), kind="stable"):  # nearest rows claim first
+        for f in np.argsort(d[i], kind="stable"):
+            if size[f] < cap:
+                fold[i] = f
+                size[f] += 1
+                break
+    return fold
+
+
 def cross_fitted(model: ExplicitModel, X: Array, y: Array, folds: int) -> Array:
-    """Out-of-fold residuals y - f(x): constants re-fitted without each fold."""
+    """Out-of-fold residuals y - f(x): constants re-fitted without each
+    (spatial) fold."""
     n = len(y)
-    fold = np.arange(n) % folds
+    fold = spatial_folds(X, folds)
     r = np.full(n, np.nan)
-    for f in range(folds):
+    for f in range(int(fold.max()) + 1):
         test = fold == f
+        if not test.any() or test.all():
+            continue
         m = model.refit(X[~test], y[~test], iterations=600)
         r[test] = y[test] - m.predict(X[test])
     return r
@@ -468,7 +493,9 @@ def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chos
     fig: dict[str, Any] = {
         "train_rows": int(tr.sum()),
         "train_max_abs_K": float(np.max(np.abs(y[tr] - model.predict(X[tr])))),
-        "out_of_sample": "held-out" if held_out else f"{min(FOLDS, len(y))}-fold cross-fitted",
+        "out_of_sample": "held-out"
+        if held_out
+        else f"{min(FOLDS, len(y))}-fold spatially cross-fitted",
         "selection_max_abs_K": mx,
         "selection_rmse_K": rms,
         "candidates": len(models),
@@ -707,7 +734,9 @@ def confidence_notes(phase: PhaseDetection, budget: Budget) -> list[str]:
                 f"{phase.phase}/{v.variant}: thresholds from as few as {rows} healthy rows "
                 f"({', '.join(methods)}): expected false alarms {share:.2%} of healthy "
                 f"{budget.sequence_flights}-flight sequences, {up_seq:.1%} at "
-                f"{calibration.CONFIDENCE:.0%} confidence; more healthy rows "
+                f"{calibration.CONFIDENCE:.0%} confidence if new flights are like these rows; "
+                "flights beyond the rows' span can exceed it far more often (measured on the "
+                "simulator: host_tools/README.md, small data); more healthy rows "
                 "(jetfdi retune --keep-constants) tighten this"
             )
     return out
