@@ -122,3 +122,21 @@ def test_leave_one_out_estimates_flights_outside_a_small_envelope() -> None:
     est = _leave_one_out_outside(small)
     assert 0.05 <= est <= 0.4  # 20 rows span little of a 4-D box
     assert _leave_one_out_outside(big) < 0.01
+
+
+def test_small_data_rejects_inputs_in_exponents() -> None:
+    from jetfdi.detection import variable_exponent
+
+    grow = ExplicitModel(
+        EXT, LO, HI, (*SCALING, (OP, A), *INNER, (OP, PW), (CONST, 2.0), (VAR, 3)), PARAMS
+    )
+    square = ExplicitModel(
+        EXT, LO, HI, (*SCALING, (OP, A), *INNER, (OP, PW), (VAR, 3), (CONST, 2.0)), PARAMS
+    )
+    assert variable_exponent(grow) and not variable_exponent(square)
+    assert not variable_exponent(_linear())
+    job = _job(40)
+    c = _choose(job, [grow, _linear()], TrainConfig())  # 40 rows: cross-fitted
+    assert c.figures["rejected"]["variable_exponent"] == 1 and c.figures["chosen"] == 1
+    c = _choose(_job(200), [grow, _linear()], TrainConfig())  # held out: judged on its errors
+    assert c.figures["rejected"]["variable_exponent"] == 0

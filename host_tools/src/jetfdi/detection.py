@@ -19,7 +19,9 @@ and calibrated for the stated false-alarm budget (``jetfdi.calibration``).
   negative-power base that changes sign on the segment joining two nearby
   snapshots: it explodes between the points it was checked on), when it
   leaves the plausible EGT range on such segments or just beyond the rows
-  (within the envelope margin, where the detector still judges), or when its
+  (within the envelope margin, where the detector still judges), with small
+  data (cross-fitted) when an input sits in an exponent (|x|^N2 grows by
+  orders of magnitude just beyond rows it fits closely), or when its
   error on rows it was not fitted to exceeds the regime's healthy EGT
   spread (twice its central 95 %: a constant would do better). If every candidate is rejected,
   training stops and says why.
@@ -46,7 +48,7 @@ from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
 from jetfdi.gp.primitives import DIV, POW
 from jetfdi.gp.regressor import GPRegressor, Progress
 from jetfdi.gp.settings import GPSettings
-from jetfdi.gp.tree import OP, evaluate, subtree_end
+from jetfdi.gp.tree import OP, VAR, evaluate, subtree_end
 from jetfdi.model import ExplicitModel
 from jetfdi.parallel import run_all
 from jetfdi.regimes import Bound, Regime, RegimeError, parse_regimes, supported_regimes
@@ -149,6 +151,19 @@ def neighbour_segments(X: Array, k: int = 3, max_rows: int = 1500) -> tuple[Arra
     return X[pairs[:, 0]], X[pairs[:, 1]]
 
 
+def variable_exponent(model: ExplicitModel) -> bool:
+    """True if an input appears inside the exponent of a power (|x|^N2,
+    |p|^(H Mach)): such a term can grow by orders of magnitude just beyond
+    the rows while fitting them closely."""
+    tree = model.tree
+    for i, (kind, v) in enumerate(tree):
+        if kind == OP and int(v) == POW:
+            b_end = subtree_end(tree, i + 1)
+            if any(k == VAR for k, _ in tree[b_end : subtree_end(tree, b_end)]):
+                return True
+    return False
+
+
 def pole_between(model: ExplicitModel, A: Array, B: Array, points: int = 9) -> bool:
     """True if a divisor, or the base of a negative power, changes sign or
     reaches zero along a segment A->B (raw inputs), or the formula is not
@@ -222,12 +237,14 @@ class Screen:
     pole: int = 0
     wild: int = 0
     far: int = 0
+    variable_exponent: int = 0
 
     def text(self) -> str:
         parts = [
             f"{self.nonfinite} not finite on a healthy row",
             f"{self.pole} with a pole between neighbouring rows",
             f"{self.wild} leaving the plausible EGT range between or just beyond the rows",
+            f"{self.variable_exponent} with an input in an exponent (small data)",
             f"{self.far} with an out-of-sample error above the healthy EGT spread",
         ]
         return ", ".join(parts)
@@ -480,6 +497,9 @@ def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chos
         if not np.all(np.isfinite(e)) or float(np.max(np.abs(e))) > span:
             screen.far += 1
             continue
+        if not held_out and variable_exponent(m):
+            screen.variable_exponent += 1
+            continue
         mx = float(np.max(np.abs(e)))
         scored.append(((mx, float(np.sqrt(np.mean(e**2))), order), m, resid))
     if not scored:
@@ -504,6 +524,7 @@ def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chos
             "pole": screen.pole,
             "wild": screen.wild,
             "far": screen.far,
+            "variable_exponent": screen.variable_exponent,
         },
         "chosen": order,
     }
