@@ -31,7 +31,7 @@ def test_signatures_json(capsys: pytest.CaptureFixture[str]) -> None:
 
 def test_bad_severity_is_an_error(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["signatures", "--phase", "takeoff", "--severity", "40"]) == 1
-    assert "invalid input" in capsys.readouterr().err
+    assert "--severity 40: percent in (0, 10]" in capsys.readouterr().err
 
 
 def test_version() -> None:

@@ -364,6 +364,11 @@ def _cmd_signatures(args: argparse.Namespace) -> int:
     """Print the fault signature matrix (mean percent change per sensor) as JSON."""
     from jetfdi.engine import Engine
 
+    _check_common(args)
+    if not 0.0 < args.severity <= 10.0:
+        raise ValueError(f"--severity {args.severity:g}: percent in (0, 10]")
+    if args.n < 1:
+        raise ValueError(f"--n {args.n}: must be >= 1")
     sig = Engine(args.engine).signatures(args.phase, args.severity, n=args.n, seed=args.seed)
     json.dump(sig, sys.stdout, indent=2)
     sys.stdout.write("\n")
