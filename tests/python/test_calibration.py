@@ -11,6 +11,7 @@ from jetfdi.calibration import (
     Budget,
     CalibrationError,
     calibrate_variant,
+    order_rank,
     order_upper,
     rate_upper,
     threshold_for_rate,
@@ -34,11 +35,13 @@ def test_order_statistic_meets_the_rate_on_fresh_samples() -> None:
     p = 1e-3
     fit = threshold_for_rate(rng.standard_t(4, 20_000), p, Budget())
     assert fit.method == "order-statistic"
-    k = math.floor(p * 20_001)
+    k = order_rank(20_000, p)
+    assert 1 <= k < math.floor(p * 20_001)  # the rank is lowered until it is surely within p
+    assert order_upper(k, 20_000, 0.75) <= p < order_upper(k + 1, 20_000, 0.75)
     assert fit.expected_per_flight == pytest.approx(k / 20_001)
     fresh = np.abs(rng.standard_t(4, 400_000))
     rate = float(np.mean(fresh > fit.value))
-    assert 0.6 * p < rate < 1.5 * p
+    assert 0.4 * p < rate < 1.2 * p
     assert fit.upper_per_flight > fit.expected_per_flight
 
 

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from jetfdi import bundle
+from jetfdi.calibration import order_rank
 from jetfdi.cli import build_parser, main
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.snapshots import read_csv
@@ -260,7 +261,7 @@ def test_retune_refits_or_keeps_constants(
         # the k-th largest healthy |residual| of the kept model on the new rows
         m = v1.regimes[0].model
         r = np.sort(np.abs(table.columns["T_lpt_K"] - m.predict(table.matrix(m.inputs))))[::-1]
-        k = int(np.floor(after.calibration.budget.per_flight(2) * 2501))
+        k = order_rank(2500, after.calibration.budget.per_flight(2))
         assert v1.regimes[0].scale_K == pytest.approx(r[k - 1], rel=1e-12)
     assert after.calibration.budget.per_sequence == 0.2
 

@@ -10,10 +10,12 @@ that is p = 1 - (1 - alpha / V) ** (1 / L).
 A threshold on |statistic| for per-statistic rate p comes from the healthy
 samples at hand:
 
-* ``order-statistic`` when there are enough (k = floor(p (n + 1)) >= 1): the
-  k-th largest |s|. A new healthy statistic exceeds it with probability
-  k / (n + 1) <= p (exchangeable samples); that probability is Beta(k,
-  n + 1 - k) distributed, which gives the stated upper confidence bound.
+* ``order-statistic`` when there are enough: the k-th largest |s|. A new
+  healthy statistic exceeds it with probability k / (n + 1) on average
+  (exchangeable samples); that probability is Beta(k, n + 1 - k)
+  distributed, so k is the largest rank whose rate is within p with 75 %
+  confidence (``order_rank``), and the same distribution gives the stated
+  90 % upper bound.
 * ``exponential-tail`` when there are not: above the (k+1)-th largest |s|
   (k = 20 % of the samples, at least 10) the tail is taken as exponential
   (peaks over threshold, generalised Pareto with shape 0), fitted by its
@@ -46,6 +48,7 @@ Array = npt.NDArray[np.float64]
 
 RULES = ("rate", "thesis-max")
 CONFIDENCE = 0.90
+RANK_CONFIDENCE = 0.75  # an order-statistic threshold's rate is within target this surely
 THRESHOLD_FLOOR_K = 1e-6  # an exact model's residual is 0 up to rounding: never a 0 threshold
 MIN_SAMPLES = 10  # fewer statistics cannot support a tail fit
 MIN_TAIL = 10  # exceedances an exponential tail is fitted to, at least
@@ -158,6 +161,19 @@ def _binom_cdf(k: int, n: int, u: float) -> float:
     return min(total, 1.0)
 
 
+def order_rank(n: int, per_flight: float) -> int:
+    """The rank k of the order statistic that is the threshold: the largest
+    k whose exceedance rate is at most the target with RANK_CONFIDENCE. The
+    rate of the k-th largest is Beta(k, n + 1 - k) distributed, spread about
+    1/sqrt(k) around k/(n + 1): taking k = floor(p (n + 1)) meets the target
+    only on average, and one calibration draw was measured 1.5x over it.
+    0 when the samples cannot support any order statistic."""
+    k = math.floor(per_flight * (n + 1))
+    while k >= 1 and order_upper(k, n, RANK_CONFIDENCE) > per_flight:
+        k -= 1
+    return k
+
+
 def order_upper(k: int, n: int, confidence: float = CONFIDENCE) -> float:
     """Upper confidence bound of the exceedance probability of the k-th
     largest of n samples (Beta(k, n + 1 - k)): P(Bin(n, u) <= k - 1) = 1 - conf."""
@@ -187,7 +203,7 @@ def threshold_for_rate(samples: Array, per_flight: float, budget: Budget) -> Thr
         value = max(largest * budget.margin, THRESHOLD_FLOOR_K)
         e = 1.0 / (n + 1)
         return ThresholdFit("thesis-max", value, n, per_flight, e, order_upper(1, n), largest)
-    k = math.floor(per_flight * (n + 1))
+    k = order_rank(n, per_flight)
     if k >= 1:
         value = max(float(a[k - 1]), THRESHOLD_FLOOR_K)
         return ThresholdFit(
