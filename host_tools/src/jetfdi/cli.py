@@ -375,6 +375,44 @@ def _cmd_signatures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_fault_tree(args: argparse.Namespace) -> int:
+    """The fault tree from signature correlation (thesis 4.2.1): counts and splits."""
+    from jetfdi import fault_tree
+    from jetfdi.snapshots import read_csv
+
+    _check_common(args)
+    if not 0.0 < args.threshold < 1.0:
+        raise ValueError(f"--threshold {args.threshold}: a correlation in (0, 1)")
+    if args.data:
+        sig = fault_tree.table_signatures(read_csv(args.data), args.phase)
+    else:
+        if not 0.0 < args.severity <= 10.0:
+            raise ValueError(f"--severity {args.severity:g}: percent in (0, 10]")
+        sig = fault_tree.simulated_signatures(args.phase, args.severity, engine=args.engine)
+    C = fault_tree.counts(sig, args.threshold)
+    nodes = fault_tree.build_tree(sig.faults, C)
+    if args.json:
+        json.dump(
+            {
+                "faults": list(sig.faults),
+                "source": sig.source,
+                "threshold": args.threshold,
+                "counts": C.astype(int).tolist(),
+                "nodes": [{"a": list(n.a), "b": list(n.b)} for n in nodes],
+            },
+            sys.stdout,
+            indent=1,
+        )
+        sys.stdout.write("\n")
+        return 0
+    print(f"highly correlated variables per fault pair (> {args.threshold:g}; {sig.source}):")
+    print("".ljust(9) + "".join(f.rjust(9) for f in sig.faults))
+    for f, row in zip(sig.faults, C, strict=True):
+        print(f.ljust(9) + "".join(f"{int(v):9d}" for v in row))
+    print(fault_tree.describe(nodes))
+    return 0
+
+
 # ---- arguments ---------------------------------------------------------------------
 def _engine_arg(p: argparse.ArgumentParser, default: str | None = "reference") -> None:
     from jetfdi.engine import MODELS
@@ -563,12 +601,28 @@ def _signature_args(p: argparse.ArgumentParser) -> None:
 
 Command = tuple[str, Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]
 
+
+def _fault_tree_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--phase", choices=("takeoff", "cruise"), required=True)
+    p.add_argument(
+        "--data",
+        nargs="+",
+        metavar="CSV",
+        help="healthy and faulty snapshot rows (default: simulate exact healthy twins)",
+    )
+    p.add_argument("--severity", type=float, default=2.0, help="simulated fault size, percent")
+    p.add_argument("--threshold", type=float, default=0.8, help="correlation counted as high")
+    p.add_argument("--json", action="store_true")
+    _engine_arg(p)
+
+
 COMMANDS: list[Command] = [
     ("train", _train_args, _cmd_train),
     ("retune", _retune_args, _cmd_retune),
     ("evaluate", _evaluate_args, _cmd_evaluate),
     ("design", _engine_arg, _cmd_design),
     ("signatures", _signature_args, _cmd_signatures),
+    ("fault-tree", _fault_tree_args, _cmd_fault_tree),
 ]
 
 
