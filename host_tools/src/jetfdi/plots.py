@@ -80,25 +80,33 @@ def residual_sequences(
         b = eng.generate(
             phase, 100, seed=seed, fault=fault, severity_pct=sev, noise=noise, onset=50
         )
-        run = det.run(columns_of(b))
-        for j, v in enumerate(run.variants):
-            ax.plot(run.statistic[j] / det.thresholds[j], f"C{j}-", lw=0.9, label=v)
-        ax.axhline(1.0, color="C3", lw=0.8)
-        ax.axhline(-1.0, color="C3", lw=0.8)
-        ax.axvline(50, color="k", ls=":", lw=0.8)
-        ax.set_title(f"{fault} {sev:g} %", fontsize=9)
-        ax.set_ylabel("statistic / threshold", fontsize=7)
-        ax.tick_params(labelsize=8)
-    np.ravel(axes)[0].legend(fontsize=7)
-    fig.suptitle(
+        _statistics_panel(ax, det, det.run(columns_of(b)), 50, f"{fault} {sev:g} %")
+    title = (
         f"{phase}: detection statistics in units of their thresholds (window {det.windows[0]}); "
-        f"fault from flight 50{', sensor noise' if noise else ''}",
-        fontsize=10,
+        f"fault from flight 50{', sensor noise' if noise else ''}"
     )
+    return _save(fig, axes, title, out / f"{phase}_{'noisy' if noise else 'clean'}_residuals.png")
+
+
+def _statistics_panel(ax: Any, det: PhaseDetector, run: Any, onset: int | None, title: str) -> None:
+    """Each variant's statistic over its threshold (alarm beyond +-1)."""
+    for j, v in enumerate(run.variants):
+        ax.plot(run.statistic[j] / det.thresholds[j], f"C{j}-", lw=0.9, label=v)
+    ax.axhline(1.0, color="C3", lw=0.8)
+    ax.axhline(-1.0, color="C3", lw=0.8)
+    if onset is not None:
+        ax.axvline(onset, color="k", ls=":", lw=0.8)
+    ax.set_title(title, fontsize=9)
+    ax.set_ylabel("statistic / threshold", fontsize=7)
+    ax.tick_params(labelsize=8)
+
+
+def _save(fig: Any, axes: Any, title: str, path: Path) -> Path:
+    np.ravel(axes)[0].legend(fontsize=7)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    path = out / f"{phase}_{'noisy' if noise else 'clean'}_residuals.png"
     fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _plt().close(fig)
     return path
 
 
@@ -148,26 +156,11 @@ def file_statistics(
         rows = (len(files) + 1) // 2
         fig, axes = plt.subplots(rows, 2, figsize=(11, 2.2 * rows), squeeze=False)
         for ax, (name, t) in zip(np.ravel(axes), files, strict=False):
-            run = det.run(t.columns)
-            for j, v in enumerate(run.variants):
-                ax.plot(run.statistic[j] / det.thresholds[j], f"C{j}-", lw=0.9, label=v)
             faulty = np.flatnonzero(t.fault != "none")
-            if faulty.size:
-                ax.axvline(faulty[0], color="k", ls=":", lw=0.8)
-            ax.axhline(1.0, color="C3", lw=0.8)
-            ax.axhline(-1.0, color="C3", lw=0.8)
-            ax.set_title(Path(name).name, fontsize=9)
-            ax.tick_params(labelsize=8)
-        np.ravel(axes)[0].legend(fontsize=7)
-        fig.suptitle(
-            f"{ph.phase}: statistics in units of their thresholds; dotted: first faulty row",
-            fontsize=10,
-        )
-        fig.tight_layout()
-        path = out / f"{ph.phase}_files.png"
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
-        written.append(path)
+            onset = int(faulty[0]) if faulty.size else None
+            _statistics_panel(ax, det, det.run(t.columns), onset, Path(name).name)
+        title = f"{ph.phase}: statistics in units of their thresholds; dotted: first faulty row"
+        written.append(_save(fig, axes, title, out / f"{ph.phase}_files.png"))
     return written
 
 
