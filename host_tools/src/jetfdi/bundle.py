@@ -149,10 +149,6 @@ class Bundle:
 
 
 # ---- JSON -------------------------------------------------------------------------
-def _fit_json(f: ThresholdFit) -> dict[str, Any]:
-    return f.to_json()
-
-
 def to_json(b: Bundle) -> dict[str, Any]:
     c = b.calibration
     return {
@@ -180,13 +176,13 @@ def to_json(b: Bundle) -> dict[str, Any]:
                         "variant": v.variant,
                         "window": v.window,
                         "threshold": v.threshold,
-                        "threshold_fit": _fit_json(v.threshold_fit),
+                        "threshold_fit": v.threshold_fit.to_json(),
                         "regimes": [
                             {
                                 "regime": rm.regime.to_dict(),
                                 "model": rm.model.to_dict(),
                                 "scale_K": rm.scale_K,
-                                "scale_fit": _fit_json(rm.scale_fit),
+                                "scale_fit": rm.scale_fit.to_json(),
                                 "threshold_K": v.threshold * rm.scale_K,
                                 "figures": rm.figures,
                             }

@@ -246,6 +246,19 @@ class VariantCalibration:
     window: ThresholdFit  # on the windowed statistic of r / scale; "unit" for window 1
 
 
+def _unit(scales: Sequence[ThresholdFit], samples: int, per_flight: float) -> ThresholdFit:
+    """T = 1 on r / scale: the regimes' own window-1 fits are the threshold."""
+    return ThresholdFit(
+        "unit",
+        1.0,
+        samples,
+        per_flight,
+        max(f.expected_per_flight for f in scales),
+        max(f.upper_per_flight for f in scales),
+        max(f.largest_abs / f.value for f in scales),
+    )
+
+
 def calibrate_variant(
     residual_sets: Sequence[tuple[Array, npt.NDArray[np.intp]]],
     n_regimes: int,
@@ -270,16 +283,7 @@ def calibrate_variant(
         except CalibrationError as exc:
             raise CalibrationError(f"regime {names[k]}: {exc}") from None
     if window <= 1:  # r / s_k against 1: each regime's own fit is the threshold
-        unit = ThresholdFit(
-            "unit",
-            1.0,
-            len(r_all),
-            per_flight,
-            max(f.expected_per_flight for f in scales),
-            max(f.upper_per_flight for f in scales),
-            max(f.largest_abs / f.value for f in scales),
-        )
-        return VariantCalibration(tuple(scales), unit)
+        return VariantCalibration(tuple(scales), _unit(scales, len(r_all), per_flight))
     scale = np.array([f.value for f in scales])
     stats = [windowed(r / scale[k], window) for r, k in residual_sets]
     s_all = np.concatenate(stats) if stats else np.zeros(0)
@@ -294,16 +298,7 @@ def calibrate_variant(
     # too few independent samples for a tail fit (measured: 40 rows, window
     # 10, a tail-fitted threshold alarmed on 13 % of healthy sequences).
     if budget.rule == "rate" and (win is None or win.method != "order-statistic" or win.value > 1):
-        n = 0 if win is None else win.samples
-        win = ThresholdFit(
-            "unit",
-            1.0,
-            n,
-            per_flight,
-            max(f.expected_per_flight for f in scales),
-            max(f.upper_per_flight for f in scales),
-            max(f.largest_abs / f.value for f in scales),
-        )
+        win = _unit(scales, 0 if win is None else win.samples, per_flight)
     if win is None:
         raise CalibrationError(f"window {window}: fewer than {MIN_SAMPLES} window statistics")
     return VariantCalibration(tuple(scales), win)

@@ -546,27 +546,41 @@ def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chos
     return Chosen(model, resid, fig)
 
 
+def refit_errors(
+    model: ExplicitModel, X: Array, y: Array, n_fit: int, iterations: int = 2000
+) -> Array:
+    """Thesis 3.2.1.3: the model's constants re-fitted on ``n_fit`` rows
+    spread over (X, y) (chosen as training chooses), its errors on the rest."""
+    fit = np.zeros(len(y), dtype=bool)
+    fit[spread_rows(X, n_fit)] = True
+    m = model.refit(X[fit], y[fit], iterations=iterations)
+    out: Array = m.predict(X[~fit]) - y[~fit]
+    return out
+
+
+def thesis_protocol(
+    model: ExplicitModel, sets: Sequence[tuple[Array, Array]], refit_rows: int
+) -> dict[str, Any]:
+    """The thesis's modelling error over validation sets: per set the MSE
+    and max |error| of ``refit_errors``, and the max over the sets."""
+    rows = []
+    for X, y in sets:
+        e = refit_errors(model, X, y, refit_rows)
+        rows.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
+    return {"sets": rows, "max_error_K": max(r["max_error_K"] for r in rows)}
+
+
 def _thesis_protocol(
     model: ExplicitModel, X: Array, y: Array, set_size: int, cfg: TrainConfig
 ) -> dict[str, Any]:
-    """Thesis 3.2.1.3: constants re-fitted on 20 spread points of each set of
-    ``set_size`` calibration rows, max error on the rest of the set."""
+    """``thesis_protocol`` on consecutive sets of ``set_size`` calibration rows."""
     n_sets = min(cfg.n_sets, len(y) // set_size)
     if n_sets < 1:
         return {"skipped": f"needs {set_size} calibration rows, has {len(y)}"}
-    sets = []
-    for k in range(n_sets):
-        sl = slice(k * set_size, (k + 1) * set_size)
-        Xs, ys = X[sl], y[sl]
-        fit = np.zeros(len(ys), dtype=bool)
-        fit[spread_rows(Xs, cfg.refit_rows)] = True
-        m = model.refit(Xs[fit], ys[fit])
-        e = m.predict(Xs[~fit]) - ys[~fit]
-        sets.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
+    sl = [slice(k * set_size, (k + 1) * set_size) for k in range(n_sets)]
     return {
         "set_size": set_size,
-        "sets": sets,
-        "max_error_K": max(s["max_error_K"] for s in sets),
+        **thesis_protocol(model, [(X[i], y[i]) for i in sl], cfg.refit_rows),
     }
 
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from jetfdi.bundle import Bundle
 from jetfdi.detector import COMBINED, PhaseDetector, Status, status_counts
-from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, expected_rate, judge
+from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, expected_rate, run_verdicts
 from jetfdi.snapshots import SnapshotTable
 
 
@@ -41,12 +41,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
             statuses = np.concatenate([statuses, run.status])
             healthy_rows = np.arange(len(t)) < (onset if onset is not None else len(t))
             ok = run.status == Status.OK
-            ready = np.isfinite(run.statistic)
-            verdicts = {
-                v: judge(run.alarms[j], onset, ready[j]) for j, v in enumerate(det.variants)
-            }
-            if COMBINED in outcomes:
-                verdicts[COMBINED] = judge(run.alarm, onset, np.asarray(ready.any(axis=0)))
+            verdicts = run_verdicts(run, onset)
             for n, v in verdicts.items():
                 outcomes[n].count(onset is not None, v)
             for j in range(len(det.variants)):

@@ -22,6 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi.bundle import VariantDetector
+from jetfdi.detector import COMBINED
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,16 @@ def judge(
     if after.size:
         return Verdict(True, int(after[0] - onset), early, True)
     return Verdict(False, None, early, judged)
+
+
+def run_verdicts(run: Any, onset: int | None) -> dict[str, Verdict]:
+    """Each variant's verdict on a detector.Run and the phase rule's
+    (``combined``, when there is more than one variant)."""
+    ready = np.isfinite(run.statistic)
+    out = {v: judge(run.alarms[j], onset, ready[j]) for j, v in enumerate(run.variants)}
+    if len(run.variants) > 1:
+        out[COMBINED] = judge(run.alarm, onset, np.asarray(ready.any(axis=0)))
+    return out
 
 
 @dataclass

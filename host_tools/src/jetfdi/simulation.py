@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -32,6 +33,19 @@ def columns_of(batch: Any) -> dict[str, Array]:
     cols = {c: batch.conditions[:, i] for i, c in enumerate(CONDITION_COLUMNS)}
     cols.update({c: batch.measured[:, i] for i, c in enumerate(SENSOR_COLUMNS)})
     return cols
+
+
+def batches(
+    eng: Any, phase: str, noise: bool, total: int, seed_parts: tuple[int, ...]
+) -> Iterator[Any]:
+    """Healthy flights in batches of at most BATCH, ``total`` in all; batch b
+    is seeded from ``(*seed_parts, b)``. A caller may stop early."""
+    drawn = b = 0
+    while drawn < total:
+        n = min(BATCH, total - drawn)
+        yield eng.generate(phase, n, seed=seed_of(*seed_parts, b), noise=noise)
+        drawn += n
+        b += 1
 
 
 def flights_needed(budget: Budget, variants: int) -> int:
@@ -64,22 +78,21 @@ def healthy_residuals(
     cap = flights or (THESIS_MAX_FLIGHTS if budget.rule == "thesis-max" else MAX_FLIGHTS)
     out: dict[str, list[tuple[Array, npt.NDArray[np.intp]]]] = {v: [] for v in det.variants}
     counts = np.zeros(n_reg, dtype=np.int64)
-    drawn = b = 0
+    drawn = 0
     pi = PHASES.index(phase.phase)
-    while drawn < cap and (counts.min() < need or drawn == 0):
-        n = min(BATCH, cap - drawn)
-        batch = eng.generate(phase.phase, n, seed=seed_of(seed, 77, pi, int(noise), b), noise=noise)
+    for batch in batches(eng, phase.phase, noise, cap, (seed, 77, pi, int(noise))):
         run = det.run(columns_of(batch))
         ok = run.status == Status.OK
         for j, v in enumerate(det.variants):
             out[v].append((run.residual_K[j, ok], run.regime[ok]))
         counts += np.bincount(run.regime[ok], minlength=n_reg)
-        drawn += n
-        b += 1
+        drawn += len(run.status)
         print(
             f"[calibration {phase.phase}] {drawn} simulated flights, fewest in a regime "
             f"{int(counts.min())} (need {need})",
             file=sys.stderr,
             flush=True,
         )
+        if counts.min() >= need:
+            break
     return out

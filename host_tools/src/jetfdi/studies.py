@@ -36,11 +36,19 @@ import numpy.typing as npt
 from jetfdi import calibration
 from jetfdi.bundle import Bundle, PhaseDetection
 from jetfdi.calibration import Budget
-from jetfdi.detection import spread_rows
+from jetfdi.detection import refit_errors, thesis_protocol
 from jetfdi.detector import COMBINED, PhaseDetector, Status, window_decisions
-from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, Verdict, expected_rate, judge
+from jetfdi.metrics import (
+    Outcome,
+    RegimeCounter,
+    RegimeRate,
+    Verdict,
+    expected_rate,
+    judge,
+    run_verdicts,
+)
 from jetfdi.parallel import run_all
-from jetfdi.simulation import columns_of, flights_needed, seed_of
+from jetfdi.simulation import batches, columns_of, flights_needed, seed_of
 from jetfdi.snapshots import EGT, FAULTS, PHASES, SENSOR_COLUMNS
 
 Array = npt.NDArray[np.float64]
@@ -123,16 +131,12 @@ def calibrate_oracle(
 ) -> tuple[Oracle, dict[str, Any]]:
     need = cfg.oracle_flights or flights_needed(budget, 1)
     sets = []
-    drawn, b = 0, 0
-    while drawn < need:
-        n = min(20_000, need - drawn)
-        batch = eng.generate(
-            phase, n, seed=seed_of(cfg.seed, 9, PHASES.index(phase), int(noise), b), noise=noise
-        )
+    drawn = 0
+    parts = (cfg.seed, 9, PHASES.index(phase), int(noise))
+    for batch in batches(eng, phase, noise, need, parts):
         r, ok = Oracle.residuals(eng, batch)
         sets.append((r[ok], np.zeros(int(ok.sum()), dtype=np.intp)))
-        drawn += n
-        b += 1
+        drawn += len(r)
     vc = calibration.calibrate_variant(sets, 1, window, budget.per_flight(1), budget)
     o = Oracle(vc.scales[0].value, vc.window.value, window)
     return o, {
@@ -177,11 +181,7 @@ def _sequences(
 def _verdicts(
     det: PhaseDetector, oracle: Oracle | None, eng: Any, batch: Any, onset: int | None
 ) -> dict[str, Verdict]:
-    run = det.run(columns_of(batch))
-    ready = np.isfinite(run.statistic)
-    out = {v: judge(run.alarms[j], onset, ready[j]) for j, v in enumerate(det.variants)}
-    if len(det.variants) > 1:
-        out[COMBINED] = judge(run.alarm, onset, np.asarray(ready.any(axis=0)))
+    out = run_verdicts(det.run(columns_of(batch)), onset)
     if oracle is not None:
         stat, alarms = oracle.decisions(eng, batch)
         out[ORACLE] = judge(alarms, onset, np.isfinite(stat))
@@ -299,7 +299,7 @@ def _modelling(
         vd: dict[str, Any] = {}
         if len(v.regimes) == 1:
             m = v.regimes[0].model
-            vd["thesis_protocol"] = _thesis_protocol(m, sets, cfg.refit_rows)
+            vd["thesis_protocol"] = thesis_protocol(m, [_xy(m, s) for s in sets], cfg.refit_rows)
             if not cfg.noise:
                 vd["training_count"] = _training_count(m, sets, cfg.training_counts)
         else:
@@ -315,17 +315,6 @@ def _xy(m: Any, s: Any) -> tuple[Array, Array]:
     return np.column_stack([cols[c] for c in m.inputs]), cols[EGT]
 
 
-def _thesis_protocol(m: Any, sets: list[Any], refit_rows: int) -> dict[str, Any]:
-    rows = []
-    for s in sets:
-        X, y = _xy(m, s)
-        fit = np.zeros(len(y), dtype=bool)
-        fit[spread_rows(X, refit_rows)] = True
-        e = m.refit(X[fit], y[fit]).predict(X[~fit]) - y[~fit]
-        rows.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
-    return {"sets": rows, "max_error_K": max(r["max_error_K"] for r in rows)}
-
-
 def _training_count(m: Any, sets: list[Any], counts: tuple[int, ...]) -> list[dict[str, Any]]:
     out = []
     for n in counts:
@@ -334,10 +323,7 @@ def _training_count(m: Any, sets: list[Any], counts: tuple[int, ...]) -> list[di
             X, y = _xy(m, s)
             if n >= len(y):
                 continue
-            fit = np.zeros(len(y), dtype=bool)
-            fit[spread_rows(X, n)] = True
-            fitted = m.refit(X[fit], y[fit], iterations=1000)
-            errs.append(float(np.mean(np.abs(fitted.predict(X[~fit]) - y[~fit]))))
+            errs.append(float(np.mean(np.abs(refit_errors(m, X, y, n, iterations=1000)))))
         if errs:
             out.append(
                 {
