@@ -37,7 +37,7 @@ def main() -> None:
             times.append(dt)
             print(
                 f"| {variant} | {seed} | {dt:.1f} | {g.fits_} | {g.evaluations_:.3g} "
-                f"| {g.best_.mse:.4g} |"
+                f"| {g.best_.loss:.4g} |"
             )
         print(f"| {variant} | median | {statistics.median(times):.1f} | | | |")
 

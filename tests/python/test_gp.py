@@ -71,7 +71,7 @@ def test_nan_division_makes_an_individual_invalid() -> None:
     p = fitting.parameterise(t, 2)  # only the linear scaling: the structure stays as it is
     X = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
     r = fitting.fit(p, X, np.array([1.0, 2.0, 3.0]), np.random.default_rng(0), 2, 50, 0.0, (-1, 1))
-    assert math.isinf(r.mse) and r.fitness == 0.0
+    assert math.isinf(r.loss) and r.fitness == 0.0
 
 
 # ---- trees -------------------------------------------------------------------
@@ -163,7 +163,9 @@ def _valley() -> tuple[Program, np.ndarray]:
 
 def _nm(prog: Program, y: np.ndarray, x0: list[float], iters: int, f_stop: float = 0.0) -> Any:
     ym, dy, syy = kernel.target(y)
-    ctx = (prog.code, prog.static, np.empty((prog.depth, len(y))), ym, dy, syy)
+    none = np.zeros(0, dtype=np.int64)
+    stack = np.empty((prog.depth, len(y)))
+    ctx = (prog.code, prog.static, stack, ym, dy, syy, none, none, kernel.MSE)
     return kernel.nelder_mead(ctx, np.array(x0), iters, f_stop)
 
 
@@ -203,7 +205,7 @@ def test_fit_recovers_known_constants() -> None:
     t = (op("/"), v(0), op("+"), v(1), c(1.0))
     p = fitting.parameterise(t, 3)
     r = fitting.fit(p, X, y, np.random.default_rng(0), 3, 2000, 0.0, (-10, 10))
-    assert r.mse < 1e-16
+    assert r.loss < 1e-16
     assert r.params[0] == pytest.approx(2.5, rel=1e-6)
     assert r.params[1:] == pytest.approx((4.0, 7.0), rel=1e-6)
 
@@ -224,7 +226,7 @@ def _known_problem() -> tuple[np.ndarray, np.ndarray]:
 def test_regressor_recovers_a_formula_from_its_samples() -> None:
     X, y = _known_problem()
     g = GPRegressor(GPSettings(generations=30), seed=1).fit(X, y, ["a", "b", "c"])
-    assert g.best_.mse < 1e-6, g.formula()
+    assert g.best_.loss < 1e-6, g.formula()
     Xt = np.random.default_rng(9).uniform(0.0, 1.0, (200, 3))
     yt = _truth(Xt)
     pred = evaluate(g.best_.model, g.normalise(Xt).T, g.best_.params)
@@ -239,8 +241,12 @@ def test_regressor_is_deterministic() -> None:
     assert a.best_.model == b.best_.model and a.best_.params == b.best_.params
     c2 = GPRegressor(s, seed=8).fit(X, y, ["a", "b", "c"])
     # run history without its wall times: another seed, another search
-    assert [(p.best_mse, p.fits) for p in c2.history_] != [(p.best_mse, p.fits) for p in a.history_]
-    assert [(p.best_mse, p.fits) for p in b.history_] == [(p.best_mse, p.fits) for p in a.history_]
+    assert [(p.best_loss, p.fits) for p in c2.history_] != [
+        (p.best_loss, p.fits) for p in a.history_
+    ]
+    assert [(p.best_loss, p.fits) for p in b.history_] == [
+        (p.best_loss, p.fits) for p in a.history_
+    ]
 
 
 @pytest.mark.parametrize(
@@ -354,4 +360,4 @@ def test_constant_subtrees_follow_ieee_not_python(bad: tuple[tuple[int, float], 
         assert not np.all(np.isfinite(evaluate(t, X)))
     p = fitting.parameterise(t, 2)
     r = fitting.fit(p, X, np.array([1.0, 2.0, 3.0]), np.random.default_rng(0), 1, 10, 0.0, (-1, 1))
-    assert math.isinf(r.mse)
+    assert math.isinf(r.loss)

@@ -1,7 +1,7 @@
 """The model bundle: versioned JSON, the single source the C is generated
 from (DESIGN.md "Model bundle"), as typed classes.
 
-Layout (schema 2; the JSON Schema is published beside the package, see
+Layout (schema 3; the JSON Schema is published beside the package, see
 ``jetfdi.bundle_schema``)::
 
     Bundle
@@ -11,6 +11,9 @@ Layout (schema 2; the JSON Schema is published beside the package, see
                     the window mean of r / scale), its fit, regimes[]
           regimes[] RegimeModel: regime box, model, scale_K (window-1
                     threshold in K) and its fit, free-form figures
+      isolation[]   PhaseIsolation: phase, window, objective, nodes[] (node 0
+                    the root: class A / class B faults, fault index, healthy
+                    mean, threshold, children), isolable ranges, sources
       training      what trained it (settings, seed, data digests)
 
 Written atomically with sorted keys and round-tripping floats, so the same
@@ -37,9 +40,17 @@ from jetfdi import __version__
 from jetfdi.calibration import CONFIDENCE, Budget, CalibrationError, ThresholdFit
 from jetfdi.model import ExplicitModel, ModelError
 from jetfdi.regimes import Bound, Regime
-from jetfdi.snapshots import CONDITION_COLUMNS, EGT, PHASES, SENSOR_COLUMNS, atomic_write_text
+from jetfdi.snapshots import (
+    CONDITION_COLUMNS,
+    EGT,
+    FAULTS,
+    PHASES,
+    SENSOR_COLUMNS,
+    atomic_write_text,
+)
 
-SCHEMA = 2
+SCHEMA = 3
+OBJECTIVES = ("thesis", "margin")
 RULES = ("any",)
 VARIANT_NAMES = ("external", "internal")
 TOP_LEVEL = (
@@ -54,8 +65,10 @@ TOP_LEVEL = (
 # Snapshot columns a model may read and a regime or envelope may bound.
 INPUT_COLUMNS: tuple[str, ...] = tuple(c for c in (*CONDITION_COLUMNS, *SENSOR_COLUMNS) if c != EGT)
 BOUND_COLUMNS: tuple[str, ...] = (*CONDITION_COLUMNS, *SENSOR_COLUMNS)
+INDEX_COLUMNS = BOUND_COLUMNS  # a fault index may read EGT too (thesis 4.1.3)
 METHODS = ("order-statistic", "exponential-tail", "thesis-max", "unit")
 SENSOR_NOISE = ("none", "default", "unknown")
+FAULT_NAMES = FAULTS[1:]
 CALIBRATION_SOURCES = ("data", "simulator")
 
 
@@ -133,6 +146,47 @@ class Calibration:
 
 
 @dataclass(frozen=True)
+class IsolationNode:
+    """One node of a phase's fault tree as it ships: the fault index F, its
+    healthy mean (residual R = F - healthy_mean), the threshold on |window
+    mean of R| (above: class A, else class B) and the children (node
+    indices; None where the class is a single fault, the leaf)."""
+
+    a: tuple[str, ...]
+    b: tuple[str, ...]
+    index: ExplicitModel
+    healthy_mean: float
+    threshold: float
+    child_a: int | None
+    child_b: int | None
+    figures: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def faults(self) -> tuple[str, ...]:
+        return self.a + self.b
+
+
+@dataclass(frozen=True)
+class PhaseIsolation:
+    """A phase's isolation: the tree (node 0 the root), the isolation window,
+    the index objective it was trained with, per fault its isolable severity
+    range along its path (min, max in %; None where the tree sets no limit,
+    min None: not isolable up to the top of the range), and where the
+    signatures, training sets and responses came from."""
+
+    phase: str
+    window: int
+    objective: str
+    nodes: tuple[IsolationNode, ...]
+    isolable: dict[str, tuple[float | None, float | None]]
+    sources: dict[str, str]
+
+    @property
+    def faults(self) -> tuple[str, ...]:
+        return self.nodes[0].faults
+
+
+@dataclass(frozen=True)
 class Bundle:
     calibration: Calibration
     phases: tuple[PhaseDetection, ...]
@@ -140,9 +194,13 @@ class Bundle:
     generator: dict[str, str] = field(
         default_factory=lambda: {"tool": "jetfdi", "version": __version__}
     )
+    isolation: tuple[PhaseIsolation, ...] = ()
 
     def phase(self, name: str) -> PhaseDetection | None:
         return next((p for p in self.phases if p.phase == name), None)
+
+    def isolation_of(self, name: str) -> PhaseIsolation | None:
+        return next((p for p in self.isolation if p.phase == name), None)
 
     def with_phases(self, phases: Sequence[PhaseDetection], **training: Any) -> Bundle:
         return replace(self, phases=tuple(phases), training={**self.training, **training})
@@ -195,7 +253,31 @@ def to_json(b: Bundle) -> dict[str, Any]:
             for p in b.phases
         ],
         "training": b.training,
-        "isolation": None,  # the fault tree and fault indices join here (next stage)
+        "isolation": [
+            {
+                "phase": pi.phase,
+                "window": pi.window,
+                "objective": pi.objective,
+                "nodes": [
+                    {
+                        "class_a": list(nd.a),
+                        "class_b": list(nd.b),
+                        "index": nd.index.to_dict(),
+                        "healthy_mean": nd.healthy_mean,
+                        "threshold": nd.threshold,
+                        "child_a": nd.child_a,
+                        "child_b": nd.child_b,
+                        "figures": nd.figures,
+                    }
+                    for nd in pi.nodes
+                ],
+                "isolable": {
+                    f: {"min_pct": lo, "max_pct": hi} for f, (lo, hi) in pi.isolable.items()
+                },
+                "sources": dict(pi.sources),
+            }
+            for pi in b.isolation
+        ],
     }
 
 
@@ -310,8 +392,8 @@ def _check_schema(obj: dict[str, Any], where: str) -> None:
     if isinstance(s, int) and not isinstance(s, bool) and s < SCHEMA:
         raise BundleError(
             f"{where}: schema {s} (written by an older jetfdi); this jetfdi "
-            f"{__version__} reads schema {SCHEMA}: thresholds are now set for a stated "
-            "false-alarm rate per detector, so train the bundle again"
+            f"{__version__} reads schema {SCHEMA} (thresholds for a stated false-alarm "
+            "rate, and the fault tree for isolation): train the bundle again"
         )
     raise BundleError(f"{where}: schema {s!r}; this jetfdi {__version__} reads schema {SCHEMA}")
 
@@ -413,13 +495,13 @@ def _regime(d: Any, at: str) -> Regime:
     return Regime(d["name"], _bounds(d["bounds"], f"{at}.bounds", closed=False))
 
 
-def _model(d: Any, at: str) -> ExplicitModel:
+def _model(d: Any, at: str, allowed: Sequence[str] = INPUT_COLUMNS) -> ExplicitModel:
     try:
         m = ExplicitModel.from_dict(d, at)
     except ModelError as exc:
         raise BundleError(str(exc)) from None
     for c in m.inputs:
-        _need(c in INPUT_COLUMNS, f"{at}.inputs", f"{c!r} is not a model input column")
+        _need(c in allowed, f"{at}.inputs", f"{c!r} is not a model input column")
     return m
 
 
@@ -428,7 +510,6 @@ def from_json(obj: Any, where: str) -> Bundle:
     _check_schema(obj, where)
     extra = sorted(set(obj) - set(TOP_LEVEL))
     _need(not extra, f"{where}: {', '.join(extra) if extra else ''}", "unknown field(s)")
-    _need(obj.get("isolation") is None, f"{where}: isolation", "must be null in schema 2")
     gen = _obj(obj["generator"], f"{where}: generator", ("tool", "version"))
     c = _obj(
         obj["calibration"],
@@ -514,9 +595,126 @@ def from_json(obj: Any, where: str) -> Bundle:
         names = [v.variant for v in variants]
         _need(len(set(names)) == len(names), f"{at}.variants", "a variant appears twice")
         phases.append(PhaseDetection(str(p["phase"]), envelope, str(p["rule"]), tuple(variants)))
+    iso = obj.get("isolation", [])
+    _need(isinstance(iso, list), f"{where}: isolation", "must be a list (one entry per phase)")
+    isolation = tuple(_isolation(pi, f"{where}: isolation[{i}]", seen) for i, pi in enumerate(iso))
+    names = [pi.phase for pi in isolation]
+    _need(len(set(names)) == len(names), f"{where}: isolation", "a phase appears twice")
     return Bundle(
         cal,
         tuple(phases),
         dict(obj["training"]),
         {"tool": str(gen["tool"]), "version": str(gen["version"])},
+        isolation,
+    )
+
+
+def _child(d: dict[str, Any], key: str, at: str, n: int, i: int) -> int | None:
+    v = d[key]
+    if v is None:
+        return None
+    _need(
+        isinstance(v, int) and not isinstance(v, bool) and i < v < n,
+        f"{at}.{key}",
+        f"must be null or a node index after this one and below {n} (got {v!r})",
+    )
+    return int(v)
+
+
+def _pct(v: Any, at: str) -> float | None:
+    _need(v is None or (_num(v) and 0 <= v <= 100), at, "must be null or a severity in [0, 100] %")
+    return None if v is None else float(v)
+
+
+def _isolation(d: Any, at: str, detected: set[str]) -> PhaseIsolation:
+    """A phase's tree: faults known, each node's classes disjoint, children
+    after their parent (so the walk goes strictly down and ends), every
+    child's faults exactly its class, every node reached once, every leaf a
+    single fault, thresholds positive and finite."""
+    d = _obj(d, at, ("phase", "window", "objective", "nodes", "isolable", "sources"))
+    _need(d["phase"] in detected, f"{at}.phase", "must be a phase the bundle detects")
+    _need(d["objective"] in OBJECTIVES, f"{at}.objective", f"one of {', '.join(OBJECTIVES)}")
+    raw = _list(d, "nodes", at)
+    nodes: list[IsolationNode] = []
+    for i, nd in enumerate(raw):
+        nat = f"{at}.nodes[{i}]"
+        nd = _obj(
+            nd,
+            nat,
+            (
+                "class_a",
+                "class_b",
+                "index",
+                "healthy_mean",
+                "threshold",
+                "child_a",
+                "child_b",
+                "figures",
+            ),
+        )
+        classes = []
+        for key in ("class_a", "class_b"):
+            v = nd[key]
+            _need(
+                isinstance(v, list) and bool(v) and all(f in FAULT_NAMES for f in v),
+                f"{nat}.{key}",
+                f"a non-empty list of faults ({', '.join(FAULT_NAMES)})",
+            )
+            classes.append(tuple(v))
+        a, b = classes
+        _need(
+            not set(a) & set(b) and len(set(a + b)) == len(a + b), nat, "classes must be disjoint"
+        )
+        hm = nd["healthy_mean"]
+        _need(_num(hm), f"{nat}.healthy_mean", "must be a finite number")
+        _need(isinstance(nd["figures"], dict), f"{nat}.figures", "must be an object")
+        nodes.append(
+            IsolationNode(
+                a,
+                b,
+                _model(nd["index"], f"{nat}.index", INDEX_COLUMNS),
+                float(hm),
+                _positive(nd, "threshold", nat),
+                _child(nd, "child_a", nat, len(raw), i),
+                _child(nd, "child_b", nat, len(raw), i),
+                nd["figures"],
+            )
+        )
+    reached = [0] * len(nodes)
+    reached[0] = 1
+    for i, nd in enumerate(nodes):
+        for cls, child, key in ((nd.a, nd.child_a, "child_a"), (nd.b, nd.child_b, "child_b")):
+            nat = f"{at}.nodes[{i}].{key}"
+            if child is None:
+                _need(len(cls) == 1, nat, "null only where the class is a single fault (a leaf)")
+            else:
+                _need(
+                    set(nodes[child].faults) == set(cls),
+                    nat,
+                    "the child must split exactly this class",
+                )
+                reached[child] += 1
+    _need(all(r == 1 for r in reached), f"{at}.nodes", "every node must be reached exactly once")
+    iso = _obj(d["isolable"], f"{at}.isolable", ())
+    _need(set(iso) == set(nodes[0].faults), f"{at}.isolable", "one entry per fault of the tree")
+    isolable = {}
+    for f in nodes[0].faults:
+        r = _obj(iso[f], f"{at}.isolable.{f}", ("min_pct", "max_pct"))
+        isolable[f] = (
+            _pct(r["min_pct"], f"{at}.isolable.{f}.min_pct"),
+            _pct(r["max_pct"], f"{at}.isolable.{f}.max_pct"),
+        )
+    src = d["sources"]
+    _need(
+        isinstance(src, dict) and all(isinstance(v, str) for v in src.values()),
+        f"{at}.sources",
+        "an object of strings",
+    )
+    return PhaseIsolation(
+        str(d["phase"]),
+        _int(d, "window", at),
+        str(d["objective"]),
+        tuple(nodes),
+        isolable,
+        dict(src),
     )

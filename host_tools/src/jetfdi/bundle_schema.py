@@ -1,23 +1,27 @@
 """The JSON Schema (draft 2020-12) of the model bundle, for tools outside
-jetfdi. The published copy is ``host_tools/schema/jetfdi-bundle-2.schema.json``;
+jetfdi. The published copy is ``host_tools/schema/jetfdi-bundle-3.schema.json``;
 a test keeps it equal to this, and checks trained bundles against it.
 ``jetfdi.bundle`` validates more than a schema can say (prefix arity,
 content hash, regimes shared by variants), so load bundles with it.
 
-    python -m jetfdi.bundle_schema > host_tools/schema/jetfdi-bundle-2.schema.json
+    python -m jetfdi.bundle_schema > host_tools/schema/jetfdi-bundle-3.schema.json
 """
 
 from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Sequence
 from typing import Any
 
 from jetfdi.bundle import (
     BOUND_COLUMNS,
     CALIBRATION_SOURCES,
+    FAULT_NAMES,
+    INDEX_COLUMNS,
     INPUT_COLUMNS,
     METHODS,
+    OBJECTIVES,
     RULES,
     SCHEMA,
     SENSOR_NOISE,
@@ -37,6 +41,33 @@ def _obj(props: dict[str, Any], extra: bool = False) -> dict[str, Any]:
         "properties": props,
         "additionalProperties": extra,
     }
+
+
+def _model(columns: Sequence[str]) -> dict[str, Any]:
+    token = {
+        "oneOf": [
+            {"type": "number"},
+            {"enum": [op.symbol for op in OPERATORS]},
+            {"type": "string", "pattern": "^p[0-9]+$"},
+            {"enum": list(columns)},
+        ]
+    }
+    return _obj(
+        {
+            "inputs": {"type": "array", "minItems": 1, "items": {"enum": list(columns)}},
+            "normalisation": _obj(
+                {"min": {"type": "array", "items": _NUM}, "max": {"type": "array", "items": _NUM}}
+            ),
+            "prefix": {"type": "array", "minItems": 1, "items": token},
+            "constants": {
+                "type": "object",
+                "patternProperties": {"^p[0-9]+$": _NUM},
+                "additionalProperties": False,
+            },
+            "expression": {"type": "string"},
+            "uses": {"type": "array", "items": {"enum": list(columns)}},
+        }
+    )
 
 
 def schema() -> dict[str, Any]:
@@ -60,30 +91,8 @@ def schema() -> dict[str, Any]:
         }
     )
     bound_closed = _obj({"column": {"enum": list(BOUND_COLUMNS)}, "min": _NUM, "max": _NUM})
-    token = {
-        "oneOf": [
-            {"type": "number"},
-            {"enum": [op.symbol for op in OPERATORS]},
-            {"type": "string", "pattern": "^p[0-9]+$"},
-            {"enum": list(INPUT_COLUMNS)},
-        ]
-    }
-    model = _obj(
-        {
-            "inputs": {"type": "array", "minItems": 1, "items": {"enum": list(INPUT_COLUMNS)}},
-            "normalisation": _obj(
-                {"min": {"type": "array", "items": _NUM}, "max": {"type": "array", "items": _NUM}}
-            ),
-            "prefix": {"type": "array", "minItems": 1, "items": token},
-            "constants": {
-                "type": "object",
-                "patternProperties": {"^p[0-9]+$": _NUM},
-                "additionalProperties": False,
-            },
-            "expression": {"type": "string"},
-            "uses": {"type": "array", "items": {"enum": list(INPUT_COLUMNS)}},
-        }
-    )
+    model = _model(INPUT_COLUMNS)
+    index = _model(INDEX_COLUMNS)
     regime_model = _obj(
         {
             "regime": _obj(
@@ -118,6 +127,35 @@ def schema() -> dict[str, Any]:
             "variants": {"type": "array", "minItems": 1, "items": variant},
         }
     )
+    pct = {"type": ["number", "null"], "minimum": 0, "maximum": 100}
+    faults = {"type": "array", "minItems": 1, "items": {"enum": list(FAULT_NAMES)}}
+    child = {"type": ["integer", "null"], "minimum": 1}
+    node = _obj(
+        {
+            "class_a": faults,
+            "class_b": faults,
+            "index": index,
+            "healthy_mean": _NUM,
+            "threshold": _POS,
+            "child_a": child,
+            "child_b": child,
+            "figures": {"type": "object"},
+        }
+    )
+    isolation = _obj(
+        {
+            "phase": {"enum": list(PHASES)},
+            "window": {"type": "integer", "minimum": 1},
+            "objective": {"enum": list(OBJECTIVES)},
+            "nodes": {"type": "array", "minItems": 1, "items": node},
+            "isolable": {
+                "type": "object",
+                "propertyNames": {"enum": list(FAULT_NAMES)},
+                "additionalProperties": _obj({"min_pct": pct, "max_pct": pct}),
+            },
+            "sources": {"type": "object", "additionalProperties": {"type": "string"}},
+        }
+    )
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "$id": f"https://jetfdi.example/schema/jetfdi-bundle-{SCHEMA}.schema.json",
@@ -143,7 +181,7 @@ def schema() -> dict[str, Any]:
                 ),
                 "phases": {"type": "array", "minItems": 1, "items": phase},
                 "training": {"type": "object"},
-                "isolation": {"type": "null"},
+                "isolation": {"type": "array", "items": isolation},
                 "content_sha256": {"type": "string", "pattern": "^[0-9a-f]{64}$"},
             }
         ),

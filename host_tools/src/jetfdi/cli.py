@@ -15,6 +15,8 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
+import numpy as np
+
 from jetfdi import __version__
 
 InputErrors: tuple[type[Exception], ...] = (ValueError, OSError, RuntimeError)
@@ -163,13 +165,30 @@ def _cmd_train(args: argparse.Namespace) -> int:
         settings=settings,
         scheduler=args.scheduler,
     )
+    iso_source = _isolation_source(args, table, cfg.phases)
+    iso_cfg = _isolation_config(args)
     faulty = int((table.fault != "none").sum())
     if faulty:
+        use = "they train isolation" if iso_source == "data" else "isolation is off"
         print(
-            f"jetfdi train: note: {faulty} faulty rows are not used for detection training",
+            f"jetfdi train: note: {faulty} faulty rows are not used for detection ({use})",
             file=sys.stderr,
         )
     result = detection.train(table, cfg)
+    isolation: tuple[Any, ...] = ()
+    iso_notes: list[str] = []
+    from jetfdi import isolation as iso
+
+    if iso_source != "none":
+        isolation, iso_notes = iso.train(
+            table if iso_source == "data" else None,
+            [p.phase for p in result.phases],
+            iso_cfg,
+            iso_source,
+            engine=args.engine,
+            noise=(args.sensor_noise or "none") == "default",
+            where=", ".join(map(str, args.data)),
+        )
     training = {
         "seed": cfg.seed,
         "restarts": cfg.restarts,
@@ -182,14 +201,80 @@ def _cmd_train(args: argparse.Namespace) -> int:
         },
         "variants": list(cfg.variants),
         "data": [bundle.file_digest(p) for p in args.data],
+        "isolation": {
+            "source": iso_source,
+            "engine": args.engine if iso_source == "simulator" else None,
+            "sensor_noise": (args.sensor_noise or "none") if iso_source == "simulator" else None,
+            "set_seeds": {p.phase: iso.set_seed(iso_cfg, p.phase) for p in result.phases}
+            if iso_source == "simulator"
+            else {},
+            "objective": iso_cfg.objective,
+            "window": iso_cfg.window,
+            "seed": iso_cfg.seed,
+            "settings": iso_cfg.settings.to_dict(),
+        },
     }
-    b = bundle.Bundle(result.calibration, tuple(result.phases), training)
+    b = bundle.Bundle(result.calibration, tuple(result.phases), training, isolation=isolation)
     bundle.save(args.out, b, args.data)
     _print_phases(result.phases, budget)
-    for n in result.notes:
+    _print_isolation(isolation)
+    for n in [*result.notes, *iso_notes]:
         print(f"note: {n}", file=sys.stderr)
     print(f"wrote {args.out}")
     return 0
+
+
+def _isolation_source(args: argparse.Namespace, table: Any, phases: Sequence[str]) -> str:
+    """--isolation auto: the files' fault-labelled rows where there are any, else none."""
+    if args.isolation != "auto":
+        return str(args.isolation)
+    labelled = (table.fault != "none") & np.isin(table.phase, list(phases))
+    if labelled.any():
+        return "data"
+    print(
+        "jetfdi train: note: no fault-labelled rows, so no isolation "
+        "(give --isolation simulator to draw the training sets from libengine)",
+        file=sys.stderr,
+    )
+    return "none"
+
+
+def _isolation_config(args: argparse.Namespace) -> Any:
+    from dataclasses import replace
+
+    from jetfdi.gp.settings import GPSettings, SettingError
+    from jetfdi.isolation import INDEX_SETTINGS, IsolationConfig
+
+    if args.isolation_window < 1:
+        raise ValueError(f"--isolation-window {args.isolation_window}: must be >= 1")
+    settings = INDEX_SETTINGS
+    for item in args.isolation_set or []:
+        name, _, value = item.partition("=")
+        if name not in GPSettings.__dataclass_fields__:
+            raise SettingError(f"--isolation-set {item!r}: unknown GP setting {name!r}")
+        settings = replace(settings, **{name: json.loads(value)})
+    return IsolationConfig(
+        objective=args.isolation_objective,
+        window=args.isolation_window,
+        settings=GPSettings.from_dict(settings.to_dict()),
+        seed=args.seed,
+        scheduler=args.scheduler,
+    )
+
+
+def _print_isolation(isolation: Sequence[Any]) -> None:
+    for pi in isolation:
+        print(f"{pi.phase} isolation ({pi.objective} objective, window {pi.window}):")
+        for i, nd in enumerate(pi.nodes):
+            print(
+                f"  R{i + 1}: {{{', '.join(nd.a)}}} vs {{{', '.join(nd.b)}}}  "
+                f"|R| > {nd.threshold:.4g}  F = {nd.index.expression()}"
+            )
+        ranges = []
+        for f, (lo, hi) in pi.isolable.items():
+            lo_s = "not isolable" if lo is None else f"{lo:g}"
+            ranges.append(f"{f} {lo_s}-{'' if hi is None else f'{hi:g}'}")
+        print("  isolable (%): " + "; ".join(ranges))
 
 
 def _cmd_retune(args: argparse.Namespace) -> int:
@@ -275,7 +360,22 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
                 raise ValueError(f"--fault {f!r}: one of {', '.join(FAULTS[1:])}")
         if cfg.sequences < 1 or cfg.healthy_sequences < 1:
             raise ValueError("--sequences and --healthy-sequences must be at least 1")
-        report["simulated"] = evaluate_simulated(b, cfg)
+        if not args.isolation_only:
+            report["simulated"] = evaluate_simulated(b, cfg)
+        if b.isolation:
+            from jetfdi.isolation_evaluation import IsoStudyConfig, evaluate_isolation
+
+            report["isolation"] = evaluate_isolation(
+                b,
+                IsoStudyConfig(
+                    phases=cfg.phases,
+                    noise=cfg.noise,
+                    engine=cfg.engine,
+                    sequences=args.isolation_sequences,
+                    seed=args.seed,
+                    baselines=not args.no_baselines,
+                ),
+            )
     text = json.dumps(report, indent=1, sort_keys=True) + "\n"
     if args.out:
         atomic_write_text(args.out, text)
@@ -296,7 +396,36 @@ def _rate(x: float | None) -> str:
     return "n/a" if x is None else f"{x:.1%}"
 
 
+def _print_isolation_report(iso: dict[str, Any]) -> None:
+    for phase, r in iso["phases"].items():
+        if "error" in r:
+            print(f"isolation {phase}: {r['error']}")
+            continue
+        for protocol in ("thesis", "isolable", "all"):
+            pr = r[protocol]
+            where = {
+                "thesis": "thesis protocol (6 severities per fault inside its isolable range)",
+                "isolable": "random severities inside the isolable ranges",
+                "all": "random severities 1-10 %",
+            }[protocol]
+            print(f"isolation {phase}, noise {iso['noise']}, {where}:")
+            for name, c in pr["confusion"].items():
+                print(
+                    f"  {name:14s} correct {_rate(c['correct_rate'])} of {c['sequences']} sequences"
+                    f" ({_rate(c['correct_of_detected'])} of detected)"
+                )
+            c = pr["confusion"]["gp_tree"]
+            outs = c["outcomes"]
+            print("    true \\ isolated " + " ".join(o[:8].rjust(8) for o in outs))
+            for f, row in c["counts"].items():
+                print(f"    {f:16s} " + " ".join(str(row[o]).rjust(8) for o in outs))
+            if pr["not_isolable"]:
+                print(f"    not isolable (no range): {', '.join(pr['not_isolable'])}")
+
+
 def _print_report(report: dict[str, Any]) -> None:
+    if "isolation" in report:
+        _print_isolation_report(report["isolation"])
     files = report.get("files")
     if files:
         print(f"== {files['sequences']} sequence file(s), the bundle's thresholds")
@@ -520,6 +649,26 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="seed of the GP runs (>= 0)")
     _calibration_args(p, defaults=True)
     p.add_argument(
+        "--isolation",
+        choices=("auto", "data", "simulator", "none"),
+        default="auto",
+        help="fault isolation training sets: the files' fault-labelled rows (data), drawn "
+        "from libengine (simulator), or none; auto: data when the files have such rows",
+    )
+    p.add_argument(
+        "--isolation-objective",
+        choices=("margin", "thesis"),
+        default="margin",
+        help="fault index loss: margin (ours, scale-invariant) or thesis (eq. 4.1.2)",
+    )
+    p.add_argument("--isolation-window", type=int, default=15, help="isolation window (thesis: 15)")
+    p.add_argument(
+        "--isolation-set",
+        action="append",
+        metavar="NAME=VALUE",
+        help="a GP setting of the fault index runs (e.g. generations=20)",
+    )
+    p.add_argument(
         "--set",
         action="append",
         metavar="NAME=VALUE",
@@ -583,6 +732,18 @@ def _evaluate_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--no-oracle", action="store_true", help="--simulate: skip the simulator-oracle detector"
+    )
+    p.add_argument(
+        "--isolation-sequences",
+        type=int,
+        default=50,
+        help="--simulate: isolation sequences per fault and protocol (default 50)",
+    )
+    p.add_argument(
+        "--isolation-only", action="store_true", help="--simulate: skip the detection studies"
+    )
+    p.add_argument(
+        "--no-baselines", action="store_true", help="--simulate: skip the isolation baselines"
     )
     p.add_argument("--seed", type=int, default=1000)
     p.add_argument("--scheduler", help="Dask scheduler address, or 'serial'")

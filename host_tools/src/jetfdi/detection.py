@@ -111,7 +111,7 @@ def gp_task(
     def report(p: Progress) -> None:
         if p.generation % 10 == 0 or p.generation == p.generations:
             print(
-                f"[{label}] gen {p.generation}/{p.generations} best MSE {p.best_mse:.4g} K^2 "
+                f"[{label}] gen {p.generation}/{p.generations} best MSE {p.best_loss:.4g} K^2 "
                 f"({p.fits} fits): {p.best_formula}",
                 file=sys.stderr,
                 flush=True,

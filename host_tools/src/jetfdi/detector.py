@@ -28,6 +28,22 @@ next to the C. Per phase there is one state; per snapshot of that phase:
    The phase alarms when any variant does (rule ``any``: each variant is
    blind where another is not, and the budget was split among them).
 
+Isolation (when the bundle has a tree for the phase; thesis 4.1.2):
+
+8. **Latch.** The first alarm latches the phase as detected; the alarming
+   snapshot is the first of the isolation window.
+9. **Collect.** While detected and not yet isolated, every snapshot also
+   evaluates every node's fault index F_i (normalised inputs, protected
+   operators) and R_i = F_i - healthy mean; a non-finite R_i gives
+   ``MODEL_NONFINITE`` and, as in step 5, the snapshot changes nothing. An
+   accepted snapshot adds each R_i to its node's sum.
+10. **Walk.** When the isolation window (``window`` snapshots, 15 by
+   default) is full, the tree is walked from the root: at node i the mean
+   R_i (sum / window) goes to class A when |mean| > threshold_i (strict),
+   else class B; the class's child node is next, until a class is a single
+   fault. The fault, the nodes visited and their means are the result, and
+   stay latched (a later snapshot changes neither) until a new state.
+
 Nothing non-finite reaches an output: a step that is not ``OK`` reports its
 status and no statistic.
 
@@ -44,7 +60,7 @@ from enum import IntEnum
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.bundle import Bundle, PhaseDetection
+from jetfdi.bundle import Bundle, PhaseDetection, PhaseIsolation
 from jetfdi.snapshots import EGT
 
 Array = npt.NDArray[np.float64]
@@ -68,9 +84,31 @@ class PhaseState:
     rings: list[list[float]]
     head: list[int]
     count: list[int]
+    detected: bool = False  # latched at the first alarm
+    collected: int = 0  # snapshots in the isolation window so far
+    sums: list[float] = field(default_factory=list)  # per node, sum of R_i over the window
+    isolation: Isolation | None = None  # the latched result of the walk
 
     def copy(self) -> PhaseState:
-        return PhaseState([list(r) for r in self.rings], list(self.head), list(self.count))
+        return PhaseState(
+            [list(r) for r in self.rings],
+            list(self.head),
+            list(self.count),
+            self.detected,
+            self.collected,
+            list(self.sums),
+            self.isolation,
+        )
+
+
+@dataclass(frozen=True)
+class Isolation:
+    """The result of the walk: the fault, the nodes visited (root first) and
+    the window mean of each visited node's residual."""
+
+    fault: str
+    path: tuple[int, ...]
+    means: tuple[float, ...]
 
 
 @dataclass(frozen=True)
@@ -81,6 +119,9 @@ class StepResult:
     statistic: tuple[float | None, ...] = ()  # per variant; None until the window is full
     alarms: tuple[bool, ...] = ()  # per variant
     alarm: bool = False  # the phase's rule
+    detected: bool = False  # latched: an alarm has happened in this state
+    collected: int = 0  # snapshots in the isolation window so far
+    isolation: Isolation | None = None  # latched once the window is full
 
 
 @dataclass(frozen=True)
@@ -94,6 +135,9 @@ class Run:
     alarms: BoolArray  # (variants, rows)
     alarm: BoolArray  # (rows,)
     variants: tuple[str, ...] = field(default=())
+    detected_at: int | None = None  # row of the first alarm
+    isolated_at: int | None = None  # row where the isolation window filled
+    isolation: Isolation | None = None
 
     def first_alarm(self, variant: int | None = None, start: int = 0) -> int | None:
         a = self.alarm if variant is None else self.alarms[variant]
@@ -104,8 +148,9 @@ class Run:
 class PhaseDetector:
     """One phase of a bundle, as libfdi runs it."""
 
-    def __init__(self, phase: PhaseDetection) -> None:
+    def __init__(self, phase: PhaseDetection, isolation: PhaseIsolation | None = None) -> None:
         self.phase = phase
+        self.tree = isolation
         self.variants = tuple(v.variant for v in phase.variants)
         self.boxes = phase.regime_boxes()
         self.windows = tuple(v.window for v in phase.variants)
@@ -118,14 +163,46 @@ class PhaseDetector:
         for box in self.boxes:
             cols.extend(b.column for b in box.bounds)
         cols.extend(b.column for b in self.envelope)
+        if isolation is not None:
+            for nd in isolation.nodes:
+                cols.extend(nd.index.inputs)
         self.columns = tuple(dict.fromkeys(cols))  # what a snapshot must carry, finite
         # per variant, per regime: (model, scale)
         self._models = [[(rm.model, rm.scale_K) for rm in v.regimes] for v in phase.variants]
 
     def new_state(self) -> PhaseState:
+        n_nodes = len(self.tree.nodes) if self.tree is not None else 0
         return PhaseState(
-            [[0.0] * w for w in self.windows], [0] * len(self.windows), [0] * len(self.windows)
+            [[0.0] * w for w in self.windows],
+            [0] * len(self.windows),
+            [0] * len(self.windows),
+            sums=[0.0] * n_nodes,
         )
+
+    def _residuals(self, x: Mapping[str, float]) -> list[float]:
+        """Step 9: R_i of every node on one snapshot."""
+        assert self.tree is not None
+        out = []
+        for nd in self.tree.nodes:
+            row = np.array([[x[c] for c in nd.index.inputs]])
+            out.append(float(nd.index.predict(row)[0]) - nd.healthy_mean)
+        return out
+
+    def walk(self, means: Sequence[float]) -> Isolation:
+        """Step 10 on the window mean of every node's residual."""
+        assert self.tree is not None
+        nodes = self.tree.nodes
+        path: list[int] = []
+        i: int | None = 0
+        fault = ""
+        while i is not None:  # bounded: children come after their parent
+            nd = nodes[i]
+            path.append(i)
+            above = abs(means[i]) > nd.threshold
+            cls, i = (nd.a, nd.child_a) if above else (nd.b, nd.child_b)
+            if i is None:
+                fault = cls[0]
+        return Isolation(fault, tuple(path), tuple(float(means[j]) for j in path))
 
     # ---- one snapshot ------------------------------------------------------
     @np.errstate(all="ignore")
@@ -160,22 +237,50 @@ class PhaseDetector:
             scaled.append(r / scale)
         stats: list[float | None] = []
         alarms: list[bool] = []
-        for j, z in enumerate(scaled):  # commit: every check has passed
+        rings = [list(r) for r in state.rings]  # tentative: committed below
+        heads, counts = list(state.head), list(state.count)
+        for j, z in enumerate(scaled):
             w = self.windows[j]
-            state.rings[j][state.head[j]] = z
-            state.head[j] = (state.head[j] + 1) % w
-            state.count[j] = min(state.count[j] + 1, w)
-            if state.count[j] < w:
+            rings[j][heads[j]] = z
+            heads[j] = (heads[j] + 1) % w
+            counts[j] = min(counts[j] + 1, w)
+            if counts[j] < w:
                 stats.append(None)
                 alarms.append(False)
                 continue
             total = 0.0
             for i in range(w):  # oldest first
-                total += state.rings[j][(state.head[j] + i) % w]
+                total += rings[j][(heads[j] + i) % w]
             s = total / w
             stats.append(s)
             alarms.append(abs(s) > self.thresholds[j])
-        return StepResult(Status.OK, k, tuple(residuals), tuple(stats), tuple(alarms), any(alarms))
+        alarm = any(alarms)
+        detected = state.detected or alarm
+        collecting = self.tree is not None and detected and state.isolation is None
+        iso_r = self._residuals(x) if collecting else []
+        if not all(np.isfinite(iso_r)):
+            return StepResult(Status.MODEL_NONFINITE)
+        # commit: every check has passed
+        state.rings, state.head, state.count = rings, heads, counts
+        state.detected = detected
+        if collecting:
+            assert self.tree is not None
+            for i, r_i in enumerate(iso_r):
+                state.sums[i] += r_i
+            state.collected += 1
+            if state.collected == self.tree.window:
+                state.isolation = self.walk([t / self.tree.window for t in state.sums])
+        return StepResult(
+            Status.OK,
+            k,
+            tuple(residuals),
+            tuple(stats),
+            tuple(alarms),
+            alarm,
+            state.detected,
+            state.collected,
+            state.isolation,
+        )
 
     # ---- a whole sequence ------------------------------------------------------
     @np.errstate(all="ignore")  # non-finite values become statuses, never warnings
@@ -220,7 +325,42 @@ class PhaseDetector:
         alarms = np.zeros((nv, n), dtype=bool)
         for j in range(nv):
             stat[j], alarms[j] = window_decisions(z[j], ok, self.windows[j], self.thresholds[j])
-        return Run(status, regime, r, stat, alarms, np.asarray(alarms.any(axis=0)), self.variants)
+        alarm = np.asarray(alarms.any(axis=0))
+        if self.tree is None or not alarm.any():
+            return Run(status, regime, r, stat, alarms, alarm, self.variants)
+        # Isolation: rows from the first alarm on evaluate the indices; a row
+        # whose index is not finite is refused (MODEL_NONFINITE) and the
+        # windows are recomputed without it, until the first alarm stands.
+        node_r = np.full((len(self.tree.nodes), n), np.nan)
+        for _ in range(n + 1):  # bounded: each pass refuses at least one row or ends
+            first = int(np.flatnonzero(alarm)[0])
+            rows = np.flatnonzero(ok & (np.arange(n) >= first))
+            for i, nd in enumerate(self.tree.nodes):
+                X = np.column_stack([cols[c][rows] for c in nd.index.inputs])
+                node_r[i, rows] = nd.index.predict(X) - nd.healthy_mean
+            bad = rows[~np.all(np.isfinite(node_r[:, rows]), axis=0)]
+            if bad.size == 0:
+                break
+            status[bad] = Status.MODEL_NONFINITE
+            ok[bad] = False
+            regime[bad] = -1
+            r[:, bad] = np.nan
+            node_r[:, bad] = np.nan
+            for j in range(nv):
+                stat[j], alarms[j] = window_decisions(z[j], ok, self.windows[j], self.thresholds[j])
+            alarm = np.asarray(alarms.any(axis=0))
+            if not alarm.any():
+                return Run(status, regime, r, stat, alarms, alarm, self.variants)
+        window = self.tree.window
+        if len(rows) < window:
+            return Run(status, regime, r, stat, alarms, alarm, self.variants, first)
+        at = rows[:window]
+        sums = [0.0] * len(self.tree.nodes)
+        for i in range(len(self.tree.nodes)):
+            for q in at:  # in row order, as step does
+                sums[i] += float(node_r[i, q])
+        iso = self.walk([t / window for t in sums])
+        return Run(status, regime, r, stat, alarms, alarm, self.variants, first, int(at[-1]), iso)
 
 
 def window_decisions(
@@ -244,7 +384,9 @@ class Detector:
     """All phases of a bundle: a snapshot goes to its phase's detector."""
 
     def __init__(self, bundle: Bundle) -> None:
-        self.phases = {p.phase: PhaseDetector(p) for p in bundle.phases}
+        self.phases = {
+            p.phase: PhaseDetector(p, bundle.isolation_of(p.phase)) for p in bundle.phases
+        }
 
     def new_states(self) -> dict[str, PhaseState]:
         return {name: d.new_state() for name, d in self.phases.items()}

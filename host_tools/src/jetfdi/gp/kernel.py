@@ -103,7 +103,18 @@ def linear_scaling(f: Array, ym: float, dy: Array, syy: float) -> tuple[float, f
     return a, b, max(syy - b * sfy, 0.0) / n  # residual sum of squares, closed form
 
 
-Context = tuple[np.ndarray, Array, Array, float, Array, float]  # code, static, stack, ym, dy, syy
+# Objectives Nelder-Mead minimises (numba caches no function that takes a
+# function, so the kind is a number and ``objective`` dispatches on it).
+MSE = 0  # detection models: MSE after the optimal linear scaling (eq. 3.1.1)
+THESIS = 1  # fault indices, thesis eq. 4.1.2-4.1.6 with the norm term as a penalty
+MARGIN = 2  # fault indices, ours: worst-case class separation over the pooled spread
+# Guard of every inverse in THESIS: 1/x becomes 1/(x + EPS) (inputs are
+# normalised to [0, 1], so index values and their shifts are of order 1).
+EPS = 1e-6
+
+# code, static, stack, ym, dy, syy (MSE); group of each row, role of each
+# group (0 healthy, 1 class A, 2 class B), objective kind (index objectives)
+Context = tuple[np.ndarray, Array, Array, float, Array, float, np.ndarray, np.ndarray, int]
 
 
 @_jit
@@ -129,19 +140,99 @@ def scale(f: Array, y: Array) -> tuple[float, float, float]:
 
 
 @_jit
-def scaled_mse(ctx: Context, theta: Array) -> float:
-    """The fitting objective: MSE after the optimal linear scaling."""
-    code, static, stack, ym, dy, syy = ctx
-    return linear_scaling(run(code, static, theta, stack), ym, dy, syy)[2]
+def group_moments(f: Array, group: np.ndarray, n_groups: int) -> tuple[Array, Array]:
+    """Mean and (population) variance of f within each group, in row order."""
+    mean = np.zeros(n_groups)
+    count = np.zeros(n_groups)
+    for r in range(f.shape[0]):
+        mean[group[r]] += f[r]
+        count[group[r]] += 1.0
+    for g in range(n_groups):
+        mean[g] /= max(count[g], 1.0)
+    var = np.zeros(n_groups)
+    for r in range(f.shape[0]):
+        d = f[r] - mean[group[r]]
+        var[group[r]] += d * d
+    for g in range(n_groups):
+        var[g] /= max(count[g], 1.0)
+    return mean, var
+
+
+@_jit
+def separation_loss(
+    f: Array, theta: Array, group: np.ndarray, role: np.ndarray, kind: int
+) -> float:
+    """The index objectives, to be minimised; inf when f is not finite or
+    (MARGIN) carries no information. Group 0 is the healthy set.
+
+    THESIS (eq. 4.1.2-4.1.6): fit1 = sum over class A of |shift from healthy|,
+    fit2 = 1 / sum over class B of |shift|, fit3 = 1 / sum of the variances,
+    fit4 = ||theta|| + 1/||theta||. The thesis maximises fit1 + fit2 + fit3
+    + fit4, which rewards large coefficients, the opposite of its stated
+    intent ("remain within a limited band"): here fit4 is a penalty, loss =
+    -(fit1 + fit2 + fit3) + fit4, smallest at ||theta|| = 1. An index that
+    is constant on every set is refused by both kinds (inf): fit3 would
+    otherwise reward it without limit.
+
+    MARGIN (ours, invariant to the index's offset and scale): (largest
+    class-B shift - smallest class-A shift) / pooled within-set spread; below
+    zero the worst class-A fault is further from healthy than the worst
+    class-B fault, in units of the index's own scatter."""
+    n_groups = role.shape[0]
+    mean, var = group_moments(f, group, n_groups)
+    for g in range(n_groups):
+        if not (math.isfinite(mean[g]) and math.isfinite(var[g])):
+            return math.inf
+    pooled = 0.0
+    for g in range(n_groups):
+        pooled += var[g]
+    spread = math.sqrt(pooled / n_groups)
+    if not spread > 1e-12 * (1.0 + abs(mean[0])):
+        return math.inf  # (numerically) constant on every set: no index
+    if kind == THESIS:
+        fit1 = 0.0
+        shift_b = 0.0
+        total_var = 0.0
+        for g in range(n_groups):
+            d = abs(mean[g] - mean[0])
+            if role[g] == 1:
+                fit1 += d
+            elif role[g] == 2:
+                shift_b += d
+            total_var += var[g]
+        norm = 0.0
+        for k in range(theta.shape[0]):
+            norm += theta[k] * theta[k]
+        norm = math.sqrt(norm)
+        return -(fit1 + 1.0 / (shift_b + EPS) + 1.0 / (total_var + EPS)) + (
+            norm + 1.0 / (norm + EPS)
+        )
+    worst_a = math.inf
+    worst_b = 0.0
+    for g in range(n_groups):
+        d = abs(mean[g] - mean[0])
+        if role[g] == 1:
+            worst_a = min(worst_a, d)
+        elif role[g] == 2:
+            worst_b = max(worst_b, d)
+    return (worst_b - worst_a) / spread
+
+
+@_jit
+def objective(ctx: Context, theta: Array) -> float:
+    """What Nelder-Mead minimises: by kind, the scaled MSE or an index loss."""
+    code, static, stack, ym, dy, syy, group, role, kind = ctx
+    f = run(code, static, theta, stack)
+    if kind == MSE:
+        return linear_scaling(f, ym, dy, syy)[2]
+    return separation_loss(f, theta, group, role, kind)
 
 
 @_jit
 def nelder_mead(
     ctx: Context, x0: Array, max_iter: int, f_stop: float
 ) -> tuple[Array, float, int, int]:
-    """Minimise scaled_mse(ctx, x) by Nelder-Mead as in thesis 2.4.5 (the
-    objective is fixed: numba caches no compiled function that takes a
-    function as an argument): initial simplex of x0
+    """Minimise objective(ctx, x) by Nelder-Mead as in thesis 2.4.5: initial simplex of x0
     and x0 with 5 % added to one coordinate each (0.00025 for a zero
     coordinate, as MATLAB's fminsearch); reflection 1, expansion 2,
     contraction 1/2, shrink 1/2. Stops at max_iter iterations, below f_stop,
@@ -157,7 +248,7 @@ def nelder_mead(
         sim[i + 1] = x0
         sim[i + 1, i] = x0[i] * 1.05 if x0[i] != 0.0 else 0.00025
     for i in range(n + 1):
-        fs[i] = scaled_mse(ctx, sim[i])
+        fs[i] = objective(ctx, sim[i])
     evals = n + 1
     xr = np.empty(n)
     xe = np.empty(n)
@@ -192,12 +283,12 @@ def nelder_mead(
                 s += sim[i, k]
             c[k] = (s - sim[n, k]) / n
             xr[k] = 2.0 * c[k] - sim[n, k]
-        fr = scaled_mse(ctx, xr)
+        fr = objective(ctx, xr)
         evals += 1
         if fr < fs[0]:
             for k in range(n):
                 xe[k] = c[k] + 2.0 * (c[k] - sim[n, k])
-            fe = scaled_mse(ctx, xe)
+            fe = objective(ctx, xe)
             evals += 1
             if fe < fr:
                 sim[n] = xe
@@ -212,13 +303,13 @@ def nelder_mead(
             if fr < fs[n]:  # outside contraction
                 for k in range(n):
                     xc[k] = c[k] + 0.5 * (xr[k] - c[k])
-                fc = scaled_mse(ctx, xc)
+                fc = objective(ctx, xc)
                 evals += 1
                 accept = bool(fc <= fr)
             else:  # inside contraction
                 for k in range(n):
                     xc[k] = c[k] + 0.5 * (sim[n, k] - c[k])
-                fc = scaled_mse(ctx, xc)
+                fc = objective(ctx, xc)
                 evals += 1
                 accept = bool(fc < fs[n])
             if accept:
@@ -228,7 +319,7 @@ def nelder_mead(
                 for i in range(1, n + 1):
                     for k in range(n):
                         sim[i, k] = sim[0, k] + 0.5 * (sim[i, k] - sim[0, k])
-                    fs[i] = scaled_mse(ctx, sim[i])
+                    fs[i] = objective(ctx, sim[i])
                 evals += n
     best = 0
     for i in range(1, n + 1):
@@ -246,11 +337,39 @@ def fit_starts(
     max_iter: int,
     f_stop: float,
 ) -> tuple[Array, float, float, float, int]:
-    """Best of one Nelder-Mead run per row of ``guesses`` (stops early once
-    below f_stop). Returns (theta, a, b, mse, evaluations)."""
+    """Best of one Nelder-Mead run per row of ``guesses`` on the scaled MSE
+    (stops early once below f_stop). Returns (theta, a, b, mse, evaluations)."""
     ym, dy, syy = target(y)
     stack = np.empty((max(depth, 1), y.shape[0]))
-    ctx = (code, static, stack, ym, dy, syy)
+    none = np.zeros(0, dtype=np.int64)
+    ctx = (code, static, stack, ym, dy, syy, none, none, MSE)
+    best_theta, _, evals = _best_of(ctx, guesses, max_iter, f_stop)
+    a, b, mse = linear_scaling(run(code, static, best_theta, stack), ym, dy, syy)
+    return best_theta, a, b, mse, evals
+
+
+def fit_index_starts(
+    code: np.ndarray,
+    static: Array,
+    depth: int,
+    group: np.ndarray,
+    role: np.ndarray,
+    kind: int,
+    guesses: Array,
+    max_iter: int,
+) -> tuple[Array, float, int]:
+    """Best of one Nelder-Mead run per row of ``guesses`` on an index loss
+    (``separation_loss``). Returns (theta, loss, evaluations)."""
+    stack = np.empty((max(depth, 1), group.shape[0]))
+    dummy = np.zeros(0)
+    ctx = (code, static, stack, 0.0, dummy, 0.0, group, role, kind)
+    theta, loss, evals = _best_of(ctx, guesses, max_iter, -math.inf)
+    return theta, loss, evals
+
+
+def _best_of(
+    ctx: Context, guesses: Array, max_iter: int, f_stop: float
+) -> tuple[Array, float, int]:
     best_theta, best, evals = guesses[0].copy(), math.inf, 0
     for g in guesses:
         x, fx, _, e = nelder_mead(ctx, g, max_iter, f_stop)
@@ -259,5 +378,4 @@ def fit_starts(
             best, best_theta = fx, x
         if best <= f_stop:
             break
-    a, b, mse = linear_scaling(run(code, static, best_theta, stack), ym, dy, syy)
-    return best_theta, a, b, mse, evals
+    return best_theta, best, evals

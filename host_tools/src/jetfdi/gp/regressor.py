@@ -15,6 +15,13 @@ fine-tuned (``best_``), and ``candidates_`` holds it, the next best distinct
 structures and the linear model in every input, for the caller to choose
 among on held-out data.
 
+Two objectives share the loop: ``fit`` evolves a detection model (MSE after
+linear scaling, thesis chapter 3); ``fit_index`` evolves a fault index
+(thesis 4.1.3: a class-split loss over labelled sets, ``kernel.THESIS`` or
+``kernel.MARGIN``), with no outer scaling and no linear standing candidate
+(an index has at most ``max_params`` constants). Scores: log(MSE) or the
+index loss, plus parsimony x nodes.
+
 Randomness: one master generator from ``seed``; each fit gets its own
 generator seeded from the master in a fixed order, so a run is a function of
 (data, settings, seed) alone, and runs in parallel equal runs in series.
@@ -28,9 +35,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+import numpy.typing as npt
 
 from jetfdi import normalisation
-from jetfdi.gp import fitting
+from jetfdi.gp import fitting, kernel
 from jetfdi.gp.primitives import ADD, Array
 from jetfdi.gp.settings import GPSettings, SettingError
 from jetfdi.gp.simplify import SimplifyStats, simplify
@@ -52,19 +60,15 @@ class Individual:
     structure: Tree  # simplified structure (evolved constants, no parameters)
     model: Tree  # parameterised tree
     params: tuple[float, ...]
-    mse: float
+    loss: float  # MSE (K^2) or the index loss
     score: float
-
-    @property
-    def fitness(self) -> float:
-        return 0.0 if not math.isfinite(self.mse) else 1.0 / max(self.mse, 1e-300)
 
 
 @dataclass(frozen=True)
 class Progress:
     generation: int
     generations: int
-    best_mse: float
+    best_loss: float
     best_formula: str
     fits: int
     cache_hits: int
@@ -85,21 +89,60 @@ class GPRegressor:
     # ---- public -----------------------------------------------------------
     def fit(self, X: Array, y: Array, names: Sequence[str]) -> GPRegressor:
         """X: (n_rows, n_vars) raw inputs; y: (n_rows,). Normalises inputs min-max."""
-        s = self.settings.validate()
-        X = np.asarray(X, dtype=np.float64)
         y = np.asarray(y, dtype=np.float64)
-        if X.ndim != 2 or y.ndim != 1 or X.shape[0] != y.shape[0]:
-            raise SettingError(f"X must be (n, k) and y (n,): got {X.shape} and {y.shape}")
+        X = self._check_inputs(X, names, len(y) if y.ndim == 1 else -1)
+        if not np.all(np.isfinite(y)):
+            raise SettingError("training data contain NaN or Inf")
+        self._index: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], int] | None = None
+        self._y = y
+        return self._evolve()
+
+    def fit_index(
+        self,
+        X: Array,
+        group: Sequence[int] | npt.NDArray[np.int64],
+        role: Sequence[int] | npt.NDArray[np.int64],
+        names: Sequence[str],
+        kind: int,
+    ) -> GPRegressor:
+        """A fault index: X (n_rows, n_vars) raw inputs; ``group[r]`` the set of
+        row r (0 = healthy); ``role[g]`` of each set: 0 healthy, 1 class A (the
+        index must react), 2 class B (it must not); ``kind`` kernel.THESIS or
+        kernel.MARGIN."""
+        g = np.ascontiguousarray(group, dtype=np.int64)
+        rl = np.ascontiguousarray(role, dtype=np.int64)
+        if kind not in (kernel.THESIS, kernel.MARGIN):
+            raise SettingError(f"unknown index objective {kind}")
+        if g.ndim != 1 or rl.ndim != 1 or len(rl) < 3 or rl[0] != 0:
+            raise SettingError("index sets: group per row, roles per set with set 0 healthy")
+        if g.min(initial=0) < 0 or g.max(initial=0) >= len(rl) or np.bincount(g).min() < 2:
+            raise SettingError("index sets: every set needs at least 2 rows")
+        if not ((rl == 1).any() and (rl == 2).any()):
+            raise SettingError("index sets: class A and class B each need a set")
+        X = self._check_inputs(X, names, len(g))
+        self._index = (g, rl, int(kind))
+        self._y = np.zeros(len(g))
+        return self._evolve()
+
+    def _check_inputs(self, X: Array, names: Sequence[str], n: int) -> Array:
+        self.settings.validate()
+        X = np.asarray(X, dtype=np.float64)
+        if X.ndim != 2 or X.shape[0] != n:
+            raise SettingError(f"X must be (n, k) with one row per target: got {X.shape}")
         if X.shape[1] != len(names):
             raise SettingError(f"{X.shape[1]} input columns but {len(names)} names")
         if X.shape[0] < 3:
             raise SettingError(f"need at least 3 training rows, got {X.shape[0]}")
-        if not (np.all(np.isfinite(X)) and np.all(np.isfinite(y))):
+        if not np.all(np.isfinite(X)):
             raise SettingError("training data contain NaN or Inf")
         self.names_ = tuple(names)
         self.lo_, self.hi_ = normalisation.bounds_of(X)
-        Xn = self.normalise(X).T.copy()  # (n_vars, n_rows) for the interpreter
-        self._X, self._y = Xn, y
+        self._X = self.normalise(X).T.copy()  # (n_vars, n_rows) for the interpreter
+        return X
+
+    def _evolve(self) -> GPRegressor:
+        s = self.settings
+        Xn = self._X
         self._cache: dict[Tree, Individual] = {}  # simplified structure -> fit
         self._simplified: dict[Tree, Tree] = {}  # raw structure -> simplified
         self._fits = self._hits = self._evals = 0
@@ -139,7 +182,7 @@ class GPRegressor:
             p = Progress(
                 gen + 1,
                 s.generations,
-                best.mse,
+                best.loss,
                 self._formula(best),
                 self._fits,
                 self._hits,
@@ -156,7 +199,9 @@ class GPRegressor:
         # extrapolates from one that does not).
         ranked = sorted(self._unique(pop), key=lambda ind: ind.score)
         others = [i for i in ranked if i.structure != best.structure]
-        self.candidates_ = [self.best_, *others[: max(0, s.candidates - 1)], self._linear(master)]
+        self.candidates_ = [self.best_, *others[: max(0, s.candidates - 1)]]
+        if self._index is None:
+            self.candidates_.append(self._linear(master))
         self.fits_, self.cache_hits_ = self._fits, self._hits
         self.evaluations_ = self._evals  # model evaluations on the training rows
         self.elapsed_s_ = time.perf_counter() - t0
@@ -189,26 +234,50 @@ class GPRegressor:
             self._hits += 1
             return hit
         self._fits += 1
-        p = fitting.parameterise(simple, s.max_params)
-        r = fitting.fit(
-            p,
-            self._X,
-            self._y,
+        r, p = self._fit(
+            simple,
+            s.max_params,
             np.random.default_rng(fit_seed),
             s.nm_starts,
             s.nm_iterations,
             s.nm_min_error,
-            s.init_range,
         )
         self._evals += r.evaluations
-        ind = Individual(simple, p.tree, r.params, r.mse, self._score(r.mse, p.tree))
+        ind = Individual(simple, p.tree, r.params, r.loss, self._score(r.loss, p.tree))
         self._cache[simple] = ind
         return ind
 
-    def _score(self, mse: float, model: Tree) -> float:
-        if not math.isfinite(mse):
+    def _fit(
+        self,
+        structure: Tree,
+        n_params: int,
+        rng: np.random.Generator,
+        starts: int,
+        iterations: int,
+        min_error: float,
+        first_guess: tuple[float, ...] | None = None,
+    ) -> tuple[fitting.FitResult, fitting.Parameterised]:
+        """Parameterise ``structure`` and fit it under the run's objective."""
+        s = self.settings
+        if self._index is None:
+            p = fitting.parameterise(structure, n_params)
+            r = fitting.fit(
+                p, self._X, self._y, rng, starts, iterations, min_error, s.init_range, first_guess
+            )
+            return r, p
+        group, role, kind = self._index
+        p = fitting.parameterise(structure, n_params, outer=False)
+        r = fitting.fit_index(
+            p, self._X, group, role, kind, rng, starts, iterations, s.init_range, first_guess
+        )
+        return r, p
+
+    def _score(self, loss: float, model: Tree) -> float:
+        if not math.isfinite(loss):
             return math.inf
-        return math.log(max(mse, 1e-300)) + self.settings.parsimony * size(model)
+        if self._index is not None:
+            return loss + self.settings.parsimony * size(model)
+        return math.log(max(loss, 1e-300)) + self.settings.parsimony * size(model)
 
     def _select(self, pop: list[Individual], rng: np.random.Generator) -> Individual:
         picks = rng.integers(len(pop), size=self.settings.tournament)
@@ -253,45 +322,40 @@ class GPRegressor:
         n = len(self.names_)
         structure: Tree = tuple([(OP, ADD)] * (n - 1) + [(VAR, i) for i in range(n)])
         seed = int(master.integers(2**63 - 1))
-        p = fitting.parameterise(structure, max(self.settings.finetune_params, n + 1))
-        r = fitting.fit(
-            p,
-            self._X,
-            self._y,
+        r, p = self._fit(
+            structure,
+            max(self.settings.finetune_params, n + 1),
             np.random.default_rng(seed),
             1,
             self.settings.finetune_iterations,
             0.0,
-            self.settings.init_range,
         )
         self._evals += r.evaluations
-        return Individual(structure, p.tree, r.params, r.mse, self._score(r.mse, p.tree))
+        return Individual(structure, p.tree, r.params, r.loss, self._score(r.loss, p.tree))
 
     def _finetune(self, best: Individual, master: np.random.Generator) -> Individual:
         """Thesis 3.1.2: refit the winning structure with more parameters and
         more initial simplices; keep it only if the training MSE improves."""
         s = self.settings
-        if not math.isfinite(best.mse):
+        if not math.isfinite(best.loss):
             return best
         seed = int(master.integers(2**63 - 1))
-        p = fitting.parameterise(best.structure, s.finetune_params)
         # Start from the evolved fit where the parameters coincide.
-        n_old = len(best.params) - 2
-        first = tuple(best.params[:n_old]) + p.initial[n_old:]
-        r = fitting.fit(
-            p,
-            self._X,
-            self._y,
+        n_old = len(best.params) - (2 if self._index is None else 0)
+        p0 = fitting.parameterise(best.structure, s.finetune_params, outer=self._index is None)
+        first = tuple(best.params[:n_old]) + p0.initial[n_old:]
+        r, p = self._fit(
+            best.structure,
+            s.finetune_params,
             np.random.default_rng(seed),
             s.finetune_starts,
             s.finetune_iterations,
             0.0,
-            s.init_range,
             first_guess=first,
         )
         self._evals += r.evaluations
-        if r.mse < best.mse:
+        if r.loss < best.loss:
             return replace(
-                best, model=p.tree, params=r.params, mse=r.mse, score=self._score(r.mse, p.tree)
+                best, model=p.tree, params=r.params, loss=r.loss, score=self._score(r.loss, p.tree)
             )
         return best
