@@ -15,7 +15,7 @@ from helpers import bundle as make_bundle
 from jetfdi import bundle, bundle_schema
 
 SCHEMA_FILE = (
-    Path(__file__).resolve().parents[2] / "host_tools" / "schema" / "jetfdi-bundle-2.schema.json"
+    Path(__file__).resolve().parents[2] / "host_tools" / "schema" / "jetfdi-bundle-3.schema.json"
 )
 
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -415,56 +415,114 @@ def train_phase(
     for i, (nd, cands, task) in enumerate(zip(tree, results, tasks, strict=True)):
         X, g, r = task[0], task[1], task[2]
         name = f"{sets.phase} R{i + 1}"
-        chosen, reasons = None, []
+        # Every candidate that passes the screens is thresholded on the
+        # response rows (other severities, other operating points); the one
+        # whose worst cases meet latest (class A isolable from the smallest
+        # severity and class B up to the largest) ships; ties go to the GP's
+        # order. The training loss alone cannot see an index that behaves at
+        # 3 % and scatters wildly at 10 %.
+        best: tuple[float, IsolationNode, list[str]] | None = None
+        reasons = []
         for m in cands:
             why = screen(m, X)
             if why is None and not loss_of(m, X, g, r, "margin") < 0:
                 why = "no separation: a class-B fault moves it as far as a class-A fault"
             if why is None:
-                chosen = m
-                break
+                try:
+                    node, warn = threshold_node(
+                        IsolationNode(nd.a, nd.b, m, 0.0, 1.0, nd.child_a, nd.child_b),
+                        sets.healthy,
+                        responses_from,
+                        cfg.window,
+                        name,
+                    )
+                except IsolationError as exc:
+                    why = str(exc).split(": ", 1)[-1]
+                else:
+                    rank = node.figures["meet_pct"] if node.figures["separable"] else -1.0
+                    if best is None or rank > best[0]:
+                        best = (rank, node, warn)
+                    continue
             reasons.append(why)
-        if chosen is None:
+        if best is None:
             raise IsolationError(
                 f"{name}: every candidate index was refused ({'; '.join(sorted(set(reasons)))})"
             )
-        healthy = {c: sets.healthy[c] for c in INPUTS}
-        f_h = residual_rows((chosen, 0.0), healthy)
-        mean = float(np.mean(f_h))
-        healthy_sd = float(np.std(f_h))
-        resp = {}
-        for f in nd.faults:
-            rr = residual_rows((chosen, mean), responses_from.faulty[f])
-            resp[f] = fit_response(rr, responses_from.severity_pct[f], healthy_sd)
-        th = threshold_search(resp, nd.a, nd.b, cfg.window)
-        if not (math.isfinite(th.threshold) and th.threshold > 0):
-            raise IsolationError(
-                f"{name}: threshold {th.threshold!r} is not a positive finite number"
-            )
-        if not th.separable:
-            notes.append(
-                f"warning: {name}: even at {MAX_SEVERITY:g} % the least sensitive class-A "
-                f"fault does not clear class B at 0 %: this node cannot isolate reliably"
-            )
+        _, node, warn = best
+        chosen = node.index
+        notes.extend(warn)
         if constants_of(chosen) > 5:
             notes.append(f"note: {name} has {constants_of(chosen)} constants (target at most 5)")
         figures = {
             "loss": loss_of(chosen, X, g, r, cfg.objective),
             "margin": loss_of(chosen, X, g, r, "margin"),
-            "healthy_sd": healthy_sd,
-            "meet_pct": th.meet_pct,
-            "min_pct": th.min_pct,
-            "max_pct": th.max_pct,
-            "responses": {f: {"g1": v.g1, "g2": v.g2, "sd": v.sd} for f, v in resp.items()},
-            "separable": th.separable,
+            **node.figures,
         }
-        nodes.append(
-            IsolationNode(nd.a, nd.b, chosen, mean, th.threshold, nd.child_a, nd.child_b, figures)
-        )
+        nodes.append(replace(node, figures=figures))
     iso = PhaseIsolation(
         sets.phase, cfg.window, cfg.objective, tuple(nodes), isolable_ranges(nodes), dict(sources)
     )
     return iso, notes
+
+
+def threshold_node(
+    node: IsolationNode,
+    healthy: Columns,
+    responses_from: TrainingSets,
+    window: int,
+    name: str,
+) -> tuple[IsolationNode, list[str]]:
+    """The node's healthy mean (over ``healthy``), response curves (over
+    ``responses_from``), threshold and per-fault limits (Tables 4.6, 4.7)."""
+    f_h = residual_rows((node.index, 0.0), healthy)
+    mean = float(np.mean(f_h))
+    healthy_sd = float(np.std(f_h))
+    resp = {}
+    for f in node.faults:
+        rr = residual_rows((node.index, mean), responses_from.faulty[f])
+        if not np.all(np.isfinite(rr)):
+            raise IsolationError(f"{name}: the index is not finite on rows of {f}")
+        resp[f] = fit_response(rr, responses_from.severity_pct[f], healthy_sd)
+    th = threshold_search(resp, node.a, node.b, window)
+    if not (math.isfinite(th.threshold) and th.threshold > 0 and math.isfinite(mean)):
+        raise IsolationError(f"{name}: threshold {th.threshold!r} is not a positive finite number")
+    notes = []
+    if not th.separable:
+        notes.append(
+            f"warning: {name}: even at {MAX_SEVERITY:g} % the least sensitive class-A "
+            f"fault does not clear class B at 0 %: this node cannot isolate reliably"
+        )
+    figures = {
+        **node.figures,
+        "healthy_sd": healthy_sd,
+        "meet_pct": th.meet_pct,
+        "min_pct": th.min_pct,
+        "max_pct": th.max_pct,
+        "responses": {f: {"g1": v.g1, "g2": v.g2, "sd": v.sd} for f, v in resp.items()},
+        "separable": th.separable,
+    }
+    out = replace(node, healthy_mean=mean, threshold=th.threshold, figures=figures)
+    return out, notes
+
+
+def rethreshold(
+    iso: PhaseIsolation,
+    healthy: Columns,
+    responses_from: TrainingSets,
+    window: int | None = None,
+) -> tuple[PhaseIsolation, list[str]]:
+    """The same indices, new healthy means, thresholds and isolable ranges
+    (retune: other sensor noise, newer data, another window)."""
+    w = iso.window if window is None else window
+    nodes, notes = [], []
+    for i, nd in enumerate(iso.nodes):
+        node, warn = threshold_node(nd, healthy, responses_from, w, f"{iso.phase} R{i + 1}")
+        nodes.append(node)
+        notes.extend(warn)
+    sources = {**iso.sources, "responses": responses_from.source}
+    return replace(
+        iso, window=w, nodes=tuple(nodes), isolable=isolable_ranges(nodes), sources=sources
+    ), notes
 
 
 def isolable_ranges(nodes: Sequence[IsolationNode]) -> dict[str, tuple[float | None, float | None]]:

@@ -154,8 +154,28 @@ def retune(
             "rows": 0 if healthy is None else len(healthy),
         }
     )
+    isolation = []
+    for pi in b.isolation:
+        if cfg.calibration != "simulator":
+            isolation.append(pi)  # thresholds need fault responses: from data, train again
+            notes.append(
+                f"{pi.phase}: isolation thresholds kept (retune them with --calibration simulator)"
+            )
+            continue
+        from jetfdi import isolation as iso
+
+        noise = cfg.sensor_noise == "default"
+        hsets = iso.simulated_sets(pi.phase, cfg.engine, seed=cfg.seed + 303, noise=noise)
+        responses = iso.simulated_responses(pi.phase, cfg.engine, seed=cfg.seed + 404, noise=noise)
+        new_iso, warn = iso.rethreshold(pi, hsets.healthy, responses)
+        isolation.append(new_iso)
+        notes.extend(warn)
     out = replace(
-        b, calibration=cal, phases=tuple(phases), training={**b.training, "retuned": retunes}
+        b,
+        calibration=cal,
+        phases=tuple(phases),
+        training={**b.training, "retuned": retunes},
+        isolation=tuple(isolation),
     )
     return RetuneResult(out, moves, notes)
 
