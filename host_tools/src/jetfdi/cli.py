@@ -165,8 +165,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
         settings=settings,
         scheduler=args.scheduler,
     )
-    iso_source = _isolation_source(args, table, cfg.phases)
     iso_cfg = _isolation_config(args)
+    result = detection.train(table, cfg)
+    iso_source = _isolation_source(args, table, [p.phase for p in result.phases])
     faulty = int((table.fault != "none").sum())
     if faulty:
         use = "they train isolation" if iso_source == "data" else "isolation is off"
@@ -174,7 +175,6 @@ def _cmd_train(args: argparse.Namespace) -> int:
             f"jetfdi train: note: {faulty} faulty rows are not used for detection ({use})",
             file=sys.stderr,
         )
-    result = detection.train(table, cfg)
     isolation: tuple[Any, ...] = ()
     iso_notes: list[str] = []
     from jetfdi import isolation as iso
