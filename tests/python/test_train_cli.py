@@ -374,3 +374,65 @@ def test_defaults_on_another_engine_and_small_data(
     for v in b.phases[0].variants + b.phases[1].variants:
         for rm in v.regimes:
             assert 0 < rm.scale_K < 100
+
+
+TINY_ISO = [
+    *("--isolation-set", "generations=5", "--isolation-set", "population=16"),
+    *("--isolation-set", "newborns=16", "--isolation-set", "finetune_starts=2"),
+    *("--isolation-set", "finetune_iterations=200", "--isolation-set", "candidates=10"),
+]
+
+
+def test_isolation_trains_from_the_files_fault_rows_of_another_engine(
+    tmp_path: Path, engine_sim: Run, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A user's own labelled rows (here the regional engine, four faults at
+    several severities): train builds the tree from them, evaluate runs it."""
+    files = [
+        _gen(
+            engine_sim,
+            tmp_path / "h.csv",
+            *("--engine", "regional", "--phase", "takeoff", "--n", "200", "--seed", "3"),
+        )
+    ]
+    for k, f in enumerate(("LC_eff", "HC_flow", "HT_eff", "LT_flow")):
+        for j, sev in enumerate(("2", "5")):
+            files.append(
+                _gen(
+                    engine_sim,
+                    tmp_path / f"{f}_{sev}.csv",
+                    *("--engine", "regional", "--phase", "takeoff", "--n", "30"),
+                    *("--seed", str(10 + 2 * k + j), "--fault", f, "--severity", sev),
+                )
+            )
+    out = tmp_path / "b.json"
+    rc = main(["train", "--data", *map(str, files), "--out", str(out), *TINY, *TINY_ISO])
+    text = capsys.readouterr()
+    assert rc == 0, text.err
+    b = bundle.load(out)
+    pi = b.isolation_of("takeoff")
+    assert pi is not None and set(pi.faults) == {"LC_eff", "HC_flow", "HT_eff", "LT_flow"}
+    assert pi.sources["signatures"] == "healthy regression"
+    assert "takeoff isolation" in text.out and "R3:" in text.out
+    assert "no fault-labelled rows for LC_flow" in text.err  # four faults unseen: said
+    for nd in pi.nodes:
+        assert np.isfinite(nd.threshold) and nd.threshold > 0
+
+
+def test_isolation_bad_input_is_one_line_and_writes_nothing(
+    data: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "b.json"
+    base = ["train", "--data", str(data / "to.csv"), "--out", str(out), *TINY]
+    # healthy rows only, isolation asked from the data
+    assert main([*base, "--isolation", "data"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "at least two faults" in err and not out.exists()
+    # one fault only (HT_eff)
+    both = [*base[:3], str(data / "faulty.csv"), *base[3:]]
+    assert main([*both, "--isolation", "data"]) == 1
+    assert "at least two faults" in capsys.readouterr().err and not out.exists()
+    assert main([*base, "--isolation-window", "0"]) == 1
+    assert "--isolation-window" in capsys.readouterr().err
+    assert main([*base, "--isolation-set", "nonsense=3"]) == 1
+    assert "nonsense" in capsys.readouterr().err

@@ -166,6 +166,13 @@ def _cmd_train(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
     )
     iso_cfg = _isolation_config(args)
+    if args.isolation == "data":  # refuse unusable isolation data before any GP run
+        from jetfdi.isolation import table_sets
+
+        where = ", ".join(map(str, args.data))
+        for ph in cfg.phases:
+            if (table.phase == ph).any():
+                table_sets(table, ph, where)
     result = detection.train(table, cfg)
     iso_source = _isolation_source(args, table, [p.phase for p in result.phases])
     faulty = int((table.fault != "none").sum())

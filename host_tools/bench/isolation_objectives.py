@@ -1,0 +1,81 @@
+"""The two fault index losses on the same data: the bundle's detection, the
+same simulated training sets, the same tree and seed; only the loss of the
+index GP differs (thesis eq. 4.1.2 with the norm term as a penalty, or our
+scale-invariant margin). Each result is a real bundle, evaluated through the
+detector specification like any other.
+
+    python host_tools/bench/isolation_objectives.py --bundle build/demo/bundle.json \
+        --out build/demo/objectives
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import replace
+from pathlib import Path
+
+from jetfdi import bundle, isolation
+from jetfdi.isolation_evaluation import IsoStudyConfig, evaluate_isolation
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bundle", required=True, help="a bundle trained with --isolation simulator")
+    ap.add_argument("--out", required=True, help="directory for the bundles and the report")
+    ap.add_argument("--sequences", type=int, default=50)
+    args = ap.parse_args()
+    b = bundle.load(args.bundle)
+    info = b.training.get("isolation", {})
+    if info.get("source") != "simulator":
+        raise SystemExit(f"{args.bundle}: isolation was not trained on the simulator")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    phases = [pi.phase for pi in b.isolation]
+    rows = []
+    report = {}
+    for objective in ("margin", "thesis"):
+        if objective == info["objective"]:
+            bo = b
+        else:
+            cfg = isolation.IsolationConfig(objective=objective, seed=int(info["seed"]))
+            iso, notes = isolation.train(
+                None,
+                phases,
+                cfg,
+                "simulator",
+                engine=info.get("engine") or "reference",
+                noise=info.get("sensor_noise") == "default",
+            )
+            for n in notes:
+                print(f"note: {objective}: {n}")
+            training = {**b.training, "isolation": {**info, "objective": objective}}
+            bo = replace(b, isolation=iso, training=training)
+        path = out / f"bundle_{objective}.json"
+        bundle.save(path, bo, [])
+        r = evaluate_isolation(
+            bo,
+            IsoStudyConfig(tuple(phases), noise=False, sequences=args.sequences, baselines=False),
+        )
+        report[objective] = r
+        for phase, pr in r["phases"].items():
+            cells = [
+                pr[p]["confusion"]["gp_tree"]["correct_rate"] for p in ("thesis", "isolable", "all")
+            ]
+            consts = max(isolation.constants_of(nd.index) for nd in bo.isolation_of(phase).nodes)  # type: ignore[union-attr]
+            rows.append((objective, phase, *cells, consts))
+    (out / "objectives.json").write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
+    print(
+        "| objective | phase | thesis protocol | inside isolable ranges | 1-10 % | most constants |"
+    )
+    print("| --- | --- | --- | --- | --- | --- |")
+    for o, p, a, c, d, k in rows:
+
+        def pct(x: float | None) -> str:
+            return "n/a" if x is None else f"{x:.1%}"
+
+        print(f"| {o} | {p} | {pct(a)} | {pct(c)} | {pct(d)} | {k} |")
+
+
+if __name__ == "__main__":
+    main()
