@@ -135,9 +135,12 @@ bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine
 # detection models for both phases (cruise split into altitude x fuel-flow
 # regimes) with thresholds for the default false-alarm budget from as many
 # simulated healthy flights as it needs; the same formulas retuned for the
-# default sensor noise (window 10); then the thesis studies on each bundle as
-# it ships (modelling error, minimum detectable faults, false alarms, the
-# oracle) and the figures.
+# default sensor noise (window 10); fault isolation (fault tree, one GP fault
+# index per node, thresholds) trained on simulated sets and re-thresholded for
+# the noise; then the thesis studies on each bundle as it ships (modelling
+# error, minimum detectable faults, false alarms, the oracle, isolation
+# confusion matrices beside the baselines), the two index losses compared,
+# and the figures.
 DEMO      := $(BUILD)/demo
 DEMO_JOBS ?= --restarts 2
 demo: all
@@ -147,13 +150,15 @@ demo: all
 	$(ENGINE_SIM) generate --phase cruise --n 2400 --seed 2 --noise none > $(DEMO)/cruise.csv
 	$(ENGINE_SIM) signatures --phase takeoff --severity 2 > $(DEMO)/signatures_takeoff.csv
 	$(VENV)/bin/jetfdi train --data $(DEMO)/takeoff.csv $(DEMO)/cruise.csv --out $(DEMO)/bundle.json \
-	  --calibration simulator --sensor-noise none $(DEMO_JOBS)
+	  --calibration simulator --sensor-noise none --isolation simulator $(DEMO_JOBS)
 	$(VENV)/bin/jetfdi retune --bundle $(DEMO)/bundle.json --keep-constants --calibration simulator \
 	  --sensor-noise default --window 10 --out $(DEMO)/bundle_noisy.json
 	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle.json --simulate --sequences 200 \
 	  --out $(DEMO)/evaluation.json --plots $(DEMO)/plots
 	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle_noisy.json --simulate --sequences 200 \
 	  --out $(DEMO)/evaluation_noisy.json --plots $(DEMO)/plots
+	$(VENV)/bin/python host_tools/bench/isolation_objectives.py --bundle $(DEMO)/bundle.json \
+	  --out $(DEMO)/objectives > $(DEMO)/objectives.md
 	$(VENV)/bin/python host_tools/bench/demo_tables.py --demo $(DEMO) > $(DEMO)/tables.md
 	@echo "demo outputs in $(DEMO)/ (bundle.json, bundle_noisy.json, evaluation*.json, tables.md, plots/)"
 
