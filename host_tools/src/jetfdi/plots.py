@@ -1,7 +1,9 @@
 """Figures for people who would rather look than read: model EGT against
 simulator EGT (thesis Figs. 3.3-3.9), residuals with the threshold on a
 healthy and a faulty sequence (Figs. 3.11-3.22), and the training-count
-study (Fig. 3.10). Written as PNG with matplotlib's Agg backend."""
+study (Fig. 3.10); for isolation, each node's smoothed residual per fault
+(Figs. 4.5-4.11) and the two scenarios walked through the tree (Figs.
+4.12-4.19). Written as PNG with matplotlib's Agg backend."""
 
 from __future__ import annotations
 
@@ -14,7 +16,7 @@ import numpy as np
 from jetfdi.bundle import Bundle
 from jetfdi.detector import PhaseDetector
 from jetfdi.simulation import columns_of
-from jetfdi.snapshots import EGT, SnapshotTable
+from jetfdi.snapshots import EGT, FAULTS, SnapshotTable
 
 
 def _plt() -> Any:
@@ -191,3 +193,180 @@ def all_figures(
                 residual_sequences(bundle, phase, sev, sim["noise"] == "default", out, engine)
             )
     return written
+
+
+# ---- fault isolation (thesis chapter 4) ------------------------------------------------
+# The thesis's two scenarios (Figs. 4.12-4.19): a 2 % LC_flow fault and a
+# 0.5 % HT_eff fault from snapshot 50 of 100. Fixed seeds: the same bundle
+# gives the same figures.
+ISOLATION_SCENARIOS: tuple[tuple[str, float], ...] = (("LC_flow", 2.0), ("HT_eff", 0.5))
+SCENARIO_SEED = 47_000
+RESPONSE_SEED = 48_000
+
+
+def _iso_seed(base: int, phase: str, k: int) -> int:
+    from jetfdi.snapshots import PHASES
+
+    p = PHASES.index(phase) if phase in PHASES else len(PHASES)
+    return base + 1000 * p + k
+
+
+def _iso_engine(bundle: Bundle, engine: str | None) -> str:
+    if engine is not None:
+        return engine
+    named = bundle.training.get("isolation", {}).get("engine") or bundle.calibration.engine
+    return str(named) if named else "reference"
+
+
+def _outcome(run: Any) -> str:
+    if run.detected_at is None:
+        return "missed (no alarm)"
+    if run.isolation is None:
+        return "incomplete (alarm too late for the isolation window)"
+    return f"isolated {run.isolation.fault}"
+
+
+def _marks(ax: Any, onset: int, run: Any) -> None:
+    """Onset (dotted), first alarm (dashed red), isolation (dash-dot green)."""
+    ax.axvline(onset, color="k", ls=":", lw=0.8, label=f"fault onset ({onset})")
+    if run.detected_at is not None:
+        ax.axvline(run.detected_at, color="C3", ls="--", lw=0.9, label=f"alarm ({run.detected_at})")
+    if run.isolated_at is not None:
+        ax.axvline(
+            run.isolated_at, color="C2", ls="-.", lw=0.9, label=f"isolated ({run.isolated_at})"
+        )
+
+
+def _node_label(i: int, a: Sequence[str], b: Sequence[str]) -> str:
+    return f"R{i + 1}: {', '.join(a)} vs {', '.join(b)}"
+
+
+def isolation_scenarios(
+    bundle: Bundle, out_dir: Path, noise: bool = False, engine: str | None = None
+) -> list[Path]:
+    """Per phase with isolation and per scenario (``ISOLATION_SCENARIOS``),
+    one sequence of 100 snapshots with the fault from snapshot 50 through
+    the detector specification. Top: each variant's detection statistic
+    with its +-threshold, the alarm marked; below, one panel per node the
+    walk visited (the root alone when the run did not isolate): the node's
+    residual smoothed by the isolation window, its +-threshold, the
+    isolation row and the window mean the walk used."""
+    from jetfdi.isolation_evaluation import IsoStudyConfig, residual_traces
+
+    plt = _plt()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+    for ph in bundle.phases:
+        iso = bundle.isolation_of(ph.phase)
+        if iso is None:
+            continue
+        det = PhaseDetector(ph, iso)
+        cfg = IsoStudyConfig(phases=(ph.phase,), noise=noise, engine=_iso_engine(bundle, engine))
+        for k, (fault, sev) in enumerate(ISOLATION_SCENARIOS):
+            seed = _iso_seed(SCENARIO_SEED, ph.phase, k)
+            tr = residual_traces(bundle, ph.phase, fault, sev, cfg, seed)
+            run = tr["run"]
+            walked = run.isolation.path if run.isolation is not None else (0,)
+            fig, axes = plt.subplots(
+                1 + len(walked),
+                1,
+                figsize=(9, 2.4 * (1 + len(walked))),
+                sharex=True,
+                squeeze=False,
+            )
+            ax0 = axes[0, 0]
+            for j, v in enumerate(run.variants):
+                ax0.plot(run.statistic[j], f"C{j}-", lw=0.9, label=v)
+                th = det.thresholds[j]
+                ax0.axhline(th, color=f"C{j}", ls="--", lw=0.7, label=f"{v} +-threshold {th:.3g}")
+                ax0.axhline(-th, color=f"C{j}", ls="--", lw=0.7)
+            _marks(ax0, cfg.onset, run)
+            ax0.set_title("detection: window mean of residual / scale, +-threshold", fontsize=9)
+            ax0.set_ylabel("statistic", fontsize=7)
+            ax0.tick_params(labelsize=8)
+            for q, i in enumerate(walked):
+                ax = axes[1 + q, 0]
+                nd = iso.nodes[i]
+                ax.plot(tr["residuals"][i], "C0-", lw=0.9, label=f"R{i + 1} (window {iso.window})")
+                ax.axhline(nd.threshold, color="C3", lw=0.8, label="+-threshold")
+                ax.axhline(-nd.threshold, color="C3", lw=0.8)
+                _marks(ax, cfg.onset, run)
+                if run.isolation is not None:
+                    m = run.isolation.means[q]
+                    took = "A" if abs(m) > nd.threshold else "B"
+                    ax.plot([run.isolated_at], [m], "ko", ms=4, label=f"walk mean {m:.3g}")
+                else:
+                    took = "none (not walked)"
+                ax.set_title(f"{_node_label(i, nd.a, nd.b)} -> took {took}", fontsize=9)
+                ax.set_ylabel(f"R{i + 1}", fontsize=7)
+                ax.tick_params(labelsize=8)
+                ax.legend(fontsize=6, loc="upper left")
+            axes[-1, 0].set_xlabel("snapshot")
+            known = "" if fault in iso.faults else " (not in the tree)"
+            title = (
+                f"{ph.phase}: {fault}{known} {sev:g} % from snapshot {cfg.onset} of "
+                f"{cfg.flights}{', sensor noise' if noise else ''} -> {_outcome(run)}"
+            )
+            path = out_dir / f"isolation_scenario_{ph.phase}_{fault}_{sev:g}.png"
+            written.append(_save(fig, axes, title, path))
+    return written
+
+
+def isolation_responses(
+    bundle: Bundle,
+    out_dir: Path,
+    severity: float = 3.0,
+    noise: bool = False,
+    engine: str | None = None,
+) -> list[Path]:
+    """Per phase with isolation, one figure per tree node (thesis Figs.
+    4.5-4.11): the node's residual smoothed by the isolation window on one
+    sequence per fault of the node at ``severity`` from snapshot 50 of 100,
+    class-A faults solid, class-B dashed, with the node's +-threshold."""
+    from jetfdi.isolation_evaluation import IsoStudyConfig, residual_traces
+
+    plt = _plt()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written: list[Path] = []
+    for ph in bundle.phases:
+        iso = bundle.isolation_of(ph.phase)
+        if iso is None:
+            continue
+        cfg = IsoStudyConfig(phases=(ph.phase,), noise=noise, engine=_iso_engine(bundle, engine))
+        order = [f for f in FAULTS[1:] if f in iso.faults]
+        order += [f for f in iso.faults if f not in order]
+        traces = {
+            f: residual_traces(
+                bundle, ph.phase, f, severity, cfg, _iso_seed(RESPONSE_SEED, ph.phase, k)
+            )["residuals"]
+            for k, f in enumerate(order)
+        }
+        for i, nd in enumerate(iso.nodes):
+            fig, ax = plt.subplots(figsize=(9, 4))
+            for f in nd.faults:
+                c = f"C{order.index(f) % 10}"
+                ls = "-" if f in nd.a else "--"
+                cls = "A" if f in nd.a else "B"
+                ax.plot(traces[f][i], color=c, ls=ls, lw=1.0, label=f"{f} ({cls})")
+            ax.axhline(nd.threshold, color="k", lw=0.8, label=f"+-threshold {nd.threshold:.3g}")
+            ax.axhline(-nd.threshold, color="k", lw=0.8)
+            ax.axvline(cfg.onset, color="k", ls=":", lw=0.8, label=f"fault onset ({cfg.onset})")
+            ax.set_xlabel("snapshot")
+            ax.set_ylabel(f"R{i + 1}, mean of {iso.window}")
+            ax.tick_params(labelsize=8)
+            title = (
+                f"{ph.phase} {_node_label(i, nd.a, nd.b)}\nsmoothed residual, each fault at "
+                f"{severity:g} % from snapshot {cfg.onset}{', sensor noise' if noise else ''}; "
+                "class A solid, class B dashed"
+            )
+            written.append(_save(fig, ax, title, out_dir / f"isolation_R{i + 1}_{ph.phase}.png"))
+    return written
+
+
+def isolation_figures(
+    bundle: Bundle, out_dir: Path, noise: bool = False, engine: str | None = None
+) -> list[Path]:
+    """The scenario figures, then the node response figures."""
+    return isolation_scenarios(bundle, out_dir, noise, engine) + isolation_responses(
+        bundle, out_dir, noise=noise, engine=engine
+    )
