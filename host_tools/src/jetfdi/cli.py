@@ -396,6 +396,10 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
         tables_ = tables if args.data else []
         for p in plots.all_figures(b, report, Path(args.plots), tables_):
             print(f"plot: {p}", file=sys.stderr)
+        if args.simulate and b.isolation:
+            noisy = report.get("isolation", {}).get("noise") == "default"
+            for p in plots.isolation_figures(b, Path(args.plots), noise=noisy):
+                print(f"plot: {p}", file=sys.stderr)
     return 0
 
 

@@ -57,7 +57,9 @@ MIN_SET_ROWS = 10
 # Index GP: the thesis settings (Table 3.2) with at most 5 constants (the
 # fine-tune stage may not add any) and random starts in [-10, 10]: inputs
 # are normalised to [0, 1], so constants of order 1000 only make poles.
-INDEX_SETTINGS = GPSettings(max_params=5, finetune_params=5, init_range=(-10.0, 10.0), candidates=5)
+INDEX_SETTINGS = GPSettings(
+    max_params=5, finetune_params=5, init_range=(-10.0, 10.0), candidates=20
+)
 
 
 class IsolationError(ValueError):
