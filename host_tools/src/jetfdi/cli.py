@@ -23,20 +23,28 @@ InputErrors: tuple[type[Exception], ...] = (ValueError, OSError, RuntimeError)
 
 
 def _settings(args: argparse.Namespace) -> Any:
+    """The detection GP settings: the defaults with each --set applied."""
+    from jetfdi.gp.settings import GPSettings
+
+    return _apply_settings(GPSettings(), args.set, "--set")
+
+
+def _apply_settings(base_settings: Any, items: Sequence[str] | None, flag: str) -> Any:
+    """``base_settings`` with every NAME=VALUE of ``flag`` applied (values JSON), validated."""
     from jetfdi.gp.settings import GPSettings, SettingError
 
-    base = GPSettings().to_dict()
-    for item in args.set or []:
+    base = base_settings.to_dict()
+    for item in items or []:
         key, eq, value = item.partition("=")
         if not eq or key not in base:
             raise SettingError(
-                f"--set {item!r}: expected NAME=VALUE with NAME one of {', '.join(sorted(base))}"
+                f"{flag} {item!r}: expected NAME=VALUE with NAME one of {', '.join(sorted(base))}"
             )
         try:
             base[key] = json.loads(value)
         except json.JSONDecodeError:
             raise SettingError(
-                f"--set {item!r}: value must be JSON (a number, [a, b], ...)"
+                f"{flag} {item!r}: value must be JSON (a number, [a, b], ...)"
             ) from None
     return GPSettings.from_dict(base)
 
@@ -247,23 +255,15 @@ def _isolation_source(args: argparse.Namespace, table: Any, phases: Sequence[str
 
 
 def _isolation_config(args: argparse.Namespace) -> Any:
-    from dataclasses import replace
-
-    from jetfdi.gp.settings import GPSettings, SettingError
     from jetfdi.isolation import INDEX_SETTINGS, IsolationConfig
 
     if args.isolation_window < 1:
         raise ValueError(f"--isolation-window {args.isolation_window}: must be >= 1")
-    settings = INDEX_SETTINGS
-    for item in args.isolation_set or []:
-        name, _, value = item.partition("=")
-        if name not in GPSettings.__dataclass_fields__:
-            raise SettingError(f"--isolation-set {item!r}: unknown GP setting {name!r}")
-        settings = replace(settings, **{name: json.loads(value)})
+    settings = _apply_settings(INDEX_SETTINGS, args.isolation_set, "--isolation-set")
     return IsolationConfig(
         objective=args.isolation_objective,
         window=args.isolation_window,
-        settings=GPSettings.from_dict(settings.to_dict()),
+        settings=settings,
         seed=args.seed,
         scheduler=args.scheduler,
     )

@@ -34,7 +34,6 @@ and calibrated for the stated false-alarm budget (``jetfdi.calibration``).
 from __future__ import annotations
 
 import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -46,7 +45,7 @@ from jetfdi import calibration, normalisation
 from jetfdi.bundle import Calibration, Envelope, PhaseDetection, RegimeModel, VariantDetector
 from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
 from jetfdi.gp.primitives import DIV, POW
-from jetfdi.gp.regressor import GPRegressor, Progress
+from jetfdi.gp.regressor import GPRegressor, printer
 from jetfdi.gp.settings import GPSettings
 from jetfdi.gp.tree import OP, VAR, evaluate, subtree_end
 from jetfdi.model import ExplicitModel
@@ -108,15 +107,9 @@ def gp_task(
 ) -> dict[str, Any]:
     """One GP run (a Dask task): its candidate models and training figures."""
 
-    def report(p: Progress) -> None:
-        if p.generation % 10 == 0 or p.generation == p.generations:
-            print(
-                f"[{label}] gen {p.generation}/{p.generations} best MSE {p.best_loss:.4g} K^2 "
-                f"({p.fits} fits): {p.best_formula}",
-                file=sys.stderr,
-                flush=True,
-            )
-
+    report = printer(
+        label, lambda p: f"best MSE {p.best_loss:.4g} K^2 ({p.fits} fits): {p.best_formula}"
+    )
     g = GPRegressor(GPSettings.from_dict(settings), seed=seed, progress=report).fit(X, y, names)
     lo, hi = tuple(map(float, g.lo_)), tuple(map(float, g.hi_))
     models = [

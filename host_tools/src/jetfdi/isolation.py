@@ -28,7 +28,7 @@ The tree walk itself is part of the detector specification (``detector``).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -37,7 +37,7 @@ import numpy.typing as npt
 from jetfdi.bundle import IsolationNode, PhaseIsolation
 from jetfdi.fault_tree import CONDITIONS, VARIABLES, Node
 from jetfdi.gp import kernel
-from jetfdi.gp.regressor import GPRegressor, Progress
+from jetfdi.gp.regressor import GPRegressor, printer
 from jetfdi.gp.settings import GPSettings
 from jetfdi.gp.tree import CONST, PARAM
 from jetfdi.model import ExplicitModel
@@ -221,9 +221,15 @@ def evolve_index(
     objective: str,
     settings: GPSettings,
     seed: int,
-    progress: Callable[[Progress], None] | None = None,
+    label: str | None = None,
 ) -> list[ExplicitModel]:
-    """One GP run for one node; its candidates, best first, as models."""
+    """One GP run for one node (a Dask task); its candidates, best first, as
+    models. With a ``label``, progress goes to stderr."""
+    progress = (
+        None
+        if label is None
+        else printer(label, lambda p: f"best loss {p.best_loss:.4g} ({p.elapsed_s:.0f} s)")
+    )
     gp = GPRegressor(settings, seed=seed, progress=progress)
     gp.fit_index(X, group, role.astype(np.int64), INPUTS, OBJECTIVES[objective])
     lo, hi = tuple(map(float, gp.lo_)), tuple(map(float, gp.hi_))
@@ -353,29 +359,6 @@ def screen(model: ExplicitModel, X: Array) -> str | None:
     return None
 
 
-def _node_task(
-    X: Array,
-    group: npt.NDArray[np.int64],
-    role: Array,
-    objective: str,
-    settings: GPSettings,
-    seed: int,
-    label: str,
-) -> list[ExplicitModel]:
-    import sys
-
-    def show(p: Progress) -> None:
-        if p.generation % 10 == 0 or p.generation == p.generations:
-            print(
-                f"[{label}] gen {p.generation}/{p.generations} best loss {p.best_loss:.4g} "
-                f"({p.elapsed_s:.0f} s)",
-                file=sys.stderr,
-                flush=True,
-            )
-
-    return evolve_index(X, group, role, objective, settings, seed, show)
-
-
 def residual_rows(node: IsolationNode | tuple[ExplicitModel, float], cols: Columns) -> Array:
     """R = F - healthy mean on each row of ``cols``."""
     index, mean = (node.index, node.healthy_mean) if isinstance(node, IsolationNode) else node
@@ -410,7 +393,7 @@ def train_phase(
             (X, g, r, cfg.objective, cfg.settings, cfg.seed + 7919 * i, f"{sets.phase} R{i + 1}")
         )
     results = parallel.run_all(
-        _node_task, tasks, cfg.scheduler, cfg.workers, label=f"{sets.phase} indices"
+        evolve_index, tasks, cfg.scheduler, cfg.workers, label=f"{sets.phase} indices"
     )
     notes: list[str] = []
     nodes: list[IsolationNode] = []

@@ -30,6 +30,7 @@ generator seeded from the master in a fixed order, so a run is a function of
 from __future__ import annotations
 
 import math
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
@@ -73,6 +74,21 @@ class Progress:
     fits: int
     cache_hits: int
     elapsed_s: float
+
+
+def printer(label: str, detail: Callable[[Progress], str]) -> Callable[[Progress], None]:
+    """A progress callback that prints every tenth generation and the last to
+    stderr as ``[label] gen g/G <detail>``."""
+
+    def show(p: Progress) -> None:
+        if p.generation % 10 == 0 or p.generation == p.generations:
+            print(
+                f"[{label}] gen {p.generation}/{p.generations} {detail(p)}",
+                file=sys.stderr,
+                flush=True,
+            )
+
+    return show
 
 
 class GPRegressor:
