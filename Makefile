@@ -81,10 +81,10 @@ $(ENGINE_BENCH): libengine/bench/engine_bench.c $(ENGINE_A)
 engine: $(ENGINE_A) $(ENGINE_SO) $(ENGINE_SIM)
 
 # ---- Python package ----------------------------------------------------------
-$(VENV_STAMP): host_tools/pyproject.toml
+$(VENV_STAMP): host_tools/pyproject.toml codegen/pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/python -m pip install -q --upgrade pip
-	$(VENV)/bin/python -m pip install -q -e 'host_tools[dev]'
+	$(VENV)/bin/python -m pip install -q -e 'host_tools[dev]' -e codegen
 	@touch $@
 venv: $(VENV_STAMP)
 
@@ -100,17 +100,39 @@ $(BUILD)/tests/%: tests/c/%.cpp tests/c/test_util.h $(ENGINE_A)
 	$(CXX) $(CXXFLAGS_) $(INC) $< $(ENGINE_A) -lcmocka -lm $(SAN) \
 	  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc -o $@
 
-test-c: $(C_TEST_BINS)
-	@set -e; for t in $(C_TEST_BINS); do echo "== $$t"; $$t; done
+# ---- libfdi and generated code ----------------------------------------------
+# The fixture bundle (a short training of both phases with isolation) is
+# generated into C; libfdi is tested against its golden vectors in float and
+# in double (FDI_DOUBLE).
+FDI_INC     := -Ilibfdi/include
+FDI_SRC     := libfdi/src/fdi.c
+FDI_HDR     := libfdi/include/fdi.h libfdi/include/fdi_types.h
+FIXTURE     ?= tests/data/bundle_small.json
+GEN         := $(BUILD)/gen/fixture
+GEN_FILES   := $(GEN)/fdi_model.h $(GEN)/fdi_model.c $(GEN)/fdi_golden.h
+CODEGEN_SRC := $(wildcard codegen/src/jetfdi_codegen/*.py) host_tools/src/jetfdi/detector.py
+FDI_TESTS   := $(BUILD)/tests/test_fdi_golden_float $(BUILD)/tests/test_fdi_golden_double
+
+$(GEN)/fdi_model.h: $(FIXTURE) $(CODEGEN_SRC) | $(VENV_STAMP)
+	$(VENV)/bin/jetfdi codegen --bundle $(FIXTURE) --out-dir $(GEN) > /dev/null
+$(GEN)/fdi_model.c $(GEN)/fdi_golden.h: $(GEN)/fdi_model.h
+
+$(BUILD)/tests/test_fdi_golden_%: tests/fdi/test_fdi_golden.c tests/fdi/golden_check.c $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -Itests/fdi \
+	  $(FDI_SRC) $(GEN)/fdi_model.c tests/fdi/golden_check.c $< -lcmocka -lm $(SAN) -o $@
+
+test-c: $(C_TEST_BINS) $(FDI_TESTS)
+	@set -e; for t in $(C_TEST_BINS) $(FDI_TESTS); do echo "== $$t"; $$t; done
 
 test-py: engine venv
 	$(VENV)/bin/python -m pytest -q tests/python
 
 PYCONF := host_tools/pyproject.toml
 lint: venv
-	$(VENV)/bin/ruff check --config $(PYCONF) host_tools tests/python
-	$(VENV)/bin/ruff format --config $(PYCONF) --check host_tools tests/python
-	$(VENV)/bin/mypy --config-file $(PYCONF) host_tools/src
+	$(VENV)/bin/ruff check --config $(PYCONF) host_tools codegen tests/python
+	$(VENV)/bin/ruff format --config $(PYCONF) --check host_tools codegen tests/python
+	$(VENV)/bin/mypy --config-file $(PYCONF) host_tools/src codegen/src
 
 test: all test-c test-py lint
 

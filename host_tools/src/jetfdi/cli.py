@@ -788,6 +788,48 @@ def _fault_tree_args(p: argparse.ArgumentParser) -> None:
     _engine_arg(p)
 
 
+def _codegen_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--bundle", required=True, help="the model bundle (JSON)")
+    p.add_argument("--out-dir", required=True, help="where fdi_model.h/.c and fdi_golden.h go")
+    p.add_argument(
+        "--golden-data",
+        nargs="+",
+        metavar="CSV",
+        default=(),
+        help="snapshot rows added to the golden vectors (as sequences per phase)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the generated golden inputs")
+
+
+def _cmd_codegen(args: argparse.Namespace) -> int:
+    """Emit the bundle as C99 for libfdi (fdi_model.h, fdi_model.c) with golden vectors."""
+    try:
+        from jetfdi_codegen.generate import generate, write
+    except ImportError:
+        raise RuntimeError(
+            "jetfdi codegen needs the codegen package: pip install -e codegen (make does this)"
+        ) from None
+    gen = generate(args.bundle, args.golden_data, args.seed)
+    for p in write(gen, args.out_dir):
+        print(f"wrote {p}")
+    s = gen.sizes
+    print(
+        f"{s.formulas} formulas; state arrays: {s.max_variants} variants x window "
+        f"{s.max_window}, {s.max_nodes} nodes, depth {s.max_depth}; "
+        f"{gen.golden_rows} golden rows; libm: {'powf/pow' if s.pow_used else 'none'}"
+    )
+    for ph, d in gen.float_drift.items():
+        print(f"{ph}: float vs double, largest scaled-residual difference {d:.2g} thresholds")
+        if d > 1e-3:
+            print(
+                f"warning: {ph}: float moves residuals by {d:.2g} thresholds; "
+                "consider building with -DFDI_DOUBLE"
+            )
+    if not s.float_ok:
+        print("warning: a constant is beyond float's range: the header requires -DFDI_DOUBLE")
+    return 0
+
+
 COMMANDS: list[Command] = [
     ("train", _train_args, _cmd_train),
     ("retune", _retune_args, _cmd_retune),
@@ -795,6 +837,7 @@ COMMANDS: list[Command] = [
     ("design", _engine_arg, _cmd_design),
     ("signatures", _signature_args, _cmd_signatures),
     ("fault-tree", _fault_tree_args, _cmd_fault_tree),
+    ("codegen", _codegen_args, _cmd_codegen),
 ]
 
 

@@ -17,7 +17,9 @@ next to the C. Per phase there is one state; per snapshot of that phase:
    x_n = (x - min) / span (``jetfdi.normalisation``); evaluate the formula
    with the protected operators (``gp.primitives``); residual r = measured
    EGT - model EGT; scaled residual z = r / scale_K of the regime. A
-   non-finite model output gives ``MODEL_NONFINITE``.
+   non-finite z, or |z| > ``VALUE_LIMIT`` (a formula far outside its
+   domain, whose window sums could overflow in float), gives
+   ``MODEL_NONFINITE``.
 5. **Commit.** Only a snapshot that passed 1-4 for every variant changes the
    state: each variant's z enters its window (a ring of the last ``window``
    values). Any other status leaves the state exactly as it was.
@@ -34,8 +36,9 @@ Isolation (when the bundle has a tree for the phase; thesis 4.1.2):
    snapshot is the first of the isolation window.
 9. **Collect.** While detected and not yet isolated, every snapshot also
    evaluates every node's fault index F_i (normalised inputs, protected
-   operators) and R_i = F_i - healthy mean; a non-finite R_i gives
-   ``MODEL_NONFINITE`` and, as in step 5, the snapshot changes nothing. An
+   operators) and R_i = F_i - healthy mean; a non-finite R_i, or |R_i| >
+   ``VALUE_LIMIT`` x threshold_i, gives ``MODEL_NONFINITE`` and, as in
+   step 5, the snapshot changes nothing. An
    accepted snapshot adds each R_i to its node's sum.
 10. **Walk.** When the isolation window (``window`` snapshots, 15 by
    default) is full, the tree is walked from the root: at node i the mean
@@ -68,12 +71,18 @@ BoolArray = npt.NDArray[np.bool_]
 COMBINED = "combined"  # the name of a phase's rule as a detector in reports
 
 
+# A scaled residual beyond this many thresholds (or a fault-index residual
+# beyond this many times its node's threshold) is a formula outside its
+# domain, treated like NaN: its window sums stay far from overflow in float.
+VALUE_LIMIT = 1e6
+
+
 class Status(IntEnum):
     OK = 0
     INVALID_INPUT = 1  # a field the phase reads is NaN or Inf
     UNKNOWN_PHASE = 2  # the bundle has no detector for this phase
     OUT_OF_ENVELOPE = 3  # outside the validated envelope (or in no regime)
-    MODEL_NONFINITE = 4  # a formula gave NaN or Inf
+    MODEL_NONFINITE = 4  # a formula gave NaN, Inf or a value beyond VALUE_LIMIT
 
 
 @dataclass
@@ -146,10 +155,20 @@ class Run:
 
 
 class PhaseDetector:
-    """One phase of a bundle, as libfdi runs it."""
+    """One phase of a bundle, as libfdi runs it. ``real`` np.float32 makes
+    ``step`` the reference for libfdi built in ``float``: every constant
+    (bounds, normalisation, parameters, scales, thresholds, healthy means)
+    rounded to single precision and every operation done in it, in the
+    order the C does them. ``run`` is always double."""
 
-    def __init__(self, phase: PhaseDetection, isolation: PhaseIsolation | None = None) -> None:
+    def __init__(
+        self,
+        phase: PhaseDetection,
+        isolation: PhaseIsolation | None = None,
+        real: type = np.float64,
+    ) -> None:
         self.phase = phase
+        self.real = real
         self.tree = isolation
         self.variants = tuple(v.variant for v in phase.variants)
         self.boxes = phase.regime_boxes()
@@ -168,7 +187,7 @@ class PhaseDetector:
                 cols.extend(nd.index.inputs)
         self.columns = tuple(dict.fromkeys(cols))  # what a snapshot must carry, finite
         # per variant, per regime: (model, scale)
-        self._models = [[(rm.model, rm.scale_K) for rm in v.regimes] for v in phase.variants]
+        self.models = [[(rm.model, rm.scale_K) for rm in v.regimes] for v in phase.variants]
 
     def new_state(self) -> PhaseState:
         n_nodes = len(self.tree.nodes) if self.tree is not None else 0
@@ -184,8 +203,8 @@ class PhaseDetector:
         assert self.tree is not None
         out = []
         for nd in self.tree.nodes:
-            row = np.array([[x[c] for c in nd.index.inputs]])
-            out.append(float(nd.index.predict(row)[0]) - nd.healthy_mean)
+            row: Array = np.array([[x[c] for c in nd.index.inputs]], dtype=self.real)
+            out.append(nd.index.predict(row, self.real)[0] - self.real(nd.healthy_mean))
         return out
 
     def walk(self, means: Sequence[float]) -> Isolation:
@@ -198,7 +217,7 @@ class PhaseDetector:
         while i is not None:  # bounded: children come after their parent
             nd = nodes[i]
             path.append(i)
-            above = abs(means[i]) > nd.threshold
+            above = abs(means[i]) > self.real(nd.threshold)
             cls, i = (nd.a, nd.child_a) if above else (nd.b, nd.child_b)
             if i is None:
                 fault = cls[0]
@@ -207,34 +226,38 @@ class PhaseDetector:
     # ---- one snapshot ------------------------------------------------------
     @np.errstate(all="ignore")
     def step(self, state: PhaseState, snapshot: Mapping[str, float]) -> StepResult:
+        R = self.real
         x = {}
         for c in self.columns:
             v = snapshot.get(c)
             if v is None or not np.isfinite(v):
                 return StepResult(Status.INVALID_INPUT)
-            x[c] = float(v)
+            x[c] = R(v)
+            if not np.isfinite(x[c]):  # finite in double, beyond float's range
+                return StepResult(Status.INVALID_INPUT)
         for b in self.envelope:
-            if not b.lo <= x[b.column] <= b.hi:
+            if not R(b.lo) <= x[b.column] <= R(b.hi):
                 return StepResult(Status.OUT_OF_ENVELOPE)
         k = next(
             (
                 i
                 for i, box in enumerate(self.boxes)
-                if all(b.lo <= x[b.column] < b.hi for b in box.bounds)
+                if all(R(b.lo) <= x[b.column] < R(b.hi) for b in box.bounds)
             ),
             -1,
         )
         if k < 0:
             return StepResult(Status.OUT_OF_ENVELOPE)
         residuals, scaled = [], []
-        for per_regime in self._models:
+        for per_regime in self.models:
             model, scale = per_regime[k]
-            row = np.array([[x[c] for c in model.inputs]])
-            r = x[EGT] - float(model.predict(row)[0])
-            if not np.isfinite(r):
+            row: Array = np.array([[x[c] for c in model.inputs]], dtype=R)
+            r = x[EGT] - model.predict(row, R)[0]
+            z = r / R(scale)
+            if not abs(z) <= R(VALUE_LIMIT):  # also NaN
                 return StepResult(Status.MODEL_NONFINITE)
-            residuals.append(r)
-            scaled.append(r / scale)
+            residuals.append(float(r))
+            scaled.append(z)
         stats: list[float | None] = []
         alarms: list[bool] = []
         rings = [list(r) for r in state.rings]  # tentative: committed below
@@ -248,18 +271,20 @@ class PhaseDetector:
                 stats.append(None)
                 alarms.append(False)
                 continue
-            total = 0.0
+            total = R(0.0)
             for i in range(w):  # oldest first
                 total += rings[j][(heads[j] + i) % w]
-            s = total / w
-            stats.append(s)
-            alarms.append(abs(s) > self.thresholds[j])
+            s = total / R(w)
+            stats.append(float(s))
+            alarms.append(bool(abs(s) > R(self.thresholds[j])))
         alarm = any(alarms)
         detected = state.detected or alarm
         collecting = self.tree is not None and detected and state.isolation is None
         iso_r = self._residuals(x) if collecting else []
-        if not all(np.isfinite(iso_r)):
-            return StepResult(Status.MODEL_NONFINITE)
+        nodes = self.tree.nodes if self.tree is not None else ()
+        for r_i, nd in zip(iso_r, nodes, strict=False):
+            if not abs(r_i) <= R(VALUE_LIMIT) * R(nd.threshold):  # also NaN
+                return StepResult(Status.MODEL_NONFINITE)
         # commit: every check has passed
         state.rings, state.head, state.count = rings, heads, counts
         state.detected = detected
@@ -269,7 +294,7 @@ class PhaseDetector:
                 state.sums[i] += r_i
             state.collected += 1
             if state.collected == self.tree.window:
-                state.isolation = self.walk([t / self.tree.window for t in state.sums])
+                state.isolation = self.walk([t / R(self.tree.window) for t in state.sums])
         return StepResult(
             Status.OK,
             k,
@@ -309,14 +334,14 @@ class PhaseDetector:
         nv = len(self.variants)
         r = np.full((nv, n), np.nan)
         z = np.full((nv, n), np.nan)
-        for j, per_regime in enumerate(self._models):
+        for j, per_regime in enumerate(self.models):
             for k, (model, scale) in enumerate(per_regime):
                 m = (status == 0) & (regime == k)
                 if m.any():
                     X = np.column_stack([cols[c][m] for c in model.inputs])
                     r[j, m] = cols[EGT][m] - model.predict(X)
                     z[j, m] = r[j, m] / scale
-        bad = (status == 0) & ~np.all(np.isfinite(r), axis=0)
+        bad = (status == 0) & ~np.all(np.abs(z) <= VALUE_LIMIT, axis=0)
         status[bad] = Status.MODEL_NONFINITE
         ok = status == 0
         regime[~ok] = -1
@@ -338,7 +363,8 @@ class PhaseDetector:
             for i, nd in enumerate(self.tree.nodes):
                 X = np.column_stack([cols[c][rows] for c in nd.index.inputs])
                 node_r[i, rows] = nd.index.predict(X) - nd.healthy_mean
-            bad = rows[~np.all(np.isfinite(node_r[:, rows]), axis=0)]
+            limit = VALUE_LIMIT * np.array([nd.threshold for nd in self.tree.nodes])[:, None]
+            bad = rows[~np.all(np.abs(node_r[:, rows]) <= limit, axis=0)]
             if bad.size == 0:
                 break
             status[bad] = Status.MODEL_NONFINITE
@@ -383,9 +409,9 @@ def window_decisions(
 class Detector:
     """All phases of a bundle: a snapshot goes to its phase's detector."""
 
-    def __init__(self, bundle: Bundle) -> None:
+    def __init__(self, bundle: Bundle, real: type = np.float64) -> None:
         self.phases = {
-            p.phase: PhaseDetector(p, bundle.isolation_of(p.phase)) for p in bundle.phases
+            p.phase: PhaseDetector(p, bundle.isolation_of(p.phase), real) for p in bundle.phases
         }
 
     def new_states(self) -> dict[str, PhaseState]:

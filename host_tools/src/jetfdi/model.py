@@ -31,16 +31,17 @@ class ExplicitModel:
     tree: Tree
     params: tuple[float, ...]
 
-    def normalise(self, X: Array) -> Array:
-        return normalisation.normalise(X, np.asarray(self.lo), np.asarray(self.hi))
+    def normalise(self, X: Array, real: type = np.float64) -> Array:
+        return normalisation.normalise(X, np.asarray(self.lo), np.asarray(self.hi), real)
 
-    def predict(self, X: Array) -> Array:
-        """X: (n_rows, len(inputs)) raw values."""
-        X = np.asarray(X, dtype=np.float64)
+    def predict(self, X: Array, real: type = np.float64) -> Array:
+        """X: (n_rows, len(inputs)) raw values. ``real`` np.float32: in
+        single precision throughout (the reference for C built in float)."""
+        X = np.asarray(X, dtype=real)
         if X.ndim != 2 or X.shape[1] != len(self.inputs):
             raise ModelError(f"expected (n, {len(self.inputs)}) inputs, got {X.shape}")
         with np.errstate(all="ignore"):
-            return evaluate(self.tree, self.normalise(X).T, self.params)
+            return evaluate(self.tree, self.normalise(X, real).T, self.params, real)
 
     def param_names(self) -> list[str]:
         return [f"p{k}" for k in range(len(self.params))]

@@ -25,8 +25,11 @@ def span(lo: Array, hi: Array) -> Array:
     return out
 
 
-def normalise(X: Array, lo: Array, hi: Array) -> Array:
-    """(x - min) / span, column by column, for (n_rows, n_cols) or one row."""
+def normalise(X: Array, lo: Array, hi: Array, real: type = np.float64) -> Array:
+    """(x - min) / span, column by column, for (n_rows, n_cols) or one row.
+    ``real`` np.float32: min and span (computed in double) rounded to single
+    precision and the arithmetic done in it, as generated C in ``float``."""
     lo_a, hi_a = np.asarray(lo, dtype=np.float64), np.asarray(hi, dtype=np.float64)
-    out: Array = (np.asarray(X, dtype=np.float64) - lo_a) / span(lo_a, hi_a)
+    sp = span(lo_a, hi_a)
+    out: Array = (np.asarray(X, dtype=real) - lo_a.astype(real)) / sp.astype(real)
     return out

@@ -45,7 +45,8 @@ class Operator:
     precedence: int  # for infix printing
 
 
-@nb.vectorize(["float64(float64, float64)"], cache=True)  # type: ignore[untyped-decorator,no-untyped-call]
+# float32: the reference for generated C built in float (powf, as the C).
+@nb.vectorize(["float32(float32, float32)", "float64(float64, float64)"], cache=True)  # type: ignore[untyped-decorator,no-untyped-call]
 def _pow_abs(a: float, b: float) -> float:
     return abs(a) ** b  # type: ignore[no-any-return]  # compiled: C pow(), as kernel and C
 

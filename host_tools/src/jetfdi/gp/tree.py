@@ -72,25 +72,31 @@ def random_tree(
     return tuple(out)
 
 
-def evaluate(tree: Tree, X: Array, params: Sequence[float] | Array = ()) -> Array:
-    """Stack interpreter over whole columns; ``X`` is (n_vars, n_rows)."""
+def evaluate(
+    tree: Tree, X: Array, params: Sequence[float] | Array = (), real: type = np.float64
+) -> Array:
+    """Stack interpreter over whole columns; ``X`` is (n_vars, n_rows).
+    ``real`` np.float32 evaluates every operation in single precision with
+    the constants rounded to it, as generated C built in ``float`` does."""
     stack: list[Array | float] = []
+    if real is not np.float64:
+        X = np.asarray(X, dtype=real)
     ops = OPERATORS
     for kind, value in reversed(tree):
         if kind == VAR:
             stack.append(X[int(value)])
         elif kind == CONST:  # numpy scalars: IEEE inf/nan, never a Python exception
-            stack.append(np.float64(value))
+            stack.append(real(value))
         elif kind == PARAM:
-            stack.append(np.float64(params[int(value)]))
+            stack.append(real(params[int(value)]))
         else:
             a = stack.pop()
             b = stack.pop()
             stack.append(ops[int(value)].numpy(a, b))
     out = stack[0]
     if np.ndim(out) == 0:
-        return np.full(X.shape[1], float(out))
-    return np.asarray(out, dtype=np.float64)
+        return np.full(X.shape[1], out, dtype=real)
+    return np.asarray(out, dtype=real)
 
 
 def to_sympy(

@@ -1,0 +1,12 @@
+"""jetfdi codegen: a model bundle (JSON) to C99 for libfdi and golden vectors.
+
+Reached as ``jetfdi codegen --bundle bundle.json --out-dir DIR``. It reads the
+bundle only through ``jetfdi.bundle`` (validated, content hash checked) and
+writes ``fdi_model.h``, ``fdi_model.c`` and ``fdi_golden.h``.
+"""
+
+__version__ = "0.1.0"
+
+# The generated-code interface this generator writes; libfdi's fdi_types.h
+# FDI_INTERFACE_VERSION must equal it (checked by the C compiler).
+INTERFACE_VERSION = 1

@@ -1,0 +1,137 @@
+"""A formula of the bundle as C99: our own printer over the prefix tree.
+
+Not sympy's C printer: sympy canonicalises (reorders sums and products,
+folds constants), and a floating-point sum in another order is another
+number. Printing the tree as it is, one parenthesised operation per node with
+the operators' C forms from ``jetfdi.gp.primitives``, makes the C compute
+exactly the operations the specification evaluates, in the same order, so
+that the float build matches the float32 reference to the last bit except
+where libm's powf itself differs.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from jetfdi.gp.primitives import OPERATORS
+from jetfdi.gp.tree import CONST, OP, PARAM, VAR
+from jetfdi.model import ExplicitModel
+
+
+class CodegenError(ValueError):
+    pass
+
+
+def literal(v: float) -> str:
+    """``FDI_K(float literal, double literal)``: each the shortest decimal
+    that reads back as the value rounded to that precision, so the C holds
+    exactly what the float32 and float64 references hold."""
+    if math.isinf(v):
+        return "FDI_K(-INFINITY, -INFINITY)" if v < 0 else "FDI_K(INFINITY, INFINITY)"
+    if not math.isfinite(v):
+        raise CodegenError(f"non-finite constant {v!r}")
+    return f"FDI_K({_c_float(np.float32(v))}f, {_c_float(v)})"
+
+
+def fits_float(v: float) -> bool:
+    """True when ``v`` is finite in single precision (or an intended infinity)."""
+    return math.isinf(v) or math.isfinite(float(np.float32(v)))
+
+
+def _c_float(v: float | np.float32) -> str:
+    s = repr(float(v)) if isinstance(v, float) else str(v)
+    if "e" not in s and "." not in s:
+        s += ".0"
+    return s
+
+
+FIELD_MACRO = {
+    c: "FDI_" + c.upper()
+    for c in (
+        "H_m",
+        "Mach",
+        "Tamb_K",
+        "Wf_kgps",
+        "N1_rpm",
+        "N2_rpm",
+        "T_lpc_K",
+        "P_lpc_Pa",
+        "T_hpc_K",
+        "P_hpc_Pa",
+        "T_hpt_K",
+        "P_hpt_Pa",
+        "T_lpt_K",
+        "P_lpt_Pa",
+    )
+}
+
+
+def uses_pow(model: ExplicitModel) -> bool:
+    return any(k == OP and OPERATORS[int(v)].symbol == "^" for k, v in model.tree)
+
+
+def function(name: str, model: ExplicitModel, comment: str) -> str:
+    """``static fdi_real name(const fdi_real *f)``: normalise the inputs the
+    formula uses, name its fitted constants, return the expression."""
+    used = sorted({int(v) for k, v in model.tree if k == VAR})
+    lines = [
+        f"/* {comment}: {model.expression()} */",
+        f"static fdi_real {name}(const fdi_real *f)",
+        "{",
+    ]
+    sp = [hi - lo if hi > lo else 1.0 for lo, hi in zip(model.lo, model.hi, strict=True)]
+    for j in used:
+        col = model.inputs[j]
+        if col not in FIELD_MACRO:
+            raise CodegenError(f"{name}: input {col!r} is not a snapshot field")
+        lines.append(
+            f"    const fdi_real x{j} = (f[{FIELD_MACRO[col]}] - {literal(model.lo[j])}) / "
+            f"{literal(sp[j])}; /* {col} */"
+        )
+    used_p = sorted({int(v) for k, v in model.tree if k == PARAM})
+    for k in used_p:
+        lines.append(f"    const fdi_real p{k} = {literal(model.params[k])};")
+    lines.append(f"    return {expression(model)};")
+    lines.append("}")
+    return "\n".join(lines)
+
+
+def expression(model: ExplicitModel) -> str:
+    """The prefix tree as one C expression over x<j> and p<k>, evaluated in
+    the specification's order (``jetfdi.gp.tree.evaluate``'s stack walk)."""
+    stack: list[str] = []
+    for kind, value in reversed(model.tree):
+        if kind == VAR:
+            stack.append(f"x{int(value)}")
+        elif kind == CONST:
+            stack.append(literal(float(value)))
+        elif kind == PARAM:
+            stack.append(f"p{int(value)}")
+        else:
+            a = stack.pop()
+            b = stack.pop()
+            stack.append(OPERATORS[int(value)].c_format.format(a=a, b=b))
+    if len(stack) != 1:
+        raise CodegenError("malformed prefix tree")
+    out = stack[0]
+    if out.startswith("(") and out.endswith(")") and _balanced(out[1:-1]):
+        out = out[1:-1]
+    return out
+
+
+def _balanced(s: str) -> bool:
+    depth = 0
+    for ch in s:
+        depth += 1 if ch == "(" else -1 if ch == ")" else 0
+        if depth < 0:
+            return False
+    return depth == 0
+
+
+def constants(model: ExplicitModel) -> list[float]:
+    """Every number the C of ``model`` holds (for the float range check)."""
+    sp = [hi - lo if hi > lo else 1.0 for lo, hi in zip(model.lo, model.hi, strict=True)]
+    out = [*model.lo, *sp, *model.params]
+    out.extend(float(v) for k, v in model.tree if k == CONST)
+    return out

@@ -1,0 +1,92 @@
+"""``jetfdi codegen``: a bundle file to ``fdi_model.h``, ``fdi_model.c`` and
+``fdi_golden.h`` in a directory. Nothing is written unless everything
+generates: the bundle is validated and its content hash checked as it
+loads, the three texts are built in memory, then each is written
+atomically."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from jetfdi import bundle
+from jetfdi.detector import Detector
+from jetfdi.snapshots import atomic_write_text, read_csv
+
+from jetfdi_codegen import emit, golden
+from jetfdi_codegen.c_expr import CodegenError
+
+
+@dataclass(frozen=True)
+class Generated:
+    files: dict[str, str]  # name -> text
+    sizes: emit.Sizes
+    golden_rows: int
+    float_drift: dict[str, float]  # per phase: max |z float - z double| over the golden rows
+
+
+def generate(
+    bundle_path: str | os.PathLike[str],
+    golden_data: Sequence[str | os.PathLike[str]] = (),
+    seed: int = 0,
+) -> Generated:
+    path = Path(bundle_path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
+        raise CodegenError(f"{path}: cannot read: {why}") from None
+    b = bundle.loads(text, str(path))
+    b_hash = bundle.content_hash(text)
+    emit.check(b)
+    sz = emit.sizes(b)
+    data: list[dict[str, Any]] = []
+    if golden_data:
+        t = read_csv(golden_data)
+        for i in range(len(t)):
+            row = {c: float(v[i]) for c, v in t.columns.items()}
+            data.append({**row, "phase": str(t.phase[i])})
+    rows = golden.sequences(b, seed, data)
+    files = {
+        "fdi_model.h": emit.header(b, b_hash),
+        "fdi_model.c": emit.source(b, b_hash),
+        "fdi_golden.h": golden.header(
+            b, rows, sz, emit.banner(b_hash, "fdi_golden.h - golden vectors for the parity tests.")
+        ),
+    }
+    return Generated(files, sz, len(rows), float_drift(b, rows, sz))
+
+
+def float_drift(b: bundle.Bundle, rows: Sequence[golden.Row], sz: emit.Sizes) -> dict[str, float]:
+    """How far the float build's scaled residuals move from double's, in
+    thresholds, over the golden rows both accept (a firmware engineer's
+    answer to "is float enough for these formulas?")."""
+    e32 = golden.reference(b, rows, np.float32, sz)
+    e64 = golden.reference(b, rows, np.float64, sz)
+    det = Detector(b)
+    out: dict[str, float] = {}
+    for row, a, c in zip(rows, e32, e64, strict=True):
+        if a.status != 0 or c.status != 0 or a.regime != c.regime:
+            continue
+        pd = det.phases[row.phase]
+        for j in range(len(pd.variants)):
+            scale = pd.models[j][a.regime][1]
+            d = abs(a.residual[j] - c.residual[j]) / scale / pd.thresholds[j]
+            out[row.phase] = max(out.get(row.phase, 0.0), d)
+    return out
+
+
+def write(gen: Generated, out_dir: str | os.PathLike[str]) -> list[Path]:
+    d = Path(out_dir)
+    if d.exists() and not d.is_dir():
+        raise CodegenError(f"{d}: exists and is not a directory")
+    d.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, text in gen.files.items():
+        atomic_write_text(d / name, text)
+        written.append(d / name)
+    return written

@@ -1,0 +1,317 @@
+"""Golden vectors: snapshot sequences and what the detector specification
+says about each snapshot, in the C's precision (a float32 reference for the
+float build, float64 for -DFDI_DOUBLE), emitted as ``fdi_golden.h`` for the
+parity tests on the host and on the target.
+
+The inputs are made from the bundle alone (plus, optionally, rows of a
+snapshot file): per phase,
+
+* *nominal*: points drawn in the healthy envelope with EGT set to the first
+  variant's model EGT plus a little noise, then shifted by three thresholds
+  from the middle on (so detection, the isolation window and the walk all
+  happen);
+* *random*: points anywhere in the widened envelope (alarms at once);
+* *hostile*: the nominal pattern with invalid snapshots between (NaN, +Inf
+  and -Inf in each field the phase reads, each envelope edge overstepped, an
+  unknown phase) and values exactly on regime box edges;
+* *data*: rows of ``--golden-data`` files, in file order per phase.
+
+Every input is a float32 value, so both builds read the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from jetfdi.bundle import FAULT_NAMES, Bundle
+from jetfdi.detector import Detector, PhaseDetector, Status
+from jetfdi.snapshots import EGT, PHASES
+
+from jetfdi_codegen.c_expr import FIELD_MACRO
+from jetfdi_codegen.emit import Sizes
+
+FIELDS: tuple[str, ...] = tuple(FIELD_MACRO)
+TOL = 1e-5  # relative parity of values (of the magnitude of their operands)
+MARGIN = 1e-4  # a decision this close (relative) to its threshold may differ
+UNKNOWN = "unknown"  # a phase id without a detector
+
+
+@dataclass(frozen=True)
+class Row:
+    seq: int
+    phase: str  # a PHASES name, or UNKNOWN (phase id FDI_N_PHASE_IDS)
+    field: tuple[float, ...]  # float32 values, in FIELDS order
+
+
+def _f32(v: float) -> float:
+    return float(np.float32(v))
+
+
+class _Draw:
+    """Snapshot fields for one phase: in the healthy envelope (``env``) or
+    the widened one (``wide``). Fields the envelope does not bound are drawn
+    in the models' own normalisation ranges (where they were trained)."""
+
+    def __init__(self, d: PhaseDetector, rng: np.random.Generator) -> None:
+        self.d, self.rng = d, rng
+        ranges: dict[str, tuple[float, float]] = {}
+        models = [m for per in d.models for m, _ in per]
+        models += [nd.index for nd in d.tree.nodes] if d.tree is not None else []
+        for m in models:
+            for c, lo, hi in zip(m.inputs, m.lo, m.hi, strict=True):
+                a0, b0 = ranges.get(c, (lo, hi))
+                ranges[c] = (min(a0, lo), max(b0, hi))
+        self.env = {**ranges, **{x.column: (x.lo, x.hi) for x in d.phase.envelope.bounds}}
+        self.wide = {**ranges, **{x.column: (x.lo, x.hi) for x in d.envelope}}
+
+    def point(self, box: dict[str, tuple[float, float]]) -> dict[str, float]:
+        x = {}
+        for c in FIELDS:
+            lo, hi = box.get(c, (1.0, 1.0))
+            x[c] = _f32(self.rng.uniform(lo, hi)) if hi > lo else _f32(lo)
+        return x
+
+    def nominal(self, n: int, shift_from: int) -> list[dict[str, float]]:
+        """EGT = the first variant's model EGT + noise of 0.3 scale, plus
+        three thresholds from row ``shift_from`` on."""
+        d = self.d
+        out = []
+        for i in range(n):
+            x = self.point(self.env)
+            k = _box_of(d, x)
+            if k >= 0:
+                model, scale = d.models[0][k]
+                ins = np.array([[x[c] for c in model.inputs]])
+                egt = float(model.predict(ins)[0]) + self.rng.normal(0, 0.3) * scale
+                if i >= shift_from:
+                    egt += 3.0 * d.thresholds[0] * scale
+                if math.isfinite(egt):
+                    x[EGT] = _f32(egt)
+            out.append(x)
+        return out
+
+
+def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) -> list[Row]:
+    """The golden inputs (see the module docstring)."""
+    rng = np.random.default_rng(seed)
+    det = Detector(b)
+    rows: list[Row] = []
+    seq = 0
+    for name, d in det.phases.items():
+        draw = _Draw(d, rng)
+        win = max(d.windows)
+        iso = d.tree.window if d.tree is not None else 0
+        n_nom = 2 * win + iso + 20
+        for x in draw.nominal(n_nom, win + 5):
+            rows.append(Row(seq, name, tuple(x[c] for c in FIELDS)))
+        seq += 1
+        for _ in range(2 * win + iso):
+            x = draw.point(draw.wide)
+            rows.append(Row(seq, name, tuple(x[c] for c in FIELDS)))
+        seq += 1
+        good = draw.nominal(n_nom, win + 5)
+        bad: list[tuple[str, dict[str, float]]] = []
+        for c in d.columns:
+            for v in (math.nan, math.inf, -math.inf):
+                x = dict(good[0])
+                x[c] = v
+                bad.append((name, x))
+        for c, (lo, hi) in draw.wide.items():
+            for v in (lo - (hi - lo + 1.0), hi + (hi - lo + 1.0)):
+                x = dict(good[0])
+                x[c] = _f32(v)
+                bad.append((name, x))
+        bad.append((UNKNOWN, dict(good[0])))
+        for other in PHASES:
+            if other not in det.phases:
+                bad.append((other, dict(good[0])))
+        for box in d.boxes:  # exactly on each finite box edge
+            for bd in box.bounds:
+                for v in (bd.lo, bd.hi):
+                    if math.isfinite(v):
+                        x = dict(good[len(bad) % len(good)])
+                        x[bd.column] = _f32(v)
+                        bad.append((name, x))
+        gi = 0
+        for j, (ph, x) in enumerate(bad):
+            rows.append(Row(seq, ph, tuple(x[c] for c in FIELDS)))
+            if j % 2 == 1 and gi < len(good):
+                rows.append(Row(seq, name, tuple(good[gi][c] for c in FIELDS)))
+                gi += 1
+        rows.extend(Row(seq, name, tuple(x[c] for c in FIELDS)) for x in good[gi:])
+        seq += 1
+        mine = [r for r in data if r.get("phase") == name]
+        if mine:
+            for r in mine:
+                rows.append(Row(seq, name, tuple(_f32(float(r.get(c, 1.0))) for c in FIELDS)))
+            seq += 1
+    return rows
+
+
+def _box_of(d: PhaseDetector, x: dict[str, float]) -> int:
+    for k, box in enumerate(d.boxes):
+        if all(bd.lo <= x[bd.column] < bd.hi for bd in box.bounds):
+            return k
+    return -1
+
+
+@dataclass
+class Expect:
+    status: int
+    regime: int
+    alarm: int
+    detected: int
+    isolated: int
+    fault: int
+    path_len: int
+    near: int  # 1: a decision of this row lies within MARGIN of its threshold
+    collected: int
+    ready: list[int]
+    alarms: list[int]
+    residual: list[float]
+    residual_tol: list[float]
+    statistic: list[float]
+    statistic_tol: list[float]
+    path: list[int]
+    means: list[float]
+    means_tol: list[float]
+
+
+def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Expect]:
+    """``Detector.step`` in precision ``real`` over ``rows``, a fresh state
+    at each new sequence."""
+    det = Detector(b, real)
+    V, D = sz.max_variants, sz.max_depth
+    out: list[Expect] = []
+    states = det.new_states()
+    seq = -1
+    egt_max: dict[str, list[float]] = {}
+    f_max: dict[str, list[float]] = {}
+    for row in rows:
+        if row.seq != seq:
+            states, seq = det.new_states(), row.seq
+            egt_max = {p: [0.0] * V for p in det.phases}
+            f_max = {p: [0.0] * sz.max_nodes for p in det.phases}
+        snap = dict(zip(FIELDS, row.field, strict=True))
+        res = det.step(states, row.phase, snap)
+        e = Expect(int(res.status), res.regime, int(res.alarm), int(res.detected),
+                   int(res.isolation is not None), 0, 0, 0, res.collected,
+                   [0] * V, [0] * V, [0.0] * V, [0.0] * V, [0.0] * V, [0.0] * V,
+                   [0] * D, [0.0] * D, [0.0] * D)  # fmt: skip
+        if res.status == Status.OK:
+            pd = det.phases[row.phase]
+            for j, r in enumerate(res.residual_K):
+                egt = abs(snap[EGT])
+                scale = pd.models[j][res.regime][1]
+                egt_max[row.phase][j] = max(egt_max[row.phase][j], (egt + abs(r)) / scale)
+                e.residual[j] = r
+                e.residual_tol[j] = TOL * (egt + abs(r))
+                st = res.statistic[j]
+                if st is not None:
+                    e.ready[j] = 1
+                    e.alarms[j] = int(res.alarms[j])
+                    e.statistic[j] = st
+                    e.statistic_tol[j] = TOL * egt_max[row.phase][j]
+                    thr = pd.thresholds[j]
+                    if abs(abs(st) - thr) <= MARGIN * thr:
+                        e.near = 1
+            if pd.tree is not None and res.detected and res.collected:
+                for i, nd in enumerate(pd.tree.nodes):
+                    X = np.array([[snap[c] for c in nd.index.inputs]])
+                    fv = abs(float(nd.index.predict(X)[0])) + abs(nd.healthy_mean)
+                    f_max[row.phase][i] = max(f_max[row.phase][i], fv)
+            if res.isolation is not None:
+                iso = res.isolation
+                e.fault = FAULT_NAMES.index(iso.fault) + 1
+                e.path_len = len(iso.path)
+                for lv, (node, mean) in enumerate(zip(iso.path, iso.means, strict=True)):
+                    e.path[lv] = node
+                    e.means[lv] = mean
+                    e.means_tol[lv] = TOL * f_max[row.phase][node]
+                    assert pd.tree is not None
+                    thr = pd.tree.nodes[node].threshold
+                    if abs(abs(mean) - thr) <= MARGIN * thr:
+                        e.near = 1
+        out.append(e)
+    return out
+
+
+def _lit(v: float, real: type) -> str:
+    if math.isnan(v):
+        return "NAN"
+    if math.isinf(v):
+        return "INFINITY" if v > 0 else "-INFINITY"
+    if real is np.float32:
+        s = str(np.float32(v))
+        return (s if ("." in s or "e" in s) else s + ".0") + "f"
+    s = repr(float(v))
+    return s if ("." in s or "e" in s) else s + ".0"
+
+
+def _arr(vals: Sequence[float], real: type) -> str:
+    return "{" + ", ".join(_lit(v, real) for v in vals) + "}"
+
+
+def _iarr(vals: Sequence[int]) -> str:
+    return "{" + ", ".join(str(v) for v in vals) + "}"
+
+
+def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
+    """``fdi_golden.h``: the inputs once, the expected outputs per precision."""
+    ph_id = {p: i for i, p in enumerate(PHASES)}
+    out = [
+        banner,
+        "#ifndef FDI_GOLDEN_H",
+        "#define FDI_GOLDEN_H",
+        "",
+        '#include "fdi.h"',
+        "",
+        "#include <math.h>",
+        "",
+        f"#define FDI_GOLDEN_ROWS {len(rows)}",
+        f"#define FDI_GOLDEN_SEQUENCES {len({r.seq for r in rows})}",
+        f"#define FDI_GOLDEN_TOL {TOL!r}  /* relative parity of values */",
+        f"#define FDI_GOLDEN_MARGIN {MARGIN!r}  /* decisions this near a threshold may differ */",
+        "",
+        "typedef struct {",
+        "    uint16_t seq; /* a new sequence starts from fdi_init */",
+        "    int32_t phase;",
+        "    float field[FDI_N_FIELDS];",
+        "} fdi_golden_input;",
+        "",
+        "typedef struct {",
+        "    uint8_t status, alarm, detected, isolated, fault, path_len, near;",
+        "    int8_t regime;",
+        "    uint16_t collected;",
+        "    uint8_t ready[FDI_MAX_VARIANTS], alarms[FDI_MAX_VARIANTS];",
+        "    fdi_real residual[FDI_MAX_VARIANTS], residual_tol[FDI_MAX_VARIANTS];",
+        "    fdi_real statistic[FDI_MAX_VARIANTS], statistic_tol[FDI_MAX_VARIANTS];",
+        "    uint8_t path[FDI_MAX_DEPTH];",
+        "    fdi_real means[FDI_MAX_DEPTH], means_tol[FDI_MAX_DEPTH];",
+        "} fdi_golden_expect;",
+        "",
+        "static const fdi_golden_input fdi_golden_in[FDI_GOLDEN_ROWS] = {",
+    ]
+    for r in rows:
+        pid = ph_id.get(r.phase, len(PHASES))
+        out.append(f"    {{{r.seq}u, {pid}, {_arr(r.field, np.float32)}}},")
+    out.append("};")
+    out.append("")
+    for real, guard in ((np.float64, "#ifdef FDI_DOUBLE"), (np.float32, "#else")):
+        out.append(guard)
+        out.append("static const fdi_golden_expect fdi_golden_out[FDI_GOLDEN_ROWS] = {")
+        for e in reference(b, rows, real, sz):
+            out.append(
+                f"    {{{e.status}u, {e.alarm}u, {e.detected}u, {e.isolated}u, {e.fault}u, "
+                f"{e.path_len}u, {e.near}u, {e.regime}, {e.collected}u, {_iarr(e.ready)}, "
+                f"{_iarr(e.alarms)}, {_arr(e.residual, real)}, {_arr(e.residual_tol, real)}, "
+                f"{_arr(e.statistic, real)}, {_arr(e.statistic_tol, real)}, {_iarr(e.path)}, "
+                f"{_arr(e.means, real)}, {_arr(e.means_tol, real)}}},"
+            )
+        out.append("};")
+    out += ["#endif", "", "#endif /* FDI_GOLDEN_H */", ""]
+    return "\n".join(out)

@@ -1,0 +1,116 @@
+/*
+ * fdi_types.h - what libfdi and the code jetfdi codegen generates share:
+ * the real type, the snapshot fields and phases of the snapshot contract
+ * (DESIGN.md), the statuses, and the const tables a generated model is made
+ * of. A firmware includes fdi.h, not this file.
+ */
+#ifndef FDI_TYPES_H
+#define FDI_TYPES_H
+
+#include <stdint.h>
+
+/* The interface between generated code and this runtime. codegen writes the
+ * version it generated for into the header (FDI_GENERATED_INTERFACE); fdi.h
+ * refuses, at compile time, a header made for another one. */
+#define FDI_INTERFACE_VERSION 1
+
+/* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
+#ifdef FDI_DOUBLE
+typedef double fdi_real;
+#define FDI_K(f, d) (d)
+#else
+typedef float fdi_real;
+#define FDI_K(f, d) (f)
+#endif
+
+/* Snapshot fields: the numeric columns of the snapshot CSV contract, in the
+ * order of libengine's engine_snapshot after the flight conditions. */
+typedef enum {
+    FDI_H_M = 0,
+    FDI_MACH,
+    FDI_TAMB_K,
+    FDI_WF_KGPS,
+    FDI_N1_RPM,
+    FDI_N2_RPM,
+    FDI_T_LPC_K,
+    FDI_P_LPC_PA,
+    FDI_T_HPC_K,
+    FDI_P_HPC_PA,
+    FDI_T_HPT_K,
+    FDI_P_HPT_PA,
+    FDI_T_LPT_K, /* exhaust gas temperature (EGT) */
+    FDI_P_LPT_PA,
+    FDI_N_FIELDS
+} fdi_field;
+
+typedef enum { FDI_PHASE_TAKEOFF = 0, FDI_PHASE_CRUISE = 1, FDI_N_PHASE_IDS = 2 } fdi_phase;
+
+/* The faults of the snapshot contract; 0: none (not isolated). */
+typedef enum {
+    FDI_FAULT_NONE = 0,
+    FDI_FAULT_LC_EFF,
+    FDI_FAULT_LC_FLOW,
+    FDI_FAULT_HC_EFF,
+    FDI_FAULT_HC_FLOW,
+    FDI_FAULT_HT_EFF,
+    FDI_FAULT_HT_FLOW,
+    FDI_FAULT_LT_EFF,
+    FDI_FAULT_LT_FLOW,
+    FDI_N_FAULTS
+} fdi_fault;
+
+/* Step statuses, numbered as jetfdi.detector.Status. Anything but FDI_OK
+ * leaves the state exactly as it was. */
+typedef enum {
+    FDI_OK = 0,
+    FDI_INVALID_INPUT = 1,   /* a field the phase reads is NaN or Inf */
+    FDI_UNKNOWN_PHASE = 2,   /* the model has no detector for the phase */
+    FDI_OUT_OF_ENVELOPE = 3, /* outside the validated envelope, or in no regime */
+    FDI_MODEL_NONFINITE = 4, /* a formula gave NaN, Inf or a value beyond FDI_VALUE_LIMIT */
+    FDI_BAD_ARGUMENT = 5     /* a NULL pointer */
+} fdi_status;
+
+/* A formula: the raw snapshot fields in, its value out (normalisation inside). */
+typedef fdi_real (*fdi_formula)(const fdi_real *field);
+
+/* lo <= x <= hi (envelope) or lo <= x < hi (regime box); open ends are +-inf. */
+typedef struct {
+    uint8_t field;
+    fdi_real lo;
+    fdi_real hi;
+} fdi_bound;
+
+typedef struct {
+    fdi_formula egt; /* model EGT of one variant in one regime */
+    fdi_real scale;  /* residual scale (K): z = (EGT - model) / scale */
+} fdi_regime_model;
+
+/* A fault-tree node: |mean R| > threshold goes to side 0 (class A), else
+ * side 1 (class B); next[side] is the child node, or -1 when that class is the
+ * single fault leaf[side]. */
+typedef struct {
+    fdi_formula index;
+    fdi_real healthy_mean;
+    fdi_real threshold;
+    int8_t next[2];
+    uint8_t leaf[2];
+} fdi_node;
+
+typedef struct {
+    const uint8_t *reads; /* fields that must be finite */
+    uint8_t n_reads;
+    const fdi_bound *envelope;
+    uint8_t n_envelope;
+    const fdi_bound *box_bounds; /* box k: box_bounds[box_start[k] .. box_start[k + 1]) */
+    const uint8_t *box_start;
+    uint8_t n_regimes;
+    uint8_t n_variants;
+    const uint16_t *window;          /* per variant */
+    const fdi_real *threshold;       /* per variant, on the window mean of z */
+    const fdi_regime_model *models;  /* [variant * n_regimes + regime] */
+    const fdi_node *nodes;           /* the fault tree, root first; NULL: no isolation */
+    uint8_t n_nodes;
+    uint16_t iso_window;
+} fdi_phase_model;
+
+#endif /* FDI_TYPES_H */

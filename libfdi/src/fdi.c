@@ -1,0 +1,221 @@
+/*
+ * fdi.c - the runtime: jetfdi.detector's steps 1-10, one snapshot at a time.
+ * Step numbers in the comments are the specification's.
+ *
+ * Cost of fdi_step: at most FDI_N_FIELDS finiteness tests, the envelope and
+ * regime bounds of the phase, one EGT formula and one window sum (its window
+ * length) per variant, and while collecting one formula per tree node; the
+ * walk visits at most FDI_MAX_DEPTH nodes. No loop depends on the data.
+ */
+#include "fdi.h"
+
+#include <math.h>
+#include <string.h>
+
+#ifdef FDI_DOUBLE
+#define FDI_ABS(x) fabs(x)
+#else
+#define FDI_ABS(x) fabsf(x)
+#endif
+
+/* Within [lo, hi] (envelope) or [lo, hi) (regime box). NaN fails both. */
+static int fdi_inside(fdi_real x, const fdi_bound *b, int closed_hi)
+{
+    int in = 0;
+    if (x >= b->lo) {
+        in = (closed_hi != 0) ? (x <= b->hi) : (x < b->hi);
+    }
+    return in;
+}
+
+/* |v| <= limit, false for NaN (a comparison with NaN is false). */
+static int fdi_bounded(fdi_real v, fdi_real limit)
+{
+    return (FDI_ABS(v) <= limit) ? 1 : 0;
+}
+
+/* Steps 1-3: finite fields, envelope, regime box; the box index or -1. */
+static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *regime)
+{
+    fdi_status st = FDI_OK;
+    uint8_t i;
+    *regime = -1;
+    for (i = 0u; (i < pm->n_reads) && (st == FDI_OK); ++i) {
+        if (isfinite(f[pm->reads[i]]) == 0) {
+            st = FDI_INVALID_INPUT;
+        }
+    }
+    for (i = 0u; (i < pm->n_envelope) && (st == FDI_OK); ++i) {
+        const fdi_bound *b = &pm->envelope[i];
+        if (fdi_inside(f[b->field], b, 1) == 0) {
+            st = FDI_OUT_OF_ENVELOPE;
+        }
+    }
+    for (i = 0u; (i < pm->n_regimes) && (st == FDI_OK) && (*regime < 0); ++i) {
+        int in = 1;
+        uint8_t j;
+        for (j = pm->box_start[i]; (j < pm->box_start[i + 1u]) && (in != 0); ++j) {
+            const fdi_bound *b = &pm->box_bounds[j];
+            in = fdi_inside(f[b->field], b, 0);
+        }
+        if (in != 0) {
+            *regime = (int)i;
+        }
+    }
+    if ((st == FDI_OK) && (*regime < 0)) {
+        st = FDI_OUT_OF_ENVELOPE;
+    }
+    return st;
+}
+
+/* Step 10: walk from the root; at most FDI_MAX_DEPTH levels. */
+static void fdi_walk(const fdi_phase_model *pm, fdi_phase_state *ps)
+{
+    const fdi_real w = (fdi_real)pm->iso_window;
+    int node = 0;
+    uint8_t level;
+    for (level = 0u; (level < (uint8_t)FDI_MAX_DEPTH) && (node >= 0); ++level) {
+        const fdi_node *nd = &pm->nodes[node];
+        const fdi_real mean = ps->sums[node] / w;
+        const int side = (FDI_ABS(mean) > nd->threshold) ? 0 : 1;
+        ps->path[level] = (uint8_t)node;
+        ps->means[level] = mean;
+        ps->path_len = (uint8_t)(level + 1u);
+        if (nd->next[side] < 0) {
+            ps->fault = nd->leaf[side];
+        }
+        node = (int)nd->next[side];
+    }
+    ps->isolated = 1u;
+}
+
+fdi_status fdi_init(fdi_state *state)
+{
+    fdi_status st = FDI_BAD_ARGUMENT;
+    if (state != NULL) {
+        (void)memset(state, 0, sizeof(*state));
+        st = FDI_OK;
+    }
+    return st;
+}
+
+const char *fdi_model_hash(void)
+{
+    return FDI_MODEL_HASH;
+}
+
+fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *result)
+{
+    fdi_status st = FDI_OK;
+    const fdi_phase_model *pm = NULL;
+    fdi_phase_state *ps = NULL;
+    fdi_real z[FDI_MAX_VARIANTS];
+    fdi_real r_iso[FDI_MAX_NODES];
+    int regime = -1;
+    uint8_t v;
+    uint8_t k;
+    int collecting = 0;
+
+    if ((state == NULL) || (snapshot == NULL) || (result == NULL)) {
+        st = FDI_BAD_ARGUMENT;
+    } else if ((snapshot->phase < 0) || (snapshot->phase >= (int32_t)FDI_N_PHASE_IDS)) {
+        st = FDI_UNKNOWN_PHASE;
+    } else {
+        pm = fdi_phases[snapshot->phase];
+        ps = &state->phase[snapshot->phase];
+        st = (pm == NULL) ? FDI_UNKNOWN_PHASE : FDI_OK;
+    }
+    if (result != NULL) {
+        (void)memset(result, 0, sizeof(*result));
+        result->regime = -1;
+    }
+    if (st == FDI_OK) {
+        st = fdi_locate(pm, snapshot->field, &regime);
+    }
+    /* Step 4: each variant's residual, scaled by its regime's scale. */
+    for (v = 0u; (st == FDI_OK) && (v < pm->n_variants); ++v) {
+        const fdi_regime_model *m = &pm->models[((uint16_t)v * pm->n_regimes) + (uint16_t)regime];
+        const fdi_real r = snapshot->field[FDI_T_LPT_K] - m->egt(snapshot->field);
+        z[v] = r / m->scale;
+        result->residual[v] = r;
+        if (fdi_bounded(z[v], FDI_VALUE_LIMIT) == 0) {
+            st = FDI_MODEL_NONFINITE;
+        }
+    }
+    /* Steps 6-7 on the rings as they would be after this snapshot. */
+    for (v = 0u; (st == FDI_OK) && (v < pm->n_variants); ++v) {
+        const uint16_t w = pm->window[v];
+        if ((uint16_t)(ps->count[v] + 1u) >= w) {
+            fdi_real total = (fdi_real)0;
+            uint16_t i;
+            uint16_t at = ps->head[v];
+            for (i = 1u; i < w; ++i) { /* oldest first, then the new value */
+                at = (uint16_t)((at + 1u == w) ? 0u : (at + 1u));
+                total += ps->ring[v][at];
+            }
+            total += z[v];
+            result->statistic[v] = total / (fdi_real)w;
+            result->ready[v] = 1u;
+            result->alarms[v] = (FDI_ABS(result->statistic[v]) > pm->threshold[v]) ? 1u : 0u;
+            if (result->alarms[v] != 0u) {
+                result->alarm = 1u;
+            }
+        }
+    }
+    /* Steps 8-9: once detected and until isolated, every node's residual. */
+    if (st == FDI_OK) {
+        collecting = ((pm->n_nodes > 0u) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
+                      (ps->isolated == 0u))
+                         ? 1
+                         : 0;
+    }
+    for (k = 0u; (st == FDI_OK) && (collecting != 0) && (k < pm->n_nodes); ++k) {
+        const fdi_node *nd = &pm->nodes[k];
+        r_iso[k] = nd->index(snapshot->field) - nd->healthy_mean;
+        if (fdi_bounded(r_iso[k], FDI_VALUE_LIMIT * nd->threshold) == 0) {
+            st = FDI_MODEL_NONFINITE;
+        }
+    }
+    if (st == FDI_OK) {
+        /* Step 5: commit; every check has passed. */
+        for (v = 0u; v < pm->n_variants; ++v) {
+            const uint16_t w = pm->window[v];
+            ps->ring[v][ps->head[v]] = z[v];
+            ps->head[v] = (uint16_t)((ps->head[v] + 1u == w) ? 0u : (ps->head[v] + 1u));
+            if (ps->count[v] < w) {
+                ps->count[v] = (uint16_t)(ps->count[v] + 1u);
+            }
+        }
+        if (result->alarm != 0u) {
+            ps->detected = 1u;
+        }
+        if (collecting != 0) {
+            for (k = 0u; k < pm->n_nodes; ++k) {
+                ps->sums[k] += r_iso[k];
+            }
+            ps->collected = (uint16_t)(ps->collected + 1u);
+            if (ps->collected == pm->iso_window) {
+                fdi_walk(pm, ps);
+            }
+        }
+        result->regime = (int8_t)regime;
+        result->detected = ps->detected;
+        result->collected = ps->collected;
+        result->isolated = ps->isolated;
+        result->fault = ps->fault;
+        result->path_len = ps->path_len;
+        for (k = 0u; k < ps->path_len; ++k) {
+            result->path[k] = ps->path[k];
+            result->means[k] = ps->means[k];
+        }
+    } else if (result != NULL) {
+        (void)memset(result, 0, sizeof(*result));
+        result->regime = -1;
+    } else {
+        /* a NULL result: nothing to report */
+    }
+    if (result != NULL) {
+        result->status = st;
+    }
+    return st;
+}

@@ -1,0 +1,124 @@
+/* golden_check.c - see golden_check.h. */
+#include "golden_check.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "fdi.h"
+#include "fdi_golden.h"
+
+#define MAX_PRINTED 20u
+
+static void fail(golden_report *rep, uint32_t row, const char *what, double c, double ref)
+{
+    if (rep->failures < MAX_PRINTED) {
+        printf("golden row %lu: %s: libfdi %.9g, reference %.9g\n", (unsigned long)row, what, c,
+               ref);
+    }
+    rep->failures++;
+}
+
+static void value(golden_report *rep, uint32_t row, const char *what, fdi_real c, fdi_real ref,
+                  fdi_real tol)
+{
+    const double err = fabs((double)c - (double)ref);
+    const double t = (double)tol + 1e-30;
+    rep->values++;
+    if (err == 0.0) {
+        rep->exact++;
+    }
+    if (err / t > rep->worst) {
+        rep->worst = err / t;
+    }
+    if (!(err <= t)) {
+        fail(rep, row, what, (double)c, (double)ref);
+    }
+}
+
+static int decisions_differ(const fdi_result *r, const fdi_golden_expect *e)
+{
+    int d = (r->alarm != e->alarm) || (r->detected != e->detected) ||
+            (r->isolated != e->isolated) || (r->fault != e->fault) ||
+            (r->path_len != e->path_len);
+    uint32_t j;
+    for (j = 0u; j < FDI_MAX_VARIANTS; ++j) {
+        d = d || (r->alarms[j] != e->alarms[j]);
+    }
+    for (j = 0u; j < FDI_MAX_DEPTH; ++j) {
+        d = d || (r->path[j] != e->path[j]);
+    }
+    return d;
+}
+
+void golden_check(golden_report *rep)
+{
+    static fdi_state st;
+    static fdi_state before;
+    fdi_snapshot snap;
+    fdi_result res;
+    uint32_t i;
+    uint32_t j;
+    int seq = -1;
+    int skipping = 0;
+    (void)memset(rep, 0, sizeof(*rep));
+    for (i = 0u; i < FDI_GOLDEN_ROWS; ++i) {
+        const fdi_golden_input *in = &fdi_golden_in[i];
+        const fdi_golden_expect *e = &fdi_golden_out[i];
+        if ((int)in->seq != seq) {
+            seq = (int)in->seq;
+            skipping = 0;
+            (void)fdi_init(&st);
+        }
+        rep->rows++;
+        if (skipping) {
+            rep->skipped++;
+            continue;
+        }
+        snap.phase = in->phase;
+        for (j = 0u; j < FDI_N_FIELDS; ++j) {
+            snap.field[j] = (fdi_real)in->field[j];
+        }
+        before = st;
+        (void)fdi_step(&st, &snap, &res);
+        rep->compared++;
+        if ((uint8_t)res.status != e->status) {
+            fail(rep, i, "status", res.status, e->status);
+            continue;
+        }
+        if (res.status != FDI_OK) {
+            if (memcmp(&before, &st, sizeof st) != 0) {
+                fail(rep, i, "state changed by a refused snapshot", 1, 0);
+            }
+            continue;
+        }
+        if (res.regime != e->regime || res.collected != e->collected) {
+            fail(rep, i, "regime/collected", res.regime * 1000 + res.collected,
+                 e->regime * 1000 + e->collected);
+        }
+        if (decisions_differ(&res, e)) {
+            if (e->near) { /* allowed; later rows of the sequence follow another state */
+                rep->near_diffs++;
+                skipping = 1;
+                continue;
+            }
+            fail(rep, i, "decision (alarm/detected/isolated/fault/path)",
+                 res.alarm * 1000 + res.isolated * 100 + res.fault,
+                 e->alarm * 1000 + e->isolated * 100 + e->fault);
+            continue;
+        }
+        for (j = 0u; j < FDI_MAX_VARIANTS; ++j) {
+            if (res.ready[j] != e->ready[j]) {
+                fail(rep, i, "ready", res.ready[j], e->ready[j]);
+            }
+            value(rep, i, "residual", res.residual[j], e->residual[j], e->residual_tol[j]);
+            value(rep, i, "statistic", res.statistic[j], e->statistic[j], e->statistic_tol[j]);
+        }
+        for (j = 0u; j < e->path_len; ++j) {
+            value(rep, i, "node mean", res.means[j], e->means[j], e->means_tol[j]);
+        }
+        if (!(isfinite(res.residual[0]) && isfinite(res.statistic[0]))) {
+            fail(rep, i, "a non-finite output", 0, 0);
+        }
+    }
+}

@@ -1,0 +1,80 @@
+/* test_fdi_golden.c - libfdi on the host against the golden vectors of the
+ * generated model (built twice by make: float and -DFDI_DOUBLE). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "fdi.h"
+#include "golden_check.h"
+
+static void test_golden_parity(void **unused)
+{
+    golden_report rep;
+    (void)unused;
+    golden_check(&rep);
+    printf("golden (%s): %lu rows, %lu compared, %lu of %lu values exact, worst %.3g of tolerance,"
+           " %lu near-threshold differences (%lu rows skipped), %lu failures\n",
+           sizeof(fdi_real) == 4 ? "float" : "double", (unsigned long)rep.rows,
+           (unsigned long)rep.compared, (unsigned long)rep.exact, (unsigned long)rep.values,
+           rep.worst, (unsigned long)rep.near_diffs, (unsigned long)rep.skipped,
+           (unsigned long)rep.failures);
+    assert_int_equal(rep.failures, 0);
+    assert_true(rep.compared > rep.rows / 2u);
+}
+
+static void test_null_arguments(void **unused)
+{
+    fdi_state st;
+    fdi_snapshot snap;
+    fdi_result res;
+    (void)unused;
+    memset(&snap, 0, sizeof snap);
+    assert_int_equal(fdi_init(NULL), FDI_BAD_ARGUMENT);
+    assert_int_equal(fdi_init(&st), FDI_OK);
+    assert_int_equal(fdi_step(NULL, &snap, &res), FDI_BAD_ARGUMENT);
+    assert_int_equal(res.status, FDI_BAD_ARGUMENT);
+    assert_int_equal(fdi_step(&st, NULL, &res), FDI_BAD_ARGUMENT);
+    assert_int_equal(fdi_step(&st, &snap, NULL), FDI_BAD_ARGUMENT);
+}
+
+static void test_unknown_phase_changes_nothing(void **unused)
+{
+    fdi_state st, before;
+    fdi_snapshot snap;
+    fdi_result res;
+    const int32_t phases[] = {-1, FDI_N_PHASE_IDS, 1000, INT32_MIN};
+    size_t k;
+    (void)unused;
+    memset(&snap, 0, sizeof snap);
+    fdi_init(&st);
+    before = st;
+    for (k = 0; k < sizeof phases / sizeof phases[0]; ++k) {
+        snap.phase = phases[k];
+        assert_int_equal(fdi_step(&st, &snap, &res), FDI_UNKNOWN_PHASE);
+        assert_int_equal(res.regime, -1);
+        assert_memory_equal(&st, &before, sizeof st);
+    }
+}
+
+static void test_state_size(void **unused)
+{
+    (void)unused;
+    printf("fdi_state: %lu bytes (window %d, %d variants, %d nodes)\n",
+           (unsigned long)FDI_STATE_BYTES, FDI_MAX_WINDOW, FDI_MAX_VARIANTS, FDI_MAX_NODES);
+    assert_true(FDI_STATE_BYTES <= 1024u * (sizeof(fdi_real) / 4u));
+    assert_string_equal(fdi_model_hash(), FDI_MODEL_HASH);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_golden_parity),
+        cmocka_unit_test(test_null_arguments),
+        cmocka_unit_test(test_unknown_phase_changes_nothing),
+        cmocka_unit_test(test_state_size),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
