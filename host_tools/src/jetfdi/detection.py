@@ -47,7 +47,7 @@ from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
 from jetfdi.gp.primitives import DIV, POW
 from jetfdi.gp.regressor import GPRegressor, printer
 from jetfdi.gp.settings import GPSettings
-from jetfdi.gp.tree import OP, VAR, evaluate, subtree_end
+from jetfdi.gp.tree import OP, evaluate, has_variable_exponent, subtree_end
 from jetfdi.model import ExplicitModel
 from jetfdi.parallel import run_all
 from jetfdi.regimes import Bound, Regime, RegimeError, parse_regimes, supported_regimes
@@ -148,13 +148,7 @@ def variable_exponent(model: ExplicitModel) -> bool:
     """True if an input appears inside the exponent of a power (|x|^N2,
     |p|^(H Mach)): such a term can grow by orders of magnitude just beyond
     the rows while fitting them closely."""
-    tree = model.tree
-    for i, (kind, v) in enumerate(tree):
-        if kind == OP and int(v) == POW:
-            b_end = subtree_end(tree, i + 1)
-            if any(k == VAR for k, _ in tree[b_end : subtree_end(tree, b_end)]):
-                return True
-    return False
+    return has_variable_exponent(model.tree)
 
 
 def pole_between(model: ExplicitModel, A: Array, B: Array, points: int = 9) -> bool:

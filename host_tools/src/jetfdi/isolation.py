@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -56,9 +57,16 @@ OBJECTIVES = {"thesis": kernel.THESIS, "margin": kernel.MARGIN}
 MIN_SET_ROWS = 10
 # Index GP: the thesis settings (Table 3.2) with at most 5 constants (the
 # fine-tune stage may not add any) and random starts in [-10, 10]: inputs
-# are normalised to [0, 1], so constants of order 1000 only make poles.
+# are normalised to [0, 1], so constants of order 1000 only make poles. No
+# input in an exponent: at 50 generations the GP otherwise found, at one
+# node, only indices of the |x|^(y) kind, all of them infinite on rows of
+# other severities (the full-budget demo failed twice this way).
 INDEX_SETTINGS = GPSettings(
-    max_params=5, finetune_params=5, init_range=(-10.0, 10.0), candidates=20
+    max_params=5,
+    finetune_params=5,
+    init_range=(-10.0, 10.0),
+    candidates=20,
+    variable_exponents=False,
 )
 
 
@@ -398,42 +406,20 @@ def train_phase(
     notes: list[str] = []
     nodes: list[IsolationNode] = []
     for i, (nd, cands, task) in enumerate(zip(tree, results, tasks, strict=True)):
-        X, g, r = task[0], task[1], task[2]
         name = f"{sets.phase} R{i + 1}"
-        # Every candidate that passes the screens is thresholded on the
-        # response rows (other severities, other operating points); the one
-        # whose worst cases meet latest (class A isolable from the smallest
-        # severity and class B up to the largest) ships; ties go to the GP's
-        # order. The training loss alone cannot see an index that behaves at
-        # 3 % and scatters wildly at 10 %.
-        best: tuple[float, IsolationNode, list[str]] | None = None
-        reasons = []
-        for m in cands:
-            why = screen(m, X)
-            if why is None and not loss_of(m, X, g, r, "margin") < 0:
-                why = "no separation: a class-B fault moves it as far as a class-A fault"
-            if why is None:
-                try:
-                    node, warn = threshold_node(
-                        IsolationNode(nd.a, nd.b, m, 0.0, 1.0, nd.child_a, nd.child_b),
-                        sets.healthy,
-                        responses_from,
-                        cfg.window,
-                        name,
-                    )
-                except IsolationError as exc:
-                    why = str(exc).split(": ", 1)[-1]
-                else:
-                    rank = node.figures["meet_pct"] if node.figures["separable"] else -1.0
-                    if best is None or rank > best[0]:
-                        best = (rank, node, warn)
-                    continue
-            reasons.append(why)
-        if best is None:
+        picked = _pick(nd, cands, task, sets, responses_from, cfg, name)
+        for retry in range(1, NODE_RETRIES + 1):  # bounded: a few fresh seeds
+            if not isinstance(picked, list):
+                break
+            notes.append(f"note: {name}: every candidate refused; GP run {retry + 1} of this node")
+            task = (*task[:5], task[5] + 104729 * retry, task[6])
+            picked = _pick(nd, evolve_index(*task), task, sets, responses_from, cfg, name)
+        if isinstance(picked, list):
             raise IsolationError(
-                f"{name}: every candidate index was refused ({'; '.join(sorted(set(reasons)))})"
+                f"{name}: every candidate index was refused ({'; '.join(sorted(set(picked)))})"
             )
-        _, node, warn = best
+        node, warn = picked
+        X, g, r = task[0], task[1], task[2]
         chosen = node.index
         notes.extend(warn)
         if constants_of(chosen) > 5:
@@ -448,6 +434,54 @@ def train_phase(
         sets.phase, cfg.window, cfg.objective, tuple(nodes), isolable_ranges(nodes), dict(sources)
     )
     return iso, notes
+
+
+NODE_RETRIES = 2  # fresh GP runs of a node whose candidates were all refused
+
+
+def _pick(
+    nd: Node,
+    cands: Sequence[ExplicitModel],
+    task: tuple[Any, ...],
+    sets: TrainingSets,
+    responses_from: TrainingSets,
+    cfg: IsolationConfig,
+    name: str,
+) -> tuple[IsolationNode, list[str]] | list[str]:
+    """The candidate that ships (with its warnings), or why each was refused."""
+    X, g, r = task[0], task[1], task[2]
+    # Every candidate that passes the screens is thresholded on the
+    # response rows (other severities, other operating points); the one
+    # whose worst cases meet latest (class A isolable from the smallest
+    # severity and class B up to the largest) ships; ties go to the GP's
+    # order. The training loss alone cannot see an index that behaves at
+    # 3 % and scatters wildly at 10 %.
+    best: tuple[float, IsolationNode, list[str]] | None = None
+    reasons = []
+    for m in cands:
+        why = screen(m, X)
+        if why is None and not loss_of(m, X, g, r, "margin") < 0:
+            why = "no separation: a class-B fault moves it as far as a class-A fault"
+        if why is None:
+            try:
+                node, warn = threshold_node(
+                    IsolationNode(nd.a, nd.b, m, 0.0, 1.0, nd.child_a, nd.child_b),
+                    sets.healthy,
+                    responses_from,
+                    cfg.window,
+                    name,
+                )
+            except IsolationError as exc:
+                why = str(exc).split(": ", 1)[-1]
+            else:
+                rank = node.figures["meet_pct"] if node.figures["separable"] else -1.0
+                if best is None or rank > best[0]:
+                    best = (rank, node, warn)
+                continue
+        reasons.append(why)
+    if best is None:
+        return reasons
+    return best[1], best[2]
 
 
 def threshold_node(

@@ -48,6 +48,7 @@ from jetfdi.gp.tree import (
     VAR,
     Tree,
     depth,
+    has_variable_exponent,
     random_tree,
     replace_subtree,
     size,
@@ -249,6 +250,10 @@ class GPRegressor:
         if hit is not None:
             self._hits += 1
             return hit
+        if not s.variable_exponents and has_variable_exponent(simple):
+            ind = Individual(simple, simple, (), math.inf, math.inf)  # never selected
+            self._cache[simple] = ind
+            return ind
         self._fits += 1
         r, p = self._fit(
             simple,

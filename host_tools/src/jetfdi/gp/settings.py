@@ -39,6 +39,10 @@ class GPSettings:
     finetune_starts: int = 20  # more initial simplices,
     finetune_iterations: int = 3000  # more iterations, no early stop
     candidates: int = 5  # best distinct structures handed back for held-out selection
+    # An input inside an exponent (|x|^N2) is allowed; False gives such a
+    # structure no fitness, so only constant powers evolve (fault indices:
+    # readable, and no term that explodes just beyond the training rows).
+    variable_exponents: bool = True
 
     def validate(self) -> GPSettings:
         def need(ok: bool, name: str, rule: str) -> None:
@@ -58,6 +62,8 @@ class GPSettings:
                 )
                 if len(d) == 2:
                     need(len(v) == 2, f.name, "must be a pair [low, high]")
+            elif isinstance(d, bool):
+                need(isinstance(v, bool), f.name, "must be true or false")
             elif isinstance(d, int):
                 need(isinstance(v, int) and not isinstance(v, bool), f.name, "must be an integer")
             else:

@@ -37,6 +37,16 @@ def subtree_end(tree: Tree, start: int) -> int:
     return i
 
 
+def has_variable_exponent(tree: Tree) -> bool:
+    """True if an input appears inside the exponent of a power (|x|^N2)."""
+    for i, (kind, v) in enumerate(tree):
+        if kind == OP and int(v) == POW:
+            b_end = subtree_end(tree, i + 1)
+            if any(k == VAR for k, _ in tree[b_end : subtree_end(tree, b_end)]):
+                return True
+    return False
+
+
 def depth(tree: Tree) -> int:
     best, stack = 0, [0]
     for node in tree:
