@@ -167,3 +167,23 @@ def test_closed_loop_flights_through_libfdi_match_the_specification(
             assert c_rows[-1][5] == FAULT_NAMES.index(run.isolation.fault) + 1
         assert all(row[0] in {int(s) for s in Status} for row in c_rows)
     assert isolated >= 10, isolated  # the flights exercise the tree, not only detection
+
+
+def test_float32_power_is_libm_powf() -> None:
+    """The float32 reference's power is the C library's powf, bit for bit,
+    so the float build's golden values can be exact on the host."""
+    import ctypes
+    import ctypes.util
+
+    from jetfdi.gp.primitives import _pow_abs
+
+    libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    libm.powf.restype = ctypes.c_float
+    libm.powf.argtypes = [ctypes.c_float, ctypes.c_float]
+    rng = np.random.default_rng(0)
+    a = rng.uniform(-3, 3, 20000).astype(np.float32)
+    b = rng.uniform(-4, 4, 20000).astype(np.float32)
+    ours = _pow_abs(a, b)
+    assert ours.dtype == np.float32
+    ref = np.array([libm.powf(abs(float(x)), float(y)) for x, y in zip(a, b, strict=True)])
+    assert np.array_equal(ours, ref.astype(np.float32))

@@ -133,3 +133,43 @@ def test_window_decisions_skip_invalid_rows() -> None:
     assert np.isnan(stat[:3]).tolist() == [True, True, False]
     assert stat[2] == 2.0 and stat[3] == 4.0
     assert alarm.tolist() == [False, False, False, True]
+
+
+def test_a_residual_beyond_the_value_limit_is_refused_like_nan() -> None:
+    """|z| > VALUE_LIMIT thresholds: MODEL_NONFINITE in step and run, state
+    untouched (window sums of such values could overflow in float)."""
+    from jetfdi.detector import VALUE_LIMIT
+
+    det = PhaseDetector(phase())
+    st = det.new_state()
+    before = st.copy()
+    egt = 900.0 + 2.0 * 1.5 * VALUE_LIMIT  # external, regime 0: z = 1.5e6 (scale 2)
+    r = det.step(st, _snap(0.2, 0.5, 0.0, egt))
+    assert r.status == Status.MODEL_NONFINITE and st == before
+    run = det.run({k: np.array([v]) for k, v in _snap(0.2, 0.5, 0.0, egt).items()})
+    assert run.status[0] == Status.MODEL_NONFINITE
+    ok = det.step(st, _snap(0.2, 0.5, 0.0, 900.0 + 2.0 * 0.5 * VALUE_LIMIT))
+    assert ok.status == Status.OK
+
+
+def test_float32_mode_rounds_like_c_float_and_decides_alike() -> None:
+    """real=np.float32: the same decisions as double on ordinary values, the
+    statistics equal to single precision, and a value float cannot hold
+    (1e39) is INVALID_INPUT there while double accepts it as a number."""
+    rng = np.random.default_rng(5)
+    d64 = PhaseDetector(phase(windows=(2, 5), thresholds=(1.2, 0.6)))
+    d32 = PhaseDetector(phase(windows=(2, 5), thresholds=(1.2, 0.6)), real=np.float32)
+    s64, s32 = d64.new_state(), d32.new_state()
+    for _ in range(200):
+        snap = _snap(
+            rng.uniform(0, 1), rng.uniform(0, 1), rng.uniform(0, 1), 905 + rng.normal(0, 4)
+        )
+        a, b = d64.step(s64, snap), d32.step(s32, snap)
+        assert a.status == b.status and a.alarm == b.alarm
+        for x, y in zip(a.statistic, b.statistic, strict=True):
+            assert (x is None) == (y is None)
+            if x is not None:
+                assert y == pytest.approx(x, rel=1e-5, abs=1e-4)
+                assert float(np.float32(y)) == y  # held in single precision
+    big = _snap(0.2, 0.5, 1e39, 900.0)
+    assert d32.step(d32.new_state(), big).status == Status.INVALID_INPUT
