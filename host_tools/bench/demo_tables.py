@@ -47,6 +47,10 @@ def _pct(v: float | None) -> str:
     return "\u2013" if v is None else f"{v:g}"  # en dash: not detectable up to 10 %
 
 
+def _rate(r: float | None) -> str:
+    return "-" if r is None else f"{100 * r:.1f} %"
+
+
 def _per100(p: float | None) -> str:
     return "n/a" if p is None else f"{100 * (1 - (1 - p) ** 100):.2g} %"
 
@@ -142,6 +146,68 @@ def modelling(sim: dict[str, Any]) -> None:
                 )
 
 
+METHODS = (
+    ("gp_tree", "GP tree (ours)"),
+    ("mlp", "MLP"),
+    ("random_forest", "random forest"),
+    ("signature_wls", "WLS gas path analysis"),
+)
+PROTOCOLS = (
+    ("thesis", "thesis 4.2.2.2 (6 severities in range x 100 snapshots)"),
+    ("isolable", "inside the isolable ranges"),
+    ("all", "every severity 1-10 %"),
+)
+
+
+def isolation(bundle: dict[str, Any], iso: dict[str, Any], title: str) -> None:
+    """Isolation: per phase the correct rates of the tree and the baselines
+    under each protocol, Table 4.8, the isolable ranges and the 8 x 8
+    confusion matrix inside them."""
+    print(f"\n#### {title}: isolation ({iso['noise']} sensor noise)\n")
+    print("| phase | protocol | " + " | ".join(n for _, n in METHODS) + " |")
+    print("| --- | --- |" + " --- |" * len(METHODS))
+    for phase, res in iso["phases"].items():
+        for key, name in PROTOCOLS:
+            if key not in res:
+                continue
+            conf = res[key]["confusion"]
+            cells = [_rate(conf[m]["correct_rate"]) if m in conf else "-" for m, _ in METHODS]
+            print(f"| {phase} | {name} | " + " | ".join(cells) + " |")
+    for phase, res in iso["phases"].items():
+        t = res.get("thesis", {}).get("table_4_8")
+        if t:
+            print(
+                f"\n{phase}, Table 4.8 protocol: {t['sequences']} sequences, "
+                f"{t['detected_and_correct']} detected and correctly isolated, "
+                f"{t['detected_but_wrong_fault']} isolated as another fault, "
+                f"{t['not_detected_or_not_isolated']} not detected or not isolated "
+                f"(accuracy {_rate(t['accuracy'])}; thesis take-off 68 %)."
+            )
+        pis = [p for p in bundle.get("isolation", []) if p["phase"] == phase]
+        ranges = pis[0]["isolable"] if pis else {}
+        if ranges:
+            cells = []
+            for f in FAULTS[1:]:
+                r = ranges.get(f, {})
+                lo, hi = r.get("min_pct"), r.get("max_pct")
+                if lo is None or (hi is not None and hi < lo):
+                    cells.append(f"{f} not isolable")
+                else:
+                    cells.append(f"{f} {lo:.3g}-{'' if hi is None else f'{hi:.3g}'}")
+            print(f"\n{phase} isolable ranges (%): " + "; ".join(cells) + ".")
+        if "isolable" not in res:
+            continue
+        conf = res["isolable"]["confusion"]["gp_tree"]
+        outs = conf["outcomes"]
+        print(f"\n{phase}, GP tree inside the isolable ranges (rows: true fault):\n")
+        print("| true \\ isolated | " + " | ".join(outs) + " | correct |")
+        print("| --- |" + " --- |" * (len(outs) + 1))
+        for f, row in conf["counts"].items():
+            pf = conf["per_fault"][f]
+            rate = _rate(pf["correct_rate"]) if pf["sequences"] else "not isolable"
+            print(f"| {f} | " + " | ".join(str(row.get(o, 0)) for o in outs) + f" | {rate} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--demo", default="build/demo")
@@ -160,6 +226,9 @@ def main() -> None:
         if sim["noise"] == "none":
             modelling(sim)
         detection(sim, thesis=sim["noise"] == "none")
+        iso = json.loads((d / ename).read_text()).get("isolation")
+        if iso:
+            isolation(bundle, iso, title)
 
 
 if __name__ == "__main__":
