@@ -1,8 +1,11 @@
 # jetfdi - one entry point.
 #   make          build libengine, engine_sim and the Python package (.venv)
-#   make test     everything above, then the C tests (cmocka) and Python tests (pytest)
+#   make test     everything above, then the C tests (cmocka), Python tests (pytest)
+#                 and libfdi on an emulated Cortex-M4 (test-target)
+#   make firmware the Cortex-M4 cross build of libfdi + generated model, with sizes
 #   make test-sanitize  the C tests under ASan + UBSan
-#   make bench    benchmarks (not part of the tests)
+#   make fuzz     fdi_step fuzzed longer (make test runs fuzz-short, misra, cppcheck-fdi, no-heap)
+#   make bench    benchmarks (not part of the tests; bench-fdi: fdi_step alone)
 #   make demo     the whole chain on the built-in simulator
 # Missing Debian packages are installed with apt-get (as root, or via sudo).
 
@@ -40,19 +43,25 @@ C_TEST_BINS := $(patsubst tests/c/%.c,$(BUILD)/tests/%,$(C_TESTS_C)) \
 DEPS_STAMP := $(BUILD)/.deps-ok
 VENV_STAMP := $(VENV)/.installed
 
-.PHONY: all deps engine venv test test-c test-py lint test-sanitize bench demo clean
+.PHONY: all deps engine venv test test-c test-py lint test-sanitize bench bench-deps bench-fdi demo clean \
+        firmware test-target
 
 all: engine venv
 
 # ---- system packages -------------------------------------------------------
+# $(call deb_install,PACKAGES[,APT OPTIONS]): install the missing ones.
+define deb_install
+@missing=""; for p in $(1); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+if [ -n "$$missing" ]; then \
+  echo "installing Debian packages:$$missing"; \
+  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
+  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $(2) $$missing; \
+fi
+@mkdir -p $(@D) && touch $@
+endef
+
 $(DEPS_STAMP):
-	@missing=""; for p in $(DEB_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
-	if [ -n "$$missing" ]; then \
-	  echo "installing Debian packages:$$missing"; \
-	  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
-	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
-	fi
-	@mkdir -p $(@D) && touch $@
+	$(call deb_install,$(DEB_PACKAGES))
 deps: $(DEPS_STAMP)
 
 # ---- libengine ---------------------------------------------------------------
@@ -107,7 +116,7 @@ $(BUILD)/tests/%: tests/c/%.cpp tests/c/test_util.h $(ENGINE_A)
 FDI_INC     := -Ilibfdi/include
 FDI_SRC     := libfdi/src/fdi.c
 FDI_HDR     := libfdi/include/fdi.h libfdi/include/fdi_types.h
-FIXTURE     ?= tests/data/bundle_small.json
+FIXTURE     ?= tests/data/bundle_small_w10.json
 GEN         := $(BUILD)/gen/fixture
 GEN_FILES   := $(GEN)/fdi_model.h $(GEN)/fdi_model.c $(GEN)/fdi_golden.h
 CODEGEN_SRC := $(wildcard codegen/src/jetfdi_codegen/*.py) host_tools/src/jetfdi/detector.py
@@ -134,12 +143,186 @@ lint: venv
 	$(VENV)/bin/ruff format --config $(PYCONF) --check host_tools codegen tests/python
 	$(VENV)/bin/mypy --config-file $(PYCONF) host_tools/src codegen/src
 
-test: all test-c test-py lint
+test: all test-c test-py lint test-target test-fdi-checks
 
 # Sanitizer build in its own tree; fewer convergence points (ASan is ~3x slower).
 test-sanitize: $(DEPS_STAMP)
 	JETFDI_CONVERGENCE_POINTS=1000 $(MAKE) BUILD=$(BUILD)/sanitize OPT=-O1 \
 	  SAN="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" test-c
+
+# ---- Cortex-M4 target ----------------------------------------------------------
+# libfdi and the fixture model cross-built for a Cortex-M4F (float build, the
+# default) and run on QEMU's mps2-an386 board (libfdi/target/mps2-an386/): the
+# golden vectors (golden_check.c, as on the host), closed-loop engine_sim
+# flights against the detector specification (flight_check.c) and the
+# instructions of one fdi_step, counted with -icount (see timer.h). Output and
+# the exit status go through semihosting. No libc start files, no stdio, no
+# heap: only memset/memcpy/memcmp from newlib-nano and powf from libm.
+TARGET_DEB   := gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+TARGET_STAMP := $(BUILD)/.target-deps-ok
+FW           := $(BUILD)/firmware
+FW_DIR       := libfdi/target/mps2-an386
+ARM          := arm-none-eabi-
+ICOUNT_SHIFT := 6
+ARM_CFLAGS   := -std=c99 -Wall -Wextra -Werror -pedantic -Os -g -mthumb -mcpu=cortex-m4 \
+                -mfloat-abi=hard -mfpu=fpv4-sp-d16 -ffp-contract=off -ffunction-sections -fdata-sections
+ARM_LDFLAGS   = -nostartfiles --specs=nano.specs -T$(FW_DIR)/mps2-an386.ld -Wl,--gc-sections \
+                -Wl,-Map,$@.map
+FW_COMPILE    = $(ARM)gcc $(ARM_CFLAGS) $(FDI_INC) -I$(GEN) -I$(FW)/gen -Itests/fdi -I$(FW_DIR) -c $< -o $@
+QEMU_RUN     := timeout 60 qemu-system-arm -M mps2-an386 -nographic -monitor none \
+                -semihosting-config enable=on,target=native -icount shift=$(ICOUNT_SHIFT)
+
+FW_BOARD_OBJ := $(patsubst $(FW_DIR)/%.c,$(FW)/obj/%.o,$(wildcard $(FW_DIR)/*.c))
+FW_FDI_OBJ   := $(FW)/obj/fdi.o $(FW)/obj/fdi_model.o
+FW_TEST_OBJ  := $(addprefix $(FW)/obj/,startup.o semihost.o print.o timer.o main.o \
+                golden_check.o flight_check.o) $(FW_FDI_OBJ)
+FW_MIN_OBJ   := $(addprefix $(FW)/obj/,startup.o semihost.o minimal.o) $(FW_FDI_OBJ)
+FW_DEPS      := $(FDI_HDR) $(GEN_FILES) | $(TARGET_STAMP)
+
+# Flights stepped on the target (engine_sim arguments); more can be added.
+FLIGHTS := takeoff_HT_eff takeoff_none cruise_LC_flow cruise_none
+FLIGHT_takeoff_HT_eff := --phase takeoff --fault HT_eff --severity 3 --onset 50
+FLIGHT_takeoff_none   := --phase takeoff
+FLIGHT_cruise_LC_flow := --phase cruise --fault LC_flow --severity 3 --onset 50
+FLIGHT_cruise_none    := --phase cruise
+FLIGHT_CSV := $(patsubst %,$(FW)/flights/%.csv,$(FLIGHTS))
+
+$(TARGET_STAMP):
+	$(call deb_install,$(TARGET_DEB),--no-install-recommends)
+
+$(FW)/flights/%.csv: $(ENGINE_SIM)
+	@mkdir -p $(@D)
+	$(ENGINE_SIM) generate $(FLIGHT_$*) --n 100 --seed 7 --noise none > $@.tmp && mv $@.tmp $@
+
+$(FW)/gen/fdi_flights.h: tests/fdi/flight_vectors.py $(FLIGHT_CSV) $(FIXTURE) $(CODEGEN_SRC) | $(VENV_STAMP)
+	$(VENV)/bin/python tests/fdi/flight_vectors.py --bundle $(FIXTURE) --out $@ $(FLIGHT_CSV)
+
+$(FW)/obj/fdi.o: $(FDI_SRC) $(FW_DEPS)
+	@mkdir -p $(@D)
+	$(FW_COMPILE)
+$(FW)/obj/fdi_model.o: $(GEN)/fdi_model.c $(FW_DEPS)
+	@mkdir -p $(@D)
+	$(FW_COMPILE)
+$(FW)/obj/golden_check.o: tests/fdi/golden_check.c tests/fdi/golden_check.h $(FW_DEPS)
+	@mkdir -p $(@D)
+	$(FW_COMPILE) -DGOLDEN_NO_STDIO
+$(FW)/obj/flight_check.o: tests/fdi/flight_check.c tests/fdi/flight_check.h $(FW)/gen/fdi_flights.h $(FW_DEPS)
+	@mkdir -p $(@D)
+	$(FW_COMPILE)
+$(FW_BOARD_OBJ): $(FW)/obj/%.o: $(FW_DIR)/%.c $(wildcard $(FW_DIR)/*.h) tests/fdi/golden_check.h \
+                 tests/fdi/flight_check.h $(FW_DEPS)
+	@mkdir -p $(@D)
+	$(FW_COMPILE) -DTIMER_ICOUNT_SHIFT=$(ICOUNT_SHIFT)
+
+$(FW)/fdi_test.elf: $(FW_TEST_OBJ) $(FW_DIR)/mps2-an386.ld
+	$(ARM)gcc $(ARM_CFLAGS) $(ARM_LDFLAGS) $(FW_TEST_OBJ) -lm -o $@
+$(FW)/fdi_min.elf: $(FW_MIN_OBJ) $(FW_DIR)/mps2-an386.ld
+	$(ARM)gcc $(ARM_CFLAGS) $(ARM_LDFLAGS) $(FW_MIN_OBJ) -lm -o $@
+
+# Sizes: the runtime and model objects, and what a minimal image links.
+firmware: $(FW)/fdi_min.elf $(FW)/fdi_test.elf
+	@$(PYTHON) libfdi/target/size_report.py --tool-prefix $(ARM) --objects $(FW_FDI_OBJ) \
+	  --image $(FW)/fdi_min.elf --map $(FW)/fdi_min.elf.map --state-symbol fdi_min_state \
+	  --out $(FW)/size.txt
+
+# The image under QEMU; its exit status is the verdict. QEMU writes the
+# semihosting output to stderr. The instruction counts go to icount.txt.
+test-target: firmware
+	@set -o pipefail; $(QEMU_RUN) -kernel $(FW)/fdi_test.elf < /dev/null 2>&1 | tee $(FW)/qemu.log
+	@{ echo "# $(QEMU_RUN) -kernel $(FW)/fdi_test.elf"; sed -n 's/^icount: //p' $(FW)/qemu.log; } \
+	  > $(FW)/icount.txt
+
+# ---- libfdi checks: fuzzing, MISRA C:2012, cppcheck, no heap -----------------
+# test-fdi-checks (part of `make test`):
+#   fuzz-short    fdi_step under libFuzzer + ASan + UBSan (tests/fdi/fuzz_fdi_step.c),
+#                 FUZZ_TIME seconds per precision; `make fuzz`: FUZZ_LONG_TIME each.
+#                 The corpus grows in $(BUILD)/fuzz/corpus_<precision>, seeded with
+#                 the all-zero input that walks every golden row; a finding is
+#                 saved as $(BUILD)/fuzz/crash_<precision>-<sha1>.
+#   misra         cppcheck --addon=misra on libfdi and the generated model: fails on a
+#                 finding not in libfdi/misra-deviations.txt (libfdi/README.md) and
+#                 on a deviation that no longer matches
+#   cppcheck-fdi  cppcheck --enable=warning,style,performance,portability, clean
+#   no-heap       the objects of libfdi + model (float, double) reference no heap function
+FDI_CHECK_PACKAGES := clang cppcheck
+FDI_CHECK_STAMP    := $(BUILD)/.fdi-check-deps-ok
+FUZZ_CC        ?= clang
+FUZZ_TIME      ?= 10
+FUZZ_LONG_TIME ?= 300
+FUZZ           := $(BUILD)/fuzz
+FUZZ_FLAGS     := -std=c99 -pedantic -Wall -Wextra -Werror -g -O1 -ffp-contract=off \
+                  -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+# Bytes per snapshot record in fuzz_fdi_step.c: 3 + FDI_N_FIELDS * sizeof(fdi_real).
+FUZZ_RECORD_float  := 59
+FUZZ_RECORD_double := 115
+CPPCHECK_FDI   := cppcheck --std=c99 --language=c --quiet --error-exitcode=1 $(FDI_INC) -I$(GEN) \
+                  --template='{file}:{line}:{column}: {severity}: {id}: {message}\n{code}'
+NOHEAP_OBJ     := $(foreach p,float double,$(BUILD)/obj/fdi-noheap/$(p)/fdi.o $(BUILD)/obj/fdi-noheap/$(p)/fdi_model.o)
+
+.PHONY: test-fdi-checks fuzz-short fuzz misra cppcheck-fdi no-heap
+
+$(FDI_CHECK_STAMP):
+	@missing=""; for p in $(FDI_CHECK_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  if [ "$$(id -u)" = 0 ]; then SUDO=; else SUDO=sudo; fi; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+	@mkdir -p $(@D) && touch $@
+
+test-fdi-checks: fuzz-short misra cppcheck-fdi no-heap
+
+$(FUZZ)/fuzz_fdi_step_%: tests/fdi/fuzz_fdi_step.c $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(FDI_CHECK_STAMP)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_FLAGS) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) \
+	  $(FDI_SRC) $(GEN)/fdi_model.c $< -lm -o $@
+
+# $(call fdi_fuzz,precision,seconds)
+define fdi_fuzz
+	@echo "== fuzz fdi_step ($(1), $(2) s)"; mkdir -p $(FUZZ)/corpus_$(1); \
+	len=$$(( $$(sed -n 's/^#define FDI_GOLDEN_ROWS //p' $(GEN)/fdi_golden.h) * $(FUZZ_RECORD_$(1)) )); \
+	head -c $$len /dev/zero > $(FUZZ)/corpus_$(1)/golden-walk; \
+	$(FUZZ)/fuzz_fdi_step_$(1) -max_total_time=$(2) -max_len=$$len -timeout=10 \
+	  -artifact_prefix=$(FUZZ)/crash_$(1)- $(FUZZ)/corpus_$(1) > $(FUZZ)/fuzz_$(1).log 2>&1 \
+	  || { tail -n 40 $(FUZZ)/fuzz_$(1).log; echo "fuzz: a finding (log $(FUZZ)/fuzz_$(1).log)"; exit 1; }; \
+	grep -E '^Done [0-9]+ runs' $(FUZZ)/fuzz_$(1).log
+endef
+
+fuzz-short: $(FUZZ)/fuzz_fdi_step_float $(FUZZ)/fuzz_fdi_step_double
+	$(call fdi_fuzz,float,$(FUZZ_TIME))
+	$(call fdi_fuzz,double,$(FUZZ_TIME))
+
+fuzz: $(FUZZ)/fuzz_fdi_step_float $(FUZZ)/fuzz_fdi_step_double
+	$(call fdi_fuzz,float,$(FUZZ_LONG_TIME))
+	$(call fdi_fuzz,double,$(FUZZ_LONG_TIME))
+
+# Both configurations (float, FDI_DOUBLE) are checked: cppcheck follows the #ifdefs.
+# Its addon findings do not set the exit status: any output is a failure.
+misra: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) libfdi/misra-deviations.txt | $(FDI_CHECK_STAMP)
+	@mkdir -p $(BUILD)
+	@echo "== MISRA C:2012 (cppcheck --addon=misra) on $(FDI_SRC) $(FDI_HDR) $(GEN)/fdi_model.[ch]"
+	@$(CPPCHECK_FDI) --addon=misra --enable=information --suppress=missingIncludeSystem \
+	  --suppressions-list=libfdi/misra-deviations.txt $(FDI_SRC) $(GEN)/fdi_model.c 2> $(BUILD)/misra.txt; \
+	rc=$$?; if [ $$rc != 0 ] || [ -s $(BUILD)/misra.txt ]; then cat $(BUILD)/misra.txt; \
+	  echo "misra: findings beyond libfdi/misra-deviations.txt (rc $$rc)"; exit 1; fi
+	@echo "misra: no finding beyond the deviations of libfdi/misra-deviations.txt"
+
+cppcheck-fdi: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(FDI_CHECK_STAMP)
+	@echo "== cppcheck --enable=warning,style,performance,portability on libfdi and the model"
+	@$(CPPCHECK_FDI) --enable=warning,style,performance,portability $(FDI_SRC) $(GEN)/fdi_model.c
+
+$(BUILD)/obj/fdi-noheap/%/fdi.o: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -c $< -o $@
+$(BUILD)/obj/fdi-noheap/%/fdi_model.o: $(GEN)/fdi_model.c $(FDI_HDR) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -c $< -o $@
+
+no-heap: $(NOHEAP_OBJ)
+	@heap=$$(nm -uA $^ | grep -wE 'malloc|calloc|realloc|free|aligned_alloc|posix_memalign'); \
+	if [ -n "$$heap" ]; then echo "no-heap: heap functions referenced:"; echo "$$heap"; exit 1; fi; \
+	echo "no-heap: libfdi + model objects reference from outside only:" \
+	  $$(comm -23 <(nm -u $^ | awk 'NF == 2 {print $$2}' | sort -u) <(nm --defined-only $^ | awk 'NF == 3 {print $$3}' | sort -u))
 
 # ---- benchmarks and demo -------------------------------------------------------
 BENCH_STAMP := $(VENV)/.bench-installed
@@ -147,11 +330,103 @@ $(BENCH_STAMP): $(VENV_STAMP)
 	$(VENV)/bin/python -m pip install -q -e 'host_tools[dev,bench]'
 	@touch $@
 
-bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine
+bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine bench-fdi
 	$(ENGINE_BENCH)
 	$(VENV)/bin/python host_tools/bench/gp_budget.py
 	$(VENV)/bin/python host_tools/bench/compare_sr.py --seeds 5 --json $(BUILD)/compare_sr.json
 	$(VENV)/bin/python host_tools/bench/small_data.py --out $(BUILD)/small_data
+
+# fdi_step under callgrind (issue 9): instructions per step of the fixture
+# model, statically linked, beside the arithmetic lower bound and the emlearn
+# baselines (code size on x86-64 and Cortex-M4, instructions per inference,
+# isolation accuracy); build/bench/fdi_step.md. valgrind (and the Cortex-M
+# toolchain for the sizes) come with their own stamp, so make test never
+# installs them; BENCH_ARM_PACKAGES= skips the Cortex-M sizes.
+BENCH_DIR          := $(BUILD)/bench
+BENCH_DEB_PACKAGES := valgrind
+BENCH_ARM_PACKAGES ?= gcc-arm-none-eabi libnewlib-arm-none-eabi
+BENCH_DEPS_STAMP   := $(BUILD)/.bench-deps-ok
+BENCH_SEQS         := $(BENCH_DIR)/takeoff_HT_eff.csv $(BENCH_DIR)/cruise_HT_eff.csv
+BENCH_CFLAGS       := -std=c99 -pedantic -O2 -g -Wall -Wextra -Werror -ffp-contract=off
+BENCH_ARM_CC       ?= arm-none-eabi-gcc
+BENCH_ARM_CFLAGS   := -std=c99 -pedantic -Os -mthumb -mcpu=cortex-m4 -mfloat-abi=hard \
+                      -mfpu=fpv4-sp-d16 -Wall -Wextra -Werror -ffp-contract=off \
+                      -ffunction-sections -fdata-sections
+BENCH_ARM_LDFLAGS  := -specs=nosys.specs -Wl,--gc-sections
+# emlearn's own code is not warning-clean under -Wextra (unused parameters,
+# functions and variables, a range check that is always true): those only.
+EMLEARN_NOWARN     := -Wno-unused-parameter -Wno-unused-variable -Wno-unused-function -Wno-type-limits
+EMLEARN_INC         = $(shell $(VENV)/bin/python -c 'import emlearn; print(emlearn.includedir)')
+BASELINES          := $(BENCH_DIR)/baselines
+BENCH_H            := libfdi/bench/bench_csv.h libfdi/bench/baseline.h
+BENCH_OBJ          := fdi fdi_model mlp_model rf_model
+BENCH_X86_OBJ      := $(patsubst %,$(BENCH_DIR)/obj/x86/%.o,$(BENCH_OBJ))
+BENCH_ARM          := $(patsubst %,$(BENCH_DIR)/obj/arm/%.o,$(BENCH_OBJ)) \
+                      $(patsubst %,$(BENCH_DIR)/arm/%.elf,empty fdi mlp rf)
+BENCH_BINS         := $(BENCH_DIR)/fdi_bench $(BENCH_DIR)/mlp_bench $(BENCH_DIR)/rf_bench
+
+$(BENCH_DEPS_STAMP):
+	$(call deb_install,$(BENCH_DEB_PACKAGES) $(BENCH_ARM_PACKAGES),--no-install-recommends)
+bench-deps: $(BENCH_DEPS_STAMP)
+
+$(BENCH_DIR)/%_HT_eff.csv: $(ENGINE_SIM)
+	@mkdir -p $(@D)
+	$(ENGINE_SIM) generate --phase $* --fault HT_eff --severity 3 --onset 50 --n 100 --seed 7 \
+	  --noise none > $@.tmp && mv $@.tmp $@
+
+$(BENCH_DIR)/fdi_bench: libfdi/bench/fdi_bench.c $(BENCH_H) $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(BENCH_DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(CC) $(BENCH_CFLAGS) -static $(FDI_INC) -I$(GEN) -Ilibfdi/bench $< $(FDI_SRC) $(GEN)/fdi_model.c \
+	  -lm -o $@
+
+# The baselines fitted on the bundle's isolation training sets, as C (and the
+# isolation study for their accuracy).
+$(BASELINES)/baselines.json $(BASELINES)/mlp_model.c $(BASELINES)/rf_model.c &: \
+                             host_tools/bench/emlearn_baselines.py $(FIXTURE) \
+                             host_tools/src/jetfdi/baselines.py host_tools/src/jetfdi/isolation_evaluation.py \
+                             | $(BENCH_STAMP) $(ENGINE_SO)
+	$(VENV)/bin/python $< --bundle $(FIXTURE) --out-dir $(BASELINES)
+
+$(BENCH_DIR)/%_bench: libfdi/bench/baseline_bench.c $(BENCH_H) $(BASELINES)/%_model.c | $(BENCH_DEPS_STAMP)
+	$(CC) $(BENCH_CFLAGS) $(EMLEARN_NOWARN) -static -I$(EMLEARN_INC) -Ilibfdi/bench $< \
+	  $(BASELINES)/$*_model.c -lm -o $@
+
+# Objects for the code sizes: x86-64 with the benchmark's flags, Cortex-M4 -Os.
+$(BENCH_DIR)/obj/x86/fdi.o: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(CC) $(BENCH_CFLAGS) $(FDI_INC) -I$(GEN) -c $< -o $@
+$(BENCH_DIR)/obj/x86/fdi_model.o: $(GEN)/fdi_model.c $(FDI_HDR) $(GEN_FILES)
+	@mkdir -p $(@D)
+	$(CC) $(BENCH_CFLAGS) $(FDI_INC) -I$(GEN) -c $< -o $@
+$(BENCH_DIR)/obj/x86/%_model.o: $(BASELINES)/%_model.c $(BENCH_H)
+	@mkdir -p $(@D)
+	$(CC) $(BENCH_CFLAGS) $(EMLEARN_NOWARN) -I$(EMLEARN_INC) -Ilibfdi/bench -c $< -o $@
+$(BENCH_DIR)/obj/arm/fdi.o: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(BENCH_DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(BENCH_ARM_CC) $(BENCH_ARM_CFLAGS) $(FDI_INC) -I$(GEN) -c $< -o $@
+$(BENCH_DIR)/obj/arm/fdi_model.o: $(GEN)/fdi_model.c $(FDI_HDR) $(GEN_FILES) | $(BENCH_DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(BENCH_ARM_CC) $(BENCH_ARM_CFLAGS) $(FDI_INC) -I$(GEN) -c $< -o $@
+$(BENCH_DIR)/obj/arm/%_model.o: $(BASELINES)/%_model.c $(BENCH_H) | $(BENCH_DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(BENCH_ARM_CC) $(BENCH_ARM_CFLAGS) $(EMLEARN_NOWARN) -I$(EMLEARN_INC) -Ilibfdi/bench -c $< -o $@
+# Linked Cortex-M4 images of size_main.c (newlib, libm): each minus the empty one.
+$(BENCH_DIR)/arm/empty.elf: libfdi/bench/size_main.c | $(BENCH_DEPS_STAMP)
+	@mkdir -p $(@D)
+	$(BENCH_ARM_CC) $(BENCH_ARM_CFLAGS) $(BENCH_ARM_LDFLAGS) $< -lm -o $@
+$(BENCH_DIR)/arm/fdi.elf: libfdi/bench/size_main.c $(BENCH_DIR)/obj/arm/fdi.o $(BENCH_DIR)/obj/arm/fdi_model.o
+	@mkdir -p $(@D)
+	$(BENCH_ARM_CC) $(BENCH_ARM_CFLAGS) $(BENCH_ARM_LDFLAGS) -DSIZE_FDI $(FDI_INC) -I$(GEN) $^ -lm -o $@
+$(BENCH_DIR)/arm/%.elf: libfdi/bench/size_main.c $(BENCH_DIR)/obj/arm/%_model.o
+	@mkdir -p $(@D)
+	$(BENCH_ARM_CC) $(BENCH_ARM_CFLAGS) $(BENCH_ARM_LDFLAGS) -DSIZE_BASELINE -Ilibfdi/bench $^ -lm -o $@
+
+bench-fdi: $(BENCH_BINS) $(BENCH_X86_OBJ) $(BENCH_SEQS) | $(BENCH_DEPS_STAMP)
+	@if command -v $(BENCH_ARM_CC) >/dev/null; then $(MAKE) --no-print-directory $(BENCH_ARM); \
+	  else echo "no $(BENCH_ARM_CC): no Cortex-M4 sizes"; fi
+	$(VENV)/bin/python host_tools/bench/fdi_step.py --bundle $(FIXTURE) --bench-dir $(BENCH_DIR) \
+	  --sequences $(BENCH_SEQS) --out $(BENCH_DIR)/fdi_step.md \
+	  --cflags "$(BENCH_CFLAGS) -static" --arm-cflags "$(BENCH_ARM_CFLAGS)"
 
 # The chain on the built-in simulator: snapshot files from engine_sim, GP
 # detection models for both phases (cruise split into altitude x fuel-flow

@@ -10,6 +10,7 @@
 #include "fdi.h"
 
 #include <math.h>
+#include <stdbool.h>
 #include <string.h>
 
 #ifdef FDI_DOUBLE
@@ -19,19 +20,19 @@
 #endif
 
 /* Within [lo, hi] (envelope) or [lo, hi) (regime box). NaN fails both. */
-static int fdi_inside(fdi_real x, const fdi_bound *b, int closed_hi)
+static bool fdi_inside(fdi_real x, const fdi_bound *b, bool closed_hi)
 {
-    int in = 0;
+    bool in = false;
     if (x >= b->lo) {
-        in = (closed_hi != 0) ? (x <= b->hi) : (x < b->hi);
+        in = closed_hi ? (x <= b->hi) : (x < b->hi);
     }
     return in;
 }
 
 /* |v| <= limit, false for NaN (a comparison with NaN is false). */
-static int fdi_bounded(fdi_real v, fdi_real limit)
+static bool fdi_bounded(fdi_real v, fdi_real limit)
 {
-    return (FDI_ABS(v) <= limit) ? 1 : 0;
+    return FDI_ABS(v) <= limit;
 }
 
 /* Steps 1-3: finite fields, envelope, regime box; the box index or -1. */
@@ -47,18 +48,18 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
     }
     for (i = 0u; (i < pm->n_envelope) && (st == FDI_OK); ++i) {
         const fdi_bound *b = &pm->envelope[i];
-        if (fdi_inside(f[b->field], b, 1) == 0) {
+        if (!fdi_inside(f[b->field], b, true)) {
             st = FDI_OUT_OF_ENVELOPE;
         }
     }
     for (i = 0u; (i < pm->n_regimes) && (st == FDI_OK) && (*regime < 0); ++i) {
-        int in = 1;
+        bool in = true;
         uint8_t j;
-        for (j = pm->box_start[i]; (j < pm->box_start[i + 1u]) && (in != 0); ++j) {
+        for (j = pm->box_start[i]; (j < pm->box_start[i + 1u]) && in; ++j) {
             const fdi_bound *b = &pm->box_bounds[j];
-            in = fdi_inside(f[b->field], b, 0);
+            in = fdi_inside(f[b->field], b, false);
         }
-        if (in != 0) {
+        if (in) {
             *regime = (int)i;
         }
     }
@@ -77,7 +78,7 @@ static void fdi_walk(const fdi_phase_model *pm, fdi_phase_state *ps)
     for (level = 0u; (level < (uint8_t)FDI_MAX_DEPTH) && (node >= 0); ++level) {
         const fdi_node *nd = &pm->nodes[node];
         const fdi_real mean = ps->sums[node] / w;
-        const int side = (FDI_ABS(mean) > nd->threshold) ? 0 : 1;
+        const uint8_t side = (FDI_ABS(mean) > nd->threshold) ? 0u : 1u;
         ps->path[level] = (uint8_t)node;
         ps->means[level] = mean;
         ps->path_len = (uint8_t)(level + 1u);
@@ -114,7 +115,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     int regime = -1;
     uint8_t v;
     uint8_t k;
-    int collecting = 0;
+    bool collecting = false;
 
     if ((state == NULL) || (snapshot == NULL) || (result == NULL)) {
         st = FDI_BAD_ARGUMENT;
@@ -138,7 +139,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         const fdi_real r = snapshot->field[FDI_T_LPT_K] - m->egt(snapshot->field);
         z[v] = r / m->scale;
         result->residual[v] = r;
-        if (fdi_bounded(z[v], FDI_VALUE_LIMIT) == 0) {
+        if (!fdi_bounded(z[v], FDI_VALUE_LIMIT)) {
             st = FDI_MODEL_NONFINITE;
         }
     }
@@ -150,7 +151,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
             uint16_t i;
             uint16_t at = ps->head[v];
             for (i = 1u; i < w; ++i) { /* oldest first, then the new value */
-                at = (uint16_t)((at + 1u == w) ? 0u : (at + 1u));
+                at = (uint16_t)(((at + 1u) == w) ? 0u : (at + 1u));
                 total += ps->ring[v][at];
             }
             total += z[v];
@@ -164,15 +165,13 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     }
     /* Steps 8-9: once detected and until isolated, every node's residual. */
     if (st == FDI_OK) {
-        collecting = ((pm->n_nodes > 0u) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
-                      (ps->isolated == 0u))
-                         ? 1
-                         : 0;
+        collecting = (pm->n_nodes > 0u) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
+                     (ps->isolated == 0u);
     }
-    for (k = 0u; (st == FDI_OK) && (collecting != 0) && (k < pm->n_nodes); ++k) {
+    for (k = 0u; (st == FDI_OK) && collecting && (k < pm->n_nodes); ++k) {
         const fdi_node *nd = &pm->nodes[k];
         r_iso[k] = nd->index(snapshot->field) - nd->healthy_mean;
-        if (fdi_bounded(r_iso[k], FDI_VALUE_LIMIT * nd->threshold) == 0) {
+        if (!fdi_bounded(r_iso[k], FDI_VALUE_LIMIT * nd->threshold)) {
             st = FDI_MODEL_NONFINITE;
         }
     }
@@ -181,7 +180,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         for (v = 0u; v < pm->n_variants; ++v) {
             const uint16_t w = pm->window[v];
             ps->ring[v][ps->head[v]] = z[v];
-            ps->head[v] = (uint16_t)((ps->head[v] + 1u == w) ? 0u : (ps->head[v] + 1u));
+            ps->head[v] = (uint16_t)(((ps->head[v] + 1u) == w) ? 0u : (ps->head[v] + 1u));
             if (ps->count[v] < w) {
                 ps->count[v] = (uint16_t)(ps->count[v] + 1u);
             }
@@ -189,7 +188,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         if (result->alarm != 0u) {
             ps->detected = 1u;
         }
-        if (collecting != 0) {
+        if (collecting) {
             for (k = 0u; k < pm->n_nodes; ++k) {
                 ps->sums[k] += r_iso[k];
             }

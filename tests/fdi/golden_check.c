@@ -2,7 +2,6 @@
 #include "golden_check.h"
 
 #include <math.h>
-#include <stdio.h>
 #include <string.h>
 
 #include "fdi.h"
@@ -10,11 +9,19 @@
 
 #define MAX_PRINTED 20u
 
+#ifndef GOLDEN_NO_STDIO
+#include <stdio.h>
+
+void golden_print_failure(uint32_t row, const char *what, double c, double ref)
+{
+    printf("golden row %lu: %s: libfdi %.9g, reference %.9g\n", (unsigned long)row, what, c, ref);
+}
+#endif
+
 static void fail(golden_report *rep, uint32_t row, const char *what, double c, double ref)
 {
     if (rep->failures < MAX_PRINTED) {
-        printf("golden row %lu: %s: libfdi %.9g, reference %.9g\n", (unsigned long)row, what, c,
-               ref);
+        golden_print_failure(row, what, c, ref);
     }
     rep->failures++;
 }

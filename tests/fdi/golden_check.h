@@ -17,7 +17,12 @@ typedef struct {
 } golden_report;
 
 /* Step every golden row through fdi_step (fdi_init at each new sequence)
- * and compare; prints the first failures. */
+ * and compare; prints the first failures through golden_print_failure. */
 void golden_check(golden_report *rep);
+
+/* One failure, as text. golden_check.c defines it with printf; a target
+ * without stdio builds golden_check.c with -DGOLDEN_NO_STDIO and defines
+ * its own (the Cortex-M4 image: semihosting). */
+void golden_print_failure(uint32_t row, const char *what, double c, double ref);
 
 #endif

@@ -252,8 +252,11 @@ def source(b: Bundle, b_hash: str) -> str:
             "",
         ]
         phase_refs[ph] = f"&{ph}_model"
-    refs = ", ".join(phase_refs.get(p, "NULL") for p in PHASES)
-    out += [f"const fdi_phase_model *const fdi_phases[FDI_N_PHASE_IDS] = {{{refs}}};", ""]
+    # Designated: each entry names its phase id (and MISRA 9.3 sees the array
+    # whole, which cppcheck does not for a positional list of pointers).
+    out.append("const fdi_phase_model *const fdi_phases[FDI_N_PHASE_IDS] = {")
+    out += [f"    [FDI_PHASE_{p.upper()}] = {phase_refs.get(p, 'NULL')}," for p in PHASES]
+    out += ["};", ""]
     return "\n".join(out)
 
 
@@ -262,7 +265,13 @@ def check(b: Bundle) -> None:
     for d in detectors(b):
         if d.phase.phase not in PHASES:
             raise CodegenError(f"phase {d.phase.phase!r} has no fdi_phase id")
-        if len(d.columns) > 255 or len(d.boxes) > 255 or any(w > 65535 for w in d.windows):
+        # uint8_t counts and box_start, int8_t fdi_result.regime, uint16_t windows
+        if (
+            max(len(d.columns), len(d.envelope), len(d.variants)) > 255
+            or len(d.boxes) > 127
+            or sum(len(box.bounds) for box in d.boxes) > 255
+            or max([*d.windows, d.tree.window if d.tree else 0]) > 65535
+        ):
             raise CodegenError(f"{d.phase.phase}: tables beyond the runtime's index sizes")
         if d.tree is not None and len(d.tree.nodes) > 127:
             raise CodegenError(f"{d.phase.phase}: more than 127 tree nodes")

@@ -1,0 +1,109 @@
+/* flight_check.c - see flight_check.h. */
+#include "flight_check.h"
+
+#include <string.h>
+
+#include "fdi_flights.h"
+
+#if FDI_FLIGHTS > FLIGHT_MAX
+#error "more flights than FLIGHT_MAX"
+#endif
+
+static flight_step_kind kind_of(const fdi_result *r, uint32_t n_variants, uint8_t was_detected,
+                                uint8_t was_isolated)
+{
+    flight_step_kind k = STEP_FILLING;
+    uint32_t v;
+    int ready = 1;
+    for (v = 0u; v < n_variants; ++v) {
+        ready = ready && (r->ready[v] != 0u);
+    }
+    if (r->status != FDI_OK) {
+        k = STEP_REFUSED;
+    } else if (was_isolated != 0u) {
+        k = STEP_ISOLATED;
+    } else if (r->isolated != 0u) {
+        k = STEP_WALK;
+    } else if (was_detected != 0u) {
+        k = STEP_COLLECT;
+    } else if (r->detected != 0u) {
+        k = STEP_DETECT;
+    } else if (ready) {
+        k = STEP_HEALTHY;
+    } else {
+        /* STEP_FILLING */
+    }
+    return k;
+}
+
+static void add_cost(flight_cost *c, uint32_t t)
+{
+    if ((c->n == 0u) || (t < c->min)) {
+        c->min = t;
+    }
+    if (t > c->max) {
+        c->max = t;
+    }
+    c->n++;
+    c->sum += t;
+}
+
+void flight_check(flight_report *rep, const flight_clock *clock)
+{
+    static fdi_state st;
+    fdi_snapshot snap;
+    fdi_result res;
+    uint32_t f;
+    uint32_t i;
+    uint32_t j;
+    (void)memset(rep, 0, sizeof(*rep));
+    for (f = 0u; f < FDI_FLIGHTS; ++f) {
+        const fdi_flight *fl = &fdi_flights[f];
+        flight_outcome *o = &rep->flight[f];
+        o->name = fl->name;
+        o->detected_at = -1;
+        o->isolated_at = -1;
+        o->fault = FDI_FAULT_NONE;
+        o->want_detected_at = fl->detected_at;
+        o->want_isolated_at = fl->isolated_at;
+        o->want_fault = fl->fault;
+        o->want_refused = fl->refused;
+        (void)fdi_init(&st);
+        snap.phase = fl->phase;
+        for (i = 0u; i < fl->rows; ++i) {
+            const uint8_t was_detected = st.phase[fl->phase].detected;
+            const uint8_t was_isolated = st.phase[fl->phase].isolated;
+            uint32_t t0 = 0u;
+            for (j = 0u; j < FDI_N_FIELDS; ++j) {
+                snap.field[j] = (fdi_real)fdi_flight_field[fl->first + i][j];
+            }
+            if (clock != NULL) {
+                t0 = clock->now();
+            }
+            (void)fdi_step(&st, &snap, &res);
+            if (clock != NULL) {
+                const uint32_t t1 = clock->now();
+                const flight_step_kind k =
+                    kind_of(&res, fdi_phases[fl->phase]->n_variants, was_detected, was_isolated);
+                add_cost(&rep->cost[fl->phase][k], clock->span(t0, t1));
+            }
+            if (res.status != FDI_OK) {
+                o->refused++;
+            }
+            if ((res.detected != 0u) && (o->detected_at < 0)) {
+                o->detected_at = (int32_t)i;
+            }
+            if ((res.isolated != 0u) && (o->isolated_at < 0)) {
+                o->isolated_at = (int32_t)i;
+                o->fault = res.fault;
+            }
+        }
+        o->pass = (o->detected_at == o->want_detected_at) &&
+                  (o->isolated_at == o->want_isolated_at) && (o->fault == o->want_fault) &&
+                  (o->refused == o->want_refused);
+        rep->flights++;
+        if (!o->pass) {
+            rep->failures++;
+        }
+    }
+}

@@ -1,0 +1,152 @@
+/* fuzz_fdi_step.c - libFuzzer target for fdi_step (clang -fsanitize=fuzzer,address,undefined;
+ * built twice by make: float and -DFDI_DOUBLE).
+ *
+ * The input is a sequence of records, each one snapshot stepped through one
+ * fdi_state (a trailing partial record is ignored):
+ *
+ *   byte 0        XORed into the base row's phase id (sign-extended: 0x80..0xff
+ *                 give negative ids, others unknown or the other phase)
+ *   bytes 1-2     row skip s, 15 bits little endian: the base row is the golden
+ *                 row (previous + 1 + s) mod FDI_GOLDEN_ROWS (the first: s mod
+ *                 rows); when it starts another golden sequence than the
+ *                 previous record's, fdi_init first, unless bit 15 is set
+ *   then per field sizeof(fdi_real) bytes XORed into the raw bits of the base
+ *   row's value, so every bit pattern occurs (NaN, Inf, huge, denormal, -0)
+ *
+ * An all-zero input walks the golden rows in order as the golden test does
+ * (they detect and isolate): the seed corpus (make) is such a file, and
+ * mutations of it reach every path.
+ *
+ * Checked after every step (a failure aborts, which libFuzzer reports):
+ *   - the status returned is result.status and one of the enum values, never
+ *     FDI_BAD_ARGUMENT (no pointer is NULL);
+ *   - not FDI_OK: the state is byte-identical to before and the result is the
+ *     documented one (all zero, regime -1), so nothing in it is non-finite;
+ *   - FDI_OK: every output value (residuals, statistics, node means) is finite,
+ *     the decision fields are in range, and only the snapshot's phase state changed
+ *     and it holds only finite values;
+ * and under ASan + UBSan no memory error and no undefined behaviour.
+ */
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fdi.h"
+#include "fdi_golden.h"
+
+#define RECORD_BYTES (3u + (FDI_N_FIELDS * sizeof(fdi_real)))
+
+#define CHECK(cond)                                                                     \
+    do {                                                                                \
+        if (!(cond)) {                                                                  \
+            (void)fprintf(stderr, "fuzz_fdi_step: record %lu: check failed: %s\n",      \
+                          (unsigned long)rec, #cond);                                   \
+            abort();                                                                    \
+        }                                                                               \
+    } while (0)
+
+static int finite_all(const fdi_real *v, size_t n)
+{
+    size_t i;
+    for (i = 0u; i < n; ++i) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void snapshot_of(const uint8_t *r, uint32_t row, fdi_snapshot *snap)
+{
+    size_t j;
+    size_t b;
+    snap->phase = fdi_golden_in[row].phase ^ (int32_t)(int8_t)r[0];
+    for (j = 0u; j < FDI_N_FIELDS; ++j) {
+        fdi_real base = (fdi_real)fdi_golden_in[row].field[j];
+        uint8_t bits[sizeof(fdi_real)];
+        (void)memcpy(bits, &base, sizeof bits);
+        for (b = 0u; b < sizeof bits; ++b) {
+            bits[b] ^= r[3u + (j * sizeof(fdi_real)) + b];
+        }
+        (void)memcpy(&snap->field[j], bits, sizeof bits);
+    }
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    static fdi_state st; /* static: large; cleared by fdi_init for every input */
+    static fdi_state before;
+    fdi_snapshot snap;
+    fdi_result res;
+    fdi_result refused;
+    uint32_t row = FDI_GOLDEN_ROWS - 1u;
+    uint32_t seq = UINT32_MAX;
+    size_t rec;
+
+    rec = 0u;
+    CHECK(fdi_init(&st) == FDI_OK);
+    for (rec = 0u; ((rec + 1u) * RECORD_BYTES) <= size; ++rec) {
+        const uint8_t *r = data + (rec * RECORD_BYTES);
+        const uint32_t skip = (uint32_t)r[1] | ((uint32_t)(r[2] & 0x7fu) << 8);
+        fdi_status s;
+        row = (row + 1u + skip) % FDI_GOLDEN_ROWS;
+        if ((fdi_golden_in[row].seq != seq) && ((r[2] & 0x80u) == 0u)) {
+            CHECK(fdi_init(&st) == FDI_OK);
+        }
+        seq = fdi_golden_in[row].seq;
+        memset(&snap, 0, sizeof snap);
+        snapshot_of(r, row, &snap);
+        before = st;
+        memset(&res, 0xa5, sizeof res); /* no field may be left as it was */
+
+        s = fdi_step(&st, &snap, &res);
+
+        CHECK(s == res.status);
+        CHECK(s == FDI_OK || s == FDI_INVALID_INPUT || s == FDI_UNKNOWN_PHASE ||
+              s == FDI_OUT_OF_ENVELOPE || s == FDI_MODEL_NONFINITE);
+        if (s != FDI_OK) {
+            CHECK(memcmp(&st, &before, sizeof st) == 0);
+            memset(&refused, 0, sizeof refused);
+            refused.status = s;
+            refused.regime = -1;
+            CHECK(memcmp(&res, &refused, sizeof res) == 0);
+            CHECK(finite_all(res.residual, FDI_MAX_VARIANTS) &&
+                  finite_all(res.statistic, FDI_MAX_VARIANTS) &&
+                  finite_all(res.means, FDI_MAX_DEPTH));
+        } else {
+            const fdi_phase_model *pm = fdi_phases[snap.phase];
+            const fdi_phase_state *ps = &st.phase[snap.phase];
+            int32_t q;
+            size_t v;
+            CHECK(finite_all(res.residual, FDI_MAX_VARIANTS));
+            CHECK(finite_all(res.statistic, FDI_MAX_VARIANTS));
+            CHECK(finite_all(res.means, FDI_MAX_DEPTH));
+            CHECK(res.regime >= 0 && res.regime < (int)pm->n_regimes);
+            CHECK(res.path_len <= FDI_MAX_DEPTH && res.fault < FDI_N_FAULTS);
+            CHECK(res.detected <= 1u && res.isolated <= 1u && res.alarm <= 1u);
+            CHECK(res.isolated == 0u || (res.detected != 0u && res.fault != FDI_FAULT_NONE &&
+                                         res.path_len > 0u));
+            CHECK(res.alarm == 0u || res.detected != 0u);
+            CHECK(res.collected <= pm->iso_window);
+            for (v = 0u; v < FDI_MAX_VARIANTS; ++v) {
+                CHECK(res.ready[v] <= 1u && res.alarms[v] <= res.ready[v]);
+                CHECK(v < pm->n_variants || (res.residual[v] == 0 && res.ready[v] == 0u));
+            }
+            /* latched flags never clear */
+            CHECK(res.detected >= before.phase[snap.phase].detected);
+            CHECK(res.isolated >= before.phase[snap.phase].isolated);
+            for (q = 0; q < (int32_t)FDI_N_PHASE_IDS; ++q) {
+                if (q != snap.phase) {
+                    CHECK(memcmp(&st.phase[q], &before.phase[q], sizeof st.phase[q]) == 0);
+                }
+            }
+            CHECK(finite_all(&ps->ring[0][0], sizeof ps->ring / sizeof ps->ring[0][0]));
+            CHECK(finite_all(ps->sums, FDI_MAX_NODES) && finite_all(ps->means, FDI_MAX_DEPTH));
+        }
+    }
+    return 0;
+}
