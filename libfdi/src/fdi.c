@@ -35,36 +35,43 @@ static bool fdi_bounded(fdi_real v, fdi_real limit)
     return FDI_ABS(v) <= limit;
 }
 
-/* Steps 1-3: finite fields, envelope, regime box; the box index or -1. */
+/* Steps 1-3: finite fields, envelope, regime box; the box index or -1.
+ * The first two are accumulated without early exits: every field and bound
+ * is tested on every call (the same work for good and bad snapshots, and
+ * fewer branches than stopping at the first failure). */
 static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *regime)
 {
     fdi_status st = FDI_OK;
+    uint32_t nonfinite = 0u;
+    uint32_t outside = 0u;
     uint8_t i;
     *regime = -1;
-    for (i = 0u; (i < pm->n_reads) && (st == FDI_OK); ++i) {
-        if (isfinite(f[pm->reads[i]]) == 0) {
-            st = FDI_INVALID_INPUT;
-        }
+    for (i = 0u; i < pm->n_reads; ++i) {
+        nonfinite |= (isfinite(f[pm->reads[i]]) == 0) ? 1u : 0u;
     }
-    for (i = 0u; (i < pm->n_envelope) && (st == FDI_OK); ++i) {
+    for (i = 0u; i < pm->n_envelope; ++i) {
         const fdi_bound *b = &pm->envelope[i];
-        if (!fdi_inside(f[b->field], b, true)) {
+        outside |= fdi_inside(f[b->field], b, true) ? 0u : 1u;
+    }
+    if (nonfinite != 0u) {
+        st = FDI_INVALID_INPUT;
+    } else if (outside != 0u) {
+        st = FDI_OUT_OF_ENVELOPE;
+    } else {
+        for (i = 0u; (i < pm->n_regimes) && (*regime < 0); ++i) {
+            bool in = true;
+            uint8_t j;
+            for (j = pm->box_start[i]; j < pm->box_start[i + 1u]; ++j) {
+                const fdi_bound *b = &pm->box_bounds[j];
+                in = in && fdi_inside(f[b->field], b, false);
+            }
+            if (in) {
+                *regime = (int)i;
+            }
+        }
+        if (*regime < 0) {
             st = FDI_OUT_OF_ENVELOPE;
         }
-    }
-    for (i = 0u; (i < pm->n_regimes) && (st == FDI_OK) && (*regime < 0); ++i) {
-        bool in = true;
-        uint8_t j;
-        for (j = pm->box_start[i]; (j < pm->box_start[i + 1u]) && in; ++j) {
-            const fdi_bound *b = &pm->box_bounds[j];
-            in = fdi_inside(f[b->field], b, false);
-        }
-        if (in) {
-            *regime = (int)i;
-        }
-    }
-    if ((st == FDI_OK) && (*regime < 0)) {
-        st = FDI_OUT_OF_ENVELOPE;
     }
     return st;
 }
