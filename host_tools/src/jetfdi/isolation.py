@@ -411,7 +411,7 @@ def train_phase(
         for retry in range(1, NODE_RETRIES + 1):  # bounded: a few fresh seeds
             if not isinstance(picked, list):
                 break
-            notes.append(f"note: {name}: every candidate refused; GP run {retry + 1} of this node")
+            notes.append(f"{name}: every candidate refused; GP run {retry + 1} of this node")
             task = (*task[:5], task[5] + 104729 * retry, task[6])
             picked = _pick(nd, evolve_index(*task), task, sets, responses_from, cfg, name)
         if isinstance(picked, list):
@@ -423,7 +423,7 @@ def train_phase(
         chosen = node.index
         notes.extend(warn)
         if constants_of(chosen) > 5:
-            notes.append(f"note: {name} has {constants_of(chosen)} constants (target at most 5)")
+            notes.append(f"{name} has {constants_of(chosen)} constants (target at most 5)")
         figures = {
             "loss": loss_of(chosen, X, g, r, cfg.objective),
             "margin": loss_of(chosen, X, g, r, "margin"),
