@@ -229,3 +229,23 @@ def test_float32_power_is_libm_powf() -> None:
     assert ours.dtype == np.float32
     ref = np.array([libm.powf(abs(float(x)), float(y)) for x, y in zip(a, b, strict=True)])
     assert np.array_equal(ours, ref.astype(np.float32))
+
+
+def test_the_runtime_refuses_a_header_of_another_interface(
+    generated: tuple[Path, Path], tmp_path: Path
+) -> None:
+    """fdi.h stops the build of a generated header made for another
+    interface version, with a message that says what to do."""
+    gen = tmp_path / "gen"
+    shutil.copytree(generated[1], gen)
+    h = gen / "fdi_model.h"
+    h.write_text(h.read_text().replace("FDI_GENERATED_INTERFACE 1", "FDI_GENERATED_INTERFACE 2"))
+    cmd = ["gcc", *FLAGS, f"-I{ROOT / 'libfdi' / 'include'}", f"-I{gen}", "-c"]
+    r = subprocess.run(
+        [*cmd, str(ROOT / "libfdi" / "src" / "fdi.c"), "-o", str(tmp_path / "fdi.o")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert r.returncode != 0
+    assert "generated for another libfdi interface" in r.stderr
