@@ -25,6 +25,7 @@ Writes into ``--out-dir``:
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import time
 from collections.abc import Sequence
@@ -214,18 +215,21 @@ def main() -> None:
     models: dict[str, dict[str, Any]] = {"mlp": {}, "rf": {}}
     converted: dict[str, dict[str, Any]] = {"mlp": {}, "rf": {}}
     agree: dict[str, Any] = {}
+    scratch = out.resolve() / "emlearn_build"  # emlearn compiles its checks in ./tmp
+    scratch.mkdir(exist_ok=True)
     for p in PHASES:
         mlp, rf = fitted(b, p)
         models["mlp"][p], models["rf"][p] = mlp, rf
-        converted["mlp"][p] = emlearn.convert(mlp.model, method="loadable")
-        converted["rf"][p] = emlearn.convert(rf.model, method="inline", dtype="float")
-        Xn = mlp._normalise(held_out(p))  # rf has the same bounds (same training rows)
-        agree[p] = {
-            "mlp": agreement(mlp.model, converted["mlp"][p], Xn),
-            "rf": agreement(rf.model, converted["rf"][p], Xn),
-            "rf_nodes": int(sum(e.tree_.node_count for e in rf.model.estimators_)),
-            "rf_max_depth": int(max(e.tree_.max_depth for e in rf.model.estimators_)),
-        }
+        with contextlib.chdir(scratch):
+            converted["mlp"][p] = emlearn.convert(mlp.model, method="loadable")
+            converted["rf"][p] = emlearn.convert(rf.model, method="inline", dtype="float")
+            Xn = mlp._normalise(held_out(p))  # rf has the same bounds (same training rows)
+            agree[p] = {
+                "mlp": agreement(mlp.model, converted["mlp"][p], Xn),
+                "rf": agreement(rf.model, converted["rf"][p], Xn),
+                "rf_nodes": int(sum(e.tree_.node_count for e in rf.model.estimators_)),
+                "rf_max_depth": int(max(e.tree_.max_depth for e in rf.model.estimators_)),
+            }
     report["agreement"] = agree
     for kind in ("mlp", "rf"):
         (out / f"{kind}_model.c").write_text(
