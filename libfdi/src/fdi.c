@@ -42,18 +42,19 @@ static bool fdi_bounded(fdi_real v, fdi_real limit)
 static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *regime)
 {
     fdi_status st = FDI_OK;
-    uint32_t nonfinite = 0u;
+    fdi_real zero = (fdi_real)0; /* stays +0 only if every field read is finite */
     uint32_t outside = 0u;
     uint8_t i;
     *regime = -1;
     for (i = 0u; i < pm->n_reads; ++i) {
-        nonfinite |= (isfinite(f[pm->reads[i]]) == 0) ? 1u : 0u;
+        const fdi_real x = f[pm->reads[i]];
+        zero += x - x; /* +0 for a finite x, NaN for NaN or +-Inf */
     }
     for (i = 0u; i < pm->n_envelope; ++i) {
         const fdi_bound *b = &pm->envelope[i];
         outside |= fdi_inside(f[b->field], b, true) ? 0u : 1u;
     }
-    if (nonfinite != 0u) {
+    if (!(zero == (fdi_real)0)) { /* also NaN */
         st = FDI_INVALID_INPUT;
     } else if (outside != 0u) {
         st = FDI_OUT_OF_ENVELOPE;
