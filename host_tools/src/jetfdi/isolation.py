@@ -456,7 +456,7 @@ def _pick(
     # severity and class B up to the largest) ships; ties go to the GP's
     # order. The training loss alone cannot see an index that behaves at
     # 3 % and scatters wildly at 10 %.
-    best: tuple[float, IsolationNode, list[str]] | None = None
+    best: tuple[tuple[bool, float], IsolationNode, list[str]] | None = None
     reasons = []
     for m in cands:
         why = screen(m, X)
@@ -474,7 +474,9 @@ def _pick(
             except IsolationError as exc:
                 why = str(exc).split(": ", 1)[-1]
             else:
-                rank = node.figures["meet_pct"] if node.figures["separable"] else -1.0
+                # at most 5 constants first (the readability target), then latest meet
+                meet = node.figures["meet_pct"] if node.figures["separable"] else -1.0
+                rank = (constants_of(m) <= 5, meet)
                 if best is None or rank > best[0]:
                     best = (rank, node, warn)
                 continue
