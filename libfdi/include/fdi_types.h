@@ -108,6 +108,10 @@ typedef struct {
     const uint16_t *window;          /* per variant */
     const fdi_real *threshold;       /* per variant, on the window mean of z */
     const fdi_regime_model *models;  /* [variant * n_regimes + regime] */
+    /* Where every fault index normalises its inputs alike: x[i] = normalised
+     * field i, once per snapshot, and each index reads x instead of the
+     * raw fields; NULL: each index gets the raw fields. */
+    void (*index_inputs)(const fdi_real *field, fdi_real *x);
     const fdi_node *nodes;           /* the fault tree, root first; NULL: no isolation */
     uint8_t n_nodes;
     uint16_t iso_window;

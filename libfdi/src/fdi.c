@@ -120,6 +120,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     fdi_phase_state *ps = NULL;
     fdi_real z[FDI_MAX_VARIANTS];
     fdi_real r_iso[FDI_MAX_NODES];
+    fdi_real xn[FDI_N_FIELDS];
+    const fdi_real *index_in = NULL;
     int regime = -1;
     uint8_t v;
     uint8_t k;
@@ -139,6 +141,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         result->regime = -1;
     }
     if (st == FDI_OK) {
+        index_in = snapshot->field;
         st = fdi_locate(pm, snapshot->field, &regime);
     }
     /* Step 4: each variant's residual, scaled by its regime's scale. */
@@ -176,9 +179,13 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         collecting = (pm->n_nodes > 0u) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
                      (ps->isolated == 0u);
     }
+    if ((st == FDI_OK) && collecting && (pm->index_inputs != NULL)) {
+        pm->index_inputs(snapshot->field, xn);
+        index_in = xn;
+    }
     for (k = 0u; (st == FDI_OK) && collecting && (k < pm->n_nodes); ++k) {
         const fdi_node *nd = &pm->nodes[k];
-        r_iso[k] = nd->index(snapshot->field) - nd->healthy_mean;
+        r_iso[k] = nd->index(index_in) - nd->healthy_mean;
         if (!fdi_bounded(r_iso[k], FDI_VALUE_LIMIT * nd->threshold)) {
             st = FDI_MODEL_NONFINITE;
         }

@@ -249,3 +249,35 @@ def test_the_runtime_refuses_a_header_of_another_interface(
     )
     assert r.returncode != 0
     assert "generated for another libfdi interface" in r.stderr
+
+
+def test_a_freshly_trained_tree_normalises_once_and_matches_its_golden_vectors(
+    tmp_path: Path, engine_sim: Run
+) -> None:
+    """Isolation trained now normalises every index of a phase alike, so the
+    C normalises a snapshot once for the whole tree (``index_inputs``); the
+    golden vectors still match bit for bit in float and double."""
+    r = engine_sim("generate", "--phase", "takeoff", "--n", "150", "--seed", "8", "--noise", "none")
+    assert r.returncode == 0, r.stderr
+    data = tmp_path / "to.csv"
+    data.write_text(r.stdout)
+    out = tmp_path / "b.json"
+    tiny = ["--set", "generations=2", "--set", "population=8", "--set", "newborns=8"]
+    tiny += ["--set", "finetune_starts=2", "--set", "finetune_iterations=100", "--restarts", "1"]
+    iso = ["--isolation", "simulator"]
+    for kv in ("generations=3", "population=12", "newborns=12", "finetune_starts=2"):
+        iso += ["--isolation-set", kv]
+    assert main(["train", "--data", str(data), "--out", str(out), *tiny, *iso]) == 0
+    gen = tmp_path / "gen"
+    assert main(["codegen", "--bundle", str(out), "--out-dir", str(gen)]) == 0
+    assert "takeoff_index_inputs, takeoff_nodes" in (gen / "fdi_model.c").read_text()
+    for double in (False, True):
+        exe = _cc(
+            gen,
+            tmp_path / f"golden_{double}",
+            [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")],
+            double,
+            ["-lcmocka"],
+        )
+        run = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
+        assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr

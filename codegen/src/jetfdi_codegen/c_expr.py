@@ -71,28 +71,70 @@ def uses_pow(model: ExplicitModel) -> bool:
     return any(k == OP and OPERATORS[int(v)].symbol == "^" for k, v in model.tree)
 
 
-def function(name: str, model: ExplicitModel, comment: str) -> str:
+def function(name: str, model: ExplicitModel, comment: str, normalised: bool = False) -> str:
     """``static fdi_real name(const fdi_real *f)``: normalise the inputs the
-    formula uses, name its fitted constants, return the expression."""
+    formula uses, name its fitted constants, return the expression. With
+    ``normalised`` the argument already holds the normalised fields (see
+    ``normaliser``), indexed like the snapshot."""
     used = sorted({int(v) for k, v in model.tree if k == VAR})
     lines = [
         f"/* {comment}: {model.expression()} */",
-        f"static fdi_real {name}(const fdi_real *f)",
+        f"static fdi_real {name}(const fdi_real *{'x' if normalised else 'f'})",
         "{",
     ]
-    sp = [hi - lo if hi > lo else 1.0 for lo, hi in zip(model.lo, model.hi, strict=True)]
+    sp = spans(model)
     for j in used:
         col = model.inputs[j]
         if col not in FIELD_MACRO:
             raise CodegenError(f"{name}: input {col!r} is not a snapshot field")
-        lines.append(
-            f"    const fdi_real x{j} = (f[{FIELD_MACRO[col]}] - {literal(model.lo[j])}) / "
-            f"{literal(sp[j])}; /* {col} */"
-        )
+        if normalised:
+            lines.append(f"    const fdi_real x{j} = x[{FIELD_MACRO[col]}]; /* {col} */")
+        else:
+            lines.append(
+                f"    const fdi_real x{j} = (f[{FIELD_MACRO[col]}] - {literal(model.lo[j])}) / "
+                f"{literal(sp[j])}; /* {col} */"
+            )
     used_p = sorted({int(v) for k, v in model.tree if k == PARAM})
     for k in used_p:
         lines.append(f"    const fdi_real p{k} = {literal(model.params[k])};")
     lines.append(f"    return {expression(model)};")
+    lines.append("}")
+    return "\n".join(lines)
+
+
+def spans(model: ExplicitModel) -> list[float]:
+    """The normalisation span of each input, as ``jetfdi.normalisation``."""
+    return [hi - lo if hi > lo else 1.0 for lo, hi in zip(model.lo, model.hi, strict=True)]
+
+
+def shared_normalisation(models: list[ExplicitModel]) -> bool:
+    """True when every model normalises every input it has in common with
+    another the same way (the fault indices of a phase, trained on the same
+    rows): then one normaliser serves them all, bit for bit."""
+    seen: dict[str, tuple[float, float]] = {}
+    for m in models:
+        for c, lo, hi in zip(m.inputs, m.lo, m.hi, strict=True):
+            if seen.setdefault(c, (lo, hi)) != (lo, hi):
+                return False
+    return bool(models)
+
+
+def normaliser(name: str, models: list[ExplicitModel], comment: str) -> str:
+    """``static void name(const fdi_real *f, fdi_real *x)``: x[c] = (f[c] -
+    min) / span for every field any of ``models`` uses (the others are left
+    as they are: no model reads them)."""
+    cols: dict[str, tuple[float, float]] = {}
+    for m in models:
+        used = {int(v) for k, v in m.tree if k == VAR}
+        sp = spans(m)
+        for j in sorted(used):
+            cols[m.inputs[j]] = (m.lo[j], sp[j])
+    lines = [f"/* {comment} */", f"static void {name}(const fdi_real *f, fdi_real *x)", "{"]
+    for c in FIELD_MACRO:
+        if c in cols:
+            lo, width = cols[c]
+            m_ = FIELD_MACRO[c]
+            lines.append(f"    x[{m_}] = (f[{m_}] - {literal(lo)}) / {literal(width)};")
     lines.append("}")
     return "\n".join(lines)
 
@@ -131,7 +173,6 @@ def _balanced(s: str) -> bool:
 
 def constants(model: ExplicitModel) -> list[float]:
     """Every number the C of ``model`` holds (for the float range check)."""
-    sp = [hi - lo if hi > lo else 1.0 for lo, hi in zip(model.lo, model.hi, strict=True)]
-    out = [*model.lo, *sp, *model.params]
+    out = [*model.lo, *spans(model), *model.params]
     out.extend(float(v) for k, v in model.tree if k == CONST)
     return out

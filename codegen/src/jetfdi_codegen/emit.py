@@ -25,6 +25,8 @@ from jetfdi_codegen.c_expr import (
     fits_float,
     function,
     literal,
+    normaliser,
+    shared_normalisation,
     uses_pow,
 )
 
@@ -156,6 +158,7 @@ def source(b: Bundle, b_hash: str) -> str:
         '#include "fdi.h"',
         "",
         "#include <math.h>",
+        "#include <stddef.h>",
         "",
         f"#if FDI_MODEL_HASH32 != 0x{b_hash[:8]}UL",
         '#error "fdi_model.h and fdi_model.c were generated from different bundles"',
@@ -189,11 +192,24 @@ def source(b: Bundle, b_hash: str) -> str:
                 )
                 out.append("")
             del j
+        shared = d.tree is not None and shared_normalisation([n.index for n in d.tree.nodes])
         if d.tree is not None:
+            if shared:
+                out.append(
+                    normaliser(
+                        f"{ph}_index_inputs",
+                        [n.index for n in d.tree.nodes],
+                        f"{ph}: the fault indices' inputs, normalised once per snapshot "
+                        "(every index normalises them alike)",
+                    )
+                )
+                out.append("")
             for i, nd in enumerate(d.tree.nodes):
                 cls = f"A {{{', '.join(nd.a)}}} vs B {{{', '.join(nd.b)}}}"
                 out.append(
-                    function(f"{ph}_index_{i}", nd.index, f"{ph} fault index R{i + 1}, {cls}")
+                    function(
+                        f"{ph}_index_{i}", nd.index, f"{ph} fault index R{i + 1}, {cls}", shared
+                    )
                 )
                 out.append("")
         # tables
@@ -247,7 +263,7 @@ def source(b: Bundle, b_hash: str) -> str:
             f"    {ph}_envelope, {len(d.envelope)}u,",
             f"    {ph}_box_bounds, {ph}_box_start, {len(d.boxes)}u,",
             f"    {len(d.variants)}u, {ph}_window, {ph}_threshold, {ph}_models,",
-            f"    {nodes_ref}, {n_nodes}u, {iso_w}u",
+            f"    {f'{ph}_index_inputs' if shared else 'NULL'}, {nodes_ref}, {n_nodes}u, {iso_w}u",
             "};",
             "",
         ]

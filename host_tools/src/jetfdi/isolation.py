@@ -230,18 +230,34 @@ def evolve_index(
     settings: GPSettings,
     seed: int,
     label: str | None = None,
+    bounds: tuple[Array, Array] | None = None,
 ) -> list[ExplicitModel]:
     """One GP run for one node (a Dask task); its candidates, best first, as
-    models. With a ``label``, progress goes to stderr."""
+    models. With a ``label``, progress goes to stderr. ``bounds``: the
+    normalisation (``phase_bounds``), else the node's rows' own."""
     progress = (
         None
         if label is None
         else printer(label, lambda p: f"best loss {p.best_loss:.4g} ({p.elapsed_s:.0f} s)")
     )
     gp = GPRegressor(settings, seed=seed, progress=progress)
-    gp.fit_index(X, group, role.astype(np.int64), INPUTS, OBJECTIVES[objective])
+    gp.fit_index(X, group, role.astype(np.int64), INPUTS, OBJECTIVES[objective], bounds)
     lo, hi = tuple(map(float, gp.lo_)), tuple(map(float, gp.hi_))
     return [ExplicitModel(INPUTS, lo, hi, c.model, c.params) for c in gp.candidates_]
+
+
+def phase_bounds(sets: TrainingSets) -> tuple[Array, Array]:
+    """Min and max of every input over all of a phase's training rows. Every
+    index of the phase is normalised with them, so the generated C
+    normalises a snapshot once for the whole tree instead of once per node."""
+    X = np.vstack(
+        [
+            np.column_stack([rows[c] for c in INPUTS])
+            for rows in (sets.healthy, *sets.faulty.values())
+        ]
+    )
+    lo, hi = X.min(axis=0), X.max(axis=0)
+    return lo, hi
 
 
 def constants_of(model: ExplicitModel) -> int:
@@ -395,11 +411,11 @@ def train_phase(
     if missing:
         raise IsolationError(f"{sets.phase}: no training rows for fault(s) {', '.join(missing)}")
     tasks = []
+    bounds = phase_bounds(sets)
     for i, nd in enumerate(tree):
         X, g, r = node_rows(sets, nd)
-        tasks.append(
-            (X, g, r, cfg.objective, cfg.settings, cfg.seed + 7919 * i, f"{sets.phase} R{i + 1}")
-        )
+        seed = cfg.seed + 7919 * i
+        tasks.append((X, g, r, cfg.objective, cfg.settings, seed, f"{sets.phase} R{i + 1}", bounds))
     results = parallel.run_all(
         evolve_index, tasks, cfg.scheduler, cfg.workers, label=f"{sets.phase} indices"
     )
@@ -412,7 +428,7 @@ def train_phase(
             if not isinstance(picked, list):
                 break
             notes.append(f"{name}: every candidate refused; GP run {retry + 1} of this node")
-            task = (*task[:5], task[5] + 104729 * retry, task[6])
+            task = (*task[:5], task[5] + 104729 * retry, *task[6:])
             picked = _pick(nd, evolve_index(*task), task, sets, responses_from, cfg, name)
         if isinstance(picked, list):
             raise IsolationError(

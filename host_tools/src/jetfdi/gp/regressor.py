@@ -121,11 +121,13 @@ class GPRegressor:
         role: Sequence[int] | npt.NDArray[np.int64],
         names: Sequence[str],
         kind: int,
+        bounds: tuple[Array, Array] | None = None,
     ) -> GPRegressor:
         """A fault index: X (n_rows, n_vars) raw inputs; ``group[r]`` the set of
         row r (0 = healthy); ``role[g]`` of each set: 0 healthy, 1 class A (the
         index must react), 2 class B (it must not); ``kind`` kernel.THESIS or
-        kernel.MARGIN."""
+        kernel.MARGIN. ``bounds`` (min, max) per input: the normalisation,
+        when it is to be another than X's own (every index of a phase alike)."""
         g = np.ascontiguousarray(group, dtype=np.int64)
         rl = np.ascontiguousarray(role, dtype=np.int64)
         if kind not in (kernel.THESIS, kernel.MARGIN):
@@ -136,12 +138,14 @@ class GPRegressor:
             raise SettingError("index sets: every set needs at least 2 rows")
         if not ((rl == 1).any() and (rl == 2).any()):
             raise SettingError("index sets: class A and class B each need a set")
-        X = self._check_inputs(X, names, len(g))
+        X = self._check_inputs(X, names, len(g), bounds)
         self._index = (g, rl, int(kind))
         self._y = np.zeros(len(g))
         return self._evolve()
 
-    def _check_inputs(self, X: Array, names: Sequence[str], n: int) -> Array:
+    def _check_inputs(
+        self, X: Array, names: Sequence[str], n: int, bounds: tuple[Array, Array] | None = None
+    ) -> Array:
         self.settings.validate()
         X = np.asarray(X, dtype=np.float64)
         if X.ndim != 2 or X.shape[0] != n:
@@ -153,7 +157,13 @@ class GPRegressor:
         if not np.all(np.isfinite(X)):
             raise SettingError("training data contain NaN or Inf")
         self.names_ = tuple(names)
-        self.lo_, self.hi_ = normalisation.bounds_of(X)
+        if bounds is None:
+            self.lo_, self.hi_ = normalisation.bounds_of(X)
+        else:
+            lo, hi = (np.asarray(v, dtype=np.float64) for v in bounds)
+            if lo.shape != (X.shape[1],) or hi.shape != lo.shape or not np.all(lo <= hi):
+                raise SettingError("bounds: one (min <= max) pair per input column")
+            self.lo_, self.hi_ = lo, hi
         self._X = self.normalise(X).T.copy()  # (n_vars, n_rows) for the interpreter
         return X
 
