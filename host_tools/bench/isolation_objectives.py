@@ -33,29 +33,44 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     phases = [pi.phase for pi in b.isolation]
     rows = []
-    report = {}
+    report: dict[str, object] = {}
+    failed: list[tuple[str, str, str]] = []
     for objective in ("margin", "thesis"):
+        trained = list(phases)
         if objective == info["objective"]:
             bo = b
         else:
+            # Phase by phase: a loss that cannot train one phase's tree is a
+            # result (reported), not the end of the comparison.
             cfg = isolation.IsolationConfig(objective=objective, seed=int(info["seed"]))
-            iso, notes = isolation.train(
-                None,
-                phases,
-                cfg,
-                "simulator",
-                engine=info.get("engine") or "reference",
-                noise=info.get("sensor_noise") == "default",
-            )
-            for n in notes:
-                print(f"note: {objective}: {n}")
+            isos: list[bundle.PhaseIsolation] = []
+            for phase in phases:
+                try:
+                    iso, notes = isolation.train(
+                        None,
+                        [phase],
+                        cfg,
+                        "simulator",
+                        engine=info.get("engine") or "reference",
+                        noise=info.get("sensor_noise") == "default",
+                    )
+                except isolation.IsolationError as exc:
+                    print(f"note: {objective}: {phase}: no tree: {exc}")
+                    failed.append((objective, phase, str(exc)))
+                    trained.remove(phase)
+                    continue
+                isos.extend(iso)
+                for n in notes:
+                    print(f"note: {objective}: {n}")
             training = {**b.training, "isolation": {**info, "objective": objective}}
-            bo = replace(b, isolation=iso, training=training)
+            bo = replace(b, isolation=tuple(isos), training=training)
         path = out / f"bundle_{objective}.json"
         bundle.save(path, bo, [])
+        if not trained:
+            continue
         r = evaluate_isolation(
             bo,
-            IsoStudyConfig(tuple(phases), noise=False, sequences=args.sequences, baselines=False),
+            IsoStudyConfig(tuple(trained), noise=False, sequences=args.sequences, baselines=False),
         )
         report[objective] = r
         for phase, pr in r["phases"].items():
@@ -75,6 +90,12 @@ def main() -> None:
             return "n/a" if x is None else f"{x:.1%}"
 
         print(f"| {o} | {p} | {pct(a)} | {pct(c)} | {pct(d)} | {k} |")
+    for o, p, _ in failed:
+        print(f"| {o} | {p} | no tree | no tree | no tree | - |")
+    for o, p, why in failed:
+        print(f"\n{o}, {p}: training failed: {why}")
+    report["failed"] = [{"objective": o, "phase": p, "error": w} for o, p, w in failed]
+    (out / "objectives.json").write_text(json.dumps(report, indent=1, sort_keys=True) + "\n")
 
 
 if __name__ == "__main__":

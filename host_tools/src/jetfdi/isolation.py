@@ -42,7 +42,7 @@ from jetfdi.gp.regressor import GPRegressor, printer
 from jetfdi.gp.settings import GPSettings
 from jetfdi.gp.tree import CONST, PARAM
 from jetfdi.model import ExplicitModel
-from jetfdi.snapshots import FAULTS, SnapshotTable
+from jetfdi.snapshots import FAULTS, PHASES, SnapshotTable
 
 Array = npt.NDArray[np.float64]
 Columns = Mapping[str, Array]
@@ -611,11 +611,13 @@ def train(
 
     out: list[PhaseIsolation] = []
     notes: list[str] = []
-    for k, phase in enumerate(phases):
+    for phase in phases:
         if source == "simulator":
             sig = fault_tree.simulated_signatures(phase, engine=engine)
             sets = simulated_sets(phase, engine, seed=set_seed(cfg, phase), noise=noise)
-            responses = simulated_responses(phase, engine, seed=cfg.seed + 202 + k, noise=noise)
+            responses = simulated_responses(
+                phase, engine, seed=cfg.seed + 202 + PHASES.index(phase), noise=noise
+            )
         else:
             assert table is not None
             sets = table_sets(table, phase, where)
