@@ -62,9 +62,9 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
         for (i = 0u; (i < pm->n_regimes) && (*regime < 0); ++i) {
             bool in = true;
             uint8_t j;
-            for (j = pm->box_start[i]; j < pm->box_start[i + 1u]; ++j) {
+            for (j = pm->box_start[i]; (j < pm->box_start[i + 1u]) && in; ++j) {
                 const fdi_bound *b = &pm->box_bounds[j];
-                in = in && fdi_inside(f[b->field], b, false);
+                in = fdi_inside(f[b->field], b, false);
             }
             if (in) {
                 *regime = (int)i;
