@@ -109,12 +109,17 @@ def test_check_refuses_tables_beyond_the_runtimes_index_types(
             tree=None,
         )
 
-    for det, ok in ((phase(127), True), (phase(128), False), (phase(100, 3), False)):
+    cases = (
+        (phase(127), None),
+        (phase(128), "regime boxes 128 beyond the runtime's limit of 127"),
+        (phase(100, 3), "regime box bounds 300 beyond the runtime's limit of 255"),
+    )
+    for det, message in cases:
         monkeypatch.setattr(emit, "detectors", lambda b, det=det: [det])
-        if ok:
+        if message is None:
             emit.check(None)  # type: ignore[arg-type]
         else:
-            with pytest.raises(CodegenError, match="index sizes"):
+            with pytest.raises(CodegenError, match=message):
                 emit.check(None)  # type: ignore[arg-type]
 
 
@@ -281,3 +286,19 @@ def test_a_freshly_trained_tree_normalises_once_and_matches_its_golden_vectors(
         )
         run = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
         assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr
+
+
+def test_codegen_never_writes_over_its_input(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A bundle that sits where a generated file would go is refused, and
+    the bundle is left as it was."""
+    same = tmp_path / "same"
+    same.mkdir()
+    src = same / "fdi_model.h"
+    src.write_bytes(FIXTURE.read_bytes())
+    assert main(["codegen", "--bundle", str(src), "--out-dir", str(same)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "input" in err
+    assert src.read_bytes() == FIXTURE.read_bytes()
+    assert sorted(p.name for p in same.iterdir()) == ["fdi_model.h"]

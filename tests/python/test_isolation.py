@@ -297,3 +297,32 @@ def test_small_end_to_end_isolation_isolates_well() -> None:
             means = [float(np.mean(iso.residual_rows(nd, cols))) for nd in pi.nodes]
             correct += spec.walk(means).fault == f
     assert correct >= 17, (correct, notes, [nd.index.expression() for nd in pi.nodes])
+
+
+def test_isolable_ranges_with_no_severity_left_are_not_isolable() -> None:
+    """A fault whose path demands more than its class-B limit allows (min
+    9.9 %, max 0.6 %) is not isolable, not a range from 9.9 to 0.6."""
+    figures = {
+        "min_pct": {"LC_eff": 9.9, "LC_flow": 1.0},
+        "max_pct": {"LC_eff": 8.0, "LC_flow": 0.6},
+    }
+    root = IsolationNode(
+        ("LC_eff",), ("LC_flow",), _index("N1_rpm", "linear"), 0.0, 1.0, None, 1, figures
+    )
+    leaf_figures = {"min_pct": {"LC_flow": 2.0}, "max_pct": {"HC_eff": 5.0}}
+    leaf = IsolationNode(
+        ("LC_flow",), ("HC_eff",), _index("N2_rpm", "linear"), 0.0, 1.0, None, None, leaf_figures
+    )
+    ranges = iso.isolable_ranges([root, leaf])
+    assert ranges["LC_eff"] == (9.9, None)
+    assert ranges["LC_flow"][0] is None  # min 2.0 along its path, but at most 0.6 at the root
+
+
+def test_an_index_with_absurd_values_is_refused() -> None:
+    """|x|^55 on small data reached 1e57: refused like a pole, never shipped."""
+    tree = ((OP, OP_INDEX["*"]), (PARAM, 0), (VAR, 0))
+    huge = ExplicitModel(("N1_rpm",), (0.0,), (1.0,), tree, (1e12,))
+    X = np.linspace(0.1, 1.0, 20)[:, None]
+    assert "absurd" in (iso.screen(huge, X) or "")
+    fine = ExplicitModel(("N1_rpm",), (0.0,), (1.0,), tree, (3.0,))
+    assert iso.screen(fine, X) is None

@@ -436,3 +436,28 @@ def test_isolation_bad_input_is_one_line_and_writes_nothing(
     assert "--isolation-window" in capsys.readouterr().err
     assert main([*base, "--isolation-set", "nonsense=3"]) == 1
     assert "nonsense" in capsys.readouterr().err
+
+
+def test_too_few_rows_of_a_fault_are_refused_before_any_gp_run(
+    tmp_path: Path, engine_sim: Run, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The signature regression needs 20 rows of each fault: with 15 the
+    error comes before any GP run, names the fault, and is one short line."""
+    files = [_gen(engine_sim, tmp_path / "h.csv", "--phase", "takeoff", "--n", "60", "--seed", "3")]
+    for k, f in enumerate(("LC_eff", "HT_eff", "LT_flow")):
+        files.append(
+            _gen(
+                engine_sim,
+                tmp_path / f"{f}.csv",
+                *("--phase", "takeoff", "--n", "15", "--seed", str(20 + k)),
+                *("--fault", f, "--severity", "3"),
+            )
+        )
+    rc = main(["train", "--data", *map(str, files), "--out", str(tmp_path / "b.json"), *TINY])
+    err = capsys.readouterr().err
+    assert rc == 1
+    line = [x for x in err.splitlines() if "error" in x]
+    assert len(line) == 1 and "15 rows of LC_eff" in line[0] and "and 2 more" in line[0]
+    assert len(line[0]) < 300
+    assert " gen " not in err  # no GP ran
+    assert not (tmp_path / "b.json").exists()

@@ -31,12 +31,15 @@ def literal(v: float) -> str:
         return "FDI_K(-INFINITY, -INFINITY)" if v < 0 else "FDI_K(INFINITY, INFINITY)"
     if not math.isfinite(v):
         raise CodegenError(f"non-finite constant {v!r}")
+    if not fits_float(v):  # the header then #errors unless FDI_DOUBLE
+        return f"FDI_K({'-' if v < 0 else ''}INFINITY, {_c_float(v)})"
     return f"FDI_K({_c_float(np.float32(v))}f, {_c_float(v)})"
 
 
 def fits_float(v: float) -> bool:
     """True when ``v`` is finite in single precision (or an intended infinity)."""
-    return math.isinf(v) or math.isfinite(float(np.float32(v)))
+    with np.errstate(over="ignore"):
+        return math.isinf(v) or math.isfinite(float(np.float32(v)))
 
 
 def _c_float(v: float | np.float32) -> str:

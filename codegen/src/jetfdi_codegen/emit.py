@@ -277,17 +277,23 @@ def source(b: Bundle, b_hash: str) -> str:
 
 
 def check(b: Bundle) -> None:
-    """What the C cannot hold, refused before anything is written."""
+    """What the C cannot hold, refused before anything is written; the
+    message names the phase, the table and the runtime's limit."""
     for d in detectors(b):
-        if d.phase.phase not in PHASES:
-            raise CodegenError(f"phase {d.phase.phase!r} has no fdi_phase id")
-        # uint8_t counts and box_start, int8_t fdi_result.regime, uint16_t windows
-        if (
-            max(len(d.columns), len(d.envelope), len(d.variants)) > 255
-            or len(d.boxes) > 127
-            or sum(len(box.bounds) for box in d.boxes) > 255
-            or max([*d.windows, d.tree.window if d.tree else 0]) > 65535
-        ):
-            raise CodegenError(f"{d.phase.phase}: tables beyond the runtime's index sizes")
-        if d.tree is not None and len(d.tree.nodes) > 127:
-            raise CodegenError(f"{d.phase.phase}: more than 127 tree nodes")
+        ph = d.phase.phase
+        if ph not in PHASES:
+            raise CodegenError(f"phase {ph!r} has no fdi_phase id")
+        iso_window = d.tree.window if d.tree else 0
+        limits = (  # uint8_t counts and box_start, int8_t regime and node ids, uint16_t windows
+            ("fields read", len(d.columns), 255),
+            ("envelope bounds", len(d.envelope), 255),
+            ("variants", len(d.variants), 255),
+            ("regime boxes", len(d.boxes), 127),
+            ("regime box bounds", sum(len(box.bounds) for box in d.boxes), 255),
+            ("detection window", max(d.windows), 65535),
+            ("isolation window", iso_window, 65535),
+            ("tree nodes", len(d.tree.nodes) if d.tree else 0, 127),
+        )
+        for what, n, limit in limits:
+            if n > limit:
+                raise CodegenError(f"{ph}: {what} {n} beyond the runtime's limit of {limit}")

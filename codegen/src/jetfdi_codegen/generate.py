@@ -42,7 +42,10 @@ def generate(
         raise CodegenError(f"{path}: cannot read: {why}") from None
     b = bundle.loads(text, str(path))
     b_hash = bundle.content_hash(text)
-    emit.check(b)
+    try:
+        emit.check(b)
+    except CodegenError as exc:
+        raise CodegenError(f"{path}: {exc}") from None
     sz = emit.sizes(b)
     data: list[dict[str, Any]] = []
     if golden_data:
@@ -80,10 +83,19 @@ def float_drift(b: bundle.Bundle, rows: Sequence[golden.Row], sz: emit.Sizes) ->
     return out
 
 
-def write(gen: Generated, out_dir: str | os.PathLike[str]) -> list[Path]:
+def write(
+    gen: Generated,
+    out_dir: str | os.PathLike[str],
+    inputs: Sequence[str | os.PathLike[str]] = (),
+) -> list[Path]:
+    """Each file atomically; none is written if any would replace an input
+    (the bundle, a golden-data file) or is not a regular file's path."""
     d = Path(out_dir)
     if d.exists() and not d.is_dir():
         raise CodegenError(f"{d}: exists and is not a directory")
+    if d.is_dir():
+        for name in gen.files:
+            bundle.check_output_path(d / name, inputs)
     d.mkdir(parents=True, exist_ok=True)
     written = []
     for name, text in gen.files.items():

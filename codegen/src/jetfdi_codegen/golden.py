@@ -246,7 +246,10 @@ def _lit(v: float, real: type) -> str:
     if math.isinf(v):
         return "INFINITY" if v > 0 else "-INFINITY"
     if real is np.float32:
-        s = str(np.float32(v))
+        with np.errstate(over="ignore"):
+            s = str(np.float32(v))
+        if s in ("inf", "-inf"):
+            return "INFINITY" if v > 0 else "-INFINITY"
         return (s if ("." in s or "e" in s) else s + ".0") + "f"
     s = repr(float(v))
     return s if ("." in s or "e" in s) else s + ".0"

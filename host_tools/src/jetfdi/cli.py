@@ -22,6 +22,11 @@ from jetfdi import __version__
 InputErrors: tuple[type[Exception], ...] = (ValueError, OSError, RuntimeError)
 
 
+def _note(text: str) -> str:
+    """A training note as printed: warnings keep their own prefix."""
+    return text if text.startswith(("warning:", "note:")) else f"note: {text}"
+
+
 def _settings(args: argparse.Namespace) -> Any:
     """The detection GP settings: the defaults with each --set applied."""
     from jetfdi.gp.settings import GPSettings
@@ -174,13 +179,21 @@ def _cmd_train(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
     )
     iso_cfg = _isolation_config(args)
-    if args.isolation == "data":  # refuse unusable isolation data before any GP run
-        from jetfdi.isolation import table_sets
+    present = [ph for ph in cfg.phases if (table.phase == ph).any()]
+    labelled = bool(((table.fault != "none") & np.isin(table.phase, present)).any())
+    if args.isolation == "data" or (args.isolation == "auto" and labelled):
+        # refuse unusable isolation data before any GP run: the sets, and the
+        # signature analysis (its regression needs enough rows of each fault)
+        from jetfdi import fault_tree
+        from jetfdi.isolation import IsolationError, table_sets
 
-        where = ", ".join(map(str, args.data))
-        for ph in cfg.phases:
-            if (table.phase == ph).any():
-                table_sets(table, ph, where)
+        where = _files(args.data)
+        for ph in present:
+            table_sets(table, ph, where)
+            try:
+                fault_tree.table_signatures(table, ph)
+            except ValueError as exc:
+                raise IsolationError(f"{where}: {ph}: signatures: {exc}") from None
     result = detection.train(table, cfg)
     iso_source = _isolation_source(args, table, [p.phase for p in result.phases])
     faulty = int((table.fault != "none").sum())
@@ -234,9 +247,17 @@ def _cmd_train(args: argparse.Namespace) -> int:
     _print_phases(result.phases, budget)
     _print_isolation(isolation)
     for n in [*result.notes, *iso_notes]:
-        print(f"note: {n}", file=sys.stderr)
+        print(_note(n), file=sys.stderr)
     print(f"wrote {args.out}")
     return 0
+
+
+def _files(paths: Sequence[str]) -> str:
+    """The --data files for a message: all of them when few, else the first two."""
+    names = [str(p) for p in paths]
+    return (
+        ", ".join(names) if len(names) <= 3 else f"{names[0]}, {names[1]} and {len(names) - 2} more"
+    )
 
 
 def _isolation_source(args: argparse.Namespace, table: Any, phases: Sequence[str]) -> str:
@@ -279,8 +300,10 @@ def _print_isolation(isolation: Sequence[Any]) -> None:
             )
         ranges = []
         for f, (lo, hi) in pi.isolable.items():
-            lo_s = "not isolable" if lo is None else f"{lo:g}"
-            ranges.append(f"{f} {lo_s}-{'' if hi is None else f'{hi:g}'}")
+            if lo is None or (hi is not None and hi <= lo):
+                ranges.append(f"{f} not isolable")
+            else:
+                ranges.append(f"{f} {lo:g}-{'' if hi is None else f'{hi:g}'}")
         print("  isolable (%): " + "; ".join(ranges))
 
 
@@ -319,7 +342,7 @@ def _cmd_retune(args: argparse.Namespace) -> int:
             print(f"    p{k}: {a:.9g} -> {c:.9g}{rel}")
     _print_phases(res.bundle.phases, res.bundle.calibration.budget)
     for n in res.notes:
-        print(f"note: {n}", file=sys.stderr)
+        print(_note(n), file=sys.stderr)
     print(f"wrote {out}")
     return 0
 
@@ -466,7 +489,7 @@ def _print_report(report: dict[str, Any]) -> None:
     if not sim:
         return
     for n in sim["notes"]:
-        print(f"note: {n}")
+        print(_note(n))
     for phase, ph in sim["phases"].items():
         print(f"== {phase}, sensor noise {sim['noise']}, window {ph['window']}")
         for name, d in ph["detectors"].items():
@@ -810,7 +833,7 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
             "jetfdi codegen needs the codegen package: pip install -e codegen (make does this)"
         ) from None
     gen = generate(args.bundle, args.golden_data, args.seed)
-    for p in write(gen, args.out_dir):
+    for p in write(gen, args.out_dir, [args.bundle, *args.golden_data]):
         print(f"wrote {p}")
     s = gen.sizes
     print(

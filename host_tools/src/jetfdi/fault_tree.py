@@ -77,9 +77,10 @@ def _design(cols: Mapping[str, Array]) -> Array:
     return np.column_stack([cols[c] for c in CONDITIONS])
 
 
-def healthy_reference(healthy: SnapshotTable) -> Any:
+def healthy_reference(healthy: SnapshotTable, what: str = "healthy rows") -> Any:
     """A predictor of each variable's healthy value from the operating
-    conditions: a least-squares quadratic fitted to the healthy rows."""
+    conditions: a least-squares quadratic fitted to the healthy rows (or, as
+    the faulty twin, to one fault's rows: ``what`` names them in errors)."""
     X = _design(healthy.columns)
     lo, hi = X.min(axis=0), X.max(axis=0)
     span = np.where(hi > lo, hi - lo, 1.0)
@@ -94,7 +95,8 @@ def healthy_reference(healthy: SnapshotTable) -> Any:
     A = features(X)
     if len(A) < A.shape[1] + 5:
         raise ValueError(
-            f"{len(A)} healthy rows: the healthy reference needs at least {A.shape[1] + 5}"
+            f"{len(A)} {what}: the quadratic reference over the operating conditions "
+            f"needs at least {A.shape[1] + 5}"
         )
     coef = {v: np.linalg.lstsq(A, healthy.columns[v], rcond=None)[0] for v in VARIABLES}
 
@@ -123,9 +125,9 @@ def table_signatures(table: SnapshotTable, phase: str, per_fault: int = 100) -> 
         if len(fr) == 0:
             continue
         try:
-            faulty_at = healthy_reference(fr)(points)
+            faulty_at = healthy_reference(fr, f"rows of {f}")(points)
         except ValueError as exc:
-            raise ValueError(f"fault {f}: {exc}") from None
+            raise ValueError(str(exc)) from None
         out[f] = {v: faulty_at[v] - base[v] for v in VARIABLES}
         faults.append(f)
     if len(faults) < 2:

@@ -55,6 +55,10 @@ MAX_SEVERITY = 10.0  # the range thresholds and isolable ranges are searched ove
 Z_WORST = 1.645  # worst case: the one-sided 95 % bound of a window mean
 OBJECTIVES = {"thesis": kernel.THESIS, "margin": kernel.MARGIN}
 MIN_SET_ROWS = 10
+# An index's scale is free (the margin loss does not see it), but one whose
+# values reach this magnitude came from a runaway power (|x|^55 was seen on
+# small data) and would not fit float onboard: refused like a pole.
+INDEX_MAGNITUDE = 1e9
 # Index GP: the thesis settings (Table 3.2) with at most 5 constants (the
 # fine-tune stage may not add any) and random starts in [-10, 10]: inputs
 # are normalised to [0, 1], so constants of order 1000 only make poles. No
@@ -375,6 +379,8 @@ def screen(model: ExplicitModel, X: Array) -> str | None:
         f = model.predict(X)
     if not np.all(np.isfinite(f)):
         return "not finite on every training row"
+    if float(np.max(np.abs(f))) > INDEX_MAGNITUDE:
+        return f"values beyond {INDEX_MAGNITUDE:g} on training rows (absurd; beyond float onboard)"
     A, B = neighbour_segments(X)
     if pole_between(model, A, B):
         return "a pole between neighbouring training rows"
@@ -523,6 +529,10 @@ def threshold_node(
     th = threshold_search(resp, node.a, node.b, window)
     if not (math.isfinite(th.threshold) and th.threshold > 0 and math.isfinite(mean)):
         raise IsolationError(f"{name}: threshold {th.threshold!r} is not a positive finite number")
+    if th.threshold > INDEX_MAGNITUDE or abs(mean) > INDEX_MAGNITUDE:
+        raise IsolationError(
+            f"{name}: threshold {th.threshold:.3g} or healthy mean {mean:.3g} is absurd"
+        )
     notes = []
     if not th.separable:
         notes.append(
@@ -564,7 +574,9 @@ def rethreshold(
 
 def isolable_ranges(nodes: Sequence[IsolationNode]) -> dict[str, tuple[float | None, float | None]]:
     """Per fault, along its path: the largest class-A minimum and the smallest
-    class-B maximum of the nodes it passes (Table 4.7 combined)."""
+    class-B maximum of the nodes it passes (Table 4.7 combined); min None
+    when no severity up to 10 % is isolable (also when the maximum is not
+    above the minimum)."""
     out: dict[str, tuple[float | None, float | None]] = {}
     if not nodes:
         return out
@@ -583,6 +595,8 @@ def isolable_ranges(nodes: Sequence[IsolationNode]) -> dict[str, tuple[float | N
                 if m is not None:
                     hi = m if hi is None else min(hi, m)
                 i = nd.child_b
+        if lo is not None and hi is not None and hi <= lo:
+            lo = None  # the path's limits leave no severity: not isolable
         out[f] = (lo, hi)
     return out
 
