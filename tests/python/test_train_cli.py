@@ -417,6 +417,25 @@ def test_isolation_trains_from_the_files_fault_rows_of_another_engine(
     assert "no fault-labelled rows for LC_flow" in text.err  # four faults unseen: said
     for nd in pi.nodes:
         assert np.isfinite(nd.threshold) and nd.threshold > 0
+    # evaluate the tree on fresh files of the user's engine, no code written
+    fresh = []
+    for k, f in enumerate(("LC_eff", "HC_flow", "HT_eff", "LT_flow")):
+        fresh.append(
+            _gen(
+                engine_sim,
+                tmp_path / f"fresh_{f}.csv",
+                *("--engine", "regional", "--phase", "takeoff", "--n", "60"),
+                *("--seed", str(50 + k), "--fault", f, "--severity", "5", "--onset", "20"),
+            )
+        )
+    assert main(["evaluate", "--bundle", str(out), "--data", *map(str, fresh), "--json"]) == 0
+    rep = json.loads(capsys.readouterr().out)["files"]["phases"]["takeoff"]
+    conf = rep["isolation"]
+    assert conf["sequences"] == 4
+    assert {f["file"].rsplit("/", 1)[-1] for f in rep["files"]} == {p.name for p in fresh}
+    assert all("isolated" in f for f in rep["files"])
+    assert main(["evaluate", "--bundle", str(out), "--data", *map(str, fresh)]) == 0
+    assert "isolation (fault tree) over 4 faulty file(s)" in capsys.readouterr().out
 
 
 def test_isolation_bad_input_is_one_line_and_writes_nothing(

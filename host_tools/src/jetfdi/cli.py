@@ -485,6 +485,18 @@ def _print_report(report: dict[str, Any]) -> None:
                             f"{r['expected_per_flight']:.2g}, 95 % bound of the measured "
                             f"{r['upper95_per_flight']:.2g})"
                         )
+            iso = ph.get("isolation")
+            if iso and iso["sequences"]:
+                print(
+                    f"  isolation (fault tree) over {iso['sequences']} faulty file(s): "
+                    f"{_rate(iso['correct_rate'])} correct (of detected "
+                    f"{_rate(iso['correct_of_detected'])})"
+                )
+                outs = iso["outcomes"]
+                print("    true \\ isolated " + " ".join(o.rjust(8) for o in outs))
+                for f, row in iso["counts"].items():
+                    if sum(row.values()):
+                        print(f"    {f:16s} " + " ".join(str(row[o]).rjust(8) for o in outs))
     sim = report.get("simulated")
     if not sim:
         return

@@ -3,8 +3,12 @@ through the detector specification with the bundle's own values.
 
 Each file is one sequence in row order, per phase. A file without faulty
 rows is a healthy sequence; one with faulty rows has its onset at the first
-faulty row. Rows the detector does not judge (non-finite, out of envelope)
-are counted by status and change nothing, as onboard.
+faulty row, and its true fault is that row's label. Rows the detector does
+not judge (non-finite, out of envelope) are counted by status and change
+nothing, as onboard. Where the bundle has a fault tree for the phase, every
+faulty file is also isolated by it (the walk after the first alarm, as
+onboard): the isolated fault, "missed" (no alarm) or "incomplete" (the file
+ends before the isolation window fills), as a confusion matrix over files.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import numpy as np
 
 from jetfdi.bundle import Bundle
 from jetfdi.detector import COMBINED, PhaseDetector, Status, status_counts
+from jetfdi.isolation_evaluation import Confusion
 from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, expected_rate, run_verdicts
 from jetfdi.snapshots import SnapshotTable
 
@@ -24,7 +29,9 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
     out: dict[str, Any] = {"sequences": len(tables), "phases": {}}
     budget = bundle.calibration.budget
     for phase in bundle.phases:
-        det = PhaseDetector(phase)
+        tree = bundle.isolation_of(phase.phase)
+        det = PhaseDetector(phase, tree)
+        confusion = Confusion.empty(tree.faults) if tree is not None else None
         names = [*det.variants, *([COMBINED] if len(det.variants) > 1 else [])]
         outcomes = {n: Outcome() for n in names}
         healthy_r: list[list[np.ndarray[Any, Any]]] = [[] for _ in det.variants]
@@ -39,6 +46,16 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
             onset = int(np.argmax(faulty)) if faulty.any() else None
             run = det.run(t.columns)
             statuses = np.concatenate([statuses, run.status])
+            isolated: str | None = None
+            if tree is not None:
+                isolated = run.isolation.fault if run.isolation is not None else None
+                if onset is not None:
+                    true = str(t.fault[onset])
+                    if confusion is not None and true in confusion.counts:
+                        outcome = isolated or (
+                            "missed" if run.detected_at is None else "incomplete"
+                        )
+                        confusion.add(true, outcome)
             healthy_rows = np.arange(len(t)) < (onset if onset is not None else len(t))
             ok = run.status == Status.OK
             verdicts = run_verdicts(run, onset)
@@ -54,6 +71,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                     "faulty": onset is not None,
                     "onset_row": onset,
                     "statuses": status_counts(run.status),
+                    **({"isolated": isolated} if tree is not None else {}),
                     **{f"{n}_alarm": v.alarm for n, v in verdicts.items()},
                     **{f"{n}_latency": v.latency for n, v in verdicts.items()},
                 }
@@ -91,5 +109,6 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
             "detectors": dets,
             "files": files,
             "statuses": status_counts(statuses),
+            **({"isolation": confusion.to_json()} if confusion is not None else {}),
         }
     return out
