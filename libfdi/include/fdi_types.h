@@ -73,7 +73,7 @@ typedef enum {
 /* A formula: the raw snapshot fields in, its value out (normalisation inside). */
 typedef fdi_real (*fdi_formula)(const fdi_real *field);
 
-/* lo <= x <= hi (envelope) or lo <= x < hi (regime box); open ends are +-inf. */
+/* lo <= x <= hi: an envelope bound; open ends are +-inf. */
 typedef struct {
     uint8_t field;
     fdi_real lo;
@@ -101,8 +101,9 @@ typedef struct {
     uint8_t n_reads;
     const fdi_bound *envelope;
     uint8_t n_envelope;
-    const fdi_bound *box_bounds; /* box k: box_bounds[box_start[k] .. box_start[k + 1]) */
-    const uint8_t *box_start;
+    /* The first regime box (bundle order) holding the snapshot, -1: none;
+     * generated as an else-if chain over the boxes' bounds. */
+    int8_t (*regime_of)(const fdi_real *field);
     uint8_t n_regimes;
     uint8_t n_variants;
     const uint16_t *window;          /* per variant */

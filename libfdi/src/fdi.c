@@ -19,14 +19,10 @@
 #define FDI_ABS(x) fabsf(x)
 #endif
 
-/* Within [lo, hi] (envelope) or [lo, hi) (regime box). NaN fails both. */
-static bool fdi_inside(fdi_real x, const fdi_bound *b, bool closed_hi)
+/* Within the envelope bound [lo, hi]; NaN is not. */
+static bool fdi_inside(fdi_real x, const fdi_bound *b)
 {
-    bool in = false;
-    if (x >= b->lo) {
-        in = closed_hi ? (x <= b->hi) : (x < b->hi);
-    }
-    return in;
+    return (x >= b->lo) && (x <= b->hi);
 }
 
 /* |v| <= limit, false for NaN (a comparison with NaN is false). */
@@ -44,33 +40,30 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
     fdi_status st = FDI_OK;
     fdi_real zero = (fdi_real)0; /* stays +0 only if every field read is finite */
     uint32_t outside = 0u;
+    const uint8_t n_reads = pm->n_reads;
     uint8_t i;
     *regime = -1;
-    for (i = 0u; i < pm->n_reads; ++i) {
-        const fdi_real x = f[pm->reads[i]];
-        zero += x - x; /* +0 for a finite x, NaN for NaN or +-Inf */
+    if (n_reads == (uint8_t)FDI_N_FIELDS) { /* every field: a fixed loop the compiler unrolls */
+        for (i = 0u; i < (uint8_t)FDI_N_FIELDS; ++i) {
+            zero += f[i] - f[i]; /* +0 for a finite value, NaN for NaN or +-Inf */
+        }
+    } else {
+        for (i = 0u; i < n_reads; ++i) {
+            const fdi_real x = f[pm->reads[i]];
+            zero += x - x;
+        }
     }
     for (i = 0u; i < pm->n_envelope; ++i) {
         const fdi_bound *b = &pm->envelope[i];
-        outside |= fdi_inside(f[b->field], b, true) ? 0u : 1u;
+        outside |= fdi_inside(f[b->field], b) ? 0u : 1u;
     }
     if (!(zero == (fdi_real)0)) { /* also NaN */
         st = FDI_INVALID_INPUT;
     } else if (outside != 0u) {
         st = FDI_OUT_OF_ENVELOPE;
     } else {
-        for (i = 0u; (i < pm->n_regimes) && (*regime < 0); ++i) {
-            bool in = true;
-            uint8_t j;
-            for (j = pm->box_start[i]; (j < pm->box_start[i + 1u]) && in; ++j) {
-                const fdi_bound *b = &pm->box_bounds[j];
-                in = fdi_inside(f[b->field], b, false);
-            }
-            if (in) {
-                *regime = (int)i;
-            }
-        }
-        if (*regime < 0) {
+        *regime = (int)pm->regime_of(f);
+        if ((*regime < 0) || (*regime >= (int)pm->n_regimes)) {
             st = FDI_OUT_OF_ENVELOPE;
         }
     }
@@ -115,6 +108,9 @@ const char *fdi_model_hash(void)
 
 fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *result)
 {
+    /* What a step reports before (and unless) it succeeds: all zero, no
+     * regime. Copied as a struct: a few moves, not a library call. */
+    static const fdi_result fdi_no_result = {.status = FDI_OK, .regime = -1};
     fdi_status st = FDI_OK;
     const fdi_phase_model *pm = NULL;
     fdi_phase_state *ps = NULL;
@@ -123,6 +119,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     fdi_real xn[FDI_N_FIELDS];
     const fdi_real *index_in = NULL;
     int regime = -1;
+    uint8_t nv = 0u; /* table counts in locals: stores through the state and */
+    uint8_t nn = 0u; /* result pointers would otherwise reload them */
     uint8_t v;
     uint8_t k;
     bool collecting = false;
@@ -137,15 +135,16 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         st = (pm == NULL) ? FDI_UNKNOWN_PHASE : FDI_OK;
     }
     if (result != NULL) {
-        (void)memset(result, 0, sizeof(*result));
-        result->regime = -1;
+        *result = fdi_no_result;
     }
     if (st == FDI_OK) {
+        nv = pm->n_variants;
+        nn = pm->n_nodes;
         index_in = snapshot->field;
         st = fdi_locate(pm, snapshot->field, &regime);
     }
     /* Step 4: each variant's residual, scaled by its regime's scale. */
-    for (v = 0u; (st == FDI_OK) && (v < pm->n_variants); ++v) {
+    for (v = 0u; (st == FDI_OK) && (v < nv); ++v) {
         const fdi_regime_model *m = &pm->models[((uint16_t)v * pm->n_regimes) + (uint16_t)regime];
         const fdi_real r = snapshot->field[FDI_T_LPT_K] - m->egt(snapshot->field);
         z[v] = r / m->scale;
@@ -155,7 +154,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         }
     }
     /* Steps 6-7 on the rings as they would be after this snapshot. */
-    for (v = 0u; (st == FDI_OK) && (v < pm->n_variants); ++v) {
+    for (v = 0u; (st == FDI_OK) && (v < nv); ++v) {
         const uint16_t w = pm->window[v];
         if ((uint16_t)(ps->count[v] + 1u) >= w) {
             fdi_real total = (fdi_real)0;
@@ -176,14 +175,14 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     }
     /* Steps 8-9: once detected and until isolated, every node's residual. */
     if (st == FDI_OK) {
-        collecting = (pm->n_nodes > 0u) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
+        collecting = (nn > 0u) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
                      (ps->isolated == 0u);
     }
     if ((st == FDI_OK) && collecting && (pm->index_inputs != NULL)) {
         pm->index_inputs(snapshot->field, xn);
         index_in = xn;
     }
-    for (k = 0u; (st == FDI_OK) && collecting && (k < pm->n_nodes); ++k) {
+    for (k = 0u; (st == FDI_OK) && collecting && (k < nn); ++k) {
         const fdi_node *nd = &pm->nodes[k];
         r_iso[k] = nd->index(index_in) - nd->healthy_mean;
         if (!fdi_bounded(r_iso[k], FDI_VALUE_LIMIT * nd->threshold)) {
@@ -192,7 +191,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     }
     if (st == FDI_OK) {
         /* Step 5: commit; every check has passed. */
-        for (v = 0u; v < pm->n_variants; ++v) {
+        for (v = 0u; v < nv; ++v) {
             const uint16_t w = pm->window[v];
             ps->ring[v][ps->head[v]] = z[v];
             ps->head[v] = (uint16_t)(((ps->head[v] + 1u) == w) ? 0u : (ps->head[v] + 1u));
@@ -204,7 +203,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
             ps->detected = 1u;
         }
         if (collecting) {
-            for (k = 0u; k < pm->n_nodes; ++k) {
+            for (k = 0u; k < nn; ++k) {
                 ps->sums[k] += r_iso[k];
             }
             ps->collected = (uint16_t)(ps->collected + 1u);
@@ -223,8 +222,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
             result->means[k] = ps->means[k];
         }
     } else if (result != NULL) {
-        (void)memset(result, 0, sizeof(*result));
-        result->regime = -1;
+        *result = fdi_no_result;
     } else {
         /* a NULL result: nothing to report */
     }

@@ -95,9 +95,8 @@ def test_bad_bundles_generate_nothing(tmp_path: Path, capsys: pytest.CaptureFixt
 def test_check_refuses_tables_beyond_the_runtimes_index_types(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    # fdi_result.regime is int8_t: 127 regime boxes at most (and 255 bounds
-    # in all: box_start is uint8_t).
-    def phase(boxes: int, bounds: int = 1) -> SimpleNamespace:
+    # fdi_result.regime is int8_t: 127 regime boxes at most; windows are uint16_t.
+    def phase(boxes: int, bounds: int = 1, window: int = 1) -> SimpleNamespace:
         box = SimpleNamespace(bounds=(None,) * bounds)
         return SimpleNamespace(
             phase=SimpleNamespace(phase="cruise"),
@@ -105,14 +104,15 @@ def test_check_refuses_tables_beyond_the_runtimes_index_types(
             envelope=(),
             variants=("v",),
             boxes=[box] * boxes,
-            windows=(1,),
+            windows=(window,),
             tree=None,
         )
 
     cases = (
         (phase(127), None),
         (phase(128), "regime boxes 128 beyond the runtime's limit of 127"),
-        (phase(100, 3), "regime box bounds 300 beyond the runtime's limit of 255"),
+        (phase(100, 3), None),
+        (phase(2, 1, 70000), "detection window 70000 beyond the runtime's limit of 65535"),
     )
     for det, message in cases:
         monkeypatch.setattr(emit, "detectors", lambda b, det=det: [det])

@@ -10,6 +10,7 @@ evaluates. No dates: the same bundle gives byte-identical files.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from jetfdi.bundle import FAULT_NAMES, SCHEMA, Bundle
@@ -218,18 +219,7 @@ def source(b: Bundle, b_hash: str) -> str:
         out.append(f"static const fdi_bound {ph}_envelope[] = {{")
         out += [_bound(x.column, x.lo, x.hi) for x in d.envelope]
         out.append("};")
-        box_bounds, starts = [], [0]
-        for box in d.boxes:
-            box_bounds += [_bound(x.column, x.lo, x.hi) for x in box.bounds]
-            starts.append(len(box_bounds))
-        if not box_bounds:  # no empty initialisers in C: one unused entry
-            box_bounds = ["    {0u, FDI_K(0.0f, 0.0), FDI_K(0.0f, 0.0)},"]
-        out.append(f"static const fdi_bound {ph}_box_bounds[] = {{")
-        out += box_bounds
-        out.append("};")
-        out.append(
-            f"static const uint8_t {ph}_box_start[] = {{{', '.join(f'{v}u' for v in starts)}}};"
-        )
+        out += regime_function(ph, d)
         out.append(
             f"static const uint16_t {ph}_window[] = {{{', '.join(f'{w}u' for w in d.windows)}}};"
         )
@@ -261,7 +251,7 @@ def source(b: Bundle, b_hash: str) -> str:
             f"static const fdi_phase_model {ph}_model = {{",
             f"    {ph}_reads, {len(d.columns)}u,",
             f"    {ph}_envelope, {len(d.envelope)}u,",
-            f"    {ph}_box_bounds, {ph}_box_start, {len(d.boxes)}u,",
+            f"    {ph}_regime_of, {len(d.boxes)}u,",
             f"    {len(d.variants)}u, {ph}_window, {ph}_threshold, {ph}_models,",
             f"    {f'{ph}_index_inputs' if shared else 'NULL'}, {nodes_ref}, {n_nodes}u, {iso_w}u",
             "};",
@@ -274,6 +264,45 @@ def source(b: Bundle, b_hash: str) -> str:
     out += [f"    [FDI_PHASE_{p.upper()}] = {phase_refs.get(p, 'NULL')}," for p in PHASES]
     out += ["};", ""]
     return "\n".join(out)
+
+
+def regime_function(ph: str, d: PhaseDetector) -> list[str]:
+    """``{ph}_regime_of``: the first regime box, in bundle order, that holds
+    the snapshot (lo <= x < hi on every bound), -1 for none: an else-if
+    chain with the bounds inline, the specification's first match. An open
+    end (+-inf) is no test: the fields are finite by then."""
+    branches: list[tuple[str | None, int]] = []
+    for i, box in enumerate(d.boxes):
+        tests = []
+        for bd in box.bounds:
+            m = FIELD_MACRO[bd.column]
+            if math.isfinite(bd.lo):
+                tests.append(f"(f[{m}] >= {literal(bd.lo)})")
+            if math.isfinite(bd.hi):
+                tests.append(f"(f[{m}] < {literal(bd.hi)})")
+        branches.append((" && ".join(tests) if tests else None, i))
+        if not tests:  # holds every snapshot: later boxes are never reached
+            break
+    lines = [
+        f"/* {ph}: the first regime box (bundle order) holding the snapshot; -1: none */",
+        f"static int8_t {ph}_regime_of(const fdi_real *f)",
+        "{",
+        "    int8_t k = -1;",
+    ]
+    if branches and branches[0][0] is None:
+        lines += ["    (void)f; /* one box holds every snapshot */", "    k = 0;"]
+    elif branches:
+        for j, (cond, i) in enumerate(branches):
+            if cond is None:
+                lines.append("    } else {")
+            else:
+                lines.append(f"    {'if' if j == 0 else '} else if'} ({cond}) {{")
+            lines.append(f"        k = {i};")
+        if branches[-1][0] is not None:
+            lines += ["    } else {", "        /* in no box: out of envelope */"]
+        lines.append("    }")
+    lines += ["    return k;", "}", ""]
+    return lines
 
 
 def check(b: Bundle) -> None:
@@ -289,7 +318,6 @@ def check(b: Bundle) -> None:
             ("envelope bounds", len(d.envelope), 255),
             ("variants", len(d.variants), 255),
             ("regime boxes", len(d.boxes), 127),
-            ("regime box bounds", sum(len(box.bounds) for box in d.boxes), 255),
             ("detection window", max(d.windows), 65535),
             ("isolation window", iso_window, 65535),
             ("tree nodes", len(d.tree.nodes) if d.tree else 0, 127),
