@@ -456,6 +456,10 @@ demo: all
 	  --out $(DEMO)/evaluation_noisy.json --plots $(DEMO)/plots
 	$(VENV)/bin/python host_tools/bench/isolation_objectives.py --bundle $(DEMO)/bundle.json \
 	  --out $(DEMO)/objectives > $(DEMO)/objectives.md
+	$(VENV)/bin/python host_tools/bench/float_vs_double.py --bundle $(DEMO)/bundle.json \
+	  --noise none --out $(DEMO)/float_vs_double.md > /dev/null
+	$(VENV)/bin/python host_tools/bench/float_vs_double.py --bundle $(DEMO)/bundle_noisy.json \
+	  --noise default --out $(DEMO)/float_vs_double_noisy.md > /dev/null
 	$(VENV)/bin/python host_tools/bench/demo_tables.py --demo $(DEMO) > $(DEMO)/tables.md
 	@echo "demo outputs in $(DEMO)/ (bundle.json, bundle_noisy.json, evaluation*.json, tables.md, plots/)"
 
