@@ -26,7 +26,7 @@ FLAGS = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2", "-ffp-co
 
 def build(gen: Path, out: Path, double: bool) -> Path:
     cmd = ["gcc", *FLAGS, *(["-DFDI_DOUBLE"] if double else [])]
-    cmd += [f"-I{ROOT / 'libfdi' / 'include'}", f"-I{gen}"]
+    cmd += [f"-I{ROOT / 'libfdi' / 'include'}", f"-I{ROOT / 'libfdi' / 'bench'}", f"-I{gen}"]
     cmd += [str(ROOT / "libfdi" / "src" / "fdi.c"), str(gen / "fdi_model.c")]
     cmd += [str(ROOT / "tests" / "fdi" / "fdi_replay.c"), "-lm", "-o", str(out)]
     subprocess.run(cmd, check=True)

@@ -38,6 +38,7 @@ def _cc(gen: Path, out: Path, sources: list[str], double: bool, libs: list[str])
         f"-I{ROOT / 'libfdi' / 'include'}",
         f"-I{gen}",
         f"-I{ROOT / 'tests' / 'fdi'}",
+        f"-I{ROOT / 'libfdi' / 'bench'}",
         str(ROOT / "libfdi" / "src" / "fdi.c"),
         str(gen / "fdi_model.c"),
         *sources,

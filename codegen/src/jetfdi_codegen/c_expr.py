@@ -14,6 +14,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from jetfdi import normalisation
+from jetfdi.bundle import BOUND_COLUMNS
 from jetfdi.gp.primitives import OPERATORS
 from jetfdi.gp.tree import CONST, OP, PARAM, VAR
 from jetfdi.model import ExplicitModel
@@ -49,25 +51,8 @@ def _c_float(v: float | np.float32) -> str:
     return s
 
 
-FIELD_MACRO = {
-    c: "FDI_" + c.upper()
-    for c in (
-        "H_m",
-        "Mach",
-        "Tamb_K",
-        "Wf_kgps",
-        "N1_rpm",
-        "N2_rpm",
-        "T_lpc_K",
-        "P_lpc_Pa",
-        "T_hpc_K",
-        "P_hpc_Pa",
-        "T_hpt_K",
-        "P_hpt_Pa",
-        "T_lpt_K",
-        "P_lpt_Pa",
-    )
-}
+# Snapshot field -> its fdi_field enumerator (fdi_types.h lists them in this order).
+FIELD_MACRO = {c: "FDI_" + c.upper() for c in BOUND_COLUMNS}
 
 
 def uses_pow(model: ExplicitModel) -> bool:
@@ -107,7 +92,7 @@ def function(name: str, model: ExplicitModel, comment: str, normalised: bool = F
 
 def spans(model: ExplicitModel) -> list[float]:
     """The normalisation span of each input, as ``jetfdi.normalisation``."""
-    return [hi - lo if hi > lo else 1.0 for lo, hi in zip(model.lo, model.hi, strict=True)]
+    return [float(v) for v in normalisation.span(np.asarray(model.lo), np.asarray(model.hi))]
 
 
 def shared_normalisation(models: list[ExplicitModel]) -> bool:

@@ -35,11 +35,7 @@ def generate(
     seed: int = 0,
 ) -> Generated:
     path = Path(bundle_path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
-        raise CodegenError(f"{path}: cannot read: {why}") from None
+    text = bundle.read_text(path)
     b = bundle.loads(text, str(path))
     b_hash = bundle.content_hash(text)
     try:

@@ -82,7 +82,7 @@ class _Draw:
         out = []
         for i in range(n):
             x = self.point(self.env)
-            k = _box_of(d, x)
+            k = d.regime_of(x)
             if k >= 0:
                 model, scale = d.models[0][k]
                 ins = np.array([[x[c] for c in model.inputs]])
@@ -150,13 +150,6 @@ def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) 
                 rows.append(Row(seq, name, tuple(_f32(float(r.get(c, 1.0))) for c in FIELDS)))
             seq += 1
     return rows
-
-
-def _box_of(d: PhaseDetector, x: dict[str, float]) -> int:
-    for k, box in enumerate(d.boxes):
-        if all(bd.lo <= x[bd.column] < bd.hi for bd in box.bounds):
-            return k
-    return -1
 
 
 @dataclass

@@ -340,14 +340,18 @@ def loads(text: str, where: str) -> Bundle:
     return from_json(obj, where)
 
 
-def load(path: str | os.PathLike[str]) -> Bundle:
+def read_text(path: str | os.PathLike[str]) -> str:
+    """A bundle file's text; a one-line error naming it when unreadable."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        return p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
         raise BundleError(f"{p}: cannot read: {why}") from None
-    return loads(text, str(p))
+
+
+def load(path: str | os.PathLike[str]) -> Bundle:
+    return loads(read_text(path), str(path))
 
 
 def file_digest(path: str | os.PathLike[str]) -> dict[str, Any]:

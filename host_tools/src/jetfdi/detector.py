@@ -207,6 +207,15 @@ class PhaseDetector:
             out.append(nd.index.predict(row, self.real)[0] - self.real(nd.healthy_mean))
         return out
 
+    def regime_of(self, x: Mapping[str, float]) -> int:
+        """Step 3: the first regime box (bundle order) that holds ``x``, -1
+        if none; bounds in the detector's precision."""
+        R = self.real
+        for i, box in enumerate(self.boxes):
+            if all(R(b.lo) <= x[b.column] < R(b.hi) for b in box.bounds):
+                return i
+        return -1
+
     def walk(self, means: Sequence[float]) -> Isolation:
         """Step 10 on the window mean of every node's residual."""
         assert self.tree is not None
@@ -238,14 +247,7 @@ class PhaseDetector:
         for b in self.envelope:
             if not R(b.lo) <= x[b.column] <= R(b.hi):
                 return StepResult(Status.OUT_OF_ENVELOPE)
-        k = next(
-            (
-                i
-                for i, box in enumerate(self.boxes)
-                if all(R(b.lo) <= x[b.column] < R(b.hi) for b in box.bounds)
-            ),
-            -1,
-        )
+        k = self.regime_of(x)
         if k < 0:
             return StepResult(Status.OUT_OF_ENVELOPE)
         residuals, scaled = [], []
