@@ -33,7 +33,13 @@ def test_counts_and_a_balanced_tree_that_keeps_look_alikes_together() -> None:
     sizes = [(len(n.a), len(n.b)) for n in nodes]
     assert sizes == [(4, 4), (2, 2), (2, 2), (1, 1), (1, 1), (1, 1), (1, 1)]
     assert nodes[0].child_a == 1 and nodes[0].child_b == 2
-    assert ft.build_tree(sig.faults, C) == nodes  # deterministic
+    for nd in nodes:  # each node splits exactly the class its parent handed it
+        assert sorted(nd.a + nd.b) == sorted(nd.faults) and not set(nd.a) & set(nd.b)
+        for child, part in ((nd.child_a, nd.a), (nd.child_b, nd.b)):
+            assert (child is None) == (len(part) == 1)
+            assert child is None or nodes[child].faults == part
+    leaves = [part[0] for nd in nodes for part in (nd.a, nd.b) if len(part) == 1]
+    assert sorted(leaves) == sorted(FAULTS[1:])  # every fault isolable, once
     assert ft.describe(nodes).splitlines()[0].startswith("R1: {LC_eff, LC_flow, HC_eff, HC_flow}")
 
 

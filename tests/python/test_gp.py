@@ -3,13 +3,14 @@ Nelder-Mead, parameter fitting, formula recovery and determinism."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
 import numpy as np
 import pytest
 import sympy
-from jetfdi.gp import fitting, kernel
+from jetfdi.gp import fitting, kernel, primitives
 from jetfdi.gp.primitives import OP_INDEX, OPERATORS, check_operators
 from jetfdi.gp.program import Program
 from jetfdi.gp.regressor import GPRegressor
@@ -45,8 +46,19 @@ def op(s: str) -> tuple[int, float]:
 
 
 # ---- operators ---------------------------------------------------------------
-def test_operator_semantics_agree_on_zero_and_negatives() -> None:
-    check_operators()  # raises on any disagreement
+def test_operator_check_catches_a_disagreement(monkeypatch: pytest.MonkeyPatch) -> None:
+    # importing jetfdi.gp.primitives already ran the check on the real operators;
+    # this makes sure the check would fail: a "/" whose numpy side falls back to 0
+    # on division by zero (the protected division GP packages often use) disagrees
+    # with sympy's zoo there
+    div = OPERATORS[OPS["/"]]
+    fallback = dataclasses.replace(
+        div, numpy=lambda a, b: np.where(b == 0, 0.0, a / np.where(b == 0, 1.0, b))
+    )
+    ops = (*OPERATORS[: OPS["/"]], fallback, *OPERATORS[OPS["/"] + 1 :])
+    monkeypatch.setattr(primitives, "OPERATORS", ops)
+    with pytest.raises(AssertionError, match=r" / 0\.0: numpy 0\.0"):
+        check_operators()
 
 
 @pytest.mark.parametrize(

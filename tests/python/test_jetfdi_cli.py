@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
-from jetfdi.cli import main
+from jetfdi.cli import COMMANDS, build_parser, main
 
 
 def test_design_json(capsys: pytest.CaptureFixture[str]) -> None:
@@ -38,3 +38,20 @@ def test_version() -> None:
     with pytest.raises(SystemExit) as exc:
         main(["--version"])
     assert exc.value.code == 0
+
+
+def test_help_of_every_command(capsys: pytest.CaptureFixture[str]) -> None:
+    # from COMMANDS, so a new command is covered without touching this test
+    parser = build_parser()
+    with pytest.raises(SystemExit) as exc:
+        parser.parse_args(["--help"])
+    assert exc.value.code == 0
+    top = capsys.readouterr().out
+    for name, _, run in COMMANDS:
+        assert name in top
+        with pytest.raises(SystemExit) as exc:
+            parser.parse_args([name, "--help"])
+        assert exc.value.code == 0, name
+        out = capsys.readouterr().out
+        assert out.startswith(f"usage: jetfdi {name}"), name
+        assert run.__doc__ and run.__doc__.split()[0] in out, name  # the command says what it does
