@@ -387,8 +387,8 @@ $(BASELINES)/baselines.json $(BASELINES)/mlp_model.c $(BASELINES)/rf_model.c &: 
                              | $(BENCH_STAMP) $(ENGINE_SO)
 	$(VENV)/bin/python $< --bundle $(FIXTURE) --out-dir $(BASELINES)
 
-$(BENCH_DIR)/%_bench: libfdi/bench/baseline_bench.c $(BENCH_H) $(BASELINES)/%_model.c | $(BENCH_DEPS_STAMP)
-	$(CC) $(BENCH_CFLAGS) $(EMLEARN_NOWARN) -static -I$(EMLEARN_INC) -Ilibfdi/bench $< \
+$(BENCH_DIR)/%_bench: libfdi/bench/baseline_bench.c $(BENCH_H) $(FDI_HDR) $(BASELINES)/%_model.c | $(BENCH_DEPS_STAMP)
+	$(CC) $(BENCH_CFLAGS) $(EMLEARN_NOWARN) -static -I$(EMLEARN_INC) $(FDI_INC) -Ilibfdi/bench $< \
 	  $(BASELINES)/$*_model.c -lm -o $@
 
 # Objects for the code sizes: x86-64 with the benchmark's flags, Cortex-M4 -Os.

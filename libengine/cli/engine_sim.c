@@ -27,9 +27,15 @@
 
 #include "engine.h"
 
-static const char *const kSensorColumns[ENGINE_SENSOR_COUNT] = {
-    "Wf_kgps", "N1_rpm",  "N2_rpm",   "T_lpc_K", "P_lpc_Pa", "T_hpc_K",
-    "P_hpc_Pa", "T_hpt_K", "P_hpt_Pa", "T_lpt_K", "P_lpt_Pa"};
+/* Every column name and fault label comes from engine.h's lists
+ * (ENGINE_CONDITION_COLUMNS, ENGINE_SENSORS, ENGINE_FAULTS). */
+#define COLUMN_NAME(member, column) column,
+static const char *const kSensorColumns[ENGINE_SENSOR_COUNT] = {ENGINE_SENSORS(COLUMN_NAME)};
+/* ",H_m,Mach,Tamb_K": the header cells of the flight conditions */
+#define CSV_CELL(member, column) "," column
+/* " none LC_eff ... LT_flow": the fault labels, each after a space */
+#define SPACE_LABEL(e, label) " " label
+#define FAULT_LABELS ENGINE_FAULTS(SPACE_LABEL)
 
 static void usage(FILE *f) {
     fprintf(f,
@@ -41,7 +47,7 @@ static void usage(FILE *f) {
             "                   [--fault F --severity PCT]\n"
             "  engine_sim design\n"
             "every command: [--engine NAME] (default %s)\n"
-            "faults: none LC_eff LC_flow HC_eff HC_flow HT_eff HT_flow LT_eff LT_flow\n"
+            "faults:" FAULT_LABELS "\n"
             "severity: percent loss of the component's efficiency or flow capacity, 0-10\n"
             "engines (design point, sea-level static ISA):\n",
             engine_model_at(0));
@@ -141,9 +147,7 @@ static int parse_options(int argc, char **argv, const char *allowed, options *o)
         } else if (strcmp(opt, "--fault") == 0) {
             o->fault = engine_fault_from_name(val);
             if (o->fault == ENGINE_FAULT_COUNT)
-                return fail_arg("must be one of none LC_eff LC_flow HC_eff HC_flow HT_eff HT_flow "
-                                "LT_eff LT_flow",
-                                opt, val);
+                return fail_arg("must be one of" FAULT_LABELS, opt, val);
         } else if (strcmp(opt, "--severity") == 0) {
             if (!parse_double(val, &o->severity) || o->severity < 0.0 ||
                 o->severity > ENGINE_MAX_SEVERITY_PCT)
@@ -213,7 +217,7 @@ static int cmd_generate(int argc, char **argv) {
         fprintf(stderr, "engine_sim: %s\n", engine_status_str(s));
         return 2;
     }
-    printf("phase,H_m,Mach,Tamb_K");
+    printf("phase" ENGINE_CONDITION_COLUMNS(CSV_CELL));
     for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%s", kSensorColumns[i]);
     printf(",fault,severity_pct,flight\n");
     const char *phase = engine_phase_name(o.phase);
@@ -226,7 +230,9 @@ static int cmd_generate(int argc, char **argv) {
             return 1;
         }
         const double *v = &r.measured.wf_kgps;
-        printf("%s,%.10g,%.10g,%.10g", phase, r.cond.alt_m, r.cond.mach, r.cond.tamb_K);
+#define ROW_FORMAT(member, column) ",%.10g"
+#define ROW_VALUE(member, column) , r.cond.member
+        printf("%s" ENGINE_CONDITION_COLUMNS(ROW_FORMAT), phase ENGINE_CONDITION_COLUMNS(ROW_VALUE));
         for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%.10g", v[i]);
         printf(",%s,%.10g,%lld\n", engine_fault_name((engine_fault)r.fault), r.severity_pct,
                row + 1);
@@ -295,7 +301,9 @@ static int cmd_point(int argc, char **argv) {
         return s == ENGINE_ERR_INVALID_INPUT ? 2 : 1;
     }
     printf("key,value\n");
-    printf("H_m,%.10g\nMach,%.10g\nTamb_K,%.10g\n", c.alt_m, c.mach, c.tamb_K);
+#define KEY_FORMAT(member, column) column ",%.10g\n"
+#define KEY_VALUE(member, column) , c.member
+    printf(ENGINE_CONDITION_COLUMNS(KEY_FORMAT) ENGINE_CONDITION_COLUMNS(KEY_VALUE));
     const double *v = &p.sensors.wf_kgps;
     for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf("%s,%.10g\n", kSensorColumns[i], v[i]);
 #define ROW(name, x) printf("%s,%.10g\n", name, x)

@@ -65,6 +65,15 @@ typedef struct engine_conditions {
     double wf_kgps; /* fuel flow, (0, 5] kg/s */
 } engine_conditions;
 
+/* The snapshot contract's flight-condition columns (DESIGN.md at the repository
+ * root), in order, each X(engine_conditions member, column name); the sensor
+ * columns (ENGINE_SENSORS) follow them. engine_sim's CSV is written from these
+ * lists; tests/python/test_one_source.py holds them equal to jetfdi.snapshots. */
+#define ENGINE_CONDITION_COLUMNS(X) \
+    X(alt_m, "H_m")                 \
+    X(mach, "Mach")                 \
+    X(tamb_K, "Tamb_K")
+
 /* Conditions with the ambient temperature given as an offset from ISA at
  * that altitude (Tamb = T_ISA(alt) + isa_dev_K). ENGINE_ERR_INVALID_INPUT if
  * the altitude is outside the ISA range or a value is not finite. */
@@ -72,17 +81,24 @@ engine_status engine_conditions_isa(double alt_m, double mach, double isa_dev_K,
                                     engine_conditions *out);
 
 /* Component faults (thesis Table 2.2): each scales one map quantity by
- * (1 - severity/100). The order is the contract order of DESIGN.md. */
+ * (1 - severity/100). The one list of them, in the contract order of the root
+ * DESIGN.md, each X(enumerator, contract label): the enum below,
+ * engine_fault_name and engine_sim's messages are made from it, and
+ * tests/python/test_one_source.py holds it equal to jetfdi.snapshots.FAULTS. */
+#define ENGINE_FAULTS(X)                      \
+    X(ENGINE_FAULT_NONE, "none")              \
+    X(ENGINE_FAULT_LC_EFF, "LC_eff")          \
+    X(ENGINE_FAULT_LC_FLOW, "LC_flow")        \
+    X(ENGINE_FAULT_HC_EFF, "HC_eff")          \
+    X(ENGINE_FAULT_HC_FLOW, "HC_flow")        \
+    X(ENGINE_FAULT_HT_EFF, "HT_eff")          \
+    X(ENGINE_FAULT_HT_FLOW, "HT_flow")        \
+    X(ENGINE_FAULT_LT_EFF, "LT_eff")          \
+    X(ENGINE_FAULT_LT_FLOW, "LT_flow")
+
+#define ENGINE_ENUMERATOR_(e, label) e,
 typedef enum engine_fault {
-    ENGINE_FAULT_NONE = 0,
-    ENGINE_FAULT_LC_EFF,
-    ENGINE_FAULT_LC_FLOW,
-    ENGINE_FAULT_HC_EFF,
-    ENGINE_FAULT_HC_FLOW,
-    ENGINE_FAULT_HT_EFF,
-    ENGINE_FAULT_HT_FLOW,
-    ENGINE_FAULT_LT_EFF,
-    ENGINE_FAULT_LT_FLOW,
+    ENGINE_FAULTS(ENGINE_ENUMERATOR_) /* the first, ENGINE_FAULT_NONE, is 0 */
     ENGINE_FAULT_COUNT
 } engine_fault;
 
@@ -102,16 +118,29 @@ engine_fault engine_fault_from_name(const char *name);
 /* ---- outputs ----------------------------------------------------------- */
 
 /* The thesis's measured variables (Table 2.3); N1 = low-pressure spool,
- * N2 = high-pressure spool (the thesis's table swaps the labels). */
+ * N2 = high-pressure spool (the thesis's table swaps the labels). The one list
+ * of them, in order, each X(engine_snapshot member, contract column name):
+ * the struct below and engine_sim's columns are made from it, and
+ * tests/python/test_one_source.py holds it equal to jetfdi.snapshots. */
+#define ENGINE_SENSORS(X)                                                        \
+    X(wf_kgps, "Wf_kgps")                                                        \
+    X(n1_rpm, "N1_rpm")                                                          \
+    X(n2_rpm, "N2_rpm")                                                          \
+    X(t_lpc_K, "T_lpc_K") /* after the LPC (fan), core side, station 21 */       \
+    X(p_lpc_Pa, "P_lpc_Pa")                                                      \
+    X(t_hpc_K, "T_hpc_K") /* after the HPC, station 3 */                         \
+    X(p_hpc_Pa, "P_hpc_Pa")                                                      \
+    X(t_hpt_K, "T_hpt_K") /* after the HPT, station 45 */                        \
+    X(p_hpt_Pa, "P_hpt_Pa")                                                      \
+    X(t_lpt_K, "T_lpt_K") /* after the LPT, station 5; EGT */                    \
+    X(p_lpt_Pa, "P_lpt_Pa")
+
+#define ENGINE_SNAPSHOT_MEMBER_(member, column) double member;
 typedef struct engine_snapshot {
-    double wf_kgps;
-    double n1_rpm, n2_rpm;
-    double t_lpc_K, p_lpc_Pa;  /* after the LPC (fan), core side, station 21 */
-    double t_hpc_K, p_hpc_Pa;  /* after the HPC, station 3 */
-    double t_hpt_K, p_hpt_Pa;  /* after the HPT, station 45 */
-    double t_lpt_K, p_lpt_Pa;  /* after the LPT, station 5; t_lpt_K is EGT */
+    ENGINE_SENSORS(ENGINE_SNAPSHOT_MEMBER_)
 } engine_snapshot;
 
+/* The members of ENGINE_SENSORS, in order (also engine_noise's). */
 #define ENGINE_SENSOR_COUNT 11
 
 /* Gas-path stations (total conditions). */

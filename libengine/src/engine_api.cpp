@@ -49,10 +49,18 @@ OperatingInput make_input(const engine_conditions& c, const engine_health& h) {
     in.T_amb = c.tamb_K;
     in.mach = c.mach;
     in.Wf = c.wf_kgps;
-    // fault order: LC_eff, LC_flow, HC_eff, HC_flow, HT_eff, HT_flow, LT_eff, LT_flow
+    // Per component (LC, HC, HT, LT) its efficiency fault, then its flow fault.
+    static_assert(ENGINE_FAULT_LC_FLOW == ENGINE_FAULT_LC_EFF + 1 &&
+                      ENGINE_FAULT_HC_EFF == ENGINE_FAULT_LC_EFF + 2 &&
+                      ENGINE_FAULT_HC_FLOW == ENGINE_FAULT_LC_EFF + 3 &&
+                      ENGINE_FAULT_HT_EFF == ENGINE_FAULT_LC_EFF + 4 &&
+                      ENGINE_FAULT_HT_FLOW == ENGINE_FAULT_LC_EFF + 5 &&
+                      ENGINE_FAULT_LT_EFF == ENGINE_FAULT_LC_EFF + 6 &&
+                      ENGINE_FAULT_LT_FLOW == ENGINE_FAULT_LC_EFF + 7,
+                  "ENGINE_FAULTS lists each component's efficiency then flow fault, LC HC HT LT");
     for (int comp = 0; comp < 4; ++comp) {
-        in.eff_mult[comp] = 1.0 - h.severity_pct[1 + 2 * comp] / 100.0;
-        in.flow_mult[comp] = 1.0 - h.severity_pct[2 + 2 * comp] / 100.0;
+        in.eff_mult[comp] = 1.0 - h.severity_pct[ENGINE_FAULT_LC_EFF + 2 * comp] / 100.0;
+        in.flow_mult[comp] = 1.0 - h.severity_pct[ENGINE_FAULT_LC_FLOW + 2 * comp] / 100.0;
     }
     return in;
 }
@@ -112,8 +120,9 @@ const char* engine_status_str(engine_status s) {
     return "unknown status";
 }
 
-static const char* const kFaultNames[ENGINE_FAULT_COUNT] = {
-    "none", "LC_eff", "LC_flow", "HC_eff", "HC_flow", "HT_eff", "HT_flow", "LT_eff", "LT_flow"};
+#define ENGINE_FAULT_LABEL_(e, label) label,
+static const char* const kFaultNames[ENGINE_FAULT_COUNT] = {ENGINE_FAULTS(ENGINE_FAULT_LABEL_)};
+#undef ENGINE_FAULT_LABEL_
 
 const char* engine_fault_name(engine_fault f) {
     return (f >= 0 && f < ENGINE_FAULT_COUNT) ? kFaultNames[f] : nullptr;

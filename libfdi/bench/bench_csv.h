@@ -11,15 +11,18 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fdi_types.h"
+
 #define BENCH_MAX_LINE 4096
 #define BENCH_MAX_COLS 64
 #define BENCH_MAX_ROWS 4096
-#define BENCH_N_COLUMNS 14
+#define BENCH_N_COLUMNS FDI_N_FIELDS
 
-/* The snapshot fields in fdi_field order (fdi_types.h). */
-static const char *const bench_column_names[BENCH_N_COLUMNS] = {
-    "H_m",     "Mach",     "Tamb_K",  "Wf_kgps",  "N1_rpm",  "N2_rpm",  "T_lpc_K",
-    "P_lpc_Pa", "T_hpc_K", "P_hpc_Pa", "T_hpt_K", "P_hpt_Pa", "T_lpt_K", "P_lpt_Pa"};
+/* The snapshot fields in fdi_field order: fdi_types.h's FDI_FIELDS, each as
+ * its column name (FDI_FIELD made the enum there). */
+#undef FDI_FIELD
+#define FDI_FIELD(e, name) name,
+static const char *const bench_column_names[BENCH_N_COLUMNS] = {FDI_FIELDS};
 
 typedef struct {
     int phase; /* 0 takeoff, 1 cruise, 2 anything else */

@@ -1,8 +1,8 @@
 /*
  * fdi_types.h - what libfdi and the code jetfdi codegen generates share:
- * the real type, the snapshot fields and phases of the snapshot contract
- * (DESIGN.md), the statuses, and the const tables a generated model is made
- * of. A firmware includes fdi.h, not this file.
+ * the real type, the snapshot fields, phases and faults of the snapshot
+ * contract (the root DESIGN.md), the statuses, and the const tables a
+ * generated model is made of. A firmware includes fdi.h, not this file.
  */
 #ifndef FDI_TYPES_H
 #define FDI_TYPES_H
@@ -23,39 +23,53 @@ typedef float fdi_real;
 #define FDI_K(f, d) (f)
 #endif
 
-/* Snapshot fields: the numeric columns of the snapshot CSV contract, in the
- * order of libengine's engine_snapshot after the flight conditions. */
+/* Snapshot fields: the numeric columns of the snapshot CSV contract (the
+ * root DESIGN.md), in the order of libengine's engine_snapshot after the
+ * flight conditions. The one list of them is FDI_FIELDS, an
+ * FDI_FIELD(enumerator, column name) each; the faults, 0 (none, not isolated)
+ * first, are FDI_FAULTS, an FDI_FAULT(enumerator, contract label) each. Here
+ * FDI_FIELD and FDI_FAULT make the enums; a table of the names defines them
+ * its own way (libfdi/bench/bench_csv.h, the target's main.c). They are not
+ * X-macro parameters, which MISRA C:2012 Rule 20.7 would flag.
+ * tests/python/test_one_source.py holds both lists equal to jetfdi.snapshots. */
+#define FDI_FIELDS                                                      \
+    FDI_FIELD(FDI_H_M, "H_m")                                           \
+    FDI_FIELD(FDI_MACH, "Mach")                                         \
+    FDI_FIELD(FDI_TAMB_K, "Tamb_K")                                     \
+    FDI_FIELD(FDI_WF_KGPS, "Wf_kgps")                                   \
+    FDI_FIELD(FDI_N1_RPM, "N1_rpm")                                     \
+    FDI_FIELD(FDI_N2_RPM, "N2_rpm")                                     \
+    FDI_FIELD(FDI_T_LPC_K, "T_lpc_K")                                   \
+    FDI_FIELD(FDI_P_LPC_PA, "P_lpc_Pa")                                 \
+    FDI_FIELD(FDI_T_HPC_K, "T_hpc_K")                                   \
+    FDI_FIELD(FDI_P_HPC_PA, "P_hpc_Pa")                                 \
+    FDI_FIELD(FDI_T_HPT_K, "T_hpt_K")                                   \
+    FDI_FIELD(FDI_P_HPT_PA, "P_hpt_Pa")                                 \
+    FDI_FIELD(FDI_T_LPT_K, "T_lpt_K") /* exhaust gas temperature (EGT) */ \
+    FDI_FIELD(FDI_P_LPT_PA, "P_lpt_Pa")
+
+#define FDI_FAULTS                                                      \
+    FDI_FAULT(FDI_FAULT_NONE, "none")                                   \
+    FDI_FAULT(FDI_FAULT_LC_EFF, "LC_eff")                               \
+    FDI_FAULT(FDI_FAULT_LC_FLOW, "LC_flow")                             \
+    FDI_FAULT(FDI_FAULT_HC_EFF, "HC_eff")                               \
+    FDI_FAULT(FDI_FAULT_HC_FLOW, "HC_flow")                             \
+    FDI_FAULT(FDI_FAULT_HT_EFF, "HT_eff")                               \
+    FDI_FAULT(FDI_FAULT_HT_FLOW, "HT_flow")                             \
+    FDI_FAULT(FDI_FAULT_LT_EFF, "LT_eff")                               \
+    FDI_FAULT(FDI_FAULT_LT_FLOW, "LT_flow")
+
+#define FDI_FIELD(e, name) e,
 typedef enum {
-    FDI_H_M = 0,
-    FDI_MACH,
-    FDI_TAMB_K,
-    FDI_WF_KGPS,
-    FDI_N1_RPM,
-    FDI_N2_RPM,
-    FDI_T_LPC_K,
-    FDI_P_LPC_PA,
-    FDI_T_HPC_K,
-    FDI_P_HPC_PA,
-    FDI_T_HPT_K,
-    FDI_P_HPT_PA,
-    FDI_T_LPT_K, /* exhaust gas temperature (EGT) */
-    FDI_P_LPT_PA,
+    FDI_FIELDS /* the first, FDI_H_M, is 0 */
     FDI_N_FIELDS
 } fdi_field;
 
 typedef enum { FDI_PHASE_TAKEOFF = 0, FDI_PHASE_CRUISE = 1, FDI_N_PHASE_IDS = 2 } fdi_phase;
 
-/* The faults of the snapshot contract; 0: none (not isolated). */
+#define FDI_FAULT(e, name) e,
 typedef enum {
-    FDI_FAULT_NONE = 0,
-    FDI_FAULT_LC_EFF,
-    FDI_FAULT_LC_FLOW,
-    FDI_FAULT_HC_EFF,
-    FDI_FAULT_HC_FLOW,
-    FDI_FAULT_HT_EFF,
-    FDI_FAULT_HT_FLOW,
-    FDI_FAULT_LT_EFF,
-    FDI_FAULT_LT_FLOW,
+    FDI_FAULTS /* the first, FDI_FAULT_NONE, is 0 */
     FDI_N_FAULTS
 } fdi_fault;
 

@@ -46,9 +46,11 @@ static int run_golden(void)
     return (rep.failures == 0u) && (rep.compared > (rep.rows / 2u));
 }
 
-static const char *const fault_names[FDI_N_FAULTS] = {
-    "none", "LC_eff", "LC_flow", "HC_eff", "HC_flow", "HT_eff", "HT_flow", "LT_eff", "LT_flow",
-};
+/* The contract labels: fdi_types.h's FDI_FAULTS, each as its label (FDI_FAULT
+ * made the enum there). */
+#undef FDI_FAULT
+#define FDI_FAULT(e, name) name,
+static const char *const fault_names[FDI_N_FAULTS] = {FDI_FAULTS};
 
 static const char *fault_name(int32_t f)
 {
