@@ -119,7 +119,8 @@ FDI_HDR     := libfdi/include/fdi.h libfdi/include/fdi_types.h
 FIXTURE     ?= tests/data/bundle_small_w10.json
 GEN         := $(BUILD)/gen/fixture
 GEN_FILES   := $(GEN)/fdi_model.h $(GEN)/fdi_model.c $(GEN)/fdi_golden.h
-CODEGEN_SRC := $(wildcard codegen/src/jetfdi_codegen/*.py) host_tools/src/jetfdi/detector.py
+CODEGEN_SRC := $(wildcard codegen/src/jetfdi_codegen/*.py host_tools/src/jetfdi/detector.py host_tools/src/jetfdi/detector/*.py \
+                 host_tools/src/jetfdi/bundle.py host_tools/src/jetfdi/bundle/*.py)
 FDI_TESTS   := $(BUILD)/tests/test_fdi_golden_float $(BUILD)/tests/test_fdi_golden_double
 
 $(GEN)/fdi_model.h: $(FIXTURE) $(CODEGEN_SRC) | $(VENV_STAMP)

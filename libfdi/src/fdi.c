@@ -1,6 +1,14 @@
 /*
- * fdi.c - the runtime: jetfdi.detector's steps 1-10, one snapshot at a time.
- * Step numbers in the comments are the specification's.
+ * fdi.c - the runtime: jetfdi.detector's steps 1-9, one snapshot at a time,
+ * in the specification's order and with its numbers:
+ *   1 validate (finite fields)   2 envelope   3 regime
+ *   4 residuals (per variant z = r / scale, bounded by FDI_VALUE_LIMIT)
+ *   5 statistic (window mean on the ring as it would be after this snapshot;
+ *     the state is only read)   6 decision (per variant; the phase rule: any)
+ *   7 isolation residuals (detected or alarming now, not yet isolated: every
+ *     node's R_i = F_i - healthy mean, bounded by FDI_VALUE_LIMIT x threshold)
+ *   8 commit (only now the state changes: rings, detected latch, node sums,
+ *     collected count)   9 walk (when the isolation window is full)
  *
  * Cost of fdi_step: at most FDI_N_FIELDS finiteness tests, the envelope and
  * regime bounds of the phase, one EGT formula and one window sum (its window
@@ -31,7 +39,7 @@ static bool fdi_bounded(fdi_real v, fdi_real limit)
     return FDI_ABS(v) <= limit;
 }
 
-/* Steps 1-3: finite fields, envelope, regime box; the box index or -1.
+/* Steps 1-3: validate (finite fields), envelope, regime; the box index or -1.
  * The first two are accumulated without early exits: every field and bound
  * is tested on every call (the same work for good and bad snapshots, and
  * fewer branches than stopping at the first failure). */
@@ -70,7 +78,7 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
     return st;
 }
 
-/* Step 10: walk from the root; at most FDI_MAX_DEPTH levels. */
+/* Step 9: the walk from the root; at most FDI_MAX_DEPTH levels. */
 static void fdi_walk(const fdi_phase_model *pm, fdi_phase_state *ps)
 {
     const fdi_real w = (fdi_real)pm->iso_window;
@@ -143,7 +151,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         index_in = snapshot->field;
         st = fdi_locate(pm, snapshot->field, &regime);
     }
-    /* Step 4: each variant's residual, scaled by its regime's scale. */
+    /* Step 4: residuals; each variant's, scaled by its regime's scale. */
     for (v = 0u; (st == FDI_OK) && (v < nv); ++v) {
         const fdi_regime_model *m = &pm->models[((uint16_t)v * pm->n_regimes) + (uint16_t)regime];
         const fdi_real r = snapshot->field[FDI_T_LPT_K] - m->egt(snapshot->field);
@@ -153,7 +161,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
             st = FDI_MODEL_NONFINITE;
         }
     }
-    /* Steps 6-7 on the rings as they would be after this snapshot. */
+    /* Steps 5-6: statistic and decision, on the rings as they would be after
+     * this snapshot (read, not written). */
     for (v = 0u; (st == FDI_OK) && (v < nv); ++v) {
         const uint16_t w = pm->window[v];
         if ((uint16_t)(ps->count[v] + 1u) >= w) {
@@ -173,7 +182,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
             }
         }
     }
-    /* Steps 8-9: once detected and until isolated, every node's residual. */
+    /* Step 7: isolation residuals; once detected (or alarming now) and until
+     * isolated, every node's. */
     if (st == FDI_OK) {
         collecting = (nn > 0u) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
                      (ps->isolated == 0u);
@@ -190,7 +200,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         }
     }
     if (st == FDI_OK) {
-        /* Step 5: commit; every check has passed. */
+        /* Step 8: commit; every check has passed. */
         for (v = 0u; v < nv; ++v) {
             const uint16_t w = pm->window[v];
             ps->ring[v][ps->head[v]] = z[v];
@@ -207,7 +217,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
                 ps->sums[k] += r_iso[k];
             }
             ps->collected = (uint16_t)(ps->collected + 1u);
-            if (ps->collected == pm->iso_window) {
+            if (ps->collected == pm->iso_window) { /* step 9 */
                 fdi_walk(pm, ps);
             }
         }
