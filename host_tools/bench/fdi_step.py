@@ -439,7 +439,15 @@ class Report:
         self.lines.append("")
 
 
-def main() -> None:
+PHASE_NAMES = ("takeoff", "cruise")
+OBJECTS = ("fdi", "fdi_model", "mlp_model", "rf_model")
+IMAGES = ("empty", "fdi", "mlp", "rf")
+BASELINES = (("mlp", "emlearn MLP (14-16-8, relu, softmax)"), ("rf", "emlearn RF (10 trees)"))
+ACCURACY_KEY = {"gp_tree": "gp_tree", "mlp": "mlp", "rf": "random_forest"}  # in baselines.json
+ISOLATING = ("detection", "collecting", "walk")  # steps that evaluate the fault indices
+
+
+def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--bundle", required=True)
     ap.add_argument("--bench-dir", default="build/bench")
@@ -448,14 +456,39 @@ def main() -> None:
     ap.add_argument("--fdi-src", default="libfdi/src/fdi.c", help="for the runtime's split")
     ap.add_argument("--cflags", default="", help="x86-64 flags, as the Makefile used them")
     ap.add_argument("--arm-cflags", default="", help="Cortex-M4 flags")
-    args = ap.parse_args()
+    return ap.parse_args(argv)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    args = parse_args(argv)
     bd = Path(args.bench_dir)
     md_path = Path(args.out) if args.out else bd / "fdi_step.md"
-    b = bundle_mod.load(args.bundle)
-    bounds = phase_bounds(b)
-    phase_names = ("takeoff", "cruise")
+    bounds = phase_bounds(bundle_mod.load(args.bundle))
     data: dict[str, Any] = {"bundle": args.bundle, "sequences": {}}
     rep = Report()
+    header(rep, args)
+    main_steps: list[Step] = []
+    for n_seq, csv in enumerate(args.sequences):
+        path = Path(csv)
+        steps, info = run_fdi_step(bd, path, Path(args.fdi_src))
+        data["sequences"][path.name] = [asdict(s) for s in steps]
+        data["state"] = info
+        if n_seq == 0:
+            main_steps = steps
+        sequence_tables(rep, path, steps, bounds[phase_of(path, steps)])
+    bound_table(rep, bounds)
+    data["bounds"] = {k: asdict(v) for k, v in bounds.items()}
+    csv0 = Path(args.sequences[0])
+    data["baselines"] = run_baselines(bd, [Path(s) for s in args.sequences], main_steps)
+    data["sizes"] = sizes(bd)
+    bj_path = bd / "baselines" / "baselines.json"
+    bj: dict[str, Any] = json.loads(bj_path.read_text()) if bj_path.exists() else {}
+    side_by_side(rep, csv0, main_steps, data, bj)
+    rep(*[f"- {n}" for n in notes(args.sequences[1:], main_steps, data, bj)], "")
+    write(md_path, rep, data)
+
+
+def header(rep: Report, args: argparse.Namespace) -> None:
     rep(
         "# fdi_step: instructions per step, lower bound, emlearn baselines",
         "",
@@ -470,104 +503,142 @@ def main() -> None:
         f"- Cortex-M4: `{tool_version(['arm-none-eabi-gcc', '--version'])}`, `{args.arm_cflags}`",
         "",
     )
-    main_steps: list[Step] = []
-    for n_seq, csv in enumerate(args.sequences):
-        path = Path(csv)
-        steps, info = fdi_steps(
-            bd / "fdi_bench", path, bd / "callgrind" / path.stem, Path(args.fdi_src)
+
+
+# ---- running the binaries --------------------------------------------------------------
+def run_fdi_step(bd: Path, csv: Path, fdi_src: Path) -> tuple[list[Step], dict[str, int]]:
+    """fdi_bench on one sequence under callgrind: the steps and the state sizes it printed."""
+    return fdi_steps(bd / "fdi_bench", csv, bd / "callgrind" / csv.stem, fdi_src)
+
+
+def run_baselines(
+    bd: Path, sequences: Sequence[Path], main_steps: Sequence[Step]
+) -> dict[str, Any]:
+    """The emlearn baselines under callgrind: Ir and expf per snapshot of the
+    main sequence, their window decision there, and Ir on the other sequences."""
+    csv0 = sequences[0]
+    base: dict[str, Any] = {}
+    for kind in ("mlp", "rf"):
+        binary = bd / f"{kind}_bench"
+        if not binary.exists():
+            continue
+        irs, exps, rows_out = baseline_steps(binary, csv0, bd / "callgrind" / f"{kind}_{csv0.stem}")
+        base[kind] = {"ir": irs, "expf": exps, "window_fault": window_fault(rows_out, main_steps)}
+        for op in sequences[1:]:
+            o_irs, _, _ = baseline_steps(binary, op, bd / "callgrind" / f"{kind}_{op.stem}")
+            base[kind].setdefault("others", {})[op.name] = o_irs
+    return base
+
+
+def sizes(bd: Path) -> dict[str, dict[str, tuple[int, int, int]]]:
+    """Berkeley sizes of the objects (x86-64, Cortex-M4) and the Cortex-M4 images."""
+    return {
+        "x86": size_of("size", [bd / "obj" / "x86" / f"{n}.o" for n in OBJECTS]),
+        "arm": size_of("arm-none-eabi-size", [bd / "obj" / "arm" / f"{n}.o" for n in OBJECTS]),
+        "arm_elf": size_of("arm-none-eabi-size", [bd / "arm" / f"{n}.elf" for n in IMAGES]),
+    }
+
+
+def write(md_path: Path, rep: Report, data: dict[str, Any]) -> None:
+    md = "\n".join(rep.lines)
+    md_path.parent.mkdir(parents=True, exist_ok=True)
+    md_path.write_text(md)
+    md_path.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str) + "\n")
+    print(md)
+
+
+# ---- per sequence ----------------------------------------------------------------------
+def sequence_tables(rep: Report, path: Path, steps: Sequence[Step], pb: PhaseBound) -> None:
+    """Ir per kind of step against the lower bound, the worst step, and the
+    runtime's share by the fdi.c function."""
+    ok = [s for s in steps if s.status == 0]
+    rep(
+        f"## Instructions per fdi_step: `{path.name}` ({pb.phase}, {len(steps)} steps)",
+        "",
+        "Per kind of step: Ir min / median / max over the steps of that kind; the "
+        "split is of the step with the most Ir (detection formulas and fault indices "
+        "without their powf calls; runtime: fdi_step and its inlined helpers; libc: "
+        "whatever else it calls, e.g. memset when not inlined). Lower bound: the "
+        "formulas' floating-point operations at that step (regime as measured), "
+        "normalisation included, powf as 1; "
+        "Ir / flop without powf leaves powf out of both, the last column compares the "
+        "formulas' own instructions with their own operations.",
+        "",
+    )
+    rep.table(
+        [
+            "step",
+            "n",
+            "Ir min / median / max",
+            "detection formulas",
+            "fault indices",
+            "powf",
+            "runtime",
+            "libc",
+            "lower bound (flops)",
+            "Ir / flop",
+            "Ir / flop without powf",
+            "formulas' own Ir / their flop (no powf)",
+        ],
+        [kind_row(kind, ks, pb) for kind, ks in by_kind(ok)],
+    )
+    worst = max(ok, key=lambda s: s.ir)
+    verdict = (
+        "meets the aim" if worst.ir <= AIM else "meets the target" if worst.ir <= TARGET
+        else "misses the target"
+    )  # fmt: skip
+    rep(
+        f"Worst case over the sequence: **{worst.ir:,} Ir** at step {worst.step} "
+        f"({worst.kind}, regime {worst.regime}): {verdict} (target <= {TARGET:,}, aim "
+        f"{AIM}). Of it powf {worst.powf:,} ({100 * worst.powf / worst.ir:.0f} %), "
+        f"detection formulas {worst.detection:,}, fault indices {worst.indices:,}, "
+        f"runtime {worst.runtime:,}, libc {worst.libc:,}.",
+        "",
+        "The runtime column by the function of fdi.c its instructions come from (the "
+        "static helpers are inlined; fdi_locate: finiteness of every field read, "
+        "envelope, regime box), same steps:",
+        "",
+    )
+    fns = sorted({f for s in ok for f in s.runtime_by_function})
+    fns.sort(key=lambda f: -max(s.runtime_by_function.get(f, 0) for s in ok))
+    split_rows = []
+    for kind, ks in by_kind(ok):
+        w = max(ks, key=lambda s: s.ir)
+        split_rows.append(
+            [kind, f"{w.runtime:,}", *(f"{w.runtime_by_function.get(f, 0):,}" for f in fns)]
         )
-        data["sequences"][path.name] = [asdict(s) for s in steps]
-        data["state"] = info
-        if n_seq == 0:
-            main_steps = steps
-        ok = [s for s in steps if s.status == 0]
-        phase = phase_of(path, steps)
-        pb = bounds[phase]
-        worst = max(ok, key=lambda s: s.ir)
-        rep(
-            f"## Instructions per fdi_step: `{path.name}` ({phase}, {len(steps)} steps)",
-            "",
-            "Per kind of step: Ir min / median / max over the steps of that kind; the "
-            "split is of the step with the most Ir (detection formulas and fault indices "
-            "without their powf calls; runtime: fdi_step and its inlined helpers; libc: "
-            "whatever else it calls, e.g. memset when not inlined). Lower bound: the "
-            "formulas' floating-point operations at that step (regime as measured), "
-            "normalisation included, powf as 1; "
-            "Ir / flop without powf leaves powf out of both, the last column compares the "
-            "formulas' own instructions with their own operations.",
-            "",
-        )
-        rows = []
-        for kind in KINDS:
-            ks = [s for s in ok if s.kind == kind]
-            if not ks:
-                continue
-            lo, med, hi = stats([s.ir for s in ks])
-            w = max(ks, key=lambda s: s.ir)
-            fl = pb.formulas(kind, w.regime)
-            n_pow = fl.pow
-            rows.append(
-                [
-                    kind,
-                    len(ks),
-                    f"{lo:,} / {med:,} / **{hi:,}**",
-                    f"{w.detection:,}",
-                    f"{w.indices:,}",
-                    f"{w.powf:,} ({n_pow} calls, {w.powf / n_pow:.0f} each)" if n_pow else "0",
-                    f"{w.runtime:,}",
-                    f"{w.libc:,}",
-                    f"{fl.total} ({fl.norm} norm + {fl.arith} arith + {fl.pow} pow)",
-                    f"{w.ir / fl.total:.1f}",
-                    f"{(w.ir - w.powf) / fl.without_pow:.1f}" if fl.without_pow else "n/a",
-                    f"{(w.detection + w.indices) / fl.without_pow:.1f}"
-                    if fl.without_pow
-                    else "n/a",
-                ]
-            )
-        rep.table(
-            [
-                "step",
-                "n",
-                "Ir min / median / max",
-                "detection formulas",
-                "fault indices",
-                "powf",
-                "runtime",
-                "libc",
-                "lower bound (flops)",
-                "Ir / flop",
-                "Ir / flop without powf",
-                "formulas' own Ir / their flop (no powf)",
-            ],
-            rows,
-        )
-        verdict = (
-            "meets the aim" if worst.ir <= AIM else "meets the target" if worst.ir <= TARGET
-            else "misses the target"
-        )  # fmt: skip
-        rep(
-            f"Worst case over the sequence: **{worst.ir:,} Ir** at step {worst.step} "
-            f"({worst.kind}, regime {worst.regime}): {verdict} (target <= {TARGET:,}, aim "
-            f"{AIM}). Of it powf {worst.powf:,} ({100 * worst.powf / worst.ir:.0f} %), "
-            f"detection formulas {worst.detection:,}, fault indices {worst.indices:,}, "
-            f"runtime {worst.runtime:,}, libc {worst.libc:,}.",
-            "",
-            "The runtime column by the function of fdi.c its instructions come from (the "
-            "static helpers are inlined; fdi_locate: finiteness of every field read, "
-            "envelope, regime box), same steps:",
-            "",
-        )
-        fns = sorted({f for s in ok for f in s.runtime_by_function})
-        fns.sort(key=lambda f: -max(s.runtime_by_function.get(f, 0) for s in ok))
-        split_rows = []
-        for kind in KINDS:
-            ks = [s for s in ok if s.kind == kind]
-            if ks:
-                w = max(ks, key=lambda s: s.ir)
-                split_rows.append(
-                    [kind, f"{w.runtime:,}", *(f"{w.runtime_by_function.get(f, 0):,}" for f in fns)]
-                )
-        rep.table(["step", "runtime", *fns], split_rows)
+    rep.table(["step", "runtime", *fns], split_rows)
+
+
+def by_kind(ok: Sequence[Step]) -> list[tuple[str, list[Step]]]:
+    """The steps of each kind that occurred, in the order of KINDS."""
+    out = [(kind, [s for s in ok if s.kind == kind]) for kind in KINDS]
+    return [(kind, ks) for kind, ks in out if ks]
+
+
+def kind_row(kind: str, ks: Sequence[Step], pb: PhaseBound) -> list[Any]:
+    lo, med, hi = stats([s.ir for s in ks])
+    w = max(ks, key=lambda s: s.ir)
+    fl = pb.formulas(kind, w.regime)
+    n_pow = fl.pow
+    return [
+        kind,
+        len(ks),
+        f"{lo:,} / {med:,} / **{hi:,}**",
+        f"{w.detection:,}",
+        f"{w.indices:,}",
+        f"{w.powf:,} ({n_pow} calls, {w.powf / n_pow:.0f} each)" if n_pow else "0",
+        f"{w.runtime:,}",
+        f"{w.libc:,}",
+        f"{fl.total} ({fl.norm} norm + {fl.arith} arith + {fl.pow} pow)",
+        f"{w.ir / fl.total:.1f}",
+        f"{(w.ir - w.powf) / fl.without_pow:.1f}" if fl.without_pow else "n/a",
+        f"{(w.detection + w.indices) / fl.without_pow:.1f}" if fl.without_pow else "n/a",
+    ]
+
+
+# ---- the lower bound -------------------------------------------------------------------
+def bound_table(rep: Report, bounds: dict[str, PhaseBound]) -> None:
     rep("## Arithmetic lower bound per phase (the model's longest path)", "")
     rep(
         "Floating-point operations of the formulas as generated (two per normalised "
@@ -579,7 +650,7 @@ def main() -> None:
         "",
     )
     rows = []
-    for ph in phase_names:
+    for ph in PHASE_NAMES:
         if ph not in bounds:
             continue
         pb = bounds[ph]
@@ -608,65 +679,41 @@ def main() -> None:
         ],
         rows,
     )
-    data["bounds"] = {k: asdict(v) for k, v in bounds.items()}
 
-    # ---- baselines ---------------------------------------------------------------
-    csv0 = Path(args.sequences[0])
-    bj_path = bd / "baselines" / "baselines.json"
-    bj: dict[str, Any] = json.loads(bj_path.read_text()) if bj_path.exists() else {}
-    base: dict[str, Any] = {}
-    for kind in ("mlp", "rf"):
-        binary = bd / f"{kind}_bench"
-        if not binary.exists():
-            continue
-        irs, exps, rows_out = baseline_steps(binary, csv0, bd / "callgrind" / f"{kind}_{csv0.stem}")
-        base[kind] = {"ir": irs, "expf": exps, "window_fault": window_fault(rows_out, main_steps)}
-        for other in args.sequences[1:]:
-            op = Path(other)
-            o_irs, _, _ = baseline_steps(binary, op, bd / "callgrind" / f"{kind}_{op.stem}")
-            base[kind].setdefault("others", {})[op.name] = o_irs
-    data["baselines"] = base
-    x86 = size_of(
-        "size",
-        [bd / "obj" / "x86" / f"{n}.o" for n in ("fdi", "fdi_model", "mlp_model", "rf_model")],
-    )
-    arm = size_of(
-        "arm-none-eabi-size",
-        [bd / "obj" / "arm" / f"{n}.o" for n in ("fdi", "fdi_model", "mlp_model", "rf_model")],
-    )
-    elf = size_of(
-        "arm-none-eabi-size", [bd / "arm" / f"{n}.elf" for n in ("empty", "fdi", "mlp", "rf")]
-    )
-    data["sizes"] = {"x86": x86, "arm": arm, "arm_elf": elf}
 
-    def code(sz: dict[str, tuple[int, int, int]], names: Sequence[str]) -> int | None:
-        if not all(n in sz for n in names):
-            return None
-        return sum(sz[n][0] + sz[n][1] for n in names)
+# ---- ours beside the baselines ---------------------------------------------------------
+def code_bytes(sz: dict[str, tuple[int, int, int]], names: Sequence[str]) -> int | None:
+    """Text (with rodata) + data of the objects; None if one was not measured."""
+    if not all(n in sz for n in names):
+        return None
+    return sum(sz[n][0] + sz[n][1] for n in names)
 
-    def linked(name: str) -> int | None:
-        if name not in elf or "empty.elf" not in elf:
-            return None
-        return sum(elf[name][:2]) - sum(elf["empty.elf"][:2])
 
-    acc = bj.get("accuracy", {})
+def linked_bytes(elf: dict[str, tuple[int, int, int]], name: str) -> int | None:
+    """Text + data the image adds over an empty one (libm and libc included)."""
+    if name not in elf or "empty.elf" not in elf:
+        return None
+    return sum(elf[name][:2]) - sum(elf["empty.elf"][:2])
 
-    def accuracy(method: str) -> str:
-        parts = []
-        for ph in phase_names:
-            thesis = acc.get(ph, {}).get("thesis", {}).get(method)
-            every = acc.get(ph, {}).get("all", {}).get(method)
-            if thesis:
-                s = f"{ph} {pct(thesis['correct_rate'])} of {thesis['sequences']}"
-                if every:
-                    s += f" ({pct(every['correct_rate'])} of {every['sequences']})"
-                parts.append(s)
-        return "; ".join(parts) or "n/a"
 
-    ok0 = [s for s in main_steps if s.status == 0]
-    coll = [s for s in ok0 if s.kind in ("detection", "collecting", "walk")]
-    ours_w = max(s.ir for s in ok0)
-    iso_parts = [s.indices + s.indices_powf for s in coll]
+def accuracy(acc: dict[str, Any], method: str) -> str:
+    """Correct isolations of the thesis protocol per phase (protocol all in brackets)."""
+    parts = []
+    for ph in PHASE_NAMES:
+        thesis = acc.get(ph, {}).get("thesis", {}).get(method)
+        every = acc.get(ph, {}).get("all", {}).get(method)
+        if thesis:
+            s = f"{ph} {pct(thesis['correct_rate'])} of {thesis['sequences']}"
+            if every:
+                s += f" ({pct(every['correct_rate'])} of {every['sequences']})"
+            parts.append(s)
+    return "; ".join(parts) or "n/a"
+
+
+def side_by_side(
+    rep: Report, csv0: Path, main_steps: Sequence[Step], data: dict[str, Any], bj: dict[str, Any]
+) -> None:
+    """Ours against each emlearn baseline: Ir per step, code, RAM, accuracy."""
     rep(
         f"## Side by side: ours vs the emlearn baselines (`{csv0.name}`)",
         "",
@@ -690,33 +737,34 @@ def main() -> None:
         "the emlearn C agrees with them (notes).",
         "",
     )
+    x86, arm, elf = data["sizes"]["x86"], data["sizes"]["arm"], data["sizes"]["arm_elf"]
+    acc = bj.get("accuracy", {})
+    ok0 = [s for s in main_steps if s.status == 0]
+    coll = [s for s in ok0 if s.kind in ISOLATING]
     healthy = [s.ir for s in ok0 if s.kind == "healthy"]
     det_only = max(healthy) if healthy else 0
     base_ir = int(statistics.median(healthy)) if healthy else 0
-    trows = []
     iso_inc = [s.ir - base_ir for s in coll]
-    trows.append(
+    iso_parts = [s.indices + s.indices_powf for s in coll]
+    ours = ["fdi.o", "fdi_model.o"]
+    trows = [
         [
             "ours: GP detection + fault tree",
-            f"**{ours_w:,}**",
+            f"**{max(s.ir for s in ok0):,}**",
             f"{det_only:,}",
             f"{max(iso_inc):,} / {int(statistics.median(iso_inc)):,}" if coll else "n/a",
             f"{max(iso_parts):,}" if coll else "n/a",
-            fmt_kb(code(x86, ["fdi.o", "fdi_model.o"])),
-            fmt_kb(code(arm, ["fdi.o", "fdi_model.o"])),
-            fmt_kb(linked("fdi.elf")),
+            fmt_kb(code_bytes(x86, ours)),
+            fmt_kb(code_bytes(arm, ours)),
+            fmt_kb(linked_bytes(elf, "fdi.elf")),
             f"{data['state'].get('state_bytes', 0):,} B state (caller's)",
-            accuracy("gp_tree"),
+            accuracy(acc, ACCURACY_KEY["gp_tree"]),
         ]
-    )
-    for kind, label in (
-        ("mlp", "emlearn MLP (14-16-8, relu, softmax)"),
-        ("rf", "emlearn RF (10 trees)"),
-    ):
-        if kind not in base:
+    ]
+    for kind, label in BASELINES:
+        if kind not in data["baselines"]:
             continue
-        irs = base[kind]["ir"]
-        lo, med, hi = stats(irs)
+        _, med, hi = stats(data["baselines"][kind]["ir"])
         obj = f"{kind}_model.o"
         ram = (x86.get(obj, (0, 0, 0))[2]) if obj in x86 else 0
         trows.append(
@@ -726,11 +774,11 @@ def main() -> None:
                 "none: needs a detector",
                 f"{hi:,} / {med:,}",
                 f"{hi:,}",
-                fmt_kb(code(x86, [obj])),
-                fmt_kb(code(arm, [obj])),
-                fmt_kb(linked(f"{kind}.elf")),
+                fmt_kb(code_bytes(x86, [obj])),
+                fmt_kb(code_bytes(arm, [obj])),
+                fmt_kb(linked_bytes(elf, f"{kind}.elf")),
                 f"{ram:,} B static buffers + 32 B window sums",
-                accuracy({"mlp": "mlp", "rf": "random_forest"}[kind]),
+                accuracy(acc, ACCURACY_KEY[kind]),
             ]
         )
     rep.table(
@@ -748,54 +796,59 @@ def main() -> None:
         ],
         trows,
     )
-    notes = []
+
+
+def notes(
+    others: Sequence[str], main_steps: Sequence[Step], data: dict[str, Any], bj: dict[str, Any]
+) -> list[str]:
+    """The notes under the side-by-side table: expf's share, the baselines'
+    window decision, the other sequences, what is not isolable, emlearn's
+    agreement with scikit-learn, the tree's decision."""
+    base = data["baselines"]
+    acc = bj.get("accuracy", {})
+    out = []
     for kind in base:
         irs, exps = base[kind]["ir"], base[kind]["expf"]
         if any(exps):
             i = max(range(len(irs)), key=lambda j: irs[j])
-            notes.append(
+            out.append(
                 f"{kind}: of the worst inference's {irs[i]:,} Ir, expf (softmax) {exps[i]:,}"
             )
         wf = base[kind]["window_fault"]
         if wf:
-            notes.append(f"{kind}: C window decision over the tree's window of this sequence: {wf}")
-    for other in args.sequences[1:]:
+            out.append(f"{kind}: C window decision over the tree's window of this sequence: {wf}")
+    for other in others:
         name = Path(other).name
         o_steps = [Step(**st) for st in data["sequences"][name] if st["status"] == 0]
         o_h = [st.ir for st in o_steps if st.kind in ("healthy", "after")]
         o_w = max(o_steps, key=lambda st: st.ir)
         parts = [f"ours worst {o_w.ir:,} ({o_w.kind}), detection-only up to {max(o_h):,}"]
         for kind in base:
-            lo, med, hi = stats(base[kind]["others"][name])
+            _, med, hi = stats(base[kind]["others"][name])
             parts.append(f"{kind} per snapshot {hi:,} / {med:,} (max / median)")
-        notes.append(f"`{name}`: " + "; ".join(parts))
+        out.append(f"`{name}`: " + "; ".join(parts))
     for ph, a in acc.items():
         missing = a.get("thesis", {}).get("not_isolable") if isinstance(a, dict) else None
         if missing:
-            notes.append(f"{ph}: not isolable by the tree, left out of the thesis protocol: "
-                         f"{', '.join(missing)}")  # fmt: skip
-    agree = bj.get("agreement", {})
-    for ph, a in agree.items():
+            out.append(f"{ph}: not isolable by the tree, left out of the thesis protocol: "
+                       f"{', '.join(missing)}")  # fmt: skip
+    for ph, a in bj.get("agreement", {}).items():
         for kind in ("mlp", "rf"):
             if kind in a:
-                notes.append(
+                out.append(
                     f"{ph} {kind}: emlearn C vs scikit-learn on {a[kind]['rows']} held-out "
                     f"snapshots: argmax agrees on {pct(a[kind]['argmax_agreement'])}, max "
                     f"|probability difference| {a[kind]['max_abs_probability_difference']:.2g}"
                 )
         if "rf_nodes" in a:
-            notes.append(f"{ph} rf: {a['rf_nodes']} tree nodes, depth up to {a['rf_max_depth']}")
-    if coll:
+            out.append(f"{ph} rf: {a['rf_nodes']} tree nodes, depth up to {a['rf_max_depth']}")
+    ok0 = [s for s in main_steps if s.status == 0]
+    if any(s.kind in ISOLATING for s in ok0):
         tree_fault = next((s.fault for s in ok0 if s.kind == "walk"), 0)
-        notes.append(f"ours on this sequence: the tree walk isolated {FAULTS[tree_fault]}")
+        out.append(f"ours on this sequence: the tree walk isolated {FAULTS[tree_fault]}")
     if acc.get("wall_time_s") is not None:
-        notes.append(f"isolation study wall time {acc['wall_time_s']} s ({acc.get('config')})")
-    rep(*[f"- {n}" for n in notes], "")
-    md = "\n".join(rep.lines)
-    md_path.parent.mkdir(parents=True, exist_ok=True)
-    md_path.write_text(md)
-    md_path.with_suffix(".json").write_text(json.dumps(data, indent=1, default=str) + "\n")
-    print(md)
+        out.append(f"isolation study wall time {acc['wall_time_s']} s ({acc.get('config')})")
+    return out
 
 
 def file_hash(path: Path) -> str:
