@@ -43,8 +43,8 @@ CASES = {
 
 def data(case: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     from jetfdi import normalisation
-    from jetfdi.detection import spread_rows
     from jetfdi.engine import Engine
+    from jetfdi.screening import spread_rows
 
     phase, cols, n_test = CASES[case]
     b = Engine().generate(phase, 400 + n_test, seed=2024, noise=False)

@@ -11,9 +11,10 @@ import statistics
 import time
 
 import numpy as np
-from jetfdi.detection import VARIANTS, spread_rows
+from jetfdi.detection import VARIANTS
 from jetfdi.engine import Engine
 from jetfdi.gp.regressor import GPRegressor
+from jetfdi.screening import spread_rows
 
 
 def main() -> None:

@@ -15,7 +15,7 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
-from jetfdi import bundle, isolation
+from jetfdi import bundle, isolation, isolation_sets
 from jetfdi.isolation_evaluation import IsoStudyConfig, evaluate_isolation
 
 
@@ -26,8 +26,8 @@ def main() -> None:
     ap.add_argument("--sequences", type=int, default=50)
     args = ap.parse_args()
     b = bundle.load(args.bundle)
-    info = b.training.get("isolation", {})
-    if info.get("source") != "simulator":
+    info = b.training.isolation
+    if info is None or info.source != "simulator":
         raise SystemExit(f"{args.bundle}: isolation was not trained on the simulator")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -37,12 +37,12 @@ def main() -> None:
     failed: list[tuple[str, str, str]] = []
     for objective in ("margin", "thesis"):
         trained = list(phases)
-        if objective == info["objective"]:
+        if objective == info.objective:
             bo = b
         else:
             # Phase by phase: a loss that cannot train one phase's tree is a
             # result (reported), not the end of the comparison.
-            cfg = isolation.IsolationConfig(objective=objective, seed=int(info["seed"]))
+            cfg = isolation.IsolationConfig(objective=objective, seed=info.seed)
             isos: list[bundle.PhaseIsolation] = []
             for phase in phases:
                 try:
@@ -51,10 +51,10 @@ def main() -> None:
                         [phase],
                         cfg,
                         "simulator",
-                        engine=info.get("engine") or "reference",
-                        noise=info.get("sensor_noise") == "default",
+                        engine=info.engine or "reference",
+                        noise=info.sensor_noise == "default",
                     )
-                except isolation.IsolationError as exc:
+                except isolation_sets.IsolationError as exc:
                     print(f"note: {objective}: {phase}: no tree: {exc}")
                     failed.append((objective, phase, str(exc)))
                     trained.remove(phase)
@@ -62,7 +62,7 @@ def main() -> None:
                 isos.extend(iso)
                 for n in notes:
                     print(f"note: {objective}: {n}")
-            training = {**b.training, "isolation": {**info, "objective": objective}}
+            training = replace(b.training, isolation=replace(info, objective=objective))
             bo = replace(b, isolation=tuple(isos), training=training)
         path = out / f"bundle_{objective}.json"
         bundle.save(path, bo, [])

@@ -8,6 +8,7 @@ from jetfdi.bundle import (
     Envelope,
     PhaseDetection,
     RegimeModel,
+    TrainingRecord,
     VariantDetector,
 )
 from jetfdi.calibration import Budget, ThresholdFit
@@ -57,5 +58,5 @@ def bundle(*phases: PhaseDetection) -> Bundle:
     return Bundle(
         Calibration(Budget(), "data", "unknown"),
         phases or (phase(),),
-        {"seed": 0},
+        TrainingRecord(seed=0),
     )

@@ -12,7 +12,9 @@ from typing import Any
 import jsonschema
 import pytest
 from helpers import bundle as make_bundle
-from jetfdi import bundle, bundle_schema
+from jetfdi import bundle
+from jetfdi.bundle import schema as bundle_schema
+from jetfdi.outputs import check_output_path
 
 SCHEMA_FILE = (
     Path(__file__).resolve().parents[2] / "host_tools" / "schema" / "jetfdi-bundle-3.schema.json"
@@ -123,24 +125,24 @@ def test_every_field_is_validated_and_named(edit: Edit, message: str) -> None:
 def test_output_paths(tmp_path: Path) -> None:
     inp = tmp_path / "data.csv"
     inp.write_text("x\n")
-    bundle.check_output_path(tmp_path / "new.json", [inp])  # a new path is fine
-    bundle.check_output_path(tmp_path / "old.json", [inp])
+    check_output_path(tmp_path / "new.json", [inp])  # a new path is fine
+    check_output_path(tmp_path / "old.json", [inp])
     with pytest.raises(OSError, match="is also an input"):
-        bundle.check_output_path(inp, [inp])
+        check_output_path(inp, [inp])
     link = tmp_path / "link.json"
     link.symlink_to(tmp_path / "target.json")
     with pytest.raises(OSError, match="symbolic link"):
-        bundle.check_output_path(link)
+        check_output_path(link)
     fifo = tmp_path / "fifo"
     os.mkfifo(fifo)
     with pytest.raises(OSError, match="not a regular file"):
-        bundle.check_output_path(fifo)
+        check_output_path(fifo)
     with pytest.raises(OSError, match="not a regular file"):
-        bundle.check_output_path("/dev/null")
+        check_output_path("/dev/null")
     with pytest.raises(OSError, match="not a regular file"):
-        bundle.check_output_path(tmp_path)
+        check_output_path(tmp_path)
     with pytest.raises(OSError, match="does not exist"):
-        bundle.check_output_path(tmp_path / "no" / "b.json")
+        check_output_path(tmp_path / "no" / "b.json")
 
 
 def test_written_files_keep_the_umask(tmp_path: Path) -> None:

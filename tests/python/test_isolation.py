@@ -14,7 +14,9 @@ import pytest
 from helpers import bundle, phase
 from jetfdi import bundle as bundle_mod
 from jetfdi import isolation as iso
-from jetfdi.bundle import IsolationNode, PhaseIsolation
+from jetfdi import isolation_sets, isolation_thresholds
+from jetfdi.bundle import IsolationNode, NodeFigures, PhaseIsolation, Response
+from jetfdi.bundle.fault_tree import Z_WORST
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.gp import kernel
 from jetfdi.gp.primitives import OP_INDEX
@@ -79,11 +81,11 @@ def test_guarded_inverses_never_divide_by_zero() -> None:
 def test_threshold_where_the_worst_a_decreasing_meets_the_worst_b_increasing() -> None:
     # A responds 1.0 per %, B 0.1 per %, scatter 0: low_a = 10 - t, high_b = 0.1 t
     resp = {
-        "LC_eff": iso.Response(1.0, 0.0, 0.0),
-        "HC_eff": iso.Response(2.0, 0.0, 0.0),  # more sensitive: not the worst of A
-        "LC_flow": iso.Response(-0.1, 0.0, 0.0),  # sign does not matter: |R|
+        "LC_eff": Response(1.0, 0.0, 0.0),
+        "HC_eff": Response(2.0, 0.0, 0.0),  # more sensitive: not the worst of A
+        "LC_flow": Response(-0.1, 0.0, 0.0),  # sign does not matter: |R|
     }
-    th = iso.threshold_search(resp, ("LC_eff", "HC_eff"), ("LC_flow",), window=1)
+    th = isolation_thresholds.threshold_search(resp, ("LC_eff", "HC_eff"), ("LC_flow",), window=1)
     t = 10.0 / 1.1  # 10 - t = 0.1 t
     assert th.separable
     assert th.meet_pct == pytest.approx(t, abs=0.011)
@@ -94,24 +96,24 @@ def test_threshold_where_the_worst_a_decreasing_meets_the_worst_b_increasing() -
 
 
 def test_scatter_widens_the_worst_cases_and_a_window_narrows_them() -> None:
-    resp = {"LC_eff": iso.Response(1.0, 0.0, 1.0), "LC_flow": iso.Response(0.1, 0.0, 1.0)}
-    one = iso.threshold_search(resp, ("LC_eff",), ("LC_flow",), window=1)
-    fifteen = iso.threshold_search(resp, ("LC_eff",), ("LC_flow",), window=15)
+    resp = {"LC_eff": Response(1.0, 0.0, 1.0), "LC_flow": Response(0.1, 0.0, 1.0)}
+    one = isolation_thresholds.threshold_search(resp, ("LC_eff",), ("LC_flow",), window=1)
+    fifteen = isolation_thresholds.threshold_search(resp, ("LC_eff",), ("LC_flow",), window=15)
     assert one.min_pct["LC_eff"] > fifteen.min_pct["LC_eff"]  # type: ignore[operator]
     # threshold above the healthy band: a class-B fault at 0 % stays below it
-    assert one.threshold > iso.Z_WORST * 1.0
+    assert one.threshold > Z_WORST * 1.0
 
 
 def test_a_node_that_cannot_separate_says_so() -> None:
-    resp = {"LC_eff": iso.Response(0.1, 0.0, 5.0), "LC_flow": iso.Response(0.1, 0.0, 5.0)}
-    th = iso.threshold_search(resp, ("LC_eff",), ("LC_flow",), window=1)
+    resp = {"LC_eff": Response(0.1, 0.0, 5.0), "LC_flow": Response(0.1, 0.0, 5.0)}
+    th = isolation_thresholds.threshold_search(resp, ("LC_eff",), ("LC_flow",), window=1)
     assert not th.separable and th.min_pct["LC_eff"] is None
 
 
 def test_response_fit_through_the_origin() -> None:
     s = np.repeat([1.0, 2.0, 4.0], 5)
     r = 0.5 * s + 0.02 * s**2
-    fit = iso.fit_response(r, s, healthy_sd=0.01)
+    fit = isolation_thresholds.fit_response(r, s, healthy_sd=0.01)
     assert fit.g1 == pytest.approx(0.5) and fit.g2 == pytest.approx(0.02)
     assert fit.sd == pytest.approx(0.01)  # never below the healthy scatter
 
@@ -235,8 +237,11 @@ def test_bundle_round_trip_and_tree_validation() -> None:
 def test_training_sets_need_two_faults_and_enough_rows() -> None:
     from jetfdi.snapshots import SnapshotTable
 
-    sets = iso.simulated_sets("takeoff", n=12)
-    cols = {c: np.concatenate([sets.healthy[c], sets.faulty["LC_eff"][c]]) for c in iso.INPUTS}
+    sets = isolation_sets.simulated_sets("takeoff", n=12)
+    cols = {
+        c: np.concatenate([sets.healthy[c], sets.faulty["LC_eff"][c]])
+        for c in isolation_sets.INPUTS
+    }
     cols["severity_pct"] = np.r_[np.zeros(12), np.full(12, 3.0)]
     n = 24
     table = SnapshotTable(
@@ -245,11 +250,11 @@ def test_training_sets_need_two_faults_and_enough_rows() -> None:
         np.array(["none"] * 12 + ["LC_eff"] * 12),
         tuple(f"x.csv:{i + 2}" for i in range(n)),
     )
-    with pytest.raises(iso.IsolationError, match="at least two faults"):
-        iso.table_sets(table, "takeoff", "x.csv")
+    with pytest.raises(isolation_sets.IsolationError, match="at least two faults"):
+        isolation_sets.table_sets(table, "takeoff", "x.csv")
     few = table.select(np.r_[np.ones(12, bool), np.arange(12) < 5])
-    with pytest.raises(iso.IsolationError, match="LC_eff has 5 rows"):
-        iso.table_sets(few, "takeoff", "x.csv")
+    with pytest.raises(isolation_sets.IsolationError, match="LC_eff has 5 rows"):
+        isolation_sets.table_sets(few, "takeoff", "x.csv")
 
 
 SMALL_GP = replace(
@@ -274,9 +279,9 @@ def test_small_end_to_end_isolation_isolates_well() -> None:
     idx = [sig.faults.index(f) for f in faults]
     C = fault_tree.counts(sig)[np.ix_(idx, idx)]
     tree = fault_tree.build_tree(faults, C)
-    sets = iso.simulated_sets("takeoff", n=60)
+    sets = isolation_sets.simulated_sets("takeoff", n=60)
     sets = replace(sets, faulty={f: sets.faulty[f] for f in faults})
-    resp = iso.simulated_responses("takeoff", n=15, severities=(1.0, 3.0, 6.0, 10.0))
+    resp = isolation_sets.simulated_responses("takeoff", n=15, severities=(1.0, 3.0, 6.0, 10.0))
     cfg = iso.IsolationConfig(settings=SMALL_GP, scheduler="serial")
     pi, notes = iso.train_phase(sets, tree, resp, cfg, {"training": "test"})
     assert len(pi.nodes) == 3
@@ -294,7 +299,9 @@ def test_small_end_to_end_isolation_isolates_well() -> None:
                     "takeoff", 15, seed=900 + 10 * k + j, fault=f, severity_pct=4.0, noise=False
                 )
             )
-            means = [float(np.mean(iso.residual_rows(nd, cols))) for nd in pi.nodes]
+            means = [
+                float(np.mean(isolation_thresholds.residual_rows(nd, cols))) for nd in pi.nodes
+            ]
             correct += spec.walk(means).fault == f
     assert correct >= 17, (correct, notes, [nd.index.expression() for nd in pi.nodes])
 
@@ -302,18 +309,17 @@ def test_small_end_to_end_isolation_isolates_well() -> None:
 def test_isolable_ranges_with_no_severity_left_are_not_isolable() -> None:
     """A fault whose path demands more than its class-B limit allows (min
     9.9 %, max 0.6 %) is not isolable, not a range from 9.9 to 0.6."""
-    figures = {
-        "min_pct": {"LC_eff": 9.9, "LC_flow": 1.0},
-        "max_pct": {"LC_eff": 8.0, "LC_flow": 0.6},
-    }
+    figures = NodeFigures(
+        0.0, 5.0, {"LC_eff": 9.9, "LC_flow": 1.0}, {"LC_eff": 8.0, "LC_flow": 0.6}, True
+    )
     root = IsolationNode(
         ("LC_eff",), ("LC_flow",), _index("N1_rpm", "linear"), 0.0, 1.0, None, 1, figures
     )
-    leaf_figures = {"min_pct": {"LC_flow": 2.0}, "max_pct": {"HC_eff": 5.0}}
+    leaf_figures = NodeFigures(0.0, 5.0, {"LC_flow": 2.0}, {"HC_eff": 5.0}, True)
     leaf = IsolationNode(
         ("LC_flow",), ("HC_eff",), _index("N2_rpm", "linear"), 0.0, 1.0, None, None, leaf_figures
     )
-    ranges = iso.isolable_ranges([root, leaf])
+    ranges = isolation_thresholds.isolable_ranges([root, leaf])
     assert ranges["LC_eff"] == (9.9, None)
     assert ranges["LC_flow"][0] is None  # min 2.0 along its path, but at most 0.6 at the root
 

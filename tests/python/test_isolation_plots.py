@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 from helpers import FIT
-from jetfdi import fault_tree, plots
+from jetfdi import fault_tree, isolation_sets, plots
 from jetfdi import isolation as iso
 from jetfdi.bundle import (
     Bundle,
@@ -20,6 +20,7 @@ from jetfdi.bundle import (
     Envelope,
     PhaseDetection,
     RegimeModel,
+    TrainingRecord,
     VariantDetector,
 )
 from jetfdi.calibration import Budget
@@ -63,15 +64,15 @@ def small_bundle() -> Bundle:
     sig = fault_tree.simulated_signatures("takeoff", n=20)
     idx = [sig.faults.index(f) for f in FAULTS]
     tree = fault_tree.build_tree(FAULTS, fault_tree.counts(sig)[np.ix_(idx, idx)])
-    sets = iso.simulated_sets("takeoff", n=60)
+    sets = isolation_sets.simulated_sets("takeoff", n=60)
     sets = replace(sets, faulty={f: sets.faulty[f] for f in FAULTS})
-    resp = iso.simulated_responses("takeoff", n=10, severities=(1.0, 3.0, 6.0))
+    resp = isolation_sets.simulated_responses("takeoff", n=10, severities=(1.0, 3.0, 6.0))
     cfg = iso.IsolationConfig(settings=TINY_GP, scheduler="serial")
     pi, _ = iso.train_phase(sets, tree, resp, cfg, {"training": "test"})
     return Bundle(
         Calibration(Budget(), "simulator", "none", "reference"),
         (_detection(5.0),),
-        {"seed": 0},
+        TrainingRecord(seed=0),
         isolation=(pi,),
     )
 

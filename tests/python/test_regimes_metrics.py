@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from jetfdi.detection import spread_rows
 from jetfdi.metrics import Outcome, Verdict, judge
 from jetfdi.regimes import Regime, RegimeError, parse_regimes, supported_regimes
+from jetfdi.screening import spread_rows
 
 
 def test_regimes_partition_every_value() -> None:

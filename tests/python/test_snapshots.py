@@ -5,7 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from jetfdi.snapshots import SnapshotError, atomic_write_text, read_csv
+from jetfdi.outputs import atomic_write_text
+from jetfdi.snapshots import SnapshotError, read_csv
 
 HEADER = (
     "phase,H_m,Mach,Tamb_K,Wf_kgps,N1_rpm,N2_rpm,T_lpc_K,P_lpc_Pa,T_hpc_K,P_hpc_Pa,"

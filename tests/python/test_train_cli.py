@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from jetfdi import bundle
 from jetfdi.calibration import order_rank
-from jetfdi.cli import build_parser, main
+from jetfdi.cli import main
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.snapshots import read_csv
 
@@ -65,17 +65,6 @@ def tiny_bundle(data: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     return b
 
 
-def test_help_of_every_command() -> None:
-    parser = build_parser()
-    with pytest.raises(SystemExit) as e:
-        parser.parse_args(["--help"])
-    assert e.value.code == 0
-    for cmd in ("train", "retune", "evaluate", "design", "signatures"):
-        with pytest.raises(SystemExit) as e:
-            parser.parse_args([cmd, "--help"])
-        assert e.value.code == 0
-
-
 def test_train_writes_a_valid_deterministic_bundle(
     data: Path, tiny_bundle: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -99,7 +88,7 @@ def test_train_writes_a_valid_deterministic_bundle(
         assert len(rm.figures["thesis_protocol"]["sets"]) == 1  # one full set of 100
     assert "at 90% confidence" in err
     assert b.calibration.budget.per_sequence == 0.01
-    assert b.training["settings"]["generations"] == 2
+    assert (b.training.settings or {})["generations"] == 2
 
 
 def test_small_data_trains_with_cross_fitting_and_states_its_confidence(

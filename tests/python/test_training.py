@@ -7,19 +7,13 @@ import numpy as np
 import pytest
 from helpers import phase
 from jetfdi.calibration import Budget
-from jetfdi.detection import (
-    Job,
-    TrainConfig,
-    TrainingError,
-    _choose,
-    calibrated_phase,
-    neighbour_segments,
-    pole_between,
-)
+from jetfdi.detection import Job, TrainConfig, _choose
+from jetfdi.detection_calibration import TrainingError, calibrated_phase
 from jetfdi.gp.primitives import OP_INDEX
 from jetfdi.gp.tree import CONST, OP, PARAM, VAR
 from jetfdi.model import ExplicitModel
 from jetfdi.regimes import Regime
+from jetfdi.screening import neighbour_segments, pole_between
 from jetfdi.snapshots import NUMERIC, SnapshotTable
 
 EXT = ("H_m", "Mach", "Tamb_K", "Wf_kgps")
@@ -125,7 +119,7 @@ def test_leave_one_out_estimates_flights_outside_a_small_envelope() -> None:
 
 
 def test_small_data_rejects_inputs_in_exponents() -> None:
-    from jetfdi.detection import variable_exponent
+    from jetfdi.screening import variable_exponent
 
     grow = ExplicitModel(
         EXT, LO, HI, (*SCALING, (OP, A), *INNER, (OP, PW), (CONST, 2.0), (VAR, 3)), PARAMS

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 from jetfdi import bundle
 from jetfdi.detector import Detector
-from jetfdi.snapshots import atomic_write_text, read_csv
+from jetfdi.outputs import atomic_write_text, check_output_path
+from jetfdi.snapshots import read_csv
 
 from jetfdi_codegen import emit, golden
 from jetfdi_codegen.c_expr import CodegenError
@@ -91,7 +92,7 @@ def write(
         raise CodegenError(f"{d}: exists and is not a directory")
     if d.is_dir():
         for name in gen.files:
-            bundle.check_output_path(d / name, inputs)
+            check_output_path(d / name, inputs)
     d.mkdir(parents=True, exist_ok=True)
     written = []
     for name, text in gen.files.items():

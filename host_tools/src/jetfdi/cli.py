@@ -2,8 +2,9 @@
 
 Errors in the user's input (data, bundle, settings) print one line naming
 the file, line or setting and exit 1; nothing is written on failure. This
-module only parses and prints: the work is in jetfdi.detection (train),
-jetfdi.retune, jetfdi.file_evaluation and jetfdi.studies (evaluate).
+module only parses and prints: the work is in jetfdi.training (train),
+jetfdi.retune, jetfdi.file_evaluation and jetfdi.studies (evaluate); the
+text printed is jetfdi.report's.
 """
 
 from __future__ import annotations
@@ -15,16 +16,9 @@ import sys
 from collections.abc import Callable, Sequence
 from typing import Any
 
-import numpy as np
-
 from jetfdi import __version__
 
 InputErrors: tuple[type[Exception], ...] = (ValueError, OSError, RuntimeError)
-
-
-def _note(text: str) -> str:
-    """A training note as printed: warnings keep their own prefix."""
-    return text if text.startswith(("warning:", "note:")) else f"note: {text}"
 
 
 def _settings(args: argparse.Namespace) -> Any:
@@ -55,7 +49,8 @@ def _apply_settings(base_settings: Any, items: Sequence[str] | None, flag: str) 
 
 
 def _regimes(items: Sequence[str] | None) -> dict[str, str]:
-    from jetfdi.detection import DEFAULT_REGIMES, TrainingError
+    from jetfdi.detection import DEFAULT_REGIMES
+    from jetfdi.detection_calibration import TrainingError
     from jetfdi.regimes import parse_regimes
 
     out: dict[str, str] = {}
@@ -109,53 +104,15 @@ def _check_common(args: argparse.Namespace) -> None:
             raise ValueError(f"--plots {plots}: exists and is not a directory")
 
 
-def _fmt(x: float | None, unit: str = " K", digits: int = 3) -> str:
-    return "n/a" if x is None else f"{x:.{digits}f}{unit}"
-
-
-def _print_phases(phases: Sequence[Any], budget: Any) -> None:
-    for ph in phases:
-        for v in ph.variants:
-            w = (
-                f"window {v.window}, threshold {v.threshold:.4g} on r/scale"
-                if v.window > 1
-                else "window 1"
-            )
-            print(f"{ph.phase}.{v.variant} ({w}):")
-            for k, rm in enumerate(v.regimes):
-                f, fig = rm.scale_fit, rm.figures
-                sel = fig.get("selection_max_abs_K")
-                tp = fig.get("thesis_protocol", {})
-                thesis = (
-                    f", thesis-protocol max {_fmt(tp['max_error_K'])}"
-                    if "max_error_K" in tp
-                    else ""
-                )
-                print(
-                    f"  {rm.regime.name}: threshold {_fmt(v.threshold_K(k))} ({f.method}, "
-                    f"{f.samples} healthy rows), out-of-sample max |r| {_fmt(sel)} "
-                    f"({fig.get('out_of_sample', 'retuned')}){thesis}\n"
-                    f"    EGT = {rm.model.expression()}"
-                )
-    if budget.rule == "thesis-max":
-        print(
-            f"thresholds: thesis-max, the largest healthy statistic x {budget.margin:g} (no "
-            "false-alarm budget is targeted)"
-        )
-    else:
-        print(
-            f"false-alarm budget: {budget.per_sequence:.3g} of healthy "
-            f"{budget.sequence_flights}-flight sequences per phase"
-        )
-
-
 def _cmd_train(args: argparse.Namespace) -> int:
     """Train detection models (GP) and calibrate their thresholds into a bundle."""
-    from jetfdi import bundle, detection
+    from jetfdi import bundle, detection, report
+    from jetfdi.outputs import check_output_path
     from jetfdi.snapshots import PHASES, read_csv
+    from jetfdi.training import TrainRequest, train_bundle
 
     _check_common(args)
-    bundle.check_output_path(args.out, args.data)
+    check_output_path(args.out, args.data)
     settings = _settings(args)
     budget = _budget(args)
     table = read_csv(args.data)
@@ -178,101 +135,26 @@ def _cmd_train(args: argparse.Namespace) -> int:
         settings=settings,
         scheduler=args.scheduler,
     )
-    iso_cfg = _isolation_config(args)
-    present = [ph for ph in cfg.phases if (table.phase == ph).any()]
-    labelled = bool(((table.fault != "none") & np.isin(table.phase, present)).any())
-    if args.isolation == "data" or (args.isolation == "auto" and labelled):
-        # refuse unusable isolation data before any GP run: the sets, and the
-        # signature analysis (its regression needs enough rows of each fault)
-        from jetfdi import fault_tree
-        from jetfdi.isolation import IsolationError, table_sets
-
-        where = _files(args.data)
-        for ph in present:
-            table_sets(table, ph, where)
-            try:
-                fault_tree.table_signatures(table, ph)
-            except ValueError as exc:
-                raise IsolationError(f"{where}: {ph}: signatures: {exc}") from None
-    result = detection.train(table, cfg)
-    iso_source = _isolation_source(args, table, [p.phase for p in result.phases])
-    faulty = int((table.fault != "none").sum())
-    if faulty:
-        use = "they train isolation" if iso_source == "data" else "isolation is off"
-        print(
-            f"jetfdi train: note: {faulty} faulty rows are not used for detection ({use})",
-            file=sys.stderr,
-        )
-    isolation: tuple[Any, ...] = ()
-    iso_notes: list[str] = []
-    from jetfdi import isolation as iso
-
-    if iso_source != "none":
-        isolation, iso_notes = iso.train(
-            table if iso_source == "data" else None,
-            [p.phase for p in result.phases],
-            iso_cfg,
-            iso_source,
-            engine=args.engine,
-            noise=(args.sensor_noise or "none") == "default",
-            where=", ".join(map(str, args.data)),
-        )
-    training = {
-        "seed": cfg.seed,
-        "restarts": cfg.restarts,
-        "n_train": cfg.n_train,
-        "train_select": cfg.train_select,
-        "window": cfg.window,
-        "settings": settings.to_dict(),
-        "regimes": {
-            p.phase: [rm.regime.name for rm in p.variants[0].regimes] for p in result.phases
-        },
-        "variants": list(cfg.variants),
-        "data": [bundle.file_digest(p) for p in args.data],
-        "isolation": {
-            "source": iso_source,
-            "engine": args.engine if iso_source == "simulator" else None,
-            "sensor_noise": (args.sensor_noise or "none") if iso_source == "simulator" else None,
-            "set_seeds": {p.phase: iso.set_seed(iso_cfg, p.phase) for p in result.phases}
-            if iso_source == "simulator"
-            else {},
-            "objective": iso_cfg.objective,
-            "window": iso_cfg.window,
-            "seed": iso_cfg.seed,
-            "settings": iso_cfg.settings.to_dict(),
-        },
-    }
-    b = bundle.Bundle(result.calibration, tuple(result.phases), training, isolation=isolation)
+    req = TrainRequest(cfg, _isolation_config(args), args.isolation)
+    trained = train_bundle(
+        table,
+        [str(p) for p in args.data],
+        req,
+        inform=lambda text: print(f"jetfdi train: note: {text}", file=sys.stderr),
+    )
+    b = trained.bundle
     bundle.save(args.out, b, args.data)
-    _print_phases(result.phases, budget)
-    _print_isolation(isolation)
-    for n in [*result.notes, *iso_notes]:
-        print(_note(n), file=sys.stderr)
+    _print(report.phases_text(b.phases, budget))
+    _print(report.isolation_text(b.isolation))
+    for n in trained.notes:
+        print(report.note(n), file=sys.stderr)
     print(f"wrote {args.out}")
     return 0
 
 
-def _files(paths: Sequence[str]) -> str:
-    """The --data files for a message: all of them when few, else the first two."""
-    names = [str(p) for p in paths]
-    return (
-        ", ".join(names) if len(names) <= 3 else f"{names[0]}, {names[1]} and {len(names) - 2} more"
-    )
-
-
-def _isolation_source(args: argparse.Namespace, table: Any, phases: Sequence[str]) -> str:
-    """--isolation auto: the files' fault-labelled rows where there are any, else none."""
-    if args.isolation != "auto":
-        return str(args.isolation)
-    labelled = (table.fault != "none") & np.isin(table.phase, list(phases))
-    if labelled.any():
-        return "data"
-    print(
-        "jetfdi train: note: no fault-labelled rows, so no isolation "
-        "(give --isolation simulator to draw the training sets from libengine)",
-        file=sys.stderr,
-    )
-    return "none"
+def _print(lines: Sequence[str]) -> None:
+    for line in lines:
+        print(line)
 
 
 def _isolation_config(args: argparse.Namespace) -> Any:
@@ -290,26 +172,10 @@ def _isolation_config(args: argparse.Namespace) -> Any:
     )
 
 
-def _print_isolation(isolation: Sequence[Any]) -> None:
-    for pi in isolation:
-        print(f"{pi.phase} isolation ({pi.objective} objective, window {pi.window}):")
-        for i, nd in enumerate(pi.nodes):
-            print(
-                f"  R{i + 1}: {{{', '.join(nd.a)}}} vs {{{', '.join(nd.b)}}}  "
-                f"|R| > {nd.threshold:.4g}  F = {nd.index.expression()}"
-            )
-        ranges = []
-        for f, (lo, hi) in pi.isolable.items():
-            if lo is None or (hi is not None and hi <= lo):
-                ranges.append(f"{f} not isolable")
-            else:
-                ranges.append(f"{f} {lo:g}-{'' if hi is None else f'{hi:g}'}")
-        print("  isolable (%): " + "; ".join(ranges))
-
-
 def _cmd_retune(args: argparse.Namespace) -> int:
     """Re-fit a bundle's constants on newer data (or keep them); recalibrate its thresholds."""
-    from jetfdi import bundle
+    from jetfdi import bundle, report
+    from jetfdi.outputs import check_output_path, file_digest
     from jetfdi.retune import RetuneConfig, retune
     from jetfdi.snapshots import read_csv
 
@@ -317,9 +183,7 @@ def _cmd_retune(args: argparse.Namespace) -> int:
     out = args.out or args.bundle
     if args.out:  # replacing the bundle itself is what no --out does; any other input is not
         same = os.path.exists(out) and os.path.samefile(out, args.bundle)
-        bundle.check_output_path(
-            out, (args.data or []) if same else [args.bundle, *(args.data or [])]
-        )
+        check_output_path(out, (args.data or []) if same else [args.bundle, *(args.data or [])])
     b = bundle.load(args.bundle)
     table = read_csv(args.data) if args.data else None
     cfg = RetuneConfig(
@@ -333,16 +197,16 @@ def _cmd_retune(args: argparse.Namespace) -> int:
         flights=args.calibration_flights,
         seed=args.seed,
     )
-    res = retune(b, table, cfg, [bundle.file_digest(p) for p in args.data or []])
+    res = retune(b, table, cfg, [file_digest(p) for p in args.data or []])
     bundle.save(out, res.bundle, args.data or [])
     for m in res.moves:
         print(f"{m.model}: largest relative constant change {m.largest_relative():.3%}")
         for k, (a, c) in enumerate(zip(m.old, m.new, strict=True)):
             rel = f" ({(c - a) / abs(a):+.3%})" if a else ""
             print(f"    p{k}: {a:.9g} -> {c:.9g}{rel}")
-    _print_phases(res.bundle.phases, res.bundle.calibration.budget)
+    _print(report.phases_text(res.bundle.phases, res.bundle.calibration.budget))
     for n in res.notes:
-        print(_note(n), file=sys.stderr)
+        print(report.note(n), file=sys.stderr)
     print(f"wrote {out}")
     return 0
 
@@ -352,15 +216,17 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from jetfdi import bundle
-    from jetfdi.snapshots import FAULTS, PHASES, atomic_write_text, read_csv
+    from jetfdi.outputs import atomic_write_text, check_output_path, file_digest
+    from jetfdi.report import evaluation_text
+    from jetfdi.snapshots import FAULTS, PHASES, read_csv
 
     if not (args.data or args.simulate):
         raise ValueError("give --data CSV... and/or --simulate")
     _check_common(args)
     if args.out:
-        bundle.check_output_path(args.out, [args.bundle, *(args.data or [])])
+        check_output_path(args.out, [args.bundle, *(args.data or [])])
     b = bundle.load(args.bundle)
-    report: dict[str, Any] = {"bundle": bundle.file_digest(args.bundle)}
+    report: dict[str, Any] = {"bundle": file_digest(args.bundle)}
     tables = []
     if args.data:
         from jetfdi.file_evaluation import evaluate_files
@@ -412,7 +278,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     if args.json:
         sys.stdout.write(text)
     else:
-        _print_report(report)
+        _print(evaluation_text(report))
     if args.plots:
         from jetfdi import plots
 
@@ -424,106 +290,6 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
             for p in plots.isolation_figures(b, Path(args.plots), noise=noisy):
                 print(f"plot: {p}", file=sys.stderr)
     return 0
-
-
-def _rate(x: float | None) -> str:
-    return "n/a" if x is None else f"{x:.1%}"
-
-
-def _print_isolation_report(iso: dict[str, Any]) -> None:
-    for phase, r in iso["phases"].items():
-        if "error" in r:
-            print(f"isolation {phase}: {r['error']}")
-            continue
-        for protocol in ("thesis", "isolable", "all"):
-            pr = r[protocol]
-            where = {
-                "thesis": "thesis protocol (6 severities per fault inside its isolable range)",
-                "isolable": "random severities inside the isolable ranges",
-                "all": "random severities 1-10 %",
-            }[protocol]
-            print(f"isolation {phase}, noise {iso['noise']}, {where}:")
-            for name, c in pr["confusion"].items():
-                print(
-                    f"  {name:14s} correct {_rate(c['correct_rate'])} of {c['sequences']} sequences"
-                    f" ({_rate(c['correct_of_detected'])} of detected)"
-                )
-            c = pr["confusion"]["gp_tree"]
-            outs = c["outcomes"]
-            print("    true \\ isolated " + " ".join(o[:8].rjust(8) for o in outs))
-            for f, row in c["counts"].items():
-                print(f"    {f:16s} " + " ".join(str(row[o]).rjust(8) for o in outs))
-            if pr["not_isolable"]:
-                print(f"    not isolable (no range): {', '.join(pr['not_isolable'])}")
-
-
-def _print_report(report: dict[str, Any]) -> None:
-    if "isolation" in report:
-        _print_isolation_report(report["isolation"])
-    files = report.get("files")
-    if files:
-        print(f"== {files['sequences']} sequence file(s), the bundle's thresholds")
-        for phase, ph in files["phases"].items():
-            st = ", ".join(f"{k} {v}" for k, v in ph["statuses"].items())
-            print(f"{phase}: rows by status: {st}")
-            for name, d in ph["detectors"].items():
-                c = d["confusion"]
-                extra = ""
-                if "max_abs_residual_K" in d:
-                    extra = f", healthy max |r| {_fmt(d['max_abs_residual_K'])}"
-                if d.get("unjudged"):
-                    extra += f"; {d['unjudged']} file(s) not judged (no full window of valid rows)"
-                print(
-                    f"  {name}: tp {c['tp']} fn {c['fn']} fp {c['fp']} tn {c['tn']}, accuracy "
-                    f"{_rate(d['accuracy'])}{extra}"
-                )
-                for reg, r in d.get("regimes", {}).items():
-                    if r["statistics"]:
-                        print(
-                            f"    {reg}: healthy exceedances {r['exceedances']}/"
-                            f"{r['statistics']} (expected per flight "
-                            f"{r['expected_per_flight']:.2g}, 95 % bound of the measured "
-                            f"{r['upper95_per_flight']:.2g})"
-                        )
-            iso = ph.get("isolation")
-            if iso and iso["sequences"]:
-                print(
-                    f"  isolation (fault tree) over {iso['sequences']} faulty file(s): "
-                    f"{_rate(iso['correct_rate'])} correct (of detected "
-                    f"{_rate(iso['correct_of_detected'])})"
-                )
-                outs = iso["outcomes"]
-                print("    true \\ isolated " + " ".join(o.rjust(8) for o in outs))
-                for f, row in iso["counts"].items():
-                    if sum(row.values()):
-                        print(f"    {f:16s} " + " ".join(str(row[o]).rjust(8) for o in outs))
-    sim = report.get("simulated")
-    if not sim:
-        return
-    for n in sim["notes"]:
-        print(_note(n))
-    for phase, ph in sim["phases"].items():
-        print(f"== {phase}, sensor noise {sim['noise']}, window {ph['window']}")
-        for name, d in ph["detectors"].items():
-            un = d.get("unjudged_sequences", 0)
-            print(
-                f"  {name}: healthy false alarms {d['false_alarms']}/{d['healthy_sequences']} "
-                f"judged sequences ({_rate(d['false_alarm_rate'])}, 95 % bound "
-                f"{_rate(d['false_alarm_upper95'])}; budget {_rate(d['budget'])})"
-                + (f"; {un} sequences not judged (no full window)" if un else "")
-            )
-            tp = d.get("thesis_protocol", {})
-            if "max_error_K" in tp:
-                print(f"    thesis-protocol max error {_fmt(tp['max_error_K'])}")
-        names = list(ph["detectors"])
-        print("  min detectable fault % (large protocol, 70 % / 95 % accuracy):")
-        print("    " + "fault".ljust(9) + "".join(n.rjust(14) for n in names))
-        for f, res in ph["faults"].items():
-            row = []
-            for n in names:
-                vals = [res[n]["large"][lv]["min_detectable_pct"] for lv in ("0.70", "0.95")]
-                row.append(" / ".join("-" if v is None else f"{v:g}" for v in vals))
-            print("    " + f.ljust(9) + "".join(r.rjust(14) for r in row))
 
 
 def _cmd_design(args: argparse.Namespace) -> int:

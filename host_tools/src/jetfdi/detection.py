@@ -33,7 +33,6 @@ and calibrated for the stated false-alarm budget (``jetfdi.calibration``).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -41,17 +40,28 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi import calibration, normalisation
 from jetfdi.bundle import Calibration, Envelope, PhaseDetection, RegimeModel, VariantDetector
-from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
-from jetfdi.gp.primitives import DIV, POW
+from jetfdi.calibration import Budget, ThresholdFit
+from jetfdi.detection_calibration import TrainingError, calibrated_phase, confidence_notes
 from jetfdi.gp.regressor import GPRegressor, printer
 from jetfdi.gp.settings import GPSettings
-from jetfdi.gp.tree import OP, evaluate, has_variable_exponent, subtree_end
 from jetfdi.model import ExplicitModel
 from jetfdi.parallel import run_all
 from jetfdi.regimes import Bound, Regime, RegimeError, parse_regimes, supported_regimes
+from jetfdi.screening import (
+    FOLDS,
+    Screen,
+    cross_fitted,
+    egt_spread,
+    neighbour_segments,
+    pole_between,
+    probes,
+    spread_rows,
+    variable_exponent,
+    wild,
+)
 from jetfdi.snapshots import EGT, PHASES, SnapshotTable
+from jetfdi.thesis_protocol import thesis_protocol
 
 Array = npt.NDArray[np.float64]
 
@@ -77,31 +87,9 @@ DEFAULT_REGIMES: dict[str, str] = {
 MIN_ROWS = 20
 DEFAULT_MIN_REGIME_ROWS = 60  # a default split is only made where each box gets this many
 HOLDOUT_ROWS = 100  # fewer rows left after training: cross-fit instead of holding out
-FOLDS = 5
 THESIS_SET_SIZE = {"takeoff": 100, "cruise": 65}
 
 
-class TrainingError(ValueError):
-    pass
-
-
-def spread_rows(X: Array, n: int) -> npt.NDArray[np.intp]:
-    """Indices of n rows spread over the data (farthest-point sampling in the
-    min-max scaled inputs, starting from the row nearest the centre): fewer
-    test points fall outside what the model was trained on than with the
-    first n rows. Deterministic; ties go to the lower index."""
-    Z = normalisation.normalise(X, *normalisation.bounds_of(X))
-    first = int(np.argmin(((Z - 0.5) ** 2).sum(axis=1)))
-    chosen = [first]
-    d = ((Z - Z[first]) ** 2).sum(axis=1)
-    while len(chosen) < min(n, len(X)):
-        k = int(np.argmax(d))
-        chosen.append(k)
-        d = np.minimum(d, ((Z - Z[k]) ** 2).sum(axis=1))
-    return np.sort(np.asarray(chosen, dtype=np.intp))
-
-
-# ---- one GP run ------------------------------------------------------------------
 def gp_task(
     X: Array, y: Array, names: tuple[str, ...], settings: dict[str, Any], seed: int, label: str
 ) -> dict[str, Any]:
@@ -124,157 +112,6 @@ def gp_task(
     }
 
 
-# ---- screening ------------------------------------------------------------------------
-def neighbour_segments(X: Array, k: int = 3, max_rows: int = 1500) -> tuple[Array, Array]:
-    """Endpoints (raw inputs) of the segments joining each row to its k
-    nearest rows in min-max scaled inputs: where a formula must stay smooth
-    between snapshots."""
-    if len(X) > max_rows:  # deterministic thinning keeps the cost bounded
-        X = X[np.linspace(0, len(X) - 1, max_rows).astype(np.intp)]
-    Z = normalisation.normalise(X, *normalisation.bounds_of(X))
-    d = ((Z[:, None, :] - Z[None, :, :]) ** 2).sum(axis=2)
-    np.fill_diagonal(d, np.inf)
-    kk = min(k, len(Z) - 1)
-    if kk < 1:
-        return np.zeros((0, X.shape[1])), np.zeros((0, X.shape[1]))
-    nn = np.argsort(d, axis=1, kind="stable")[:, :kk]
-    a = np.repeat(np.arange(len(Z)), kk)
-    b = nn.ravel()
-    pairs = np.unique(np.sort(np.column_stack([a, b]), axis=1), axis=0)
-    return X[pairs[:, 0]], X[pairs[:, 1]]
-
-
-def variable_exponent(model: ExplicitModel) -> bool:
-    """True if an input appears inside the exponent of a power (|x|^N2,
-    |p|^(H Mach)): such a term can grow by orders of magnitude just beyond
-    the rows while fitting them closely."""
-    return has_variable_exponent(model.tree)
-
-
-def pole_between(model: ExplicitModel, A: Array, B: Array, points: int = 9) -> bool:
-    """True if a divisor, or the base of a negative power, changes sign or
-    reaches zero along a segment A->B (raw inputs), or the formula is not
-    finite on it: it is unbounded there, whatever it does at the rows."""
-    if len(A) == 0:
-        return False
-    t = np.linspace(0.0, 1.0, points)
-    P = (A[:, None, :] + t[None, :, None] * (B - A)[:, None, :]).reshape(-1, A.shape[1])
-    X = model.normalise(P).T.copy()
-    tree, params = model.tree, model.params
-    with np.errstate(all="ignore"):
-        for i, (kind, v) in enumerate(tree):
-            if kind != OP or int(v) not in (DIV, POW):
-                continue
-            a_end = subtree_end(tree, i + 1)
-            left = np.broadcast_to(evaluate(tree[i + 1 : a_end], X, params), (len(P),))
-            right = np.broadcast_to(
-                evaluate(tree[a_end : subtree_end(tree, a_end)], X, params), (len(P),)
-            )
-            if int(v) == DIV:
-                base, neg = right, np.ones(len(P), dtype=bool)
-            else:
-                base, neg = left, right < 0
-            seg_base = base.reshape(len(A), points)
-            seg_neg = neg.reshape(len(A), points)
-            sign = np.sign(seg_base)
-            crosses = (sign.min(axis=1) < 0) & (sign.max(axis=1) > 0)
-            zero = (sign == 0).any(axis=1)
-            if np.any((crosses | zero) & seg_neg.any(axis=1)):
-                return True
-            if not np.all(np.isfinite(left)) or not np.all(np.isfinite(right)):
-                return True
-        y = evaluate(tree, X, params)
-        return not bool(np.all(np.isfinite(y)))
-
-
-def probes(X: Array, A: Array, B: Array, columns: Sequence[str]) -> Array:
-    """Points a flight may reach that no row shows: along each segment
-    between neighbouring rows, and each row moved by the envelope margin
-    along each operating-condition axis (the detector judges snapshots up
-    to ENVELOPE_MARGIN x span beyond the rows)."""
-    t = np.linspace(0.0, 1.0, 9)[1:-1]
-    seg = (A[:, None, :] + t[None, :, None] * (B - A)[:, None, :]).reshape(-1, X.shape[1])
-    lo, hi = normalisation.bounds_of(X)
-    out = [seg]
-    for j, c in enumerate(columns):
-        if c in ENVELOPE_COLUMNS:
-            for sign in (-1.0, 1.0):
-                Y = X.copy()
-                Y[:, j] += sign * ENVELOPE_MARGIN * (hi[j] - lo[j])
-                out.append(Y)
-    return np.concatenate(out)
-
-
-def wild(model: ExplicitModel, P: Array, y: Array) -> bool:
-    """True if the formula leaves the plausible EGT range at a probe: below
-    the healthy minimum or above the maximum by more than the healthy
-    spread. Growth that no row shows (|x|^(H Mach), a pole just outside the
-    rows) is caught here; a smooth formula stays near the data."""
-    with np.errstate(all="ignore"):
-        f = model.predict(P)
-    s = egt_spread(y)
-    return not bool(np.all(np.isfinite(f) & (f >= y.min() - s) & (f <= y.max() + s)))
-
-
-@dataclass
-class Screen:
-    """Why candidates were rejected (counts), for the message if all are."""
-
-    nonfinite: int = 0
-    pole: int = 0
-    wild: int = 0
-    far: int = 0
-    variable_exponent: int = 0
-
-    def text(self) -> str:
-        parts = [
-            f"{self.nonfinite} not finite on a healthy row",
-            f"{self.pole} with a pole between neighbouring rows",
-            f"{self.wild} leaving the plausible EGT range between or just beyond the rows",
-            f"{self.variable_exponent} with an input in an exponent (small data)",
-            f"{self.far} with an out-of-sample error above the healthy EGT spread",
-        ]
-        return ", ".join(parts)
-
-
-def spatial_folds(X: Array, folds: int) -> npt.NDArray[np.intp]:
-    """Fold of each row: ``folds`` blocks of nearby rows (equal sizes, built
-    greedily around farthest-point centres in min-max scaled inputs). A block
-    held out is a region the refit does not see, as a new flight between
-    far-apart rows is; random folds leave a neighbour of every held-out row
-    in the fit."""
-    Z = normalisation.normalise(X, *normalisation.bounds_of(X))
-    n = len(X)
-    centres = spread_rows(X, folds)
-    d = ((Z[:, None, :] - Z[None, centres, :]) ** 2).sum(axis=2)
-    fold = np.full(n, -1, dtype=np.intp)
-    size = [0] * len(centres)
-    cap = -(-n // len(centres))
-    for i in np.argsort(d.min(axis=1), kind="stable"):  # nearest rows claim first
-        for f in np.argsort(d[i], kind="stable"):
-            if size[f] < cap:
-                fold[i] = f
-                size[f] += 1
-                break
-    return fold
-
-
-def cross_fitted(model: ExplicitModel, X: Array, y: Array, folds: int) -> Array:
-    """Out-of-fold residuals y - f(x): constants re-fitted without each
-    (spatial) fold."""
-    n = len(y)
-    fold = spatial_folds(X, folds)
-    r = np.full(n, np.nan)
-    for f in range(int(fold.max()) + 1):
-        test = fold == f
-        if not test.any() or test.all():
-            continue
-        m = model.refit(X[~test], y[~test], iterations=600)
-        r[test] = y[test] - m.predict(X[test])
-    return r
-
-
-# ---- configuration --------------------------------------------------------------------
 @dataclass(frozen=True)
 class TrainConfig:
     phases: tuple[str, ...] = PHASES
@@ -339,7 +176,6 @@ class TrainResult:
     notes: list[str]  # one line each: fallbacks, confidence
 
 
-# ---- training ---------------------------------------------------------------------
 def _leave_one_out_outside(rows: SnapshotTable) -> float:
     """The fraction of rows outside the widened envelope of all the others:
     an estimate of how many new flights the envelope will not cover."""
@@ -455,7 +291,7 @@ def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chos
     rest = ~job.train
     held_out = int(rest.sum()) >= HOLDOUT_ROWS
     seg_a, seg_b = neighbour_segments(X)
-    P = probes(X, seg_a, seg_b, names)
+    P = probes(X, seg_a, seg_b, names, ENVELOPE_COLUMNS, ENVELOPE_MARGIN)
     screen = Screen()
     scored: list[tuple[tuple[float, float, int], ExplicitModel, Array]] = []
     if held_out:
@@ -531,30 +367,6 @@ def _choose(job: Job, models: Sequence[ExplicitModel], cfg: TrainConfig) -> Chos
             model, X[cal], y[cal], THESIS_SET_SIZE.get(job.phase, 100), cfg
         )
     return Chosen(model, resid, fig)
-
-
-def refit_errors(
-    model: ExplicitModel, X: Array, y: Array, n_fit: int, iterations: int = 2000
-) -> Array:
-    """Thesis 3.2.1.3: the model's constants re-fitted on ``n_fit`` rows
-    spread over (X, y) (chosen as training chooses), its errors on the rest."""
-    fit = np.zeros(len(y), dtype=bool)
-    fit[spread_rows(X, n_fit)] = True
-    m = model.refit(X[fit], y[fit], iterations=iterations)
-    out: Array = m.predict(X[~fit]) - y[~fit]
-    return out
-
-
-def thesis_protocol(
-    model: ExplicitModel, sets: Sequence[tuple[Array, Array]], refit_rows: int
-) -> dict[str, Any]:
-    """The thesis's modelling error over validation sets: per set the MSE
-    and max |error| of ``refit_errors``, and the max over the sets."""
-    rows = []
-    for X, y in sets:
-        e = refit_errors(model, X, y, refit_rows)
-        rows.append({"mse": float(np.mean(e**2)), "max_error_K": float(np.max(np.abs(e)))})
-    return {"sets": rows, "max_error_K": max(r["max_error_K"] for r in rows)}
 
 
 def _thesis_protocol(
@@ -680,85 +492,3 @@ def _simulator_mismatch(phase: PhaseDetection, cfg: TrainConfig) -> list[str]:
 
 def spans(jobs: Sequence[Job], idx: Sequence[int]) -> dict[str, float]:
     return {jobs[i].regime.name: egt_spread(jobs[i].rows.columns[EGT]) for i in idx}
-
-
-def egt_spread(y: Array) -> float:
-    """The healthy EGT spread a model and a threshold are judged against:
-    twice the central 95 % range, so one wild cell cannot widen it. An
-    out-of-sample error or a threshold above it is worse than a constant."""
-    lo, hi = np.percentile(y, [2.5, 97.5])
-    return float(2.0 * (hi - lo))
-
-
-def calibrated_phase(
-    phase: PhaseDetection,
-    sets: dict[str, list[tuple[Array, npt.NDArray[np.intp]]]],
-    window: int,
-    budget: Budget,
-    figures: dict[tuple[str, str], dict[str, Any]] | None = None,
-    egt_span: dict[str, float] | None = None,
-) -> PhaseDetection:
-    """``phase`` with every scale and threshold calibrated from healthy
-    residual sequences per variant (the one way thresholds are made: train,
-    retune and the simulator path all come here)."""
-    per_flight = budget.per_flight(len(phase.variants))
-    variants = []
-    for v in phase.variants:
-        names = [rm.regime.name for rm in v.regimes]
-        try:
-            vc = calibration.calibrate_variant(
-                sets[v.variant], len(v.regimes), window, per_flight, budget, names
-            )
-        except CalibrationError as exc:
-            raise TrainingError(f"{phase.phase}/{v.variant}: {exc}") from None
-        regs = []
-        for rm, fit in zip(v.regimes, vc.scales, strict=True):
-            span = (egt_span or {}).get(rm.regime.name)
-            if not (math.isfinite(fit.value) and fit.value > 0):
-                raise TrainingError(
-                    f"{phase.phase}/{rm.regime.name}/{v.variant}: threshold {fit.value!r}"
-                )
-            if span is not None and fit.value * vc.window.value > span:
-                raise TrainingError(
-                    f"{phase.phase}/{rm.regime.name}/{v.variant}: threshold "
-                    f"{fit.value * vc.window.value:.4g} K exceeds the whole healthy EGT spread "
-                    f"({span:.4g} K, twice its central 95 %): the model does not fit these data; "
-                    "nothing written"
-                )
-            fig = dict(rm.figures)
-            if figures is not None:
-                fig.update(figures.get((v.variant, rm.regime.name), {}))
-            regs.append(RegimeModel(rm.regime, rm.model, fit.value, fit, fig))
-        variants.append(VariantDetector(v.variant, window, vc.window.value, vc.window, tuple(regs)))
-    return PhaseDetection(phase.phase, phase.envelope, phase.rule, tuple(variants))
-
-
-def confidence_notes(phase: PhaseDetection, budget: Budget) -> list[str]:
-    """One line per variant whose thresholds rest on few rows: what the data
-    support (the upper confidence bound of the false-alarm rate)."""
-    out = []
-    for v in phase.variants:
-        fits = [rm.scale_fit for rm in v.regimes] + ([v.threshold_fit] if v.window > 1 else [])
-        upper = max(f.upper_per_flight for f in fits)
-        methods = sorted({f.method for f in fits})
-        rows = min(f.samples for f in fits)
-        up_seq = budget.per_sequence_of(upper)
-        share = budget.per_sequence / len(phase.variants)
-        if budget.rule == "thesis-max":
-            exp = budget.per_sequence_of(max(f.expected_per_flight for f in fits))
-            out.append(
-                f"{phase.phase}/{v.variant}: thresholds are the largest of as few as {rows} "
-                f"healthy statistics (thesis-max): a healthy {budget.sequence_flights}-flight "
-                f"sequence exceeds them with probability about {exp:.1%}"
-            )
-        elif up_seq > 2 * share:
-            out.append(
-                f"{phase.phase}/{v.variant}: thresholds from as few as {rows} healthy rows "
-                f"({', '.join(methods)}): expected false alarms {share:.2%} of healthy "
-                f"{budget.sequence_flights}-flight sequences, {up_seq:.1%} at "
-                f"{calibration.CONFIDENCE:.0%} confidence if new flights are like these rows; "
-                "flights beyond the rows' span can exceed it far more often (measured on the "
-                "simulator: host_tools/README.md, small data); more healthy rows "
-                "(jetfdi retune --keep-constants) tighten this"
-            )
-    return out

@@ -293,7 +293,6 @@ def library() -> C.CDLL:
         "engine_model_at": (C.c_char_p, [C.c_int]),
         "engine_envelope_of": (C.c_int, [p(EngineStruct), C.c_int, p(Envelope)]),
         "engine_solve": (C.c_int, [p(EngineStruct), p(Conditions), p(Health), p(Point)]),
-        "engine_reset_warm_start": (None, [p(EngineStruct)]),
         "engine_solve_many": (
             C.c_int,
             [p(EngineStruct), C.c_void_p, p(Health), C.c_longlong, C.c_void_p, C.c_void_p],
@@ -434,9 +433,6 @@ class Engine:
                 raise ValueError("fault 'none' takes no severity")
             health.severity_pct[i] = sev
         return health
-
-    def reset_warm_start(self) -> None:
-        self._lib.engine_reset_warm_start(C.byref(self._eng))
 
     def solve(
         self,

@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import normalisation
 from jetfdi.snapshots import FAULTS, SENSOR_COLUMNS, SnapshotTable
 
 Array = npt.NDArray[np.float64]
@@ -82,11 +83,10 @@ def healthy_reference(healthy: SnapshotTable, what: str = "healthy rows") -> Any
     conditions: a least-squares quadratic fitted to the healthy rows (or, as
     the faulty twin, to one fault's rows: ``what`` names them in errors)."""
     X = _design(healthy.columns)
-    lo, hi = X.min(axis=0), X.max(axis=0)
-    span = np.where(hi > lo, hi - lo, 1.0)
+    lo, hi = normalisation.bounds_of(X)
 
     def features(Z: Array) -> Array:
-        Z = (Z - lo) / span
+        Z = normalisation.normalise(Z, lo, hi)
         cols = [np.ones(len(Z)), *Z.T]
         for i, j in itertools.combinations_with_replacement(range(Z.shape[1]), 2):
             cols.append(Z[:, i] * Z[:, j])

@@ -52,10 +52,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                 if onset is not None:
                     true = str(t.fault[onset])
                     if confusion is not None and true in confusion.counts:
-                        outcome = isolated or (
-                            "missed" if run.detected_at is None else "incomplete"
-                        )
-                        confusion.add(true, outcome)
+                        confusion.add(true, run.outcome)
             healthy_rows = np.arange(len(t)) < (onset if onset is not None else len(t))
             ok = run.status == Status.OK
             verdicts = run_verdicts(run, onset)

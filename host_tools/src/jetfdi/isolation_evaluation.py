@@ -29,7 +29,7 @@ import numpy.typing as npt
 
 from jetfdi.bundle import Bundle, PhaseIsolation
 from jetfdi.detector import PhaseDetector
-from jetfdi.snapshots import FAULTS
+from jetfdi.snapshots import FAULTS, PHASES
 
 Array = npt.NDArray[np.float64]
 OUTCOMES = (*FAULTS[1:], "missed", "incomplete")
@@ -122,15 +122,16 @@ def _sequence_cols(
 def training_sets_of(bundle: Bundle, phase: str) -> Any:
     """The isolation training sets of a simulator-trained bundle, drawn again
     from the seed the bundle records (None for data-trained bundles)."""
-    from jetfdi import isolation
+    from jetfdi.isolation_sets import simulated_sets
 
-    info = bundle.training.get("isolation", {})
-    seeds = info.get("set_seeds", {})
-    if info.get("source") != "simulator" or phase not in seeds:
+    info = bundle.training.isolation
+    if info is None or info.source != "simulator" or phase not in info.set_seeds:
         return None
-    noise = info.get("sensor_noise") == "default"
-    return isolation.simulated_sets(
-        phase, info.get("engine", "reference"), seed=int(seeds[phase]), noise=noise
+    return simulated_sets(
+        phase,
+        info.engine or "reference",
+        seed=info.set_seeds[phase],
+        noise=info.sensor_noise == "default",
     )
 
 
@@ -158,7 +159,7 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
                 names.append(m.name)
                 models.append(m)
     out: dict[str, Any] = {"faults": [f for f in FAULTS[1:] if f in iso.faults]}
-    rng = np.random.default_rng(cfg.seed + (0 if phase == "takeoff" else 1))
+    rng = np.random.default_rng(cfg.seed + PHASES.index(phase))
     for protocol in PROTOCOLS:
         n = 6 if protocol == "thesis" else cfg.sequences
         order = [f for f in FAULTS[1:] if f in iso.faults]
@@ -176,13 +177,9 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
                 seed = cfg.seed + 100_000 * (PROTOCOLS.index(protocol) + 1) + 1000 * k + j
                 cols = _sequence_cols(engine, phase, fault, s, cfg, seed)
                 run = spec.run(cols)
-                if run.detected_at is None:
-                    outcome = "missed"
-                elif run.isolation is None:
-                    outcome = "incomplete"
-                else:
-                    outcome = run.isolation.fault
-                    assert run.isolated_at is not None
+                outcome = run.outcome
+                if run.isolation is not None:
+                    assert run.isolated_at is not None and run.detected_at is not None
                     latencies.append(run.isolated_at - cfg.onset)
                     ok = np.flatnonzero(
                         (run.status == 0) & (np.arange(len(run.status)) >= run.detected_at)
@@ -233,7 +230,7 @@ def residual_traces(
     detection statistic and every node residual smoothed by the isolation
     window (trailing mean), with the run's path."""
     from jetfdi.engine import Engine
-    from jetfdi.isolation import residual_rows
+    from jetfdi.isolation_thresholds import residual_rows
 
     det, iso = bundle.phase(phase), bundle.isolation_of(phase)
     assert det is not None and iso is not None

@@ -116,10 +116,6 @@ def ratio(a: int, b: int) -> float | None:
     return a / b if b else None
 
 
-def fmt_rate(x: float | None, digits: int = 1) -> str:
-    return "n/a" if x is None else f"{x:.{digits}%}"
-
-
 @dataclass(frozen=True)
 class RegimeRate:
     """A regime's healthy false-alarm figures: the threshold that ships, how

@@ -13,10 +13,11 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi.bundle import Bundle
-from jetfdi.detector import PhaseDetector
+from jetfdi.bundle import Bundle, PhaseDetection, PhaseIsolation
+from jetfdi.detector import PhaseDetector, Run
 from jetfdi.simulation import columns_of
 from jetfdi.snapshots import EGT, FAULTS, SnapshotTable
+from jetfdi.studies import min_detectable_pct
 
 
 def _plt() -> Any:
@@ -187,7 +188,7 @@ def all_figures(
             sev = {}
             for f, res in ph["faults"].items():
                 name = "combined" if "combined" in res else next(iter(res))
-                s = res[name]["large"]["0.70"]["min_detectable_pct"]
+                s = min_detectable_pct(res, name)
                 sev[f] = s if s is not None else 10.0
             written.append(
                 residual_sequences(bundle, phase, sev, sim["noise"] == "default", out, engine)
@@ -214,16 +215,26 @@ def _iso_seed(base: int, phase: str, k: int) -> int:
 def _iso_engine(bundle: Bundle, engine: str | None) -> str:
     if engine is not None:
         return engine
-    named = bundle.training.get("isolation", {}).get("engine") or bundle.calibration.engine
+    info = bundle.training.isolation
+    named = (info.engine if info is not None else None) or bundle.calibration.engine
     return str(named) if named else "reference"
 
 
-def _outcome(run: Any) -> str:
-    if run.detected_at is None:
-        return "missed (no alarm)"
-    if run.isolation is None:
-        return "incomplete (alarm too late for the isolation window)"
-    return f"isolated {run.isolation.fault}"
+def _with_isolation(bundle: Bundle) -> list[tuple[PhaseDetection, PhaseIsolation]]:
+    """The phases that isolate, each with its isolator."""
+    out = []
+    for ph in bundle.phases:
+        iso = bundle.isolation_of(ph.phase)
+        if iso is not None:
+            out.append((ph, iso))
+    return out
+
+
+def _outcome(run: Run) -> str:
+    return {
+        "missed": "missed (no alarm)",
+        "incomplete": "incomplete (alarm too late for the isolation window)",
+    }.get(run.outcome, f"isolated {run.outcome}")
 
 
 def _marks(ax: Any, onset: int, run: Any) -> None:
@@ -256,10 +267,7 @@ def isolation_scenarios(
     plt = _plt()
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
-    for ph in bundle.phases:
-        iso = bundle.isolation_of(ph.phase)
-        if iso is None:
-            continue
+    for ph, iso in _with_isolation(bundle):
         det = PhaseDetector(ph, iso)
         cfg = IsoStudyConfig(phases=(ph.phase,), noise=noise, engine=_iso_engine(bundle, engine))
         for k, (fault, sev) in enumerate(ISOLATION_SCENARIOS):
@@ -328,10 +336,7 @@ def isolation_responses(
     plt = _plt()
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
-    for ph in bundle.phases:
-        iso = bundle.isolation_of(ph.phase)
-        if iso is None:
-            continue
+    for ph, iso in _with_isolation(bundle):
         cfg = IsoStudyConfig(phases=(ph.phase,), noise=noise, engine=_iso_engine(bundle, engine))
         order = [f for f in FAULTS[1:] if f in iso.faults]
         order += [f for f in iso.faults if f not in order]

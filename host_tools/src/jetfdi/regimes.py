@@ -60,12 +60,17 @@ class Regime:
     name: str
     bounds: tuple[Bound, ...] = ()
 
-    def mask_of(self, cols: Mapping[str, Array]) -> npt.NDArray[np.bool_]:
-        n = len(next(iter(cols.values())))
-        m = np.ones(n, dtype=bool)
+    def mask_of(
+        self, cols: Mapping[str, Array], real: type = np.float64, n: int | None = None
+    ) -> npt.NDArray[np.bool_]:
+        """Rows inside the box: lo <= x < hi on every bound, compared in
+        precision ``real`` (the bounds rounded to it, as generated C in
+        float does). ``n``: the rows, where ``cols`` may hold none."""
+        rows = len(next(iter(cols.values()))) if n is None else n
+        m = np.ones(rows, dtype=bool)
         for b in self.bounds:
             v = cols[b.column]
-            m &= (v >= b.lo) & (v < b.hi)
+            m &= (v >= real(b.lo)) & (v < real(b.hi))
         return m
 
     def to_dict(self) -> dict[str, Any]:
@@ -74,6 +79,21 @@ class Regime:
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Regime:
         return cls(str(d["name"]), tuple(Bound.from_dict(b) for b in d.get("bounds", [])))
+
+
+def regime_index(
+    boxes: Sequence[Regime],
+    cols: Mapping[str, Array],
+    real: type = np.float64,
+    n: int | None = None,
+) -> npt.NDArray[np.intp]:
+    """The regime lookup, step 3 of the detector specification: per row the
+    first box (in order) that holds it, -1 where none does."""
+    rows = len(next(iter(cols.values()))) if n is None else n
+    out = np.full(rows, -1, dtype=np.intp)
+    for k, box in enumerate(boxes):
+        out[(out < 0) & box.mask_of(cols, real, rows)] = k
+    return out
 
 
 def _regime_name(bounds: Sequence[Bound]) -> str:

@@ -1,6 +1,6 @@
 """Retuning a bundle on newer data (or the simulator): the same formula
 structures, constants re-fitted (unless kept), thresholds recalibrated for
-the budget through the same path as training (``detection.calibrated_phase``).
+the budget through the same path as training (``detection_calibration.calibrated_phase``).
 
 * ``keep_constants``: no constant changes; every healthy row of the new data
   (or every simulated flight) calibrates. The way to tighten a threshold's
@@ -18,18 +18,19 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi.bundle import Bundle, Calibration, PhaseDetection, RegimeModel, VariantDetector
-from jetfdi.calibration import MIN_SAMPLES, Budget
-from jetfdi.detection import (
-    MIN_ROWS,
-    TrainingError,
-    calibrated_phase,
-    confidence_notes,
-    egt_spread,
-    spread_rows,
-    without_duplicates,
+from jetfdi.bundle import (
+    Bundle,
+    Calibration,
+    PhaseDetection,
+    RegimeModel,
+    RetuneRecord,
+    VariantDetector,
 )
+from jetfdi.calibration import MIN_SAMPLES, Budget
+from jetfdi.detection import MIN_ROWS, without_duplicates
+from jetfdi.detection_calibration import TrainingError, calibrated_phase, confidence_notes
 from jetfdi.detector import PhaseDetector, Status
+from jetfdi.screening import egt_spread, spread_rows
 from jetfdi.snapshots import EGT, SnapshotTable
 
 
@@ -77,7 +78,7 @@ def retune(
     data_digests: Sequence[dict[str, Any]] = (),
 ) -> RetuneResult:
     budget = cfg.budget or b.calibration.budget
-    n_train = cfg.n_train if cfg.n_train is not None else int(b.training.get("n_train", 20))
+    n_train = cfg.n_train if cfg.n_train is not None else (b.training.n_train or 20)
     if not cfg.keep_constants and n_train < MIN_ROWS // 2:
         raise TrainingError(f"--n-train {n_train}: must be at least {MIN_ROWS // 2}")
     if cfg.window is not None and cfg.window < 1:
@@ -90,14 +91,13 @@ def retune(
     moves: list[ConstantMove] = []
     notes: list[str] = []
     phases: list[PhaseDetection] = []
-    if table is not None and cfg.calibration == "data":
-        trained_on = {d.get("sha256") for d in b.training.get("data", [])}
-        if trained_on & {d["sha256"] for d in data_digests}:
-            notes.append(
-                "a --data file is one the bundle was trained on: residuals of its training "
-                "rows are smaller than a new flight's, so thresholds from them alarm more often "
-                "than stated; calibrate on rows the models have not seen"
-            )
+    trained_on = b.training.data_sha256() & {d["sha256"] for d in data_digests}
+    if table is not None and cfg.calibration == "data" and trained_on:
+        notes.append(
+            "a --data file is one the bundle was trained on: residuals of its training "
+            "rows are smaller than a new flight's, so thresholds from them alarm more often "
+            "than stated; calibrate on rows the models have not seen"
+        )
     for ph in b.phases:
         window = cfg.window or ph.variants[0].window
         rows = healthy.of_phase(ph.phase) if healthy is not None else None
@@ -146,13 +146,8 @@ def retune(
         cfg.sensor_noise if cfg.calibration == "simulator" else "unknown",
         cfg.engine if cfg.calibration == "simulator" else None,
     )
-    retunes = [*b.training.get("retuned", [])]
-    retunes.append(
-        {
-            "kept_constants": cfg.keep_constants,
-            "calibration": cfg.calibration,
-            "rows": 0 if healthy is None else len(healthy),
-        }
+    retuned = RetuneRecord(
+        cfg.keep_constants, cfg.calibration, 0 if healthy is None else len(healthy)
     )
     isolation = []
     for pi in b.isolation:
@@ -162,19 +157,20 @@ def retune(
                 f"{pi.phase}: isolation thresholds kept (retune them with --calibration simulator)"
             )
             continue
-        from jetfdi import isolation as iso
+        from jetfdi.isolation_sets import simulated_responses, simulated_sets
+        from jetfdi.isolation_thresholds import rethreshold
 
         noise = cfg.sensor_noise == "default"
-        hsets = iso.simulated_sets(pi.phase, cfg.engine, seed=cfg.seed + 303, noise=noise)
-        responses = iso.simulated_responses(pi.phase, cfg.engine, seed=cfg.seed + 404, noise=noise)
-        new_iso, warn = iso.rethreshold(pi, hsets.healthy, responses)
+        hsets = simulated_sets(pi.phase, cfg.engine, seed=cfg.seed + 303, noise=noise)
+        responses = simulated_responses(pi.phase, cfg.engine, seed=cfg.seed + 404, noise=noise)
+        new_iso, warn = rethreshold(pi, hsets.healthy, responses)
         isolation.append(new_iso)
         notes.extend(warn)
     out = replace(
         b,
         calibration=cal,
         phases=tuple(phases),
-        training={**b.training, "retuned": retunes},
+        training=b.training.with_retune(retuned),
         isolation=tuple(isolation),
     )
     return RetuneResult(out, moves, notes)

@@ -1,5 +1,5 @@
 """Snapshot CSV files (the contract of DESIGN.md): reading with errors that
-name file, line and column, and atomic writing.
+name file, line and column.
 
 One row a steady-state snapshot, SI units, header row required, column order
 free, extra columns ignored. Any source works (engine_sim, other simulators,
@@ -12,7 +12,6 @@ import csv
 import io
 import math
 import os
-import tempfile
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -185,28 +184,3 @@ def read_csv(paths: Iterable[str | os.PathLike[str]]) -> SnapshotTable:
         np.asarray(fault),
         tuple(source),
     )
-
-
-def _umask() -> int:
-    old = os.umask(0o022)
-    os.umask(old)
-    return old
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
-    """Write via a temporary file in the same directory and rename: readers see
-    the old file or the whole new one, never a part. The file gets the
-    permissions of a new file under the user's umask (mkstemp's are 0600)."""
-    dest = Path(path)
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
-    try:
-        os.fchmod(fd, 0o666 & ~_umask())
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, dest)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise

@@ -36,7 +36,6 @@ import numpy.typing as npt
 from jetfdi import calibration
 from jetfdi.bundle import Bundle, PhaseDetection
 from jetfdi.calibration import Budget
-from jetfdi.detection import refit_errors, thesis_protocol
 from jetfdi.detector import COMBINED, PhaseDetector, Status, window_decisions
 from jetfdi.metrics import (
     Outcome,
@@ -50,6 +49,7 @@ from jetfdi.metrics import (
 from jetfdi.parallel import run_all
 from jetfdi.simulation import batches, columns_of, flights_needed, seed_of
 from jetfdi.snapshots import EGT, FAULTS, PHASES, SENSOR_COLUMNS
+from jetfdi.thesis_protocol import refit_errors, thesis_protocol
 
 Array = npt.NDArray[np.float64]
 EGT_INDEX = SENSOR_COLUMNS.index(EGT)
@@ -472,6 +472,16 @@ def evaluate_simulated(bundle: Bundle, cfg: SimConfig) -> dict[str, Any]:
     return report
 
 
+def min_detectable_pct(
+    fault_result: dict[str, Any], detector: str, level: str = "0.70", protocol: str = "large"
+) -> float | None:
+    """The smallest detectable severity (%) a fault's study found for a
+    detector at an accuracy level (report key "0.70", "0.95"); None where
+    the fault was not detectable up to the top of the grid."""
+    v = fault_result[detector][protocol][level]["min_detectable_pct"]
+    return None if v is None else float(v)
+
+
 def _oracle_ratio(cell: dict[str, Any]) -> dict[str, Any]:
     """Our minimum detectable fault / the oracle's, per detector, fault and level."""
     out: dict[str, Any] = {}
@@ -481,9 +491,9 @@ def _oracle_ratio(cell: dict[str, Any]) -> dict[str, Any]:
         for name, protos in res.items():
             if name == ORACLE:
                 continue
-            for level, r in protos["large"].items():
-                ours = r["min_detectable_pct"]
-                ref = res[ORACLE]["large"][level]["min_detectable_pct"]
+            for level in protos["large"]:
+                ours = min_detectable_pct(res, name, level)
+                ref = min_detectable_pct(res, ORACLE, level)
                 ratio = ours / ref if ours is not None and ref else None
                 out.setdefault(name, {}).setdefault(level, {})[f] = ratio
     return out

@@ -18,14 +18,12 @@ the expression's shape (``expansion_terms``), stays under
 ``MAX_EXPANSION_TERMS``: nested powers of sums, ((a + b + ...)^4)^4, would
 otherwise expand to millions of terms (a training run once grew past 4 GiB);
 converting back stops as soon as the result would be longer than the best so
-far. ``SimplifyStats`` counts what happened; the time taken is measured for
-the report only.
+far. ``SimplifyStats`` counts what happened.
 """
 
 from __future__ import annotations
 
 import math
-import time
 from dataclasses import dataclass
 
 import sympy
@@ -43,11 +41,9 @@ MAX_EXPANSION_TERMS = 2000
 
 @dataclass
 class SimplifyStats:
-    calls: int = 0
     shortened: int = 0
     skipped_large: int = 0  # over max_nodes: not sent to sympy
     skipped_cancel: int = 0  # cancel not tried: its expansion could be large
-    slowest_s: float = 0.0  # measured, never used to decide anything
 
 
 def symbols(n_vars: int) -> tuple[sympy.Symbol, ...]:
@@ -201,11 +197,9 @@ def simplify(
 ) -> Tree:
     """The shortest exact equivalent found (the input if none)."""
     st = stats if stats is not None else SimplifyStats()
-    st.calls += 1
     if size(tree) > max_nodes:
         st.skipped_large += 1
         return tree
-    t0 = time.perf_counter()
     syms = symbols(n_vars)
     best = tree
     try:
@@ -226,7 +220,6 @@ def simplify(
                 best = cand
     except (TypeError, ValueError, ZeroDivisionError, OverflowError, RecursionError):
         pass
-    st.slowest_s = max(st.slowest_s, time.perf_counter() - t0)
     if best is not tree:
         st.shortened += 1
     return best

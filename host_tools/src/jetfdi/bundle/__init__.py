@@ -1,0 +1,330 @@
+"""The model bundle: versioned JSON, the single source the C is generated
+from (DESIGN.md "Model bundle"), as typed classes.
+
+Layout (schema 3; the JSON Schema is published beside the package, see
+``jetfdi.bundle.schema``)::
+
+    Bundle
+      calibration   the stated false-alarm budget and how thresholds were set
+      phases[]      one detector per phase, of a detection method:
+                    egt_models (``jetfdi.bundle.egt_models``)
+      isolation[]   one isolator per phase, of an isolation method:
+                    fault_tree (``jetfdi.bundle.fault_tree``)
+      training      what trained it (``jetfdi.bundle.training``)
+
+A method's part of the bundle is one module with its types, each type's
+writer, reader and schema side by side; ``DETECTION`` and ``ISOLATION``
+below name them. Written atomically with sorted keys and round-tripping
+floats, so the same data and seed give the same bytes; no timestamps, paths
+or timings go in. ``content_sha256`` is the hash of the rest of the file:
+``load`` refuses a bundle whose content does not match it, so an accidental
+edit is caught before anything is generated from it. Loading validates
+every field and names the first bad one by its path
+(``phases[1].variants[0].regimes[3].scale_K``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from jetfdi import __version__
+from jetfdi.bundle.egt_models import Envelope, PhaseDetection, RegimeModel, VariantDetector
+from jetfdi.bundle.fault_tree import IsolationNode, NodeFigures, PhaseIsolation, Response
+from jetfdi.bundle.fields import (
+    BOUND_COLUMNS,
+    FAULT_NAMES,
+    INDEX_COLUMNS,
+    INPUT_COLUMNS,
+    BundleError,
+    integer,
+    need,
+    nonempty_list,
+    obj,
+    positive,
+    rate,
+    schema_obj,
+)
+from jetfdi.bundle.training import IsolationRecord, RetuneRecord, TrainingRecord
+from jetfdi.calibration import Budget, CalibrationError
+from jetfdi.outputs import atomic_write_text, check_output_path
+
+SCHEMA = 3
+TOP_LEVEL = (
+    "schema",
+    "generator",
+    "calibration",
+    "phases",
+    "training",
+    "isolation",
+    "content_sha256",
+)
+SENSOR_NOISE = ("none", "default", "unknown")
+CALIBRATION_SOURCES = ("data", "simulator")
+
+# The methods: name -> the bundle type of a phase's part (with from_json,
+# to_json, json_schema). A new method is a module and an entry here.
+DETECTION: dict[str, type[PhaseDetection]] = {PhaseDetection.METHOD: PhaseDetection}
+ISOLATION: dict[str, type[PhaseIsolation]] = {PhaseIsolation.METHOD: PhaseIsolation}
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """How the thresholds were set: the budget, where the healthy statistics
+    came from, and the sensor noise they carried."""
+
+    budget: Budget
+    source: str  # data | simulator
+    sensor_noise: str  # none | default (simulator) | unknown (the user's data)
+    engine: str | None = None  # the simulator's engine model when source is simulator
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "false_alarm_rate": self.budget.per_sequence,
+            "sequence_flights": self.budget.sequence_flights,
+            "rule": self.budget.rule,
+            "margin": self.budget.margin,
+            "source": self.source,
+            "sensor_noise": self.sensor_noise,
+            "engine": self.engine,
+        }
+
+    @classmethod
+    def from_json(cls, d: Any, at: str) -> Calibration:
+        keys = ("false_alarm_rate", "sequence_flights", "rule", "margin", "source", "sensor_noise")
+        c = obj(d, at, keys)
+        try:
+            budget = Budget(
+                rate(c, "false_alarm_rate", at),
+                integer(c, "sequence_flights", at),
+                str(c["rule"]),
+                positive(c, "margin", at),
+            )
+        except CalibrationError as exc:
+            raise BundleError(f"{at}: {exc}") from None
+        need(c["source"] in CALIBRATION_SOURCES, f"{at}.source", " or ".join(CALIBRATION_SOURCES))
+        need(c["sensor_noise"] in SENSOR_NOISE, f"{at}.sensor_noise", " or ".join(SENSOR_NOISE))
+        engine = c.get("engine")
+        need(engine is None or isinstance(engine, str), f"{at}.engine", "a model name or null")
+        return cls(budget, str(c["source"]), str(c["sensor_noise"]), engine)
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        return schema_obj(
+            {
+                "false_alarm_rate": {
+                    "type": "number",
+                    "exclusiveMinimum": 0,
+                    "exclusiveMaximum": 1,
+                },
+                "sequence_flights": {"type": "integer", "minimum": 1},
+                "rule": {"enum": ["rate", "thesis-max"]},
+                "margin": {"type": "number", "minimum": 1},
+                "source": {"enum": list(CALIBRATION_SOURCES)},
+                "sensor_noise": {"enum": list(SENSOR_NOISE)},
+                "engine": {"type": ["string", "null"]},
+            }
+        )
+
+
+@dataclass(frozen=True)
+class Bundle:
+    calibration: Calibration
+    phases: tuple[PhaseDetection, ...]
+    training: TrainingRecord
+    generator: dict[str, str] = field(
+        default_factory=lambda: {"tool": "jetfdi", "version": __version__}
+    )
+    isolation: tuple[PhaseIsolation, ...] = ()
+
+    def phase(self, name: str) -> PhaseDetection | None:
+        return next((p for p in self.phases if p.phase == name), None)
+
+    def isolation_of(self, name: str) -> PhaseIsolation | None:
+        return next((p for p in self.isolation if p.phase == name), None)
+
+
+# ---- JSON -------------------------------------------------------------------------
+def to_json(b: Bundle) -> dict[str, Any]:
+    return {
+        "schema": SCHEMA,
+        "generator": dict(b.generator),
+        "calibration": b.calibration.to_json(),
+        "phases": [p.to_json() for p in b.phases],
+        "training": b.training.to_json(),
+        "isolation": [pi.to_json() for pi in b.isolation],
+    }
+
+
+def from_json(d: Any, where: str) -> Bundle:
+    d = obj(d, where, ("schema", "generator", "calibration", "phases", "training"))
+    _check_schema(d, where)
+    extra = sorted(set(d) - set(TOP_LEVEL))
+    need(not extra, f"{where}: {', '.join(extra) if extra else ''}", "unknown field(s)")
+    gen = obj(d["generator"], f"{where}: generator", ("tool", "version"))
+    cal = Calibration.from_json(d["calibration"], f"{where}: calibration")
+    need(isinstance(d["training"], dict), f"{where}: training", "must be an object")
+    training = TrainingRecord.from_json(d["training"], f"{where}: training")
+    need(
+        isinstance(d["phases"], list) and bool(d["phases"]),
+        f"{where}: phases",
+        "a non-empty list",
+    )
+    phases = []
+    seen: set[str] = set()
+    for i, p in enumerate(nonempty_list(d, "phases", f"{where}:")):
+        at = f"{where}: phases[{i}]"
+        ph = _method(DETECTION, p, at, "detection").from_json(p, at)
+        need(ph.phase not in seen, f"{at}.phase", f"{ph.phase} appears twice")
+        seen.add(ph.phase)
+        phases.append(ph)
+    iso = d.get("isolation", [])
+    need(isinstance(iso, list), f"{where}: isolation", "must be a list (one entry per phase)")
+    isolation = []
+    for i, pi in enumerate(iso):
+        at = f"{where}: isolation[{i}]"
+        isolation.append(_method(ISOLATION, pi, at, "isolation").from_json(pi, at, seen))
+    names = [pi.phase for pi in isolation]
+    need(len(set(names)) == len(names), f"{where}: isolation", "a phase appears twice")
+    return Bundle(
+        cal,
+        tuple(phases),
+        training,
+        {"tool": str(gen["tool"]), "version": str(gen["version"])},
+        tuple(isolation),
+    )
+
+
+def _method(table: dict[str, Any], d: Any, at: str, kind: str) -> Any:
+    """The bundle type of a phase part by its method name (schema 3 has no
+    name: its one method of each kind)."""
+    obj(d, at, ())
+    name = d.get("method", next(iter(table)))
+    need(name in table, f"{at}.method", f"a {kind} method: {', '.join(table)}")
+    return table[name]
+
+
+def _check_schema(d: dict[str, Any], where: str) -> None:
+    s = d.get("schema")
+    if s == SCHEMA:
+        return
+    if isinstance(s, int) and not isinstance(s, bool) and s < SCHEMA:
+        raise BundleError(
+            f"{where}: schema {s} (written by an older jetfdi); this jetfdi "
+            f"{__version__} reads schema {SCHEMA} (thresholds for a stated false-alarm "
+            "rate, and the fault tree for isolation): train the bundle again"
+        )
+    raise BundleError(f"{where}: schema {s!r}; this jetfdi {__version__} reads schema {SCHEMA}")
+
+
+# ---- text ------------------------------------------------------------------------
+def _canonical(obj: dict[str, Any]) -> str:
+    body = {k: v for k, v in obj.items() if k != "content_sha256"}
+    return json.dumps(_clean(body), indent=1, sort_keys=True, allow_nan=False) + "\n"
+
+
+def _clean(obj: Any) -> Any:
+    """JSON has no NaN/Inf: figures that could not be computed are null."""
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_clean(v) for v in obj]
+    return obj
+
+
+def dumps(b: Bundle) -> str:
+    obj = to_json(b)
+    digest = hashlib.sha256(_canonical(obj).encode()).hexdigest()
+    obj = _clean(obj)
+    obj["content_sha256"] = digest
+    return json.dumps(obj, indent=1, sort_keys=True, allow_nan=False) + "\n"
+
+
+def content_hash(text: str) -> str:
+    """The content hash a bundle file records (of everything but itself)."""
+    return str(json.loads(text)["content_sha256"])
+
+
+def save(
+    path: str | os.PathLike[str], b: Bundle, inputs: Sequence[str | os.PathLike[str]] = ()
+) -> None:
+    """Validate (by a round trip through the loader) and write atomically."""
+    text = dumps(b)
+    from_json(json.loads(text), str(path))
+    check_output_path(path, inputs)
+    atomic_write_text(path, text)
+
+
+def loads(text: str, where: str) -> Bundle:
+    try:
+        obj = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise BundleError(f"{where}:{exc.lineno}:{exc.colno}: invalid JSON: {exc.msg}") from None
+    if not isinstance(obj, dict):
+        raise BundleError(f"{where}: a bundle is a JSON object")
+    _check_schema(obj, where)
+    recorded = obj.get("content_sha256")
+    if not isinstance(recorded, str):
+        raise BundleError(f"{where}: content_sha256 missing")
+    actual = hashlib.sha256(_canonical(obj).encode()).hexdigest()
+    if actual != recorded:
+        raise BundleError(
+            f"{where}: content does not match its content_sha256 (edited after jetfdi wrote "
+            "it?); retrain or retune to change a bundle"
+        )
+    return from_json(obj, where)
+
+
+def read_text(path: str | os.PathLike[str]) -> str:
+    """A bundle file's text; a one-line error naming it when unreadable."""
+    p = Path(path)
+    try:
+        return p.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
+        raise BundleError(f"{p}: cannot read: {why}") from None
+
+
+def load(path: str | os.PathLike[str]) -> Bundle:
+    return loads(read_text(path), str(path))
+
+
+__all__ = [
+    "BOUND_COLUMNS",
+    "DETECTION",
+    "FAULT_NAMES",
+    "INDEX_COLUMNS",
+    "INPUT_COLUMNS",
+    "ISOLATION",
+    "SCHEMA",
+    "Bundle",
+    "BundleError",
+    "Calibration",
+    "Envelope",
+    "IsolationNode",
+    "IsolationRecord",
+    "NodeFigures",
+    "PhaseDetection",
+    "PhaseIsolation",
+    "RegimeModel",
+    "Response",
+    "RetuneRecord",
+    "TrainingRecord",
+    "VariantDetector",
+    "content_hash",
+    "dumps",
+    "from_json",
+    "load",
+    "loads",
+    "read_text",
+    "save",
+    "to_json",
+]

@@ -1,0 +1,242 @@
+"""Detection method ``egt_models`` in the bundle (the thesis, chapter 3): per
+phase an envelope and, per input variant, a window, a threshold and per
+operating regime an explicit EGT formula with its scale. Each type's writer
+(``to_json``), reader (``from_json``) and JSON Schema (``json_schema``) sit
+together."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from jetfdi.bundle.fields import (
+    INPUT_COLUMNS,
+    POS,
+    BundleError,
+    bounds_from_json,
+    bounds_schema,
+    fit_from_json,
+    fit_schema,
+    integer,
+    model_from_json,
+    model_schema,
+    need,
+    nonempty_list,
+    num,
+    obj,
+    positive,
+    regime_from_json,
+    regime_schema,
+    schema_obj,
+)
+from jetfdi.calibration import ThresholdFit
+from jetfdi.model import ExplicitModel
+from jetfdi.regimes import Bound, Regime
+from jetfdi.snapshots import PHASES
+
+METHOD = "egt_models"
+RULES = ("any",)
+VARIANT_NAMES = ("external", "internal")
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Where the phase's models were validated: per column [min, max] of the
+    healthy rows, widened by ``margin`` x span on each side. A snapshot
+    outside it gets OUT_OF_ENVELOPE and changes nothing."""
+
+    bounds: tuple[Bound, ...]
+    margin: float
+
+    def widened(self) -> tuple[Bound, ...]:
+        out = []
+        for b in self.bounds:
+            w = self.margin * (b.hi - b.lo)
+            out.append(Bound(b.column, b.lo - w, b.hi + w))
+        return tuple(out)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"margin": self.margin, "bounds": [bd.to_dict() for bd in self.bounds]}
+
+    @classmethod
+    def from_json(cls, d: Any, at: str) -> Envelope:
+        env = obj(d, at, ("margin", "bounds"))
+        margin = env["margin"]
+        need(num(margin) and 0 <= margin <= 1, f"{at}.margin", "a number in [0, 1]")
+        return cls(bounds_from_json(env["bounds"], f"{at}.bounds", True), float(margin))
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        return schema_obj(
+            {
+                "margin": {"type": "number", "minimum": 0, "maximum": 1},
+                "bounds": {"type": "array", "items": bounds_schema(closed=True)},
+            }
+        )
+
+
+@dataclass(frozen=True)
+class RegimeModel:
+    regime: Regime
+    model: ExplicitModel
+    scale_K: float  # window-1 threshold of this regime in K; residuals are divided by it
+    scale_fit: ThresholdFit
+    figures: dict[str, Any] = field(default_factory=dict)  # training / calibration figures
+
+    def to_json(self, threshold: float) -> dict[str, Any]:
+        return {
+            "regime": self.regime.to_dict(),
+            "model": self.model.to_dict(),
+            "scale_K": self.scale_K,
+            "scale_fit": self.scale_fit.to_json(),
+            "threshold_K": threshold * self.scale_K,  # derived, for readers
+            "figures": self.figures,
+        }
+
+    @classmethod
+    def from_json(cls, d: Any, at: str, threshold: float) -> RegimeModel:
+        r = obj(d, at, ("regime", "model", "scale_K", "scale_fit", "figures"))
+        need(isinstance(r["figures"], dict), f"{at}.figures", "must be an object")
+        rm = cls(
+            regime_from_json(r["regime"], f"{at}.regime"),
+            model_from_json(r["model"], f"{at}.model"),
+            positive(r, "scale_K", at),
+            fit_from_json(r["scale_fit"], f"{at}.scale_fit"),
+            r["figures"],
+        )
+        t_k = r.get("threshold_K")
+        need(
+            t_k is None or (num(t_k) and math.isclose(t_k, threshold * rm.scale_K, rel_tol=1e-12)),
+            f"{at}.threshold_K",
+            "must equal threshold x scale_K (it is derived, not a setting)",
+        )
+        return rm
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        return schema_obj(
+            {
+                "regime": regime_schema(),
+                "model": model_schema(INPUT_COLUMNS),
+                "scale_K": POS,
+                "scale_fit": fit_schema(),
+                "threshold_K": POS,
+                "figures": {"type": "object"},
+            }
+        )
+
+
+@dataclass(frozen=True)
+class VariantDetector:
+    variant: str
+    window: int
+    threshold: float  # on |window mean of r / scale_K|; 1 for a window of 1
+    threshold_fit: ThresholdFit
+    regimes: tuple[RegimeModel, ...]
+
+    def threshold_K(self, k: int) -> float:
+        return self.threshold * self.regimes[k].scale_K
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "variant": self.variant,
+            "window": self.window,
+            "threshold": self.threshold,
+            "threshold_fit": self.threshold_fit.to_json(),
+            "regimes": [rm.to_json(self.threshold) for rm in self.regimes],
+        }
+
+    @classmethod
+    def from_json(cls, d: Any, at: str) -> VariantDetector:
+        v = obj(d, at, ("variant", "window", "threshold", "threshold_fit", "regimes"))
+        need(v["variant"] in VARIANT_NAMES, f"{at}.variant", f"one of {', '.join(VARIANT_NAMES)}")
+        raw = nonempty_list(v, "regimes", at)
+        thr = positive(v, "threshold", at)
+        regs = tuple(RegimeModel.from_json(r, f"{at}.regimes[{k}]", thr) for k, r in enumerate(raw))
+        return cls(
+            str(v["variant"]),
+            integer(v, "window", at),
+            thr,
+            fit_from_json(v["threshold_fit"], f"{at}.threshold_fit"),
+            regs,
+        )
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        return schema_obj(
+            {
+                "variant": {"type": "string"},
+                "window": {"type": "integer", "minimum": 1},
+                "threshold": POS,
+                "threshold_fit": fit_schema(),
+                "regimes": {"type": "array", "minItems": 1, "items": RegimeModel.json_schema()},
+            }
+        )
+
+
+@dataclass(frozen=True)
+class PhaseDetection:
+    """A phase's detector of method ``egt_models``: the envelope, the rule
+    that combines the variants ("any": the phase alarms when any does), and
+    the variants (every variant has the same regime boxes, in order)."""
+
+    METHOD: ClassVar[str] = METHOD
+
+    phase: str
+    envelope: Envelope
+    rule: str
+    variants: tuple[VariantDetector, ...]
+
+    @property
+    def method(self) -> str:
+        return self.METHOD
+
+    def regime_boxes(self) -> tuple[Regime, ...]:
+        """The phase's regimes (every variant has the same boxes, in order)."""
+        return tuple(rm.regime for rm in self.variants[0].regimes)
+
+    def variant(self, name: str) -> VariantDetector | None:
+        return next((v for v in self.variants if v.variant == name), None)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "phase": self.phase,
+            "rule": self.rule,
+            "envelope": self.envelope.to_json(),
+            "variants": [v.to_json() for v in self.variants],
+        }
+
+    @classmethod
+    def from_json(cls, d: Any, at: str) -> PhaseDetection:
+        p = obj(d, at, ("phase", "rule", "envelope", "variants"))
+        need(p["phase"] in PHASES, f"{at}.phase", f"one of {', '.join(PHASES)}")
+        need(p["rule"] in RULES, f"{at}.rule", f"one of {', '.join(RULES)}")
+        envelope = Envelope.from_json(p["envelope"], f"{at}.envelope")
+        variants = [
+            VariantDetector.from_json(v, f"{at}.variants[{j}]")
+            for j, v in enumerate(nonempty_list(p, "variants", at))
+        ]
+        boxes = [tuple(rm.regime for rm in v.regimes) for v in variants]
+        need(all(b == boxes[0] for b in boxes), f"{at}.variants", "must share the same regimes")
+        names = [v.variant for v in variants]
+        need(len(set(names)) == len(names), f"{at}.variants", "a variant appears twice")
+        return cls(str(p["phase"]), envelope, str(p["rule"]), tuple(variants))
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        return schema_obj(
+            {
+                "phase": {"enum": list(PHASES)},
+                "rule": {"enum": list(RULES)},
+                "envelope": Envelope.json_schema(),
+                "variants": {
+                    "type": "array",
+                    "minItems": 1,
+                    "items": VariantDetector.json_schema(),
+                },
+            }
+        )
+
+
+__all__ = ["BundleError", "Envelope", "PhaseDetection", "RegimeModel", "VariantDetector"]

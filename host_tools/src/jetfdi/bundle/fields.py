@@ -1,0 +1,228 @@
+"""The bundle's shared field vocabulary: validation primitives, and the parts
+every method uses (threshold fits, bounds, regimes, explicit models), each
+with its reader, its writer and its JSON Schema side by side.
+
+A reader validates one field and names it by its path on failure
+(``phases[1].variants[0].regimes[3].scale_K: must be a finite number > 0``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+from jetfdi.calibration import CONFIDENCE, ThresholdFit
+from jetfdi.model import ExplicitModel, ModelError
+from jetfdi.regimes import Bound, Regime
+from jetfdi.snapshots import CONDITION_COLUMNS, EGT, FAULTS, SENSOR_COLUMNS
+
+# Snapshot columns a model may read and a regime or envelope may bound.
+INPUT_COLUMNS: tuple[str, ...] = tuple(c for c in (*CONDITION_COLUMNS, *SENSOR_COLUMNS) if c != EGT)
+BOUND_COLUMNS: tuple[str, ...] = (*CONDITION_COLUMNS, *SENSOR_COLUMNS)
+INDEX_COLUMNS = BOUND_COLUMNS  # a fault index may read EGT too (thesis 4.1.3)
+FAULT_NAMES = FAULTS[1:]
+FIT_METHODS = ("order-statistic", "exponential-tail", "thesis-max", "unit")
+
+
+class BundleError(ValueError):
+    pass
+
+
+# ---- primitives ---------------------------------------------------------------------
+def need(ok: bool, at: str, rule: str) -> None:
+    if not ok:
+        raise BundleError(f"{at}: {rule}")
+
+
+def obj(d: Any, at: str, keys: Sequence[str]) -> dict[str, Any]:
+    need(isinstance(d, dict), at, "must be an object")
+    for k in keys:
+        need(k in d, at, f"missing {k!r}")
+    return d  # type: ignore[no-any-return]
+
+
+def num(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def positive(d: dict[str, Any], key: str, at: str) -> float:
+    v = d[key]
+    need(num(v) and v > 0, f"{at}.{key}", f"must be a finite number > 0 (got {v!r})")
+    return float(v)
+
+
+def integer(d: dict[str, Any], key: str, at: str, lo: int = 1) -> int:
+    v = d[key]
+    need(
+        isinstance(v, int) and not isinstance(v, bool) and v >= lo,
+        f"{at}.{key}",
+        f"must be an integer >= {lo} (got {v!r})",
+    )
+    return int(v)
+
+
+def nonempty_list(d: dict[str, Any], key: str, at: str) -> list[Any]:
+    v = d[key]
+    need(isinstance(v, list) and bool(v), f"{at}.{key}", "must be a non-empty list")
+    return v  # type: ignore[no-any-return]
+
+
+def rate(d: dict[str, Any], key: str, at: str) -> float:
+    v = d[key]
+    need(num(v) and 0 <= v <= 1, f"{at}.{key}", f"must be a probability (got {v!r})")
+    return float(v)
+
+
+def one_of(d: dict[str, Any], key: str, at: str, allowed: Sequence[str]) -> str:
+    need(d[key] in allowed, f"{at}.{key}", f"one of {', '.join(allowed)}")
+    return str(d[key])
+
+
+def pct(v: Any, at: str) -> float | None:
+    need(v is None or (num(v) and 0 <= v <= 100), at, "must be null or a severity in [0, 100] %")
+    return None if v is None else float(v)
+
+
+# ---- JSON Schema building blocks ----------------------------------------------------------
+NUM = {"type": "number"}
+POS = {"type": "number", "exclusiveMinimum": 0}
+RATE = {"type": "number", "minimum": 0, "maximum": 1}
+PCT = {"type": ["number", "null"], "minimum": 0, "maximum": 100}
+
+
+def schema_obj(props: dict[str, Any], extra: bool = False) -> dict[str, Any]:
+    return {
+        "type": "object",
+        "required": sorted(props),
+        "properties": props,
+        "additionalProperties": extra,
+    }
+
+
+# ---- threshold fits -----------------------------------------------------------------------
+FIT_KEYS = (
+    "method",
+    "value",
+    "samples",
+    "target_per_flight",
+    "expected_per_flight",
+    "upper_per_flight",
+    "largest_abs",
+)
+
+
+def fit_from_json(d: Any, at: str) -> ThresholdFit:
+    d = obj(d, at, FIT_KEYS)
+    one_of(d, "method", at, FIT_METHODS)
+    need(d.get("confidence", CONFIDENCE) == CONFIDENCE, f"{at}.confidence", f"{CONFIDENCE}")
+    largest = d["largest_abs"]
+    need(num(largest) and largest >= 0, f"{at}.largest_abs", "a finite number >= 0")
+    return ThresholdFit(
+        str(d["method"]),
+        positive(d, "value", at),
+        integer(d, "samples", at, 0),
+        rate(d, "target_per_flight", at),
+        rate(d, "expected_per_flight", at),
+        rate(d, "upper_per_flight", at),
+        float(largest),
+    )
+
+
+def fit_schema() -> dict[str, Any]:
+    return schema_obj(
+        {
+            "method": {"enum": list(FIT_METHODS)},
+            "value": POS,
+            "samples": {"type": "integer", "minimum": 0},
+            "target_per_flight": RATE,
+            "expected_per_flight": RATE,
+            "upper_per_flight": RATE,
+            "confidence": RATE,
+            "largest_abs": {"type": "number", "minimum": 0},
+        }
+    )
+
+
+# ---- bounds and regimes -------------------------------------------------------------------
+def bounds_from_json(d: Any, at: str, closed: bool) -> tuple[Bound, ...]:
+    """A list of {column, min, max}; ``closed``: both ends finite (an
+    envelope), else either may be null, an open end (a regime box)."""
+    need(isinstance(d, list), at, "must be a list of {column, min, max}")
+    out = []
+    for k, b in enumerate(d):
+        here = f"{at}[{k}]"
+        b = obj(b, here, ("column", "min", "max"))
+        need(
+            b["column"] in BOUND_COLUMNS,
+            f"{here}.column",
+            f"{b['column']!r} is not a snapshot column ({', '.join(BOUND_COLUMNS)})",
+        )
+        for key in ("min", "max"):
+            v = b[key]
+            ok = num(v) if closed else (v is None or num(v))
+            need(ok, f"{here}.{key}", "must be a finite number" + ("" if closed else " or null"))
+        bd = Bound.from_dict(b)
+        need(bd.lo < bd.hi or (closed and bd.lo <= bd.hi), here, "min must be below max")
+        out.append(bd)
+    return tuple(out)
+
+
+def bounds_schema(closed: bool) -> dict[str, Any]:
+    end = NUM if closed else {"type": ["number", "null"]}
+    return schema_obj({"column": {"enum": list(BOUND_COLUMNS)}, "min": end, "max": end})
+
+
+def regime_from_json(d: Any, at: str) -> Regime:
+    d = obj(d, at, ("name", "bounds"))
+    need(isinstance(d["name"], str), f"{at}.name", "must be a string")
+    return Regime(d["name"], bounds_from_json(d["bounds"], f"{at}.bounds", closed=False))
+
+
+def regime_schema() -> dict[str, Any]:
+    return schema_obj(
+        {
+            "name": {"type": "string"},
+            "bounds": {"type": "array", "items": bounds_schema(closed=False)},
+        }
+    )
+
+
+# ---- explicit models ----------------------------------------------------------------------
+def model_from_json(d: Any, at: str, allowed: Sequence[str] = INPUT_COLUMNS) -> ExplicitModel:
+    try:
+        m = ExplicitModel.from_dict(d, at)
+    except ModelError as exc:
+        raise BundleError(str(exc)) from None
+    for c in m.inputs:
+        need(c in allowed, f"{at}.inputs", f"{c!r} is not a model input column")
+    return m
+
+
+def model_schema(columns: Sequence[str]) -> dict[str, Any]:
+    from jetfdi.gp.primitives import OPERATORS
+
+    token = {
+        "oneOf": [
+            {"type": "number"},
+            {"enum": [op.symbol for op in OPERATORS]},
+            {"type": "string", "pattern": "^p[0-9]+$"},
+            {"enum": list(columns)},
+        ]
+    }
+    return schema_obj(
+        {
+            "inputs": {"type": "array", "minItems": 1, "items": {"enum": list(columns)}},
+            "normalisation": schema_obj(
+                {"min": {"type": "array", "items": NUM}, "max": {"type": "array", "items": NUM}}
+            ),
+            "prefix": {"type": "array", "minItems": 1, "items": token},
+            "constants": {
+                "type": "object",
+                "patternProperties": {"^p[0-9]+$": NUM},
+                "additionalProperties": False,
+            },
+            "expression": {"type": "string"},
+            "uses": {"type": "array", "items": {"enum": list(columns)}},
+        }
+    )

@@ -1,0 +1,309 @@
+"""The detector specification: what libfdi does with each snapshot.
+
+This package is the executable specification of the onboard monitor. Every
+evaluation, plot and benchmark runs the bundle through it, and libfdi
+implements exactly this (DESIGN.md "The detector specification"). Read it
+next to ``libfdi/src/fdi.c``: the steps are numbered alike and run in the
+same order. Per phase there is one state; per snapshot of that phase:
+
+1. **Validate.** Every field the phase reads (model inputs, EGT, regime and
+   envelope columns, fault-index inputs) must be finite, else
+   ``INVALID_INPUT``. A phase the bundle has no detector for gives
+   ``UNKNOWN_PHASE``.
+2. **Envelope.** Each envelope column must lie in its [min, max] widened by
+   ``margin`` x span on both sides, else ``OUT_OF_ENVELOPE``.
+3. **Regime.** The first regime box (in bundle order) that contains the
+   snapshot: lo <= x < hi on every bound, an open end being infinite
+   (``jetfdi.regimes.regime_index``). The boxes of a phase tile the space;
+   a snapshot in none is out of envelope.
+4. - 6. **Detection**, by the phase's detection method: residuals, the
+   window statistic (read-only), the decision. ``egt_models``
+   (``jetfdi.detector.egt_models``) is the only one so far.
+7. **Isolation residuals**, by the phase's isolation method, while the
+   phase is detected (latched now or earlier) and not yet isolated:
+   ``fault_tree`` (``jetfdi.detector.fault_tree``).
+8. **Commit.** Only a snapshot that passed 1-7 changes the state: the
+   detection windows take its residuals, the first alarm latches the phase
+   as detected, the isolation window takes its residuals. Any other status
+   leaves the state exactly as it was.
+9. **Isolate**, when the isolation window is full: the tree walk. The result
+   stays latched until a new state.
+
+Nothing non-finite reaches an output: a step that is not ``OK`` reports its
+status and no statistic.
+
+``PhaseDetector.step`` is that procedure for one snapshot; ``run`` is the
+same over a whole sequence at once (numpy), and a test proves they agree.
+A method is one module here with one class (``DETECTION_SPECS``,
+``ISOLATION_SPECS`` name them), one emitter in codegen and one block in
+libfdi.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from jetfdi.bundle import Bundle, PhaseDetection, PhaseIsolation
+from jetfdi.detector.egt_models import EgtModelsSpec, Rings, window_decisions
+from jetfdi.detector.fault_tree import FaultTreeSpec, Isolation, TreeState
+from jetfdi.detector.status import VALUE_LIMIT, Status
+from jetfdi.regimes import regime_index
+from jetfdi.snapshots import EGT
+
+Array = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+COMBINED = "combined"  # the name of a phase's rule as a detector in reports
+
+# The methods' specifications, by the name the bundle records.
+DETECTION_SPECS = {PhaseDetection.METHOD: EgtModelsSpec}
+ISOLATION_SPECS = {PhaseIsolation.METHOD: FaultTreeSpec}
+
+
+@dataclass
+class PhaseState:
+    """Caller-owned state of one phase: the detection method's part, the
+    latch, and the isolation method's part."""
+
+    detection: Rings
+    detected: bool = False  # latched at the first alarm
+    isolation: TreeState = field(default_factory=TreeState)
+
+    def copy(self) -> PhaseState:
+        return PhaseState(self.detection.copy(), self.detected, self.isolation.copy())
+
+
+@dataclass(frozen=True)
+class StepResult:
+    status: Status
+    regime: int = -1  # index of the regime box, -1 when not OK
+    residual_K: tuple[float, ...] = ()  # per variant; empty when not OK
+    statistic: tuple[float | None, ...] = ()  # per variant; None until the window is full
+    alarms: tuple[bool, ...] = ()  # per variant
+    alarm: bool = False  # the phase's rule
+    detected: bool = False  # latched: an alarm has happened in this state
+    collected: int = 0  # snapshots in the isolation window so far
+    isolation: Isolation | None = None  # latched once the window is full
+
+
+@dataclass(frozen=True)
+class Run:
+    """A whole sequence through ``run``: one entry per row."""
+
+    status: npt.NDArray[np.int8]
+    regime: npt.NDArray[np.intp]  # -1 where not OK
+    residual_K: Array  # (variants, rows), NaN where not OK
+    statistic: Array  # (variants, rows), NaN where not OK or not ready
+    alarms: BoolArray  # (variants, rows)
+    alarm: BoolArray  # (rows,)
+    variants: tuple[str, ...] = field(default=())
+    detected_at: int | None = None  # row of the first alarm
+    isolated_at: int | None = None  # row where the isolation window filled
+    isolation: Isolation | None = None
+
+    @property
+    def outcome(self) -> str:
+        """The sequence's isolation outcome: the fault named, "missed" (no
+        alarm) or "incomplete" (an alarm too late for the isolation window)."""
+        if self.isolation is not None:
+            return self.isolation.fault
+        return "missed" if self.detected_at is None else "incomplete"
+
+
+class PhaseDetector:
+    """One phase of a bundle, as libfdi runs it. ``real`` np.float32 makes
+    ``step`` the reference for libfdi built in ``float``: every constant
+    (bounds, normalisation, parameters, scales, thresholds, healthy means)
+    rounded to single precision and every operation done in it, in the
+    order the C does them. ``run`` is always double."""
+
+    def __init__(
+        self,
+        phase: PhaseDetection,
+        isolation: PhaseIsolation | None = None,
+        real: type = np.float64,
+    ) -> None:
+        self.phase = phase
+        self.real = real
+        self.detection = DETECTION_SPECS[phase.method](phase, real)
+        self.isolator = (
+            None if isolation is None else ISOLATION_SPECS[isolation.method](isolation, real)
+        )
+        self.tree = isolation
+        self.boxes = phase.regime_boxes()
+        self.envelope = phase.envelope.widened()
+        cols: list[str] = self.detection.columns()
+        for box in self.boxes:
+            cols.extend(b.column for b in box.bounds)
+        cols.extend(b.column for b in self.envelope)
+        if self.isolator is not None:
+            cols.extend(self.isolator.columns())
+        self.columns = tuple(dict.fromkeys(cols))  # what a snapshot must carry, finite
+        # the detection method's tables, as codegen and the reports read them
+        self.variants = self.detection.variants
+        self.windows = self.detection.windows
+        self.thresholds = self.detection.thresholds
+        self.models = self.detection.models
+
+    def new_state(self) -> PhaseState:
+        tree = self.isolator.new_state() if self.isolator is not None else TreeState(sums=[])
+        return PhaseState(self.detection.new_state(), isolation=tree)
+
+    def regime_of(self, x: Mapping[str, float]) -> int:
+        """Step 3 on one snapshot, in the detector's precision; -1 if none."""
+        one: dict[str, Array] = {
+            b.column: np.array([x[b.column]], dtype=self.real)
+            for bx in self.boxes
+            for b in bx.bounds
+        }
+        return int(regime_index(self.boxes, one, self.real, 1)[0])
+
+    def walk(self, means: Sequence[float]) -> Isolation:
+        """Step 9 on the window mean of every node's residual."""
+        assert self.isolator is not None
+        return self.isolator.walk(means)
+
+    # ---- one snapshot ------------------------------------------------------------------
+    @np.errstate(all="ignore")
+    def step(self, state: PhaseState, snapshot: Mapping[str, float]) -> StepResult:
+        R = self.real
+        x = {}
+        for c in self.columns:  # step 1
+            v = snapshot.get(c)
+            if v is None or not np.isfinite(v):
+                return StepResult(Status.INVALID_INPUT)
+            x[c] = R(v)
+            if not np.isfinite(x[c]):  # finite in double, beyond float's range
+                return StepResult(Status.INVALID_INPUT)
+        for b in self.envelope:  # step 2
+            if not R(b.lo) <= x[b.column] <= R(b.hi):
+                return StepResult(Status.OUT_OF_ENVELOPE)
+        k = self.regime_of(x)  # step 3
+        if k < 0:
+            return StepResult(Status.OUT_OF_ENVELOPE)
+        d = self.detection.decide(state.detection, x, k)  # steps 4-6
+        if d is None:
+            return StepResult(Status.MODEL_NONFINITE)
+        iso = state.isolation
+        collecting = (
+            self.isolator is not None and (state.detected or d.alarm) and iso.isolation is None
+        )
+        iso_r: list[float] | None = []
+        if collecting:  # step 7
+            assert self.isolator is not None
+            iso_r = self.isolator.residuals(x)
+            if iso_r is None:
+                return StepResult(Status.MODEL_NONFINITE)
+        self.detection.commit(state.detection, d)  # step 8: every check has passed
+        state.detected = state.detected or d.alarm
+        if collecting:
+            assert self.isolator is not None and iso_r is not None
+            self.isolator.commit(iso, iso_r)  # and step 9 once the window is full
+        return StepResult(
+            Status.OK,
+            k,
+            d.residual_K,
+            d.statistic,
+            d.alarms,
+            d.alarm,
+            state.detected,
+            iso.collected,
+            iso.isolation,
+        )
+
+    # ---- a whole sequence ----------------------------------------------------------------
+    @np.errstate(all="ignore")  # non-finite values become statuses, never warnings
+    def run(self, cols: Mapping[str, Array]) -> Run:
+        """``step`` over every row from a fresh state, vectorised."""
+        n = len(cols[EGT])
+        status = np.zeros(n, dtype=np.int8)
+        for c in self.columns:  # step 1
+            v = cols.get(c)
+            if v is None:
+                status[:] = Status.INVALID_INPUT
+                break
+            status[(status == 0) & ~np.isfinite(v)] = Status.INVALID_INPUT
+        for b in self.envelope:  # step 2
+            v = cols[b.column]
+            status[(status == 0) & ~((v >= b.lo) & (v <= b.hi))] = Status.OUT_OF_ENVELOPE
+        regime = np.full(n, -1, dtype=np.intp)  # step 3
+        if (status == 0).any():
+            located = regime_index(self.boxes, cols, np.float64, n)
+            regime[status == 0] = located[status == 0]
+        status[(status == 0) & (regime < 0)] = Status.OUT_OF_ENVELOPE
+        r, z = self.detection.residuals(cols, regime)  # step 4
+        status[(status == 0) & self.detection.refused(z)] = Status.MODEL_NONFINITE
+        ok = status == 0
+        regime[~ok] = -1
+        r[:, ~ok] = np.nan
+        stat, alarms, alarm = self.detection.decisions(z, ok)  # steps 5-6
+        if self.isolator is None or not alarm.any():
+            return Run(status, regime, r, stat, alarms, alarm, self.variants)
+        # Step 7 on the rows from the first alarm on; a refused row
+        # (MODEL_NONFINITE) leaves the windows, which are recomputed without
+        # it, until the first alarm stands.
+        for _ in range(n + 1):  # bounded: each pass refuses at least one row or ends
+            first = int(np.flatnonzero(alarm)[0])
+            rows = np.flatnonzero(ok & (np.arange(n) >= first))
+            node_r = self.isolator.run_residuals(cols, rows, n)
+            bad = self.isolator.refused(node_r, rows)
+            if bad.size == 0:
+                break
+            status[bad] = Status.MODEL_NONFINITE
+            ok[bad] = False
+            regime[bad] = -1
+            r[:, bad] = np.nan
+            stat, alarms, alarm = self.detection.decisions(z, ok)
+            if not alarm.any():
+                return Run(status, regime, r, stat, alarms, alarm, self.variants)
+        if len(rows) < self.isolator.window:
+            return Run(status, regime, r, stat, alarms, alarm, self.variants, first)
+        iso = self.isolator.isolate(node_r, rows)  # steps 8-9
+        at = int(rows[self.isolator.window - 1])
+        return Run(status, regime, r, stat, alarms, alarm, self.variants, first, at, iso)
+
+
+class Detector:
+    """All phases of a bundle: a snapshot goes to its phase's detector."""
+
+    def __init__(self, bundle: Bundle, real: type = np.float64) -> None:
+        self.phases = {
+            p.phase: PhaseDetector(p, bundle.isolation_of(p.phase), real) for p in bundle.phases
+        }
+
+    def new_states(self) -> dict[str, PhaseState]:
+        return {name: d.new_state() for name, d in self.phases.items()}
+
+    def step(
+        self, states: dict[str, PhaseState], phase: str, snapshot: Mapping[str, float]
+    ) -> StepResult:
+        det = self.phases.get(phase)
+        if det is None:
+            return StepResult(Status.UNKNOWN_PHASE)
+        return det.step(states[phase], snapshot)
+
+
+def status_counts(statuses: Sequence[int] | npt.NDArray[np.int8]) -> dict[str, int]:
+    """How many rows got each status (names as in ``Status``), zeros left out."""
+    a = np.asarray(statuses)
+    return {s.name.lower(): int((a == s).sum()) for s in Status if (a == s).any()}
+
+
+__all__ = [
+    "COMBINED",
+    "DETECTION_SPECS",
+    "ISOLATION_SPECS",
+    "VALUE_LIMIT",
+    "Detector",
+    "Isolation",
+    "PhaseDetector",
+    "PhaseState",
+    "Run",
+    "Status",
+    "StepResult",
+    "status_counts",
+    "window_decisions",
+]

@@ -1,0 +1,180 @@
+"""The text jetfdi prints: what a trained or retuned bundle holds, and an
+evaluation report. Each function returns lines; the command line prints
+them. The JSON report (``evaluate --json``) is the data, this is its reading."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from jetfdi.bundle import PhaseDetection, PhaseIsolation
+from jetfdi.calibration import Budget
+from jetfdi.studies import min_detectable_pct
+
+
+def note(text: str) -> str:
+    """A note as printed: warnings keep their own prefix."""
+    return text if text.startswith(("warning:", "note:")) else f"note: {text}"
+
+
+def fmt(x: float | None, unit: str = " K", digits: int = 3) -> str:
+    return "n/a" if x is None else f"{x:.{digits}f}{unit}"
+
+
+def phases_text(phases: Sequence[PhaseDetection], budget: Budget) -> list[str]:
+    out: list[str] = []
+    for ph in phases:
+        for v in ph.variants:
+            w = (
+                f"window {v.window}, threshold {v.threshold:.4g} on r/scale"
+                if v.window > 1
+                else "window 1"
+            )
+            out.append(f"{ph.phase}.{v.variant} ({w}):")
+            for k, rm in enumerate(v.regimes):
+                f, fig = rm.scale_fit, rm.figures
+                sel = fig.get("selection_max_abs_K")
+                tp = fig.get("thesis_protocol", {})
+                thesis = (
+                    f", thesis-protocol max {fmt(tp['max_error_K'])}" if "max_error_K" in tp else ""
+                )
+                out.append(
+                    f"  {rm.regime.name}: threshold {fmt(v.threshold_K(k))} ({f.method}, "
+                    f"{f.samples} healthy rows), out-of-sample max |r| {fmt(sel)} "
+                    f"({fig.get('out_of_sample', 'retuned')}){thesis}\n"
+                    f"    EGT = {rm.model.expression()}"
+                )
+    if budget.rule == "thesis-max":
+        out.append(
+            f"thresholds: thesis-max, the largest healthy statistic x {budget.margin:g} (no "
+            "false-alarm budget is targeted)"
+        )
+    else:
+        out.append(
+            f"false-alarm budget: {budget.per_sequence:.3g} of healthy "
+            f"{budget.sequence_flights}-flight sequences per phase"
+        )
+    return out
+
+
+def isolation_text(isolation: Sequence[PhaseIsolation]) -> list[str]:
+    out: list[str] = []
+    for pi in isolation:
+        out.append(f"{pi.phase} isolation ({pi.objective} objective, window {pi.window}):")
+        for i, nd in enumerate(pi.nodes):
+            out.append(
+                f"  R{i + 1}: {{{', '.join(nd.a)}}} vs {{{', '.join(nd.b)}}}  "
+                f"|R| > {nd.threshold:.4g}  F = {nd.index.expression()}"
+            )
+        ranges = []
+        for f, (lo, hi) in pi.isolable.items():
+            if lo is None or (hi is not None and hi <= lo):
+                ranges.append(f"{f} not isolable")
+            else:
+                ranges.append(f"{f} {lo:g}-{'' if hi is None else f'{hi:g}'}")
+        out.append("  isolable (%): " + "; ".join(ranges))
+    return out
+
+
+def _rate(x: float | None) -> str:
+    return "n/a" if x is None else f"{x:.1%}"
+
+
+def _isolation_report_text(iso: dict[str, Any]) -> list[str]:
+    out: list[str] = []
+    for phase, r in iso["phases"].items():
+        if "error" in r:
+            out.append(f"isolation {phase}: {r['error']}")
+            continue
+        for protocol in ("thesis", "isolable", "all"):
+            pr = r[protocol]
+            where = {
+                "thesis": "thesis protocol (6 severities per fault inside its isolable range)",
+                "isolable": "random severities inside the isolable ranges",
+                "all": "random severities 1-10 %",
+            }[protocol]
+            out.append(f"isolation {phase}, noise {iso['noise']}, {where}:")
+            for name, c in pr["confusion"].items():
+                out.append(
+                    f"  {name:14s} correct {_rate(c['correct_rate'])} of {c['sequences']} sequences"
+                    f" ({_rate(c['correct_of_detected'])} of detected)"
+                )
+            c = pr["confusion"]["gp_tree"]
+            outs = c["outcomes"]
+            out.append("    true \\ isolated " + " ".join(o[:8].rjust(8) for o in outs))
+            for f, row in c["counts"].items():
+                out.append(f"    {f:16s} " + " ".join(str(row[o]).rjust(8) for o in outs))
+            if pr["not_isolable"]:
+                out.append(f"    not isolable (no range): {', '.join(pr['not_isolable'])}")
+    return out
+
+
+def evaluation_text(report: dict[str, Any]) -> list[str]:
+    out: list[str] = []
+    if "isolation" in report:
+        out.extend(_isolation_report_text(report["isolation"]))
+    files = report.get("files")
+    if files:
+        out.append(f"== {files['sequences']} sequence file(s), the bundle's thresholds")
+        for phase, ph in files["phases"].items():
+            st = ", ".join(f"{k} {v}" for k, v in ph["statuses"].items())
+            out.append(f"{phase}: rows by status: {st}")
+            for name, d in ph["detectors"].items():
+                c = d["confusion"]
+                extra = ""
+                if "max_abs_residual_K" in d:
+                    extra = f", healthy max |r| {fmt(d['max_abs_residual_K'])}"
+                if d.get("unjudged"):
+                    extra += f"; {d['unjudged']} file(s) not judged (no full window of valid rows)"
+                out.append(
+                    f"  {name}: tp {c['tp']} fn {c['fn']} fp {c['fp']} tn {c['tn']}, accuracy "
+                    f"{_rate(d['accuracy'])}{extra}"
+                )
+                for reg, r in d.get("regimes", {}).items():
+                    if r["statistics"]:
+                        out.append(
+                            f"    {reg}: healthy exceedances {r['exceedances']}/"
+                            f"{r['statistics']} (expected per flight "
+                            f"{r['expected_per_flight']:.2g}, 95 % bound of the measured "
+                            f"{r['upper95_per_flight']:.2g})"
+                        )
+            iso = ph.get("isolation")
+            if iso and iso["sequences"]:
+                out.append(
+                    f"  isolation (fault tree) over {iso['sequences']} faulty file(s): "
+                    f"{_rate(iso['correct_rate'])} correct (of detected "
+                    f"{_rate(iso['correct_of_detected'])})"
+                )
+                outs = iso["outcomes"]
+                out.append("    true \\ isolated " + " ".join(o.rjust(8) for o in outs))
+                for f, row in iso["counts"].items():
+                    if sum(row.values()):
+                        out.append(f"    {f:16s} " + " ".join(str(row[o]).rjust(8) for o in outs))
+    sim = report.get("simulated")
+    if not sim:
+        return out
+    for n in sim["notes"]:
+        out.append(note(n))
+    for phase, ph in sim["phases"].items():
+        out.append(f"== {phase}, sensor noise {sim['noise']}, window {ph['window']}")
+        for name, d in ph["detectors"].items():
+            un = d.get("unjudged_sequences", 0)
+            out.append(
+                f"  {name}: healthy false alarms {d['false_alarms']}/{d['healthy_sequences']} "
+                f"judged sequences ({_rate(d['false_alarm_rate'])}, 95 % bound "
+                f"{_rate(d['false_alarm_upper95'])}; budget {_rate(d['budget'])})"
+                + (f"; {un} sequences not judged (no full window)" if un else "")
+            )
+            tp = d.get("thesis_protocol", {})
+            if "max_error_K" in tp:
+                out.append(f"    thesis-protocol max error {fmt(tp['max_error_K'])}")
+        names = list(ph["detectors"])
+        out.append("  min detectable fault % (large protocol, 70 % / 95 % accuracy):")
+        out.append("    " + "fault".ljust(9) + "".join(n.rjust(14) for n in names))
+        for f, res in ph["faults"].items():
+            row = []
+            for n in names:
+                vals = [min_detectable_pct(res, n, lv) for lv in ("0.70", "0.95")]
+                row.append(" / ".join("-" if v is None else f"{v:g}" for v in vals))
+            out.append("    " + f.ljust(9) + "".join(r.rjust(14) for r in row))
+    return out

@@ -1,0 +1,138 @@
+"""Training a whole bundle: each phase's detector and isolator, by the method
+the request names, with the record of what trained it.
+
+``jetfdi train`` is this function behind argument parsing; a notebook or
+another tool calls it the same way. Unusable data is refused before any GP
+run (the isolation sets, and the fault signatures the tree is built from).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from jetfdi import detection, fault_tree
+from jetfdi import isolation as iso
+from jetfdi.bundle import Bundle, IsolationRecord, PhaseIsolation, TrainingRecord
+from jetfdi.isolation import IsolationConfig
+from jetfdi.isolation_sets import IsolationError, table_sets
+from jetfdi.outputs import file_digest
+from jetfdi.snapshots import SnapshotTable
+
+ISOLATION_SOURCES = ("auto", "data", "simulator", "none")
+
+
+@dataclass(frozen=True)
+class TrainRequest:
+    """What to train: detection (``detection.TrainConfig``), isolation
+    (``isolation.IsolationConfig``) and where isolation's training sets come
+    from: ``data`` (the files' fault-labelled rows), ``simulator`` (drawn
+    from libengine), ``none``, or ``auto`` (data where the files have such
+    rows, else none)."""
+
+    detection: detection.TrainConfig = field(default_factory=detection.TrainConfig)
+    isolation: IsolationConfig = field(default_factory=IsolationConfig)
+    isolation_source: str = "auto"
+
+
+@dataclass(frozen=True)
+class TrainedBundle:
+    bundle: Bundle
+    notes: list[str]  # one line each: fallbacks, confidence, isolation warnings
+
+
+def files_text(paths: Sequence[str]) -> str:
+    """Data files for a message: all of them when few, else the first two."""
+    names = [str(p) for p in paths]
+    if len(names) <= 3:
+        return ", ".join(names)
+    return f"{names[0]}, {names[1]} and {len(names) - 2} more"
+
+
+def _labelled(table: SnapshotTable, phases: Sequence[str]) -> bool:
+    return bool(((table.fault != "none") & np.isin(table.phase, list(phases))).any())
+
+
+def check_isolation_data(table: SnapshotTable, phases: Sequence[str], where: str) -> None:
+    """Refuse unusable isolation data before any GP run: the sets, and the
+    signature analysis (its regression needs enough rows of each fault)."""
+    for ph in phases:
+        table_sets(table, ph, where)
+        try:
+            fault_tree.table_signatures(table, ph)
+        except ValueError as exc:
+            raise IsolationError(f"{where}: {ph}: signatures: {exc}") from None
+
+
+def train_bundle(
+    table: SnapshotTable,
+    data: Sequence[str],
+    req: TrainRequest,
+    inform: Callable[[str], None] = lambda _: None,
+) -> TrainedBundle:
+    """Train the bundle on ``table`` (read from the files ``data``, whose
+    digests it records). ``inform`` receives notes worth showing while
+    training runs (what is used for what)."""
+    cfg, iso_cfg = req.detection, req.isolation
+    if req.isolation_source not in ISOLATION_SOURCES:
+        raise ValueError(
+            f"--isolation {req.isolation_source!r}: one of {', '.join(ISOLATION_SOURCES)}"
+        )
+    present = [ph for ph in cfg.phases if (table.phase == ph).any()]
+    if req.isolation_source == "data" or (
+        req.isolation_source == "auto" and _labelled(table, present)
+    ):
+        check_isolation_data(table, present, files_text(data))
+    result = detection.train(table, cfg)
+    phases = [p.phase for p in result.phases]
+    source = req.isolation_source
+    if source == "auto":
+        source = "data" if _labelled(table, phases) else "none"
+        if source == "none":
+            inform(
+                "no fault-labelled rows, so no isolation "
+                "(give --isolation simulator to draw the training sets from libengine)"
+            )
+    faulty = int((table.fault != "none").sum())
+    if faulty:
+        use = "they train isolation" if source == "data" else "isolation is off"
+        inform(f"{faulty} faulty rows are not used for detection ({use})")
+    isolation: tuple[PhaseIsolation, ...] = ()
+    iso_notes: list[str] = []
+    sensor_noise = cfg.sensor_noise
+    if source != "none":
+        isolation, iso_notes = iso.train(
+            table if source == "data" else None,
+            phases,
+            iso_cfg,
+            source,
+            engine=cfg.engine,
+            noise=sensor_noise == "default",
+            where=", ".join(map(str, data)),
+        )
+    simulated = source == "simulator"
+    record = TrainingRecord(
+        seed=cfg.seed,
+        restarts=cfg.restarts,
+        n_train=cfg.n_train,
+        train_select=cfg.train_select,
+        window=cfg.window,
+        settings=cfg.settings.to_dict(),
+        regimes={p.phase: [rm.regime.name for rm in p.variants[0].regimes] for p in result.phases},
+        variants=list(cfg.variants),
+        data=[file_digest(p) for p in data],
+        isolation=IsolationRecord(
+            source=source,
+            engine=cfg.engine if simulated else None,
+            sensor_noise=sensor_noise if simulated else None,
+            set_seeds={p: iso.set_seed(iso_cfg, p) for p in phases} if simulated else {},
+            objective=iso_cfg.objective,
+            window=iso_cfg.window,
+            seed=iso_cfg.seed,
+            settings=iso_cfg.settings.to_dict(),
+        ),
+    )
+    b = Bundle(result.calibration, tuple(result.phases), record, isolation=isolation)
+    return TrainedBundle(b, [*result.notes, *iso_notes])
