@@ -35,21 +35,33 @@ typedef struct {
     fdi_real field[FDI_N_FIELDS];
 } fdi_snapshot;
 
-/* One phase's state: per variant a ring of the last window scaled residuals;
- * once detected, per node the sum of its residual over the isolation window;
- * once isolated, the latched result. */
+/* Detection method egt_models' state: per variant a ring of the last window
+ * scaled residuals (head: where the next one goes; count: how many so far,
+ * up to the window). */
 typedef struct {
     fdi_real ring[FDI_MAX_VARIANTS][FDI_MAX_WINDOW];
     uint16_t head[FDI_MAX_VARIANTS];
     uint16_t count[FDI_MAX_VARIANTS];
+} fdi_egt_models_state;
+
+/* Isolation method fault_tree's state: per node the sum of its residual over
+ * the isolation window; once walked, the path and each visited node's mean. */
+typedef struct {
     fdi_real sums[FDI_MAX_NODES];
     fdi_real means[FDI_MAX_DEPTH];
+    uint8_t path_len;
+    uint8_t path[FDI_MAX_DEPTH];
+} fdi_fault_tree_state;
+
+/* One phase's state: each method's part, the snapshots in the isolation
+ * window so far, and the latched result. */
+typedef struct {
+    fdi_egt_models_state egt_models;
+    fdi_fault_tree_state fault_tree;
     uint16_t collected;
     uint8_t detected;
     uint8_t isolated;
     uint8_t fault;
-    uint8_t path_len;
-    uint8_t path[FDI_MAX_DEPTH];
 } fdi_phase_state;
 
 typedef struct {

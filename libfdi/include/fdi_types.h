@@ -11,8 +11,9 @@
 
 /* The interface between generated code and this runtime. codegen writes the
  * version it generated for into the header (FDI_GENERATED_INTERFACE); fdi.h
- * refuses, at compile time, a header made for another one. */
-#define FDI_INTERFACE_VERSION 1
+ * refuses, at compile time, a header made for another one. 2: one table per
+ * method (fdi_egt_models, fdi_fault_tree) under fdi_phase_model. */
+#define FDI_INTERFACE_VERSION 2
 
 /* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
 #ifdef FDI_DOUBLE
@@ -94,14 +95,34 @@ typedef struct {
     fdi_real hi;
 } fdi_bound;
 
+/* ---- the methods -------------------------------------------------------------
+ * A phase has one detection method (steps 4-6 and its part of the commit) and
+ * at most one isolation method (steps 7 and 9 and its part of the commit),
+ * each named in the bundle. Each method is one table type here, one block of
+ * static functions in fdi.c (fdi_<method>_*) and one emitter in codegen
+ * (jetfdi_codegen.emit_<method>); fdi_phase_model points at the phase's
+ * tables. Another method is another table, block and emitter. */
+
+/* Detection method "egt_models" (the thesis's EGT formulas): per variant and
+ * regime a model of EGT; z = (EGT - model) / scale, and a variant alarms when
+ * the mean of z over its window exceeds its threshold. */
 typedef struct {
     fdi_formula egt; /* model EGT of one variant in one regime */
     fdi_real scale;  /* residual scale (K): z = (EGT - model) / scale */
 } fdi_regime_model;
 
-/* A fault-tree node: |mean R| > threshold goes to side 0 (class A), else
+typedef struct {
+    uint8_t n_variants;
+    const uint16_t *window;         /* per variant */
+    const fdi_real *threshold;      /* per variant, on the window mean of z */
+    const fdi_regime_model *models; /* [variant * n_regimes + regime] */
+} fdi_egt_models;
+
+/* Isolation method "fault_tree" (the thesis's GP fault indices): per node a
+ * fault index F_i; R_i = F_i - healthy mean is summed over the isolation
+ * window, then the walk: |mean R| > threshold goes to side 0 (class A), else
  * side 1 (class B); next[side] is the child node, or -1 when that class is the
- * single fault leaf[side]. */
+ * single fault leaf[side] (an fdi_fault). */
 typedef struct {
     fdi_formula index;
     fdi_real healthy_mean;
@@ -111,6 +132,18 @@ typedef struct {
 } fdi_node;
 
 typedef struct {
+    /* Where every fault index normalises its inputs alike: x[i] = normalised
+     * field i, once per snapshot, and each index reads x instead of the raw
+     * fields; NULL: each index gets the raw fields. */
+    void (*index_inputs)(const fdi_real *field, fdi_real *x);
+    const fdi_node *nodes; /* root first */
+    uint8_t n_nodes;
+    uint16_t window; /* the isolation window, in snapshots */
+} fdi_fault_tree;
+
+/* One phase: what every method shares (steps 1-3: the fields that must be
+ * finite, the widened envelope, the regime lookup), then its methods. */
+typedef struct {
     const uint8_t *reads; /* fields that must be finite */
     uint8_t n_reads;
     const fdi_bound *envelope;
@@ -119,17 +152,8 @@ typedef struct {
      * generated as an else-if chain over the boxes' bounds. */
     int8_t (*regime_of)(const fdi_real *field);
     uint8_t n_regimes;
-    uint8_t n_variants;
-    const uint16_t *window;          /* per variant */
-    const fdi_real *threshold;       /* per variant, on the window mean of z */
-    const fdi_regime_model *models;  /* [variant * n_regimes + regime] */
-    /* Where every fault index normalises its inputs alike: x[i] = normalised
-     * field i, once per snapshot, and each index reads x instead of the
-     * raw fields; NULL: each index gets the raw fields. */
-    void (*index_inputs)(const fdi_real *field, fdi_real *x);
-    const fdi_node *nodes;           /* the fault tree, root first; NULL: no isolation */
-    uint8_t n_nodes;
-    uint16_t iso_window;
+    const fdi_egt_models *egt_models; /* detection (the only method so far) */
+    const fdi_fault_tree *fault_tree; /* isolation; NULL: the phase has none */
 } fdi_phase_model;
 
 #endif /* FDI_TYPES_H */

@@ -10,6 +10,11 @@
  *   8 commit (only now the state changes: rings, detected latch, node sums,
  *     collected count)   9 walk (when the isolation window is full)
  *
+ * Steps 1-3 and the commit's latches are every phase's; the rest is the
+ * phase's methods, one block of static functions each: detection
+ * "egt_models" (fdi_egt_models_*) and isolation "fault_tree"
+ * (fdi_fault_tree_*). fdi_step calls them in the order above.
+ *
  * Cost of fdi_step: at most FDI_N_FIELDS finiteness tests, the envelope and
  * regime bounds of the phase, one EGT formula and one window sum (its window
  * length) per variant, and while collecting one formula per tree node; the
@@ -78,26 +83,163 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
     return st;
 }
 
-/* Step 9: the walk from the root; at most FDI_MAX_DEPTH levels. */
-static void fdi_walk(const fdi_phase_model *pm, fdi_phase_state *ps)
+/* ---- detection method "egt_models": steps 4-6, and its part of step 8 ---------- */
+
+/* What steps 4-6 hand to the commit: each variant's scaled residual. */
+typedef struct {
+    fdi_real z[FDI_MAX_VARIANTS];
+} fdi_egt_models_pending;
+
+/* Steps 4-6 of one snapshot in regime `regime`: each variant's residual and
+ * scaled residual (step 4), then, once its window is full, the statistic on
+ * its ring as it would be after this snapshot (step 5) and its alarm
+ * (step 6); result->alarm is the phase rule, any variant. The state is only
+ * read. False: a scaled residual beyond FDI_VALUE_LIMIT (or NaN). */
+static bool fdi_egt_models_decide(const fdi_egt_models *dm, uint8_t n_regimes,
+                                  const fdi_egt_models_state *ds, const fdi_real *f, int regime,
+                                  fdi_egt_models_pending *p, fdi_result *result)
 {
-    const fdi_real w = (fdi_real)pm->iso_window;
+    bool ok = true;
+    const uint8_t nv = dm->n_variants; /* in a local: stores through result would reload it */
+    uint8_t v;
+    /* Step 4: residuals; each variant's, scaled by its regime's scale. */
+    for (v = 0u; v < nv; ++v) {
+        const fdi_regime_model *m = &dm->models[((uint16_t)v * n_regimes) + (uint16_t)regime];
+        const fdi_real r = f[FDI_T_LPT_K] - m->egt(f);
+        p->z[v] = r / m->scale;
+        result->residual[v] = r;
+        if (!fdi_bounded(p->z[v], FDI_VALUE_LIMIT)) {
+            ok = false;
+            break; /* the snapshot is refused: no further formula */
+        }
+    }
+    /* Steps 5-6: statistic and decision, on the rings as they would be after
+     * this snapshot (read, not written). */
+    for (v = 0u; ok && (v < nv); ++v) {
+        const uint16_t w = dm->window[v];
+        if ((uint16_t)(ds->count[v] + 1u) >= w) {
+            /* The w - 1 newest values, oldest first: after the slot the new
+             * value will take (head) to the end, then from the start to it;
+             * then the new value. */
+            fdi_real total = (fdi_real)0;
+            if (w > 1u) {
+                const uint16_t head = ds->head[v];
+                const fdi_real *ring = ds->ring[v];
+                uint16_t i;
+                for (i = (uint16_t)(head + 1u); i < w; ++i) {
+                    total += ring[i];
+                }
+                for (i = 0u; i < head; ++i) {
+                    total += ring[i];
+                }
+            }
+            total += p->z[v];
+            result->statistic[v] = total / (fdi_real)w;
+            result->ready[v] = 1u;
+            result->alarms[v] = (FDI_ABS(result->statistic[v]) > dm->threshold[v]) ? 1u : 0u;
+            if (result->alarms[v] != 0u) {
+                result->alarm = 1u;
+            }
+        }
+    }
+    return ok;
+}
+
+/* Step 8, egt_models' part: each ring takes its variant's z. */
+static void fdi_egt_models_commit(const fdi_egt_models *dm, fdi_egt_models_state *ds,
+                                  const fdi_egt_models_pending *p)
+{
+    const uint8_t nv = dm->n_variants;
+    uint8_t v;
+    for (v = 0u; v < nv; ++v) {
+        const uint16_t w = dm->window[v];
+        ds->ring[v][ds->head[v]] = p->z[v];
+        ds->head[v] = (uint16_t)(((ds->head[v] + 1u) == w) ? 0u : (ds->head[v] + 1u));
+        if (ds->count[v] < w) {
+            ds->count[v] = (uint16_t)(ds->count[v] + 1u);
+        }
+    }
+}
+
+/* ---- isolation method "fault_tree": steps 7 and 9, and its part of step 8 ------- */
+
+/* What step 7 hands to the commit: each node's residual R_i. */
+typedef struct {
+    fdi_real r[FDI_MAX_NODES];
+} fdi_fault_tree_pending;
+
+/* Step 7: every node's R_i = F_i - healthy mean. False: one beyond
+ * FDI_VALUE_LIMIT times its node's threshold (or NaN). */
+static bool fdi_fault_tree_residuals(const fdi_fault_tree *tm, const fdi_real *f,
+                                     fdi_fault_tree_pending *p)
+{
+    bool ok = true;
+    fdi_real xn[FDI_N_FIELDS];
+    const fdi_real *in = f;
+    const uint8_t nn = tm->n_nodes;
+    uint8_t k;
+    if (tm->index_inputs != NULL) {
+        tm->index_inputs(f, xn);
+        in = xn;
+    }
+    for (k = 0u; k < nn; ++k) {
+        const fdi_node *nd = &tm->nodes[k];
+        p->r[k] = nd->index(in) - nd->healthy_mean;
+        if (!fdi_bounded(p->r[k], FDI_VALUE_LIMIT * nd->threshold)) {
+            ok = false;
+            break; /* the snapshot is refused: no further formula */
+        }
+    }
+    return ok;
+}
+
+/* Step 8, fault_tree's part: each node's sum takes its R_i. */
+static void fdi_fault_tree_commit(const fdi_fault_tree *tm, fdi_fault_tree_state *ts,
+                                  const fdi_fault_tree_pending *p)
+{
+    const uint8_t nn = tm->n_nodes;
+    uint8_t k;
+    for (k = 0u; k < nn; ++k) {
+        ts->sums[k] += p->r[k];
+    }
+}
+
+/* Step 9: the walk from the root over the window means, at most
+ * FDI_MAX_DEPTH levels; the fault of the leaf it ends in. */
+static uint8_t fdi_fault_tree_walk(const fdi_fault_tree *tm, fdi_fault_tree_state *ts)
+{
+    const fdi_real w = (fdi_real)tm->window;
+    uint8_t fault = (uint8_t)FDI_FAULT_NONE;
     int node = 0;
     uint8_t level;
     for (level = 0u; (level < (uint8_t)FDI_MAX_DEPTH) && (node >= 0); ++level) {
-        const fdi_node *nd = &pm->nodes[node];
-        const fdi_real mean = ps->sums[node] / w;
+        const fdi_node *nd = &tm->nodes[node];
+        const fdi_real mean = ts->sums[node] / w;
         const uint8_t side = (FDI_ABS(mean) > nd->threshold) ? 0u : 1u;
-        ps->path[level] = (uint8_t)node;
-        ps->means[level] = mean;
-        ps->path_len = (uint8_t)(level + 1u);
+        ts->path[level] = (uint8_t)node;
+        ts->means[level] = mean;
         if (nd->next[side] < 0) {
-            ps->fault = nd->leaf[side];
+            fault = nd->leaf[side];
         }
         node = (int)nd->next[side];
     }
-    ps->isolated = 1u;
+    ts->path_len = level;
+    return fault;
 }
+
+/* The walk into the result: the visited nodes and their means. */
+static void fdi_fault_tree_report(const fdi_fault_tree_state *ts, fdi_result *result)
+{
+    const uint8_t n = ts->path_len; /* in a local: the stores below are bytes, may alias */
+    uint8_t k;
+    result->path_len = n;
+    for (k = 0u; k < n; ++k) {
+        result->path[k] = ts->path[k];
+        result->means[k] = ts->means[k];
+    }
+}
+
+/* ---- the API -------------------------------------------------------------------- */
 
 fdi_status fdi_init(fdi_state *state)
 {
@@ -121,16 +263,12 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     static const fdi_result fdi_no_result = {.status = FDI_OK, .regime = -1};
     fdi_status st = FDI_OK;
     const fdi_phase_model *pm = NULL;
+    const fdi_egt_models *dm = NULL; /* the phase's methods' tables */
+    const fdi_fault_tree *tree = NULL;
     fdi_phase_state *ps = NULL;
-    fdi_real z[FDI_MAX_VARIANTS];
-    fdi_real r_iso[FDI_MAX_NODES];
-    fdi_real xn[FDI_N_FIELDS];
-    const fdi_real *index_in = NULL;
+    fdi_egt_models_pending detection;
+    fdi_fault_tree_pending isolation;
     int regime = -1;
-    uint8_t nv = 0u; /* table counts in locals: stores through the state and */
-    uint8_t nn = 0u; /* result pointers would otherwise reload them */
-    uint8_t v;
-    uint8_t k;
     bool collecting = false;
 
     if ((state == NULL) || (snapshot == NULL) || (result == NULL)) {
@@ -142,83 +280,42 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         ps = &state->phase[snapshot->phase];
         st = (pm == NULL) ? FDI_UNKNOWN_PHASE : FDI_OK;
     }
+    if (st == FDI_OK) {
+        dm = pm->egt_models;
+        tree = pm->fault_tree;
+    }
     if (result != NULL) {
         *result = fdi_no_result;
     }
-    if (st == FDI_OK) {
-        nv = pm->n_variants;
-        nn = pm->n_nodes;
-        index_in = snapshot->field;
+    if (st == FDI_OK) { /* steps 1-3 */
         st = fdi_locate(pm, snapshot->field, &regime);
     }
-    /* Step 4: residuals; each variant's, scaled by its regime's scale. */
-    for (v = 0u; (st == FDI_OK) && (v < nv); ++v) {
-        const fdi_regime_model *m = &pm->models[((uint16_t)v * pm->n_regimes) + (uint16_t)regime];
-        const fdi_real r = snapshot->field[FDI_T_LPT_K] - m->egt(snapshot->field);
-        z[v] = r / m->scale;
-        result->residual[v] = r;
-        if (!fdi_bounded(z[v], FDI_VALUE_LIMIT)) {
-            st = FDI_MODEL_NONFINITE;
-        }
+    if ((st == FDI_OK) && /* steps 4-6, by the phase's detection method */
+        !fdi_egt_models_decide(dm, pm->n_regimes, &ps->egt_models, snapshot->field, regime,
+                               &detection, result)) {
+        st = FDI_MODEL_NONFINITE;
     }
-    /* Steps 5-6: statistic and decision, on the rings as they would be after
-     * this snapshot (read, not written). */
-    for (v = 0u; (st == FDI_OK) && (v < nv); ++v) {
-        const uint16_t w = pm->window[v];
-        if ((uint16_t)(ps->count[v] + 1u) >= w) {
-            fdi_real total = (fdi_real)0;
-            uint16_t i;
-            uint16_t at = ps->head[v];
-            for (i = 1u; i < w; ++i) { /* oldest first, then the new value */
-                at = (uint16_t)(((at + 1u) == w) ? 0u : (at + 1u));
-                total += ps->ring[v][at];
-            }
-            total += z[v];
-            result->statistic[v] = total / (fdi_real)w;
-            result->ready[v] = 1u;
-            result->alarms[v] = (FDI_ABS(result->statistic[v]) > pm->threshold[v]) ? 1u : 0u;
-            if (result->alarms[v] != 0u) {
-                result->alarm = 1u;
-            }
-        }
-    }
-    /* Step 7: isolation residuals; once detected (or alarming now) and until
-     * isolated, every node's. */
+    /* Step 7, by the phase's isolation method: once detected (or alarming
+     * now) and until isolated. */
     if (st == FDI_OK) {
-        collecting = (nn > 0u) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
+        collecting = (tree != NULL) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
                      (ps->isolated == 0u);
     }
-    if ((st == FDI_OK) && collecting && (pm->index_inputs != NULL)) {
-        pm->index_inputs(snapshot->field, xn);
-        index_in = xn;
-    }
-    for (k = 0u; (st == FDI_OK) && collecting && (k < nn); ++k) {
-        const fdi_node *nd = &pm->nodes[k];
-        r_iso[k] = nd->index(index_in) - nd->healthy_mean;
-        if (!fdi_bounded(r_iso[k], FDI_VALUE_LIMIT * nd->threshold)) {
-            st = FDI_MODEL_NONFINITE;
-        }
+    if (collecting && !fdi_fault_tree_residuals(tree, snapshot->field, &isolation)) {
+        st = FDI_MODEL_NONFINITE;
     }
     if (st == FDI_OK) {
         /* Step 8: commit; every check has passed. */
-        for (v = 0u; v < nv; ++v) {
-            const uint16_t w = pm->window[v];
-            ps->ring[v][ps->head[v]] = z[v];
-            ps->head[v] = (uint16_t)(((ps->head[v] + 1u) == w) ? 0u : (ps->head[v] + 1u));
-            if (ps->count[v] < w) {
-                ps->count[v] = (uint16_t)(ps->count[v] + 1u);
-            }
-        }
+        fdi_egt_models_commit(dm, &ps->egt_models, &detection);
         if (result->alarm != 0u) {
             ps->detected = 1u;
         }
         if (collecting) {
-            for (k = 0u; k < nn; ++k) {
-                ps->sums[k] += r_iso[k];
-            }
+            fdi_fault_tree_commit(tree, &ps->fault_tree, &isolation);
             ps->collected = (uint16_t)(ps->collected + 1u);
-            if (ps->collected == pm->iso_window) { /* step 9 */
-                fdi_walk(pm, ps);
+            if (ps->collected == tree->window) { /* step 9 */
+                ps->fault = fdi_fault_tree_walk(tree, &ps->fault_tree);
+                ps->isolated = 1u;
             }
         }
         result->regime = (int8_t)regime;
@@ -226,11 +323,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         result->collected = ps->collected;
         result->isolated = ps->isolated;
         result->fault = ps->fault;
-        result->path_len = ps->path_len;
-        for (k = 0u; k < ps->path_len; ++k) {
-            result->path[k] = ps->path[k];
-            result->means[k] = ps->means[k];
-        }
+        fdi_fault_tree_report(&ps->fault_tree, result);
     } else if (result != NULL) {
         *result = fdi_no_result;
     } else {

@@ -83,8 +83,8 @@ void flight_check(flight_report *rep, const flight_clock *clock)
             (void)fdi_step(&st, &snap, &res);
             if (clock != NULL) {
                 const uint32_t t1 = clock->now();
-                const flight_step_kind k =
-                    kind_of(&res, fdi_phases[fl->phase]->n_variants, was_detected, was_isolated);
+                const uint32_t nv = fdi_phases[fl->phase]->egt_models->n_variants;
+                const flight_step_kind k = kind_of(&res, nv, was_detected, was_isolated);
                 add_cost(&rep->cost[fl->phase][k], clock->span(t0, t1));
             }
             if (res.status != FDI_OK) {

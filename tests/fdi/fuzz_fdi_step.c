@@ -131,10 +131,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             CHECK(res.isolated == 0u || (res.detected != 0u && res.fault != FDI_FAULT_NONE &&
                                          res.path_len > 0u));
             CHECK(res.alarm == 0u || res.detected != 0u);
-            CHECK(res.collected <= pm->iso_window);
+            CHECK(res.collected <= ((pm->fault_tree != NULL) ? pm->fault_tree->window : 0u));
             for (v = 0u; v < FDI_MAX_VARIANTS; ++v) {
                 CHECK(res.ready[v] <= 1u && res.alarms[v] <= res.ready[v]);
-                CHECK(v < pm->n_variants || (res.residual[v] == 0 && res.ready[v] == 0u));
+                CHECK(v < pm->egt_models->n_variants || (res.residual[v] == 0 && res.ready[v] == 0u));
             }
             /* latched flags never clear */
             CHECK(res.detected >= before.phase[snap.phase].detected);
@@ -144,8 +144,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     CHECK(memcmp(&st.phase[q], &before.phase[q], sizeof st.phase[q]) == 0);
                 }
             }
-            CHECK(finite_all(&ps->ring[0][0], sizeof ps->ring / sizeof ps->ring[0][0]));
-            CHECK(finite_all(ps->sums, FDI_MAX_NODES) && finite_all(ps->means, FDI_MAX_DEPTH));
+            CHECK(finite_all(&ps->egt_models.ring[0][0],
+                             sizeof ps->egt_models.ring / sizeof ps->egt_models.ring[0][0]));
+            CHECK(finite_all(ps->fault_tree.sums, FDI_MAX_NODES) &&
+                  finite_all(ps->fault_tree.means, FDI_MAX_DEPTH));
         }
     }
     return 0;

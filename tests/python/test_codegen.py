@@ -8,6 +8,7 @@ import json
 import shutil
 import subprocess
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -18,7 +19,7 @@ from jetfdi.bundle import FAULT_NAMES
 from jetfdi.cli import main
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.snapshots import read_csv
-from jetfdi_codegen import emit
+from jetfdi_codegen import INTERFACE_VERSION, emit
 from jetfdi_codegen.c_expr import CodegenError
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -100,7 +101,7 @@ def test_check_refuses_tables_beyond_the_runtimes_index_types(
     def phase(boxes: int, bounds: int = 1, window: int = 1) -> SimpleNamespace:
         box = SimpleNamespace(bounds=(None,) * bounds)
         return SimpleNamespace(
-            phase=SimpleNamespace(phase="cruise"),
+            phase=SimpleNamespace(phase="cruise", method="egt_models"),
             columns=("T_lpt_K",),
             envelope=(),
             variants=("v",),
@@ -117,11 +118,50 @@ def test_check_refuses_tables_beyond_the_runtimes_index_types(
     )
     for det, message in cases:
         monkeypatch.setattr(emit, "detectors", lambda b, det=det: [det])
+        no_parts = SimpleNamespace(phases=())  # the methods' names are the fixture's
         if message is None:
-            emit.check(None)  # type: ignore[arg-type]
+            emit.check(no_parts)  # type: ignore[arg-type]
         else:
             with pytest.raises(CodegenError, match=message):
-                emit.check(None)  # type: ignore[arg-type]
+                emit.check(no_parts)  # type: ignore[arg-type]
+
+
+class _Renamed:
+    """A bundle part as it is, except for its method name."""
+
+    def __init__(self, part: object, method: str) -> None:
+        self._part, self.method = part, method
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self._part, name)
+
+
+@pytest.mark.parametrize("kind", ["detection", "isolation"])
+def test_a_method_without_an_emitter_is_refused_naming_bundle_and_phase(
+    kind: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Codegen dispatches on the method each phase names in the bundle; a
+    name it has no emitter for generates nothing and gets one line naming
+    the bundle, the phase and the method."""
+    real = bundle.loads
+
+    def renamed(text: str, where: str) -> bundle.Bundle:
+        b = real(text, where)
+        if kind == "detection":
+            phases = (_Renamed(b.phases[0], "residual_vector"), *b.phases[1:])
+            return replace(b, phases=phases)  # type: ignore[arg-type]
+        parts = (_Renamed(b.isolation[0], "signatures"), *b.isolation[1:])
+        return replace(b, isolation=parts)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(bundle, "loads", renamed)
+    out = tmp_path / "out"
+    assert main(["codegen", "--bundle", str(FIXTURE), "--out-dir", str(out)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1, err
+    name = "residual_vector" if kind == "detection" else "signatures"
+    phase = "takeoff"
+    assert str(FIXTURE) in err and f"{phase}: {kind} method {name!r}" in err, err
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("double", [False, True], ids=["float", "double"])
@@ -245,7 +285,9 @@ def test_the_runtime_refuses_a_header_of_another_interface(
     gen = tmp_path / "gen"
     shutil.copytree(generated[1], gen)
     h = gen / "fdi_model.h"
-    h.write_text(h.read_text().replace("FDI_GENERATED_INTERFACE 1", "FDI_GENERATED_INTERFACE 2"))
+    mine = f"FDI_GENERATED_INTERFACE {INTERFACE_VERSION}"
+    assert mine in h.read_text()
+    h.write_text(h.read_text().replace(mine, f"FDI_GENERATED_INTERFACE {INTERFACE_VERSION + 1}"))
     cmd = ["gcc", *FLAGS, f"-I{ROOT / 'libfdi' / 'include'}", f"-I{gen}", "-c"]
     r = subprocess.run(
         [*cmd, str(ROOT / "libfdi" / "src" / "fdi.c"), "-o", str(tmp_path / "fdi.o")],
@@ -276,7 +318,7 @@ def test_a_freshly_trained_tree_normalises_once_and_matches_its_golden_vectors(
     assert main(["train", "--data", str(data), "--out", str(out), *tiny, *iso]) == 0
     gen = tmp_path / "gen"
     assert main(["codegen", "--bundle", str(out), "--out-dir", str(gen)]) == 0
-    assert "takeoff_index_inputs, takeoff_nodes" in (gen / "fdi_model.c").read_text()
+    assert ".index_inputs = takeoff_index_inputs," in (gen / "fdi_model.c").read_text()
     for double in (False, True):
         exe = _cc(
             gen,

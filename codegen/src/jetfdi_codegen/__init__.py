@@ -9,4 +9,5 @@ __version__ = "0.1.0"
 
 # The generated-code interface this generator writes; libfdi's fdi_types.h
 # FDI_INTERFACE_VERSION must equal it (checked by the C compiler).
-INTERFACE_VERSION = 1
+# 2: one table per method (fdi_egt_models, fdi_fault_tree) under fdi_phase_model.
+INTERFACE_VERSION = 2

@@ -19,6 +19,7 @@ from jetfdi.bundle import BOUND_COLUMNS
 from jetfdi.gp.primitives import OPERATORS
 from jetfdi.gp.tree import CONST, OP, PARAM, VAR
 from jetfdi.model import ExplicitModel
+from jetfdi.snapshots import FAULTS
 
 
 class CodegenError(ValueError):
@@ -51,8 +52,17 @@ def _c_float(v: float | np.float32) -> str:
     return s
 
 
-# Snapshot field -> its fdi_field enumerator (fdi_types.h lists them in this order).
+# Snapshot field -> its fdi_field enumerator (fdi_types.h's FDI_FIELDS lists them in
+# this order; tests/python/test_one_source.py holds the two equal).
 FIELD_MACRO = {c: "FDI_" + c.upper() for c in BOUND_COLUMNS}
+
+
+def fault_enum(fault: str) -> str:
+    """A fault's fdi_fault enumerator (fdi_types.h's FDI_FAULTS), as a
+    ``uint8_t`` table entry: ``(uint8_t)FDI_FAULT_HT_EFF``."""
+    if fault not in FAULTS:
+        raise CodegenError(f"{fault!r} is not a fault ({', '.join(FAULTS)})")
+    return f"(uint8_t)FDI_FAULT_{fault.upper()}"
 
 
 def uses_pow(model: ExplicitModel) -> bool:

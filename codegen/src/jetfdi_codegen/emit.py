@@ -3,9 +3,14 @@ libfdi reads) and ``fdi_model.c`` (one function per formula, const tables).
 
 Everything the runtime does comes from the detector specification's own
 view of the bundle (``jetfdi.detector.PhaseDetector``: the columns a phase
-reads, the widened envelope, the regime boxes in order, per variant and
-regime the model and scale), so the C cannot drift from what the host
-evaluates. No dates: the same bundle gives byte-identical files.
+reads, the widened envelope, the regime boxes in order, and each method's
+tables), so the C cannot drift from what the host evaluates. No dates: the
+same bundle gives byte-identical files.
+
+This module writes what every phase has (identity, sizes, the fields that
+must be finite, the envelope, the regime lookup, the phase table); each
+phase's detection and isolation method, named in the bundle, has its own
+emitter (``DETECTION``, ``ISOLATION``; ``jetfdi_codegen.method``).
 """
 
 from __future__ import annotations
@@ -13,29 +18,32 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from jetfdi.bundle import FAULT_NAMES, SCHEMA, Bundle
+from jetfdi.bundle import SCHEMA, Bundle
 from jetfdi.detector import PhaseDetector
 from jetfdi.model import ExplicitModel
 from jetfdi.snapshots import PHASES
 
-from jetfdi_codegen import INTERFACE_VERSION, __version__
+from jetfdi_codegen import INTERFACE_VERSION, __version__, emit_egt_models, emit_fault_tree
 from jetfdi_codegen.c_expr import (
     FIELD_MACRO,
     CodegenError,
     constants,
     fits_float,
-    function,
     literal,
-    normaliser,
-    shared_normalisation,
     uses_pow,
 )
+from jetfdi_codegen.method import Emitter
+
+# The methods this generator has an emitter for, by the name the bundle records.
+DETECTION: dict[str, Emitter] = {emit_egt_models.METHOD: emit_egt_models}
+ISOLATION: dict[str, Emitter] = {emit_fault_tree.METHOD: emit_fault_tree}
 
 
 @dataclass(frozen=True)
 class Sizes:
     max_variants: int
-    max_window: int
+    max_window: int  # the detection rings
+    max_isolation_window: int
     max_nodes: int
     max_depth: int
     pow_used: bool
@@ -43,47 +51,59 @@ class Sizes:
     formulas: int
 
 
-def depth_of(det: PhaseDetector) -> int:
-    """Nodes on the longest root-to-leaf path (0 without a tree)."""
-    if det.tree is None or not det.tree.nodes:
-        return 0
-    nodes = det.tree.nodes
-    best, todo = 0, [(0, 1)]
-    while todo:  # bounded: each node is pushed once (children after parents)
-        i, d = todo.pop()
-        best = max(best, d)
-        todo.extend((c, d + 1) for c in (nodes[i].child_a, nodes[i].child_b) if c is not None)
-    return best
-
-
 def detectors(b: Bundle) -> list[PhaseDetector]:
     return [PhaseDetector(p, b.isolation_of(p.phase)) for p in b.phases]
+
+
+def _method(table: dict[str, Emitter], kind: str, name: str, phase: str) -> Emitter:
+    em = table.get(name)
+    if em is None:
+        known = ", ".join(table)
+        raise CodegenError(
+            f"{phase}: {kind} method {name!r} has no emitter (this codegen: {known})"
+        )
+    return em
+
+
+def detection(d: PhaseDetector) -> Emitter:
+    """The emitter of the phase's detection method."""
+    return _method(DETECTION, "detection", d.phase.method, d.phase.phase)
+
+
+def isolation(d: PhaseDetector) -> Emitter | None:
+    """The emitter of the phase's isolation method; None: the phase has none."""
+    if d.tree is None or not d.tree.nodes:
+        return None
+    return _method(ISOLATION, "isolation", d.tree.method, d.phase.phase)
+
+
+def methods(d: PhaseDetector) -> list[Emitter]:
+    iso = isolation(d)
+    return [detection(d)] if iso is None else [detection(d), iso]
 
 
 def sizes(b: Bundle) -> Sizes:
     dets = detectors(b)
     models: list[ExplicitModel] = []
-    for d in dets:
-        models.extend(m for per in d.models for m, _ in per)
-        if d.tree is not None:
-            models.extend(nd.index for nd in d.tree.nodes)
     nums: list[float] = []
+    most: dict[str, int] = {}
     for d in dets:
         nums.extend(b_.lo for b_ in d.envelope)
         nums.extend(b_.hi for b_ in d.envelope)
-        nums.extend(d.thresholds)
-        nums.extend(s for per in d.models for _, s in per)
-        if d.tree is not None:
-            nums.extend(x for nd in d.tree.nodes for x in (nd.healthy_mean, nd.threshold))
+        for em in methods(d):
+            models.extend(em.models(d))
+            nums.extend(em.numbers(d))
+            for k, n in em.sizes(d).items():
+                most[k] = max(most.get(k, 0), n)
     for m in models:
         nums.extend(constants(m))
-    windows = [w for d in dets for w in d.windows]
-    windows += [d.tree.window for d in dets if d.tree is not None]
     return Sizes(
-        max_variants=max([1, *(len(d.variants) for d in dets)]),
-        max_window=max([1, *windows]),
-        max_nodes=max([1, *(len(d.tree.nodes) if d.tree else 0 for d in dets)]),
-        max_depth=max([1, *(depth_of(d) for d in dets)]),
+        # at least 1: C has no empty arrays
+        max_variants=max(1, most.get("max_variants", 0)),
+        max_window=max(1, most.get("max_window", 0)),
+        max_isolation_window=most.get("max_isolation_window", 0),
+        max_nodes=max(1, most.get("max_nodes", 0)),
+        max_depth=max(1, most.get("max_depth", 0)),
         pow_used=any(uses_pow(m) for m in models),
         float_ok=all(fits_float(v) for v in nums),
         formulas=len(models),
@@ -116,19 +136,17 @@ def header(b: Bundle, b_hash: str) -> str:
         "",
         "/* Sizes of the state and result arrays (at least 1: C has no empty arrays). */",
         f"#define FDI_MAX_VARIANTS {s.max_variants}",
-        f"#define FDI_MAX_WINDOW {s.max_window}",
+        f"#define FDI_MAX_WINDOW {max(s.max_window, s.max_isolation_window)}",
         f"#define FDI_MAX_NODES {s.max_nodes}",
         f"#define FDI_MAX_DEPTH {s.max_depth}",
         f"#define FDI_N_FORMULAS {s.formulas}",
         "",
     ]
     for d in detectors(b):
-        up = d.phase.phase.upper()
-        out.append(f"#define FDI_{up}_VARIANTS {len(d.variants)}")
-        out.append(f"#define FDI_{up}_REGIMES {len(d.boxes)}")
-        out.append(f"#define FDI_{up}_NODES {len(d.tree.nodes) if d.tree else 0}")
-        if d.tree is not None:
-            out.append(f"#define FDI_{up}_ISOLATION_WINDOW {d.tree.window}")
+        iso = isolation(d)
+        out += detection(d).defines(d)
+        out.append(f"#define FDI_{d.phase.phase.upper()}_REGIMES {len(d.boxes)}")
+        out += iso.defines(d) if iso is not None else []
     if not s.float_ok:
         out += [
             "",
@@ -181,85 +199,44 @@ def source(b: Bundle, b_hash: str) -> str:
     phase_refs = {}
     for d in detectors(b):
         ph = d.phase.phase
-        # formulas
-        for j, (vname, per) in enumerate(zip(d.variants, d.models, strict=True)):
-            for k, (model, _) in enumerate(per):
-                out.append(
-                    function(
-                        f"{ph}_{vname}_{k}",
-                        model,
-                        f"{ph} {vname} EGT model, regime {k} ({d.boxes[k].name or 'all'})",
-                    )
-                )
-                out.append("")
-            del j
-        shared = d.tree is not None and shared_normalisation([n.index for n in d.tree.nodes])
-        if d.tree is not None:
-            if shared:
-                out.append(
-                    normaliser(
-                        f"{ph}_index_inputs",
-                        [n.index for n in d.tree.nodes],
-                        f"{ph}: the fault indices' inputs, normalised once per snapshot "
-                        "(every index normalises them alike)",
-                    )
-                )
-                out.append("")
-            for i, nd in enumerate(d.tree.nodes):
-                cls = f"A {{{', '.join(nd.a)}}} vs B {{{', '.join(nd.b)}}}"
-                out.append(
-                    function(
-                        f"{ph}_index_{i}", nd.index, f"{ph} fault index R{i + 1}, {cls}", shared
-                    )
-                )
-                out.append("")
-        # tables
+        det, iso = detection(d), isolation(d)
+        for em in methods(d):  # the formulas
+            out += em.functions(d)
         reads = ", ".join(FIELD_MACRO[c] for c in d.columns)
-        out.append(f"static const uint8_t {ph}_reads[] = {{{reads}}};")
-        out.append(f"static const fdi_bound {ph}_envelope[] = {{")
-        out += [_bound(x.column, x.lo, x.hi) for x in d.envelope]
-        out.append("};")
-        out += regime_function(ph, d)
-        out.append(
-            f"static const uint16_t {ph}_window[] = {{{', '.join(f'{w}u' for w in d.windows)}}};"
-        )
-        thresholds = ", ".join(literal(t) for t in d.thresholds)
-        out.append(f"static const fdi_real {ph}_threshold[] = {{{thresholds}}};")
-        out.append(f"static const fdi_regime_model {ph}_models[] = {{")
-        for vname, per in zip(d.variants, d.models, strict=True):
-            for k, (_, scale) in enumerate(per):
-                out.append(f"    {{{ph}_{vname}_{k}, {literal(scale)}}},")
-        out.append("};")
-        nodes_ref = "NULL"
-        if d.tree is not None:
-            out.append(f"static const fdi_node {ph}_nodes[] = {{")
-            for i, nd in enumerate(d.tree.nodes):
-                nxt = [-1 if c is None else c for c in (nd.child_a, nd.child_b)]
-                leaf = [
-                    FAULT_NAMES.index(cls[0]) + 1 if c is None else 0
-                    for c, cls in ((nd.child_a, nd.a), (nd.child_b, nd.b))
-                ]
-                out.append(
-                    f"    {{{ph}_index_{i}, {literal(nd.healthy_mean)}, {literal(nd.threshold)}, "
-                    f"{{{nxt[0]}, {nxt[1]}}}, {{{leaf[0]}u, {leaf[1]}u}}}},"
-                )
-            out.append("};")
-            nodes_ref = f"{ph}_nodes"
-        n_nodes = len(d.tree.nodes) if d.tree else 0
-        iso_w = d.tree.window if d.tree else 0
         out += [
+            f"/* {ph}: the fields that must be finite (step 1) */",
+            f"static const uint8_t {ph}_reads[] = {{{reads}}};",
+            f"/* {ph}: the widened envelope, {{field, lo, hi}} (step 2) */",
+            f"static const fdi_bound {ph}_envelope[] = {{",
+            *(_bound(x.column, x.lo, x.hi) for x in d.envelope),
+            "};",
+        ]
+        out += regime_function(ph, d)
+        det_lines, det_table = det.tables(d)
+        out += det_lines
+        iso_table = "NULL"
+        if iso is not None:
+            iso_lines, iso_table = iso.tables(d)
+            out += iso_lines
+            iso_table = f"&{iso_table}"
+        out += [
+            f"/* {ph}: the phase's tables (fdi_phase_model) */",
             f"static const fdi_phase_model {ph}_model = {{",
-            f"    {ph}_reads, {len(d.columns)}u,",
-            f"    {ph}_envelope, {len(d.envelope)}u,",
-            f"    {ph}_regime_of, {len(d.boxes)}u,",
-            f"    {len(d.variants)}u, {ph}_window, {ph}_threshold, {ph}_models,",
-            f"    {f'{ph}_index_inputs' if shared else 'NULL'}, {nodes_ref}, {n_nodes}u, {iso_w}u",
+            f"    .reads = {ph}_reads,",
+            f"    .n_reads = {len(d.columns)}u,",
+            f"    .envelope = {ph}_envelope,",
+            f"    .n_envelope = {len(d.envelope)}u,",
+            f"    .regime_of = {ph}_regime_of,",
+            f"    .n_regimes = {len(d.boxes)}u,",
+            f"    .{det.MEMBER} = &{det_table},",
+            f"    .{emit_fault_tree.MEMBER} = {iso_table},",
             "};",
             "",
         ]
         phase_refs[ph] = f"&{ph}_model"
     # Designated: each entry names its phase id (and MISRA 9.3 sees the array
     # whole, which cppcheck does not for a positional list of pointers).
+    out.append("/* Per phase id, its tables; NULL where the bundle has no detector for it */")
     out.append("const fdi_phase_model *const fdi_phases[FDI_N_PHASE_IDS] = {")
     out += [f"    [FDI_PHASE_{p.upper()}] = {phase_refs.get(p, 'NULL')}," for p in PHASES]
     out += ["};", ""]
@@ -284,7 +261,7 @@ def regime_function(ph: str, d: PhaseDetector) -> list[str]:
         if not tests:  # holds every snapshot: later boxes are never reached
             break
     lines = [
-        f"/* {ph}: the first regime box (bundle order) holding the snapshot; -1: none */",
+        f"/* {ph}: the first regime box (bundle order) holding the snapshot; -1: none (step 3) */",
         f"static int8_t {ph}_regime_of(const fdi_real *f)",
         "{",
         "    int8_t k = -1;",
@@ -306,22 +283,25 @@ def regime_function(ph: str, d: PhaseDetector) -> list[str]:
 
 
 def check(b: Bundle) -> None:
-    """What the C cannot hold, refused before anything is written; the
-    message names the phase, the table and the runtime's limit."""
+    """What the C cannot hold, refused before anything is written: a method
+    this generator has no emitter for, and a table beyond the runtime's
+    index types. The message names the phase, the table and the limit."""
+    for p in b.phases:  # before the specification reads the phase by its methods
+        _method(DETECTION, "detection", p.method, p.phase)
+        iso = b.isolation_of(p.phase)
+        if iso is not None:
+            _method(ISOLATION, "isolation", iso.method, p.phase)
     for d in detectors(b):
         ph = d.phase.phase
         if ph not in PHASES:
-            raise CodegenError(f"phase {ph!r} has no fdi_phase id")
-        iso_window = d.tree.window if d.tree else 0
-        limits = (  # uint8_t counts and box_start, int8_t regime and node ids, uint16_t windows
+            raise CodegenError(f"{ph}: phase {ph!r} has no fdi_phase id")
+        limits = [  # uint8_t counts, int8_t regime ids
             ("fields read", len(d.columns), 255),
             ("envelope bounds", len(d.envelope), 255),
-            ("variants", len(d.variants), 255),
             ("regime boxes", len(d.boxes), 127),
-            ("detection window", max(d.windows), 65535),
-            ("isolation window", iso_window, 65535),
-            ("tree nodes", len(d.tree.nodes) if d.tree else 0, 127),
-        )
+        ]
+        for em in methods(d):
+            limits += em.limits(d)
         for what, n, limit in limits:
             if n > limit:
                 raise CodegenError(f"{ph}: {what} {n} beyond the runtime's limit of {limit}")
