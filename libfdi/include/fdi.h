@@ -39,7 +39,7 @@ typedef struct {
  * scaled residuals (head: where the next one goes; count: how many so far,
  * up to the window). */
 typedef struct {
-    fdi_real ring[FDI_MAX_VARIANTS][FDI_MAX_WINDOW];
+    fdi_real ring[FDI_MAX_VARIANTS][FDI_MAX_DETECTION_WINDOW];
     uint16_t head[FDI_MAX_VARIANTS];
     uint16_t count[FDI_MAX_VARIANTS];
 } fdi_egt_models_state;
@@ -70,22 +70,23 @@ typedef struct {
 
 #define FDI_STATE_BYTES (sizeof(fdi_state))
 
-/* What one step says. When status is not FDI_OK every other field is zero. */
+/* What one step says. When status is not FDI_OK, regime is -1 and every other
+ * field but status is zero. */
 typedef struct {
     fdi_status status;
-    int8_t regime;                          /* regime box, -1 when not OK */
-    uint8_t alarm;                          /* the phase's rule (any variant) */
-    uint8_t detected;                       /* latched: an alarm has happened */
-    uint8_t isolated;                       /* latched: the tree has been walked */
-    uint8_t fault;                          /* fdi_fault, once isolated */
-    uint8_t path_len;                       /* nodes visited, root first */
-    uint16_t collected;                     /* snapshots in the isolation window */
-    uint8_t ready[FDI_MAX_VARIANTS];        /* window full */
-    uint8_t alarms[FDI_MAX_VARIANTS];       /* per variant */
-    fdi_real residual[FDI_MAX_VARIANTS];    /* EGT - model EGT (K) */
-    fdi_real statistic[FDI_MAX_VARIANTS];   /* window mean of z, once ready */
-    uint8_t path[FDI_MAX_DEPTH];            /* node indices visited */
-    fdi_real means[FDI_MAX_DEPTH];          /* window mean of each visited node's residual */
+    int8_t regime;                           /* regime box; -1 when not OK */
+    uint8_t alarm;                           /* the phase's rule (any variant) */
+    uint8_t detected;                        /* latched: an alarm has happened */
+    uint8_t isolated;                        /* latched: the tree has been walked */
+    uint8_t fault;                           /* fdi_fault, once isolated */
+    uint8_t path_len;                        /* nodes visited, root first */
+    uint16_t collected;                      /* snapshots in the isolation window */
+    uint8_t ready[FDI_MAX_VARIANTS];         /* window full */
+    uint8_t variant_alarm[FDI_MAX_VARIANTS]; /* each variant's own alarm */
+    fdi_real residual[FDI_MAX_VARIANTS];     /* EGT - model EGT (K) */
+    fdi_real statistic[FDI_MAX_VARIANTS];    /* window mean of z, once ready */
+    uint8_t path[FDI_MAX_DEPTH];             /* node indices visited */
+    fdi_real means[FDI_MAX_DEPTH];           /* window mean of each visited node's residual */
 } fdi_result;
 
 /* Clear every phase's state (also what a new flight or a reset does). */

@@ -12,8 +12,10 @@
 /* The interface between generated code and this runtime. codegen writes the
  * version it generated for into the header (FDI_GENERATED_INTERFACE); fdi.h
  * refuses, at compile time, a header made for another one. 2: one table per
- * method (fdi_egt_models, fdi_fault_tree) under fdi_phase_model. */
-#define FDI_INTERFACE_VERSION 2
+ * method (fdi_egt_models, fdi_fault_tree) under fdi_phase_model. 3: the sizes
+ * FDI_MAX_DETECTION_WINDOW (the rings) and FDI_MAX_ISOLATION_WINDOW, not one
+ * FDI_MAX_WINDOW for both. */
+#define FDI_INTERFACE_VERSION 3
 
 /* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
 #ifdef FDI_DOUBLE

@@ -136,8 +136,8 @@ static bool fdi_egt_models_decide(const fdi_egt_models *dm, uint8_t n_regimes,
             total += p->z[v];
             result->statistic[v] = total / (fdi_real)w;
             result->ready[v] = 1u;
-            result->alarms[v] = (FDI_ABS(result->statistic[v]) > dm->threshold[v]) ? 1u : 0u;
-            if (result->alarms[v] != 0u) {
+            result->variant_alarm[v] = (FDI_ABS(result->statistic[v]) > dm->threshold[v]) ? 1u : 0u;
+            if (result->variant_alarm[v] != 0u) {
                 result->alarm = 1u;
             }
         }

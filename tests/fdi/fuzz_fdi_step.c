@@ -133,7 +133,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             CHECK(res.alarm == 0u || res.detected != 0u);
             CHECK(res.collected <= ((pm->fault_tree != NULL) ? pm->fault_tree->window : 0u));
             for (v = 0u; v < FDI_MAX_VARIANTS; ++v) {
-                CHECK(res.ready[v] <= 1u && res.alarms[v] <= res.ready[v]);
+                CHECK(res.ready[v] <= 1u && res.variant_alarm[v] <= res.ready[v]);
                 CHECK(v < pm->egt_models->n_variants || (res.residual[v] == 0 && res.ready[v] == 0u));
             }
             /* latched flags never clear */

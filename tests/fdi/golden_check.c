@@ -50,7 +50,7 @@ static int decisions_differ(const fdi_result *r, const fdi_golden_expect *e)
             (r->path_len != e->path_len);
     uint32_t j;
     for (j = 0u; j < FDI_MAX_VARIANTS; ++j) {
-        d = d || (r->alarms[j] != e->alarms[j]);
+        d = d || (r->variant_alarm[j] != e->variant_alarm[j]);
     }
     for (j = 0u; j < FDI_MAX_DEPTH; ++j) {
         d = d || (r->path[j] != e->path[j]);

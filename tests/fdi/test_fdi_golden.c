@@ -62,8 +62,8 @@ static void test_unknown_phase_changes_nothing(void **unused)
 static void test_state_size(void **unused)
 {
     (void)unused;
-    printf("fdi_state: %lu bytes (window %d, %d variants, %d nodes)\n",
-           (unsigned long)FDI_STATE_BYTES, FDI_MAX_WINDOW, FDI_MAX_VARIANTS, FDI_MAX_NODES);
+    printf("fdi_state: %lu bytes (detection window %d, %d variants, %d nodes)\n",
+           (unsigned long)FDI_STATE_BYTES, FDI_MAX_DETECTION_WINDOW, FDI_MAX_VARIANTS, FDI_MAX_NODES);
     assert_true(FDI_STATE_BYTES <= 1024u * (sizeof(fdi_real) / 4u));
     assert_string_equal(fdi_model_hash(), FDI_MODEL_HASH);
 }

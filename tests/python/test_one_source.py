@@ -24,6 +24,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from jetfdi import bundle
 from jetfdi import engine as engine_binding
 from jetfdi.bundle import BOUND_COLUMNS, FAULT_NAMES
 from jetfdi.snapshots import CONDITION_COLUMNS, FAULTS, PHASES, SENSOR_COLUMNS
@@ -206,10 +207,20 @@ def test_codegen_names_fields_and_faults_as_fdi_types(gen: Path) -> None:
     assert golden.FIELDS == FIELDS
     src = (gen / "fdi_model.c").read_text()
     # Every normalised input names its enumerator and, in a comment, its column.
-    pairs = re.findall(r"f\[(FDI_\w+)\] - .*; /\* (\w+) \*/$", src, re.M)
+    joined = re.sub(r"\n\s+", " ", src)  # statements wrapped over lines, as one
+    pairs = re.findall(r"f\[(FDI_\w+)\] - [^;]*; /\* (\w+) \*/", joined)
     assert len(pairs) > 10
     for macro, column in pairs:
         assert enumerators.index(macro) == FIELDS.index(column), (macro, column)
-    used = set(re.findall(r"\bFDI_FAULT_\w+", src))
+    # Every tree leaf is the enumerator of the bundle's fault, in fdi_types.h's list.
     fault_enums = [e for e, _ in x_list(FDI_INC / "fdi_types.h", "FDI_FAULTS", "FDI_FAULT")]
-    assert used <= set(fault_enums)
+    leaves = re.findall(r"\.leaf = \{\(uint8_t\)(\w+), \(uint8_t\)(\w+)\}", src)
+    b = bundle.load(FIXTURE)
+    want = []
+    for iso in b.isolation:
+        for nd in iso.nodes:
+            for child, cls in ((nd.child_a, nd.a), (nd.child_b, nd.b)):
+                want.append("none" if child is not None else cls[0])
+    assert [fault_enums.index(e) for pair in leaves for e in pair] == [
+        FAULTS.index(f) for f in want
+    ]

@@ -10,4 +10,6 @@ __version__ = "0.1.0"
 # The generated-code interface this generator writes; libfdi's fdi_types.h
 # FDI_INTERFACE_VERSION must equal it (checked by the C compiler).
 # 2: one table per method (fdi_egt_models, fdi_fault_tree) under fdi_phase_model.
-INTERFACE_VERSION = 2
+# 3: FDI_MAX_DETECTION_WINDOW (the rings) and FDI_MAX_ISOLATION_WINDOW instead of
+#    FDI_MAX_WINDOW (both); fdi_result.variant_alarm (was alarms).
+INTERFACE_VERSION = 3

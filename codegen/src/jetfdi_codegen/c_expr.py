@@ -174,3 +174,99 @@ def constants(model: ExplicitModel) -> list[float]:
     out = [*model.lo, *spans(model), *model.params]
     out.extend(float(v) for k, v in model.tree if k == CONST)
     return out
+
+
+WIDTH = 120  # the longest generated line
+
+
+def wrap_text(text: str) -> str:
+    """Every line of ``text`` through ``wrap``."""
+    return "\n".join(w for line in text.split("\n") for w in wrap(line))
+
+
+def c_list(items: list[str], indent: str = "    ") -> list[str]:
+    """The items of an initializer list, ``item, item,`` on lines of at most
+    ``WIDTH`` characters."""
+    lines: list[str] = []
+    cur = indent
+    for it in items:
+        cell = f"{it},"
+        if cur.strip() and len(cur) + 1 + len(cell) > WIDTH:
+            lines.append(cur)
+            cur = indent
+        cur += cell if not cur.strip() else " " + cell
+    return [*lines, cur] if cur.strip() else lines
+
+
+def wrap(line: str, width: int = WIDTH) -> list[str]:
+    """``line`` of generated C as lines of at most ``width`` characters,
+    where it can break: a comment of its own (``/* ... */``) at spaces, its
+    continuation lines starting `` * ``; code at a space outside comments,
+    the one least deep in parentheses and braces, else the rightmost, the
+    continuation indented 8 further. A preprocessor line and a word longer
+    than the width stay as they are. Whitespace only: the C is the same."""
+    if len(line) <= width or line.lstrip().startswith("#"):
+        return [line]
+    indent = line[: len(line) - len(line.lstrip())]
+    body = line.strip()
+    if body.startswith("/*") and body.endswith("*/") and "*/" not in body[2:-2]:
+        return _wrap_comment(indent, body[2:-2].strip(), width)
+    out: list[str] = []
+    rest, lead = line, indent + " " * 8
+    while len(rest) > width:
+        cut = _code_break(rest, width, len(lead) + 8)
+        if cut is None:
+            break
+        out.append(rest[:cut].rstrip())
+        rest = lead + rest[cut:].lstrip()
+    return [*out, rest]
+
+
+def _wrap_comment(indent: str, text: str, width: int) -> list[str]:
+    """``/* text */`` in lines of at most ``width``, breaking at spaces; a
+    line never starts with a ``*`` operator (it would read as the margin)."""
+    lines: list[list[str]] = [[]]
+    first, cont = f"{indent}/*", f"{indent} *"
+
+    def length(ws: list[str], head: str) -> int:
+        return len(head) + sum(1 + len(w) for w in ws)
+
+    for w in text.split(" "):
+        head = first if len(lines) == 1 else cont
+        if lines[-1] and length([*lines[-1], w], head) > width:
+            carry = [lines[-1].pop()] if w.startswith("*") and len(lines[-1]) > 1 else []
+            lines.append(carry)
+        lines[-1].append(w)
+    out = [(first if i == 0 else cont) + "".join(" " + w for w in ws) for i, ws in enumerate(lines)]
+    if len(out[-1]) + 3 > width:
+        return [*out, f"{indent} */"]
+    return [*out[:-1], out[-1] + " */"]
+
+
+def _code_break(s: str, width: int, least: int) -> int | None:
+    """Where to break ``s``: the index of a space at most ``width`` in and
+    at least ``least``, outside comments, least nested, rightmost."""
+    best: tuple[int, int] | None = None  # (depth, -index)
+    depth, i, in_comment = 0, 0, False
+    while i < len(s) and i <= width:
+        two = s[i : i + 2]
+        if in_comment:
+            if two == "*/":
+                in_comment, i = False, i + 2
+                continue
+        elif two == "/*":
+            in_comment, i = True, i + 2
+            continue
+        elif s[i] in "([{":
+            depth += 1
+        elif s[i] in ")]}":
+            depth -= 1
+        elif (
+            s[i] == " "
+            and i >= least
+            and s[i + 1 : i + 3] != "/*"  # a trailing comment stays with its code
+            and (best is None or (depth, -i) <= best)
+        ):
+            best = (depth, -i)
+        i += 1
+    return None if best is None else -best[1]

@@ -27,10 +27,12 @@ from jetfdi_codegen import INTERFACE_VERSION, __version__, emit_egt_models, emit
 from jetfdi_codegen.c_expr import (
     FIELD_MACRO,
     CodegenError,
+    c_list,
     constants,
     fits_float,
     literal,
     uses_pow,
+    wrap_text,
 )
 from jetfdi_codegen.method import Emitter
 
@@ -134,11 +136,14 @@ def header(b: Bundle, b_hash: str) -> str:
         f'#define FDI_MODEL_HASH "{b_hash}"',
         f"#define FDI_MODEL_HASH32 0x{b_hash[:8]}UL",
         "",
-        "/* Sizes of the state and result arrays (at least 1: C has no empty arrays). */",
+        "/* Sizes of the state and result arrays (at least 1: C has no empty arrays): the",
+        " * variants, the detection rings, the tree's nodes and depth. */",
         f"#define FDI_MAX_VARIANTS {s.max_variants}",
-        f"#define FDI_MAX_WINDOW {max(s.max_window, s.max_isolation_window)}",
+        f"#define FDI_MAX_DETECTION_WINDOW {s.max_window}",
         f"#define FDI_MAX_NODES {s.max_nodes}",
         f"#define FDI_MAX_DEPTH {s.max_depth}",
+        "/* The longest isolation window (a count: no array holds it; 0: no isolation). */",
+        f"#define FDI_MAX_ISOLATION_WINDOW {s.max_isolation_window}",
         f"#define FDI_N_FORMULAS {s.formulas}",
         "",
     ]
@@ -163,7 +168,7 @@ def header(b: Bundle, b_hash: str) -> str:
         "#endif /* FDI_MODEL_H */",
         "",
     ]
-    return "\n".join(out)
+    return wrap_text("\n".join(out))
 
 
 def _bound(col: str, lo: float, hi: float) -> str:
@@ -202,10 +207,11 @@ def source(b: Bundle, b_hash: str) -> str:
         det, iso = detection(d), isolation(d)
         for em in methods(d):  # the formulas
             out += em.functions(d)
-        reads = ", ".join(FIELD_MACRO[c] for c in d.columns)
         out += [
             f"/* {ph}: the fields that must be finite (step 1) */",
-            f"static const uint8_t {ph}_reads[] = {{{reads}}};",
+            f"static const uint8_t {ph}_reads[] = {{",
+            *c_list([FIELD_MACRO[c] for c in d.columns]),
+            "};",
             f"/* {ph}: the widened envelope, {{field, lo, hi}} (step 2) */",
             f"static const fdi_bound {ph}_envelope[] = {{",
             *(_bound(x.column, x.lo, x.hi) for x in d.envelope),
@@ -240,7 +246,7 @@ def source(b: Bundle, b_hash: str) -> str:
     out.append("const fdi_phase_model *const fdi_phases[FDI_N_PHASE_IDS] = {")
     out += [f"    [FDI_PHASE_{p.upper()}] = {phase_refs.get(p, 'NULL')}," for p in PHASES]
     out += ["};", ""]
-    return "\n".join(out)
+    return wrap_text("\n".join(out))
 
 
 def regime_function(ph: str, d: PhaseDetector) -> list[str]:

@@ -164,7 +164,7 @@ class Expect:
     near: int  # 1: a decision of this row lies within MARGIN of its threshold
     collected: int
     ready: list[int]
-    alarms: list[int]
+    variant_alarm: list[int]
     residual: list[float]
     residual_tol: list[float]
     statistic: list[float]
@@ -206,7 +206,7 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
                 st = res.statistic[j]
                 if st is not None:
                     e.ready[j] = 1
-                    e.alarms[j] = int(res.alarms[j])
+                    e.variant_alarm[j] = int(res.alarms[j])
                     e.statistic[j] = st
                     e.statistic_tol[j] = TOL * egt_max[row.phase][j]
                     thr = pd.thresholds[j]
@@ -283,7 +283,7 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
         "    uint8_t status, alarm, detected, isolated, fault, path_len, near;",
         "    int8_t regime;",
         "    uint16_t collected;",
-        "    uint8_t ready[FDI_MAX_VARIANTS], alarms[FDI_MAX_VARIANTS];",
+        "    uint8_t ready[FDI_MAX_VARIANTS], variant_alarm[FDI_MAX_VARIANTS];",
         "    fdi_real residual[FDI_MAX_VARIANTS], residual_tol[FDI_MAX_VARIANTS];",
         "    fdi_real statistic[FDI_MAX_VARIANTS], statistic_tol[FDI_MAX_VARIANTS];",
         "    uint8_t path[FDI_MAX_DEPTH];",
@@ -304,7 +304,8 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
             out.append(
                 f"    {{{e.status}u, {e.alarm}u, {e.detected}u, {e.isolated}u, {e.fault}u, "
                 f"{e.path_len}u, {e.near}u, {e.regime}, {e.collected}u, {_iarr(e.ready)}, "
-                f"{_iarr(e.alarms)}, {_arr(e.residual, real)}, {_arr(e.residual_tol, real)}, "
+                f"{_iarr(e.variant_alarm)}, "
+                f"{_arr(e.residual, real)}, {_arr(e.residual_tol, real)}, "
                 f"{_arr(e.statistic, real)}, {_arr(e.statistic_tol, real)}, {_iarr(e.path)}, "
                 f"{_arr(e.means, real)}, {_arr(e.means_tol, real)}}},"
             )
