@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from jetfdi.snapshots import FAULTS
+from jetfdi.studies import min_detectable_pct
 
 PAGE = "host_tools/RESULTS.md"
 PHASES = ("takeoff", "cruise")
@@ -141,13 +142,8 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
         print("| " + " | ".join(r) + " |")
 
 
-def _min_detectable(res: dict[str, Any], det: str, level: str) -> float | None:
-    v: float | None = res[det]["large"][level]["min_detectable_pct"]
-    return v
-
-
 def _cell(res: dict[str, Any], det: str) -> str:
-    return f"{_sev(_min_detectable(res, det, '0.70'))} / {_sev(_min_detectable(res, det, '0.95'))}"
+    return " / ".join(_sev(min_detectable_pct(res, det, lv)) for lv in ("0.70", "0.95"))
 
 
 def _commit() -> str:
@@ -278,7 +274,7 @@ def _oracle_line(run: Run) -> None:
     for phase in run.phases():
         for f, res in run.sim["phases"][phase]["faults"].items():
             if ORACLE in res:
-                v = _min_detectable(res, ORACLE, "0.70")
+                v = min_detectable_pct(res, ORACLE, "0.70")
                 if v is None:
                     missed.append(f"{PHASE_LABEL[phase]} {f}")
                 else:
@@ -303,8 +299,8 @@ def _oracle_ratios(run: Run) -> None:
                 for f in FAULTS[1:]
                 if f in ph["faults"]
                 and ORACLE in ph["faults"][f]
-                and _min_detectable(ph["faults"][f], name, "0.70") is not None
-                and _min_detectable(ph["faults"][f], ORACLE, "0.70") is None
+                and min_detectable_pct(ph["faults"][f], name, "0.70") is not None
+                and min_detectable_pct(ph["faults"][f], ORACLE, "0.70") is None
             ]
             span = _span(vals, ".2g", TIMES) if vals else "n/a"
             part = f"{PHASE_LABEL[phase]} {span}"

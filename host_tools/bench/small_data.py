@@ -16,6 +16,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from jetfdi.studies import min_detectable_pct
+
 ROOT = Path(__file__).resolve().parents[2]
 SIM = ROOT / "build" / "bin" / "engine_sim"
 JETFDI = ROOT / ".venv" / "bin" / "jetfdi"
@@ -81,8 +83,7 @@ def main() -> None:
                     )
                 c = res["detectors"]["combined"]
                 sev = [
-                    res["faults"][f]["combined"]["large"]["0.70"]["min_detectable_pct"]
-                    for f in ("HT_eff", "LT_eff")
+                    min_detectable_pct(res["faults"][f], "combined") for f in ("HT_eff", "LT_eff")
                 ]
                 txt = " / ".join("\u2013" if s is None else f"{s:g} %" for s in sev)
                 budget = bundle["calibration"]["false_alarm_rate"]

@@ -3,6 +3,7 @@ field, the published JSON Schema, and safe output paths."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections.abc import Callable
@@ -17,7 +18,10 @@ from jetfdi.bundle import schema as bundle_schema
 from jetfdi.outputs import check_output_path
 
 SCHEMA_FILE = (
-    Path(__file__).resolve().parents[2] / "host_tools" / "schema" / "jetfdi-bundle-3.schema.json"
+    Path(__file__).resolve().parents[2]
+    / "host_tools"
+    / "schema"
+    / f"jetfdi-bundle-{bundle.SCHEMA}.schema.json"
 )
 
 
@@ -48,6 +52,23 @@ def test_a_hand_edit_is_caught_by_the_content_hash(tmp_path: Path) -> None:
     p.write_text(text)
     with pytest.raises(bundle.BundleError, match="does not match its content_sha256"):
         bundle.load(p)
+
+
+FIXTURE = Path(__file__).resolve().parents[1] / "data" / "bundle_small.json"
+
+
+@pytest.mark.parametrize(("part", "kind"), [("phases", "detection"), ("isolation", "isolation")])
+def test_an_unknown_method_is_refused_naming_the_field(part: str, kind: str) -> None:
+    """Each phase names its methods; a name no jetfdi module implements is
+    refused at load, naming the field and the methods there are."""
+    obj = json.loads(FIXTURE.read_text())
+    assert obj[part][0]["method"] in (bundle.DETECTION if kind == "detection" else bundle.ISOLATION)
+    obj[part][0]["method"] = "crystal_ball"
+    obj["content_sha256"] = hashlib.sha256(bundle._canonical(obj).encode()).hexdigest()
+    with pytest.raises(
+        bundle.BundleError, match=rf"{part}\[0\]\.method: a {kind} method: .*crystal_ball"
+    ):
+        bundle.loads(json.dumps(obj), "b.json")
 
 
 def test_older_schema_gets_a_clear_message(tmp_path: Path) -> None:

@@ -135,7 +135,9 @@ def _cmd_train(args: argparse.Namespace) -> int:
         settings=settings,
         scheduler=args.scheduler,
     )
-    req = TrainRequest(cfg, _isolation_config(args), args.isolation)
+    req = TrainRequest(
+        cfg, _isolation_config(args), args.isolation, args.detection_method, args.isolation_method
+    )
     trained = train_bundle(
         table,
         [str(p) for p in args.data],
@@ -418,6 +420,7 @@ def _calibration_args(p: argparse.ArgumentParser, defaults: bool) -> None:
 
 def _train_args(p: argparse.ArgumentParser) -> None:
     from jetfdi.detection import DEFAULT_MIN_REGIME_ROWS, DEFAULT_REGIMES
+    from jetfdi.training import DETECTION_TRAINERS, ISOLATION_TRAINERS
 
     p.add_argument("--data", nargs="+", required=True, metavar="CSV", help="snapshot CSV file(s)")
     p.add_argument(
@@ -466,6 +469,18 @@ def _train_args(p: argparse.ArgumentParser) -> None:
         default="auto",
         help="fault isolation training sets: the files' fault-labelled rows (data), drawn "
         "from libengine (simulator), or none; auto: data when the files have such rows",
+    )
+    p.add_argument(
+        "--detection-method",
+        choices=tuple(DETECTION_TRAINERS),
+        default="egt_models",
+        help="how each phase detects: egt_models (the thesis's EGT formulas)",
+    )
+    p.add_argument(
+        "--isolation-method",
+        choices=tuple(ISOLATION_TRAINERS),
+        default="fault_tree",
+        help="how each phase isolates: fault_tree (the thesis's tree of GP fault indices)",
     )
     p.add_argument(
         "--isolation-objective",

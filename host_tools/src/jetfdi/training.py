@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -23,6 +24,15 @@ from jetfdi.snapshots import SnapshotTable
 
 ISOLATION_SOURCES = ("auto", "data", "simulator", "none")
 
+# The methods' trainers, by the name the bundle records (``bundle.DETECTION``,
+# ``bundle.ISOLATION``); a new method is a trainer module and an entry here.
+DETECTION_TRAINERS: dict[str, Callable[..., detection.TrainResult]] = {
+    "egt_models": detection.train,
+}
+ISOLATION_TRAINERS: dict[str, Callable[..., tuple[tuple[PhaseIsolation, ...], list[str]]]] = {
+    "fault_tree": iso.train,
+}
+
 
 @dataclass(frozen=True)
 class TrainRequest:
@@ -35,6 +45,8 @@ class TrainRequest:
     detection: detection.TrainConfig = field(default_factory=detection.TrainConfig)
     isolation: IsolationConfig = field(default_factory=IsolationConfig)
     isolation_source: str = "auto"
+    detection_method: str = "egt_models"
+    isolation_method: str = "fault_tree"
 
 
 @dataclass(frozen=True)
@@ -66,6 +78,12 @@ def check_isolation_data(table: SnapshotTable, phases: Sequence[str], where: str
             raise IsolationError(f"{where}: {ph}: signatures: {exc}") from None
 
 
+def _trainer(table: dict[str, Any], name: str, flag: str) -> Any:
+    if name not in table:
+        raise ValueError(f"{flag} {name!r}: one of {', '.join(table)}")
+    return table[name]
+
+
 def train_bundle(
     table: SnapshotTable,
     data: Sequence[str],
@@ -80,12 +98,14 @@ def train_bundle(
         raise ValueError(
             f"--isolation {req.isolation_source!r}: one of {', '.join(ISOLATION_SOURCES)}"
         )
+    train_detection = _trainer(DETECTION_TRAINERS, req.detection_method, "--detection-method")
+    train_isolation = _trainer(ISOLATION_TRAINERS, req.isolation_method, "--isolation-method")
     present = [ph for ph in cfg.phases if (table.phase == ph).any()]
     if req.isolation_source == "data" or (
         req.isolation_source == "auto" and _labelled(table, present)
     ):
         check_isolation_data(table, present, files_text(data))
-    result = detection.train(table, cfg)
+    result = train_detection(table, cfg)
     phases = [p.phase for p in result.phases]
     source = req.isolation_source
     if source == "auto":
@@ -103,7 +123,7 @@ def train_bundle(
     iso_notes: list[str] = []
     sensor_noise = cfg.sensor_noise
     if source != "none":
-        isolation, iso_notes = iso.train(
+        isolation, iso_notes = train_isolation(
             table if source == "data" else None,
             phases,
             iso_cfg,

@@ -1,14 +1,14 @@
 """The model bundle: versioned JSON, the single source the C is generated
 from (DESIGN.md "Model bundle"), as typed classes.
 
-Layout (schema 3; the JSON Schema is published beside the package, see
+Layout (schema 4; the JSON Schema is published beside the package, see
 ``jetfdi.bundle.schema``)::
 
     Bundle
       calibration   the stated false-alarm budget and how thresholds were set
-      phases[]      one detector per phase, of a detection method:
+      phases[]      one detector per phase, named by its "method":
                     egt_models (``jetfdi.bundle.egt_models``)
-      isolation[]   one isolator per phase, of an isolation method:
+      isolation[]   one isolator per phase, named by its "method":
                     fault_tree (``jetfdi.bundle.fault_tree``)
       training      what trained it (``jetfdi.bundle.training``)
 
@@ -55,7 +55,7 @@ from jetfdi.bundle.training import IsolationRecord, RetuneRecord, TrainingRecord
 from jetfdi.calibration import Budget, CalibrationError
 from jetfdi.outputs import atomic_write_text, check_output_path
 
-SCHEMA = 3
+SCHEMA = 4
 TOP_LEVEL = (
     "schema",
     "generator",
@@ -202,11 +202,10 @@ def from_json(d: Any, where: str) -> Bundle:
 
 
 def _method(table: dict[str, Any], d: Any, at: str, kind: str) -> Any:
-    """The bundle type of a phase part by its method name (schema 3 has no
-    name: its one method of each kind)."""
-    obj(d, at, ())
-    name = d.get("method", next(iter(table)))
-    need(name in table, f"{at}.method", f"a {kind} method: {', '.join(table)}")
+    """The bundle type of a phase's part, by the method name it records."""
+    obj(d, at, ("method",))
+    name = d["method"]
+    need(name in table, f"{at}.method", f"a {kind} method: {', '.join(table)} (got {name!r})")
     return table[name]
 
 
@@ -217,8 +216,8 @@ def _check_schema(d: dict[str, Any], where: str) -> None:
     if isinstance(s, int) and not isinstance(s, bool) and s < SCHEMA:
         raise BundleError(
             f"{where}: schema {s} (written by an older jetfdi); this jetfdi "
-            f"{__version__} reads schema {SCHEMA} (thresholds for a stated false-alarm "
-            "rate, and the fault tree for isolation): train the bundle again"
+            f"{__version__} reads schema {SCHEMA} (each phase names its detection and "
+            "isolation method): train the bundle again"
         )
     raise BundleError(f"{where}: schema {s!r}; this jetfdi {__version__} reads schema {SCHEMA}")
 

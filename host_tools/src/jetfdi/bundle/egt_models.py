@@ -201,6 +201,7 @@ class PhaseDetection:
 
     def to_json(self) -> dict[str, Any]:
         return {
+            "method": self.METHOD,
             "phase": self.phase,
             "rule": self.rule,
             "envelope": self.envelope.to_json(),
@@ -209,7 +210,8 @@ class PhaseDetection:
 
     @classmethod
     def from_json(cls, d: Any, at: str) -> PhaseDetection:
-        p = obj(d, at, ("phase", "rule", "envelope", "variants"))
+        p = obj(d, at, ("method", "phase", "rule", "envelope", "variants"))
+        need(p["method"] == METHOD, f"{at}.method", f"must be {METHOD!r}")
         need(p["phase"] in PHASES, f"{at}.phase", f"one of {', '.join(PHASES)}")
         need(p["rule"] in RULES, f"{at}.rule", f"one of {', '.join(RULES)}")
         envelope = Envelope.from_json(p["envelope"], f"{at}.envelope")
@@ -227,6 +229,7 @@ class PhaseDetection:
     def json_schema() -> dict[str, Any]:
         return schema_obj(
             {
+                "method": {"const": METHOD},
                 "phase": {"enum": list(PHASES)},
                 "rule": {"enum": list(RULES)},
                 "envelope": Envelope.json_schema(),

@@ -276,6 +276,7 @@ class PhaseIsolation:
 
     def to_json(self) -> dict[str, Any]:
         return {
+            "method": self.METHOD,
             "phase": self.phase,
             "window": self.window,
             "objective": self.objective,
@@ -292,7 +293,9 @@ class PhaseIsolation:
         after their parent (so the walk goes strictly down and ends), every
         child's faults exactly its class, every node reached once, every leaf a
         single fault, thresholds positive and finite."""
-        d = obj(d, at, ("phase", "window", "objective", "nodes", "isolable", "sources"))
+        keys = ("method", "phase", "window", "objective", "nodes", "isolable", "sources")
+        d = obj(d, at, keys)
+        need(d["method"] == METHOD, f"{at}.method", f"must be {METHOD!r}")
         need(d["phase"] in detected, f"{at}.phase", "must be a phase the bundle detects")
         one_of(d, "objective", at, OBJECTIVES)
         raw = nonempty_list(d, "nodes", at)
@@ -344,6 +347,7 @@ class PhaseIsolation:
     def json_schema() -> dict[str, Any]:
         return schema_obj(
             {
+                "method": {"const": METHOD},
                 "phase": {"enum": list(PHASES)},
                 "window": {"type": "integer", "minimum": 1},
                 "objective": {"enum": list(OBJECTIVES)},

@@ -6,7 +6,7 @@ to this, and checks trained bundles against it. ``jetfdi.bundle`` validates
 more than a schema can say (prefix arity, content hash, regimes shared by
 variants, the tree's shape), so load bundles with it.
 
-    python -m jetfdi.bundle.schema > host_tools/schema/jetfdi-bundle-3.schema.json
+    python -m jetfdi.bundle.schema > host_tools/schema/jetfdi-bundle-4.schema.json
 """
 
 from __future__ import annotations

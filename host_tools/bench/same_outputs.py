@@ -1,0 +1,92 @@
+"""Compare two directories of ``reference_outputs.sh``: every file byte for
+byte, except the differences a change states, given as options.
+
+    python host_tools/bench/same_outputs.py BEFORE AFTER [--bundle-schema-4]
+        [--generated-c]
+
+--bundle-schema-4   bundles compare equal after dropping what schema 4 added
+                    (each phase's "method", the schema number) and the content
+                    hash that follows from them
+--generated-c       generated C (fdi_model.[ch]) is listed, not compared: the
+                    change re-formats it; golden vectors compare after the model
+                    hash line (which follows from the bundle's hash)
+
+Prints one line per file (same / differs / only in one) and exits 1 if any
+file differs beyond what was stated.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sys
+from pathlib import Path
+from typing import Any
+
+HASH_LINE = re.compile(r"(FDI_MODEL_HASH|content_sha256|model hash|sha256)[^\n]*")
+
+
+def _strip_schema_4(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {
+            k: _strip_schema_4(v)
+            for k, v in obj.items()
+            if k not in ("method", "schema", "content_sha256")
+        }
+    if isinstance(obj, list):
+        return [_strip_schema_4(v) for v in obj]
+    return obj
+
+
+def _same(a: Path, b: Path, args: argparse.Namespace) -> str:
+    ta, tb = a.read_bytes(), b.read_bytes()
+    if ta == tb:
+        return "same"
+    if args.bundle_schema_4 and a.suffix == ".json":
+        try:
+            ja, jb = json.loads(ta), json.loads(tb)
+        except ValueError:
+            return "differs"
+        if isinstance(ja, dict) and "phases" in ja:
+            return "same but schema 4" if _strip_schema_4(ja) == _strip_schema_4(jb) else "differs"
+        # an evaluation report names the bundle by its digest
+        if isinstance(ja, dict) and "bundle" in ja:
+            ja.pop("bundle"), jb.pop("bundle")
+            return "same but the bundle digest" if ja == jb else "differs"
+    if args.generated_c and a.name in ("fdi_model.c", "fdi_model.h"):
+        return "re-formatted (not compared)"
+    if args.bundle_schema_4 and (a.suffix in (".h", ".txt")):
+        sa = HASH_LINE.sub("", ta.decode(errors="replace"))
+        sb = HASH_LINE.sub("", tb.decode(errors="replace"))
+        if sa == sb:
+            return "same but the model hash"
+    return "differs"
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("before", type=Path)
+    ap.add_argument("after", type=Path)
+    ap.add_argument("--bundle-schema-4", action="store_true")
+    ap.add_argument("--generated-c", action="store_true")
+    args = ap.parse_args()
+    names = sorted(
+        {p.relative_to(args.before) for p in args.before.rglob("*") if p.is_file()}
+        | {p.relative_to(args.after) for p in args.after.rglob("*") if p.is_file()}
+    )
+    bad = 0
+    for n in names:
+        a, b = args.before / n, args.after / n
+        if not a.exists() or not b.exists():
+            verdict = f"only in {'after' if b.exists() else 'before'}"
+        else:
+            verdict = _same(a, b, args)
+        bad += verdict in ("differs",) or verdict.startswith("only")
+        print(f"{verdict:32s} {n}")
+    print(f"{len(names)} files, {bad} differ beyond what was stated")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
