@@ -127,9 +127,14 @@ $(GEN)/fdi_model.h: $(FIXTURE) $(CODEGEN_SRC) | $(VENV_STAMP)
 	$(VENV)/bin/jetfdi codegen --bundle $(FIXTURE) --out-dir $(GEN) > /dev/null
 $(GEN)/fdi_model.c $(GEN)/fdi_golden.h: $(GEN)/fdi_model.h
 
+# The golden test holds the generated hash to the content_sha256 the bundle file
+# records, read here from the JSON (not through codegen).
+FIXTURE_SHA256 = $(shell $(PYTHON) -c 'import json, sys; print(json.load(open(sys.argv[1]))["content_sha256"])' $(FIXTURE))
+
 $(BUILD)/tests/test_fdi_golden_%: tests/fdi/test_fdi_golden.c tests/fdi/golden_check.c $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -Itests/fdi \
+	  -DFDI_EXPECTED_HASH='"$(FIXTURE_SHA256)"' \
 	  $(FDI_SRC) $(GEN)/fdi_model.c tests/fdi/golden_check.c $< -lcmocka -lm $(SAN) -o $@
 
 test-c: $(C_TEST_BINS) $(FDI_TESTS)

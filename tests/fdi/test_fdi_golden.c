@@ -4,6 +4,7 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -65,7 +66,31 @@ static void test_state_size(void **unused)
     printf("fdi_state: %lu bytes (detection window %d, %d variants, %d nodes)\n",
            (unsigned long)FDI_STATE_BYTES, FDI_MAX_DETECTION_WINDOW, FDI_MAX_VARIANTS, FDI_MAX_NODES);
     assert_true(FDI_STATE_BYTES <= 1024u * (sizeof(fdi_real) / 4u));
-    assert_string_equal(fdi_model_hash(), FDI_MODEL_HASH);
+}
+
+/* The model's identity is the bundle's: fdi_model_hash() is the
+ * content_sha256 the bundle file records (FDI_EXPECTED_HASH, read from the
+ * JSON by the build, not by codegen), 64 lowercase hex digits, and
+ * FDI_MODEL_HASH32 (which fdi_model.c checks its header against) is its
+ * first 8. */
+#ifndef FDI_EXPECTED_HASH
+#error "build with -DFDI_EXPECTED_HASH='\"<the bundle's content_sha256>\"'"
+#endif
+static void test_model_hash_is_the_bundles(void **unused)
+{
+    const char *h = fdi_model_hash();
+    char first[9];
+    size_t i;
+    (void)unused;
+    assert_non_null(h);
+    assert_int_equal(strlen(h), 64);
+    for (i = 0; i < 64u; ++i) {
+        assert_non_null(strchr("0123456789abcdef", h[i]));
+    }
+    assert_string_equal(h, FDI_EXPECTED_HASH);
+    memcpy(first, h, 8);
+    first[8] = '\0';
+    assert_true(strtoul(first, NULL, 16) == (unsigned long)FDI_MODEL_HASH32);
 }
 
 int main(void)
@@ -75,6 +100,7 @@ int main(void)
         cmocka_unit_test(test_null_arguments),
         cmocka_unit_test(test_unknown_phase_changes_nothing),
         cmocka_unit_test(test_state_size),
+        cmocka_unit_test(test_model_hash_is_the_bundles),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -31,11 +31,19 @@ FLAGS = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2", "-ffp-co
 Run = Callable[..., subprocess.CompletedProcess[str]]
 
 
-def _cc(gen: Path, out: Path, sources: list[str], double: bool, libs: list[str]) -> Path:
+def _recorded_hash(path: Path) -> str:
+    """The content_sha256 a bundle file records, read as plain JSON."""
+    return str(json.loads(path.read_text())["content_sha256"])
+
+
+def _cc(
+    gen: Path, out: Path, sources: list[str], double: bool, libs: list[str], b_hash: str = ""
+) -> Path:
     cmd = [
         "gcc",
         *FLAGS,
         *(["-DFDI_DOUBLE"] if double else []),
+        *([f'-DFDI_EXPECTED_HASH="{b_hash}"'] if b_hash else []),
         f"-I{ROOT / 'libfdi' / 'include'}",
         f"-I{gen}",
         f"-I{ROOT / 'tests' / 'fdi'}",
@@ -179,10 +187,25 @@ def test_golden_parity_on_the_host(
         [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")],
         double,
         ["-lcmocka"],
+        _recorded_hash(generated[0]),
     )
     r = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stdout + r.stderr
     assert " 0 failures" in r.stdout
+
+
+def test_the_golden_test_fails_on_another_bundles_hash(
+    generated: tuple[Path, Path], tmp_path: Path
+) -> None:
+    """The golden test's hash check can fail: against a hash that is not
+    the bundle's it does, and without one it does not build."""
+    sources = [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")]
+    other = "0" * 64
+    exe = _cc(generated[1], tmp_path / "golden", sources, False, ["-lcmocka"], other)
+    r = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
+    assert r.returncode != 0 and "test_model_hash_is_the_bundles" in r.stdout + r.stderr
+    with pytest.raises(AssertionError, match="FDI_EXPECTED_HASH"):
+        _cc(generated[1], tmp_path / "golden2", sources, False, ["-lcmocka"])
 
 
 def _flights(engine_sim: Run, tmp_path: Path) -> list[Path]:
@@ -331,6 +354,7 @@ def test_a_freshly_trained_tree_normalises_once_and_matches_its_golden_vectors(
             [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")],
             double,
             ["-lcmocka"],
+            _recorded_hash(out),
         )
         run = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
         assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr
