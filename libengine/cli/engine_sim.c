@@ -3,8 +3,9 @@
  *
  *   engine_sim generate --phase takeoff|cruise [--fault F --severity PCT]
  *                       --n N --seed S [--noise default|none] [--onset K]
- *       snapshot CSV (DESIGN.md contract) on stdout; with --onset K the first
- *       K rows are healthy and the fault is present from row K on.
+ *       snapshot CSV (the contract of the root DESIGN.md) on stdout; with
+ *       --onset K the first K rows are healthy and the fault is present from
+ *       row K on.
  *   engine_sim signatures --phase takeoff|cruise --severity PCT [--n N] [--seed S]
  *       fault signature matrix: mean percent change of every sensor per fault
  *       against the healthy engine at the same operating points, CSV.

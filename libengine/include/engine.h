@@ -65,8 +65,8 @@ typedef struct engine_conditions {
     double wf_kgps; /* fuel flow, (0, 5] kg/s */
 } engine_conditions;
 
-/* The snapshot contract's flight-condition columns (DESIGN.md at the repository
- * root), in order, each X(engine_conditions member, column name); the sensor
+/* The snapshot contract's flight-condition columns (the root DESIGN.md), in
+ * order, each X(engine_conditions member, column name); the sensor
  * columns (ENGINE_SENSORS) follow them. engine_sim's CSV is written from these
  * lists; tests/python/test_one_source.py holds them equal to jetfdi.snapshots. */
 #define ENGINE_CONDITION_COLUMNS(X) \

@@ -1,5 +1,5 @@
-/* fdi_replay.c - snapshot CSV (the DESIGN.md contract, header row, any
- * column order) on stdin through libfdi, one fdi_state for the whole input;
+/* fdi_replay.c - snapshot CSV (the contract of the root DESIGN.md, header
+ * row, any column order) on stdin through libfdi, one fdi_state for the whole input;
  * per row on stdout: status regime alarm detected isolated fault. Used by
  * the closed-loop tests against the Python specification and by
  * host_tools/bench/float_vs_double.py. Reads with the benchmarks' CSV
