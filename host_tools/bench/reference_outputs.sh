@@ -26,13 +26,12 @@ for f in HT_eff LC_flow; do
 done
 "$sim" generate --phase takeoff --n 80 --seed 8 > "$d/to_none.csv"
 # regional engine: healthy + faulty rows of every fault, noise-free
-"$sim" --engine regional generate --phase takeoff --n 300 --seed 11 --noise none > "$d/rg_none.csv" 2>/dev/null \
-  || "$sim" generate --engine regional --phase takeoff --n 300 --seed 11 --noise none > "$d/rg_none.csv"
-rg=("$d/rg_none.csv")
+"$sim" generate --engine regional --phase takeoff --n 300 --seed 11 --noise none > "$d/rg_none.csv"
+rg=(data/rg_none.csv)  # relative: the bundle records the paths it was trained from
 for f in LC_eff LC_flow HC_eff HC_flow HT_eff HT_flow LT_eff LT_flow; do
   "$sim" generate --engine regional --phase takeoff --fault $f --severity 3 --n 40 --seed 12 --noise none \
     > "$d/rg_$f.csv"
-  rg+=("$d/rg_$f.csv")
+  rg+=("data/rg_$f.csv")
 done
 cd "$out"
 jf train --data data/takeoff.csv data/cruise.csv --out bundle_small.json \

@@ -5,13 +5,14 @@ byte, except the differences a change states, given as options.
         [--generated-c]
 
 --bundle-schema-4   bundles compare equal after dropping what schema 4 added
-                    (each phase's "method", the schema number) and the content
-                    hash that follows from them
+                    (each phase's "method", the schema number)
 --generated-c       generated C (fdi_model.[ch]) is listed, not compared: the
                     change re-formats it; golden vectors compare after the model
                     hash line (which follows from the bundle's hash)
 
-Prints one line per file (same / differs / only in one) and exits 1 if any
+Always: a content hash, and a report's digest of its bundle, follow from the
+rest and are not compared; each side's own directory in a recorded path reads
+"OUT". Prints one line per file (same / differs / only in one) and exits 1 if any
 file differs beyond what was stated.
 """
 
@@ -24,43 +25,41 @@ import sys
 from pathlib import Path
 from typing import Any
 
-HASH_LINE = re.compile(r"(FDI_MODEL_HASH|content_sha256|model hash|sha256)[^\n]*")
+HASH_LINE = re.compile(r"(FDI_MODEL_HASH|content_sha256|sha256)[^\n]*")
 
 
-def _strip_schema_4(obj: Any) -> Any:
+def _strip(obj: Any, keys: tuple[str, ...]) -> Any:
     if isinstance(obj, dict):
-        return {
-            k: _strip_schema_4(v)
-            for k, v in obj.items()
-            if k not in ("method", "schema", "content_sha256")
-        }
+        return {k: _strip(v, keys) for k, v in obj.items() if k not in keys}
     if isinstance(obj, list):
-        return [_strip_schema_4(v) for v in obj]
+        return [_strip(v, keys) for v in obj]
     return obj
 
 
 def _same(a: Path, b: Path, args: argparse.Namespace) -> str:
+    """A verdict on one file: its bytes, else what the difference is."""
     ta, tb = a.read_bytes(), b.read_bytes()
     if ta == tb:
         return "same"
-    if args.bundle_schema_4 and a.suffix == ".json":
+    # a bundle records where its data came from: each side's own directory
+    sa = ta.decode(errors="replace").replace(str(args.before.resolve()), "OUT")
+    sb = tb.decode(errors="replace").replace(str(args.after.resolve()), "OUT")
+    if a.suffix == ".json":
         try:
-            ja, jb = json.loads(ta), json.loads(tb)
+            ja, jb = json.loads(sa), json.loads(sb)
         except ValueError:
             return "differs"
-        if isinstance(ja, dict) and "phases" in ja:
-            return "same but schema 4" if _strip_schema_4(ja) == _strip_schema_4(jb) else "differs"
-        # an evaluation report names the bundle by its digest
-        if isinstance(ja, dict) and "bundle" in ja:
-            ja.pop("bundle"), jb.pop("bundle")
-            return "same but the bundle digest" if ja == jb else "differs"
+        # a content hash follows from the rest, as does a report's bundle digest
+        keys: tuple[str, ...] = ("content_sha256", "bundle")
+        if args.bundle_schema_4:
+            keys += ("method", "schema")
+        if _strip(ja, keys) == _strip(jb, keys):
+            return "same but " + ("schema 4, " if args.bundle_schema_4 else "") + "paths, hash"
+        return "differs"
     if args.generated_c and a.name in ("fdi_model.c", "fdi_model.h"):
         return "re-formatted (not compared)"
-    if args.bundle_schema_4 and (a.suffix in (".h", ".txt")):
-        sa = HASH_LINE.sub("", ta.decode(errors="replace"))
-        sb = HASH_LINE.sub("", tb.decode(errors="replace"))
-        if sa == sb:
-            return "same but the model hash"
+    if HASH_LINE.sub("", sa) == HASH_LINE.sub("", sb):  # generated C names the bundle's hash
+        return "same but the bundle hash"
     return "differs"
 
 

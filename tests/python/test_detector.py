@@ -23,11 +23,11 @@ def test_step_regime_residual_scale_and_decision() -> None:
     assert r.status == Status.OK and r.regime == 0
     assert r.residual_K[0] == pytest.approx(1.5)
     assert r.statistic[0] == pytest.approx(0.75)  # 1.5 K / scale 2 K
-    assert r.alarms == (False, False) and not r.alarm
+    assert r.variant_alarm == (False, False) and not r.alarm
     # H 0.7 -> regime 1 (scale 4): external 910 + 3.5; 8 K over -> 2 > 1
     r = det.step(st, _snap(0.7, 0.5, 0.0, 921.5))
     assert r.regime == 1 and r.statistic[0] == pytest.approx(2.0)
-    assert r.alarms[0] and r.alarm  # either variant alarming is the phase's alarm
+    assert r.variant_alarm[0] and r.alarm  # either variant alarming is the phase's alarm
     # half-open bands: 0.5 belongs to the upper regime
     assert det.step(st, _snap(0.5, 0.5, 0.0, 912.5)).regime == 1
 
@@ -94,7 +94,7 @@ def test_window_fills_before_deciding_and_spans_regimes() -> None:
     out = [det.step(st, _snap(h, 0.5, 0.0, egt)) for h, egt in rows]
     assert out[0].statistic[1] is None and out[1].statistic[1] is None
     assert out[2].statistic[1] == pytest.approx((0.5 + 1.0 + 1.0) / 3)
-    assert out[2].alarms[1] and not out[1].alarms[1]
+    assert out[2].variant_alarm[1] and not out[1].variant_alarm[1]
 
 
 def test_run_equals_stepping() -> None:
@@ -121,7 +121,7 @@ def test_run_equals_stepping() -> None:
                 assert math.isnan(got)
             else:
                 assert s.statistic[j] == pytest.approx(got, rel=1e-12, abs=1e-12)
-                assert s.alarms[j] == run.alarms[j, i]
+                assert s.variant_alarm[j] == run.variant_alarm[j, i]
     assert set(np.unique(run.status)) == {0, 1, 3}
     assert run.alarm.any() and not run.alarm.all()
 

@@ -206,7 +206,7 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
                 st = res.statistic[j]
                 if st is not None:
                     e.ready[j] = 1
-                    e.variant_alarm[j] = int(res.alarms[j])
+                    e.variant_alarm[j] = int(res.variant_alarm[j])
                     e.statistic[j] = st
                     e.statistic_tol[j] = TOL * egt_max[row.phase][j]
                     thr = pd.thresholds[j]

@@ -57,7 +57,7 @@ def run_verdicts(run: Any, onset: int | None) -> dict[str, Verdict]:
     """Each variant's verdict on a detector.Run and the phase rule's
     (``combined``, when there is more than one variant)."""
     ready = np.isfinite(run.statistic)
-    out = {v: judge(run.alarms[j], onset, ready[j]) for j, v in enumerate(run.variants)}
+    out = {v: judge(run.variant_alarm[j], onset, ready[j]) for j, v in enumerate(run.variants)}
     if len(run.variants) > 1:
         out[COMBINED] = judge(run.alarm, onset, np.asarray(ready.any(axis=0)))
     return out
@@ -171,7 +171,7 @@ class RegimeCounter:
             for k in range(self.regimes):
                 at = ready & (run.regime == k)
                 self.statistics[j, k] += int(at.sum())
-                self.exceedances[j, k] += int((run.alarms[j] & at).sum())
+                self.exceedances[j, k] += int((run.variant_alarm[j] & at).sum())
 
 
 def expected_rate(v: VariantDetector, k: int) -> float:

@@ -82,7 +82,7 @@ class StepResult:
     regime: int = -1  # index of the regime box, -1 when not OK
     residual_K: tuple[float, ...] = ()  # per variant; empty when not OK
     statistic: tuple[float | None, ...] = ()  # per variant; None until the window is full
-    alarms: tuple[bool, ...] = ()  # per variant
+    variant_alarm: tuple[bool, ...] = ()  # per variant (libfdi: fdi_result.variant_alarm)
     alarm: bool = False  # the phase's rule
     detected: bool = False  # latched: an alarm has happened in this state
     collected: int = 0  # snapshots in the isolation window so far
@@ -97,7 +97,7 @@ class Run:
     regime: npt.NDArray[np.intp]  # -1 where not OK
     residual_K: Array  # (variants, rows), NaN where not OK
     statistic: Array  # (variants, rows), NaN where not OK or not ready
-    alarms: BoolArray  # (variants, rows)
+    variant_alarm: BoolArray  # (variants, rows)
     alarm: BoolArray  # (rows,)
     variants: tuple[str, ...] = field(default=())
     detected_at: int | None = None  # row of the first alarm
@@ -207,7 +207,7 @@ class PhaseDetector:
             k,
             d.residual_K,
             d.statistic,
-            d.alarms,
+            d.variant_alarm,
             d.alarm,
             state.detected,
             iso.collected,
@@ -239,9 +239,9 @@ class PhaseDetector:
         ok = status == 0
         regime[~ok] = -1
         r[:, ~ok] = np.nan
-        stat, alarms, alarm = self.detection.decisions(z, ok)  # steps 5-6
+        stat, variant_alarm, alarm = self.detection.decisions(z, ok)  # steps 5-6
         if self.isolator is None or not alarm.any():
-            return Run(status, regime, r, stat, alarms, alarm, self.variants)
+            return Run(status, regime, r, stat, variant_alarm, alarm, self.variants)
         # Step 7 on the rows from the first alarm on; a refused row
         # (MODEL_NONFINITE) leaves the windows, which are recomputed without
         # it, until the first alarm stands.
@@ -256,14 +256,14 @@ class PhaseDetector:
             ok[bad] = False
             regime[bad] = -1
             r[:, bad] = np.nan
-            stat, alarms, alarm = self.detection.decisions(z, ok)
+            stat, variant_alarm, alarm = self.detection.decisions(z, ok)
             if not alarm.any():
-                return Run(status, regime, r, stat, alarms, alarm, self.variants)
+                return Run(status, regime, r, stat, variant_alarm, alarm, self.variants)
         if len(rows) < self.isolator.window:
-            return Run(status, regime, r, stat, alarms, alarm, self.variants, first)
+            return Run(status, regime, r, stat, variant_alarm, alarm, self.variants, first)
         iso = self.isolator.isolate(node_r, rows)  # steps 8-9
         at = int(rows[self.isolator.window - 1])
-        return Run(status, regime, r, stat, alarms, alarm, self.variants, first, at, iso)
+        return Run(status, regime, r, stat, variant_alarm, alarm, self.variants, first, at, iso)
 
 
 class Detector:

@@ -60,7 +60,7 @@ class Decision:
     residual_K: tuple[float, ...]
     scaled: tuple[float, ...]
     statistic: tuple[float | None, ...]
-    alarms: tuple[bool, ...]
+    variant_alarm: tuple[bool, ...]
     alarm: bool
 
 
