@@ -17,6 +17,7 @@ from jetfdi import bundle
 from jetfdi.bundle import schema as bundle_schema
 from jetfdi.outputs import check_output_path
 
+FIXTURE = Path(__file__).resolve().parents[1] / "data" / "bundle_small.json"
 SCHEMA_FILE = (
     Path(__file__).resolve().parents[2]
     / "host_tools"
@@ -41,7 +42,14 @@ def test_published_schema_is_current_and_validates_bundles(tmp_path: Path) -> No
     assert SCHEMA_FILE.read_text() == bundle_schema.text()
     p = tmp_path / "b.json"
     bundle.save(p, make_bundle())
-    jsonschema.validate(json.loads(p.read_text()), json.loads(SCHEMA_FILE.read_text()))
+    published = json.loads(SCHEMA_FILE.read_text())
+    jsonschema.validate(json.loads(p.read_text()), published)
+    # a trained bundle with both methods, and an edit the schema must refuse
+    trained = json.loads(FIXTURE.read_text())
+    jsonschema.validate(trained, published)
+    trained["isolation"][0]["nodes"][0]["figures"]["separable"] = "yes"
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(trained, published)
 
 
 def test_a_hand_edit_is_caught_by_the_content_hash(tmp_path: Path) -> None:
@@ -52,9 +60,6 @@ def test_a_hand_edit_is_caught_by_the_content_hash(tmp_path: Path) -> None:
     p.write_text(text)
     with pytest.raises(bundle.BundleError, match="does not match its content_sha256"):
         bundle.load(p)
-
-
-FIXTURE = Path(__file__).resolve().parents[1] / "data" / "bundle_small.json"
 
 
 @pytest.mark.parametrize(("part", "kind"), [("phases", "detection"), ("isolation", "isolation")])
