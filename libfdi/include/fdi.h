@@ -53,15 +53,15 @@ typedef struct {
     uint8_t path[FDI_MAX_DEPTH];
 } fdi_fault_tree_state;
 
-/* One phase's state: each method's part, the snapshots in the isolation
- * window so far, and the latched result. */
+/* One phase's state: the snapshots in the isolation window so far, the
+ * latched result, and each method's part. */
 typedef struct {
-    fdi_egt_models_state egt_models;
-    fdi_fault_tree_state fault_tree;
     uint16_t collected;
     uint8_t detected;
     uint8_t isolated;
     uint8_t fault;
+    fdi_egt_models_state egt_models;
+    fdi_fault_tree_state fault_tree;
 } fdi_phase_state;
 
 typedef struct {

@@ -269,6 +269,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     fdi_egt_models_pending detection;
     fdi_fault_tree_pending isolation;
     int regime = -1;
+    bool detected = false; /* the latches as they were, read before any formula runs */
+    bool open = false;     /* the phase isolates and has not yet */
     bool collecting = false;
 
     if ((state == NULL) || (snapshot == NULL) || (result == NULL)) {
@@ -283,6 +285,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     if (st == FDI_OK) {
         dm = pm->egt_models;
         tree = pm->fault_tree;
+        detected = ps->detected != 0u;
+        open = (tree != NULL) && (ps->isolated == 0u);
     }
     if (result != NULL) {
         *result = fdi_no_result;
@@ -298,8 +302,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     /* Step 7, by the phase's isolation method: once detected (or alarming
      * now) and until isolated. */
     if (st == FDI_OK) {
-        collecting = (tree != NULL) && ((ps->detected != 0u) || (result->alarm != 0u)) &&
-                     (ps->isolated == 0u);
+        collecting = open && (detected || (result->alarm != 0u));
     }
     if (collecting && !fdi_fault_tree_residuals(tree, snapshot->field, &isolation)) {
         st = FDI_MODEL_NONFINITE;
