@@ -119,8 +119,8 @@ FDI_HDR     := libfdi/include/fdi.h libfdi/include/fdi_types.h
 FIXTURE     ?= tests/data/bundle_small_w10.json
 GEN         := $(BUILD)/gen/fixture
 GEN_FILES   := $(GEN)/fdi_model.h $(GEN)/fdi_model.c $(GEN)/fdi_golden.h
-CODEGEN_SRC := $(wildcard codegen/src/jetfdi_codegen/*.py host_tools/src/jetfdi/detector.py host_tools/src/jetfdi/detector/*.py \
-                 host_tools/src/jetfdi/bundle.py host_tools/src/jetfdi/bundle/*.py)
+CODEGEN_SRC := $(wildcard codegen/src/jetfdi_codegen/*.py host_tools/src/jetfdi/detector/*.py \
+                 host_tools/src/jetfdi/bundle/*.py)
 FDI_TESTS   := $(BUILD)/tests/test_fdi_golden_float $(BUILD)/tests/test_fdi_golden_double
 
 $(GEN)/fdi_model.h: $(FIXTURE) $(CODEGEN_SRC) | $(VENV_STAMP)
@@ -466,8 +466,11 @@ demo: all
 	  --noise none --out $(DEMO)/float_vs_double.md > /dev/null
 	$(VENV)/bin/python host_tools/bench/float_vs_double.py --bundle $(DEMO)/bundle_noisy.json \
 	  --noise default --out $(DEMO)/float_vs_double_noisy.md > /dev/null
-	$(VENV)/bin/python host_tools/bench/demo_tables.py --demo $(DEMO) > $(DEMO)/tables.md
-	@echo "demo outputs in $(DEMO)/ (bundle.json, bundle_noisy.json, evaluation*.json, tables.md, plots/)"
+	$(VENV)/bin/python host_tools/bench/demo_tables.py --demo $(DEMO) > host_tools/RESULTS.md.tmp \
+	  && mv host_tools/RESULTS.md.tmp host_tools/RESULTS.md
+	$(VENV)/bin/python host_tools/bench/demo_tables.py --demo $(DEMO) --details > $(DEMO)/tables.md
+	@echo "demo outputs in $(DEMO)/ (bundle.json, bundle_noisy.json, evaluation*.json, tables.md, plots/);"
+	@echo "host_tools/RESULTS.md regenerated from them"
 
 clean:
 	rm -rf $(BUILD)

@@ -631,7 +631,8 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
     s = gen.sizes
     print(
         f"{s.formulas} formulas; state arrays: {s.max_variants} variants x window "
-        f"{s.max_window}, {s.max_nodes} nodes, depth {s.max_depth}; "
+        f"{s.max_window}, {s.max_nodes} nodes, depth {s.max_depth}, isolation window "
+        f"{s.max_isolation_window}; "
         f"{gen.golden_rows} golden rows; libm: {'powf/pow' if s.pow_used else 'none'}"
     )
     for ph, d in gen.float_drift.items():
