@@ -11,8 +11,11 @@ from jetfdi import bundle, detector, training
 from jetfdi.bundle import PhaseDetection, PhaseIsolation
 
 # Every method that exists, by kind; the first is each kind's default.
-DETECTION = ("egt_models",)
+DETECTION = ("egt_models", "residual_vector")
 ISOLATION = ("fault_tree",)
+# Host-side methods that codegen and libfdi do not carry yet (issue 15):
+# codegen refuses them in one line. Empty once every method flies.
+NOT_ONBOARD_YET = ("residual_vector",)
 
 
 def test_every_layer_implements_the_same_detection_methods() -> None:
@@ -31,8 +34,8 @@ def test_every_layer_implements_the_same_isolation_methods() -> None:
 
 def test_codegen_emits_every_method() -> None:
     emit = pytest.importorskip("jetfdi_codegen.emit")
-    assert tuple(emit.DETECTION) == DETECTION
-    assert tuple(emit.ISOLATION) == ISOLATION
+    assert tuple(emit.DETECTION) == tuple(m for m in DETECTION if m not in NOT_ONBOARD_YET)
+    assert tuple(emit.ISOLATION) == tuple(m for m in ISOLATION if m not in NOT_ONBOARD_YET)
 
 
 def test_a_bundle_part_knows_its_method() -> None:

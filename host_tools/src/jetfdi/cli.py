@@ -474,7 +474,8 @@ def _train_args(p: argparse.ArgumentParser) -> None:
         "--detection-method",
         choices=tuple(DETECTION_TRAINERS),
         default="egt_models",
-        help="how each phase detects: egt_models (the thesis's EGT formulas)",
+        help="how each phase detects: egt_models (the thesis's EGT formulas), residual_vector "
+        "(every sensor's healthy reference, one whitened statistic; not generated onboard yet)",
     )
     p.add_argument(
         "--isolation-method",

@@ -40,7 +40,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.bundle import Calibration, Envelope, PhaseDetection, RegimeModel, VariantDetector
+from jetfdi.bundle import (
+    Calibration,
+    DetectionPart,
+    Envelope,
+    PhaseDetection,
+    RegimeModel,
+    VariantDetector,
+)
 from jetfdi.calibration import Budget, ThresholdFit
 from jetfdi.detection_calibration import TrainingError, calibrated_phase, confidence_notes
 from jetfdi.gp.regressor import GPRegressor, printer
@@ -171,7 +178,7 @@ class Chosen:
 
 @dataclass
 class TrainResult:
-    phases: list[PhaseDetection]
+    phases: list[DetectionPart]
     calibration: Calibration
     notes: list[str]  # one line each: fallbacks, confidence
 
@@ -230,12 +237,22 @@ def _phase_regimes(
     return regs
 
 
-def _jobs(
-    table: SnapshotTable, cfg: TrainConfig, notes: list[str]
-) -> tuple[list[Job], dict[str, Envelope]]:
+@dataclass(frozen=True)
+class PhaseRows:
+    """A phase's healthy rows as every detection trainer takes them: exact
+    repeats left out, at least MIN_ROWS, the envelope they span and the
+    regimes they support."""
+
+    phase: str
+    rows: SnapshotTable
+    envelope: Envelope
+    regimes: list[Regime]
+
+
+def phase_rows(table: SnapshotTable, cfg: TrainConfig, notes: list[str]) -> list[PhaseRows]:
+    """Per phase of ``cfg`` present in ``table``: its ``PhaseRows``."""
     healthy = table.healthy()
-    jobs: list[Job] = []
-    envelopes: dict[str, Envelope] = {}
+    out = []
     for phase in cfg.phases:
         rows = healthy.of_phase(phase)
         if len(rows) == 0:
@@ -259,24 +276,35 @@ def _jobs(
                 "fall outside the envelope they span (leave-one-out) and not be judged "
                 "(OUT_OF_ENVELOPE); more rows widen it"
             )
-        envelopes[phase] = Envelope(
+        envelope = Envelope(
             tuple(
                 Bound(c, float(rows.columns[c].min()), float(rows.columns[c].max()))
                 for c in ENVELOPE_COLUMNS
             ),
             ENVELOPE_MARGIN,
         )
-        for regime in _phase_regimes(phase, rows, cfg, notes):
-            sub = rows.select(regime.mask_of(rows.columns))
+        out.append(PhaseRows(phase, rows, envelope, _phase_regimes(phase, rows, cfg, notes)))
+    if not out:
+        raise TrainingError("no healthy snapshots of the requested phase(s) in the data")
+    return out
+
+
+def _jobs(
+    table: SnapshotTable, cfg: TrainConfig, notes: list[str]
+) -> tuple[list[Job], dict[str, Envelope]]:
+    jobs: list[Job] = []
+    envelopes: dict[str, Envelope] = {}
+    for pr in phase_rows(table, cfg, notes):
+        envelopes[pr.phase] = pr.envelope
+        for regime in pr.regimes:
+            sub = pr.rows.select(regime.mask_of(pr.rows.columns))
             for variant in cfg.variants:
                 is_train = np.zeros(len(sub), dtype=bool)
                 if cfg.train_select == "first":
                     is_train[: cfg.n_train] = True
                 else:
                     is_train[spread_rows(sub.matrix(VARIANTS[variant]), cfg.n_train)] = True
-                jobs.append(Job(phase, regime, variant, sub, is_train))
-    if not jobs:
-        raise TrainingError("no healthy snapshots of the requested phase(s) in the data")
+                jobs.append(Job(pr.phase, regime, variant, sub, is_train))
     return jobs, envelopes
 
 
@@ -469,7 +497,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
         notes.extend(confidence_notes(phases[-1], cfg.budget))
         if cfg.calibration == "simulator":
             notes.extend(_simulator_mismatch(phases[-1], cfg))
-    return TrainResult(phases, cal, notes)
+    return TrainResult(list[DetectionPart](phases), cal, notes)
 
 
 def _simulator_mismatch(phase: PhaseDetection, cfg: TrainConfig) -> list[str]:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi.bundle import Bundle
+from jetfdi.bundle import Bundle, PhaseDetection
 from jetfdi.detector import COMBINED, PhaseDetector, Status, status_counts
 from jetfdi.isolation_evaluation import Confusion
 from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, expected_rate, run_verdicts
@@ -76,7 +76,15 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
         if not files:
             continue
         dets: dict[str, Any] = {}
-        for j, vd in enumerate(phase.variants):
+        if not isinstance(phase, PhaseDetection):  # one statistic, no residual in K
+            name = det.variants[0]
+            dets[name] = {
+                "window": det.windows[0],
+                **outcomes[name].metrics(),
+                "threshold": det.thresholds[0],
+                "budget_per_sequence": budget.per_sequence,
+            }
+        for j, vd in enumerate(phase.variants if isinstance(phase, PhaseDetection) else ()):
             hr = np.concatenate(healthy_r[j]) if healthy_r[j] else np.zeros(0)
             regimes = {
                 rm.regime.name: RegimeRate.of(
@@ -94,7 +102,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                 "max_abs_residual_K": float(np.max(np.abs(hr))) if hr.size else None,
                 "rmse_K": float(np.sqrt(np.mean(hr**2))) if hr.size else None,
                 "regimes": regimes,
-                "budget_per_sequence": budget.per_sequence / len(phase.variants),
+                "budget_per_sequence": budget.per_sequence / len(det.variants),
             }
         if COMBINED in outcomes:
             dets[COMBINED] = {

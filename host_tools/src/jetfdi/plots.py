@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi.bundle import Bundle, PhaseDetection, PhaseIsolation
+from jetfdi.bundle import Bundle, DetectionPart, PhaseDetection, PhaseIsolation
 from jetfdi.detector import PhaseDetector, Run
 from jetfdi.simulation import columns_of
 from jetfdi.snapshots import EGT, FAULTS, SnapshotTable
@@ -180,7 +180,11 @@ def all_figures(
     sim = report.get("simulated")
     if sim:
         engine = sim["config"]["engine"]
-        written += [model_vs_simulator(bundle, p.phase, out, engine) for p in bundle.phases]
+        written += [
+            model_vs_simulator(bundle, p.phase, out, engine)
+            for p in bundle.phases
+            if isinstance(p, PhaseDetection)  # the EGT formulas beside the simulator
+        ]
         p = training_count(sim, out)
         if p:
             written.append(p)
@@ -220,7 +224,7 @@ def _iso_engine(bundle: Bundle, engine: str | None) -> str:
     return str(named) if named else "reference"
 
 
-def _with_isolation(bundle: Bundle) -> list[tuple[PhaseDetection, PhaseIsolation]]:
+def _with_isolation(bundle: Bundle) -> list[tuple[DetectionPart, PhaseIsolation]]:
     """The phases that isolate, each with its isolator."""
     out = []
     for ph in bundle.phases:

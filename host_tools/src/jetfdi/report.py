@@ -7,8 +7,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from jetfdi.bundle import PhaseDetection, PhaseIsolation
+from jetfdi.bundle import DetectionPart, PhaseIsolation, ResidualVectorDetection
 from jetfdi.calibration import Budget
+from jetfdi.snapshots import EGT
 from jetfdi.studies import min_detectable_pct
 
 
@@ -21,9 +22,29 @@ def fmt(x: float | None, unit: str = " K", digits: int = 3) -> str:
     return "n/a" if x is None else f"{x:.{digits}f}{unit}"
 
 
-def phases_text(phases: Sequence[PhaseDetection], budget: Budget) -> list[str]:
+def _residual_vector_text(ph: ResidualVectorDetection) -> list[str]:
+    f = ph.threshold_fit
+    out = [
+        f"{ph.phase}.residual_vector (window {ph.window}, threshold {ph.threshold:.4g} on "
+        f"W |mean whitened residual|^2, {f.method}, {f.samples} healthy statistics; "
+        f"{len(ph.sensors)} sensors):"
+    ]
+    for r in ph.regimes:
+        fig = r.figures
+        egt = fig.get("out_of_fold_max_abs", {}).get(EGT)
+        out.append(
+            f"  {r.regime.name}: {len(r.terms)} terms (ridge {fig.get('ridge', 0):.0e}), "
+            f"{fig.get('rows')} healthy rows, out-of-fold max |EGT error| {fmt(egt)}"
+        )
+    return out
+
+
+def phases_text(phases: Sequence[DetectionPart], budget: Budget) -> list[str]:
     out: list[str] = []
     for ph in phases:
+        if isinstance(ph, ResidualVectorDetection):
+            out.extend(_residual_vector_text(ph))
+            continue
         for v in ph.variants:
             w = (
                 f"window {v.window}, threshold {v.threshold:.4g} on r/scale"

@@ -99,6 +99,11 @@ def retune(
             "than stated; calibrate on rows the models have not seen"
         )
     for ph in b.phases:
+        if not isinstance(ph, PhaseDetection):
+            raise TrainingError(
+                f"{ph.phase}: retune of a {ph.method} detector is not supported yet; "
+                "train it again (jetfdi train --detection-method residual_vector)"
+            )
         window = cfg.window or ph.variants[0].window
         rows = healthy.of_phase(ph.phase) if healthy is not None else None
         if rows is not None:

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.bundle import PhaseDetection
+from jetfdi.bundle import DetectionPart, PhaseDetection
 from jetfdi.calibration import Budget
 from jetfdi.snapshots import CONDITION_COLUMNS, PHASES, SENSOR_COLUMNS
 
@@ -96,3 +96,40 @@ def healthy_residuals(
         if counts.min() >= need:
             break
     return out
+
+
+def healthy_statistics(
+    phase: DetectionPart,
+    engine: str,
+    noise: bool,
+    budget: Budget,
+    flights: int | None,
+    seed: int,
+) -> Array:
+    """The window statistic (its first variant's) of healthy simulated
+    flights through the detector specification, where it is decided: as
+    many flights as the budget needs for one statistic, or ``flights``."""
+    from jetfdi.detector import PhaseDetector
+    from jetfdi.engine import Engine
+
+    eng = Engine(engine)
+    det = PhaseDetector(phase)
+    need = flights_needed(budget, 1)
+    cap = flights or (THESIS_MAX_FLIGHTS if budget.rule == "thesis-max" else MAX_FLIGHTS)
+    out: list[Array] = []
+    got = 0
+    pi = PHASES.index(phase.phase)
+    for batch in batches(eng, phase.phase, noise, cap, (seed, 78, pi, int(noise))):
+        s = det.run(columns_of(batch)).statistic[0]
+        s = s[np.isfinite(s)]
+        out.append(s)
+        got += len(s)
+        print(
+            f"[calibration {phase.phase}] {got} healthy statistics (need {need})",
+            file=sys.stderr,
+            flush=True,
+        )
+        if got >= need:
+            break
+    res: Array = np.concatenate(out) if out else np.zeros(0)
+    return res

@@ -213,7 +213,12 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
         )
         for k in range(cfg.n_sets)
     ]
-    modelling = _modelling(phase, det, sets, cfg)
+    # the EGT formulas' modelling error (residual_vector reports its own in the bundle)
+    modelling = (
+        _modelling(phase, det, sets, cfg)
+        if isinstance(phase, PhaseDetection)
+        else {"variants": {}, "regimes": {}}
+    )
     # healthy sequences
     healthy = _sequences(
         eng,
@@ -254,7 +259,9 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
             if name in (COMBINED, ORACLE) or len(det.variants) == 1
             else share,
         }
-        if name in det.variants:
+        if name in det.variants and not isinstance(phase, PhaseDetection):
+            d["threshold"] = det.thresholds[det.variants.index(name)]
+        elif name in det.variants and isinstance(phase, PhaseDetection):
             j = det.variants.index(name)
             vd = phase.variants[j]
             d["threshold"] = vd.threshold

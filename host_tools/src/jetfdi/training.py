@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi import detection, fault_tree
+from jetfdi import detection, fault_tree, residual_vector
 from jetfdi import isolation as iso
 from jetfdi.bundle import Bundle, IsolationRecord, PhaseIsolation, TrainingRecord
 from jetfdi.isolation import IsolationConfig
@@ -28,6 +28,7 @@ ISOLATION_SOURCES = ("auto", "data", "simulator", "none")
 # ``bundle.ISOLATION``); a new method is a trainer module and an entry here.
 DETECTION_TRAINERS: dict[str, Callable[..., detection.TrainResult]] = {
     "egt_models": detection.train,
+    "residual_vector": residual_vector.train,
 }
 ISOLATION_TRAINERS: dict[str, Callable[..., tuple[tuple[PhaseIsolation, ...], list[str]]]] = {
     "fault_tree": iso.train,
@@ -98,8 +99,12 @@ def train_bundle(
         raise ValueError(
             f"--isolation {req.isolation_source!r}: one of {', '.join(ISOLATION_SOURCES)}"
         )
-    train_detection = _trainer(DETECTION_TRAINERS, req.detection_method, "--detection-method")
-    train_isolation = _trainer(ISOLATION_TRAINERS, req.isolation_method, "--isolation-method")
+    train_detection: Callable[..., detection.TrainResult] = _trainer(
+        DETECTION_TRAINERS, req.detection_method, "--detection-method"
+    )
+    train_isolation: Callable[..., tuple[tuple[PhaseIsolation, ...], list[str]]] = _trainer(
+        ISOLATION_TRAINERS, req.isolation_method, "--isolation-method"
+    )
     present = [ph for ph in cfg.phases if (table.phase == ph).any()]
     if req.isolation_source == "data" or (
         req.isolation_source == "auto" and _labelled(table, present)
@@ -140,7 +145,7 @@ def train_bundle(
         train_select=cfg.train_select,
         window=cfg.window,
         settings=cfg.settings.to_dict(),
-        regimes={p.phase: [rm.regime.name for rm in p.variants[0].regimes] for p in result.phases},
+        regimes={p.phase: [r.name for r in p.regime_boxes()] for p in result.phases},
         variants=list(cfg.variants),
         data=[file_digest(p) for p in data],
         isolation=IsolationRecord(

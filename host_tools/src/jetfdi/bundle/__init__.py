@@ -7,7 +7,8 @@ Layout (schema 4; the JSON Schema is published beside the package, see
     Bundle
       calibration   the stated false-alarm budget and how thresholds were set
       phases[]      one detector per phase, named by its "method":
-                    egt_models (``jetfdi.bundle.egt_models``)
+                    egt_models (``jetfdi.bundle.egt_models``),
+                    residual_vector (``jetfdi.bundle.residual_vector``)
       isolation[]   one isolator per phase, named by its "method":
                     fault_tree (``jetfdi.bundle.fault_tree``)
       training      what trained it (``jetfdi.bundle.training``)
@@ -51,6 +52,7 @@ from jetfdi.bundle.fields import (
     rate,
     schema_obj,
 )
+from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
 from jetfdi.bundle.training import IsolationRecord, RetuneRecord, TrainingRecord
 from jetfdi.calibration import Budget, CalibrationError
 from jetfdi.outputs import atomic_write_text, check_output_path
@@ -70,7 +72,11 @@ CALIBRATION_SOURCES = ("data", "simulator")
 
 # The methods: name -> the bundle type of a phase's part (with from_json,
 # to_json, json_schema). A new method is a module and an entry here.
-DETECTION: dict[str, type[PhaseDetection]] = {PhaseDetection.METHOD: PhaseDetection}
+DetectionPart = PhaseDetection | ResidualVectorDetection
+DETECTION: dict[str, type[DetectionPart]] = {
+    PhaseDetection.METHOD: PhaseDetection,
+    ResidualVectorDetection.METHOD: ResidualVectorDetection,
+}
 ISOLATION: dict[str, type[PhaseIsolation]] = {PhaseIsolation.METHOD: PhaseIsolation}
 
 
@@ -136,14 +142,14 @@ class Calibration:
 @dataclass(frozen=True)
 class Bundle:
     calibration: Calibration
-    phases: tuple[PhaseDetection, ...]
+    phases: tuple[DetectionPart, ...]
     training: TrainingRecord
     generator: dict[str, str] = field(
         default_factory=lambda: {"tool": "jetfdi", "version": __version__}
     )
     isolation: tuple[PhaseIsolation, ...] = ()
 
-    def phase(self, name: str) -> PhaseDetection | None:
+    def phase(self, name: str) -> DetectionPart | None:
         return next((p for p in self.phases if p.phase == name), None)
 
     def isolation_of(self, name: str) -> PhaseIsolation | None:
@@ -307,6 +313,7 @@ __all__ = [
     "Bundle",
     "BundleError",
     "Calibration",
+    "DetectionPart",
     "Envelope",
     "IsolationNode",
     "IsolationRecord",
@@ -314,6 +321,8 @@ __all__ = [
     "PhaseDetection",
     "PhaseIsolation",
     "RegimeModel",
+    "RegimeReference",
+    "ResidualVectorDetection",
     "Response",
     "RetuneRecord",
     "TrainingRecord",

@@ -43,13 +43,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.bundle import Bundle, PhaseDetection, PhaseIsolation
-from jetfdi.detector.egt_models import EgtModelsSpec, Rings, window_decisions
+from jetfdi.bundle import Bundle, DetectionPart, PhaseDetection, PhaseIsolation
+from jetfdi.bundle.residual_vector import ResidualVectorDetection
+from jetfdi.detector.egt_models import EgtModelsSpec, window_decisions
 from jetfdi.detector.fault_tree import FaultTreeSpec, Isolation, TreeState
+from jetfdi.detector.residual_vector import ResidualVectorSpec
 from jetfdi.detector.status import VALUE_LIMIT, Status
 from jetfdi.regimes import regime_index
 from jetfdi.snapshots import EGT
@@ -58,8 +61,34 @@ Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 COMBINED = "combined"  # the name of a phase's rule as a detector in reports
 
+
+class DetectionSpec(Protocol):
+    """What a detection method's block gives the specification: its steps
+    4-6 on one snapshot (``decide``, read-only) and its part of step 8
+    (``commit``), the same over a sequence (``residuals``, ``refused``,
+    ``decisions``), and its statistics named as variants."""
+
+    variants: tuple[str, ...]
+    windows: tuple[int, ...]
+    thresholds: tuple[float, ...]
+    models: Any
+
+    def columns(self) -> list[str]: ...
+    def new_state(self) -> Any: ...
+    def decide(self, state: Any, x: Mapping[str, float], k: int) -> Any: ...
+    def commit(self, state: Any, d: Any) -> None: ...
+    def residuals(
+        self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp]
+    ) -> tuple[Array, Array]: ...
+    def refused(self, z: Array) -> BoolArray: ...
+    def decisions(self, z: Array, ok: BoolArray) -> tuple[Array, BoolArray, BoolArray]: ...
+
+
 # The methods' specifications, by the name the bundle records.
-DETECTION_SPECS = {PhaseDetection.METHOD: EgtModelsSpec}
+DETECTION_SPECS: dict[str, type[EgtModelsSpec] | type[ResidualVectorSpec]] = {
+    PhaseDetection.METHOD: EgtModelsSpec,
+    ResidualVectorDetection.METHOD: ResidualVectorSpec,
+}
 ISOLATION_SPECS = {PhaseIsolation.METHOD: FaultTreeSpec}
 
 
@@ -68,7 +97,7 @@ class PhaseState:
     """Caller-owned state of one phase: the detection method's part, the
     latch, and the isolation method's part."""
 
-    detection: Rings
+    detection: Any  # the detection method's part (egt_models.Rings, residual_vector.Ring)
     detected: bool = False  # latched at the first alarm
     isolation: TreeState = field(default_factory=TreeState)
 
@@ -87,6 +116,7 @@ class StepResult:
     detected: bool = False  # latched: an alarm has happened in this state
     collected: int = 0  # snapshots in the isolation window so far
     isolation: Isolation | None = None  # latched once the window is full
+    contributions: tuple[float, ...] = ()  # residual_vector: each component's part of it
 
 
 @dataclass(frozen=True)
@@ -122,13 +152,16 @@ class PhaseDetector:
 
     def __init__(
         self,
-        phase: PhaseDetection,
+        phase: DetectionPart,
         isolation: PhaseIsolation | None = None,
         real: type = np.float64,
     ) -> None:
         self.phase = phase
         self.real = real
-        self.detection = DETECTION_SPECS[phase.method](phase, real)
+        self.detection: DetectionSpec = DETECTION_SPECS[phase.method](
+            phase,  # type: ignore[arg-type]  # the registry pairs each spec with its part
+            real,
+        )
         self.isolator = (
             None if isolation is None else ISOLATION_SPECS[isolation.method](isolation, real)
         )
@@ -212,6 +245,7 @@ class PhaseDetector:
             state.detected,
             iso.collected,
             iso.isolation,
+            d.contributions,
         )
 
     # ---- a whole sequence ----------------------------------------------------------------

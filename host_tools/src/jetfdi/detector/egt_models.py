@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -62,6 +63,7 @@ class Decision:
     statistic: tuple[float | None, ...]
     variant_alarm: tuple[bool, ...]
     alarm: bool
+    contributions: tuple[float, ...] = ()  # no components: one residual per variant
 
 
 class EgtModelsSpec:
@@ -69,11 +71,11 @@ class EgtModelsSpec:
 
     def __init__(self, phase: PhaseDetection, real: type = np.float64) -> None:
         self.real = real
-        self.variants = tuple(v.variant for v in phase.variants)
-        self.windows = tuple(v.window for v in phase.variants)
-        self.thresholds = tuple(v.threshold for v in phase.variants)
+        self.variants: tuple[str, ...] = tuple(v.variant for v in phase.variants)
+        self.windows: tuple[int, ...] = tuple(v.window for v in phase.variants)
+        self.thresholds: tuple[float, ...] = tuple(v.threshold for v in phase.variants)
         # per variant, per regime: (model, scale)
-        self.models = [[(rm.model, rm.scale_K) for rm in v.regimes] for v in phase.variants]
+        self.models: Any = [[(rm.model, rm.scale_K) for rm in v.regimes] for v in phase.variants]
 
     def columns(self) -> list[str]:
         cols = [EGT]

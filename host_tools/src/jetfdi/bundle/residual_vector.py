@@ -1,0 +1,230 @@
+"""Detection method ``residual_vector`` in the bundle (issue 15): per phase
+an envelope, the operating-condition inputs and the sensors watched, the
+window and the threshold on the statistic, and per operating regime each
+sensor's healthy reference (a basis of monomial terms shared by the
+sensors, a weight matrix) with the whitening factor of its residuals. Each
+type's writer (``to_json``), reader (``from_json``) and JSON Schema
+(``json_schema``) sit together."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from jetfdi.bundle.egt_models import Envelope
+from jetfdi.bundle.fields import (
+    BOUND_COLUMNS,
+    NUM,
+    POS,
+    fit_from_json,
+    fit_schema,
+    integer,
+    need,
+    nonempty_list,
+    num,
+    obj,
+    positive,
+    regime_from_json,
+    regime_schema,
+    schema_obj,
+)
+from jetfdi.calibration import ThresholdFit
+from jetfdi.regimes import Regime
+from jetfdi.snapshots import PHASES
+
+METHOD = "residual_vector"
+MAX_DEGREE = 3  # of a term, in all inputs together
+
+
+def _numbers(d: dict[str, Any], key: str, at: str, n: int | None = None) -> tuple[float, ...]:
+    v = d[key]
+    need(isinstance(v, list) and all(num(x) for x in v), f"{at}.{key}", "a list of finite numbers")
+    need(n is None or len(v) == n, f"{at}.{key}", f"must have {n} entries (got {len(v)})")
+    return tuple(float(x) for x in v)
+
+
+@dataclass(frozen=True)
+class RegimeReference:
+    """One regime's references: the inputs' normalisation, the terms (each
+    an exponent per input, total degree <= 3), the weights (sensor x term:
+    y_hat_s = sum_k weights[s][k] term_k(x_n)), each sensor's level (the
+    residual is (y - y_hat) / level) and the whitening factor, the inverse
+    Cholesky factor of the healthy residual covariance as a packed lower
+    triangle (row by row)."""
+
+    regime: Regime
+    lo: tuple[float, ...]
+    hi: tuple[float, ...]
+    terms: tuple[tuple[int, ...], ...]
+    weights: tuple[tuple[float, ...], ...]
+    level: tuple[float, ...]
+    whitening: tuple[float, ...]
+    figures: dict[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "regime": self.regime.to_dict(),
+            "normalisation": {"min": list(self.lo), "max": list(self.hi)},
+            "terms": [list(t) for t in self.terms],
+            "weights": [list(w) for w in self.weights],
+            "level": list(self.level),
+            "whitening": list(self.whitening),
+            "figures": self.figures,
+        }
+
+    @classmethod
+    def from_json(cls, d: Any, at: str, n_inputs: int, n_sensors: int) -> RegimeReference:
+        keys = ("regime", "normalisation", "terms", "weights", "level", "whitening", "figures")
+        r = obj(d, at, keys)
+        norm = obj(r["normalisation"], f"{at}.normalisation", ("min", "max"))
+        lo = _numbers(norm, "min", f"{at}.normalisation", n_inputs)
+        hi = _numbers(norm, "max", f"{at}.normalisation", n_inputs)
+        need(all(a <= b for a, b in zip(lo, hi, strict=True)), f"{at}.normalisation", "min <= max")
+        terms = []
+        for k, t in enumerate(nonempty_list(r, "terms", at)):
+            ok = (
+                isinstance(t, list)
+                and len(t) == n_inputs
+                and all(isinstance(e, int) and not isinstance(e, bool) and e >= 0 for e in t)
+                and sum(t) <= MAX_DEGREE
+            )
+            need(
+                ok, f"{at}.terms[{k}]", f"{n_inputs} exponents >= 0 of total degree <= {MAX_DEGREE}"
+            )
+            terms.append(tuple(t))
+        need(terms[0] == (0,) * n_inputs, f"{at}.terms[0]", "must be the constant term")
+        need(len(set(terms)) == len(terms), f"{at}.terms", "a term appears twice")
+        w = r["weights"]
+        need(isinstance(w, list) and len(w) == n_sensors, f"{at}.weights", f"{n_sensors} rows")
+        weights = tuple(
+            _numbers({"w": row}, "w", f"{at}.weights[{s}]", len(terms)) for s, row in enumerate(w)
+        )
+        level = _numbers(r, "level", at, n_sensors)
+        need(all(x > 0 for x in level), f"{at}.level", "every level must be > 0")
+        white = _numbers(r, "whitening", at, n_sensors * (n_sensors + 1) // 2)
+        diag = [white[i * (i + 1) // 2 + i] for i in range(n_sensors)]
+        need(
+            all(x > 0 for x in diag),
+            f"{at}.whitening",
+            "the diagonal of a whitening factor must be > 0 (a positive definite covariance)",
+        )
+        need(isinstance(r["figures"], dict), f"{at}.figures", "must be an object")
+        return cls(
+            regime_from_json(r["regime"], f"{at}.regime"),
+            lo,
+            hi,
+            tuple(terms),
+            weights,
+            level,
+            white,
+            r["figures"],
+        )
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        numbers = {"type": "array", "items": NUM}
+        return schema_obj(
+            {
+                "regime": regime_schema(),
+                "normalisation": schema_obj({"min": numbers, "max": numbers}),
+                "terms": {
+                    "type": "array",
+                    "minItems": 1,
+                    "items": {"type": "array", "items": {"type": "integer", "minimum": 0}},
+                },
+                "weights": {"type": "array", "items": numbers},
+                "level": {"type": "array", "items": POS},
+                "whitening": numbers,
+                "figures": {"type": "object"},
+            }
+        )
+
+
+@dataclass(frozen=True)
+class ResidualVectorDetection:
+    """A phase's detector of method ``residual_vector``: every watched
+    sensor's residual from its healthy reference, whitened, summed over the
+    window; the statistic is |sum|^2 / window (chi-square with as many
+    degrees of freedom as sensors when healthy and the whitening exact),
+    alarming above ``threshold``."""
+
+    METHOD: ClassVar[str] = METHOD
+
+    phase: str
+    envelope: Envelope
+    inputs: tuple[str, ...]
+    sensors: tuple[str, ...]
+    window: int
+    threshold: float
+    threshold_fit: ThresholdFit
+    regimes: tuple[RegimeReference, ...]
+
+    @property
+    def method(self) -> str:
+        return self.METHOD
+
+    def regime_boxes(self) -> tuple[Regime, ...]:
+        return tuple(r.regime for r in self.regimes)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "method": self.METHOD,
+            "phase": self.phase,
+            "envelope": self.envelope.to_json(),
+            "inputs": list(self.inputs),
+            "sensors": list(self.sensors),
+            "window": self.window,
+            "threshold": self.threshold,
+            "threshold_fit": self.threshold_fit.to_json(),
+            "regimes": [r.to_json() for r in self.regimes],
+        }
+
+    @classmethod
+    def from_json(cls, d: Any, at: str) -> ResidualVectorDetection:
+        keys = ("method", "phase", "envelope", "inputs", "sensors", "window", "threshold")
+        p = obj(d, at, (*keys, "threshold_fit", "regimes"))
+        need(p["method"] == METHOD, f"{at}.method", f"must be {METHOD!r}")
+        need(p["phase"] in PHASES, f"{at}.phase", f"one of {', '.join(PHASES)}")
+        cols = []
+        for key in ("inputs", "sensors"):
+            v = p[key]
+            need(
+                isinstance(v, list) and bool(v) and all(c in BOUND_COLUMNS for c in v),
+                f"{at}.{key}",
+                f"a non-empty list of snapshot columns ({', '.join(BOUND_COLUMNS)})",
+            )
+            need(len(set(v)) == len(v), f"{at}.{key}", "a column appears twice")
+            cols.append(tuple(str(c) for c in v))
+        inputs, sensors = cols
+        need(not set(inputs) & set(sensors), f"{at}.sensors", "an input cannot also be watched")
+        regs = tuple(
+            RegimeReference.from_json(r, f"{at}.regimes[{k}]", len(inputs), len(sensors))
+            for k, r in enumerate(nonempty_list(p, "regimes", at))
+        )
+        return cls(
+            str(p["phase"]),
+            Envelope.from_json(p["envelope"], f"{at}.envelope"),
+            inputs,
+            sensors,
+            integer(p, "window", at),
+            positive(p, "threshold", at),
+            fit_from_json(p["threshold_fit"], f"{at}.threshold_fit"),
+            regs,
+        )
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        columns = {"type": "array", "minItems": 1, "items": {"enum": list(BOUND_COLUMNS)}}
+        return schema_obj(
+            {
+                "method": {"const": METHOD},
+                "phase": {"enum": list(PHASES)},
+                "envelope": Envelope.json_schema(),
+                "inputs": columns,
+                "sensors": columns,
+                "window": {"type": "integer", "minimum": 1},
+                "threshold": POS,
+                "threshold_fit": fit_schema(),
+                "regimes": {"type": "array", "minItems": 1, "items": RegimeReference.json_schema()},
+            }
+        )

@@ -1,0 +1,196 @@
+"""Detection method ``residual_vector``, steps 4-6 of the specification
+(issue 15); libfdi's ``fdi_residual_vector_*`` block is the same.
+
+4. **Residuals.** Normalise the operating conditions of the snapshot's
+   regime, x_n = (x - min) / span; evaluate each term (a product of the
+   x_n, by repeated multiplication); each sensor's reference y_hat_s =
+   sum_k w[s][k] term_k; its relative residual e_s = (y_s - y_hat_s) /
+   level_s; whiten with the regime's factor (lower triangular, packed by
+   rows), u_i = sum_{j<=i} f[i][j] e_j. A component beyond ``VALUE_LIMIT``
+   (or NaN) gives ``MODEL_NONFINITE``.
+5. **Statistic.** Once the window would be full with this snapshot, per
+   component the sum of u over the window (oldest first, the new u last),
+   read from the ring without changing it; the statistic is the sum of the
+   squared sums divided by ``window`` (W |mean u|^2: chi-square with one
+   degree per sensor for a healthy engine whose whitening is exact, whatever
+   the window). Each component's squared sum / window is its contribution:
+   the contributions add up to the statistic; component i is sensor i's
+   innovation, what of it the sensors before it in order do not explain.
+6. **Decision.** Alarm when the statistic > threshold (strict).
+
+Step 8 (commit) writes u into the ring, only for a snapshot that passed
+every check.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from jetfdi.bundle.residual_vector import ResidualVectorDetection
+from jetfdi.detector.status import VALUE_LIMIT
+from jetfdi.normalisation import normalise, span
+
+Array = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+VARIANT = "residual_vector"  # its one statistic, named as a variant in reports
+
+
+@dataclass
+class Ring:
+    """This method's part of a phase's state: a ring of the last ``window``
+    whitened residual vectors, its next slot and how many it holds."""
+
+    rows: list[list[float]]
+    head: int = 0
+    count: int = 0
+
+    def copy(self) -> Ring:
+        return Ring([list(r) for r in self.rows], self.head, self.count)
+
+
+@dataclass(frozen=True)
+class Decision:
+    """Steps 4-6 on one snapshot."""
+
+    residual_K: tuple[float, ...]  # per variant (one): not in K here, () reported
+    whitened: tuple[float, ...]  # u, to commit
+    statistic: tuple[float | None, ...]  # (one): None until ready
+    variant_alarm: tuple[bool, ...]
+    alarm: bool
+    contributions: tuple[float, ...]  # per component; () until ready
+
+
+class ResidualVectorSpec:
+    """The ``residual_vector`` detector of one phase, in precision ``real``."""
+
+    def __init__(self, phase: ResidualVectorDetection, real: type = np.float64) -> None:
+        self.phase = phase
+        self.real = real
+        self.variants: tuple[str, ...] = (VARIANT,)
+        self.windows: tuple[int, ...] = (phase.window,)
+        self.thresholds: tuple[float, ...] = (phase.threshold,)
+        self.models: Any = []  # no EGT formulas
+        self.inputs = phase.inputs
+        self.sensors = phase.sensors
+        self.n = len(phase.sensors)
+
+    def columns(self) -> list[str]:
+        return [*self.inputs, *self.sensors]
+
+    def new_state(self) -> Ring:
+        return Ring([[0.0] * self.n for _ in range(self.phase.window)])
+
+    # ---- step 4 on one row, in the detector's precision --------------------------------
+    def whitened(self, x: Mapping[str, float], k: int) -> list[float] | None:
+        R = self.real
+        reg = self.phase.regimes[k]
+        lo = np.asarray(reg.lo)
+        sp = span(lo, np.asarray(reg.hi))
+        z = [(R(x[c]) - R(lo[i])) / R(sp[i]) for i, c in enumerate(self.inputs)]
+        phi = []
+        for t in reg.terms:
+            v = R(1.0)
+            for i, e in enumerate(t):
+                for _ in range(e):
+                    v = v * z[i]
+            phi.append(v)
+        e_rel = []
+        for s, c in enumerate(self.sensors):
+            yhat = R(0.0)
+            for w, p in zip(reg.weights[s], phi, strict=True):
+                yhat += R(w) * p
+            e_rel.append((R(x[c]) - yhat) / R(reg.level[s]))
+        u = []
+        at = 0
+        for i in range(self.n):
+            acc = R(0.0)
+            for j in range(i + 1):
+                acc += R(reg.whitening[at]) * e_rel[j]
+                at += 1
+            if not abs(acc) <= R(VALUE_LIMIT):  # also NaN
+                return None
+            u.append(acc)
+        return u
+
+    def decide(self, ring: Ring, x: Mapping[str, float], k: int) -> Decision | None:
+        """Steps 4-6 for a snapshot in regime ``k``; None: MODEL_NONFINITE."""
+        R = self.real
+        u = self.whitened(x, k)
+        if u is None:
+            return None
+        w = self.phase.window
+        if ring.count + 1 < w:
+            return Decision((), tuple(u), (None,), (False,), False, ())
+        contrib = []
+        total = R(0.0)
+        for i in range(self.n):
+            acc = R(0.0)
+            at = ring.head
+            for _ in range(1, w):  # oldest first, then the new value
+                at = (at + 1) % w
+                acc += ring.rows[at][i]
+            acc += u[i]
+            c = acc * acc / R(w)
+            contrib.append(float(c))
+            total += c
+        alarm = bool(total > R(self.phase.threshold))
+        return Decision((), tuple(u), (float(total),), (alarm,), alarm, tuple(contrib))
+
+    def commit(self, ring: Ring, d: Decision) -> None:
+        ring.rows[ring.head] = list(d.whitened)
+        ring.head = (ring.head + 1) % self.phase.window
+        ring.count = min(ring.count + 1, self.phase.window)
+
+    # ---- a whole sequence (double) -----------------------------------------------------
+    def residuals(
+        self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp]
+    ) -> tuple[Array, Array]:
+        """Step 4 on every row whose regime is set: (r, u) with r empty (no
+        residual in K) and u (sensors, rows), NaN elsewhere."""
+        n = len(regime)
+        u = np.full((self.n, n), np.nan)
+        for k, reg in enumerate(self.phase.regimes):
+            m = regime == k
+            if not m.any():
+                continue
+            X = np.column_stack([cols[c][m] for c in self.inputs])
+            Z = normalise(X, np.asarray(reg.lo), np.asarray(reg.hi))
+            phi = np.ones((len(Z), len(reg.terms)))
+            for j, t in enumerate(reg.terms):
+                for i, e in enumerate(t):
+                    for _ in range(e):
+                        phi[:, j] *= Z[:, i]
+            Y = np.column_stack([cols[c][m] for c in self.sensors])
+            e_rel = (Y - phi @ np.asarray(reg.weights).T) / np.asarray(reg.level)
+            u[:, m] = unpack(reg.whitening, self.n) @ e_rel.T
+        return np.full((1, n), np.nan), u
+
+    @staticmethod
+    def refused(u: Array) -> BoolArray:
+        return np.asarray(~np.all(np.abs(u) <= VALUE_LIMIT, axis=0))
+
+    def decisions(self, u: Array, ok: BoolArray) -> tuple[Array, BoolArray, BoolArray]:
+        """Steps 5-6 over a sequence: the statistic and the alarm per row."""
+        n = u.shape[1]
+        stat = np.full((1, n), np.nan)
+        alarms = np.zeros((1, n), dtype=bool)
+        rows = np.flatnonzero(ok)
+        w = self.phase.window
+        if len(rows) >= w:
+            sums = np.lib.stride_tricks.sliding_window_view(u[:, rows], w, axis=1).sum(axis=2)
+            s = np.sum(sums * sums, axis=0) / w
+            stat[0, rows[w - 1 :]] = s
+            alarms[0, rows[w - 1 :]] = s > self.phase.threshold
+        return stat, alarms, alarms[0].copy()
+
+
+def unpack(p: Sequence[float], n: int) -> Array:
+    """A packed lower triangle (row by row) as an (n, n) matrix."""
+    L = np.zeros((n, n))
+    L[np.tril_indices(n)] = p
+    return L

@@ -1,0 +1,223 @@
+"""Healthy reference models of every measured sensor from the operating
+conditions: per phase and regime one basis of terms shared by all sensors
+and one weight matrix (issue 15).
+
+A sensor's healthy value is y_s = sum_k W[s, k] phi_k(x), x the operating
+conditions (H, Mach, Tamb, Wf) min-max normalised (``jetfdi.normalisation``)
+and phi_k a monomial of them. The basis starts as the full quadratic (15
+terms for 4 inputs) and grows by forward selection from the cubic monomials
+while a term lowers the out-of-fold error of the sensors (geometric mean
+over sensors, spatial folds as in detection) by more than ``MIN_GAIN``; the
+weights are ridge least squares, closed form, the ridge chosen from a small
+grid by the same folds. So refitting a fleet engine's weights is one linear
+solve, no input ever sits in an exponent, and onboard a snapshot costs the
+basis (at most two multiplications a term) plus one small matrix product.
+
+Terms are not GP-found yet: the monomial library reaches the 15-term
+quadratic the issue names and measures well on both built-in engines; GP
+terms would enter as further candidates of the same selection.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from jetfdi import normalisation
+from jetfdi.screening import spatial_folds
+
+Array = npt.NDArray[np.float64]
+
+INPUTS: tuple[str, ...] = ("H_m", "Mach", "Tamb_K", "Wf_kgps")
+MAX_DEGREE = 3
+MIN_GAIN = 0.02  # a term must cut the out-of-fold error by 2 % (geometric mean)
+ROWS_PER_TERM = 3  # the basis never has more terms than rows / 3
+RIDGES = (1e-10, 1e-8, 1e-6, 1e-4)  # relative to the mean diagonal of Phi'Phi
+FOLDS = 5
+
+Term = tuple[int, ...]  # exponent of each input
+
+
+def monomials(n_inputs: int, degree: int) -> list[Term]:
+    """Every monomial of total degree <= ``degree``, by degree then in
+    lexicographic order of the inputs it multiplies (1, x0, x1, ..., x0^2,
+    x0 x1, ...)."""
+    out: list[Term] = []
+    for d in range(degree + 1):
+        for combo in itertools.combinations_with_replacement(range(n_inputs), d):
+            e = [0] * n_inputs
+            for i in combo:
+                e[i] += 1
+            out.append(tuple(e))
+    return out
+
+
+def design(Z: Array, terms: Sequence[Term]) -> Array:
+    """(rows, terms): each term evaluated on normalised inputs Z, as the C
+    does it (repeated multiplication, no pow)."""
+    out = np.ones((len(Z), len(terms)))
+    for k, t in enumerate(terms):
+        for i, e in enumerate(t):
+            for _ in range(e):
+                out[:, k] *= Z[:, i]
+    return out
+
+
+@dataclass(frozen=True)
+class ReferenceFit:
+    """One regime's references: normalisation of the inputs, the basis, the
+    weights (sensors x terms), each sensor's reference level (the residual
+    is (y - y_hat) / level: dimensionless, so sensors in Pa and rpm whiten
+    alike), and the out-of-fold residuals of the training rows (rows x
+    sensors, in those units) with the ridge chosen."""
+
+    lo: tuple[float, ...]
+    hi: tuple[float, ...]
+    terms: tuple[Term, ...]
+    weights: Array
+    level: tuple[float, ...]
+    oof: Array
+    ridge: float
+
+    def predict(self, X: Array) -> Array:
+        Z = normalisation.normalise(X, np.asarray(self.lo), np.asarray(self.hi))
+        out: Array = design(Z, self.terms) @ self.weights.T
+        return out
+
+    def residuals(self, X: Array, Y: Array) -> Array:
+        """(y - y_hat) / level per row and sensor."""
+        out: Array = (Y - self.predict(X)) / np.asarray(self.level)
+        return out
+
+
+class _Folds:
+    """Per fold the Gram matrices of the whole term library over the rows
+    it trains on and the rows it tests, so that the out-of-fold error of any
+    basis and ridge is a small solve, independent of the number of rows."""
+
+    def __init__(self, P: Array, Y: Array, fold: npt.NDArray[np.intp]) -> None:
+        self.parts = []
+        G, B = P.T @ P, P.T @ Y
+        for f in range(int(fold.max()) + 1):
+            test = fold == f
+            if not test.any() or test.all():
+                continue
+            Pt, Yt = P[test], Y[test]
+            Gt, Bt = Pt.T @ Pt, Pt.T @ Yt
+            self.parts.append((G - Gt, B - Bt, Gt, Bt, np.sum(Yt * Yt, axis=0)))
+        self.n = len(Y)
+
+    def score(self, cols: Sequence[int], lam: float) -> float:
+        """Geometric mean over sensors of the out-of-fold RMS."""
+        idx = np.asarray(cols)
+        sse = np.zeros(self.parts[0][1].shape[1])
+        for G, B, Gt, Bt, yy in self.parts:
+            W = _solve(G[np.ix_(idx, idx)], B[idx], lam)
+            fitted = np.sum(W * (Gt[np.ix_(idx, idx)] @ W), axis=0)
+            sse += yy - 2.0 * np.sum(W * Bt[idx], axis=0) + fitted
+        rms = np.sqrt(np.maximum(sse, 0.0) / self.n)
+        return float(np.exp(np.mean(np.log(np.maximum(rms, 1e-300)))))
+
+
+def _solve(G: Array, B: Array, lam: float) -> Array:
+    """(terms, sensors) weights of the ridge normal equations, the constant
+    (first) term unpenalised."""
+    p = G.shape[0]
+    pen = lam * float(np.mean(np.diag(G))) * np.eye(p)
+    pen[0, 0] = 0.0
+    out: Array = np.asarray(np.linalg.solve(G + pen, B), dtype=np.float64)
+    return out
+
+
+def _oof(Phi: Array, Y: Array, fold: npt.NDArray[np.intp], lam: float) -> Array:
+    """Out-of-fold residuals Y - Phi W of the chosen basis, row by row."""
+    r = np.full(Y.shape, np.nan)
+    for f in range(int(fold.max()) + 1):
+        test = fold == f
+        if not test.any() or test.all():
+            continue
+        W = _solve(Phi[~test].T @ Phi[~test], Phi[~test].T @ Y[~test], lam)
+        r[test] = Y[test] - Phi[test] @ W
+    return r
+
+
+def fit(X: Array, Y: Array, max_degree: int = MAX_DEGREE) -> ReferenceFit:
+    """The references of one regime from its healthy rows: X (rows, inputs)
+    raw operating conditions, Y (rows, sensors) raw readings."""
+    lo, hi = normalisation.bounds_of(X)
+    Z = normalisation.normalise(X, lo, hi)
+    level = np.mean(np.abs(Y), axis=0)
+    level = np.where(level > 0, level, 1.0)
+    Yn = Y / level
+    fold = spatial_folds(X, min(FOLDS, len(X)))
+    cap = max(1, len(X) // ROWS_PER_TERM)
+    library = monomials(X.shape[1], max_degree)
+    folds = _Folds(design(Z, library), Yn, fold)
+    chosen = [k for k, t in enumerate(library) if sum(t) <= 2][:cap]
+    rest = [k for k in range(len(library)) if k not in chosen]
+
+    def best(cols: Sequence[int]) -> tuple[float, float]:
+        return min((folds.score(cols, lam), lam) for lam in RIDGES)
+
+    score, lam = best(chosen)
+    while rest and len(chosen) < cap:  # bounded: one term per pass
+        (s, lam_k), k = min((best([*chosen, k]), k) for k in rest)
+        if not s < score * (1.0 - MIN_GAIN):
+            break
+        chosen.append(k)
+        rest.remove(k)
+        score, lam = s, lam_k
+    terms = tuple(library[k] for k in chosen)
+    Phi = design(Z, terms)
+    W = _solve(Phi.T @ Phi, Phi.T @ Yn, lam).T * level[:, None]
+    return ReferenceFit(
+        tuple(map(float, lo)),
+        tuple(map(float, hi)),
+        terms,
+        W,
+        tuple(map(float, level)),
+        _oof(Phi, Yn, fold, lam),
+        lam,
+    )
+
+
+def whitening(r: Array) -> Array:
+    """The inverse Cholesky factor (lower triangular) of the healthy
+    residual covariance, shrunk towards its diagonal by S / (n + S) (S
+    sensors, n rows) so that it stays positive definite on small data: u =
+    factor @ r has identity covariance for healthy r."""
+    r = r[np.all(np.isfinite(r), axis=1)]
+    n, s = r.shape
+    if n < 2:
+        raise ValueError(f"{n} residual rows: a covariance needs at least 2")
+    C = (r.T @ r) / n  # about zero: a residual's bias counts against it
+    alpha = s / (n + s)
+    C = (1.0 - alpha) * C + alpha * np.diag(np.diag(C))
+    if not np.all(np.diag(C) > 0):
+        raise ValueError("a sensor's healthy residual is identically zero: nothing to whiten")
+    L = np.linalg.cholesky(C)
+    out: Array = np.linalg.inv(L)
+    return np.tril(out)
+
+
+def packed(L: Array) -> tuple[float, ...]:
+    """A lower-triangular matrix row by row: L[0,0], L[1,0], L[1,1], ..."""
+    return tuple(float(L[i, j]) for i in range(L.shape[0]) for j in range(i + 1))
+
+
+def unpacked(p: Sequence[float]) -> Array:
+    s = int((math.isqrt(8 * len(p) + 1) - 1) // 2)
+    if s * (s + 1) // 2 != len(p):
+        raise ValueError(f"{len(p)} numbers are no packed lower triangle")
+    L = np.zeros((s, s))
+    k = 0
+    for i in range(s):
+        for j in range(i + 1):
+            L[i, j] = p[k]
+            k += 1
+    return L

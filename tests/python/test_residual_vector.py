@@ -1,0 +1,148 @@
+"""Detection method residual_vector (issue 15): references of every sensor,
+whitening, the statistic, its training and its specification."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from jetfdi import bundle, reference_models
+from jetfdi.calibration import Budget
+from jetfdi.detection import TrainConfig
+from jetfdi.detection_calibration import TrainingError
+from jetfdi.detector import PhaseDetector, Status
+from jetfdi.residual_vector import SENSORS, train
+from jetfdi.snapshots import read_csv
+
+ROOT = Path(__file__).resolve().parents[2]
+SIM = ROOT / "build" / "bin" / "engine_sim"
+
+
+def _csv(tmp: Path, name: str, *args: str) -> Path:
+    p = tmp / name
+    p.write_text(
+        subprocess.run(
+            [str(SIM), "generate", *args], check=True, capture_output=True, text=True
+        ).stdout
+    )
+    return p
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("rv")
+    _csv(d, "healthy.csv", "--phase", "takeoff", "--n", "300", "--seed", "41")
+    _csv(d, "fresh.csv", "--phase", "takeoff", "--n", "120", "--seed", "42")
+    for f in ("HT_eff", "HC_eff"):
+        _csv(
+            d,
+            f"{f}.csv",
+            "--phase",
+            "takeoff",
+            "--fault",
+            f,
+            "--severity",
+            "2",
+            "--onset",
+            "0",
+            "--n",
+            "60",
+            "--seed",
+            "43",
+        )
+    return d
+
+
+@pytest.fixture(scope="module")
+def trained(data: Path) -> Any:
+    cfg = TrainConfig(phases=("takeoff",), window=5)
+    return train(read_csv([data / "healthy.csv"]), cfg).phases[0]
+
+
+def test_the_quadratic_is_reachable_and_exact_on_a_quadratic_engine() -> None:
+    """Sensors that are quadratics of the conditions are fitted to rounding."""
+    rng = np.random.default_rng(0)
+    X = rng.uniform(0, 1, (200, 4))
+    Y = np.column_stack([1 + X[:, 0] * X[:, 1], 2 + X[:, 3] ** 2 - X[:, 2]])
+    f = reference_models.fit(X, Y)
+    assert len(f.terms) >= 15 and f.terms[0] == (0, 0, 0, 0)
+    assert np.max(np.abs(f.predict(X) - Y)) < 1e-7  # the smallest ridge only
+
+
+def test_whitened_healthy_residuals_have_identity_covariance() -> None:
+    rng = np.random.default_rng(1)
+    A = rng.normal(size=(4, 4))
+    r = rng.normal(size=(20000, 4)) @ A.T  # correlated residuals
+    W = reference_models.whitening(r)
+    assert np.allclose(np.cov((r @ W.T).T), np.eye(4), atol=0.05)
+    assert np.allclose(reference_models.unpacked(reference_models.packed(W)), W)
+
+
+def test_residual_vector_detects_faults_the_data_did_not_show(trained: Any, data: Path) -> None:
+    det = PhaseDetector(trained)
+    healthy = det.run(read_csv([data / "fresh.csv"]).columns)
+    assert not healthy.alarm.any()
+    for f in ("HT_eff", "HC_eff"):
+        run = det.run(read_csv([data / f"{f}.csv"]).columns)
+        assert run.alarm[trained.window - 1 :].mean() > 0.9, f
+
+
+def test_step_agrees_with_run_and_a_drift_shows_in_its_sensor(trained: Any, data: Path) -> None:
+    det = PhaseDetector(trained)
+    t = read_csv([data / "fresh.csv"])
+    cols = {c: v.copy() for c, v in t.columns.items()}
+    n1 = SENSORS.index("N1_rpm")
+    cols["N1_rpm"][60:] *= 1.01  # a planted 1 % drift of one sensor
+    run = det.run(cols)
+    state = det.new_state()
+    last = None
+    for i in range(len(cols["N1_rpm"])):
+        res = det.step(state, {c: float(v[i]) for c, v in cols.items()})
+        assert res.status == run.status[i]
+        if res.statistic and res.statistic[0] is not None:
+            assert res.statistic[0] == pytest.approx(run.statistic[0, i], rel=1e-9, abs=1e-9)
+            last = res
+    assert last is not None and last.alarm
+    assert int(np.argmax(last.contributions)) == n1  # N1 is the first sensor: its own innovation
+
+
+def test_float32_step_stays_close(trained: Any, data: Path) -> None:
+    d64, d32 = PhaseDetector(trained), PhaseDetector(trained, real=np.float32)
+    s64, s32 = d64.new_state(), d32.new_state()
+    t = read_csv([data / "fresh.csv"])
+    for i in range(30):
+        x = {c: float(v[i]) for c, v in t.columns.items()}
+        a, b = d64.step(s64, x), d32.step(s32, x)
+        assert a.status == b.status == Status.OK
+        if a.statistic[0] is not None:
+            assert b.statistic[0] == pytest.approx(
+                a.statistic[0], rel=1e-2, abs=1e-2 * trained.threshold
+            )
+
+
+def test_a_constant_sensor_is_a_clear_error(data: Path) -> None:
+    t = read_csv([data / "healthy.csv"])
+    t.columns["P_lpt_Pa"][:] = 101325.0
+    with pytest.raises(TrainingError, match="sensor P_lpt_Pa is constant"):
+        train(t, TrainConfig(phases=("takeoff",)))
+
+
+def test_a_bundle_with_a_non_positive_definite_factor_is_refused(
+    trained: Any, tmp_path: Path
+) -> None:
+    b = bundle.Bundle(
+        bundle.Calibration(Budget(), "data", "unknown"), (trained,), bundle.TrainingRecord(seed=0)
+    )
+    p = tmp_path / "b.json"
+    bundle.save(p, b)
+    assert bundle.load(p) == b
+    obj = json.loads(p.read_text())
+    obj["phases"][0]["regimes"][0]["whitening"][0] = -1.0
+    obj["content_sha256"] = hashlib.sha256(bundle._canonical(obj).encode()).hexdigest()
+    with pytest.raises(bundle.BundleError, match=r"regimes\[0\]\.whitening: the diagonal"):
+        bundle.loads(json.dumps(obj), "b.json")
