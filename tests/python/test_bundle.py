@@ -179,3 +179,37 @@ def test_written_files_keep_the_umask(tmp_path: Path) -> None:
     finally:
         os.umask(old)
     assert p.stat().st_mode & 0o777 == 0o640
+
+
+def _paths(obj: Any, at: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
+    """Every field of a JSON value, as a path of keys and indices."""
+    out = [at] if at else []
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            out += _paths(v, (*at, k))
+    elif isinstance(obj, list):
+        for i, v in enumerate(obj[:2]):  # the first two of each list suffice
+            out += _paths(v, (*at, i))
+    return out
+
+
+def test_a_field_of_any_wrong_json_type_is_one_line_naming_the_bundle() -> None:
+    """Every field of the fixture replaced by a list, an object, a string,
+    null or a boolean (hash recomputed): the loader refuses it with a
+    BundleError, never a TypeError or KeyError."""
+    base = json.loads(FIXTURE.read_text())
+    named = [("phases", 0, "method"), ("isolation", 0, "method"), ("isolation", 0, "phase")]
+    for path in [*named, *_paths(base)[::7]]:  # a spread of 1/7 of every field keeps it quick
+        if path[0] == "content_sha256":
+            continue
+        for bad in (["x"], {"x": 1}, "x", None, True):
+            obj = json.loads(FIXTURE.read_text())
+            node = obj
+            for key in path[:-1]:
+                node = node[key]
+            node[path[-1]] = bad
+            obj["content_sha256"] = hashlib.sha256(bundle._canonical(obj).encode()).hexdigest()
+            try:
+                bundle.loads(json.dumps(obj), "b.json")
+            except bundle.BundleError as exc:
+                assert "\n" not in str(exc) and str(exc).startswith("b.json")

@@ -1,4 +1,4 @@
-"""The jetfdi command: train, retune, evaluate, and simulator helpers.
+"""The jetfdi command: train, retune, evaluate, codegen, and simulator helpers.
 
 Errors in the user's input (data, bundle, settings) print one line naming
 the file, line or setting and exit 1; nothing is written on failure. This
@@ -105,7 +105,7 @@ def _check_common(args: argparse.Namespace) -> None:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
-    """Train detection models (GP) and calibrate their thresholds into a bundle."""
+    """Train a bundle: each phase's detector (calibrated for the budget) and isolator."""
     from jetfdi import bundle, detection, report
     from jetfdi.outputs import check_output_path
     from jetfdi.snapshots import PHASES, read_csv
@@ -675,6 +675,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         rc: int = args.run(args)
+    except BrokenPipeError:  # the reader went away (| head): not the user's error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit
+        return 0
     except InputErrors as exc:
         print(f"jetfdi {args.command}: error: {exc}", file=sys.stderr)
         return 1

@@ -4,6 +4,7 @@ and the min-max normalisation of its inputs over its training rows
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -160,6 +161,8 @@ class ExplicitModel:
                 if not math.isfinite(float(t)):
                     raise ModelError(f"{at}: non-finite constant {t!r}")
                 tree.append((CONST, float(t)))
+            elif not isinstance(t, str):
+                raise ModelError(f"{at}: bad token {json.dumps(t)} (a number or a name)")
             elif t in OP_INDEX:
                 tree.append((OP, OP_INDEX[t]))
             elif t in index:

@@ -211,7 +211,13 @@ def _method(table: dict[str, Any], d: Any, at: str, kind: str) -> Any:
     """The bundle type of a phase's part, by the method name it records."""
     obj(d, at, ("method",))
     name = d["method"]
-    need(name in table, f"{at}.method", f"a {kind} method: {', '.join(table)} (got {name!r})")
+    known = isinstance(name, str) and name in table
+    article = "an" if kind[0] in "aeiou" else "a"
+    need(
+        known,
+        f"{at}.method",
+        f"{article} {kind} method: {', '.join(table)} (got {json.dumps(name)})",
+    )
     return table[name]
 
 

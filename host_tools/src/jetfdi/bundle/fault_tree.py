@@ -296,7 +296,11 @@ class PhaseIsolation:
         keys = ("method", "phase", "window", "objective", "nodes", "isolable", "sources")
         d = obj(d, at, keys)
         need(d["method"] == METHOD, f"{at}.method", f"must be {METHOD!r}")
-        need(d["phase"] in detected, f"{at}.phase", "must be a phase the bundle detects")
+        need(
+            isinstance(d["phase"], str) and d["phase"] in detected,
+            f"{at}.phase",
+            "must be a phase the bundle detects",
+        )
         one_of(d, "objective", at, OBJECTIVES)
         raw = nonempty_list(d, "nodes", at)
         nodes = [
