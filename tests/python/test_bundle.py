@@ -71,7 +71,7 @@ def test_an_unknown_method_is_refused_naming_the_field(part: str, kind: str) -> 
     obj[part][0]["method"] = "crystal_ball"
     obj["content_sha256"] = hashlib.sha256(bundle._canonical(obj).encode()).hexdigest()
     with pytest.raises(
-        bundle.BundleError, match=rf"{part}\[0\]\.method: a {kind} method: .*crystal_ball"
+        bundle.BundleError, match=rf"{part}\[0\]\.method: an? {kind} method: .*crystal_ball"
     ):
         bundle.loads(json.dumps(obj), "b.json")
 

@@ -14,6 +14,7 @@ from jetfdi.bundle.fields import (
     INPUT_COLUMNS,
     POS,
     BundleError,
+    MethodPart,
     bounds_from_json,
     bounds_schema,
     fit_from_json,
@@ -176,7 +177,7 @@ class VariantDetector:
 
 
 @dataclass(frozen=True)
-class PhaseDetection:
+class PhaseDetection(MethodPart):
     """A phase's detector of method ``egt_models``: the envelope, the rule
     that combines the variants ("any": the phase alarms when any does), and
     the variants (every variant has the same regime boxes, in order)."""
@@ -187,10 +188,6 @@ class PhaseDetection:
     envelope: Envelope
     rule: str
     variants: tuple[VariantDetector, ...]
-
-    @property
-    def method(self) -> str:
-        return self.METHOD
 
     def regime_boxes(self) -> tuple[Regime, ...]:
         """The phase's regimes (every variant has the same boxes, in order)."""

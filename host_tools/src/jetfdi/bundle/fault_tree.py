@@ -18,6 +18,7 @@ from jetfdi.bundle.fields import (
     NUM,
     PCT,
     POS,
+    MethodPart,
     integer,
     model_from_json,
     model_schema,
@@ -249,7 +250,7 @@ def _child(d: dict[str, Any], key: str, at: str, n: int, i: int) -> int | None:
 
 
 @dataclass(frozen=True)
-class PhaseIsolation:
+class PhaseIsolation(MethodPart):
     """A phase's isolation of method ``fault_tree``: the tree (node 0 the
     root), the isolation window, the index objective it was trained with,
     per fault its isolable severity range along its path (min, max in %;
@@ -265,10 +266,6 @@ class PhaseIsolation:
     nodes: tuple[IsolationNode, ...]
     isolable: dict[str, tuple[float | None, float | None]]
     sources: dict[str, str]
-
-    @property
-    def method(self) -> str:
-        return self.METHOD
 
     @property
     def faults(self) -> tuple[str, ...]:

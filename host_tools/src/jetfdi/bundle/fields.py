@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 from jetfdi.calibration import CONFIDENCE, ThresholdFit
 from jetfdi.model import ExplicitModel, ModelError
@@ -27,6 +27,17 @@ FIT_METHODS = ("order-statistic", "exponential-tail", "thesis-max", "unit")
 
 class BundleError(ValueError):
     pass
+
+
+class MethodPart:
+    """A phase's part of the bundle made by one diagnosis method: the
+    subclass names it (``METHOD``), the bundle records it (``"method"``)."""
+
+    METHOD: ClassVar[str]
+
+    @property
+    def method(self) -> str:
+        return self.METHOD
 
 
 # ---- primitives ---------------------------------------------------------------------

@@ -16,6 +16,7 @@ from jetfdi.bundle.fields import (
     BOUND_COLUMNS,
     NUM,
     POS,
+    MethodPart,
     fit_from_json,
     fit_schema,
     integer,
@@ -141,7 +142,7 @@ class RegimeReference:
 
 
 @dataclass(frozen=True)
-class ResidualVectorDetection:
+class ResidualVectorDetection(MethodPart):
     """A phase's detector of method ``residual_vector``: every watched
     sensor's residual from its healthy reference, whitened, summed over the
     window; the statistic is |sum|^2 / window (chi-square with as many
@@ -158,10 +159,6 @@ class ResidualVectorDetection:
     threshold: float
     threshold_fit: ThresholdFit
     regimes: tuple[RegimeReference, ...]
-
-    @property
-    def method(self) -> str:
-        return self.METHOD
 
     def regime_boxes(self) -> tuple[Regime, ...]:
         return tuple(r.regime for r in self.regimes)
