@@ -155,7 +155,9 @@ def table_sets(table: SnapshotTable, phase: str, where: str = "data") -> Trainin
         _columns(healthy.columns, f"{where}: {phase}: healthy"),
         faulty,
         sev,
-        f"{where}: {len(healthy)} healthy rows, {len(faulty)} faults",
+        # no file names: the bundle records no paths (its training record has
+        # the files' digests), so its hash does not depend on how they were typed
+        f"data: {len(healthy)} healthy rows, {len(faulty)} faults",
     )
 
 
