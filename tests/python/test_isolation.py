@@ -338,3 +338,27 @@ def test_an_index_with_absurd_values_is_refused() -> None:
     assert "absurd" in (iso.screen(huge, X) or "")
     fine = ExplicitModel(("N1_rpm",), (0.0,), (1.0,), tree, (3.0,))
     assert iso.screen(fine, X) is None
+
+
+def test_a_class_b_fault_at_the_threshold_when_healthy_is_not_isolable() -> None:
+    """The threshold is never below the healthy worst case of any fault, so
+    the class-B fault that sets it reaches it at 0 %: isolable up to no
+    severity, never 'up to 10 %' (found by a new user: HT_flow 1.13-8.33)."""
+    resp = {
+        "LC_eff": Response(1.0, 0.0, 0.1),
+        "LC_flow": Response(0.0, 0.0, 2.0),  # flat, wide: its healthy band sets the threshold
+    }
+    th = isolation_thresholds.threshold_search(resp, ("LC_eff",), ("LC_flow",), window=1)
+    assert th.threshold == pytest.approx(Z_WORST * 2.0)
+    assert th.max_pct["LC_flow"] == 0.0
+    leaf = IsolationNode(
+        ("LC_eff",),
+        ("LC_flow",),
+        _index("N1_rpm", "linear"),
+        0.0,
+        th.threshold,
+        None,
+        None,
+        NodeFigures(2.0, th.meet_pct, th.min_pct, th.max_pct, th.separable),
+    )
+    assert isolation_thresholds.isolable_ranges([leaf])["LC_flow"][0] is None

@@ -82,7 +82,9 @@ def threshold_search(
     max_pct: dict[str, float | None] = {}
     for f in b:
         bad = np.flatnonzero(responses[f].band(g, window)[1] >= thr)
-        max_pct[f] = float(g[bad[0] - 1]) if bad.size else None
+        # reaching the threshold at 0 % already: isolable up to no severity (0),
+        # not up to the top of the grid (g[-1], what bad[0] - 1 would index)
+        max_pct[f] = (float(g[bad[0] - 1]) if bad[0] > 0 else 0.0) if bad.size else None
     return NodeThreshold(thr, float(g[i]), min_pct, max_pct, separable)
 
 

@@ -81,7 +81,8 @@ class NodeFigures:
     """What thresholding found at a node (thesis 4.2.2.1): the healthy
     scatter of R, where the worst class-A and class-B cases met, per class-A
     fault the smallest isolable severity and per class-B fault the largest
-    (None: no limit up to the top of the range; for class A, not isolable),
+    (None: no limit up to the top of the range, or for class A not
+    isolable; 0 for class B: not isolable, it reaches the threshold healthy),
     whether the classes separate at all, each fault's response, and the
     losses of the chosen index (``loss`` under the objective it was trained
     with, ``margin`` under the margin loss, for comparison)."""
