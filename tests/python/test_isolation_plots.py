@@ -156,3 +156,18 @@ def test_phases_without_isolation_are_skipped_and_figures_are_reproducible(
     assert all("takeoff" in p.name for p in first)
     assert [p.read_bytes() for p in first] == [p.read_bytes() for p in again]
     assert plots.isolation_figures(replace(small_bundle, isolation=()), tmp_path / "c") == []
+
+
+def test_a_figure_never_writes_through_a_symlink(tmp_path: Path) -> None:
+    """A figure's path that is a symlink to an input is refused, the input untouched."""
+    data = tmp_path / "in.csv"
+    data.write_text("phase\n")
+    link = tmp_path / "takeoff_files.png"
+    link.symlink_to(data)
+    fig = plots._plt().figure()
+    with pytest.raises(OSError, match="symbolic link"):
+        plots._write(fig, link, 50)
+    assert data.read_text() == "phase\n"
+    assert (
+        plots._write(plots._plt().figure(), tmp_path / "new.png", 50).read_bytes()[:4] == b"\x89PNG"
+    )

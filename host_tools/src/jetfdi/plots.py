@@ -7,6 +7,7 @@ study (Fig. 3.10); for isolation, each node's smoothed residual per fault
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -15,6 +16,7 @@ import numpy as np
 
 from jetfdi.bundle import Bundle, DetectionPart, PhaseDetection, PhaseIsolation
 from jetfdi.detector import PhaseDetector, Run
+from jetfdi.outputs import check_output_path
 from jetfdi.simulation import columns_of
 from jetfdi.snapshots import EGT, FAULTS, SnapshotTable
 from jetfdi.studies import min_detectable_pct
@@ -51,11 +53,8 @@ def model_vs_simulator(bundle: Bundle, phase: str, out: Path, engine: str, seed:
     ax[0].legend(fontsize=8)
     ax[1].legend(fontsize=8)
     ax[0].set_title(f"{phase}: GP model EGT vs simulator EGT (100 new flights, no noise)")
-    path = out / f"{phase}_model_vs_simulator.png"
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _write(fig, out / f"{phase}_model_vs_simulator.png", 110)
 
 
 def residual_sequences(
@@ -108,8 +107,20 @@ def _save(fig: Any, axes: Any, title: str, path: Path) -> Path:
     np.ravel(axes)[0].legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    _plt().close(fig)
+    return _write(fig, path, 100)
+
+
+def _write(fig: Any, path: Path, dpi: int) -> Path:
+    """A figure written as every output is: never through a symlink or over
+    a special file, atomically (a temporary file renamed)."""
+    check_output_path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        fig.savefig(tmp, dpi=dpi, format="png")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+        _plt().close(fig)
     return path
 
 
@@ -136,11 +147,8 @@ def training_count(report: dict[str, Any], out: Path) -> Path | None:
     ax.set_yscale("log")
     ax.legend(fontsize=8)
     ax.set_title("training-point count (thesis Fig. 3.10)")
-    path = out / "training_count.png"
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _write(fig, out / "training_count.png", 110)
 
 
 def file_statistics(
