@@ -291,6 +291,10 @@ def test_evaluate_simulated_small(tiny_bundle: Path, capsys: pytest.CaptureFixtu
         c = r["confusion"]
         assert c["tp"] + c["fn"] == 6 and c["fp"] + c["tn"] == 6
     assert res["oracle"]["large"]["0.70"]["min_detectable_pct"] == 0.1
+    # the twin watching every sensor: never worse than the one watching EGT
+    every = res["oracle_all_sensors"]["large"]["0.70"]["min_detectable_pct"]
+    assert every is not None and every <= 0.1
+    assert "HT_eff" in ph["oracle_all_sensors_ratio"]["combined"]["0.70"]
     dets = ph["detectors"]
     assert len(dets["internal"]["thesis_protocol"]["sets"]) == 15
     for name in ("external", "internal"):  # the bundle's own thresholds, per regime

@@ -186,11 +186,13 @@ def fit(X: Array, Y: Array, max_degree: int = MAX_DEGREE) -> ReferenceFit:
     )
 
 
-def whitening(r: Array) -> Array:
+def whitening(r: Array, floor: float = 0.0) -> Array:
     """The inverse Cholesky factor (lower triangular) of the healthy
     residual covariance, shrunk towards its diagonal by S / (n + S) (S
     sensors, n rows) so that it stays positive definite on small data: u =
-    factor @ r has identity covariance for healthy r."""
+    factor @ r has identity covariance for healthy r. ``floor``: the
+    smallest standard deviation a component may have (an exact twin's
+    residual is 0 up to rounding)."""
     r = r[np.all(np.isfinite(r), axis=1)]
     n, s = r.shape
     if n < 2:
@@ -198,6 +200,7 @@ def whitening(r: Array) -> Array:
     C = (r.T @ r) / n  # about zero: a residual's bias counts against it
     alpha = s / (n + s)
     C = (1.0 - alpha) * C + alpha * np.diag(np.diag(C))
+    C += np.diag(np.maximum(floor * floor - np.diag(C), 0.0))  # a variance never below floor^2
     if not np.all(np.diag(C) > 0):
         raise ValueError("a sensor's healthy residual is identically zero: nothing to whiten")
     L = np.linalg.cholesky(C)

@@ -191,11 +191,18 @@ def evaluation_text(report: dict[str, Any]) -> list[str]:
                 out.append(f"    thesis-protocol max error {fmt(tp['max_error_K'])}")
         names = list(ph["detectors"])
         out.append("  min detectable fault % (large protocol, 70 % / 95 % accuracy):")
-        out.append("    " + "fault".ljust(9) + "".join(n.rjust(14) for n in names))
+        width = [max(14, len(n) + 2) for n in names]
+        out.append(
+            "    "
+            + "fault".ljust(9)
+            + "".join(n.rjust(w) for n, w in zip(names, width, strict=True))
+        )
         for f, res in ph["faults"].items():
             row = []
             for n in names:
                 vals = [min_detectable_pct(res, n, lv) for lv in ("0.70", "0.95")]
                 row.append(" / ".join("-" if v is None else f"{v:g}" for v in vals))
-            out.append("    " + f.ljust(9) + "".join(r.rjust(14) for r in row))
+            out.append(
+                "    " + f.ljust(9) + "".join(r.rjust(w) for r, w in zip(row, width, strict=True))
+            )
     return out

@@ -26,6 +26,7 @@ from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetecti
 from jetfdi.calibration import CalibrationError, ThresholdFit
 from jetfdi.detection import PhaseRows, TrainConfig, TrainResult, phase_rows
 from jetfdi.detection_calibration import TrainingError
+from jetfdi.detector.residual_vector import window_statistic
 from jetfdi.fault_tree import VARIABLES
 from jetfdi.snapshots import SnapshotTable
 
@@ -92,11 +93,8 @@ def _references(pr: PhaseRows) -> tuple[list[RegimeReference], Array, npt.NDArra
 def _statistics(u: Array, window: int) -> Array:
     """The statistic of every full window of the rows in order."""
     ok = np.all(np.isfinite(u), axis=1)
-    v = u[ok]
-    if len(v) < window:
-        return np.zeros(0)
-    sums = np.lib.stride_tricks.sliding_window_view(v, window, axis=0).sum(axis=2)
-    out: Array = np.sum(sums * sums, axis=1) / window
+    stat, _ = window_statistic(u.T, ok, window, np.inf)
+    out: Array = stat[np.isfinite(stat)]
     return out
 
 

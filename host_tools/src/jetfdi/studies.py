@@ -33,10 +33,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi import calibration
+from jetfdi import calibration, reference_models
 from jetfdi.bundle import Bundle, PhaseDetection
 from jetfdi.calibration import Budget
 from jetfdi.detector import COMBINED, PhaseDetector, Status, window_decisions
+from jetfdi.detector.residual_vector import unpack, window_statistic
+from jetfdi.fault_tree import VARIABLES
 from jetfdi.metrics import (
     Outcome,
     RegimeCounter,
@@ -75,7 +77,10 @@ SEVERITY_GRID = (
     9.0,
     10.0,
 )
-ORACLE = "oracle"
+ORACLE = "oracle"  # the healthy simulator twin, watching EGT
+ORACLE_ALL = "oracle_all_sensors"  # the same twin watching every sensor
+ORACLE_FLOOR = 1e-9  # the all-sensor oracle's smallest relative residual scale
+SENSOR_INDEX = [SENSOR_COLUMNS.index(c) for c in VARIABLES]  # the sensors residual_vector watches
 
 
 @dataclass(frozen=True)
@@ -105,47 +110,94 @@ class SimConfig:
     scheduler: str | None = None
 
 
-# ---- the oracle ----------------------------------------------------------------------
+# ---- the oracles ----------------------------------------------------------------------
+def _healthy(eng: Any, batch: Any) -> tuple[Array, npt.NDArray[np.bool_]]:
+    """The healthy simulator at each row's measured operating point: its
+    sensors (rows, SENSOR_COLUMNS) and where it solved."""
+    cond = np.column_stack([batch.conditions, batch.measured[:, 0]])
+    healthy, status = eng.solve_many(cond)
+    return np.asarray(healthy, dtype=np.float64), np.asarray(status == 0)
+
+
 @dataclass(frozen=True)
 class Oracle:
-    """The healthy simulator at the measured operating point, as a detector."""
+    """The healthy simulator at the measured operating point, as a detector
+    of EGT alone."""
 
     scale_K: float
     threshold: float
     window: int
 
     @staticmethod
-    def residuals(eng: Any, batch: Any) -> tuple[Array, npt.NDArray[np.bool_]]:
-        cond = np.column_stack([batch.conditions, batch.measured[:, 0]])
-        healthy, status = eng.solve_many(cond)
+    def residuals(batch: Any, healthy: Array) -> Array:
         r: Array = batch.measured[:, EGT_INDEX] - healthy[:, EGT_INDEX]
-        return r, status == 0
+        return r
 
-    def decisions(self, eng: Any, batch: Any) -> tuple[Array, npt.NDArray[np.bool_]]:
-        r, ok = self.residuals(eng, batch)
+    def decisions(self, batch: Any, healthy: Array, ok: Any) -> tuple[Array, Any]:
+        r = self.residuals(batch, healthy)
         return window_decisions(r / self.scale_K, ok, self.window, self.threshold)
+
+
+@dataclass(frozen=True)
+class SensorOracle:
+    """The healthy simulator at the measured operating point, watching every
+    sensor: each one's relative residual, whitened by the covariance of the
+    sensor noise (measured on healthy flights), the statistic of
+    ``residual_vector`` over the same window. What no trained detector of
+    these sensors can beat: the gap to it is measured, not estimated."""
+
+    whitening: tuple[float, ...]  # packed lower triangle
+    threshold: float
+    window: int
+
+    @staticmethod
+    def residuals(batch: Any, healthy: Array) -> Array:
+        out: Array = (batch.measured[:, SENSOR_INDEX] - healthy[:, SENSOR_INDEX]) / healthy[
+            :, SENSOR_INDEX
+        ]
+        return out
+
+    def decisions(self, batch: Any, healthy: Array, ok: Any) -> tuple[Array, Any]:
+        u = unpack(self.whitening, len(SENSOR_INDEX)) @ self.residuals(batch, healthy).T
+        return window_statistic(u, ok, self.window, self.threshold)
 
 
 def calibrate_oracle(
     eng: Any, phase: str, noise: bool, window: int, budget: Budget, cfg: SimConfig
-) -> tuple[Oracle, dict[str, Any]]:
+) -> tuple[Oracle, SensorOracle, dict[str, Any]]:
+    """Both oracles' thresholds for the budget, from the same healthy flights
+    (the sensor oracle's whitening from the first half of them)."""
     need = cfg.oracle_flights or flights_needed(budget, 1)
     sets = []
+    vectors = []
     drawn = 0
     parts = (cfg.seed, 9, PHASES.index(phase), int(noise))
     for batch in batches(eng, phase, noise, need, parts):
-        r, ok = Oracle.residuals(eng, batch)
+        healthy, ok = _healthy(eng, batch)
+        r = Oracle.residuals(batch, healthy)
         sets.append((r[ok], np.zeros(int(ok.sum()), dtype=np.intp)))
+        vectors.append(SensorOracle.residuals(batch, healthy)[ok])
         drawn += len(r)
     vc = calibration.calibrate_variant(sets, 1, window, budget.per_flight(1), budget)
     o = Oracle(vc.scales[0].value, vc.window.value, window)
-    return o, {
-        "scale_K": o.scale_K,
-        "threshold": o.threshold,
-        "flights": drawn,
-        "scale_fit": vc.scales[0].to_json(),
-        "threshold_fit": vc.window.to_json(),
-    }
+    E = np.concatenate(vectors)
+    # noise-free, the twin's residuals are 0 up to the solver's rounding
+    white = reference_models.whitening(E[: max(2, len(E) // 2)], floor=ORACLE_FLOOR)
+    stat, _ = window_statistic(white @ E.T, np.ones(len(E), dtype=bool), window, np.inf)
+    fit = calibration.threshold_for_rate(stat[np.isfinite(stat)], budget.per_flight(1), budget)
+    so = SensorOracle(reference_models.packed(white), fit.value, window)
+    return (
+        o,
+        so,
+        {
+            "scale_K": o.scale_K,
+            "threshold": o.threshold,
+            "flights": drawn,
+            "scale_fit": vc.scales[0].to_json(),
+            "threshold_fit": vc.window.to_json(),
+            "all_sensors": {"threshold": so.threshold, "threshold_fit": fit.to_json()},
+        },
+    )
 
 
 # ---- sequences --------------------------------------------------------------------------
@@ -179,12 +231,21 @@ def _sequences(
 
 
 def _verdicts(
-    det: PhaseDetector, oracle: Oracle | None, eng: Any, batch: Any, onset: int | None
+    det: PhaseDetector,
+    oracles: tuple[Oracle, SensorOracle] | None,
+    eng: Any,
+    batch: Any,
+    onset: int | None,
 ) -> dict[str, Verdict]:
     out = run_verdicts(det.run(columns_of(batch)), onset)
-    if oracle is not None:
-        stat, alarms = oracle.decisions(eng, batch)
-        out[ORACLE] = judge(alarms, onset, np.isfinite(stat))
+    if oracles is not None:
+        healthy, ok = _healthy(eng, batch)
+        egt, every = oracles
+        for name, (stat, alarms) in (
+            (ORACLE, egt.decisions(batch, healthy, ok)),
+            (ORACLE_ALL, every.decisions(batch, healthy, ok)),
+        ):
+            out[name] = judge(alarms, onset, np.isfinite(stat))
     return out
 
 
@@ -200,11 +261,12 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
     pi = PHASES.index(phase_name)
     window = det.windows[0]
     report: dict[str, Any] = {"window": window, "detectors": {}}
-    oracle = None
+    oracle: tuple[Oracle, SensorOracle] | None = None
     if cfg.oracle:
-        oracle, report["oracle_calibration"] = calibrate_oracle(
+        o, so, report["oracle_calibration"] = calibrate_oracle(
             eng, phase_name, cfg.noise, window, budget, cfg
         )
+        oracle = (o, so)
     # validation sets: modelling error as the thesis measured it, and as deployed
     size = cfg.set_size.get(phase_name, 100)
     sets = [
@@ -230,7 +292,9 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
         (cfg.seed, 2, pi, int(cfg.noise)),
     )
     names = [*det.variants, *([COMBINED] if len(det.variants) > 1 else [])]
-    flags: dict[str, list[bool]] = {n: [] for n in [*names, *([ORACLE] if oracle else [])]}
+    flags: dict[str, list[bool]] = {
+        n: [] for n in [*names, *([ORACLE, ORACLE_ALL] if oracle else [])]
+    }
     unjudged: dict[str, int] = {}
     counter = RegimeCounter(len(det.variants), len(det.boxes))
     statuses: dict[str, int] = {}
@@ -256,7 +320,7 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
             "false_alarm_rate": n_alarm / len(fl) if fl else None,
             "false_alarm_upper95": calibration.rate_upper(n_alarm, len(fl)) if fl else None,
             "budget": budget.per_sequence
-            if name in (COMBINED, ORACLE) or len(det.variants) == 1
+            if name in (COMBINED, ORACLE, ORACLE_ALL) or len(det.variants) == 1
             else share,
         }
         if name in det.variants and not isinstance(phase, PhaseDetection):
@@ -283,7 +347,7 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
         report["detectors"][name] = d
     report["statuses"] = {k: v for k, v in statuses.items() if v}
     report["_flags"] = flags
-    report["_oracle"] = asdict(oracle) if oracle is not None else None
+    report["_oracle"] = [asdict(o) for o in oracle] if oracle is not None else None
     return report
 
 
@@ -349,7 +413,7 @@ def fault_stage(
     fault: str,
     cfg: SimConfig,
     flags: dict[str, list[bool]],
-    oracle: dict[str, Any] | None,
+    oracle: list[dict[str, Any]] | None,
 ) -> dict[str, Any]:
     from jetfdi.engine import Engine
 
@@ -357,7 +421,7 @@ def fault_stage(
     phase = bundle.phase(phase_name)
     assert phase is not None
     det = PhaseDetector(phase)
-    orc = Oracle(**oracle) if oracle is not None else None
+    orc = (Oracle(**oracle[0]), SensorOracle(**oracle[1])) if oracle is not None else None
     pi, fi = PHASES.index(phase_name), FAULTS.index(fault)
     cache: dict[int, dict[str, list[Verdict]]] = {}
 
@@ -476,6 +540,7 @@ def evaluate_simulated(bundle: Bundle, cfg: SimConfig) -> dict[str, Any]:
         report["phases"][p]["faults"][f] = res
     for ph in report["phases"].values():
         ph["oracle_ratio"] = _oracle_ratio(ph)
+        ph["oracle_all_sensors_ratio"] = _oracle_ratio(ph, ORACLE_ALL)
     return report
 
 
@@ -489,18 +554,18 @@ def min_detectable_pct(
     return None if v is None else float(v)
 
 
-def _oracle_ratio(cell: dict[str, Any]) -> dict[str, Any]:
-    """Our minimum detectable fault / the oracle's, per detector, fault and level."""
+def _oracle_ratio(cell: dict[str, Any], oracle: str = ORACLE) -> dict[str, Any]:
+    """Our minimum detectable fault / an oracle's, per detector, fault and level."""
     out: dict[str, Any] = {}
     for f, res in cell["faults"].items():
-        if ORACLE not in res:
+        if oracle not in res:
             continue
         for name, protos in res.items():
-            if name == ORACLE:
+            if name in (ORACLE, ORACLE_ALL):
                 continue
             for level in protos["large"]:
                 ours = min_detectable_pct(res, name, level)
-                ref = min_detectable_pct(res, ORACLE, level)
+                ref = min_detectable_pct(res, oracle, level)
                 ratio = ours / ref if ours is not None and ref else None
                 out.setdefault(name, {}).setdefault(level, {})[f] = ratio
     return out

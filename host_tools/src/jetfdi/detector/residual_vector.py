@@ -176,17 +176,27 @@ class ResidualVectorSpec:
 
     def decisions(self, u: Array, ok: BoolArray) -> tuple[Array, BoolArray, BoolArray]:
         """Steps 5-6 over a sequence: the statistic and the alarm per row."""
-        n = u.shape[1]
-        stat = np.full((1, n), np.nan)
-        alarms = np.zeros((1, n), dtype=bool)
-        rows = np.flatnonzero(ok)
-        w = self.phase.window
-        if len(rows) >= w:
-            sums = np.lib.stride_tricks.sliding_window_view(u[:, rows], w, axis=1).sum(axis=2)
-            s = np.sum(sums * sums, axis=0) / w
-            stat[0, rows[w - 1 :]] = s
-            alarms[0, rows[w - 1 :]] = s > self.phase.threshold
-        return stat, alarms, alarms[0].copy()
+        stat, alarms = window_statistic(u, ok, self.phase.window, self.phase.threshold)
+        return stat[None, :], alarms[None, :], alarms.copy()
+
+
+def window_statistic(
+    u: Array, ok: BoolArray, window: int, threshold: float
+) -> tuple[Array, BoolArray]:
+    """Steps 5-6 over a sequence of whitened vectors u (components, rows):
+    the rows where ``ok`` enter the window in order; from the window-th such
+    row on, statistic = |sum over the window|^2 / window and alarm when it
+    is above ``threshold``. NaN and False elsewhere."""
+    n = u.shape[1]
+    stat = np.full(n, np.nan)
+    alarms = np.zeros(n, dtype=bool)
+    rows = np.flatnonzero(ok)
+    if len(rows) >= window:
+        sums = np.lib.stride_tricks.sliding_window_view(u[:, rows], window, axis=1).sum(axis=2)
+        s = np.sum(sums * sums, axis=0) / window
+        stat[rows[window - 1 :]] = s
+        alarms[rows[window - 1 :]] = s > threshold
+    return stat, alarms
 
 
 def unpack(p: Sequence[float], n: int) -> Array:
