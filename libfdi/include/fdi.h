@@ -44,6 +44,15 @@ typedef struct {
     uint16_t count[FDI_MAX_VARIANTS];
 } fdi_egt_models_state;
 
+/* Detection method residual_vector's state: a ring of the last window
+ * whitened residual vectors u (head: the row the next one goes to; count:
+ * how many so far, up to the window). */
+typedef struct {
+    fdi_real ring[FDI_MAX_RV_WINDOW][FDI_MAX_SENSORS];
+    uint16_t head;
+    uint16_t count;
+} fdi_residual_vector_state;
+
 /* Isolation method fault_tree's state: per node the sum of its residual over
  * the isolation window; once walked, the path and each visited node's mean. */
 typedef struct {
@@ -54,13 +63,15 @@ typedef struct {
 } fdi_fault_tree_state;
 
 /* One phase's state: the snapshots in the isolation window so far, the
- * latched result, and each method's part. */
+ * latched result, and each method's part (a method no phase of the model
+ * uses has arrays of 1: C has no empty ones). */
 typedef struct {
     uint16_t collected;
     uint8_t detected;
     uint8_t isolated;
     uint8_t fault;
     fdi_egt_models_state egt_models;
+    fdi_residual_vector_state residual_vector;
     fdi_fault_tree_state fault_tree;
 } fdi_phase_state;
 
@@ -71,7 +82,9 @@ typedef struct {
 #define FDI_STATE_BYTES (sizeof(fdi_state))
 
 /* What one step says. When status is not FDI_OK, regime is -1 and every other
- * field but status is zero. */
+ * field but status is zero. A variant is one of egt_models' EGT models; the
+ * residual_vector method has one (its statistic, residual 0) and the
+ * contributions. */
 typedef struct {
     fdi_status status;
     int8_t regime;                           /* regime box; -1 when not OK */
@@ -84,7 +97,10 @@ typedef struct {
     uint8_t ready[FDI_MAX_VARIANTS];         /* window full */
     uint8_t variant_alarm[FDI_MAX_VARIANTS]; /* each variant's own alarm */
     fdi_real residual[FDI_MAX_VARIANTS];     /* EGT - model EGT (K) */
-    fdi_real statistic[FDI_MAX_VARIANTS];    /* window mean of z, once ready */
+    fdi_real statistic[FDI_MAX_VARIANTS];    /* window mean of z (residual_vector: its
+                                                statistic), once ready */
+    fdi_real contributions[FDI_MAX_SENSORS]; /* residual_vector, once ready: each
+                                                component's part of the statistic */
     uint8_t path[FDI_MAX_DEPTH];             /* node indices visited */
     fdi_real means[FDI_MAX_DEPTH];           /* window mean of each visited node's residual */
 } fdi_result;

@@ -14,8 +14,11 @@
  * refuses, at compile time, a header made for another one. 2: one table per
  * method (fdi_egt_models, fdi_fault_tree) under fdi_phase_model. 3: the sizes
  * FDI_MAX_DETECTION_WINDOW (the rings) and FDI_MAX_ISOLATION_WINDOW, not one
- * FDI_MAX_WINDOW for both. */
-#define FDI_INTERFACE_VERSION 3
+ * FDI_MAX_WINDOW for both. 4: the phase table names its methods (detection,
+ * isolation: fdi_detection_method, fdi_isolation_method); detection method
+ * residual_vector (fdi_residual_vector, FDI_MAX_SENSORS, FDI_MAX_RV_WINDOW,
+ * FDI_MAX_RV_INPUTS, FDI_MAX_RV_TERMS; fdi_result.contributions). */
+#define FDI_INTERFACE_VERSION 4
 
 /* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
 #ifdef FDI_DOUBLE
@@ -100,10 +103,23 @@ typedef struct {
 /* ---- the methods -------------------------------------------------------------
  * A phase has one detection method (steps 4-6 and its part of the commit) and
  * at most one isolation method (steps 7 and 9 and its part of the commit),
- * each named in the bundle. Each method is one table type here, one block of
- * static functions in fdi.c (fdi_<method>_*) and one emitter in codegen
- * (jetfdi_codegen.emit_<method>); fdi_phase_model points at the phase's
- * tables. Another method is another table, block and emitter. */
+ * each named in the bundle. Each method is one identifier below, one table
+ * type here, one block of static functions in fdi.c (fdi_<method>_*) and one
+ * emitter in codegen (jetfdi_codegen.emit_<method>); fdi_phase_model names
+ * the phase's methods and points at their tables. Another method is another
+ * identifier, table, block and emitter, and one more case in fdi_step. */
+
+/* A phase's detection method (fdi_phase_model.detection). */
+typedef enum {
+    FDI_DETECTION_EGT_MODELS = 0,     /* table fdi_phase_model.egt_models */
+    FDI_DETECTION_RESIDUAL_VECTOR = 1 /* table fdi_phase_model.residual_vector */
+} fdi_detection_method;
+
+/* A phase's isolation method (fdi_phase_model.isolation). */
+typedef enum {
+    FDI_ISOLATION_NONE = 0,      /* the phase detects only */
+    FDI_ISOLATION_FAULT_TREE = 1 /* table fdi_phase_model.fault_tree */
+} fdi_isolation_method;
 
 /* Detection method "egt_models" (the thesis's EGT formulas): per variant and
  * regime a model of EGT; z = (EGT - model) / scale, and a variant alarms when
@@ -143,8 +159,42 @@ typedef struct {
     uint16_t window; /* the isolation window, in snapshots */
 } fdi_fault_tree;
 
+/* Detection method "residual_vector" (issue 15): per regime every watched
+ * sensor's healthy reference from the operating-condition inputs, x_n =
+ * (x - lo) / span; each term a product of at most FDI_RV_DEGREE x_n; y_hat_s
+ * = sum_k weight[s][k] term_k; e_s = (y_s - y_hat_s) / level_s; u = L e with
+ * L the whitening factor (lower triangular, packed by rows). The statistic is
+ * the sum over components of (sum of u_i over the window)^2 / window, each
+ * component's share its contribution; the phase alarms above threshold. */
+#define FDI_RV_DEGREE 3 /* factors of a term (jetfdi.bundle.residual_vector.MAX_DEGREE) */
+
+typedef struct {
+    const fdi_real *lo;        /* per input: the normalisation's min */
+    const fdi_real *span;      /* per input: max - min (1 where they are equal) */
+    /* Per term its FDI_RV_DEGREE factors, [term * FDI_RV_DEGREE + j]: an input
+     * index, in input order, or n_inputs for the factor 1 (a lower degree). */
+    const uint8_t *factor;
+    const fdi_real *weight;    /* [sensor * n_terms + term] */
+    const fdi_real *level;     /* per sensor: e = (y - y_hat) / level */
+    const fdi_real *whitening; /* packed lower triangle, row by row */
+    uint8_t n_terms;
+} fdi_residual_vector_regime;
+
+typedef struct {
+    const uint8_t *input;  /* per input its field (fdi_field) */
+    const uint8_t *sensor; /* per sensor (component) its field */
+    uint8_t n_inputs;
+    uint8_t n_sensors;
+    uint16_t window;     /* in snapshots */
+    fdi_real threshold;  /* on the statistic (strict) */
+    const fdi_residual_vector_regime *regimes; /* per regime box */
+} fdi_residual_vector;
+
 /* One phase: what every method shares (steps 1-3: the fields that must be
- * finite, the widened envelope, the regime lookup), then its methods. */
+ * finite, the widened envelope, the regime lookup), then its methods: which
+ * ones (uint8_t: an enum's size is implementation-defined) and their tables,
+ * the one of its detection method and, unless it has none, of its isolation
+ * method set, every other NULL. */
 typedef struct {
     const uint8_t *reads; /* fields that must be finite */
     uint8_t n_reads;
@@ -154,8 +204,11 @@ typedef struct {
      * generated as an else-if chain over the boxes' bounds. */
     int8_t (*regime_of)(const fdi_real *field);
     uint8_t n_regimes;
-    const fdi_egt_models *egt_models; /* detection (the only method so far) */
-    const fdi_fault_tree *fault_tree; /* isolation; NULL: the phase has none */
+    uint8_t detection; /* fdi_detection_method */
+    uint8_t isolation; /* fdi_isolation_method */
+    const fdi_egt_models *egt_models;           /* FDI_DETECTION_EGT_MODELS */
+    const fdi_residual_vector *residual_vector; /* FDI_DETECTION_RESIDUAL_VECTOR */
+    const fdi_fault_tree *fault_tree;           /* FDI_ISOLATION_FAULT_TREE */
 } fdi_phase_model;
 
 #endif /* FDI_TYPES_H */

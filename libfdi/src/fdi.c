@@ -2,23 +2,28 @@
  * fdi.c - the runtime: jetfdi.detector's steps 1-9, one snapshot at a time,
  * in the specification's order and with its numbers:
  *   1 validate (finite fields)   2 envelope   3 regime
- *   4 residuals (per variant z = r / scale, bounded by FDI_VALUE_LIMIT)
- *   5 statistic (window mean on the ring as it would be after this snapshot;
- *     the state is only read)   6 decision (per variant; the phase rule: any)
+ *   4-6 detection, by the phase's method: residuals (bounded by
+ *     FDI_VALUE_LIMIT), the window statistic (on the ring as it would be after
+ *     this snapshot; the state is only read), the decision
  *   7 isolation residuals (detected or alarming now, not yet isolated: every
  *     node's R_i = F_i - healthy mean, bounded by FDI_VALUE_LIMIT x threshold)
  *   8 commit (only now the state changes: rings, detected latch, node sums,
  *     collected count)   9 walk (when the isolation window is full)
  *
  * Steps 1-3 and the commit's latches are every phase's; the rest is the
- * phase's methods, one block of static functions each: detection
- * "egt_models" (fdi_egt_models_*) and isolation "fault_tree"
- * (fdi_fault_tree_*). fdi_step calls them in the order above.
+ * phase's methods, which its table names (fdi_phase_model.detection,
+ * .isolation), one block of static functions each: detection "egt_models"
+ * (fdi_egt_models_*) or "residual_vector" (fdi_residual_vector_*), and
+ * isolation "fault_tree" (fdi_fault_tree_*). fdi_step calls them in the order
+ * above.
  *
  * Cost of fdi_step: at most FDI_N_FIELDS finiteness tests, the envelope and
- * regime bounds of the phase, one EGT formula and one window sum (its window
- * length) per variant, and while collecting one formula per tree node; the
- * walk visits at most FDI_MAX_DEPTH nodes. No loop depends on the data.
+ * regime bounds of the phase; egt_models: one EGT formula and one window sum
+ * (its window length) per variant; residual_vector: per term at most
+ * FDI_RV_DEGREE products, per sensor one weighted sum over the terms, the
+ * triangular whitening, per sensor one window sum; while collecting one formula
+ * per tree node; the walk visits at most FDI_MAX_DEPTH nodes. No loop depends
+ * on the data.
  */
 #include "fdi.h"
 
@@ -83,7 +88,7 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
     return st;
 }
 
-/* ---- detection method "egt_models": steps 4-6, and its part of step 8 ---------- */
+/* ---- detection method "egt_models": steps 4-6, and its part of step 8 ----------- */
 
 /* What steps 4-6 hand to the commit: each variant's scaled residual. */
 typedef struct {
@@ -158,6 +163,129 @@ static void fdi_egt_models_commit(const fdi_egt_models *dm, fdi_egt_models_state
         if (ds->count[v] < w) {
             ds->count[v] = (uint16_t)(ds->count[v] + 1u);
         }
+    }
+}
+
+/* ---- detection method "residual_vector": steps 4-6, and its part of step 8 ----- */
+
+/* What steps 4-6 hand to the commit: the whitened residual vector u. */
+typedef struct {
+    fdi_real u[FDI_MAX_SENSORS];
+} fdi_residual_vector_pending;
+
+/* Step 4 in regime table rg: normalise the inputs, the terms, each sensor's
+ * reference and relative residual e, then u = L e. Each sum starts from 0 and
+ * adds in index order, as jetfdi.detector.residual_vector does. A term is its
+ * factors multiplied in order; the specification starts from 1 (1 * z is z,
+ * exactly) and a lower degree's missing factors are 1 here (x * 1 is x,
+ * exactly). False: a component of u beyond FDI_VALUE_LIMIT (or NaN). */
+static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
+                                       const fdi_residual_vector_regime *rg, const fdi_real *f,
+                                       fdi_real *u)
+{
+    fdi_real z[FDI_MAX_RV_INPUTS + 1];
+    fdi_real term[FDI_MAX_RV_TERMS];
+    fdi_real e[FDI_MAX_SENSORS];
+    const uint8_t ni = rm->n_inputs; /* in locals: stores through u would reload them */
+    const uint8_t ns = rm->n_sensors;
+    const uint8_t nt = rg->n_terms;
+    uint16_t at = 0u;
+    uint8_t i;
+    uint8_t j;
+    uint8_t k;
+    bool ok = true;
+    for (i = 0u; i < ni; ++i) {
+        z[i] = (f[rm->input[i]] - rg->lo[i]) / rg->span[i];
+    }
+    z[ni] = (fdi_real)1;
+    for (k = 0u; k < nt; ++k) {
+        const uint8_t *fa = &rg->factor[(uint16_t)k * (uint16_t)FDI_RV_DEGREE];
+        fdi_real v = z[fa[0]];
+        for (j = 1u; j < (uint8_t)FDI_RV_DEGREE; ++j) {
+            v *= z[fa[j]];
+        }
+        term[k] = v;
+    }
+    for (i = 0u; i < ns; ++i) {
+        const fdi_real *w = &rg->weight[(uint16_t)i * (uint16_t)nt];
+        fdi_real y_hat = (fdi_real)0;
+        for (k = 0u; k < nt; ++k) {
+            y_hat += w[k] * term[k];
+        }
+        e[i] = (f[rm->sensor[i]] - y_hat) / rg->level[i];
+    }
+    for (i = 0u; ok && (i < ns); ++i) {
+        fdi_real acc = (fdi_real)0;
+        for (j = 0u; j <= i; ++j) {
+            acc += rg->whitening[at] * e[j];
+            at++;
+        }
+        u[i] = acc;
+        ok = fdi_bounded(acc, FDI_VALUE_LIMIT);
+    }
+    return ok;
+}
+
+/* Steps 4-6 of one snapshot in regime `regime`: u (step 4); once the window
+ * would be full with it, per component the sum of u over the window (the
+ * ring's w - 1 newest rows, oldest first, then the new u), its square over w
+ * the contribution, their sum (in component order) the statistic (step 5),
+ * read from the ring, not written; the alarm, statistic > threshold (step 6).
+ * It is the phase's one variant. False: step 4 refused the snapshot. */
+static bool fdi_residual_vector_decide(const fdi_residual_vector *rm,
+                                       const fdi_residual_vector_state *rs, const fdi_real *f,
+                                       int regime, fdi_residual_vector_pending *p,
+                                       fdi_result *result)
+{
+    const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p->u);
+    const uint16_t w = rm->window;
+    if (ok && ((uint16_t)(rs->count + 1u) >= w)) {
+        const uint16_t head = rs->head;
+        const uint8_t ns = rm->n_sensors;
+        const fdi_real wr = (fdi_real)w;
+        fdi_real total = (fdi_real)0;
+        uint8_t c;
+        for (c = 0u; c < ns; ++c) {
+            fdi_real acc = (fdi_real)0;
+            fdi_real share;
+            uint16_t i;
+            /* after the row the new u will take (head) to the end, then from
+             * the start to it */
+            for (i = (uint16_t)(head + 1u); i < w; ++i) {
+                acc += rs->ring[i][c];
+            }
+            for (i = 0u; i < head; ++i) {
+                acc += rs->ring[i][c];
+            }
+            acc += p->u[c];
+            share = (acc * acc) / wr;
+            result->contributions[c] = share;
+            total += share;
+        }
+        result->statistic[0] = total;
+        result->ready[0] = 1u;
+        if (total > rm->threshold) {
+            result->variant_alarm[0] = 1u;
+            result->alarm = 1u;
+        }
+    }
+    return ok;
+}
+
+/* Step 8, residual_vector's part: the ring's head row takes u. */
+static void fdi_residual_vector_commit(const fdi_residual_vector *rm,
+                                       fdi_residual_vector_state *rs,
+                                       const fdi_residual_vector_pending *p)
+{
+    const uint8_t ns = rm->n_sensors;
+    const uint16_t w = rm->window;
+    uint8_t c;
+    for (c = 0u; c < ns; ++c) {
+        rs->ring[rs->head][c] = p->u[c];
+    }
+    rs->head = (uint16_t)(((rs->head + 1u) == w) ? 0u : (rs->head + 1u));
+    if (rs->count < w) {
+        rs->count = (uint16_t)(rs->count + 1u);
     }
 }
 
@@ -263,12 +391,16 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     static const fdi_result fdi_no_result = {.status = FDI_OK, .regime = -1};
     fdi_status st = FDI_OK;
     const fdi_phase_model *pm = NULL;
-    const fdi_egt_models *dm = NULL; /* the phase's methods' tables */
-    const fdi_fault_tree *tree = NULL;
+    const fdi_fault_tree *tree = NULL; /* the phase's isolation table */
     fdi_phase_state *ps = NULL;
-    fdi_egt_models_pending detection;
+    /* What the detection method commits. Zeroed: the commit is only reached
+     * after the method's decide has written it, but compilers do not all see
+     * that through the two branches on the method. */
+    fdi_egt_models_pending egt = {{(fdi_real)0}};
+    fdi_residual_vector_pending rv = {{(fdi_real)0}};
     fdi_fault_tree_pending isolation;
     int regime = -1;
+    bool by_rv = false;    /* the phase's detection method is residual_vector */
     bool detected = false; /* the latches as they were, read before any formula runs */
     bool open = false;     /* the phase isolates and has not yet */
     bool collecting = false;
@@ -283,8 +415,10 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         st = (pm == NULL) ? FDI_UNKNOWN_PHASE : FDI_OK;
     }
     if (st == FDI_OK) {
-        dm = pm->egt_models;
-        tree = pm->fault_tree;
+        by_rv = pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR;
+        if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
+            tree = pm->fault_tree;
+        }
         detected = ps->detected != 0u;
         open = (tree != NULL) && (ps->isolated == 0u);
     }
@@ -294,10 +428,16 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     if (st == FDI_OK) { /* steps 1-3 */
         st = fdi_locate(pm, snapshot->field, &regime);
     }
-    if ((st == FDI_OK) && /* steps 4-6, by the phase's detection method */
-        !fdi_egt_models_decide(dm, pm->n_regimes, &ps->egt_models, snapshot->field, regime,
-                               &detection, result)) {
-        st = FDI_MODEL_NONFINITE;
+    if (st == FDI_OK) { /* steps 4-6, by the phase's detection method */
+        bool ok;
+        if (by_rv) {
+            ok = fdi_residual_vector_decide(pm->residual_vector, &ps->residual_vector,
+                                            snapshot->field, regime, &rv, result);
+        } else {
+            ok = fdi_egt_models_decide(pm->egt_models, pm->n_regimes, &ps->egt_models,
+                                       snapshot->field, regime, &egt, result);
+        }
+        st = ok ? FDI_OK : FDI_MODEL_NONFINITE;
     }
     /* Step 7, by the phase's isolation method: once detected (or alarming
      * now) and until isolated. */
@@ -309,7 +449,11 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     }
     if (st == FDI_OK) {
         /* Step 8: commit; every check has passed. */
-        fdi_egt_models_commit(dm, &ps->egt_models, &detection);
+        if (by_rv) {
+            fdi_residual_vector_commit(pm->residual_vector, &ps->residual_vector, &rv);
+        } else {
+            fdi_egt_models_commit(pm->egt_models, &ps->egt_models, &egt);
+        }
         if (result->alarm != 0u) {
             ps->detected = 1u;
         }

@@ -121,10 +121,15 @@ void golden_check(golden_report *rep)
             value(rep, i, "residual", res.residual[j], e->residual[j], e->residual_tol[j]);
             value(rep, i, "statistic", res.statistic[j], e->statistic[j], e->statistic_tol[j]);
         }
+        for (j = 0u; j < FDI_MAX_SENSORS; ++j) {
+            value(rep, i, "contribution", res.contributions[j], e->contributions[j],
+                  e->contributions_tol[j]);
+        }
         for (j = 0u; j < e->path_len; ++j) {
             value(rep, i, "node mean", res.means[j], e->means[j], e->means_tol[j]);
         }
-        if (!(isfinite(res.residual[0]) && isfinite(res.statistic[0]))) {
+        if (!(isfinite(res.residual[0]) && isfinite(res.statistic[0]) &&
+              isfinite(res.contributions[0]))) {
             fail(rep, i, "a non-finite output", 0, 0);
         }
     }

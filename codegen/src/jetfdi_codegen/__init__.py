@@ -12,4 +12,8 @@ __version__ = "0.1.0"
 # 2: one table per method (fdi_egt_models, fdi_fault_tree) under fdi_phase_model.
 # 3: FDI_MAX_DETECTION_WINDOW (the rings) and FDI_MAX_ISOLATION_WINDOW instead of
 #    FDI_MAX_WINDOW (both); fdi_result.variant_alarm (was alarms).
-INTERFACE_VERSION = 3
+# 4: fdi_phase_model names its methods (.detection, .isolation) and points at
+#    every method's table (NULL: not the phase's); detection residual_vector
+#    (fdi_residual_vector; FDI_MAX_SENSORS, FDI_MAX_RV_WINDOW, FDI_MAX_RV_INPUTS,
+#    FDI_MAX_RV_TERMS; fdi_result.contributions).
+INTERFACE_VERSION = 4

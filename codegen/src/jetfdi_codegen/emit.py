@@ -17,13 +17,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TypeVar
 
 from jetfdi.bundle import SCHEMA, Bundle
 from jetfdi.detector import PhaseDetector
 from jetfdi.model import ExplicitModel
 from jetfdi.snapshots import PHASES
 
-from jetfdi_codegen import INTERFACE_VERSION, __version__, emit_egt_models, emit_fault_tree
+from jetfdi_codegen import (
+    INTERFACE_VERSION,
+    __version__,
+    emit_egt_models,
+    emit_fault_tree,
+    emit_residual_vector,
+)
 from jetfdi_codegen.c_expr import (
     FIELD_MACRO,
     CodegenError,
@@ -34,30 +41,41 @@ from jetfdi_codegen.c_expr import (
     uses_pow,
     wrap_text,
 )
-from jetfdi_codegen.method import Emitter
+from jetfdi_codegen.method import DetectionEmitter, Emitter
 
 # The methods this generator has an emitter for, by the name the bundle records.
-DETECTION: dict[str, Emitter] = {emit_egt_models.METHOD: emit_egt_models}
+DETECTION: dict[str, DetectionEmitter] = {
+    emit_egt_models.METHOD: emit_egt_models,
+    emit_residual_vector.METHOD: emit_residual_vector,
+}
 ISOLATION: dict[str, Emitter] = {emit_fault_tree.METHOD: emit_fault_tree}
+NO_ISOLATION = "FDI_ISOLATION_NONE"  # fdi_phase_model.isolation of a phase without
 
 
 @dataclass(frozen=True)
 class Sizes:
     max_variants: int
-    max_window: int  # the detection rings
+    max_window: int  # egt_models' rings
     max_isolation_window: int
     max_nodes: int
     max_depth: int
     pow_used: bool
     float_ok: bool
     formulas: int
+    max_sensors: int = 1  # residual_vector: components (its ring rows, the contributions)
+    max_rv_window: int = 1  # its ring
+    max_rv_inputs: int = 1
+    max_rv_terms: int = 1
 
 
 def detectors(b: Bundle) -> list[PhaseDetector]:
     return [PhaseDetector(p, b.isolation_of(p.phase)) for p in b.phases]
 
 
-def _method(table: dict[str, Emitter], kind: str, name: str, phase: str) -> Emitter:
+E = TypeVar("E", bound=Emitter)
+
+
+def _method(table: dict[str, E], kind: str, name: str, phase: str) -> E:
     em = table.get(name)
     if em is None:
         known = ", ".join(table)
@@ -67,7 +85,7 @@ def _method(table: dict[str, Emitter], kind: str, name: str, phase: str) -> Emit
     return em
 
 
-def detection(d: PhaseDetector) -> Emitter:
+def detection(d: PhaseDetector) -> DetectionEmitter:
     """The emitter of the phase's detection method."""
     return _method(DETECTION, "detection", d.phase.method, d.phase.phase)
 
@@ -106,6 +124,10 @@ def sizes(b: Bundle) -> Sizes:
         max_isolation_window=most.get("max_isolation_window", 0),
         max_nodes=max(1, most.get("max_nodes", 0)),
         max_depth=max(1, most.get("max_depth", 0)),
+        max_sensors=max(1, most.get("max_sensors", 0)),
+        max_rv_window=max(1, most.get("max_rv_window", 0)),
+        max_rv_inputs=max(1, most.get("max_rv_inputs", 0)),
+        max_rv_terms=max(1, most.get("max_rv_terms", 0)),
         pow_used=any(uses_pow(m) for m in models),
         float_ok=all(fits_float(v) for v in nums),
         formulas=len(models),
@@ -137,9 +159,14 @@ def header(b: Bundle, b_hash: str) -> str:
         f"#define FDI_MODEL_HASH32 0x{b_hash[:8]}UL",
         "",
         "/* Sizes of the state and result arrays (at least 1: C has no empty arrays): the",
-        " * variants, the detection rings, the tree's nodes and depth. */",
+        " * variants, egt_models' rings, residual_vector's components (sensors), ring,",
+        " * inputs and terms, the tree's nodes and depth. */",
         f"#define FDI_MAX_VARIANTS {s.max_variants}",
         f"#define FDI_MAX_DETECTION_WINDOW {s.max_window}",
+        f"#define FDI_MAX_SENSORS {s.max_sensors}",
+        f"#define FDI_MAX_RV_WINDOW {s.max_rv_window}",
+        f"#define FDI_MAX_RV_INPUTS {s.max_rv_inputs}",
+        f"#define FDI_MAX_RV_TERMS {s.max_rv_terms}",
         f"#define FDI_MAX_NODES {s.max_nodes}",
         f"#define FDI_MAX_DEPTH {s.max_depth}",
         "/* The longest isolation window (a count: no array holds it; 0: no isolation). */",
@@ -220,11 +247,21 @@ def source(b: Bundle, b_hash: str) -> str:
         out += regime_function(ph, d)
         det_lines, det_table = det.tables(d)
         out += det_lines
-        iso_table = "NULL"
+        tables = {det.MEMBER: f"&{det_table}"}
         if iso is not None:
             iso_lines, iso_table = iso.tables(d)
             out += iso_lines
-            iso_table = f"&{iso_table}"
+            tables[iso.MEMBER] = f"&{iso_table}"
+        # the phase's methods by their identifiers, then every method's table
+        # member: the phase's methods' tables, NULL for the others
+        members = [
+            f"    .detection = (uint8_t){det.ID},",
+            f"    .isolation = (uint8_t){NO_ISOLATION if iso is None else iso.ID},",
+            *(
+                f"    .{em.MEMBER} = {tables.get(em.MEMBER, 'NULL')},"
+                for em in (*DETECTION.values(), *ISOLATION.values())
+            ),
+        ]
         out += [
             f"/* {ph}: the phase's tables (fdi_phase_model) */",
             f"static const fdi_phase_model {ph}_model = {{",
@@ -234,8 +271,7 @@ def source(b: Bundle, b_hash: str) -> str:
             f"    .n_envelope = {len(d.envelope)}u,",
             f"    .regime_of = {ph}_regime_of,",
             f"    .n_regimes = {len(d.boxes)}u,",
-            f"    .{det.MEMBER} = &{det_table},",
-            f"    .{emit_fault_tree.MEMBER} = {iso_table},",
+            *members,
             "};",
             "",
         ]

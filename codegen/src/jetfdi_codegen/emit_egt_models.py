@@ -1,17 +1,24 @@
 """Detection method ``egt_models`` as C (the thesis's EGT formulas; the
 specification's steps 4-6, libfdi's ``fdi_egt_models_*``): per variant and
 regime one EGT model function and its residual scale, and per variant its
-window and threshold, in one ``fdi_egt_models`` table. Satisfies
-``jetfdi_codegen.method.Emitter``."""
+window and threshold, in one ``fdi_egt_models`` table; and its golden
+inputs and values. Satisfies ``jetfdi_codegen.method.DetectionEmitter``."""
 
 from __future__ import annotations
 
-from jetfdi.detector import PhaseDetector
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from jetfdi.detector import PhaseDetector, StepResult
 from jetfdi.model import ExplicitModel
+from jetfdi.snapshots import EGT
 
 from jetfdi_codegen.c_expr import function, literal
+from jetfdi_codegen.method import MARGIN, TOL, Values
 
 METHOD = "egt_models"
+ID = "FDI_DETECTION_EGT_MODELS"  # fdi_phase_model.detection
 MEMBER = "egt_models"  # fdi_phase_model's pointer to the table
 
 
@@ -76,3 +83,63 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         "};",
     ]
     return out, name
+
+
+# ---- golden vectors ------------------------------------------------------------------
+
+
+def nominal(
+    d: PhaseDetector, x: dict[str, float], k: int, rng: np.random.Generator, shift: float
+) -> None:
+    """EGT = the first variant's model EGT + noise of 0.3 scale, plus
+    ``shift`` thresholds."""
+    model, scale = d.models[0][k]
+    ins = np.array([[x[c] for c in model.inputs]])
+    egt = float(model.predict(ins)[0]) + rng.normal(0, 0.3) * scale
+    egt += shift * d.thresholds[0] * scale
+    if math.isfinite(egt):
+        x[EGT] = float(np.float32(egt))
+
+
+def scatter(d: PhaseDetector, x: dict[str, float], k: int, rng: np.random.Generator) -> None:
+    """EGT as drawn: far from every model, alarms at once."""
+
+
+class _Tracker:
+    """Per variant the residual (tolerance: TOL of |EGT| + |r|) and, once
+    ready, the statistic (TOL of the largest scaled operand so far)."""
+
+    def __init__(self, d: PhaseDetector) -> None:
+        self.d = d
+        self.egt_max = [0.0] * len(d.variants)
+
+    def values(self, res: StepResult, snap: Mapping[str, float], out: Values) -> None:
+        d = self.d
+        for j, r in enumerate(res.residual_K):
+            egt = abs(snap[EGT])
+            scale = d.models[j][res.regime][1]
+            self.egt_max[j] = max(self.egt_max[j], (egt + abs(r)) / scale)
+            out.residual[j] = r
+            out.residual_tol[j] = TOL * (egt + abs(r))
+            st = res.statistic[j]
+            if st is not None:
+                out.ready[j] = 1
+                out.variant_alarm[j] = int(res.variant_alarm[j])
+                out.statistic[j] = st
+                out.statistic_tol[j] = TOL * self.egt_max[j]
+                thr = d.thresholds[j]
+                if abs(abs(st) - thr) <= MARGIN * thr:
+                    out.near = 1
+
+
+def tracker(d: PhaseDetector) -> _Tracker:
+    return _Tracker(d)
+
+
+def drift(d: PhaseDetector, regime: int, a: Values, c: Values) -> float:
+    """The largest change of a scaled residual, in its variant's thresholds."""
+    out = 0.0
+    for j in range(len(d.variants)):
+        scale = d.models[j][regime][1]
+        out = max(out, abs(a.residual[j] - c.residual[j]) / scale / d.thresholds[j])
+    return out

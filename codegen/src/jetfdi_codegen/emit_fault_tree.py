@@ -14,6 +14,7 @@ from jetfdi.model import ExplicitModel
 from jetfdi_codegen.c_expr import fault_enum, function, literal, normaliser, shared_normalisation
 
 METHOD = "fault_tree"
+ID = "FDI_ISOLATION_FAULT_TREE"  # fdi_phase_model.isolation
 MEMBER = "fault_tree"  # fdi_phase_model's pointer to the table
 
 

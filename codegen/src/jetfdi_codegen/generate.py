@@ -27,7 +27,7 @@ class Generated:
     files: dict[str, str]  # name -> text
     sizes: emit.Sizes
     golden_rows: int
-    float_drift: dict[str, float]  # per phase: max |z float - z double| over the golden rows
+    float_drift: dict[str, float]  # per phase: max float - double, in thresholds (golden rows)
 
 
 def generate(
@@ -62,9 +62,10 @@ def generate(
 
 
 def float_drift(b: bundle.Bundle, rows: Sequence[golden.Row], sz: emit.Sizes) -> dict[str, float]:
-    """How far the float build's scaled residuals move from double's, in
-    thresholds, over the golden rows both accept (a firmware engineer's
-    answer to "is float enough for these formulas?")."""
+    """How far the float build moves from double, in thresholds, over the
+    golden rows both accept (a firmware engineer's answer to "is float
+    enough for these models?"): egt_models' scaled residuals,
+    residual_vector's statistic (``DetectionEmitter.drift``)."""
     e32 = golden.reference(b, rows, np.float32, sz)
     e64 = golden.reference(b, rows, np.float64, sz)
     det = Detector(b)
@@ -73,10 +74,8 @@ def float_drift(b: bundle.Bundle, rows: Sequence[golden.Row], sz: emit.Sizes) ->
         if a.status != 0 or c.status != 0 or a.regime != c.regime:
             continue
         pd = det.phases[row.phase]
-        for j in range(len(pd.variants)):
-            scale = pd.models[j][a.regime][1]
-            d = abs(a.residual[j] - c.residual[j]) / scale / pd.thresholds[j]
-            out[row.phase] = max(out.get(row.phase, 0.0), d)
+        d = emit.detection(pd).drift(pd, a.regime, a.detection, c.detection)
+        out[row.phase] = max(out.get(row.phase, 0.0), d)
     return out
 
 

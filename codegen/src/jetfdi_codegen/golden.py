@@ -6,11 +6,14 @@ parity tests on the host and on the target.
 The inputs are made from the bundle alone (plus, optionally, rows of a
 snapshot file): per phase,
 
-* *nominal*: points drawn in the healthy envelope with EGT set to the first
-  variant's model EGT plus a little noise, then shifted by three thresholds
-  from the middle on (so detection, the isolation window and the walk all
-  happen);
-* *random*: points anywhere in the widened envelope (alarms at once);
+* *nominal*: points drawn in the healthy envelope with what the detection
+  method watches set to a healthy engine's plus a little noise (egt_models:
+  EGT, the first variant's model EGT; residual_vector: every sensor, its
+  reference), then shifted by three thresholds from the middle on (so
+  detection, the isolation window and the walk all happen); each method's
+  emitter makes these values (``DetectionEmitter.nominal``);
+* *random*: points anywhere in the widened envelope (alarms at once;
+  ``DetectionEmitter.scatter``);
 * *hostile*: the nominal pattern with invalid snapshots between (NaN, +Inf
   and -Inf in each field the phase reads, each envelope edge overstepped, an
   unknown phase) and values exactly on regime box edges;
@@ -29,14 +32,15 @@ from typing import Any
 import numpy as np
 from jetfdi.bundle import FAULT_NAMES, Bundle
 from jetfdi.detector import Detector, PhaseDetector, Status
-from jetfdi.snapshots import EGT, PHASES
+from jetfdi.snapshots import PHASES
 
+from jetfdi_codegen import emit
 from jetfdi_codegen.c_expr import FIELD_MACRO
 from jetfdi_codegen.emit import Sizes
+from jetfdi_codegen.method import MARGIN, TOL, Tracker, Values
 
 FIELDS: tuple[str, ...] = tuple(FIELD_MACRO)
-TOL = 1e-5  # relative parity of values (of the magnitude of their operands)
-MARGIN = 1e-4  # a decision this close (relative) to its threshold may differ
+__all__ = ["FIELDS", "MARGIN", "TOL", "Expect", "Row", "header", "reference", "sequences"]
 UNKNOWN = "unknown"  # a phase id without a detector
 
 
@@ -76,23 +80,27 @@ class _Draw:
         return x
 
     def nominal(self, n: int, shift_from: int) -> list[dict[str, float]]:
-        """EGT = the first variant's model EGT + noise of 0.3 scale, plus
-        three thresholds from row ``shift_from`` on."""
+        """What the detection method watches as a healthy engine's, plus
+        noise (its emitter's ``nominal``), shifted by three thresholds from
+        row ``shift_from`` on."""
         d = self.d
+        em = emit.detection(d)
         out = []
         for i in range(n):
             x = self.point(self.env)
             k = d.regime_of(x)
             if k >= 0:
-                model, scale = d.models[0][k]
-                ins = np.array([[x[c] for c in model.inputs]])
-                egt = float(model.predict(ins)[0]) + self.rng.normal(0, 0.3) * scale
-                if i >= shift_from:
-                    egt += 3.0 * d.thresholds[0] * scale
-                if math.isfinite(egt):
-                    x[EGT] = _f32(egt)
+                em.nominal(d, x, k, self.rng, 3.0 if i >= shift_from else 0.0)
             out.append(x)
         return out
+
+    def random(self) -> dict[str, float]:
+        """A point anywhere in the widened envelope (its emitter's ``scatter``)."""
+        x = self.point(self.wide)
+        k = self.d.regime_of(x)
+        if k >= 0:
+            emit.detection(self.d).scatter(self.d, x, k, self.rng)
+        return x
 
 
 def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) -> list[Row]:
@@ -110,7 +118,7 @@ def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) 
             rows.append(Row(seq, name, tuple(x[c] for c in FIELDS)))
         seq += 1
         for _ in range(2 * win + iso):
-            x = draw.point(draw.wide)
+            x = draw.random()
             rows.append(Row(seq, name, tuple(x[c] for c in FIELDS)))
         seq += 1
         good = draw.nominal(n_nom, win + 5)
@@ -163,12 +171,7 @@ class Expect:
     path_len: int
     near: int  # 1: a decision of this row lies within MARGIN of its threshold
     collected: int
-    ready: list[int]
-    variant_alarm: list[int]
-    residual: list[float]
-    residual_tol: list[float]
-    statistic: list[float]
-    statistic_tol: list[float]
+    detection: Values  # ready, variant_alarm, residual, statistic, contributions
     path: list[int]
     means: list[float]
     means_tol: list[float]
@@ -178,40 +181,27 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
     """``Detector.step`` in precision ``real`` over ``rows``, a fresh state
     at each new sequence."""
     det = Detector(b, real)
-    V, D = sz.max_variants, sz.max_depth
+    D = sz.max_depth
     out: list[Expect] = []
     states = det.new_states()
     seq = -1
-    egt_max: dict[str, list[float]] = {}
+    trackers: dict[str, Tracker] = {}
     f_max: dict[str, list[float]] = {}
     for row in rows:
         if row.seq != seq:
             states, seq = det.new_states(), row.seq
-            egt_max = {p: [0.0] * V for p in det.phases}
+            trackers = {p: emit.detection(d).tracker(d) for p, d in det.phases.items()}
             f_max = {p: [0.0] * sz.max_nodes for p in det.phases}
         snap = dict(zip(FIELDS, row.field, strict=True))
         res = det.step(states, row.phase, snap)
         e = Expect(int(res.status), res.regime, int(res.alarm), int(res.detected),
                    int(res.isolation is not None), 0, 0, 0, res.collected,
-                   [0] * V, [0] * V, [0.0] * V, [0.0] * V, [0.0] * V, [0.0] * V,
+                   Values.zero(sz.max_variants, sz.max_sensors),
                    [0] * D, [0.0] * D, [0.0] * D)  # fmt: skip
         if res.status == Status.OK:
             pd = det.phases[row.phase]
-            for j, r in enumerate(res.residual_K):
-                egt = abs(snap[EGT])
-                scale = pd.models[j][res.regime][1]
-                egt_max[row.phase][j] = max(egt_max[row.phase][j], (egt + abs(r)) / scale)
-                e.residual[j] = r
-                e.residual_tol[j] = TOL * (egt + abs(r))
-                st = res.statistic[j]
-                if st is not None:
-                    e.ready[j] = 1
-                    e.variant_alarm[j] = int(res.variant_alarm[j])
-                    e.statistic[j] = st
-                    e.statistic_tol[j] = TOL * egt_max[row.phase][j]
-                    thr = pd.thresholds[j]
-                    if abs(abs(st) - thr) <= MARGIN * thr:
-                        e.near = 1
+            trackers[row.phase].values(res, snap, e.detection)
+            e.near = e.detection.near
             if pd.tree is not None and res.detected and res.collected:
                 for i, nd in enumerate(pd.tree.nodes):
                     X = np.array([[snap[c] for c in nd.index.inputs]])
@@ -286,6 +276,7 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
         "    uint8_t ready[FDI_MAX_VARIANTS], variant_alarm[FDI_MAX_VARIANTS];",
         "    fdi_real residual[FDI_MAX_VARIANTS], residual_tol[FDI_MAX_VARIANTS];",
         "    fdi_real statistic[FDI_MAX_VARIANTS], statistic_tol[FDI_MAX_VARIANTS];",
+        "    fdi_real contributions[FDI_MAX_SENSORS], contributions_tol[FDI_MAX_SENSORS];",
         "    uint8_t path[FDI_MAX_DEPTH];",
         "    fdi_real means[FDI_MAX_DEPTH], means_tol[FDI_MAX_DEPTH];",
         "} fdi_golden_expect;",
@@ -301,13 +292,15 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
         out.append(guard)
         out.append("static const fdi_golden_expect fdi_golden_out[FDI_GOLDEN_ROWS] = {")
         for e in reference(b, rows, real, sz):
+            v = e.detection
             out.append(
                 f"    {{{e.status}u, {e.alarm}u, {e.detected}u, {e.isolated}u, {e.fault}u, "
-                f"{e.path_len}u, {e.near}u, {e.regime}, {e.collected}u, {_iarr(e.ready)}, "
-                f"{_iarr(e.variant_alarm)}, "
-                f"{_arr(e.residual, real)}, {_arr(e.residual_tol, real)}, "
-                f"{_arr(e.statistic, real)}, {_arr(e.statistic_tol, real)}, {_iarr(e.path)}, "
-                f"{_arr(e.means, real)}, {_arr(e.means_tol, real)}}},"
+                f"{e.path_len}u, {e.near}u, {e.regime}, {e.collected}u, {_iarr(v.ready)}, "
+                f"{_iarr(v.variant_alarm)}, "
+                f"{_arr(v.residual, real)}, {_arr(v.residual_tol, real)}, "
+                f"{_arr(v.statistic, real)}, {_arr(v.statistic_tol, real)}, "
+                f"{_arr(v.contributions, real)}, {_arr(v.contributions_tol, real)}, "
+                f"{_iarr(e.path)}, {_arr(e.means, real)}, {_arr(e.means_tol, real)}}},"
             )
         out.append("};")
     out += ["#endif", "", "#endif /* FDI_GOLDEN_H */", ""]

@@ -2,30 +2,39 @@
 
 A phase has one detection method and at most one isolation method, each
 named in the bundle (``PhaseDetection.method``, ``PhaseIsolation.method``).
-Each method has one emitter module here (``emit_<method>``), one table type
-in ``libfdi/include/fdi_types.h`` (``fdi_<method>``) and one block of
-functions in ``libfdi/src/fdi.c`` (``fdi_<method>_*``); ``emit`` keeps what
-every phase shares (identity, sizes, fields, envelope, regimes, the phase
-table) and asks the phase's emitters for the rest. A new method is a new
-module that satisfies ``Emitter`` and an entry in ``emit.DETECTION`` or
-``emit.ISOLATION``.
+Each method has one emitter module here (``emit_<method>``), one identifier
+and one table type in ``libfdi/include/fdi_types.h`` (``FDI_DETECTION_<M>`` or
+``FDI_ISOLATION_<M>``, ``fdi_<method>``) and one block of functions in
+``libfdi/src/fdi.c`` (``fdi_<method>_*``); ``emit`` keeps what every phase
+shares (identity, sizes, fields, envelope, regimes, the phase table, which
+names the phase's methods) and asks the phase's emitters for the rest. A new
+method is a new module that satisfies ``Emitter`` (a detection method:
+``DetectionEmitter``) and an entry in ``emit.DETECTION`` or ``emit.ISOLATION``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import Protocol
 
-from jetfdi.detector import PhaseDetector
+import numpy as np
+from jetfdi.detector import PhaseDetector, StepResult
 from jetfdi.model import ExplicitModel
+
+TOL = 1e-5  # relative parity of golden values (of the magnitude of their operands)
+MARGIN = 1e-4  # a decision this close (relative) to its threshold may differ
 
 
 class Emitter(Protocol):
     """One method's part of the generated code, for one phase ``d`` (the
     specification's view of it, ``jetfdi.detector.PhaseDetector``)."""
 
-    # The method's name in the bundle, and the fdi_phase_model member that
-    # points at its table (fdi_types.h).
+    # The method's name in the bundle, its identifier in fdi_types.h (what
+    # fdi_phase_model.detection or .isolation holds) and the fdi_phase_model
+    # member that points at its table.
     METHOD: str
+    ID: str
     MEMBER: str
 
     def models(self, d: PhaseDetector) -> list[ExplicitModel]:
@@ -54,4 +63,65 @@ class Emitter(Protocol):
 
     def tables(self, d: PhaseDetector) -> tuple[list[str], str]:
         """Its const tables, last the method's table; and that table's name."""
+        ...
+
+
+@dataclass
+class Values:
+    """A detection method's outputs of one snapshot in ``fdi_result``'s
+    shape, as the golden vectors hold them: per variant (``V``) and per
+    component (``S``) the value and its tolerance; ``near``: a decision lies
+    within ``golden.MARGIN`` of its threshold."""
+
+    ready: list[int]
+    variant_alarm: list[int]
+    residual: list[float]
+    residual_tol: list[float]
+    statistic: list[float]
+    statistic_tol: list[float]
+    contributions: list[float] = field(default_factory=list)
+    contributions_tol: list[float] = field(default_factory=list)
+    near: int = 0
+
+    @classmethod
+    def zero(cls, n_variants: int, n_sensors: int) -> Values:
+        v, s = n_variants, n_sensors
+        return cls([0] * v, [0] * v, [0.0] * v, [0.0] * v, [0.0] * v, [0.0] * v,
+                   [0.0] * s, [0.0] * s)  # fmt: skip
+
+
+class Tracker(Protocol):
+    """A detection method's golden values along one sequence (a tolerance
+    may depend on the rows before, as the window does)."""
+
+    def values(self, res: StepResult, snap: Mapping[str, float], out: Values) -> None:
+        """Fill ``out`` from an OK step's result on snapshot ``snap``."""
+        ...
+
+
+class DetectionEmitter(Emitter, Protocol):
+    """A detection method's emitter also makes the golden inputs it needs
+    and says what the golden vectors hold of its outputs."""
+
+    def nominal(
+        self, d: PhaseDetector, x: dict[str, float], k: int, rng: np.random.Generator, shift: float
+    ) -> None:
+        """Set the fields the method watches in ``x`` (in regime ``k``): a
+        healthy engine with noise of 0.3 of their scale, shifted by
+        ``shift`` thresholds (0: none)."""
+        ...
+
+    def scatter(
+        self, d: PhaseDetector, x: dict[str, float], k: int, rng: np.random.Generator
+    ) -> None:
+        """For a random golden row in regime ``k``: set what the method
+        watches so that it alarms at once (or leave ``x`` as drawn)."""
+        ...
+
+    def tracker(self, d: PhaseDetector) -> Tracker:
+        """A fresh tracker for a new sequence of this phase."""
+        ...
+
+    def drift(self, d: PhaseDetector, regime: int, a: Values, c: Values) -> float:
+        """How far float (``a``) moves from double (``c``), in thresholds."""
         ...

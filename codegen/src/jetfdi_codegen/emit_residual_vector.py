@@ -1,0 +1,270 @@
+"""Detection method ``residual_vector`` as C (issue 15; the specification's
+steps 4-6, ``jetfdi.detector.residual_vector``, libfdi's
+``fdi_residual_vector_*``): no formula functions, only tables, which
+libfdi's block evaluates: per regime the inputs' normalisation, each term's
+factors, the weights (sensor x term), each sensor's level and the whitening
+factor (packed lower triangle); per phase the input and sensor fields, the
+window and the threshold, in one ``fdi_residual_vector`` table; and its
+golden inputs and values. Satisfies ``jetfdi_codegen.method.DetectionEmitter``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+import numpy.typing as npt
+from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
+from jetfdi.detector import PhaseDetector, StepResult
+from jetfdi.detector.residual_vector import unpack
+from jetfdi.model import ExplicitModel
+from jetfdi.normalisation import span
+
+from jetfdi_codegen.c_expr import FIELD_MACRO, CodegenError, c_list, literal
+from jetfdi_codegen.method import MARGIN, TOL, Values
+
+METHOD = "residual_vector"
+ID = "FDI_DETECTION_RESIDUAL_VECTOR"  # fdi_phase_model.detection
+MEMBER = "residual_vector"  # fdi_phase_model's pointer to the table
+DEGREE = 3  # fdi_types.h's FDI_RV_DEGREE: factors per term
+Array = npt.NDArray[np.float64]
+
+
+def _part(d: PhaseDetector) -> ResidualVectorDetection:
+    p = d.phase
+    assert isinstance(p, ResidualVectorDetection)
+    return p
+
+
+def _spans(reg: RegimeReference) -> list[float]:
+    """As the specification: computed in double (``normalisation.span``),
+    rounded to fdi_real by the literal."""
+    return [float(v) for v in span(np.asarray(reg.lo), np.asarray(reg.hi))]
+
+
+def factors(term: tuple[int, ...], n_inputs: int) -> list[int]:
+    """A term's factors: each input index as often as its exponent, in
+    input order (the specification's repeated multiplication), then
+    ``n_inputs`` (the factor 1) up to ``DEGREE``."""
+    out = [i for i, e in enumerate(term) for _ in range(e)]
+    if len(out) > DEGREE:
+        raise CodegenError(f"a term of degree {len(out)} beyond the runtime's {DEGREE}")
+    return out + [n_inputs] * (DEGREE - len(out))
+
+
+def models(d: PhaseDetector) -> list[ExplicitModel]:
+    return []  # no formula: the block evaluates the tables
+
+
+def numbers(d: PhaseDetector) -> list[float]:
+    p = _part(d)
+    out = [p.threshold]
+    for reg in p.regimes:
+        out += [*reg.lo, *_spans(reg), *reg.level, *reg.whitening]
+        out += [w for row in reg.weights for w in row]
+    return out
+
+
+def sizes(d: PhaseDetector) -> dict[str, int]:
+    p = _part(d)
+    return {
+        "max_variants": 1,
+        "max_sensors": len(p.sensors),
+        "max_rv_window": p.window,
+        "max_rv_inputs": len(p.inputs),
+        "max_rv_terms": max(len(r.terms) for r in p.regimes),
+    }
+
+
+def limits(d: PhaseDetector) -> list[tuple[str, int, int]]:
+    # uint8_t counts and factor indices (n_inputs is the factor 1), uint16_t
+    # window, ring indices and table offsets
+    p = _part(d)
+    terms = max(len(r.terms) for r in p.regimes)
+    degree = max(sum(t) for r in p.regimes for t in r.terms)
+    return [
+        ("residual_vector inputs", len(p.inputs), 255),
+        ("residual_vector sensors", len(p.sensors), 255),
+        ("residual_vector terms", terms, 255),
+        ("residual_vector weights per regime", terms * len(p.sensors), 65535),
+        ("detection window", p.window, 65535),
+        ("residual_vector term degree", degree, DEGREE),
+    ]
+
+
+def defines(d: PhaseDetector) -> list[str]:
+    up = d.phase.phase.upper()
+    p = _part(d)
+    return [
+        f"#define FDI_{up}_VARIANTS 1",
+        f"#define FDI_{up}_SENSORS {len(p.sensors)}",
+    ]
+
+
+def functions(d: PhaseDetector) -> list[str]:
+    return []
+
+
+def _reals(name: str, values: list[float], comment: str) -> list[str]:
+    return [
+        f"/* {comment} */",
+        f"static const fdi_real {name}[] = {{",
+        *c_list([literal(v) for v in values]),
+        "};",
+    ]
+
+
+def tables(d: PhaseDetector) -> tuple[list[str], str]:
+    ph = d.phase.phase
+    p = _part(d)
+    ni = len(p.inputs)
+    out = [
+        f"/* {ph}: residual_vector's inputs ({', '.join(p.inputs)}) and sensors, the components",
+        " * in order (fdi_field) */",
+        f"static const uint8_t {ph}_rv_input[] = {{",
+        *c_list([FIELD_MACRO[c] for c in p.inputs]),
+        "};",
+        f"static const uint8_t {ph}_rv_sensor[] = {{",
+        *c_list([FIELD_MACRO[c] for c in p.sensors]),
+        "};",
+    ]
+    regimes = []
+    for k, reg in enumerate(p.regimes):
+        box = d.boxes[k].name or "all"
+        at = f"{ph}_rv_{k}"
+        out += [
+            f"/* ---- {ph} regime {k} ({box}): {len(reg.terms)} terms */",
+            *_reals(f"{at}_lo", list(reg.lo), "per input the normalisation's min"),
+            *_reals(f"{at}_span", _spans(reg), "per input its span"),
+            f"/* per term its {DEGREE} factors (input index; {ni}: the factor 1) */",
+            f"static const uint8_t {at}_factor[] = {{",
+            *c_list([f"{i}u" for t in reg.terms for i in factors(t, ni)]),
+            "};",
+            *_reals(
+                f"{at}_weight",
+                [w for row in reg.weights for w in row],
+                "[sensor * terms + term]: y_hat = sum of weight x term",
+            ),
+            *_reals(f"{at}_level", list(reg.level), "per sensor: e = (y - y_hat) / level"),
+            *_reals(f"{at}_whitening", list(reg.whitening), "u = L e, L packed by rows"),
+        ]
+        regimes.append(
+            f"    {{.lo = {at}_lo, .span = {at}_span, .factor = {at}_factor, "
+            f".weight = {at}_weight, .level = {at}_level, .whitening = {at}_whitening, "
+            f".n_terms = {len(reg.terms)}u}},"
+        )
+    name = f"{ph}_residual_vector"
+    out += [
+        f"/* {ph}: per regime box its references and whitening */",
+        f"static const fdi_residual_vector_regime {ph}_rv_regimes[] = {{",
+        *regimes,
+        "};",
+        f"/* {ph}: detection method residual_vector */",
+        f"static const fdi_residual_vector {name} = {{",
+        f"    .input = {ph}_rv_input,",
+        f"    .sensor = {ph}_rv_sensor,",
+        f"    .n_inputs = {ni}u,",
+        f"    .n_sensors = {len(p.sensors)}u,",
+        f"    .window = {p.window}u,",
+        f"    .threshold = {literal(p.threshold)},",
+        f"    .regimes = {ph}_rv_regimes,",
+        "};",
+    ]
+    return out, name
+
+
+# ---- golden vectors ------------------------------------------------------------------
+
+
+def _reference(
+    reg: RegimeReference, inputs: tuple[str, ...], x: Mapping[str, float]
+) -> tuple[Array, Array]:
+    """In double: every sensor's reference y_hat at ``x`` and the magnitude
+    of its operands, sum_k |w_k term_k|."""
+    z = (np.array([x[c] for c in inputs]) - np.asarray(reg.lo)) / np.asarray(_spans(reg))
+    phi = np.array([np.prod([z[i] ** e for i, e in enumerate(t)]) for t in reg.terms])
+    w = np.asarray(reg.weights)
+    return w @ phi, np.abs(w) @ np.abs(phi)
+
+
+def _set(d: PhaseDetector, x: dict[str, float], k: int, u: Array) -> None:
+    """The sensors of ``x`` such that the whitened residual is ``u`` (in
+    double; the float32 snapshot rounds it)."""
+    p = _part(d)
+    reg = p.regimes[k]
+    y_hat, _ = _reference(reg, p.inputs, x)
+    e = np.linalg.solve(unpack(reg.whitening, len(p.sensors)), u)
+    y = y_hat + np.asarray(reg.level) * e
+    for c, v in zip(p.sensors, y, strict=True):
+        if math.isfinite(float(v)):
+            x[c] = float(np.float32(v))
+
+
+def nominal(
+    d: PhaseDetector, x: dict[str, float], k: int, rng: np.random.Generator, shift: float
+) -> None:
+    """Whitened residuals of noise 0.3 (the healthy ones have 1), plus a
+    constant one on every component that puts the statistic at ``shift``
+    thresholds."""
+    p = _part(d)
+    n = len(p.sensors)
+    u = rng.normal(0.0, 0.3, n) + math.sqrt(shift * p.threshold / (p.window * n))
+    _set(d, x, k, u)
+
+
+def scatter(d: PhaseDetector, x: dict[str, float], k: int, rng: np.random.Generator) -> None:
+    """Whitened residuals of noise 10: the statistic far above threshold,
+    every component far inside ``VALUE_LIMIT``."""
+    _set(d, x, k, rng.normal(0.0, 10.0, len(_part(d).sensors)))
+
+
+class _Tracker:
+    """The statistic and the contributions, once ready; no residual in K.
+    Tolerance: each component u_i has operands of magnitude m_i = sum_j
+    |L_ij| (|y_j| + sum_k |w_jk term_k|) / level_j; over the window its sum
+    acc_i has A_i = window x the largest m_i so far, so acc_i may move by
+    TOL A_i and its contribution acc_i^2 / window by TOL A_i (2 |acc_i| +
+    TOL A_i) / window; the statistic by the sum of those."""
+
+    def __init__(self, d: PhaseDetector) -> None:
+        self.d = d
+        self.p = _part(d)
+        self.m_max = np.zeros(len(self.p.sensors))
+
+    def values(self, res: StepResult, snap: Mapping[str, float], out: Values) -> None:
+        p = self.p
+        n = len(p.sensors)
+        reg = p.regimes[res.regime]
+        _, mag = _reference(reg, p.inputs, snap)
+        a = (np.abs([snap[c] for c in p.sensors]) + mag) / np.asarray(reg.level)
+        m = np.abs(unpack(reg.whitening, n)) @ a
+        self.m_max = np.maximum(self.m_max, m)
+        st = res.statistic[0]
+        if st is None:
+            return
+        w = p.window
+        out.ready[0] = 1
+        out.variant_alarm[0] = int(res.variant_alarm[0])
+        out.statistic[0] = st
+        total = 0.0
+        for i, c in enumerate(res.contributions):
+            big = TOL * w * float(self.m_max[i])
+            tol = big * (2.0 * math.sqrt(c * w) + big) / w
+            out.contributions[i] = c
+            out.contributions_tol[i] = tol
+            total += tol
+        out.statistic_tol[0] = total
+        if abs(st - p.threshold) <= MARGIN * p.threshold:
+            out.near = 1
+
+
+def tracker(d: PhaseDetector) -> _Tracker:
+    return _Tracker(d)
+
+
+def drift(d: PhaseDetector, regime: int, a: Values, c: Values) -> float:
+    """The change of the statistic, in thresholds, where both are ready."""
+    if not (a.ready[0] and c.ready[0]):
+        return 0.0
+    return abs(a.statistic[0] - c.statistic[0]) / _part(d).threshold
