@@ -112,7 +112,9 @@ $(BUILD)/tests/%: tests/c/%.cpp tests/c/test_util.h $(ENGINE_A)
 # ---- libfdi and generated code ----------------------------------------------
 # The fixture bundle (a short training of both phases with isolation) is
 # generated into C; libfdi is tested against its golden vectors in float and
-# in double (FDI_DOUBLE).
+# in double (FDI_DOUBLE). FIXTURE_RV, the same with detection method
+# residual_vector, goes through the same tests (test_fdi_golden_rv_*), and
+# through the target and the checks in its own directories (RV_MAKE below).
 FDI_INC     := -Ilibfdi/include
 FDI_SRC     := libfdi/src/fdi.c
 FDI_HDR     := libfdi/include/fdi.h libfdi/include/fdi_types.h
@@ -121,21 +123,37 @@ GEN         := $(BUILD)/gen/fixture
 GEN_FILES   := $(GEN)/fdi_model.h $(GEN)/fdi_model.c $(GEN)/fdi_golden.h
 CODEGEN_SRC := $(wildcard codegen/src/jetfdi_codegen/*.py host_tools/src/jetfdi/detector/*.py \
                  host_tools/src/jetfdi/bundle/*.py)
-FDI_TESTS   := $(BUILD)/tests/test_fdi_golden_float $(BUILD)/tests/test_fdi_golden_double
+FIXTURE_RV  ?= tests/data/bundle_rv_small.json
+GEN_RV      := $(BUILD)/gen/rv
+GEN_RV_FILES:= $(GEN_RV)/fdi_model.h $(GEN_RV)/fdi_model.c $(GEN_RV)/fdi_golden.h
+FDI_TESTS   := $(BUILD)/tests/test_fdi_golden_float $(BUILD)/tests/test_fdi_golden_double \
+               $(BUILD)/tests/test_fdi_golden_rv_float $(BUILD)/tests/test_fdi_golden_rv_double
 
 $(GEN)/fdi_model.h: $(FIXTURE) $(CODEGEN_SRC) | $(VENV_STAMP)
 	$(VENV)/bin/jetfdi codegen --bundle $(FIXTURE) --out-dir $(GEN) > /dev/null
 $(GEN)/fdi_model.c $(GEN)/fdi_golden.h: $(GEN)/fdi_model.h
+ifneq ($(GEN_RV),$(GEN)) # (RV_MAKE's GEN is GEN_RV: the rule above)
+$(GEN_RV)/fdi_model.h: $(FIXTURE_RV) $(CODEGEN_SRC) | $(VENV_STAMP)
+	$(VENV)/bin/jetfdi codegen --bundle $(FIXTURE_RV) --out-dir $(GEN_RV) > /dev/null
+$(GEN_RV)/fdi_model.c $(GEN_RV)/fdi_golden.h: $(GEN_RV)/fdi_model.h
+endif
 
 # The golden test holds the generated hash to the content_sha256 the bundle file
 # records, read here from the JSON (not through codegen).
-FIXTURE_SHA256 = $(shell $(PYTHON) -c 'import json, sys; print(json.load(open(sys.argv[1]))["content_sha256"])' $(FIXTURE))
+sha256_of = $(shell $(PYTHON) -c 'import json, sys; print(json.load(open(sys.argv[1]))["content_sha256"])' $(1))
 
-$(BUILD)/tests/test_fdi_golden_%: tests/fdi/test_fdi_golden.c tests/fdi/golden_check.c $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(DEPS_STAMP)
+# $(call fdi_golden_test,generated directory,bundle,precision)
+define fdi_golden_test
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -Itests/fdi \
-	  -DFDI_EXPECTED_HASH='"$(FIXTURE_SHA256)"' \
-	  $(FDI_SRC) $(GEN)/fdi_model.c tests/fdi/golden_check.c $< -lcmocka -lm $(SAN) -o $@
+	$(CC) $(CFLAGS_) $(if $(filter double,$(3)),-DFDI_DOUBLE) $(FDI_INC) -I$(1) -Itests/fdi \
+	  -DFDI_EXPECTED_HASH='"$(call sha256_of,$(2))"' \
+	  $(FDI_SRC) $(1)/fdi_model.c tests/fdi/golden_check.c $< -lcmocka -lm $(SAN) -o $@
+endef
+
+$(BUILD)/tests/test_fdi_golden_rv_%: tests/fdi/test_fdi_golden.c tests/fdi/golden_check.c $(FDI_SRC) $(FDI_HDR) $(GEN_RV_FILES) | $(DEPS_STAMP)
+	$(call fdi_golden_test,$(GEN_RV),$(FIXTURE_RV),$*)
+$(BUILD)/tests/test_fdi_golden_%: tests/fdi/test_fdi_golden.c tests/fdi/golden_check.c $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(DEPS_STAMP)
+	$(call fdi_golden_test,$(GEN),$(FIXTURE),$*)
 
 test-c: $(C_TEST_BINS) $(FDI_TESTS)
 	@set -e; for t in $(C_TEST_BINS) $(FDI_TESTS); do echo "== $$t"; $$t; done
@@ -186,12 +204,18 @@ FW_MIN_OBJ   := $(addprefix $(FW)/obj/,startup.o semihost.o minimal.o) $(FW_FDI_
 FW_DEPS      := $(FDI_HDR) $(GEN_FILES) | $(TARGET_STAMP)
 
 # Flights stepped on the target (engine_sim arguments); more can be added.
+# FLIGHT_REFERENCE float32: their verdicts from the float32 specification (what
+# the float build implements) instead of the double one, which it must then
+# share (flight_vectors.py).
 FLIGHTS := takeoff_HT_eff takeoff_none cruise_LC_flow cruise_none
 FLIGHT_takeoff_HT_eff := --phase takeoff --fault HT_eff --severity 3 --onset 50
 FLIGHT_takeoff_none   := --phase takeoff
 FLIGHT_cruise_LC_flow := --phase cruise --fault LC_flow --severity 3 --onset 50
 FLIGHT_cruise_none    := --phase cruise
 FLIGHT_CSV := $(patsubst %,$(FW)/flights/%.csv,$(FLIGHTS))
+FLIGHT_REFERENCE ?=
+# --report-only: the sizes are printed, a limit exceeded does not fail (RV_MAKE).
+FW_SIZE_FLAGS ?=
 
 $(TARGET_STAMP):
 	$(call deb_install,$(TARGET_DEB),--no-install-recommends)
@@ -201,7 +225,8 @@ $(FW)/flights/%.csv: $(ENGINE_SIM)
 	$(ENGINE_SIM) generate $(FLIGHT_$*) --n 100 --seed 7 --noise none > $@.tmp && mv $@.tmp $@
 
 $(FW)/gen/fdi_flights.h: tests/fdi/flight_vectors.py $(FLIGHT_CSV) $(FIXTURE) $(CODEGEN_SRC) | $(VENV_STAMP)
-	$(VENV)/bin/python tests/fdi/flight_vectors.py --bundle $(FIXTURE) --out $@ $(FLIGHT_CSV)
+	$(VENV)/bin/python tests/fdi/flight_vectors.py --bundle $(FIXTURE) --out $@ \
+	  $(if $(FLIGHT_REFERENCE),--reference $(FLIGHT_REFERENCE)) $(FLIGHT_CSV)
 
 $(FW)/obj/fdi.o: $(FDI_SRC) $(FW_DEPS)
 	@mkdir -p $(@D)
@@ -229,14 +254,30 @@ $(FW)/fdi_min.elf: $(FW_MIN_OBJ) $(FW_DIR)/mps2-an386.ld
 firmware: $(FW)/fdi_min.elf $(FW)/fdi_test.elf
 	@$(PYTHON) libfdi/target/size_report.py --tool-prefix $(ARM) --objects $(FW_FDI_OBJ) \
 	  --image $(FW)/fdi_min.elf --map $(FW)/fdi_min.elf.map --state-symbol fdi_min_state \
-	  --out $(FW)/size.txt
+	  --out $(FW)/size.txt $(FW_SIZE_FLAGS)
 
 # The image under QEMU; its exit status is the verdict. QEMU writes the
 # semihosting output to stderr. The instruction counts go to icount.txt.
-test-target: firmware
+# test-target runs it on FIXTURE, then on FIXTURE_RV (build/firmware-rv).
+.PHONY: test-target-one test-target-rv firmware-rv
+test-target: test-target-one test-target-rv
+test-target-one: firmware
 	@set -o pipefail; $(QEMU_RUN) -kernel $(FW)/fdi_test.elf < /dev/null 2>&1 | tee $(FW)/qemu.log
 	@{ echo "# $(QEMU_RUN) -kernel $(FW)/fdi_test.elf"; sed -n 's/^icount: //p' $(FW)/qemu.log; } \
 	  > $(FW)/icount.txt
+
+# The residual_vector fixture through the target's and the checks' rules, in
+# its own directories. Its flights' verdicts are the float32 specification's:
+# the float build is what flies on the M4, and on this noise-free bundle float
+# and double disagree at take-off (libfdi/README.md, "float or double"). Its
+# tables are beyond the 8 KiB aim of make firmware: sizes reported, not enforced.
+RV_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_RV) GEN=$(GEN_RV) FW=$(BUILD)/firmware-rv \
+          FUZZ=$(BUILD)/fuzz-rv FDI_CHECK_OUT=$(BUILD)/checks-rv FLIGHT_REFERENCE=float32 \
+          FW_SIZE_FLAGS=--report-only
+test-target-rv:
+	@$(RV_MAKE) test-target-one
+firmware-rv:
+	@$(RV_MAKE) firmware
 
 # ---- libfdi checks: fuzzing, MISRA C:2012, cppcheck, no heap -----------------
 # test-fdi-checks (part of `make test`):
@@ -263,9 +304,11 @@ FUZZ_RECORD_float  := 59
 FUZZ_RECORD_double := 115
 CPPCHECK_FDI   := cppcheck --std=c99 --language=c --quiet --error-exitcode=1 $(FDI_INC) -I$(GEN) \
                   --template='{file}:{line}:{column}: {severity}: {id}: {message}\n{code}'
-NOHEAP_OBJ     := $(foreach p,float double,$(BUILD)/obj/fdi-noheap/$(p)/fdi.o $(BUILD)/obj/fdi-noheap/$(p)/fdi_model.o)
+FDI_CHECK_OUT  ?= $(BUILD)
+NOHEAP_OBJ     := $(foreach p,float double,$(FDI_CHECK_OUT)/obj/fdi-noheap/$(p)/fdi.o \
+                    $(FDI_CHECK_OUT)/obj/fdi-noheap/$(p)/fdi_model.o)
 
-.PHONY: test-fdi-checks fuzz-short fuzz misra cppcheck-fdi no-heap
+.PHONY: test-fdi-checks test-fdi-checks-one test-fdi-checks-rv fuzz-short fuzz misra cppcheck-fdi no-heap
 
 $(FDI_CHECK_STAMP):
 	@missing=""; for p in $(FDI_CHECK_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -276,7 +319,11 @@ $(FDI_CHECK_STAMP):
 	fi
 	@mkdir -p $(@D) && touch $@
 
-test-fdi-checks: fuzz-short misra cppcheck-fdi no-heap
+# On FIXTURE, then on FIXTURE_RV (RV_MAKE: build/fuzz-rv, build/checks-rv).
+test-fdi-checks: test-fdi-checks-one test-fdi-checks-rv
+test-fdi-checks-one: fuzz-short misra cppcheck-fdi no-heap
+test-fdi-checks-rv:
+	@$(RV_MAKE) test-fdi-checks-one
 
 $(FUZZ)/fuzz_fdi_step_%: tests/fdi/fuzz_fdi_step.c $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(FDI_CHECK_STAMP)
 	@mkdir -p $(@D)
@@ -305,11 +352,11 @@ fuzz: $(FUZZ)/fuzz_fdi_step_float $(FUZZ)/fuzz_fdi_step_double
 # Both configurations (float, FDI_DOUBLE) are checked: cppcheck follows the #ifdefs.
 # Its addon findings do not set the exit status: any output is a failure.
 misra: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) libfdi/misra-deviations.txt | $(FDI_CHECK_STAMP)
-	@mkdir -p $(BUILD)
+	@mkdir -p $(FDI_CHECK_OUT)
 	@echo "== MISRA C:2012 (cppcheck --addon=misra) on $(FDI_SRC) $(FDI_HDR) $(GEN)/fdi_model.[ch]"
 	@$(CPPCHECK_FDI) --addon=misra --enable=information --suppress=missingIncludeSystem \
-	  --suppressions-list=libfdi/misra-deviations.txt $(FDI_SRC) $(GEN)/fdi_model.c 2> $(BUILD)/misra.txt; \
-	rc=$$?; if [ $$rc != 0 ] || [ -s $(BUILD)/misra.txt ]; then cat $(BUILD)/misra.txt; \
+	  --suppressions-list=libfdi/misra-deviations.txt $(FDI_SRC) $(GEN)/fdi_model.c 2> $(FDI_CHECK_OUT)/misra.txt; \
+	rc=$$?; if [ $$rc != 0 ] || [ -s $(FDI_CHECK_OUT)/misra.txt ]; then cat $(FDI_CHECK_OUT)/misra.txt; \
 	  echo "misra: findings beyond libfdi/misra-deviations.txt (rc $$rc)"; exit 1; fi
 	@echo "misra: no finding beyond the deviations of libfdi/misra-deviations.txt"
 
@@ -317,10 +364,10 @@ cppcheck-fdi: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(FDI_CHECK_STAMP)
 	@echo "== cppcheck --enable=warning,style,performance,portability on libfdi and the model"
 	@$(CPPCHECK_FDI) --enable=warning,style,performance,portability $(FDI_SRC) $(GEN)/fdi_model.c
 
-$(BUILD)/obj/fdi-noheap/%/fdi.o: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES)
+$(FDI_CHECK_OUT)/obj/fdi-noheap/%/fdi.o: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -c $< -o $@
-$(BUILD)/obj/fdi-noheap/%/fdi_model.o: $(GEN)/fdi_model.c $(FDI_HDR) $(GEN_FILES)
+$(FDI_CHECK_OUT)/obj/fdi-noheap/%/fdi_model.o: $(GEN)/fdi_model.c $(FDI_HDR) $(GEN_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -c $< -o $@
 

@@ -24,6 +24,9 @@
 #if !defined(FDI_GENERATED_INTERFACE) || (FDI_GENERATED_INTERFACE != FDI_INTERFACE_VERSION)
 #error "fdi_model.h was generated for another libfdi interface: regenerate it with this jetfdi"
 #endif
+#if !(FDI_USES_EGT_MODELS || FDI_USES_RESIDUAL_VECTOR)
+#error "fdi_model.h names no detection method the model uses"
+#endif
 
 /* A scaled residual beyond this many thresholds, or a fault-index residual
  * beyond this many times its node threshold, is a formula outside its domain
@@ -35,6 +38,7 @@ typedef struct {
     fdi_real field[FDI_N_FIELDS];
 } fdi_snapshot;
 
+#if FDI_USES_EGT_MODELS
 /* Detection method egt_models' state: per variant a ring of the last window
  * scaled residuals (head: where the next one goes; count: how many so far,
  * up to the window). */
@@ -43,15 +47,19 @@ typedef struct {
     uint16_t head[FDI_MAX_VARIANTS];
     uint16_t count[FDI_MAX_VARIANTS];
 } fdi_egt_models_state;
+#endif
 
+#if FDI_USES_RESIDUAL_VECTOR
 /* Detection method residual_vector's state: a ring of the last window
- * whitened residual vectors u (head: the row the next one goes to; count:
- * how many so far, up to the window). */
+ * whitened residual vectors u, per component (ring[i]: u_i over the window;
+ * head: the slot the next u goes to; count: how many so far, up to the
+ * window). */
 typedef struct {
-    fdi_real ring[FDI_MAX_RV_WINDOW][FDI_MAX_SENSORS];
+    fdi_real ring[FDI_MAX_SENSORS][FDI_MAX_RV_WINDOW];
     uint16_t head;
     uint16_t count;
 } fdi_residual_vector_state;
+#endif
 
 /* Isolation method fault_tree's state: per node the sum of its residual over
  * the isolation window; once walked, the path and each visited node's mean. */
@@ -63,15 +71,20 @@ typedef struct {
 } fdi_fault_tree_state;
 
 /* One phase's state: the snapshots in the isolation window so far, the
- * latched result, and each method's part (a method no phase of the model
- * uses has arrays of 1: C has no empty ones). */
+ * latched result, and the part of each detection method the model uses
+ * (FDI_USES_<METHOD>) and of the fault tree (arrays of 1 when no phase
+ * isolates: C has no empty ones). */
 typedef struct {
     uint16_t collected;
     uint8_t detected;
     uint8_t isolated;
     uint8_t fault;
+#if FDI_USES_EGT_MODELS
     fdi_egt_models_state egt_models;
+#endif
+#if FDI_USES_RESIDUAL_VECTOR
     fdi_residual_vector_state residual_vector;
+#endif
     fdi_fault_tree_state fault_tree;
 } fdi_phase_state;
 

@@ -161,13 +161,12 @@ typedef struct {
 
 /* Detection method "residual_vector" (issue 15): per regime every watched
  * sensor's healthy reference from the operating-condition inputs, x_n =
- * (x - lo) / span; each term a product of at most FDI_RV_DEGREE x_n; y_hat_s
- * = sum_k weight[s][k] term_k; e_s = (y_s - y_hat_s) / level_s; u = L e with
- * L the whitening factor (lower triangular, packed by rows). The statistic is
- * the sum over components of (sum of u_i over the window)^2 / window, each
- * component's share its contribution; the phase alarms above threshold. */
-#define FDI_RV_DEGREE 3 /* factors of a term (jetfdi.bundle.residual_vector.MAX_DEGREE) */
-
+ * (x - lo) / span; each term a product of at most FDI_RV_DEGREE (a size of
+ * the generated header) x_n; y_hat_s = sum_k weight[s][k] term_k; e_s =
+ * (y_s - y_hat_s) / level_s; u = L e with L the whitening factor (lower
+ * triangular, packed by rows). The statistic is the sum over components of
+ * (sum of u_i over the window)^2 / window, each component's share its
+ * contribution; the phase alarms above threshold. */
 typedef struct {
     const fdi_real *lo;        /* per input: the normalisation's min */
     const fdi_real *span;      /* per input: max - min (1 where they are equal) */

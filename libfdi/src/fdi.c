@@ -89,6 +89,7 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
 }
 
 /* ---- detection method "egt_models": steps 4-6, and its part of step 8 ----------- */
+#if FDI_USES_EGT_MODELS
 
 /* What steps 4-6 hand to the commit: each variant's scaled residual. */
 typedef struct {
@@ -165,8 +166,10 @@ static void fdi_egt_models_commit(const fdi_egt_models *dm, fdi_egt_models_state
         }
     }
 }
+#endif /* FDI_USES_EGT_MODELS */
 
 /* ---- detection method "residual_vector": steps 4-6, and its part of step 8 ----- */
+#if FDI_USES_RESIDUAL_VECTOR
 
 /* What steps 4-6 hand to the commit: the whitened residual vector u. */
 typedef struct {
@@ -186,40 +189,43 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
     fdi_real z[FDI_MAX_RV_INPUTS + 1];
     fdi_real term[FDI_MAX_RV_TERMS];
     fdi_real e[FDI_MAX_SENSORS];
-    const uint8_t ni = rm->n_inputs; /* in locals: stores through u would reload them */
-    const uint8_t ns = rm->n_sensors;
-    const uint8_t nt = rg->n_terms;
-    uint16_t at = 0u;
-    uint8_t i;
-    uint8_t j;
-    uint8_t k;
+    /* The counts in locals (stores through u would reload them) and the
+     * indices 32-bit (no narrowing in the loops: they run 400 times a step). */
+    const uint32_t ni = rm->n_inputs;
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t nt = rg->n_terms;
+    const fdi_real *w = rg->weight;
+    const fdi_real *l = rg->whitening;
+    uint32_t i;
+    uint32_t j;
+    uint32_t k;
     bool ok = true;
     for (i = 0u; i < ni; ++i) {
         z[i] = (f[rm->input[i]] - rg->lo[i]) / rg->span[i];
     }
     z[ni] = (fdi_real)1;
     for (k = 0u; k < nt; ++k) {
-        const uint8_t *fa = &rg->factor[(uint16_t)k * (uint16_t)FDI_RV_DEGREE];
+        const uint8_t *fa = &rg->factor[k * (uint32_t)FDI_RV_DEGREE];
         fdi_real v = z[fa[0]];
-        for (j = 1u; j < (uint8_t)FDI_RV_DEGREE; ++j) {
+        for (j = 1u; j < (uint32_t)FDI_RV_DEGREE; ++j) {
             v *= z[fa[j]];
         }
         term[k] = v;
     }
     for (i = 0u; i < ns; ++i) {
-        const fdi_real *w = &rg->weight[(uint16_t)i * (uint16_t)nt];
         fdi_real y_hat = (fdi_real)0;
         for (k = 0u; k < nt; ++k) {
             y_hat += w[k] * term[k];
         }
+        w = &w[nt];
         e[i] = (f[rm->sensor[i]] - y_hat) / rg->level[i];
     }
     for (i = 0u; ok && (i < ns); ++i) {
         fdi_real acc = (fdi_real)0;
         for (j = 0u; j <= i; ++j) {
-            acc += rg->whitening[at] * e[j];
-            at++;
+            acc += l[j] * e[j];
         }
+        l = &l[i + 1u];
         u[i] = acc;
         ok = fdi_bounded(acc, FDI_VALUE_LIMIT);
     }
@@ -238,24 +244,25 @@ static bool fdi_residual_vector_decide(const fdi_residual_vector *rm,
                                        fdi_result *result)
 {
     const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p->u);
-    const uint16_t w = rm->window;
-    if (ok && ((uint16_t)(rs->count + 1u) >= w)) {
-        const uint16_t head = rs->head;
-        const uint8_t ns = rm->n_sensors;
+    const uint32_t w = rm->window;
+    if (ok && ((rs->count + 1u) >= w)) {
+        const uint32_t head = rs->head;
+        const uint32_t ns = rm->n_sensors;
         const fdi_real wr = (fdi_real)w;
         fdi_real total = (fdi_real)0;
-        uint8_t c;
+        uint32_t c;
         for (c = 0u; c < ns; ++c) {
+            const fdi_real *ring = rs->ring[c];
             fdi_real acc = (fdi_real)0;
             fdi_real share;
-            uint16_t i;
-            /* after the row the new u will take (head) to the end, then from
+            uint32_t i;
+            /* after the slot the new u will take (head) to the end, then from
              * the start to it */
-            for (i = (uint16_t)(head + 1u); i < w; ++i) {
-                acc += rs->ring[i][c];
+            for (i = head + 1u; i < w; ++i) {
+                acc += ring[i];
             }
             for (i = 0u; i < head; ++i) {
-                acc += rs->ring[i][c];
+                acc += ring[i];
             }
             acc += p->u[c];
             share = (acc * acc) / wr;
@@ -272,21 +279,77 @@ static bool fdi_residual_vector_decide(const fdi_residual_vector *rm,
     return ok;
 }
 
-/* Step 8, residual_vector's part: the ring's head row takes u. */
+/* Step 8, residual_vector's part: each component's ring takes its u_i at head. */
 static void fdi_residual_vector_commit(const fdi_residual_vector *rm,
                                        fdi_residual_vector_state *rs,
                                        const fdi_residual_vector_pending *p)
 {
-    const uint8_t ns = rm->n_sensors;
+    const uint32_t ns = rm->n_sensors;
     const uint16_t w = rm->window;
-    uint8_t c;
+    const uint16_t head = rs->head;
+    uint32_t c;
     for (c = 0u; c < ns; ++c) {
-        rs->ring[rs->head][c] = p->u[c];
+        rs->ring[c][head] = p->u[c];
     }
     rs->head = (uint16_t)(((rs->head + 1u) == w) ? 0u : (rs->head + 1u));
     if (rs->count < w) {
         rs->count = (uint16_t)(rs->count + 1u);
     }
+}
+#endif /* FDI_USES_RESIDUAL_VECTOR */
+
+/* ---- the phase's detection method -------------------------------------------- */
+/* Only the blocks of the methods the model uses are compiled (the generated
+ * header's FDI_USES_<METHOD>); a phase table names its method
+ * (fdi_phase_model.detection), and these two call its block. */
+
+/* What steps 4-6 of the phase's detection method hand to the commit. */
+typedef struct {
+#if FDI_USES_EGT_MODELS
+    fdi_egt_models_pending egt_models;
+#endif
+#if FDI_USES_RESIDUAL_VECTOR
+    fdi_residual_vector_pending residual_vector;
+#endif
+} fdi_detection_pending;
+
+/* Steps 4-6 by the phase's detection method; false: the snapshot is refused
+ * (FDI_MODEL_NONFINITE). */
+static bool fdi_detection_decide(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                                 const fdi_real *f, int regime, fdi_detection_pending *p,
+                                 fdi_result *result)
+{
+    bool ok = false; /* a method this build has no block for (not generated) */
+#if FDI_USES_EGT_MODELS
+    if (pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) {
+        ok = fdi_egt_models_decide(pm->egt_models, pm->n_regimes, &ps->egt_models, f, regime,
+                                   &p->egt_models, result);
+    }
+#endif
+#if FDI_USES_RESIDUAL_VECTOR
+    if (pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) {
+        ok = fdi_residual_vector_decide(pm->residual_vector, &ps->residual_vector, f, regime,
+                                        &p->residual_vector, result);
+    }
+#endif
+    return ok;
+}
+
+/* Step 8, the phase's detection method's part. */
+static void fdi_detection_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
+                                 const fdi_detection_pending *p)
+{
+#if FDI_USES_EGT_MODELS
+    if (pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) {
+        fdi_egt_models_commit(pm->egt_models, &ps->egt_models, &p->egt_models);
+    }
+#endif
+#if FDI_USES_RESIDUAL_VECTOR
+    if (pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) {
+        fdi_residual_vector_commit(pm->residual_vector, &ps->residual_vector,
+                                   &p->residual_vector);
+    }
+#endif
 }
 
 /* ---- isolation method "fault_tree": steps 7 and 9, and its part of step 8 ------- */
@@ -393,14 +456,9 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     const fdi_phase_model *pm = NULL;
     const fdi_fault_tree *tree = NULL; /* the phase's isolation table */
     fdi_phase_state *ps = NULL;
-    /* What the detection method commits. Zeroed: the commit is only reached
-     * after the method's decide has written it, but compilers do not all see
-     * that through the two branches on the method. */
-    fdi_egt_models_pending egt = {{(fdi_real)0}};
-    fdi_residual_vector_pending rv = {{(fdi_real)0}};
+    fdi_detection_pending detection;
     fdi_fault_tree_pending isolation;
     int regime = -1;
-    bool by_rv = false;    /* the phase's detection method is residual_vector */
     bool detected = false; /* the latches as they were, read before any formula runs */
     bool open = false;     /* the phase isolates and has not yet */
     bool collecting = false;
@@ -415,7 +473,6 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         st = (pm == NULL) ? FDI_UNKNOWN_PHASE : FDI_OK;
     }
     if (st == FDI_OK) {
-        by_rv = pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR;
         if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
             tree = pm->fault_tree;
         }
@@ -428,16 +485,9 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     if (st == FDI_OK) { /* steps 1-3 */
         st = fdi_locate(pm, snapshot->field, &regime);
     }
-    if (st == FDI_OK) { /* steps 4-6, by the phase's detection method */
-        bool ok;
-        if (by_rv) {
-            ok = fdi_residual_vector_decide(pm->residual_vector, &ps->residual_vector,
-                                            snapshot->field, regime, &rv, result);
-        } else {
-            ok = fdi_egt_models_decide(pm->egt_models, pm->n_regimes, &ps->egt_models,
-                                       snapshot->field, regime, &egt, result);
-        }
-        st = ok ? FDI_OK : FDI_MODEL_NONFINITE;
+    if ((st == FDI_OK) && /* steps 4-6, by the phase's detection method */
+        !fdi_detection_decide(pm, ps, snapshot->field, regime, &detection, result)) {
+        st = FDI_MODEL_NONFINITE;
     }
     /* Step 7, by the phase's isolation method: once detected (or alarming
      * now) and until isolated. */
@@ -449,11 +499,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     }
     if (st == FDI_OK) {
         /* Step 8: commit; every check has passed. */
-        if (by_rv) {
-            fdi_residual_vector_commit(pm->residual_vector, &ps->residual_vector, &rv);
-        } else {
-            fdi_egt_models_commit(pm->egt_models, &ps->egt_models, &egt);
-        }
+        fdi_detection_commit(pm, ps, &detection);
         if (result->alarm != 0u) {
             ps->detected = 1u;
         }

@@ -12,7 +12,7 @@
 
 Prints the one-line summary, writes it and the detail lines to ``--out``,
 and exits 1 when runtime + models exceed the limits (8 KiB text, 1 KiB
-data + bss).
+data + bss), unless ``--report-only`` (the summary still says so).
 """
 
 from __future__ import annotations
@@ -98,6 +98,9 @@ def main() -> int:
     ap.add_argument("--map", required=True)
     ap.add_argument("--state-symbol", required=True)
     ap.add_argument("--out", required=True)
+    ap.add_argument(
+        "--report-only", action="store_true", help="exit 0 even when a limit is exceeded"
+    )
     a = ap.parse_args()
     objs = berkeley(a.tool_prefix + "size", a.objects)
     o_text = sum(t for t, _, _ in objs.values())
@@ -116,6 +119,7 @@ def main() -> int:
         f"linked: runtime+models .text {l_text} B, .data+.bss {l_ram} B; minimal image "
         f".text {image[0]} B, .data+.bss {image[1] + image[2]} B; fdi_state {state} B "
         f"(caller-owned) -> {'ok' if ok else 'OVER THE LIMIT'}"
+        f"{' (reported, not enforced)' if a.report_only and not ok else ''}"
     )
     detail = [summary, "", f"linked into {Path(a.image).name} (--gc-sections), bytes by origin:"]
     for n in sorted(kept, key=lambda n: -kept[n]["text"]):
@@ -123,7 +127,7 @@ def main() -> int:
         detail.append(f"  {n:16s} .text {k['text']:6d}  .data {k['data']:5d}  .bss {k['bss']:5d}")
     Path(a.out).write_text("\n".join(detail) + "\n")
     print(summary)
-    return 0 if ok else 1
+    return 0 if ok or a.report_only else 1
 
 
 if __name__ == "__main__":

@@ -9,6 +9,12 @@
 #error "more flights than FLIGHT_MAX"
 #endif
 
+/* The variants of a phase's detection method, the statistics its result holds. */
+static uint32_t variants_of(const fdi_phase_model *pm)
+{
+    return (pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) ? pm->egt_models->n_variants : 1u;
+}
+
 static flight_step_kind kind_of(const fdi_result *r, uint32_t n_variants, uint8_t was_detected,
                                 uint8_t was_isolated)
 {
@@ -83,7 +89,7 @@ void flight_check(flight_report *rep, const flight_clock *clock)
             (void)fdi_step(&st, &snap, &res);
             if (clock != NULL) {
                 const uint32_t t1 = clock->now();
-                const uint32_t nv = fdi_phases[fl->phase]->egt_models->n_variants;
+                const uint32_t nv = variants_of(fdi_phases[fl->phase]);
                 const flight_step_kind k = kind_of(&res, nv, was_detected, was_isolated);
                 add_cost(&rep->cost[fl->phase][k], clock->span(t0, t1));
             }

@@ -1,7 +1,7 @@
 """Closed-loop flights as C: snapshot files (engine_sim flights) and what the
 detector specification says about each one, for tests/fdi/flight_check.c.
 
-    flight_vectors.py --bundle BUNDLE --out fdi_flights.h FLIGHT.csv...
+    flight_vectors.py --bundle BUNDLE --out fdi_flights.h [--reference float32] FLIGHT.csv...
 
 Each file is one flight of one phase, stepped from a fresh state. The
 expectation is ``jetfdi.detector.Detector(bundle).phases[phase].run(columns)``
@@ -11,6 +11,9 @@ many rows were refused (a status other than OK).
 The snapshots are written as float, what the float build reads; a flight
 whose verdict the float32 reference (``step`` on the float values) does not
 share is too near a threshold to be a pass/fail vector, and is refused.
+With ``--reference float32`` the expectation is the float32 reference's own
+(``step`` from a fresh state, what the float build implements), for a bundle
+whose float and double builds decide apart (float too coarse for it).
 """
 
 from __future__ import annotations
@@ -35,20 +38,26 @@ def c_float(v: float) -> str:
 Verdict = tuple[int, int, str]  # detected_at, isolated_at (-1: none), fault
 
 
-def float32_verdict(det32: Detector, phase: str, cols: dict[str, np.ndarray]) -> Verdict:
+def float32_verdict(
+    det32: Detector, phase: str, cols: dict[str, np.ndarray]
+) -> tuple[Verdict, int]:
+    """The float32 reference's verdict and how many rows it refused."""
     d = det32.phases[phase]
     state = d.new_state()
-    detected, isolated, fault = -1, -1, "none"
+    detected, isolated, fault, refused = -1, -1, "none", 0
     for i in range(len(cols["T_lpt_K"])):
         r = d.step(state, {c: float(np.float32(v[i])) for c, v in cols.items()})
+        refused += int(r.status != 0)
         if r.detected and detected < 0:
             detected = i
         if r.isolation is not None and isolated < 0:
             isolated, fault = i, r.isolation.fault
-    return detected, isolated, fault
+    return (detected, isolated, fault), refused
 
 
-def flight(path: str, det: Detector, det32: Detector) -> tuple[str, str, list[str], str]:
+def flight(
+    path: str, det: Detector, det32: Detector, float32: bool = False
+) -> tuple[str, str, list[str], str]:
     """(summary, phase, rows, expectation) of one flight file."""
     t = read_csv([path])
     phases = set(t.phase.tolist())
@@ -71,9 +80,13 @@ def flight(path: str, det: Detector, det32: Detector) -> tuple[str, str, list[st
         -1 if run.isolated_at is None else run.isolated_at,
         run.isolation.fault if run.isolation is not None else "none",
     )
-    if float32_verdict(det32, phase, t.columns) != verdict:
-        raise SystemExit(f"{path}: float32 and double verdicts differ (near a threshold)")
     refused = int(np.count_nonzero(run.status))
+    v32, refused32 = float32_verdict(det32, phase, t.columns)
+    if float32:
+        verdict, refused = v32, refused32
+        name += " (float32 reference)"
+    elif v32 != verdict:
+        raise SystemExit(f"{path}: float32 and double verdicts differ (near a threshold)")
     expect = f"{verdict[0]}, {verdict[1]}, FDI_FAULT_{verdict[2].upper()}, {refused}u"
     return name, phase, rows, expect
 
@@ -82,6 +95,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--bundle", required=True)
     ap.add_argument("--out", required=True)
+    ap.add_argument(
+        "--reference",
+        choices=("double", "float32"),
+        default="double",
+        help="whose verdict the flights expect (double: the float32 one must agree)",
+    )
     ap.add_argument("flights", nargs="+")
     a = ap.parse_args(argv)
     text = Path(a.bundle).read_text(encoding="utf-8")
@@ -92,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
     table: list[str] = []
     first = 0
     for path in a.flights:
-        name, phase, rows, expect = flight(path, det, det32)
+        name, phase, rows, expect = flight(path, det, det32, a.reference == "float32")
         data += [f"    /* {name} */", *rows]
         table.append(
             f'    {{"{name}", FDI_PHASE_{phase.upper()}, {first}u, {len(rows)}u, {expect}}},'

@@ -22,9 +22,11 @@
  *     FDI_BAD_ARGUMENT (no pointer is NULL);
  *   - not FDI_OK: the state is byte-identical to before and the result is the
  *     documented one (all zero, regime -1), so nothing in it is non-finite;
- *   - FDI_OK: every output value (residuals, statistics, node means) is finite,
- *     the decision fields are in range, and only the snapshot's phase state changed
- *     and it holds only finite values;
+ *   - FDI_OK: every output value (residuals, statistics, contributions, node
+ *     means) is finite, the decision fields are in range, and only the snapshot's
+ *     phase state changed and it holds only finite values; residual_vector: its
+ *     contributions add up (in order) to its statistic, which alarms exactly
+ *     above the threshold, and are zero until it is ready;
  * and under ASan + UBSan no memory error and no undefined behaviour.
  */
 #include <stddef.h>
@@ -116,6 +118,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             CHECK(memcmp(&res, &refused, sizeof res) == 0);
             CHECK(finite_all(res.residual, FDI_MAX_VARIANTS) &&
                   finite_all(res.statistic, FDI_MAX_VARIANTS) &&
+                  finite_all(res.contributions, FDI_MAX_SENSORS) &&
                   finite_all(res.means, FDI_MAX_DEPTH));
         } else {
             const fdi_phase_model *pm = fdi_phases[snap.phase];
@@ -124,6 +127,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             size_t v;
             CHECK(finite_all(res.residual, FDI_MAX_VARIANTS));
             CHECK(finite_all(res.statistic, FDI_MAX_VARIANTS));
+            CHECK(finite_all(res.contributions, FDI_MAX_SENSORS));
             CHECK(finite_all(res.means, FDI_MAX_DEPTH));
             CHECK(res.regime >= 0 && res.regime < (int)pm->n_regimes);
             CHECK(res.path_len <= FDI_MAX_DEPTH && res.fault < FDI_N_FAULTS);
@@ -133,8 +137,32 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             CHECK(res.alarm == 0u || res.detected != 0u);
             CHECK(res.collected <= ((pm->fault_tree != NULL) ? pm->fault_tree->window : 0u));
             for (v = 0u; v < FDI_MAX_VARIANTS; ++v) {
+                const size_t nv = (pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS)
+                                      ? pm->egt_models->n_variants
+                                      : 1u;
                 CHECK(res.ready[v] <= 1u && res.variant_alarm[v] <= res.ready[v]);
-                CHECK(v < pm->egt_models->n_variants || (res.residual[v] == 0 && res.ready[v] == 0u));
+                CHECK(v < nv || (res.residual[v] == 0 && res.ready[v] == 0u));
+            }
+            if (pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) {
+                const fdi_residual_vector *rm = pm->residual_vector;
+                fdi_real total = 0;
+                for (v = 0u; v < FDI_MAX_SENSORS; ++v) {
+                    CHECK(res.contributions[v] >= 0);
+                    CHECK((v < rm->n_sensors && res.ready[0] != 0u) || res.contributions[v] == 0);
+                    total += res.contributions[v];
+                }
+                CHECK(res.residual[0] == 0 && res.statistic[0] == total);
+                CHECK(res.variant_alarm[0] == ((res.ready[0] != 0u && total > rm->threshold) ? 1u : 0u));
+                CHECK(res.alarm == res.variant_alarm[0]);
+#if FDI_USES_RESIDUAL_VECTOR
+                CHECK(finite_all(&ps->residual_vector.ring[0][0],
+                                 sizeof ps->residual_vector.ring / sizeof ps->residual_vector.ring[0][0]));
+                CHECK(ps->residual_vector.head < rm->window && ps->residual_vector.count <= rm->window);
+#endif
+            } else {
+                for (v = 0u; v < FDI_MAX_SENSORS; ++v) {
+                    CHECK(res.contributions[v] == 0);
+                }
             }
             /* latched flags never clear */
             CHECK(res.detected >= before.phase[snap.phase].detected);
@@ -144,8 +172,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     CHECK(memcmp(&st.phase[q], &before.phase[q], sizeof st.phase[q]) == 0);
                 }
             }
+#if FDI_USES_EGT_MODELS
             CHECK(finite_all(&ps->egt_models.ring[0][0],
                              sizeof ps->egt_models.ring / sizeof ps->egt_models.ring[0][0]));
+#endif
             CHECK(finite_all(ps->fault_tree.sums, FDI_MAX_NODES) &&
                   finite_all(ps->fault_tree.means, FDI_MAX_DEPTH));
         }

@@ -60,12 +60,25 @@ static void test_unknown_phase_changes_nothing(void **unused)
     }
 }
 
+/* The state's limit in float (double: twice), 1 KiB unless the build says
+ * otherwise (a bundle whose phases use both detection methods holds both
+ * methods' states in each phase). */
+#ifndef FDI_STATE_LIMIT
+#define FDI_STATE_LIMIT 1024u
+#endif
+
 static void test_state_size(void **unused)
 {
     (void)unused;
-    printf("fdi_state: %lu bytes (detection window %d, %d variants, %d nodes)\n",
-           (unsigned long)FDI_STATE_BYTES, FDI_MAX_DETECTION_WINDOW, FDI_MAX_VARIANTS, FDI_MAX_NODES);
-    assert_true(FDI_STATE_BYTES <= 1024u * (sizeof(fdi_real) / 4u));
+    printf("fdi_state: %lu bytes (", (unsigned long)FDI_STATE_BYTES);
+#if FDI_USES_EGT_MODELS
+    printf("egt_models: window %d, %d variants; ", FDI_MAX_DETECTION_WINDOW, FDI_MAX_VARIANTS);
+#endif
+#if FDI_USES_RESIDUAL_VECTOR
+    printf("residual_vector: window %d, %d sensors; ", FDI_MAX_RV_WINDOW, FDI_MAX_SENSORS);
+#endif
+    printf("%d nodes)\n", FDI_MAX_NODES);
+    assert_true(FDI_STATE_BYTES <= FDI_STATE_LIMIT * (sizeof(fdi_real) / 4u));
 }
 
 /* The model's identity is the bundle's: fdi_model_hash() is the

@@ -144,8 +144,14 @@ def banner(b_hash: str, what: str) -> str:
     )
 
 
+def uses(em: Emitter) -> str:
+    """The macro that says whether the model uses the method (fdi_model.h)."""
+    return f"FDI_USES_{em.METHOD.upper()}"
+
+
 def header(b: Bundle, b_hash: str) -> str:
     s = sizes(b)
+    used = {p.method for p in b.phases}
     out = [
         banner(b_hash, "fdi_model.h - sizes and identity of the generated models for libfdi."),
         "#ifndef FDI_MODEL_H",
@@ -167,11 +173,16 @@ def header(b: Bundle, b_hash: str) -> str:
         f"#define FDI_MAX_RV_WINDOW {s.max_rv_window}",
         f"#define FDI_MAX_RV_INPUTS {s.max_rv_inputs}",
         f"#define FDI_MAX_RV_TERMS {s.max_rv_terms}",
+        f"#define FDI_RV_DEGREE {emit_residual_vector.DEGREE} /* factors per term in its tables */",
         f"#define FDI_MAX_NODES {s.max_nodes}",
         f"#define FDI_MAX_DEPTH {s.max_depth}",
         "/* The longest isolation window (a count: no array holds it; 0: no isolation). */",
         f"#define FDI_MAX_ISOLATION_WINDOW {s.max_isolation_window}",
         f"#define FDI_N_FORMULAS {s.formulas}",
+        "",
+        "/* The detection methods the phases use (1) or not (0): libfdi compiles only their",
+        " * blocks and state. */",
+        *(f"#define {uses(em)} {int(em.METHOD in used)}" for em in DETECTION.values()),
         "",
     ]
     for d in detectors(b):

@@ -27,7 +27,7 @@ from jetfdi_codegen.method import MARGIN, TOL, Values
 METHOD = "residual_vector"
 ID = "FDI_DETECTION_RESIDUAL_VECTOR"  # fdi_phase_model.detection
 MEMBER = "residual_vector"  # fdi_phase_model's pointer to the table
-DEGREE = 3  # fdi_types.h's FDI_RV_DEGREE: factors per term
+DEGREE = 3  # FDI_RV_DEGREE (fdi_model.h): factors per term in the tables
 Array = npt.NDArray[np.float64]
 
 
