@@ -5,6 +5,7 @@ flights from libengine through libfdi against the Python specification."""
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 from collections.abc import Callable
@@ -27,6 +28,8 @@ FIXTURE = ROOT / "tests" / "data" / "bundle_small.json"  # detection windows of 
 # The same formulas retuned for windows of 10 (jetfdi retune --keep-constants
 # --window 10 on build/iso's files): the ring sums and not-yet-ready steps.
 FIXTURE_W10 = ROOT / "tests" / "data" / "bundle_small_w10.json"
+# Detection method residual_vector (window 10) with the fault tree.
+FIXTURE_RV = ROOT / "tests" / "data" / "bundle_rv_small.json"
 FLAGS = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2", "-ffp-contract=off"]
 Run = Callable[..., subprocess.CompletedProcess[str]]
 
@@ -37,12 +40,19 @@ def _recorded_hash(path: Path) -> str:
 
 
 def _cc(
-    gen: Path, out: Path, sources: list[str], double: bool, libs: list[str], b_hash: str = ""
+    gen: Path,
+    out: Path,
+    sources: list[str],
+    double: bool,
+    libs: list[str],
+    b_hash: str = "",
+    defines: tuple[str, ...] = (),
 ) -> Path:
     cmd = [
         "gcc",
         *FLAGS,
         *(["-DFDI_DOUBLE"] if double else []),
+        *(f"-D{d}" for d in defines),
         *([f'-DFDI_EXPECTED_HASH="{b_hash}"'] if b_hash else []),
         f"-I{ROOT / 'libfdi' / 'include'}",
         f"-I{gen}",
@@ -61,7 +71,11 @@ def _cc(
     return out
 
 
-@pytest.fixture(scope="module", params=[FIXTURE, FIXTURE_W10], ids=["window1", "window10"])
+@pytest.fixture(
+    scope="module",
+    params=[FIXTURE, FIXTURE_W10, FIXTURE_RV],
+    ids=["window1", "window10", "residual_vector"],
+)
 def generated(
     request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
 ) -> tuple[Path, Path]:
@@ -159,7 +173,7 @@ def test_a_method_without_an_emitter_is_refused_naming_bundle_and_phase(
     def renamed(text: str, where: str) -> bundle.Bundle:
         b = real(text, where)
         if kind == "detection":
-            phases = (_Renamed(b.phases[0], "residual_vector"), *b.phases[1:])
+            phases = (_Renamed(b.phases[0], "crystal_ball"), *b.phases[1:])
             return replace(b, phases=phases)  # type: ignore[arg-type]
         parts = (_Renamed(b.isolation[0], "signatures"), *b.isolation[1:])
         return replace(b, isolation=parts)  # type: ignore[arg-type]
@@ -169,7 +183,7 @@ def test_a_method_without_an_emitter_is_refused_naming_bundle_and_phase(
     assert main(["codegen", "--bundle", str(FIXTURE), "--out-dir", str(out)]) == 1
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1, err
-    name = "residual_vector" if kind == "detection" else "signatures"
+    name = "crystal_ball" if kind == "detection" else "signatures"
     phase = "takeoff"
     assert str(FIXTURE) in err and f"{phase}: {kind} method {name!r}" in err, err
     assert not out.exists()
@@ -192,6 +206,14 @@ def test_golden_parity_on_the_host(
     r = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stdout + r.stderr
     assert " 0 failures" in r.stdout
+    _all_exact(r.stdout)
+
+
+def _all_exact(out: str) -> None:
+    """On the host every golden value is bit-exact (glibc's powf is the
+    float32 reference's; residual_vector calls no libm)."""
+    m = re.search(r"(\d+) of (\d+) values exact", out)
+    assert m is not None and m.group(1) == m.group(2), out
 
 
 def test_the_golden_test_fails_on_another_bundles_hash(
@@ -278,7 +300,8 @@ def test_closed_loop_flights_through_libfdi_match_the_specification(
         assert (iso.index(1) if 1 in iso else None) == run.isolated_at, csv.name
         if run.isolation is not None:
             isolated += 1
-            assert c_rows[-1][5] == FAULT_NAMES.index(run.isolation.fault) + 1
+            # the row that isolated (a later row may be refused: its result is zero)
+            assert c_rows[iso.index(1)][5] == FAULT_NAMES.index(run.isolation.fault) + 1
         assert all(row[0] in {int(s) for s in Status} for row in c_rows)
     assert isolated >= 10, isolated  # the flights exercise the tree, not only detection
 
@@ -374,3 +397,66 @@ def test_codegen_never_writes_over_its_input(
     assert len(err.splitlines()) == 1 and "input" in err
     assert src.read_bytes() == FIXTURE.read_bytes()
     assert sorted(p.name for p in same.iterdir()) == ["fdi_model.h"]
+
+
+def test_a_phase_of_each_detection_method_in_one_bundle(tmp_path: Path) -> None:
+    """The phase table names each phase's method and fdi_step dispatches on
+    it: take-off by egt_models, cruise by residual_vector, in one bundle;
+    both blocks are compiled (FDI_USES_*) and the golden vectors match bit
+    for bit in float and double. Each phase's state holds both methods'
+    parts, so the state is beyond 1 KiB here."""
+    egt, rv = bundle.load(FIXTURE_W10), bundle.load(FIXTURE_RV)
+    mixed = replace(
+        rv,
+        phases=(egt.phase("takeoff"), rv.phase("cruise")),  # type: ignore[arg-type]
+        isolation=(egt.isolation_of("takeoff"), rv.isolation_of("cruise")),  # type: ignore[arg-type]
+    )
+    src = tmp_path / "mixed.json"
+    bundle.save(src, mixed)
+    gen = tmp_path / "gen"
+    assert main(["codegen", "--bundle", str(src), "--out-dir", str(gen)]) == 0
+    h = (gen / "fdi_model.h").read_text()
+    assert "#define FDI_USES_EGT_MODELS 1" in h and "#define FDI_USES_RESIDUAL_VECTOR 1" in h
+    c = (gen / "fdi_model.c").read_text()
+    assert ".detection = (uint8_t)FDI_DETECTION_EGT_MODELS," in c
+    assert ".detection = (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR," in c
+    for double in (False, True):
+        exe = _cc(
+            gen,
+            tmp_path / f"golden_{double}",
+            [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")],
+            double,
+            ["-lcmocka"],
+            _recorded_hash(src),
+            ("FDI_STATE_LIMIT=2048u",),
+        )
+        run = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
+        assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr
+        _all_exact(run.stdout)
+
+
+def test_residual_vector_tables_and_sizes(generated: tuple[Path, Path]) -> None:
+    """A residual_vector phase is tables only (no formula function): its
+    regimes' normalisation, factors, weights, levels and whitening, sized
+    by the bundle; an egt_models bundle compiles none of it."""
+    src, gen = generated
+    b = bundle.load(src)
+    h = (gen / "fdi_model.h").read_text()
+    c = (gen / "fdi_model.c").read_text()
+    rv = [p for p in b.phases if p.method == "residual_vector"]
+    assert (f"#define FDI_USES_RESIDUAL_VECTOR {int(bool(rv))}") in h
+    if not rv:
+        assert "fdi_residual_vector " not in c and ".residual_vector = NULL," in c
+        return
+    p = rv[0]
+    assert f"#define FDI_MAX_SENSORS {len(p.sensors)}" in h  # type: ignore[attr-defined]
+    assert f"#define FDI_MAX_RV_WINDOW {p.window}" in h
+    terms = max(len(r.terms) for q in rv for r in q.regimes)  # type: ignore[attr-defined]
+    assert f"#define FDI_MAX_RV_TERMS {terms}" in h
+    for q in rv:
+        ph = q.phase
+        assert f"static const fdi_residual_vector {ph}_residual_vector = {{" in c
+        assert f".residual_vector = &{ph}_residual_vector," in c
+    # the only formulas are the fault indices
+    nodes = sum(len(i.nodes) for i in b.isolation)
+    assert f"#define FDI_N_FORMULAS {nodes}" in h
