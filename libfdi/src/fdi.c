@@ -19,8 +19,8 @@
  *
  * Cost of fdi_step: at most FDI_N_FIELDS finiteness tests, the envelope and
  * regime bounds of the phase; egt_models: one EGT formula and one window sum
- * (its window length) per variant; residual_vector: per term at most
- * FDI_RV_DEGREE products, per sensor one weighted sum over the terms, the
+ * (its window length) per variant; residual_vector: per term
+ * FDI_RV_DEGREE - 1 products, per sensor one weighted sum over the terms, the
  * triangular whitening, per sensor one window sum; while collecting one formula
  * per tree node; the walk visits at most FDI_MAX_DEPTH nodes. No loop depends
  * on the data.
