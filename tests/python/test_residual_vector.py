@@ -146,3 +146,18 @@ def test_a_bundle_with_a_non_positive_definite_factor_is_refused(
     obj["content_sha256"] = hashlib.sha256(bundle._canonical(obj).encode()).hexdigest()
     with pytest.raises(bundle.BundleError, match=r"regimes\[0\]\.whitening: the diagonal"):
         bundle.loads(json.dumps(obj), "b.json")
+
+
+def test_noise_free_data_do_not_make_a_whitening_float_cannot_carry(tmp_path: Path) -> None:
+    """Noise-free rows give residuals near 1e-7 of a reading; no sensor is
+    that exact, and whitening by them amplifies float's rounding past the
+    threshold. Every residual scale is floored at MIN_RELATIVE_SD."""
+    from jetfdi.residual_vector import MIN_RELATIVE_SD
+
+    p = _csv(
+        tmp_path, "exact.csv", "--phase", "takeoff", "--n", "200", "--seed", "44", "--noise", "none"
+    )
+    ph = train(read_csv([p]), TrainConfig(phases=("takeoff",))).phases[0]
+    white = reference_models.unpacked(ph.regimes[0].whitening)
+    assert np.max(np.abs(np.diag(white))) <= 1.0 / MIN_RELATIVE_SD * 1.0001
+    assert np.max(np.abs(np.diag(white))) > 0.5 / MIN_RELATIVE_SD  # the floor is what binds here

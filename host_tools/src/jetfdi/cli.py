@@ -637,7 +637,7 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
         f"{gen.golden_rows} golden rows; libm: {'powf/pow' if s.pow_used else 'none'}"
     )
     for ph, d in gen.float_drift.items():
-        print(f"{ph}: float vs double, largest scaled-residual difference {d:.2g} thresholds")
+        print(f"{ph}: float vs double, largest difference of a statistic {d:.2g} thresholds")
         if d > 1e-3:
             print(
                 f"warning: {ph}: float moves residuals by {d:.2g} thresholds; "

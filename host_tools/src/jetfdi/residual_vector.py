@@ -34,6 +34,11 @@ Array = npt.NDArray[np.float64]
 
 INPUTS = reference_models.INPUTS  # the operating conditions (Wf among them)
 SENSORS: tuple[str, ...] = VARIABLES  # every measured sensor: N1, N2, T and P at 4 stations
+# No sensor reads better than 1e-5 of its value (0.008 K of an 800 K EGT, 1 Pa
+# of 1 bar): a residual scale below it is the data being noise-free, not the
+# engine being exact, and whitening by it would amplify float's rounding of
+# the readings (6e-8) past the threshold onboard.
+MIN_RELATIVE_SD = 1e-5
 
 
 def _references(pr: PhaseRows) -> tuple[list[RegimeReference], Array, npt.NDArray[np.intp]]:
@@ -57,7 +62,7 @@ def _references(pr: PhaseRows) -> tuple[list[RegimeReference], Array, npt.NDArra
         print(f"[residual_vector {pr.phase}/{reg.name}] {len(X)} rows", file=sys.stderr)
         fit = reference_models.fit(X, Y)
         try:
-            white = reference_models.whitening(fit.oof)
+            white = reference_models.whitening(fit.oof, floor=MIN_RELATIVE_SD)
         except ValueError as exc:
             raise TrainingError(f"{pr.phase}/{reg.name}: whitening: {exc}") from None
         u[m] = fit.oof @ white.T
