@@ -13,9 +13,9 @@ import numpy as np
 from jetfdi import bundle
 from jetfdi.detector import PhaseDetector
 from jetfdi.engine import Engine
+from jetfdi.oracles import Oracle, healthy_twin
 from jetfdi.simulation import columns_of
 from jetfdi.snapshots import FAULTS
-from jetfdi.studies import Oracle
 
 
 def main() -> None:
@@ -35,7 +35,8 @@ def main() -> None:
     def residuals(batch: object) -> dict[str, np.ndarray]:
         run = det.run(columns_of(batch))
         out = {v: run.residual_K[j] for j, v in enumerate(det.variants)}
-        r, ok = Oracle.residuals(eng, batch)
+        healthy, ok = healthy_twin(eng, batch)
+        r = Oracle.residuals(batch, healthy)
         out["oracle"] = np.where(ok, r, np.nan)
         return out
 
