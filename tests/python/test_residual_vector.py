@@ -161,3 +161,22 @@ def test_noise_free_data_do_not_make_a_whitening_float_cannot_carry(tmp_path: Pa
     white = reference_models.unpacked(ph.regimes[0].whitening)
     assert np.max(np.abs(np.diag(white))) <= 1.0 / MIN_RELATIVE_SD * 1.0001
     assert np.max(np.abs(np.diag(white))) > 0.5 / MIN_RELATIVE_SD  # the floor is what binds here
+
+
+def test_retune_keeps_the_references_and_recalibrates_for_another_window(
+    trained: Any, data: Path
+) -> None:
+    from jetfdi.retune import RetuneConfig, retune
+
+    b = bundle.Bundle(
+        bundle.Calibration(Budget(), "data", "unknown"), (trained,), bundle.TrainingRecord(seed=0)
+    )
+    fresh = read_csv([data / "fresh.csv"])
+    out = retune(b, fresh, RetuneConfig(keep_constants=True, window=10)).bundle.phases[0]
+    assert isinstance(out, type(trained)) and out.window == 10
+    new, old = out.regimes[0], trained.regimes[0]
+    assert (new.terms, new.weights, new.level) == (old.terms, old.weights, old.level)
+    assert new.whitening != old.whitening  # re-estimated on the new rows' residuals
+    assert out.threshold != trained.threshold and out.threshold_fit.samples > 0
+    with pytest.raises(TrainingError, match="--keep-constants"):
+        retune(b, fresh, RetuneConfig(keep_constants=False))

@@ -12,17 +12,21 @@ the budget through the same path as training (``detection_calibration.calibrated
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from jetfdi.bundle import (
     Bundle,
     Calibration,
+    DetectionPart,
     PhaseDetection,
     RegimeModel,
+    ResidualVectorDetection,
     RetuneRecord,
     VariantDetector,
 )
@@ -31,7 +35,7 @@ from jetfdi.detection import MIN_ROWS, without_duplicates
 from jetfdi.detection_calibration import TrainingError, calibrated_phase, confidence_notes
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.screening import egt_spread, spread_rows
-from jetfdi.snapshots import EGT, SnapshotTable
+from jetfdi.snapshots import EGT, PHASES, SnapshotTable
 
 
 @dataclass(frozen=True)
@@ -90,7 +94,7 @@ def retune(
     healthy = table.healthy() if table is not None else None
     moves: list[ConstantMove] = []
     notes: list[str] = []
-    phases: list[PhaseDetection] = []
+    phases: list[DetectionPart] = []
     trained_on = b.training.data_sha256() & {d["sha256"] for d in data_digests}
     if table is not None and cfg.calibration == "data" and trained_on:
         notes.append(
@@ -100,10 +104,9 @@ def retune(
         )
     for ph in b.phases:
         if not isinstance(ph, PhaseDetection):
-            raise TrainingError(
-                f"{ph.phase}: retune of a {ph.method} detector is not supported yet; "
-                "train it again (jetfdi train --detection-method residual_vector)"
-            )
+            rv_rows = healthy.of_phase(ph.phase) if healthy is not None else None
+            phases.append(_retune_residual_vector(ph, rv_rows, cfg, budget))
+            continue
         window = cfg.window or ph.variants[0].window
         rows = healthy.of_phase(ph.phase) if healthy is not None else None
         if rows is not None:
@@ -179,6 +182,75 @@ def retune(
         isolation=tuple(isolation),
     )
     return RetuneResult(out, moves, notes)
+
+
+def _retune_residual_vector(
+    ph: ResidualVectorDetection, rows: SnapshotTable | None, cfg: RetuneConfig, budget: Budget
+) -> ResidualVectorDetection:
+    """The same references (weights), a new whitening, window and threshold:
+    the whitening from the residual covariance of the healthy rows or of
+    simulated healthy flights (their noise, not the training data's), the
+    threshold from their statistics, both through the specification.
+    Re-fitting the weights is training again (closed form, fast)."""
+    from jetfdi import calibration, reference_models
+    from jetfdi.calibration import CalibrationError
+    from jetfdi.residual_vector import MIN_RELATIVE_SD
+
+    if not cfg.keep_constants:
+        raise TrainingError(
+            f"{ph.phase}: a residual_vector detector is retuned with --keep-constants (its "
+            "references re-fit by training again: jetfdi train --detection-method residual_vector)"
+        )
+    window = cfg.window or ph.window
+    n = len(ph.sensors)
+    identity = reference_models.packed(np.eye(n))
+    raw = replace(
+        ph,
+        window=window,
+        threshold=math.inf,
+        regimes=tuple(replace(r, whitening=identity) for r in ph.regimes),
+    )
+    if cfg.calibration == "simulator":
+        from jetfdi.engine import Engine
+        from jetfdi.simulation import MAX_FLIGHTS, batches, columns_of, flights_needed
+
+        need = cfg.flights or flights_needed(budget, 1)
+        parts = (cfg.seed, 79, PHASES.index(ph.phase), int(cfg.sensor_noise == "default"))
+        noise = cfg.sensor_noise == "default"
+        sets = [
+            columns_of(b)
+            for b in batches(Engine(cfg.engine), ph.phase, noise, min(need, MAX_FLIGHTS), parts)
+        ]
+    else:
+        if rows is None or len(rows) == 0:
+            raise TrainingError(f"{ph.phase}: no healthy snapshots of this phase in --data")
+        sets = [rows.columns]
+    det = PhaseDetector(raw)
+    per_regime: list[list[npt.NDArray[np.float64]]] = [[] for _ in ph.regimes]
+    for cols in sets:
+        run = det.run(cols)
+        ok = run.status == Status.OK
+        _, e = det.detection.residuals(cols, np.where(ok, run.regime, -1))
+        for k in range(len(ph.regimes)):
+            per_regime[k].append(e[:, ok & (run.regime == k)].T)
+    regimes = []
+    for k, r in enumerate(ph.regimes):
+        E = np.concatenate(per_regime[k]) if per_regime[k] else np.zeros((0, n))
+        try:
+            white = reference_models.whitening(E, floor=MIN_RELATIVE_SD)
+        except ValueError as exc:
+            raise TrainingError(f"{ph.phase}/{r.regime.name}: whitening: {exc}") from None
+        regimes.append(replace(r, whitening=reference_models.packed(white)))
+    probe = replace(raw, regimes=tuple(regimes))
+    det = PhaseDetector(probe)
+    stats = np.concatenate([det.run(cols).statistic[0] for cols in sets])
+    try:
+        fit = calibration.threshold_for_rate(
+            stats[np.isfinite(stats)], budget.per_flight(1), budget
+        )
+    except CalibrationError as exc:
+        raise TrainingError(f"{ph.phase}/residual_vector: {exc}") from None
+    return replace(probe, threshold=fit.value, threshold_fit=fit)
 
 
 def _refit(
