@@ -43,7 +43,7 @@ C_TEST_BINS := $(patsubst tests/c/%.c,$(BUILD)/tests/%,$(C_TESTS_C)) \
 DEPS_STAMP := $(BUILD)/.deps-ok
 VENV_STAMP := $(VENV)/.installed
 
-.PHONY: all deps engine venv test test-c test-py lint test-sanitize bench bench-deps bench-fdi demo clean \
+.PHONY: all deps engine venv test test-c test-py lint test-sanitize bench bench-deps bench-fdi demo demo-residual-vector clean \
         firmware test-target
 
 all: engine venv
@@ -518,6 +518,20 @@ demo: all
 	$(VENV)/bin/python host_tools/bench/demo_tables.py --demo $(DEMO) --details > $(DEMO)/tables.md
 	@echo "demo outputs in $(DEMO)/ (bundle.json, bundle_noisy.json, evaluation*.json, tables.md, plots/);"
 	@echo "host_tools/RESULTS.md regenerated from them"
+	$(MAKE) --no-print-directory demo-residual-vector
+
+# Detection by every sensor's residual (issue 15) on the same data, noise-free
+# and retuned for the default noise, each evaluated beside both oracles (not yet
+# in RESULTS.md: its tables come when it is measured against the EGT models).
+demo-residual-vector: all
+	$(VENV)/bin/jetfdi train --data $(DEMO)/takeoff.csv $(DEMO)/cruise.csv --out $(DEMO)/bundle_rv.json \
+	  --detection-method residual_vector --calibration simulator --sensor-noise none --isolation none
+	$(VENV)/bin/jetfdi retune --bundle $(DEMO)/bundle_rv.json --keep-constants --calibration simulator \
+	  --sensor-noise default --window 10 --out $(DEMO)/bundle_rv_noisy.json
+	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle_rv.json --simulate --sequences 200 \
+	  --out $(DEMO)/evaluation_rv.json > /dev/null
+	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle_rv_noisy.json --simulate --sequences 200 \
+	  --out $(DEMO)/evaluation_rv_noisy.json > /dev/null
 
 clean:
 	rm -rf $(BUILD)
