@@ -39,6 +39,17 @@ def _recorded_hash(path: Path) -> str:
     return str(json.loads(path.read_text())["content_sha256"])
 
 
+GOLDEN_SOURCES = [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")]
+
+
+def _golden(
+    gen: Path, out: Path, b: Path, double: bool, defines: tuple[str, ...] = ()
+) -> subprocess.CompletedProcess[str]:
+    """The golden test of the code generated from bundle file ``b``, built and run."""
+    exe = _cc(gen, out, GOLDEN_SOURCES, double, ["-lcmocka"], _recorded_hash(b), defines)
+    return subprocess.run([str(exe)], capture_output=True, text=True, check=False)
+
+
 def _cc(
     gen: Path,
     out: Path,
@@ -195,15 +206,7 @@ def test_golden_parity_on_the_host(
 ) -> None:
     if shutil.which("gcc") is None:
         pytest.fail("gcc missing")
-    exe = _cc(
-        generated[1],
-        tmp_path / "golden",
-        [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")],
-        double,
-        ["-lcmocka"],
-        _recorded_hash(generated[0]),
-    )
-    r = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
+    r = _golden(generated[1], tmp_path / "golden", generated[0], double)
     assert r.returncode == 0, r.stdout + r.stderr
     assert " 0 failures" in r.stdout
     _all_exact(r.stdout)
@@ -221,7 +224,7 @@ def test_the_golden_test_fails_on_another_bundles_hash(
 ) -> None:
     """The golden test's hash check can fail: against a hash that is not
     the bundle's it does, and without one it does not build."""
-    sources = [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")]
+    sources = GOLDEN_SOURCES
     other = "0" * 64
     exe = _cc(generated[1], tmp_path / "golden", sources, False, ["-lcmocka"], other)
     r = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
@@ -371,15 +374,7 @@ def test_a_freshly_trained_tree_normalises_once_and_matches_its_golden_vectors(
     assert ".index_inputs = takeoff_index_inputs," in src
     assert max(len(line) for line in src.splitlines()) <= 120
     for double in (False, True):
-        exe = _cc(
-            gen,
-            tmp_path / f"golden_{double}",
-            [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")],
-            double,
-            ["-lcmocka"],
-            _recorded_hash(out),
-        )
-        run = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
+        run = _golden(gen, tmp_path / f"golden_{double}", out, double)
         assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr
 
 
@@ -421,16 +416,7 @@ def test_a_phase_of_each_detection_method_in_one_bundle(tmp_path: Path) -> None:
     assert ".detection = (uint8_t)FDI_DETECTION_EGT_MODELS," in c
     assert ".detection = (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR," in c
     for double in (False, True):
-        exe = _cc(
-            gen,
-            tmp_path / f"golden_{double}",
-            [str(ROOT / "tests" / "fdi" / s) for s in ("golden_check.c", "test_fdi_golden.c")],
-            double,
-            ["-lcmocka"],
-            _recorded_hash(src),
-            ("FDI_STATE_LIMIT=2048u",),
-        )
-        run = subprocess.run([str(exe)], capture_output=True, text=True, check=False)
+        run = _golden(gen, tmp_path / f"golden_{double}", src, double, ("FDI_STATE_LIMIT=2048u",))
         assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr
         _all_exact(run.stdout)
 

@@ -26,6 +26,7 @@ from jetfdi.bundle.fields import (
     nonempty_list,
     num,
     obj,
+    one_of,
     positive,
     regime_from_json,
     regime_schema,
@@ -151,7 +152,7 @@ class VariantDetector:
     @classmethod
     def from_json(cls, d: Any, at: str) -> VariantDetector:
         v = obj(d, at, ("variant", "window", "threshold", "threshold_fit", "regimes"))
-        need(v["variant"] in VARIANT_NAMES, f"{at}.variant", f"one of {', '.join(VARIANT_NAMES)}")
+        one_of(v, "variant", at, VARIANT_NAMES)
         raw = nonempty_list(v, "regimes", at)
         thr = positive(v, "threshold", at)
         regs = tuple(RegimeModel.from_json(r, f"{at}.regimes[{k}]", thr) for k, r in enumerate(raw))
@@ -209,8 +210,8 @@ class PhaseDetection(MethodPart):
     def from_json(cls, d: Any, at: str) -> PhaseDetection:
         p = obj(d, at, ("method", "phase", "rule", "envelope", "variants"))
         need(p["method"] == METHOD, f"{at}.method", f"must be {METHOD!r}")
-        need(p["phase"] in PHASES, f"{at}.phase", f"one of {', '.join(PHASES)}")
-        need(p["rule"] in RULES, f"{at}.rule", f"one of {', '.join(RULES)}")
+        one_of(p, "phase", at, PHASES)
+        one_of(p, "rule", at, RULES)
         envelope = Envelope.from_json(p["envelope"], f"{at}.envelope")
         variants = [
             VariantDetector.from_json(v, f"{at}.variants[{j}]")

@@ -22,6 +22,7 @@ from jetfdi.bundle.fields import (
     integer,
     model_from_json,
     model_schema,
+    names,
     need,
     nonempty_list,
     num,
@@ -193,16 +194,7 @@ class IsolationNode:
     def from_json(cls, d: Any, at: str, i: int, n: int) -> IsolationNode:
         keys = ("class_a", "class_b", "index", "healthy_mean", "threshold", "child_a", "child_b")
         nd = obj(d, at, (*keys, "figures"))
-        classes = []
-        for key in ("class_a", "class_b"):
-            v = nd[key]
-            need(
-                isinstance(v, list) and bool(v) and all(f in FAULT_NAMES for f in v),
-                f"{at}.{key}",
-                f"a non-empty list of faults ({', '.join(FAULT_NAMES)})",
-            )
-            classes.append(tuple(v))
-        a, b = classes
+        a, b = (names(nd, key, at, FAULT_NAMES, "faults") for key in ("class_a", "class_b"))
         need(not set(a) & set(b) and len(set(a + b)) == len(a + b), at, "classes must be disjoint")
         hm = nd["healthy_mean"]
         need(num(hm), f"{at}.healthy_mean", "must be a finite number")

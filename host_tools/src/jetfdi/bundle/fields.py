@@ -90,6 +90,19 @@ def one_of(d: dict[str, Any], key: str, at: str, allowed: Sequence[str]) -> str:
     return str(d[key])
 
 
+def names(
+    d: dict[str, Any], key: str, at: str, allowed: Sequence[str], what: str
+) -> tuple[str, ...]:
+    """A non-empty list of names, each one of ``allowed`` (faults, columns)."""
+    v = d[key]
+    need(
+        isinstance(v, list) and bool(v) and all(x in allowed for x in v),
+        f"{at}.{key}",
+        f"a non-empty list of {what} ({', '.join(allowed)})",
+    )
+    return tuple(str(x) for x in v)
+
+
 def pct(v: Any, at: str) -> float | None:
     need(v is None or (num(v) and 0 <= v <= 100), at, "must be null or a severity in [0, 100] %")
     return None if v is None else float(v)

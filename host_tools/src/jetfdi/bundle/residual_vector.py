@@ -20,10 +20,12 @@ from jetfdi.bundle.fields import (
     fit_from_json,
     fit_schema,
     integer,
+    names,
     need,
     nonempty_list,
     num,
     obj,
+    one_of,
     positive,
     regime_from_json,
     regime_schema,
@@ -181,17 +183,12 @@ class ResidualVectorDetection(MethodPart):
         keys = ("method", "phase", "envelope", "inputs", "sensors", "window", "threshold")
         p = obj(d, at, (*keys, "threshold_fit", "regimes"))
         need(p["method"] == METHOD, f"{at}.method", f"must be {METHOD!r}")
-        need(p["phase"] in PHASES, f"{at}.phase", f"one of {', '.join(PHASES)}")
+        one_of(p, "phase", at, PHASES)
         cols = []
         for key in ("inputs", "sensors"):
-            v = p[key]
-            need(
-                isinstance(v, list) and bool(v) and all(c in BOUND_COLUMNS for c in v),
-                f"{at}.{key}",
-                f"a non-empty list of snapshot columns ({', '.join(BOUND_COLUMNS)})",
-            )
+            v = names(p, key, at, BOUND_COLUMNS, "snapshot columns")
             need(len(set(v)) == len(v), f"{at}.{key}", "a column appears twice")
-            cols.append(tuple(str(c) for c in v))
+            cols.append(v)
         inputs, sensors = cols
         need(not set(inputs) & set(sensors), f"{at}.sensors", "an input cannot also be watched")
         regs = tuple(
