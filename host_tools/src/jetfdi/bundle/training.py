@@ -4,8 +4,9 @@ Provenance only: nothing onboard reads it; retune, the isolation studies and
 the plots read the seeds and sources to redraw the same sets.
 
 Writer, reader and JSON Schema side by side. The reader is lenient where
-older writers were (a bundle built by hand may carry only ``seed``): fields
-missing from the file are None, never invented.
+older writers were (a bundle built by hand may carry only ``seed``): an
+optional field missing from the file is None, never invented; a required
+one of the wrong type is refused.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from jetfdi.bundle.fields import need, num, obj, schema_obj
+from jetfdi.bundle.fields import BundleError, need, num, obj, schema_obj
 
 
 def _opt_int(d: dict[str, Any], key: str, at: str) -> int | None:
@@ -24,6 +25,19 @@ def _opt_int(d: dict[str, Any], key: str, at: str) -> int | None:
         "must be an integer",
     )
     return None if v is None else int(v)
+
+
+def _int(d: dict[str, Any], key: str, at: str) -> int:
+    v = _opt_int(d, key, at)
+    if v is None:
+        raise BundleError(f"{at}.{key}: must be an integer")
+    return v
+
+
+def _str(d: dict[str, Any], key: str, at: str) -> str:
+    v = d.get(key)
+    need(isinstance(v, str), f"{at}.{key}", "must be a string")
+    return str(v)
 
 
 def _opt_str(d: dict[str, Any], key: str, at: str) -> str | None:
@@ -71,13 +85,13 @@ class IsolationRecord:
         seeds = _opt_obj(d, "set_seeds", at) or {}
         need(all(isinstance(v, int) for v in seeds.values()), f"{at}.set_seeds", "integers")
         return cls(
-            str(_opt_str(d, "source", at)),
+            _str(d, "source", at),
             _opt_str(d, "engine", at),
             _opt_str(d, "sensor_noise", at),
             {str(k): int(v) for k, v in seeds.items()},
-            str(_opt_str(d, "objective", at)),
-            int(_opt_int(d, "window", at) or 0),
-            int(_opt_int(d, "seed", at) or 0),
+            _str(d, "objective", at),
+            _int(d, "window", at),
+            _int(d, "seed", at),
             _opt_obj(d, "settings", at) or {},
         )
 
@@ -164,7 +178,6 @@ class TrainingRecord:
         }
         extra = sorted(set(d) - known)
         need(not extra, f"{at}: {', '.join(extra)}", "unknown field(s)")
-        seed = _opt_int(d, "seed", at)
         regimes = _opt_obj(d, "regimes", at)
         need(
             regimes is None
@@ -191,7 +204,7 @@ class TrainingRecord:
         need(isinstance(retuned, list), f"{at}.retuned", "a list")
         iso = d.get("isolation")
         return cls(
-            int(seed or 0),
+            _int(d, "seed", at),
             _opt_int(d, "restarts", at),
             _opt_int(d, "n_train", at),
             _opt_str(d, "train_select", at),
