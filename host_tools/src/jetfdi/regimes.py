@@ -46,6 +46,11 @@ class Bound:
             "max": None if math.isinf(self.hi) else self.hi,
         }
 
+    def holds(self, v: Any, real: type = np.float64) -> Any:
+        """lo <= v < hi, compared in precision ``real`` (the bounds rounded to
+        it, as generated C in float does); v a value or an array of them."""
+        return (v >= real(self.lo)) & (v < real(self.hi))
+
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Bound:
         lo = -math.inf if d.get("min") is None else float(d["min"])
@@ -69,9 +74,12 @@ class Regime:
         rows = len(next(iter(cols.values()))) if n is None else n
         m = np.ones(rows, dtype=bool)
         for b in self.bounds:
-            v = cols[b.column]
-            m &= (v >= real(b.lo)) & (v < real(b.hi))
+            m &= b.holds(cols[b.column], real)
         return m
+
+    def holds(self, x: Mapping[str, Any], real: type = np.float64) -> bool:
+        """One snapshot inside the box (``mask_of`` for one row)."""
+        return all(bool(b.holds(x[b.column], real)) for b in self.bounds)
 
     def to_dict(self) -> dict[str, Any]:
         return {"name": self.name, "bounds": [b.to_dict() for b in self.bounds]}
@@ -88,12 +96,19 @@ def regime_index(
     n: int | None = None,
 ) -> npt.NDArray[np.intp]:
     """The regime lookup, step 3 of the detector specification: per row the
-    first box (in order) that holds it, -1 where none does."""
+    first box (in order) that holds it, -1 where none does (``regime_of``
+    for one snapshot)."""
     rows = len(next(iter(cols.values()))) if n is None else n
     out = np.full(rows, -1, dtype=np.intp)
     for k, box in enumerate(boxes):
         out[(out < 0) & box.mask_of(cols, real, rows)] = k
     return out
+
+
+def regime_of(boxes: Sequence[Regime], x: Mapping[str, Any], real: type = np.float64) -> int:
+    """``regime_index`` for one snapshot, without arrays (the specification's
+    step runs it on every snapshot)."""
+    return next((k for k, box in enumerate(boxes) if box.holds(x, real)), -1)
 
 
 def _regime_name(bounds: Sequence[Bound]) -> str:

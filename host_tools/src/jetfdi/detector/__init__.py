@@ -54,7 +54,7 @@ from jetfdi.detector.egt_models import EgtModelsSpec, window_decisions
 from jetfdi.detector.fault_tree import FaultTreeSpec, Isolation, TreeState
 from jetfdi.detector.residual_vector import ResidualVectorSpec
 from jetfdi.detector.status import VALUE_LIMIT, Status
-from jetfdi.regimes import regime_index
+from jetfdi.regimes import regime_index, regime_of
 from jetfdi.snapshots import EGT
 
 Array = npt.NDArray[np.float64]
@@ -187,12 +187,7 @@ class PhaseDetector:
 
     def regime_of(self, x: Mapping[str, float]) -> int:
         """Step 3 on one snapshot, in the detector's precision; -1 if none."""
-        one: dict[str, Array] = {
-            b.column: np.array([x[b.column]], dtype=self.real)
-            for bx in self.boxes
-            for b in bx.bounds
-        }
-        return int(regime_index(self.boxes, one, self.real, 1)[0])
+        return regime_of(self.boxes, x, self.real)
 
     def walk(self, means: Sequence[float]) -> Isolation:
         """Step 9 on the window mean of every node's residual."""
