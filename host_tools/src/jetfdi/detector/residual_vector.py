@@ -78,6 +78,14 @@ class ResidualVectorSpec:
         self.inputs = phase.inputs
         self.sensors = phase.sensors
         self.n = len(phase.sensors)
+        # per regime the normalisation as the C holds it: min and span in ``real``
+        self.norm = [
+            (
+                [real(v) for v in r.lo],
+                [real(v) for v in span(np.asarray(r.lo), np.asarray(r.hi))],
+            )
+            for r in phase.regimes
+        ]
 
     def columns(self) -> list[str]:
         return [*self.inputs, *self.sensors]
@@ -89,9 +97,8 @@ class ResidualVectorSpec:
     def whitened(self, x: Mapping[str, float], k: int) -> list[float] | None:
         R = self.real
         reg = self.phase.regimes[k]
-        lo = np.asarray(reg.lo)
-        sp = span(lo, np.asarray(reg.hi))
-        z = [(R(x[c]) - R(lo[i])) / R(sp[i]) for i, c in enumerate(self.inputs)]
+        lo, sp = self.norm[k]
+        z = [(R(x[c]) - lo[i]) / sp[i] for i, c in enumerate(self.inputs)]
         phi = []
         for t in reg.terms:
             v = R(1.0)
