@@ -188,8 +188,11 @@ FW           := $(BUILD)/firmware
 FW_DIR       := libfdi/target/mps2-an386
 ARM          := arm-none-eabi-
 ICOUNT_SHIFT := 6
+# -fno-math-errno: sqrtf is the FPU's VSQRT (correctly rounded, as the library's
+# is), not a call that may set errno; nothing here reads errno.
 ARM_CFLAGS   := -std=c99 -Wall -Wextra -Werror -pedantic -Os -g -mthumb -mcpu=cortex-m4 \
-                -mfloat-abi=hard -mfpu=fpv4-sp-d16 -ffp-contract=off -ffunction-sections -fdata-sections
+                -mfloat-abi=hard -mfpu=fpv4-sp-d16 -ffp-contract=off -fno-math-errno \
+                -ffunction-sections -fdata-sections
 ARM_LDFLAGS   = -nostartfiles --specs=nano.specs -T$(FW_DIR)/mps2-an386.ld -Wl,--gc-sections \
                 -Wl,-Map,$@.map
 FW_COMPILE    = $(ARM)gcc $(ARM_CFLAGS) $(FDI_INC) -I$(GEN) -I$(FW)/gen -Itests/fdi -I$(FW_DIR) -c $< -o $@
@@ -270,10 +273,10 @@ test-target-one: firmware
 # its own directories. Its flights' verdicts are the float32 specification's:
 # the float build is what flies on the M4, and on this noise-free bundle float
 # and double disagree at take-off (libfdi/README.md, "float or double"). Its
-# tables are beyond the 8 KiB aim of make firmware: sizes reported, not enforced.
+# sizes are held to the same limits as FIXTURE's.
 RV_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_RV) GEN=$(GEN_RV) FW=$(BUILD)/firmware-rv \
-          FUZZ=$(BUILD)/fuzz-rv FDI_CHECK_OUT=$(BUILD)/checks-rv FLIGHT_REFERENCE=float32 \
-          FW_SIZE_FLAGS=--report-only
+          FUZZ=$(BUILD)/fuzz-rv FDI_CHECK_OUT=$(BUILD)/checks-rv FLIGHT_REFERENCE=float32
+
 test-target-rv:
 	@$(RV_MAKE) test-target-one
 firmware-rv:
@@ -403,7 +406,7 @@ BENCH_SEQS         := $(BENCH_DIR)/takeoff_HT_eff.csv $(BENCH_DIR)/cruise_HT_eff
 BENCH_CFLAGS       := -std=c99 -pedantic -O2 -g -Wall -Wextra -Werror -ffp-contract=off
 BENCH_ARM_CC       ?= arm-none-eabi-gcc
 BENCH_ARM_CFLAGS   := -std=c99 -pedantic -Os -mthumb -mcpu=cortex-m4 -mfloat-abi=hard \
-                      -mfpu=fpv4-sp-d16 -Wall -Wextra -Werror -ffp-contract=off \
+                      -mfpu=fpv4-sp-d16 -Wall -Wextra -Werror -ffp-contract=off -fno-math-errno \
                       -ffunction-sections -fdata-sections
 BENCH_ARM_LDFLAGS  := -specs=nosys.specs -Wl,--gc-sections
 # emlearn's own code is not warning-clean under -Wextra (unused parameters,
@@ -481,8 +484,8 @@ bench-fdi: $(BENCH_BINS) $(BENCH_X86_OBJ) $(BENCH_SEQS) | $(BENCH_DEPS_STAMP)
 	  --sequences $(BENCH_SEQS) --out $(BENCH_DIR)/fdi_step.md \
 	  --cflags "$(BENCH_CFLAGS) -static" --arm-cflags "$(BENCH_ARM_CFLAGS)"
 
-# The chain on the built-in simulator: snapshot files from engine_sim, GP
-# detection models for both phases (cruise split into altitude x fuel-flow
+# The thesis's chain on the built-in simulator: snapshot files from engine_sim,
+# GP detection models of EGT (--detection-method egt_models) for both phases (cruise split into altitude x fuel-flow
 # regimes) with thresholds for the default false-alarm budget from as many
 # simulated healthy flights as it needs; the same formulas retuned for the
 # default sensor noise (window 10); fault isolation (fault tree, one GP fault
@@ -500,7 +503,8 @@ demo: all
 	$(ENGINE_SIM) generate --phase cruise --n 2400 --seed 2 --noise none > $(DEMO)/cruise.csv
 	$(ENGINE_SIM) signatures --phase takeoff --severity 2 > $(DEMO)/signatures_takeoff.csv
 	$(VENV)/bin/jetfdi train --data $(DEMO)/takeoff.csv $(DEMO)/cruise.csv --out $(DEMO)/bundle.json \
-	  --calibration simulator --sensor-noise none --isolation simulator $(DEMO_JOBS)
+	  --detection-method egt_models --calibration simulator --sensor-noise none --isolation simulator \
+	  $(DEMO_JOBS)
 	$(VENV)/bin/jetfdi retune --bundle $(DEMO)/bundle.json --keep-constants --calibration simulator \
 	  --sensor-noise default --window 10 --out $(DEMO)/bundle_noisy.json
 	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle.json --simulate --sequences 200 \
@@ -520,12 +524,17 @@ demo: all
 	@echo "host_tools/RESULTS.md regenerated from them"
 	$(MAKE) --no-print-directory demo-residual-vector
 
-# Detection by every sensor's residual (issue 15) on the same data, noise-free
-# and retuned for the default noise, each evaluated beside both oracles (not yet
-# in RESULTS.md: its tables come when it is measured against the EGT models).
+# Detection as it ships by default, by every sensor's residual (issue 15), on the
+# same data: noise-free and retuned for the default noise, each evaluated beside
+# both oracles. (The thesis chain above trains --detection-method egt_models: its
+# tables are the thesis's. Isolation here is none: the fault tree would be the
+# one above, trained on the same simulated sets.)
 demo-residual-vector: all
+	@mkdir -p $(DEMO)
+	@test -f $(DEMO)/takeoff.csv || $(ENGINE_SIM) generate --phase takeoff --n 1520 --seed 1 --noise none > $(DEMO)/takeoff.csv
+	@test -f $(DEMO)/cruise.csv || $(ENGINE_SIM) generate --phase cruise --n 2400 --seed 2 --noise none > $(DEMO)/cruise.csv
 	$(VENV)/bin/jetfdi train --data $(DEMO)/takeoff.csv $(DEMO)/cruise.csv --out $(DEMO)/bundle_rv.json \
-	  --detection-method residual_vector --calibration simulator --sensor-noise none --isolation none
+	  --calibration simulator --sensor-noise none --isolation none
 	$(VENV)/bin/jetfdi retune --bundle $(DEMO)/bundle_rv.json --keep-constants --calibration simulator \
 	  --sensor-noise default --window 10 --out $(DEMO)/bundle_rv_noisy.json
 	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle_rv.json --simulate --sequences 200 \

@@ -17,8 +17,11 @@
  * FDI_MAX_WINDOW for both. 4: the phase table names its methods (detection,
  * isolation: fdi_detection_method, fdi_isolation_method); detection method
  * residual_vector (fdi_residual_vector, FDI_MAX_SENSORS, FDI_MAX_RV_WINDOW,
- * FDI_MAX_RV_INPUTS, FDI_MAX_RV_TERMS; fdi_result.contributions). */
-#define FDI_INTERFACE_VERSION 4
+ * FDI_MAX_RV_INPUTS, FDI_MAX_RV_TERMS; fdi_result.contributions). 5:
+ * residual_vector's standard-day correction (fdi_residual_vector.divisor,
+ * fdi_standard_day, FDI_USES_STANDARD_DAY; regime bounds on the corrected
+ * fuel flow). */
+#define FDI_INTERFACE_VERSION 5
 
 /* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
 #ifdef FDI_DOUBLE
@@ -180,14 +183,28 @@ typedef struct {
 } fdi_residual_vector_regime;
 
 typedef struct {
-    const uint8_t *input;  /* per input its field (fdi_field) */
+    /* per input its field (fdi_field); NULL: standard-day corrected, the
+     * inputs are fdi_standard_day's (Mach, corrected fuel flow, theta) */
+    const uint8_t *input;
     const uint8_t *sensor; /* per sensor (component) its field */
-    uint8_t n_inputs;
+    /* NULL, or per sensor the divisor of its reading before the reference:
+     * 0 none, 1 sqrt(theta), 2 theta, 3 delta (standard-day corrected) */
+    const uint8_t *divisor;
+    uint8_t n_inputs; /* of the references (3 when corrected) */
     uint8_t n_sensors;
     uint16_t window;     /* in snapshots */
     fdi_real threshold;  /* on the statistic (strict) */
     const fdi_residual_vector_regime *regimes; /* per regime box */
 } fdi_residual_vector;
+
+/* Standard-day corrected parameters (jetfdi.corrected): from the fields H,
+ * Mach, Tamb and Wf, theta = Tt2 / 288.15 K, delta = Pt2 / 101325 Pa (ISA
+ * pressure of H as a piecewise polynomial, isentropic ram) and the corrected
+ * fuel flow Wf / (delta sqrt(theta)), with the specification's operations in
+ * its order. Defined by libfdi when the model uses them
+ * (FDI_USES_STANDARD_DAY); the generated regime lookup may call the second. */
+void fdi_standard_day(const fdi_real *field, fdi_real *theta, fdi_real *delta, fdi_real *wfc);
+fdi_real fdi_corrected_fuel_flow(const fdi_real *field);
 
 /* One phase: what every method shares (steps 1-3: the fields that must be
  * finite, the widened envelope, the regime lookup), then its methods: which

@@ -22,7 +22,8 @@ def test_every_layer_implements_the_same_detection_methods() -> None:
     assert tuple(bundle.DETECTION) == DETECTION
     assert tuple(detector.DETECTION_SPECS) == DETECTION
     assert tuple(training.DETECTION_TRAINERS) == DETECTION
-    assert training.TrainRequest().detection_method == DETECTION[0]
+    # the default is the method that measures better (issue 15), not the first
+    assert training.TrainRequest().detection_method == "residual_vector" in DETECTION
 
 
 def test_every_layer_implements_the_same_isolation_methods() -> None:

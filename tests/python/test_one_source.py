@@ -224,3 +224,25 @@ def test_codegen_names_fields_and_faults_as_fdi_types(gen: Path) -> None:
     assert [fault_enums.index(e) for pair in leaves for e in pair] == [
         FAULTS.index(f) for f in want
     ]
+
+
+def test_libfdi_standard_day_constants_are_jetfdi_corrected() -> None:
+    """fdi.c's ISA pressure pieces are jetfdi.corrected's, number for number."""
+    from jetfdi import corrected
+
+    src = (ROOT / "libfdi" / "src" / "fdi.c").read_text()
+    for name, coef in (
+        ("fdi_isa_troposphere", corrected.TROPOSPHERE_COEF),
+        ("fdi_isa_stratosphere", corrected.STRATOSPHERE_COEF),
+    ):
+        body = re.search(rf"{name}\[(\d+)\] = \{{(.*?)\}};", src, re.S)
+        assert body is not None, name
+        got = [float(v) for v in re.findall(r"\(fdi_real\)([-0-9.e+]+)", body.group(2))]
+        assert int(body.group(1)) == len(coef) and tuple(got) == coef, name
+    lo1, hi1 = corrected.TROPOSPHERE
+    lo2, hi2 = corrected.STRATOSPHERE
+    assert f"(h - (fdi_real){lo1:.0f}) / (fdi_real){hi1 - lo1:.0f}" in src
+    assert f"(h - (fdi_real){lo2:.0f}) / (fdi_real){hi2 - lo2:.0f}" in src
+    assert f"h <= (fdi_real){hi1:.0f}" in src
+    assert f"/ (fdi_real){corrected.T_REF_K}" in src
+    assert f"(fdi_real){corrected.RAM_COEF} * m" in src

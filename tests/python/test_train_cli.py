@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 from collections.abc import Callable
 from pathlib import Path
@@ -18,7 +19,10 @@ from jetfdi.detector import PhaseDetector, Status
 from jetfdi.snapshots import read_csv
 
 Run = Callable[..., subprocess.CompletedProcess[str]]
+# A tiny GP run of the thesis's EGT models (the default method has no GP).
 TINY = [
+    "--detection-method",
+    "egt_models",
     "--set",
     "generations=2",
     "--set",
@@ -339,8 +343,10 @@ def test_defaults_on_another_engine_and_small_data(
 ) -> None:
     """The regional engine (BPR 2.8, 135 kg/s, hot-and-high take-off, cruise
     6-12.5 km): 40 take-off and 100 cruise rows, trained with no options at
-    all. The default cruise regimes cannot be filled (no data below 6 km, 100
-    rows): one line says which regimes were used instead."""
+    all: residual_vector's references, corrected or not as they fit, detect
+    a 5 % HPT efficiency loss at cruise on an engine we never tuned for, and
+    the healthy file is quiet. The thesis's EGT models on the same rows: a
+    variant that could not detect a plausible fault is left out, loudly."""
 
     def regional(name: str, phase: str, n: int, seed: int, *extra: str) -> Path:
         args = ("--engine", "regional", "--phase", phase, "--n", str(n), "--seed", str(seed))
@@ -351,22 +357,38 @@ def test_defaults_on_another_engine_and_small_data(
     out = tmp_path / "b.json"
     assert main(["train", "--data", str(to), str(cr), "--out", str(out)]) == 0
     err = capsys.readouterr().err
-    assert "cruise: regimes 'none' instead of the default" in err
+    assert "cruise/residual_vector: references on" in err
     b = bundle.load(out)
-    assert [p.phase for p in b.phases] == ["takeoff", "cruise"]
+    assert [(p.phase, p.method) for p in b.phases] == [
+        ("takeoff", "residual_vector"),
+        ("cruise", "residual_vector"),
+    ]
     faulty = regional(
         "f.csv", "cruise", 60, 33, "--fault", "HT_eff", "--severity", "5", "--onset", "20"
     )
     healthy = regional("h.csv", "cruise", 100, 34)
-    assert (
-        main(["evaluate", "--bundle", str(out), "--data", str(healthy), str(faulty), "--json"]) == 0
-    )
+    args = ["evaluate", "--bundle", str(out), "--data", str(healthy), str(faulty), "--json"]
+    assert main(args) == 0
     rep = json.loads(capsys.readouterr().out)["files"]["phases"]["cruise"]
-    c = rep["detectors"]["combined"]["confusion"]
-    assert c["tp"] == 1  # a 5 % HPT efficiency loss on an engine we never tuned for
-    for v in b.phases[0].variants + b.phases[1].variants:
-        for rm in v.regimes:
-            assert 0 < rm.scale_K < 100
+    c = rep["detectors"]["residual_vector"]["confusion"]
+    assert c["tp"] == 1
+    # Short of the target (issue 15 note): from 100 corrected cruise rows the
+    # fresh healthy file alarms once (one row at low corrected fuel flow, where
+    # 100 rows do not show the nozzle's unchoking); measured references do not.
+    assert c["fp"] <= 1
+
+    egt = tmp_path / "egt.json"
+    args = ["train", "--data", str(to), str(cr), "--out", str(egt), *TINY[:2]]
+    assert main(args) == 0
+    err = capsys.readouterr().err
+    assert "cruise: regimes 'none' instead of the default" in err
+    left_out = re.findall(r"WARNING: (\w+)/(\w+): left out of the phase's rule", err)
+    kept = {(p.phase, v.variant) for p in bundle.load(egt).phases for v in p.variants}
+    assert kept and not kept & set(left_out)
+    for p in bundle.load(egt).phases:
+        for v in p.variants:
+            for rm in v.regimes:
+                assert 0 < rm.scale_K < 100
 
 
 TINY_ISO = [

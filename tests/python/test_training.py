@@ -134,3 +134,26 @@ def test_small_data_rejects_inputs_in_exponents() -> None:
     assert c.figures["rejected"]["variable_exponent"] == 1 and c.figures["chosen"] == 1
     c = _choose(_job(200), [grow, _linear()], TrainConfig())  # held out: judged on its errors
     assert c.figures["rejected"]["variable_exponent"] == 0
+
+
+def test_a_variant_that_cannot_detect_a_plausible_fault_is_named() -> None:
+    """Issue 15 item 5: a threshold beyond what any 10 % fault does to EGT,
+    or many times the model's own held-out error, makes the variant blind."""
+    from jetfdi.detection import BLIND_RMSE_MULTIPLE, blind_variants
+
+    ph = phase(spec="none", scales=(1.0,))
+    rng = np.random.default_rng(3)
+    r = rng.normal(0, 30, 5000)  # healthy errors of 30 K: a threshold near 110 K
+    sets = {v.variant: [(r, np.zeros(5000, dtype=np.intp))] for v in ph.variants}
+    cal = calibrated_phase(ph, sets, 1, Budget(), None, {"all": 5000.0})
+    blind = blind_variants(cal, {"all": 800.0})  # 10 % of an 800 K EGT is 80 K
+    assert set(blind) == {v.variant for v in ph.variants}
+    assert "more than any 10 % component fault" in next(iter(blind.values()))
+    assert blind_variants(cal, {"all": 5000.0}) == {}  # on a 5000 K EGT it could see one
+    # a 30 K error the model claims to be 1 K: its residuals are not its error
+    figs = {(v.variant, "all"): {"selection_rmse_K": 1.0} for v in ph.variants}
+    cal = calibrated_phase(ph, sets, 1, Budget(), figs, {"all": 5000.0})
+    why = blind_variants(cal, {"all": 5000.0})
+    assert set(why) == {v.variant for v in ph.variants}
+    assert "times its held-out RMS error" in next(iter(why.values()))
+    assert cal.variants[0].threshold_K(0) > BLIND_RMSE_MULTIPLE * 1.0

@@ -16,4 +16,6 @@ __version__ = "0.1.0"
 #    every method's table (NULL: not the phase's); detection residual_vector
 #    (fdi_residual_vector; FDI_MAX_SENSORS, FDI_MAX_RV_WINDOW, FDI_MAX_RV_INPUTS,
 #    FDI_MAX_RV_TERMS; fdi_result.contributions).
-INTERFACE_VERSION = 4
+# 5: residual_vector's standard-day correction (fdi_residual_vector.divisor,
+#    fdi_standard_day, FDI_USES_STANDARD_DAY; regime bounds on the corrected fuel flow).
+INTERFACE_VERSION = 5

@@ -153,7 +153,10 @@ def header(b: Bundle, b_hash: str) -> str:
     s = sizes(b)
     used = {p.method for p in b.phases}
     out = [
-        banner(b_hash, "fdi_model.h - sizes and identity of the generated models for libfdi."),
+        banner(
+            b_hash,
+            "fdi_model.h - sizes and identity of the generated models for libfdi.",
+        ),
         "#ifndef FDI_MODEL_H",
         "#define FDI_MODEL_H",
         "",
@@ -183,6 +186,8 @@ def header(b: Bundle, b_hash: str) -> str:
         "/* The detection methods the phases use (1) or not (0): libfdi compiles only their",
         " * blocks and state. */",
         *(f"#define {uses(em)} {int(em.METHOD in used)}" for em in DETECTION.values()),
+        "/* Standard-day correction (fdi_standard_day) used by a reference or a regime (1). */",
+        f"#define FDI_USES_STANDARD_DAY {int(uses_standard_day(b))}",
         "",
     ]
     for d in detectors(b):
@@ -296,20 +301,43 @@ def source(b: Bundle, b_hash: str) -> str:
     return wrap_text("\n".join(out))
 
 
+# Derived regime columns (jetfdi.regimes.DERIVED): the C that computes one
+# from the fields, into a local of the regime lookup.
+DERIVED_C = {"Wf_corrected_kgps": ("wfc", "fdi_corrected_fuel_flow(f)")}
+
+
+def uses_standard_day(b: Bundle) -> bool:
+    """Whether a phase's references are corrected or a regime bounds a
+    derived column: libfdi then compiles fdi_standard_day."""
+    for p in b.phases:
+        if getattr(p, "correction", "none") == "standard-day":
+            return True
+        if any(bd.column in DERIVED_C for box in p.regime_boxes() for bd in box.bounds):
+            return True
+    return False
+
+
 def regime_function(ph: str, d: PhaseDetector) -> list[str]:
     """``{ph}_regime_of``: the first regime box, in bundle order, that holds
     the snapshot (lo <= x < hi on every bound), -1 for none: an else-if
     chain with the bounds inline, the specification's first match. An open
-    end (+-inf) is no test: the fields are finite by then."""
+    end (+-inf) is no test: the fields are finite by then. A derived column
+    is computed once, first."""
     branches: list[tuple[str | None, int]] = []
+    derived: dict[str, str] = {}
     for i, box in enumerate(d.boxes):
         tests = []
         for bd in box.bounds:
-            m = FIELD_MACRO[bd.column]
+            if bd.column in DERIVED_C:
+                var, expr = DERIVED_C[bd.column]
+                derived[var] = expr
+                m = var
+            else:
+                m = f"f[{FIELD_MACRO[bd.column]}]"
             if math.isfinite(bd.lo):
-                tests.append(f"(f[{m}] >= {literal(bd.lo)})")
+                tests.append(f"({m} >= {literal(bd.lo)})")
             if math.isfinite(bd.hi):
-                tests.append(f"(f[{m}] < {literal(bd.hi)})")
+                tests.append(f"({m} < {literal(bd.hi)})")
         branches.append((" && ".join(tests) if tests else None, i))
         if not tests:  # holds every snapshot: later boxes are never reached
             break
@@ -317,6 +345,10 @@ def regime_function(ph: str, d: PhaseDetector) -> list[str]:
         f"/* {ph}: the first regime box (bundle order) holding the snapshot; -1: none (step 3) */",
         f"static int8_t {ph}_regime_of(const fdi_real *f)",
         "{",
+        *(
+            f"    const fdi_real {var} = {expr}; /* a derived column */"
+            for var, expr in derived.items()
+        ),
         "    int8_t k = -1;",
     ]
     if branches and branches[0][0] is None:

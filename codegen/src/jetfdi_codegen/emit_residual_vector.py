@@ -15,6 +15,7 @@ from collections.abc import Mapping
 
 import numpy as np
 import numpy.typing as npt
+from jetfdi import corrected
 from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
 from jetfdi.detector import PhaseDetector, StepResult
 from jetfdi.detector.residual_vector import unpack
@@ -72,7 +73,7 @@ def sizes(d: PhaseDetector) -> dict[str, int]:
         "max_variants": 1,
         "max_sensors": len(p.sensors),
         "max_rv_window": p.window,
-        "max_rv_inputs": len(p.inputs),
+        "max_rv_inputs": len(p.basis_inputs),
         "max_rv_terms": max(len(r.terms) for r in p.regimes),
     }
 
@@ -84,7 +85,7 @@ def limits(d: PhaseDetector) -> list[tuple[str, int, int]]:
     terms = max(len(r.terms) for r in p.regimes)
     degree = max(sum(t) for r in p.regimes for t in r.terms)
     return [
-        ("residual_vector inputs", len(p.inputs), 255),
+        ("residual_vector inputs", len(p.basis_inputs), 255),
         ("residual_vector sensors", len(p.sensors), 255),
         ("residual_vector terms", terms, 255),
         ("residual_vector weights per regime", terms * len(p.sensors), 65535),
@@ -118,17 +119,31 @@ def _reals(name: str, values: list[float], comment: str) -> list[str]:
 def tables(d: PhaseDetector) -> tuple[list[str], str]:
     ph = d.phase.phase
     p = _part(d)
-    ni = len(p.inputs)
-    out = [
-        f"/* {ph}: residual_vector's inputs ({', '.join(p.inputs)}) and sensors, the components",
-        " * in order (fdi_field) */",
-        f"static const uint8_t {ph}_rv_input[] = {{",
-        *c_list([FIELD_MACRO[c] for c in p.inputs]),
-        "};",
-        f"static const uint8_t {ph}_rv_sensor[] = {{",
-        *c_list([FIELD_MACRO[c] for c in p.sensors]),
-        "};",
-    ]
+    ni = len(p.basis_inputs)
+    std = p.correction == "standard-day"
+    if std:
+        out = [
+            f"/* {ph}: residual_vector's sensors, the components in order (fdi_field), and",
+            " * each one's standard-day divisor (0: 1, 1: sqrt(theta), 2: theta, 3: delta);",
+            f" * the references' inputs: {', '.join(p.basis_inputs)} (fdi_standard_day) */",
+            f"static const uint8_t {ph}_rv_sensor[] = {{",
+            *c_list([FIELD_MACRO[c] for c in p.sensors]),
+            "};",
+            f"static const uint8_t {ph}_rv_divisor[] = {{",
+            *c_list([f"{corrected.sensor_factor(c)}u" for c in p.sensors]),
+            "};",
+        ]
+    else:
+        out = [
+            f"/* {ph}: residual_vector's inputs ({', '.join(p.inputs)}) and sensors, the",
+            " * components in order (fdi_field) */",
+            f"static const uint8_t {ph}_rv_input[] = {{",
+            *c_list([FIELD_MACRO[c] for c in p.inputs]),
+            "};",
+            f"static const uint8_t {ph}_rv_sensor[] = {{",
+            *c_list([FIELD_MACRO[c] for c in p.sensors]),
+            "};",
+        ]
     regimes = []
     for k, reg in enumerate(p.regimes):
         box = d.boxes[k].name or "all"
@@ -162,8 +177,9 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         "};",
         f"/* {ph}: detection method residual_vector */",
         f"static const fdi_residual_vector {name} = {{",
-        f"    .input = {ph}_rv_input,",
+        f"    .input = {'NULL' if std else f'{ph}_rv_input'},",
         f"    .sensor = {ph}_rv_sensor,",
+        f"    .divisor = {f'{ph}_rv_divisor' if std else 'NULL'},",
         f"    .n_inputs = {ni}u,",
         f"    .n_sensors = {len(p.sensors)}u,",
         f"    .window = {p.window}u,",
@@ -177,12 +193,23 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
 # ---- golden vectors ------------------------------------------------------------------
 
 
+def _divisors(p: ResidualVectorDetection, x: Mapping[str, float]) -> Array:
+    """In double: each sensor's standard-day divisor at ``x`` (1 uncorrected)."""
+    X = np.array([[x[c] for c in p.inputs]])
+    _, inv = corrected.basis_rows(p.correction, p.sensors, X, np.ones((1, len(p.sensors))))
+    out: Array = 1.0 / np.asarray(inv)[0]
+    return out
+
+
 def _reference(
-    reg: RegimeReference, inputs: tuple[str, ...], x: Mapping[str, float]
+    reg: RegimeReference, p: ResidualVectorDetection, x: Mapping[str, float]
 ) -> tuple[Array, Array]:
-    """In double: every sensor's reference y_hat at ``x`` and the magnitude
-    of its operands, sum_k |w_k term_k|."""
-    z = (np.array([x[c] for c in inputs]) - np.asarray(reg.lo)) / np.asarray(_spans(reg))
+    """In double: every sensor's reference y_hat at ``x`` (corrected, if the
+    phase corrects) and the magnitude of its operands, sum_k |w_k term_k|."""
+    X, _ = corrected.basis_rows(
+        p.correction, p.sensors, np.array([[x[c] for c in p.inputs]]), np.ones((1, 1))
+    )
+    z = (np.asarray(X)[0] - np.asarray(reg.lo)) / np.asarray(_spans(reg))
     phi = np.array([np.prod([z[i] ** e for i, e in enumerate(t)]) for t in reg.terms])
     w = np.asarray(reg.weights)
     return w @ phi, np.abs(w) @ np.abs(phi)
@@ -193,16 +220,20 @@ def _set(d: PhaseDetector, x: dict[str, float], k: int, u: Array) -> None:
     double; the float32 snapshot rounds it)."""
     p = _part(d)
     reg = p.regimes[k]
-    y_hat, _ = _reference(reg, p.inputs, x)
+    y_hat, _ = _reference(reg, p, x)
     e = np.linalg.solve(unpack(reg.whitening, len(p.sensors)), u)
-    y = y_hat + np.asarray(reg.level) * e
+    y = (y_hat + np.asarray(reg.level) * e) * _divisors(p, x)
     for c, v in zip(p.sensors, y, strict=True):
         if math.isfinite(float(v)):
             x[c] = float(np.float32(v))
 
 
 def nominal(
-    d: PhaseDetector, x: dict[str, float], k: int, rng: np.random.Generator, shift: float
+    d: PhaseDetector,
+    x: dict[str, float],
+    k: int,
+    rng: np.random.Generator,
+    shift: float,
 ) -> None:
     """Whitened residuals of noise 0.3 (the healthy ones have 1), plus a
     constant one on every component that puts the statistic at ``shift``
@@ -236,8 +267,9 @@ class _Tracker:
         p = self.p
         n = len(p.sensors)
         reg = p.regimes[res.regime]
-        _, mag = _reference(reg, p.inputs, snap)
-        a = (np.abs([snap[c] for c in p.sensors]) + mag) / np.asarray(reg.level)
+        _, mag = _reference(reg, p, snap)
+        y = np.abs([snap[c] for c in p.sensors]) / _divisors(p, snap)
+        a = (y + mag) / np.asarray(reg.level)
         m = np.abs(unpack(reg.whitening, n)) @ a
         self.m_max = np.maximum(self.m_max, m)
         st = res.statistic[0]

@@ -134,6 +134,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         calibration_flights=args.calibration_flights,
         settings=settings,
         scheduler=args.scheduler,
+        correction=args.correction,
     )
     req = TrainRequest(
         cfg, _isolation_config(args), args.isolation, args.detection_method, args.isolation_method
@@ -473,9 +474,16 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--detection-method",
         choices=tuple(DETECTION_TRAINERS),
-        default="egt_models",
-        help="how each phase detects: egt_models (the thesis's EGT formulas), residual_vector "
-        "(every sensor's healthy reference, one whitened statistic; not generated onboard yet)",
+        default="residual_vector",
+        help="how each phase detects: residual_vector (default: every sensor's healthy "
+        "reference, one whitened statistic), egt_models (the thesis's GP formulas of EGT)",
+    )
+    p.add_argument(
+        "--correction",
+        choices=("auto", "none", "standard-day"),
+        default="auto",
+        help="residual_vector's references on measured inputs (none) or standard-day "
+        "corrected ones (jetfdi.corrected); auto: whichever fits better out of fold",
     )
     p.add_argument(
         "--isolation-method",

@@ -34,7 +34,7 @@ and calibrated for the stated false-alarm budget (``jetfdi.calibration``).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -140,6 +140,9 @@ class TrainConfig:
     refit_rows: int = 20
     settings: GPSettings = field(default_factory=GPSettings)
     scheduler: str | None = None
+    # residual_vector: references on measured or standard-day corrected
+    # inputs (jetfdi.corrected), or whichever fits better out of fold (auto)
+    correction: str = "auto"
 
     def validate(self) -> None:
         self.settings.validate()
@@ -158,6 +161,8 @@ class TrainConfig:
             raise TrainingError(f"--calibration {self.calibration!r}: data or simulator")
         if self.min_regime_rows < MIN_ROWS:
             raise TrainingError(f"--min-regime-rows {self.min_regime_rows}: at least {MIN_ROWS}")
+        if self.correction not in ("auto", "none", "standard-day"):
+            raise TrainingError(f"--correction {self.correction!r}: auto, none or standard-day")
 
 
 @dataclass
@@ -211,7 +216,7 @@ def without_duplicates(rows: SnapshotTable) -> tuple[SnapshotTable, int]:
 
 
 def _phase_regimes(
-    phase: str, rows: SnapshotTable, cfg: TrainConfig, notes: list[str]
+    phase: str, rows: SnapshotTable, cfg: TrainConfig, notes: list[str], defaults: dict[str, str]
 ) -> list[Regime]:
     user = dict(cfg.regimes)
     try:
@@ -225,7 +230,7 @@ def _phase_regimes(
                         f"{MIN_ROWS} (use fewer regimes: --regimes {phase}=none)"
                     )
             return regs
-        spec = DEFAULT_REGIMES.get(phase, "none")
+        spec = defaults.get(phase, "none")
         used, regs, why = supported_regimes(spec, rows.columns, cfg.min_regime_rows)
     except RegimeError as exc:
         raise TrainingError(str(exc)) from None
@@ -249,8 +254,14 @@ class PhaseRows:
     regimes: list[Regime]
 
 
-def phase_rows(table: SnapshotTable, cfg: TrainConfig, notes: list[str]) -> list[PhaseRows]:
-    """Per phase of ``cfg`` present in ``table``: its ``PhaseRows``."""
+def phase_rows(
+    table: SnapshotTable,
+    cfg: TrainConfig,
+    notes: list[str],
+    default_regimes: dict[str, str] = DEFAULT_REGIMES,
+) -> list[PhaseRows]:
+    """Per phase of ``cfg`` present in ``table``: its ``PhaseRows``, with the
+    user's regimes or the method's ``default_regimes``."""
     healthy = table.healthy()
     out = []
     for phase in cfg.phases:
@@ -283,7 +294,11 @@ def phase_rows(table: SnapshotTable, cfg: TrainConfig, notes: list[str]) -> list
             ),
             ENVELOPE_MARGIN,
         )
-        out.append(PhaseRows(phase, rows, envelope, _phase_regimes(phase, rows, cfg, notes)))
+        out.append(
+            PhaseRows(
+                phase, rows, envelope, _phase_regimes(phase, rows, cfg, notes, default_regimes)
+            )
+        )
     if not out:
         raise TrainingError("no healthy snapshots of the requested phase(s) in the data")
     return out
@@ -491,9 +506,33 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
                 for v in per_variant
             }
         figures = {(jobs[i].variant, jobs[i].regime.name): chosen[i].figures for i in idx}
-        phases.append(
-            calibrated_phase(placeholder, sets, cfg.window, cfg.budget, figures, spans(jobs, idx))
+        calibrated = calibrated_phase(
+            placeholder, sets, cfg.window, cfg.budget, figures, spans(jobs, idx)
         )
+        # the held-out error is the thresholds' own measure only when they come
+        # from the same data: simulated flights have their own noise
+        blind = blind_variants(
+            calibrated, egt_levels(jobs, idx), same_data=cfg.calibration == "data"
+        )
+        if blind:
+            kept = [v for v in calibrated.variants if v.variant not in blind]
+            if not kept:
+                raise TrainingError(
+                    f"{phase}: no EGT variant can detect a plausible fault ("
+                    + "; ".join(f"{v}: {why}" for v, why in blind.items())
+                    + "); nothing written. More or cleaner healthy rows, regimes, or "
+                    "--detection-method residual_vector"
+                )
+            for v, why in blind.items():
+                notes.append(f"WARNING: {phase}/{v}: left out of the phase's rule: {why}")
+            placeholder = replace(
+                placeholder,
+                variants=tuple(v for v in placeholder.variants if v.variant not in blind),
+            )
+            calibrated = calibrated_phase(
+                placeholder, sets, cfg.window, cfg.budget, figures, spans(jobs, idx)
+            )
+        phases.append(calibrated)
         notes.extend(confidence_notes(phases[-1], cfg.budget))
         if cfg.calibration == "simulator":
             notes.extend(_simulator_mismatch(phases[-1], cfg))
@@ -516,6 +555,53 @@ def _simulator_mismatch(phase: PhaseDetection, cfg: TrainConfig) -> list[str]:
                     "noise? another engine?) and would alarm; calibrate on the data instead"
                 )
     return out
+
+
+# A variant cannot detect a plausible fault (issue 15, item 5) when in some
+# regime its threshold exceeds what any 10 % fault does to EGT, or is many
+# times its own healthy error. The largest EGT response to a 10 % fault on the
+# reference engine is HT_eff's, +9.8 % of EGT at take-off (`engine_sim
+# signatures --phase takeoff --severity 10`); a threshold beyond 10 % of the
+# regime's mean EGT is blind to every fault. Calibrated thresholds of the
+# models that work sit at 3-9 times their held-out RMS error (the demo's
+# bundles): 15 times means the residuals are not a model's error but a
+# missing one.
+BLIND_EGT_FRACTION = 0.10
+BLIND_RMSE_MULTIPLE = 15.0
+
+
+def blind_variants(
+    phase: PhaseDetection, egt_level: dict[str, float], same_data: bool = True
+) -> dict[str, str]:
+    """Per variant that cannot detect a plausible fault, why. ``same_data``:
+    the thresholds come from the data whose held-out error the figures hold
+    (else that comparison is not made)."""
+    out: dict[str, str] = {}
+    for v in phase.variants:
+        for k, rm in enumerate(v.regimes):
+            thr = v.threshold_K(k)
+            level = egt_level.get(rm.regime.name)
+            rmse = rm.figures.get("selection_rmse_K")
+            if level is not None and thr > BLIND_EGT_FRACTION * level:
+                out[v.variant] = (
+                    f"its threshold in regime {rm.regime.name} ({thr:.3g} K) exceeds "
+                    f"{BLIND_EGT_FRACTION:.0%} of the mean healthy EGT ({level:.4g} K), more than "
+                    "any 10 % component fault changes EGT"
+                )
+            elif same_data and isinstance(rmse, float) and 0 < rmse * BLIND_RMSE_MULTIPLE < thr:
+                out[v.variant] = (
+                    f"its threshold in regime {rm.regime.name} ({thr:.3g} K) is "
+                    f"{thr / rmse:.0f} times its held-out RMS error ({rmse:.3g} K; working "
+                    f"models: 3-9 times): its healthy residuals are not a model's error"
+                )
+            if v.variant in out:
+                break
+    return out
+
+
+def egt_levels(jobs: Sequence[Job], idx: Sequence[int]) -> dict[str, float]:
+    """Per regime the mean healthy EGT."""
+    return {jobs[i].regime.name: float(np.mean(jobs[i].rows.columns[EGT])) for i in idx}
 
 
 def spans(jobs: Sequence[Job], idx: Sequence[int]) -> dict[str, float]:

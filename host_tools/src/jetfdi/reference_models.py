@@ -35,7 +35,7 @@ Array = npt.NDArray[np.float64]
 
 INPUTS: tuple[str, ...] = ("H_m", "Mach", "Tamb_K", "Wf_kgps")
 MAX_DEGREE = 3
-MIN_GAIN = 0.02  # a term must cut the out-of-fold error by 2 % (geometric mean)
+MIN_GAIN = 0.05  # a term must cut the out-of-fold error by 5 % (geometric mean)
 ROWS_PER_TERM = 3  # the basis never has more terms than rows / 3
 RIDGES = (1e-10, 1e-8, 1e-6, 1e-4)  # relative to the mean diagonal of Phi'Phi
 FOLDS = 5

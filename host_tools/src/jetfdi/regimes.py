@@ -8,6 +8,10 @@ A spec is ``none`` or levels joined by ``/``, each splitting every band of
 the level before it: ``COLUMN:e1,e2,...`` (fixed edges) or ``COLUMN:q=K``
 (K bands of equal count from the data inside each parent band).
 
+A bound may also be on a derived column, ``DERIVED``: the standard-day
+corrected fuel flow (``jetfdi.corrected``), computed from the snapshot in
+the precision of the comparison, as libfdi's generated lookup does.
+
 ``supported_regimes`` applies a default spec to a user's data: where a box
 would have too few healthy rows (or none: an envelope without data above
 12 km), it falls back to fewer regimes, one step at a time, and says why.
@@ -24,11 +28,30 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import corrected
+
 Array = npt.NDArray[np.float64]
 
 
 class RegimeError(ValueError):
     pass
+
+
+# Derived columns a regime bound may name: per name its function of the
+# snapshot's columns in precision ``real`` (arrays or one value each).
+def _corrected_fuel_flow(cols: Mapping[str, Any], real: type) -> Any:
+    h, m, t, wf = (cols[c] for c in corrected.MEASURED)
+    return corrected.standard_day(h, m, t, wf, real)[2]
+
+
+DERIVED = {"Wf_corrected_kgps": _corrected_fuel_flow}
+
+
+def column(cols: Mapping[str, Any], name: str, real: type = np.float64) -> Any:
+    """A snapshot column, or a derived one computed in ``real``."""
+    if name in cols or name not in DERIVED:
+        return cols[name]
+    return DERIVED[name](cols, real)
 
 
 @dataclass(frozen=True)
@@ -74,12 +97,12 @@ class Regime:
         rows = len(next(iter(cols.values()))) if n is None else n
         m = np.ones(rows, dtype=bool)
         for b in self.bounds:
-            m &= b.holds(cols[b.column], real)
+            m &= b.holds(column(cols, b.column, real), real)
         return m
 
     def holds(self, x: Mapping[str, Any], real: type = np.float64) -> bool:
         """One snapshot inside the box (``mask_of`` for one row)."""
-        return all(bool(b.holds(x[b.column], real)) for b in self.bounds)
+        return all(bool(b.holds(column(x, b.column, real), real)) for b in self.bounds)
 
     def to_dict(self) -> dict[str, Any]:
         return {"name": self.name, "bounds": [b.to_dict() for b in self.bounds]}
@@ -154,7 +177,7 @@ def parse_regimes(spec: str, data: Mapping[str, Array] | None = None) -> list[Re
     boxes: list[tuple[Bound, ...]] = [()]
     for level in spec.split("/"):
         col, how = _level(level, spec)
-        if data is not None and col not in data:
+        if data is not None and col not in data and col not in DERIVED:
             raise RegimeError(f"regimes {spec!r}: no column {col!r} in the data")
         new: list[tuple[Bound, ...]] = []
         for box in boxes:
@@ -162,7 +185,7 @@ def parse_regimes(spec: str, data: Mapping[str, Array] | None = None) -> list[Re
                 if data is None:
                     new.append((*box, Bound(col)))
                     continue
-                v = data[col][Regime("", box).mask_of(data)]
+                v = column(data, col)[Regime("", box).mask_of(data)]
                 if len(v) == 0:
                     raise RegimeError(f"regimes {spec!r}: no data in {_regime_name(box)}")
                 qs = np.quantile(v, np.arange(1, how) / how)

@@ -27,7 +27,9 @@ def _residual_vector_text(ph: ResidualVectorDetection) -> list[str]:
     out = [
         f"{ph.phase}.residual_vector (window {ph.window}, threshold {ph.threshold:.4g} on "
         f"W |mean whitened residual|^2, {f.method}, {f.samples} healthy statistics; "
-        f"{len(ph.sensors)} sensors):"
+        f"{len(ph.sensors)} sensors; references on "
+        f"{'standard-day corrected' if ph.correction == 'standard-day' else 'measured'} "
+        f"{', '.join(ph.basis_inputs)}):"
     ]
     for r in ph.regimes:
         fig = r.figures

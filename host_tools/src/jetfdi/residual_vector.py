@@ -16,18 +16,22 @@ detector specification (``--calibration simulator``).
 from __future__ import annotations
 
 import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi import calibration, reference_models
+from jetfdi import calibration, corrected, reference_models
+from jetfdi import regimes as regimes_mod
 from jetfdi.bundle import Calibration
 from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
 from jetfdi.calibration import CalibrationError, ThresholdFit
-from jetfdi.detection import PhaseRows, TrainConfig, TrainResult, phase_rows
+from jetfdi.detection import MIN_ROWS, PhaseRows, TrainConfig, TrainResult, phase_rows
 from jetfdi.detection_calibration import TrainingError
 from jetfdi.detector.residual_vector import window_statistic
 from jetfdi.fault_tree import VARIABLES
+from jetfdi.regimes import Regime
 from jetfdi.snapshots import SnapshotTable
 
 Array = npt.NDArray[np.float64]
@@ -41,15 +45,37 @@ SENSORS: tuple[str, ...] = VARIABLES  # every measured sensor: N1, N2, T and P a
 MIN_RELATIVE_SD = 1e-5
 
 
-def _references(pr: PhaseRows) -> tuple[list[RegimeReference], Array, npt.NDArray[np.intp]]:
-    """Each regime's references and whitening, with every row's whitened
-    out-of-fold residual (rows x sensors, in row order) and its regime."""
+# Standard-day correction (jetfdi.corrected) takes altitude and ambient
+# temperature out of the references, so one regime spans a phase: the
+# default is one regime per phase, or two split on the corrected fuel flow
+# (_split_search); the user's --regimes still apply.
+DEFAULT_REGIMES: dict[str, str] = {"takeoff": "none", "cruise": "none"}
+SPLIT_COLUMN = "Wf_corrected_kgps"
+SPLIT_GAIN = 0.25  # a second regime doubles the tables: it must cut the error by 25 %
+
+
+@dataclass
+class References:
+    """A phase's references under one correction: per regime its
+    ``RegimeReference``, every row's whitened out-of-fold residual (rows x
+    sensors, row order) and the out-of-fold score the choice compares
+    (geometric mean over sensors of the relative RMS)."""
+
+    correction: str
+    regimes: list[RegimeReference]
+    u: Array
+    score: float
+
+
+def _references(pr: PhaseRows, correction: str, regimes: Sequence[Regime]) -> References:
+    """Each regime's references and whitening under ``correction``."""
     cols = pr.rows.columns
     n = len(pr.rows)
     u = np.full((n, len(SENSORS)), np.nan)
+    oof_all = np.full((n, len(SENSORS)), np.nan)
     regime = np.full(n, -1, dtype=np.intp)
     refs = []
-    for k, reg in enumerate(pr.regimes):
+    for k, reg in enumerate(regimes):
         m = reg.mask_of(cols) & (regime < 0)
         sub = pr.rows.select(m)
         X, Y = sub.matrix(INPUTS), sub.matrix(SENSORS)
@@ -59,16 +85,23 @@ def _references(pr: PhaseRows) -> tuple[list[RegimeReference], Array, npt.NDArra
                     f"{pr.phase}/{reg.name}: sensor {c} is constant on the healthy rows "
                     "(a stuck or absent sensor?): its reference cannot be fitted"
                 )
-        print(f"[residual_vector {pr.phase}/{reg.name}] {len(X)} rows", file=sys.stderr)
-        fit = reference_models.fit(X, Y)
+        print(
+            f"[residual_vector {pr.phase}/{reg.name}] {len(X)} rows, {len(SENSORS)} sensors, "
+            f"correction {correction}",
+            file=sys.stderr,
+        )
+        Z, T = corrected.basis_rows(correction, SENSORS, X, Y)
+        fit = reference_models.fit(Z, T)
         try:
             white = reference_models.whitening(fit.oof, floor=MIN_RELATIVE_SD)
         except ValueError as exc:
             raise TrainingError(f"{pr.phase}/{reg.name}: whitening: {exc}") from None
         u[m] = fit.oof @ white.T
+        oof_all[m] = fit.oof
         regime[m] = k
-        level = np.asarray(fit.level)
-        oof_abs = np.abs(fit.oof) * level  # sensor units
+        # in sensor units: the relative residual times the reading (the
+        # correction divides reading and reference alike)
+        oof_abs = np.abs(fit.oof) * np.asarray(fit.level) * (Y / T)
         refs.append(
             RegimeReference(
                 reg,
@@ -86,13 +119,61 @@ def _references(pr: PhaseRows) -> tuple[list[RegimeReference], Array, npt.NDArra
                         c: float(np.nanmax(oof_abs[:, s])) for s, c in enumerate(SENSORS)
                     },
                     "out_of_fold_rms": {
-                        c: float(np.sqrt(np.nanmean((fit.oof[:, s] * level[s]) ** 2)))
+                        c: float(np.sqrt(np.nanmean(oof_abs[:, s] ** 2)))
                         for s, c in enumerate(SENSORS)
                     },
                 },
             )
         )
-    return refs, u, regime
+    rms = np.sqrt(np.nanmean(oof_all**2, axis=0))
+    score = float(np.exp(np.mean(np.log(np.maximum(rms, 1e-300)))))
+    return References(correction, refs, u, score)
+
+
+def _split_search(pr: PhaseRows, cfg: TrainConfig) -> References:
+    """Standard-day references in one regime, or in two split at a decile of
+    the corrected fuel flow where that lowers the out-of-fold score by
+    ``SPLIT_GAIN`` (the best such decile). A corrected engine's references
+    are smooth except where a nozzle unchokes, at low corrected flow: one
+    cut there is worth more than many boxes in measured quantities."""
+    best = _references(pr, "standard-day", pr.regimes)
+    wfc = regimes_mod.column(pr.rows.columns, SPLIT_COLUMN)
+    n_min = max(cfg.min_regime_rows, MIN_ROWS)
+    for q in np.arange(1, 10) / 10:
+        edge = float(f"{float(np.quantile(wfc, q)):.4g}")
+        if min(int(np.sum(wfc < edge)), int(np.sum(wfc >= edge))) < n_min:
+            continue
+        regs = regimes_mod.parse_regimes(f"{SPLIT_COLUMN}:{edge}", pr.rows.columns)
+        r = _references(pr, "standard-day", regs)
+        if r.score < best.score * (1.0 - SPLIT_GAIN):
+            best = r
+    return best
+
+
+def _chosen(pr: PhaseRows, cfg: TrainConfig, notes: list[str]) -> References:
+    """The references under the configured correction, or under both and the
+    one of lower out-of-fold score (auto), said in a note. Without the
+    user's regimes for the phase, standard-day references may split once
+    (``_split_search``)."""
+    user = pr.phase in dict(cfg.regimes)
+
+    def under(c: str) -> References:
+        if c == "standard-day" and not user:
+            return _split_search(pr, cfg)
+        return _references(pr, c, pr.regimes)
+
+    if cfg.correction != "auto":
+        return under(cfg.correction)
+    both = [under(c) for c in ("none", "standard-day")]
+    # every regime beyond the first must have earned its tables (SPLIT_GAIN)
+    best = min(both, key=lambda r: r.score / (1.0 - SPLIT_GAIN) ** (len(r.regimes) - 1))
+    notes.append(
+        f"{pr.phase}/residual_vector: references on "
+        f"{'measured' if best.correction == 'none' else 'standard-day corrected'} inputs in "
+        f"{len(best.regimes)} regime(s) (out-of-fold relative RMS, geometric mean over "
+        f"sensors: measured {both[0].score:.2e}, corrected {both[1].score:.2e})"
+    )
+    return best
 
 
 def _statistics(u: Array, window: int) -> Array:
@@ -103,12 +184,18 @@ def _statistics(u: Array, window: int) -> Array:
     return out
 
 
-def _placeholder(
-    pr: PhaseRows, refs: list[RegimeReference], window: int
-) -> ResidualVectorDetection:
+def _placeholder(pr: PhaseRows, refs: References, window: int) -> ResidualVectorDetection:
     unit = ThresholdFit("unit", 1.0, 0, 0.0, 0.0, 0.0, 0.0)
     return ResidualVectorDetection(
-        pr.phase, pr.envelope, INPUTS, SENSORS, window, np.inf, unit, tuple(refs)
+        pr.phase,
+        pr.envelope,
+        INPUTS,
+        SENSORS,
+        window,
+        np.inf,
+        unit,
+        tuple(refs.regimes),
+        refs.correction,
     )
 
 
@@ -132,20 +219,28 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
     notes: list[str] = []
     phases = []
     per_flight = cfg.budget.per_flight(1)
-    for pr in phase_rows(table, cfg, notes):
-        refs, u, _ = _references(pr)
+    for pr in phase_rows(table, cfg, notes, DEFAULT_REGIMES):
+        refs = _chosen(pr, cfg, notes)
         det = _placeholder(pr, refs, cfg.window)
         if cfg.calibration == "simulator":
             stats = _simulated_statistics(det, cfg)
         else:
-            stats = _statistics(u, cfg.window)
+            stats = _statistics(refs.u, cfg.window)
         try:
             fit = calibration.threshold_for_rate(stats, per_flight, cfg.budget)
         except CalibrationError as exc:
             raise TrainingError(f"{pr.phase}/residual_vector: {exc}") from None
         phases.append(
             ResidualVectorDetection(
-                pr.phase, pr.envelope, INPUTS, SENSORS, cfg.window, fit.value, fit, tuple(refs)
+                pr.phase,
+                pr.envelope,
+                INPUTS,
+                SENSORS,
+                cfg.window,
+                fit.value,
+                fit,
+                tuple(refs.regimes),
+                refs.correction,
             )
         )
         if fit.upper_per_flight > 2 * per_flight and cfg.budget.rule != "thesis-max":

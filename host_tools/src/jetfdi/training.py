@@ -46,7 +46,7 @@ class TrainRequest:
     detection: detection.TrainConfig = field(default_factory=detection.TrainConfig)
     isolation: IsolationConfig = field(default_factory=IsolationConfig)
     isolation_source: str = "auto"
-    detection_method: str = "egt_models"
+    detection_method: str = "residual_vector"  # the default: it measures better (issue 15)
     isolation_method: str = "fault_tree"
 
 

@@ -21,6 +21,8 @@ from jetfdi.snapshots import CONDITION_COLUMNS, EGT, FAULTS, SENSOR_COLUMNS
 INPUT_COLUMNS: tuple[str, ...] = tuple(c for c in (*CONDITION_COLUMNS, *SENSOR_COLUMNS) if c != EGT)
 BOUND_COLUMNS: tuple[str, ...] = (*CONDITION_COLUMNS, *SENSOR_COLUMNS)
 INDEX_COLUMNS = BOUND_COLUMNS  # a fault index may read EGT too (thesis 4.1.3)
+# A regime box may also bound a derived column (jetfdi.regimes.DERIVED).
+REGIME_COLUMNS: tuple[str, ...] = (*BOUND_COLUMNS, "Wf_corrected_kgps")
 FAULT_NAMES = FAULTS[1:]
 FIT_METHODS = ("order-statistic", "exponential-tail", "thesis-max", "unit")
 
@@ -115,10 +117,12 @@ RATE = {"type": "number", "minimum": 0, "maximum": 1}
 PCT = {"type": ["number", "null"], "minimum": 0, "maximum": 100}
 
 
-def schema_obj(props: dict[str, Any], extra: bool = False) -> dict[str, Any]:
+def schema_obj(
+    props: dict[str, Any], extra: bool = False, optional: Sequence[str] = ()
+) -> dict[str, Any]:
     return {
         "type": "object",
-        "required": sorted(props),
+        "required": sorted(k for k in props if k not in optional),
         "properties": props,
         "additionalProperties": extra,
     }
@@ -177,10 +181,11 @@ def bounds_from_json(d: Any, at: str, closed: bool) -> tuple[Bound, ...]:
     for k, b in enumerate(d):
         here = f"{at}[{k}]"
         b = obj(b, here, ("column", "min", "max"))
+        allowed = BOUND_COLUMNS if closed else REGIME_COLUMNS
         need(
-            b["column"] in BOUND_COLUMNS,
+            b["column"] in allowed,
             f"{here}.column",
-            f"{b['column']!r} is not a snapshot column ({', '.join(BOUND_COLUMNS)})",
+            f"{b['column']!r} is not a snapshot column ({', '.join(allowed)})",
         )
         for key in ("min", "max"):
             v = b[key]
@@ -194,7 +199,8 @@ def bounds_from_json(d: Any, at: str, closed: bool) -> tuple[Bound, ...]:
 
 def bounds_schema(closed: bool) -> dict[str, Any]:
     end = NUM if closed else {"type": ["number", "null"]}
-    return schema_obj({"column": {"enum": list(BOUND_COLUMNS)}, "min": end, "max": end})
+    allowed = BOUND_COLUMNS if closed else REGIME_COLUMNS
+    return schema_obj({"column": {"enum": list(allowed)}, "min": end, "max": end})
 
 
 def regime_from_json(d: Any, at: str) -> Regime:

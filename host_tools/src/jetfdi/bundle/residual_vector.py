@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
+from jetfdi import corrected
 from jetfdi.bundle.egt_models import Envelope
 from jetfdi.bundle.fields import (
     BOUND_COLUMNS,
@@ -37,6 +38,10 @@ from jetfdi.snapshots import PHASES
 
 METHOD = "residual_vector"
 MAX_DEGREE = 3  # of a term, in all inputs together
+# How the references see the operating point: the measured inputs as they
+# are, or standard-day corrected (``jetfdi.corrected``: the references are
+# functions of corrected.INPUTS and predict corrected readings).
+CORRECTIONS = ("none", "standard-day")
 
 
 def _numbers(d: dict[str, Any], key: str, at: str, n: int | None = None) -> tuple[float, ...]:
@@ -161,6 +166,12 @@ class ResidualVectorDetection(MethodPart):
     threshold: float
     threshold_fit: ThresholdFit
     regimes: tuple[RegimeReference, ...]
+    correction: str = "none"
+
+    @property
+    def basis_inputs(self) -> tuple[str, ...]:
+        """The variables the references are functions of."""
+        return corrected.INPUTS if self.correction == "standard-day" else self.inputs
 
     def regime_boxes(self) -> tuple[Regime, ...]:
         return tuple(r.regime for r in self.regimes)
@@ -172,6 +183,7 @@ class ResidualVectorDetection(MethodPart):
             "envelope": self.envelope.to_json(),
             "inputs": list(self.inputs),
             "sensors": list(self.sensors),
+            "correction": self.correction,
             "window": self.window,
             "threshold": self.threshold,
             "threshold_fit": self.threshold_fit.to_json(),
@@ -183,6 +195,9 @@ class ResidualVectorDetection(MethodPart):
         keys = ("method", "phase", "envelope", "inputs", "sensors", "window", "threshold")
         p = obj(d, at, (*keys, "threshold_fit", "regimes"))
         need(p["method"] == METHOD, f"{at}.method", f"must be {METHOD!r}")
+        correction = str(p.get("correction", "none"))
+        if "correction" in p:
+            one_of(p, "correction", at, CORRECTIONS)
         one_of(p, "phase", at, PHASES)
         cols = []
         for key in ("inputs", "sensors"):
@@ -191,8 +206,18 @@ class ResidualVectorDetection(MethodPart):
             cols.append(v)
         inputs, sensors = cols
         need(not set(inputs) & set(sensors), f"{at}.sensors", "an input cannot also be watched")
+        n_basis = len(inputs)
+        if correction == "standard-day":
+            need(
+                inputs == corrected.MEASURED,
+                f"{at}.inputs",
+                f"a standard-day correction reads {list(corrected.MEASURED)}, in this order",
+            )
+            bad = [s for s in sensors if not s.endswith(("_rpm", "_K", "_Pa"))]
+            need(not bad, f"{at}.sensors", f"no standard-day correction for {bad}")
+            n_basis = len(corrected.INPUTS)
         regs = tuple(
-            RegimeReference.from_json(r, f"{at}.regimes[{k}]", len(inputs), len(sensors))
+            RegimeReference.from_json(r, f"{at}.regimes[{k}]", n_basis, len(sensors))
             for k, r in enumerate(nonempty_list(p, "regimes", at))
         )
         return cls(
@@ -204,6 +229,7 @@ class ResidualVectorDetection(MethodPart):
             positive(p, "threshold", at),
             fit_from_json(p["threshold_fit"], f"{at}.threshold_fit"),
             regs,
+            correction,
         )
 
     @staticmethod
@@ -216,9 +242,11 @@ class ResidualVectorDetection(MethodPart):
                 "envelope": Envelope.json_schema(),
                 "inputs": columns,
                 "sensors": columns,
+                "correction": {"enum": list(CORRECTIONS)},
                 "window": {"type": "integer", "minimum": 1},
                 "threshold": POS,
                 "threshold_fit": fit_schema(),
                 "regimes": {"type": "array", "minItems": 1, "items": RegimeReference.json_schema()},
-            }
+            },
+            optional=("correction",),  # absent: "none", as before it existed
         )

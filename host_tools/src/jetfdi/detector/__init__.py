@@ -48,13 +48,14 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import corrected
 from jetfdi.bundle import Bundle, DetectionPart, PhaseDetection, PhaseIsolation
 from jetfdi.bundle.residual_vector import ResidualVectorDetection
 from jetfdi.detector.egt_models import EgtModelsSpec, window_decisions
 from jetfdi.detector.fault_tree import FaultTreeSpec, Isolation, TreeState
 from jetfdi.detector.residual_vector import ResidualVectorSpec
 from jetfdi.detector.status import VALUE_LIMIT, Status
-from jetfdi.regimes import regime_index, regime_of
+from jetfdi.regimes import DERIVED, regime_index, regime_of
 from jetfdi.snapshots import EGT
 
 Array = npt.NDArray[np.float64]
@@ -169,8 +170,9 @@ class PhaseDetector:
         self.boxes = phase.regime_boxes()
         self.envelope = phase.envelope.widened()
         cols: list[str] = self.detection.columns()
-        for box in self.boxes:
-            cols.extend(b.column for b in box.bounds)
+        for box in self.boxes:  # a derived column's (regimes.DERIVED) are its sources
+            for b in box.bounds:
+                cols.extend(corrected.MEASURED if b.column in DERIVED else (b.column,))
         cols.extend(b.column for b in self.envelope)
         if self.isolator is not None:
             cols.extend(self.isolator.columns())

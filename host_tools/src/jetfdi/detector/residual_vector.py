@@ -1,9 +1,13 @@
 """Detection method ``residual_vector``, steps 4-6 of the specification
 (issue 15); libfdi's ``fdi_residual_vector_*`` block is the same.
 
-4. **Residuals.** Normalise the operating conditions of the snapshot's
-   regime, x_n = (x - min) / span; evaluate each term (a product of the
-   x_n, by repeated multiplication); each sensor's reference y_hat_s =
+4. **Residuals.** With correction ``standard-day`` (``jetfdi.corrected``)
+   the operating conditions are first made (Mach, corrected fuel flow,
+   theta) and each reading y_s is divided by its correction (sqrt(theta),
+   theta or delta); otherwise both are as measured. Normalise the
+   operating conditions of the snapshot's regime, x_n = (x - min) / span;
+   evaluate each term (a product of the x_n, by repeated multiplication);
+   each sensor's reference y_hat_s =
    sum_k w[s][k] term_k; its relative residual e_s = (y_s - y_hat_s) /
    level_s; whiten with the regime's factor (lower triangular, packed by
    rows), u_i = sum_{j<=i} f[i][j] e_j. A component beyond ``VALUE_LIMIT``
@@ -31,6 +35,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import corrected
 from jetfdi.bundle.residual_vector import ResidualVectorDetection
 from jetfdi.detector.status import VALUE_LIMIT
 from jetfdi.normalisation import normalise, span
@@ -78,6 +83,8 @@ class ResidualVectorSpec:
         self.inputs = phase.inputs
         self.sensors = phase.sensors
         self.n = len(phase.sensors)
+        self.corrected = phase.correction == "standard-day"
+        self.factor = [corrected.sensor_factor(c) if self.corrected else 0 for c in self.sensors]
         # per regime the normalisation as the C holds it: min and span in ``real``
         self.norm = [
             (
@@ -98,7 +105,13 @@ class ResidualVectorSpec:
         R = self.real
         reg = self.phase.regimes[k]
         lo, sp = self.norm[k]
-        z = [(R(x[c]) - lo[i]) / sp[i] for i, c in enumerate(self.inputs)]
+        raw = [R(x[c]) for c in self.inputs]
+        div = [R(1.0)] * 4
+        if self.corrected:
+            theta, delta, wfc = corrected.standard_day(raw[0], raw[1], raw[2], raw[3], R)
+            raw = [raw[1], R(wfc), R(theta)]
+            div = [R(d) for d in corrected.factors(theta, delta, R)]
+        z = [(v - lo[i]) / sp[i] for i, v in enumerate(raw)]
         phi = []
         for t in reg.terms:
             v = R(1.0)
@@ -111,7 +124,8 @@ class ResidualVectorSpec:
             yhat = R(0.0)
             for w, p in zip(reg.weights[s], phi, strict=True):
                 yhat += R(w) * p
-            e_rel.append((R(x[c]) - yhat) / R(reg.level[s]))
+            y = R(x[c]) / div[self.factor[s]] if self.corrected else R(x[c])
+            e_rel.append((y - yhat) / R(reg.level[s]))
         u = []
         at = 0
         for i in range(self.n):
@@ -166,13 +180,14 @@ class ResidualVectorSpec:
             if not m.any():
                 continue
             X = np.column_stack([cols[c][m] for c in self.inputs])
+            Y = np.column_stack([cols[c][m] for c in self.sensors])
+            X, Y = corrected.basis_rows(self.phase.correction, self.sensors, X, Y)
             Z = normalise(X, np.asarray(reg.lo), np.asarray(reg.hi))
             phi = np.ones((len(Z), len(reg.terms)))
             for j, t in enumerate(reg.terms):
                 for i, e in enumerate(t):
                     for _ in range(e):
                         phi[:, j] *= Z[:, i]
-            Y = np.column_stack([cols[c][m] for c in self.sensors])
             e_rel = (Y - phi @ np.asarray(reg.weights).T) / np.asarray(reg.level)
             u[:, m] = unpack(reg.whitening, self.n) @ e_rel.T
         return np.full((1, n), np.nan), u
