@@ -365,7 +365,7 @@ misra: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) libfdi/misra-deviations.txt | $(FDI_CH
 
 cppcheck-fdi: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(FDI_CHECK_STAMP)
 	@echo "== cppcheck --enable=warning,style,performance,portability on libfdi and the model"
-	@$(CPPCHECK_FDI) --enable=warning,style,performance,portability $(FDI_SRC) $(GEN)/fdi_model.c
+	@$(CPPCHECK_FDI) --enable=warning,style,performance,portability --inline-suppr $(FDI_SRC) $(GEN)/fdi_model.c
 
 $(FDI_CHECK_OUT)/obj/fdi-noheap/%/fdi.o: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES)
 	@mkdir -p $(@D)

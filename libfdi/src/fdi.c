@@ -33,10 +33,8 @@
 
 #ifdef FDI_DOUBLE
 #define FDI_ABS(x) fabs(x)
-#define FDI_SQRT(x) sqrt(x)
 #else
 #define FDI_ABS(x) fabsf(x)
-#define FDI_SQRT(x) sqrtf(x)
 #endif
 
 /* Within the envelope bound [lo, hi]; NaN is not. */
@@ -52,23 +50,17 @@ static bool fdi_bounded(fdi_real v, fdi_real limit)
 }
 
 #if FDI_USES_STANDARD_DAY
-/* ---- standard-day corrected parameters (jetfdi.corrected) -------------------
- * The ISA pressure ratio of the pressure altitude, per piece the coefficients
- * of x^0 .. x^d in x = (H - lo) / (hi - lo): [-1000, 11000] m and [11000,
- * 20000] m. The same numbers as jetfdi.corrected (test_one_source.py), as
- * double literals rounded to fdi_real as the specification rounds them. */
-static const fdi_real fdi_isa_troposphere[7] = {
-    (fdi_real)1.124392721496765,     (fdi_real)-1.56441370849323,
-    (fdi_real)0.8812502090060604,    (fdi_real)-0.25318412187171657,
-    (fdi_real)0.037802123963073135,  (fdi_real)-0.0025179224049311916,
-    (fdi_real)3.156742997130689e-05,
-};
-static const fdi_real fdi_isa_stratosphere[8] = {
-    (fdi_real)0.22336086575207004,   (fdi_real)-0.31699274499473357,
-    (fdi_real)0.22493296619202752,   (fdi_real)-0.10637475579856479,
-    (fdi_real)0.03761746188527187,   (fdi_real)-0.010420030569966583,
-    (fdi_real)0.0021655969775452246, (fdi_real)-0.0002565237031001821,
-};
+/* ---- standard-day corrected parameters (jetfdi.corrected) ------------------- */
+
+/* The square root in fdi_real (correctly rounded: IEEE 754, and the M4's VSQRT). */
+static fdi_real fdi_sqrt(fdi_real x)
+{
+#ifdef FDI_DOUBLE
+    return sqrt(x);
+#else
+    return sqrtf(x);
+#endif
+}
 
 /* c[n-1] x^(n-1) + ... + c[0], by Horner's rule from the top: n - 1 steps. */
 static fdi_real fdi_horner(const fdi_real *c, uint32_t n, fdi_real x)
@@ -85,11 +77,28 @@ static fdi_real fdi_horner(const fdi_real *c, uint32_t n, fdi_real x)
  * two square roots. */
 void fdi_standard_day(const fdi_real *field, fdi_real *theta, fdi_real *delta, fdi_real *wfc)
 {
+    /* The ISA pressure ratio of the pressure altitude, per piece the
+     * coefficients of x^0 .. x^d in x = (H - lo) / (hi - lo): [-1000, 11000] m
+     * and [11000, 20000] m. The same numbers as jetfdi.corrected
+     * (test_one_source.py), double literals rounded to fdi_real as the
+     * specification rounds them. */
+    static const fdi_real fdi_isa_troposphere[7] = {
+        (fdi_real)1.124392721496765,     (fdi_real)-1.56441370849323,
+        (fdi_real)0.8812502090060604,    (fdi_real)-0.25318412187171657,
+        (fdi_real)0.037802123963073135,  (fdi_real)-0.0025179224049311916,
+        (fdi_real)3.156742997130689e-05,
+    };
+    static const fdi_real fdi_isa_stratosphere[8] = {
+        (fdi_real)0.22336086575207004,   (fdi_real)-0.31699274499473357,
+        (fdi_real)0.22493296619202752,   (fdi_real)-0.10637475579856479,
+        (fdi_real)0.03761746188527187,   (fdi_real)-0.010420030569966583,
+        (fdi_real)0.0021655969775452246, (fdi_real)-0.0002565237031001821,
+    };
     const fdi_real h = field[FDI_H_M];
     const fdi_real m = field[FDI_MACH];
     const fdi_real ram = (fdi_real)1 + (((fdi_real)0.2 * m) * m);
     const fdi_real th = (field[FDI_TAMB_K] * ram) / (fdi_real)288.15;
-    const fdi_real ram35 = ((ram * ram) * ram) * FDI_SQRT(ram);
+    const fdi_real ram35 = ((ram * ram) * ram) * fdi_sqrt(ram);
     fdi_real p;
     if (h <= (fdi_real)11000) {
         p = fdi_horner(fdi_isa_troposphere, 7u, (h - (fdi_real)-1000) / (fdi_real)12000);
@@ -98,7 +107,7 @@ void fdi_standard_day(const fdi_real *field, fdi_real *theta, fdi_real *delta, f
     }
     *theta = th;
     *delta = p * ram35;
-    *wfc = field[FDI_WF_KGPS] / ((p * ram35) * FDI_SQRT(th));
+    *wfc = field[FDI_WF_KGPS] / ((p * ram35) * fdi_sqrt(th));
 }
 
 fdi_real fdi_corrected_fuel_flow(const fdi_real *field)
@@ -274,7 +283,7 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
         fdi_standard_day(f, &theta, &delta, &z[1]);
         z[0] = f[FDI_MACH];
         z[2] = theta;
-        div[1] = FDI_SQRT(theta);
+        div[1] = fdi_sqrt(theta);
         div[2] = theta;
         div[3] = delta;
 #endif

@@ -358,6 +358,11 @@ def regime_function(ph: str, d: PhaseDetector) -> list[str]:
             if cond is None:
                 lines.append("    } else {")
             else:
+                if j > 0 and derived:
+                    # a band of a derived column may be the complement of the one
+                    # before; its test stays, as the specification's does (NaN
+                    # holds in no box), and cppcheck is told it is not dead
+                    lines.append("    /* cppcheck-suppress multiCondition */")
                 lines.append(f"    {'if' if j == 0 else '} else if'} ({cond}) {{")
             lines.append(f"        k = {i};")
         if branches[-1][0] is not None:
