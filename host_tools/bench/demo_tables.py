@@ -8,6 +8,9 @@
   of each, with its own thresholds
 * build/demo/objectives/objectives.json: the two index losses
   (isolation_objectives.py), if present
+* build/demo/bundle_rv.json, bundle_rv_noisy.json and evaluation_rv*.json:
+  the default detection method, residual_vector (make demo-residual-vector),
+  shown first, beside the EGT models' combined detector and both oracles
 
     python host_tools/bench/demo_tables.py --demo build/demo > host_tools/RESULTS.md
     python host_tools/bench/demo_tables.py --demo build/demo --details   # and every table
@@ -524,6 +527,80 @@ def isolation_details(run: Run) -> None:
 
 
 # ---- main ------------------------------------------------------------------------------
+RV, ORACLE_ALL = "residual_vector", "oracle_all_sensors"
+
+
+def load_default(demo: Path) -> list[tuple[str, dict[str, Any]]]:
+    """The default method's evaluations: (noise label, simulated report)."""
+    out = []
+    for ename in ("evaluation_rv.json", "evaluation_rv_noisy.json"):
+        if (demo / ename).exists():
+            sim = json.loads((demo / ename).read_text())["simulated"]
+            noise = "noise-free" if sim["noise"] == "none" else f"{sim['noise']} noise"
+            windows = sorted({ph["window"] for ph in sim["phases"].values()})
+            out.append((f"{noise}, window {'/'.join(map(str, windows))}", sim))
+    return out
+
+
+def default_detection(rv: Sequence[tuple[str, dict[str, Any]]], runs: Sequence[Run]) -> None:
+    """The shipped default beside the EGT models (the run of the same noise)
+    and both oracles: minimum detectable fault at 70 %, false alarms, and the
+    ratio to the all-sensor oracle."""
+    print("\n## Detection as it ships: every sensor's residual (`residual_vector`)\n")
+    print(
+        "`jetfdi train`'s default (`make demo-residual-vector`: the same noise-free rows, "
+        "thresholds from simulated healthy flights; the noisy bundle retuned for the default "
+        "noise and window 10). Each cell: the smallest severity (%) detected with 70 % "
+        "accuracy; \u2013: not up to 10 %. Beside it the thesis's EGT models (combined "
+        "detector of the bundle with the same noise), the all-sensor oracle (the simulator's "
+        "healthy twin watching every sensor) and the EGT oracle, all with the same window, "
+        "budget and noise.\n"
+    )
+    egt = {r.noise: r for r in runs}
+    for label, sim in rv:
+        run = egt.get(sim["noise"])
+        print(f"\n### {label}\n")
+        cols = [(RV, RV), ("EGT models", COMBINED), ("all-sensor oracle", ORACLE_ALL)]
+        cols.append(("EGT oracle", ORACLE))
+        header = ["fault"]
+        for phase in PHASES:
+            if phase in sim["phases"]:
+                header += [f"{PHASE_LABEL[phase]} {name}" for name, _ in cols]
+        rows = []
+        for f in FAULTS[1:]:
+            row = [f]
+            for phase in PHASES:
+                if phase not in sim["phases"]:
+                    continue
+                for _name, det in cols:
+                    src = sim if det != COMBINED else (run.sim if run is not None else None)
+                    res = None if src is None else src["phases"][phase]["faults"].get(f)
+                    if res is not None and det == COMBINED and det not in res:
+                        det = next((d for d in res if d not in (ORACLE, ORACLE_ALL)), det)
+                    row.append(
+                        "-"
+                        if res is None or det not in res
+                        else _sev(min_detectable_pct(res, det, "0.70"))
+                    )
+            rows.append(row)
+        _table(header, rows)
+        parts = []
+        for phase in PHASES:
+            if phase not in sim["phases"]:
+                continue
+            ph = sim["phases"][phase]
+            d = ph["detectors"][RV]
+            ratios = ph.get("oracle_all_sensors_ratio", {}).get(RV, {}).get("0.70", {})
+            vals = [v for v in ratios.values() if v is not None]
+            span = _span(vals, ".2g", TIMES) if vals else "n/a"
+            parts.append(
+                f"{PHASE_LABEL[phase]}: healthy alarms {_rate2(d['false_alarm_rate'])} "
+                f"({d['false_alarms']} / {d['healthy_sequences']:,}, budget "
+                f"{100 * d['budget']:g} %), against the all-sensor oracle {span}"
+            )
+        print("\n" + "; ".join(parts) + ".")
+
+
 def load(demo: Path) -> list[Run]:
     runs = []
     for bname, ename in (
@@ -550,7 +627,10 @@ def main() -> None:
     obj_path = demo / "objectives" / "objectives.json"
     objectives = json.loads(obj_path.read_text()) if obj_path.exists() else None
     header(args.demo)
-    print("\n## Detection")
+    rv = load_default(demo)
+    if rv:
+        default_detection(rv, runs)
+    print("\n## Detection by the thesis's EGT models (`--detection-method egt_models`)")
     false_alarms(runs)
     modelling(runs)
     for run in runs:
