@@ -180,3 +180,25 @@ def test_retune_keeps_the_references_and_recalibrates_for_another_window(
     assert out.threshold != trained.threshold and out.threshold_fit.samples > 0
     with pytest.raises(TrainingError, match="--keep-constants"):
         retune(b, fresh, RetuneConfig(keep_constants=False))
+
+
+def test_corrected_references_are_judged_only_where_their_rows_were(tmp_path: Path) -> None:
+    """Standard-day references close their regimes at the corrected fuel flow
+    the training rows span: every training row is inside in float and double,
+    and a snapshot below the lowest corrected flow is out of envelope, not
+    an alarm."""
+    from jetfdi.regimes import column, regime_index
+
+    h = _csv(tmp_path, "h.csv", "--phase", "cruise", "--n", "200", "--seed", "44")
+    cfg = TrainConfig(phases=("cruise",), correction="standard-day")
+    ph = train(read_csv([h]), cfg).phases[0]
+    assert ph.correction == "standard-day"
+    rows = read_csv([h]).columns
+    for real in (np.float32, np.float64):
+        assert (regime_index(ph.regime_boxes(), rows, real) >= 0).all()
+    wfc = column(rows, "Wf_corrected_kgps")
+    k = int(np.argmin(wfc))
+    below = {c: float(v[k]) for c, v in rows.items() if v.dtype.kind == "f"}
+    below["Wf_kgps"] *= 0.97  # 3 % below the lowest corrected flow, inside the raw envelope
+    det = PhaseDetector(ph)
+    assert det.step(det.new_state(), below).status == Status.OUT_OF_ENVELOPE

@@ -371,11 +371,19 @@ def test_defaults_on_another_engine_and_small_data(
     assert main(args) == 0
     rep = json.loads(capsys.readouterr().out)["files"]["phases"]["cruise"]
     c = rep["detectors"]["residual_vector"]["confusion"]
-    assert c["tp"] == 1
-    # Short of the target (issue 15 note): from 100 corrected cruise rows the
-    # fresh healthy file alarms once (one row at low corrected fuel flow, where
-    # 100 rows do not show the nozzle's unchoking); measured references do not.
-    assert c["fp"] <= 1
+    # Corrected references are judged only inside the corrected fuel flow
+    # their rows span (below it, at the nozzle's unchoking, rows are out of
+    # envelope, not false alarms). Short of the target (issue 15 note): one
+    # row of this fresh healthy file, at Mach 0.64 and a low corrected flow
+    # inside that span, where 100 rows show little of the unchoking, still
+    # alarms (statistic 224, threshold 45); measured references do not.
+    assert c["tp"] == 1 and c["fp"] <= 1
+    cruise = next(p for p in b.phases if p.phase == "cruise")
+    if cruise.correction == "standard-day":
+        assert all(
+            any(bd.column == "Wf_corrected_kgps" and np.isfinite(bd.lo) for bd in r.regime.bounds)
+            for r in cruise.regimes[:1]
+        )
 
     egt = tmp_path / "egt.json"
     args = ["train", "--data", str(to), str(cr), "--out", str(egt), *TINY[:2]]

@@ -41,7 +41,10 @@ def run_all(
             threads_per_worker=1,
             processes=True,
             dashboard_address=":0",  # any free port: two trainers may run at once
-            silence_logs=40,
+            # CRITICAL only: a worker's heartbeat racing the scheduler's shutdown
+            # logs an ERROR with a traceback; a task's own error reaches
+            # f.result() below and is raised there
+            silence_logs=50,
         )
         client = Client(cluster)
     try:

@@ -134,7 +134,7 @@ def regime_of(boxes: Sequence[Regime], x: Mapping[str, Any], real: type = np.flo
     return next((k for k, box in enumerate(boxes) if box.holds(x, real)), -1)
 
 
-def _regime_name(bounds: Sequence[Bound]) -> str:
+def regime_name(bounds: Sequence[Bound]) -> str:
     return " ".join(f"{b.column}[{b.lo:g},{b.hi:g})" for b in bounds) or "all"
 
 
@@ -187,7 +187,7 @@ def parse_regimes(spec: str, data: Mapping[str, Array] | None = None) -> list[Re
                     continue
                 v = column(data, col)[Regime("", box).mask_of(data)]
                 if len(v) == 0:
-                    raise RegimeError(f"regimes {spec!r}: no data in {_regime_name(box)}")
+                    raise RegimeError(f"regimes {spec!r}: no data in {regime_name(box)}")
                 qs = np.quantile(v, np.arange(1, how) / how)
                 edges = sorted({float(f"{q:.4g}") for q in qs})
             else:
@@ -195,7 +195,7 @@ def parse_regimes(spec: str, data: Mapping[str, Array] | None = None) -> list[Re
             bounds = [-math.inf, *edges, math.inf]
             new.extend((*box, Bound(col, lo, hi)) for lo, hi in itertools.pairwise(bounds))
         boxes = new
-    return [Regime(_regime_name(b), b) for b in boxes]
+    return [Regime(regime_name(b), b) for b in boxes]
 
 
 def _spec_text(levels: Sequence[str]) -> str:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -150,6 +150,34 @@ def _split_search(pr: PhaseRows, cfg: TrainConfig) -> References:
     return best
 
 
+def _bounded(refs: References, pr: PhaseRows) -> References:
+    """Corrected references judged only inside the corrected fuel flow their
+    rows span: the outer regimes' open ends closed there (a hair outside, so
+    that float's rounding keeps every training row in). The raw envelope
+    does not bound it (its corners combine into corrected flows no row had),
+    and a cubic across the nozzle's unchoking, just below the lowest
+    corrected flow seen, is off by thousands of thresholds (measured: the
+    regional engine, 100 cruise rows, a fresh healthy file). Beyond it a
+    snapshot is OUT_OF_ENVELOPE (step 3: in no regime), as beyond the raw
+    envelope."""
+    if refs.correction != "standard-day":
+        return refs
+    wfc = regimes_mod.column(pr.rows.columns, SPLIT_COLUMN)
+    lo, hi = float(np.min(wfc)), float(np.max(wfc))
+    pad = 1e-3 * (hi - lo)
+    lo_b, hi_b = float(f"{lo - pad:.6g}"), float(f"{hi + pad:.6g}")
+    out = []
+    for r in refs.regimes:
+        bounds = [b for b in r.regime.bounds if b.column != SPLIT_COLUMN]
+        own = next((b for b in r.regime.bounds if b.column == SPLIT_COLUMN), None)
+        b_lo = own.lo if own is not None and np.isfinite(own.lo) else lo_b
+        b_hi = own.hi if own is not None and np.isfinite(own.hi) else hi_b
+        bounds.append(regimes_mod.Bound(SPLIT_COLUMN, b_lo, b_hi))
+        box = Regime(regimes_mod.regime_name(bounds), tuple(bounds))
+        out.append(replace(r, regime=box))
+    return replace(refs, regimes=out)
+
+
 def _chosen(pr: PhaseRows, cfg: TrainConfig, notes: list[str]) -> References:
     """The references under the configured correction, or under both and the
     one of lower out-of-fold score (auto), said in a note. Without the
@@ -163,7 +191,7 @@ def _chosen(pr: PhaseRows, cfg: TrainConfig, notes: list[str]) -> References:
         return _references(pr, c, pr.regimes)
 
     if cfg.correction != "auto":
-        return under(cfg.correction)
+        return _bounded(under(cfg.correction), pr)
     both = [under(c) for c in ("none", "standard-day")]
     # every regime beyond the first must have earned its tables (SPLIT_GAIN)
     best = min(both, key=lambda r: r.score / (1.0 - SPLIT_GAIN) ** (len(r.regimes) - 1))
@@ -173,7 +201,7 @@ def _chosen(pr: PhaseRows, cfg: TrainConfig, notes: list[str]) -> References:
         f"{len(best.regimes)} regime(s) (out-of-fold relative RMS, geometric mean over "
         f"sensors: measured {both[0].score:.2e}, corrected {both[1].score:.2e})"
     )
-    return best
+    return _bounded(best, pr)
 
 
 def _statistics(u: Array, window: int) -> Array:
