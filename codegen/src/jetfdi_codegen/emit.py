@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 from typing import TypeVar
 
-from jetfdi.bundle import SCHEMA, Bundle
+from jetfdi.bundle import SCHEMA, Bundle, PhaseIsolation
 from jetfdi.detector import PhaseDetector
 from jetfdi.model import ExplicitModel
 from jetfdi.snapshots import PHASES
@@ -92,7 +92,7 @@ def detection(d: PhaseDetector) -> DetectionEmitter:
 
 def isolation(d: PhaseDetector) -> Emitter | None:
     """The emitter of the phase's isolation method; None: the phase has none."""
-    if d.tree is None or not d.tree.nodes:
+    if d.tree is None or (isinstance(d.tree, PhaseIsolation) and not d.tree.nodes):
         return None
     return _method(ISOLATION, "isolation", d.tree.method, d.phase.phase)
 

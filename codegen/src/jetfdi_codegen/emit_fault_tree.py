@@ -19,7 +19,7 @@ MEMBER = "fault_tree"  # fdi_phase_model's pointer to the table
 
 
 def _tree(d: PhaseDetector) -> PhaseIsolation:
-    assert d.tree is not None
+    assert isinstance(d.tree, PhaseIsolation)
     return d.tree
 
 

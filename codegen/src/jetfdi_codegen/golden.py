@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from jetfdi.bundle import FAULT_NAMES, Bundle
+from jetfdi.bundle import FAULT_NAMES, Bundle, PhaseIsolation
 from jetfdi.detector import Detector, PhaseDetector, Status
 from jetfdi.snapshots import PHASES
 
@@ -64,7 +64,7 @@ class _Draw:
         self.d, self.rng = d, rng
         ranges: dict[str, tuple[float, float]] = {}
         models = [m for per in d.models for m, _ in per]
-        models += [nd.index for nd in d.tree.nodes] if d.tree is not None else []
+        models += [nd.index for nd in d.tree.nodes] if isinstance(d.tree, PhaseIsolation) else []
         for m in models:
             for c, lo, hi in zip(m.inputs, m.lo, m.hi, strict=True):
                 a0, b0 = ranges.get(c, (lo, hi))
@@ -202,7 +202,7 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
             pd = det.phases[row.phase]
             trackers[row.phase].values(res, snap, e.detection)
             e.near = e.detection.near
-            if pd.tree is not None and res.detected and res.collected:
+            if isinstance(pd.tree, PhaseIsolation) and res.detected and res.collected:
                 for i, nd in enumerate(pd.tree.nodes):
                     X = np.array([[snap[c] for c in nd.index.inputs]])
                     fv = abs(float(nd.index.predict(X)[0])) + abs(nd.healthy_mean)
@@ -215,7 +215,7 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
                     e.path[lv] = node
                     e.means[lv] = mean
                     e.means_tol[lv] = TOL * f_max[row.phase][node]
-                    assert pd.tree is not None
+                    assert isinstance(pd.tree, PhaseIsolation)
                     thr = pd.tree.nodes[node].threshold
                     if abs(abs(mean) - thr) <= MARGIN * thr:
                         e.near = 1

@@ -137,5 +137,7 @@ def basis_rows(correction: str, sensors: Sequence[str], X: Any, Y: Any) -> tuple
     if correction == "none":
         return X, Y
     Z, theta, delta = inputs_of(X)
+    if not sensors:
+        return Z, Y
     f = factors(theta, delta, np.float64)
     return Z, np.asarray(Y) / np.column_stack([f[sensor_factor(c)] for c in sensors])

@@ -277,6 +277,7 @@ def train(
     engine: str = "reference",
     noise: bool = False,
     where: str = "data",
+    detection: Sequence[Any] = (),
 ) -> tuple[tuple[PhaseIsolation, ...], list[str]]:
     """Isolation for each phase: the fault tree from signature correlation,
     then ``train_phase``. ``source`` "data": the fault-labelled rows of

@@ -27,12 +27,14 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.bundle import Bundle, PhaseIsolation
+from jetfdi.bundle import Bundle, IsolationPart, PhaseIsolation
 from jetfdi.detector import PhaseDetector
 from jetfdi.snapshots import FAULTS, PHASES
 
 Array = npt.NDArray[np.float64]
-OUTCOMES = (*FAULTS[1:], "missed", "incomplete")
+# "unknown": an isolator that says it cannot name the fault (signatures);
+# "ambiguous": one that names a group of faults it cannot tell apart.
+OUTCOMES = (*FAULTS[1:], "unknown", "ambiguous", "missed", "incomplete")
 PROTOCOLS = ("thesis", "isolable", "all")
 
 
@@ -60,7 +62,7 @@ class Confusion:
         return cls(tuple(faults), {f: dict.fromkeys(OUTCOMES, 0) for f in faults})
 
     def add(self, true: str, outcome: str) -> None:
-        self.counts[true][outcome] += 1
+        self.counts[true]["ambiguous" if "|" in outcome else outcome] += 1
 
     def to_json(self) -> dict[str, Any]:
         per = {}
@@ -87,11 +89,12 @@ class Confusion:
 
 
 def severities_for(
-    iso: PhaseIsolation, fault: str, protocol: str, n: int, rng: np.random.Generator
+    iso: IsolationPart, fault: str, protocol: str, n: int, rng: np.random.Generator
 ) -> Array:
     """Random severities: inside the bundle's isolable range of the fault
-    (thesis, isolable), or uniform on [1, 10] % (all)."""
-    if protocol == "all":
+    (thesis, isolable), or uniform on [1, 10] % (all, and every protocol of
+    a method without isolable ranges)."""
+    if protocol == "all" or not isinstance(iso, PhaseIsolation):
         return rng.uniform(1.0, 10.0, n)
     lo, hi = iso.isolable[fault]
     if lo is None:
@@ -238,7 +241,7 @@ def residual_traces(
     run = PhaseDetector(det, iso).run(cols)
     w = iso.window
     smooth = []
-    for nd in iso.nodes:
+    for nd in iso.nodes if isinstance(iso, PhaseIsolation) else ():
         r = residual_rows(nd, cols)
         c = np.convolve(r, np.ones(w) / w, mode="full")[: len(r)]
         c[: w - 1] = np.nan

@@ -233,11 +233,11 @@ def _iso_engine(bundle: Bundle, engine: str | None) -> str:
 
 
 def _with_isolation(bundle: Bundle) -> list[tuple[DetectionPart, PhaseIsolation]]:
-    """The phases that isolate, each with its isolator."""
+    """The phases that isolate by a fault tree, each with its tree."""
     out = []
     for ph in bundle.phases:
         iso = bundle.isolation_of(ph.phase)
-        if iso is not None:
+        if isinstance(iso, PhaseIsolation):
             out.append((ph, iso))
     return out
 

@@ -7,7 +7,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from jetfdi.bundle import DetectionPart, PhaseIsolation, ResidualVectorDetection
+from jetfdi.bundle import (
+    DetectionPart,
+    IsolationPart,
+    PhaseSignatures,
+    ResidualVectorDetection,
+)
 from jetfdi.calibration import Budget
 from jetfdi.snapshots import EGT
 from jetfdi.studies import min_detectable_pct
@@ -80,9 +85,25 @@ def phases_text(phases: Sequence[DetectionPart], budget: Budget) -> list[str]:
     return out
 
 
-def isolation_text(isolation: Sequence[PhaseIsolation]) -> list[str]:
+def _signatures_text(ps: PhaseSignatures) -> list[str]:
+    out = [
+        f"{ps.phase} isolation (signatures, window {ps.window}; unknown beyond "
+        f"{ps.unknown_share:.3g} of the residual energy unexplained):"
+    ]
+    for s in ps.signatures:
+        fit = s.figures.get("fit_r2")
+        out.append(f"  {s.fault}: fit R^2 {fit:.4f}" if isinstance(fit, float) else f"  {s.fault}")
+    if ps.ambiguity:
+        out.append("  ambiguous: " + "; ".join(" | ".join(g) for g in ps.ambiguity))
+    return out
+
+
+def isolation_text(isolation: Sequence[IsolationPart]) -> list[str]:
     out: list[str] = []
     for pi in isolation:
+        if isinstance(pi, PhaseSignatures):
+            out += _signatures_text(pi)
+            continue
         out.append(f"{pi.phase} isolation ({pi.objective} objective, window {pi.window}):")
         for i, nd in enumerate(pi.nodes):
             out.append(

@@ -25,6 +25,7 @@ from jetfdi.bundle import (
     Calibration,
     DetectionPart,
     PhaseDetection,
+    PhaseIsolation,
     RegimeModel,
     ResidualVectorDetection,
     RetuneRecord,
@@ -167,6 +168,18 @@ def retune(
             continue
         from jetfdi.isolation_sets import simulated_responses, simulated_sets
         from jetfdi.isolation_thresholds import rethreshold
+
+        if not isinstance(pi, PhaseIsolation):
+            from jetfdi import signatures
+
+            det_new = next(p for p in phases if p.phase == pi.phase)
+            assert isinstance(det_new, ResidualVectorDetection)
+            new_sig, warn = signatures.recalibrated(
+                pi, det_new, cfg.engine, cfg.sensor_noise == "default", cfg.seed
+            )
+            isolation.append(new_sig)
+            notes.extend(warn)
+            continue
 
         noise = cfg.sensor_noise == "default"
         hsets = simulated_sets(pi.phase, cfg.engine, seed=cfg.seed + 303, noise=noise)

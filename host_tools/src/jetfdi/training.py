@@ -14,9 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi import detection, fault_tree, residual_vector
+from jetfdi import detection, fault_tree, residual_vector, signatures
 from jetfdi import isolation as iso
-from jetfdi.bundle import Bundle, IsolationRecord, PhaseIsolation, TrainingRecord
+from jetfdi.bundle import Bundle, IsolationPart, IsolationRecord, TrainingRecord
 from jetfdi.isolation import IsolationConfig
 from jetfdi.isolation_sets import IsolationError, table_sets
 from jetfdi.outputs import file_digest
@@ -30,8 +30,9 @@ DETECTION_TRAINERS: dict[str, Callable[..., detection.TrainResult]] = {
     "egt_models": detection.train,
     "residual_vector": residual_vector.train,
 }
-ISOLATION_TRAINERS: dict[str, Callable[..., tuple[tuple[PhaseIsolation, ...], list[str]]]] = {
+ISOLATION_TRAINERS: dict[str, Callable[..., tuple[tuple[IsolationPart, ...], list[str]]]] = {
     "fault_tree": iso.train,
+    "signatures": signatures.train,
 }
 
 
@@ -102,7 +103,7 @@ def train_bundle(
     train_detection: Callable[..., detection.TrainResult] = _trainer(
         DETECTION_TRAINERS, req.detection_method, "--detection-method"
     )
-    train_isolation: Callable[..., tuple[tuple[PhaseIsolation, ...], list[str]]] = _trainer(
+    train_isolation: Callable[..., tuple[tuple[IsolationPart, ...], list[str]]] = _trainer(
         ISOLATION_TRAINERS, req.isolation_method, "--isolation-method"
     )
     present = [ph for ph in cfg.phases if (table.phase == ph).any()]
@@ -124,7 +125,7 @@ def train_bundle(
     if faulty:
         use = "they train isolation" if source == "data" else "isolation is off"
         inform(f"{faulty} faulty rows are not used for detection ({use})")
-    isolation: tuple[PhaseIsolation, ...] = ()
+    isolation: tuple[IsolationPart, ...] = ()
     iso_notes: list[str] = []
     sensor_noise = cfg.sensor_noise
     if source != "none":
@@ -136,6 +137,7 @@ def train_bundle(
             engine=cfg.engine,
             noise=sensor_noise == "default",
             where=", ".join(map(str, data)),
+            detection=result.phases,
         )
     simulated = source == "simulator"
     record = TrainingRecord(

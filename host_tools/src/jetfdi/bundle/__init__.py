@@ -53,6 +53,7 @@ from jetfdi.bundle.fields import (
     schema_obj,
 )
 from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
+from jetfdi.bundle.signatures import FaultSignature, PhaseSignatures
 from jetfdi.bundle.training import IsolationRecord, RetuneRecord, TrainingRecord
 from jetfdi.calibration import Budget, CalibrationError
 from jetfdi.outputs import atomic_write_text, check_output_path
@@ -77,7 +78,11 @@ DETECTION: dict[str, type[DetectionPart]] = {
     PhaseDetection.METHOD: PhaseDetection,
     ResidualVectorDetection.METHOD: ResidualVectorDetection,
 }
-ISOLATION: dict[str, type[PhaseIsolation]] = {PhaseIsolation.METHOD: PhaseIsolation}
+IsolationPart = PhaseIsolation | PhaseSignatures
+ISOLATION: dict[str, type[IsolationPart]] = {
+    PhaseIsolation.METHOD: PhaseIsolation,
+    PhaseSignatures.METHOD: PhaseSignatures,
+}
 
 
 @dataclass(frozen=True)
@@ -147,12 +152,12 @@ class Bundle:
     generator: dict[str, str] = field(
         default_factory=lambda: {"tool": "jetfdi", "version": __version__}
     )
-    isolation: tuple[PhaseIsolation, ...] = ()
+    isolation: tuple[IsolationPart, ...] = ()
 
     def phase(self, name: str) -> DetectionPart | None:
         return next((p for p in self.phases if p.phase == name), None)
 
-    def isolation_of(self, name: str) -> PhaseIsolation | None:
+    def isolation_of(self, name: str) -> IsolationPart | None:
         return next((p for p in self.isolation if p.phase == name), None)
 
 
@@ -198,6 +203,10 @@ def from_json(d: Any, where: str) -> Bundle:
         isolation.append(_method(ISOLATION, pi, at, "isolation").from_json(pi, at, seen))
     names = [pi.phase for pi in isolation]
     need(len(set(names)) == len(names), f"{where}: isolation", "a phase appears twice")
+    for i, pi in enumerate(isolation):
+        if isinstance(pi, PhaseSignatures):
+            det = next(p for p in phases if p.phase == pi.phase)
+            check_signatures(pi, det, f"{where}: isolation[{i}]")
     return Bundle(
         cal,
         tuple(phases),
@@ -205,6 +214,26 @@ def from_json(d: Any, where: str) -> Bundle:
         {"tool": str(gen["tool"]), "version": str(gen["version"])},
         tuple(isolation),
     )
+
+
+def check_signatures(iso: PhaseSignatures, det: DetectionPart, at: str) -> None:
+    """Signatures live in the residual space of the phase's residual_vector
+    detector: one row per watched sensor, one column per reference input."""
+    need(
+        isinstance(det, ResidualVectorDetection),
+        f"{at}.method",
+        f"signatures isolate from a residual_vector detector; {det.phase} detects with "
+        f"{det.method}",
+    )
+    assert isinstance(det, ResidualVectorDetection)
+    n_in = len(det.basis_inputs)
+    need(len(iso.lo) == n_in, f"{at}.normalisation.min", f"{n_in} inputs (the references')")
+    for k, s in enumerate(iso.signatures):
+        need(
+            len(s.coef) == len(det.sensors),
+            f"{at}.signatures[{k}].coef",
+            f"{len(det.sensors)} rows, one per watched sensor",
+        )
 
 
 def _method(table: dict[str, Any], d: Any, at: str, kind: str) -> Any:
@@ -321,11 +350,14 @@ __all__ = [
     "Calibration",
     "DetectionPart",
     "Envelope",
+    "FaultSignature",
     "IsolationNode",
+    "IsolationPart",
     "IsolationRecord",
     "NodeFigures",
     "PhaseDetection",
     "PhaseIsolation",
+    "PhaseSignatures",
     "RegimeModel",
     "RegimeReference",
     "ResidualVectorDetection",

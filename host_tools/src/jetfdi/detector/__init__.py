@@ -49,11 +49,19 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import corrected
-from jetfdi.bundle import Bundle, DetectionPart, PhaseDetection, PhaseIsolation
+from jetfdi.bundle import (
+    Bundle,
+    DetectionPart,
+    IsolationPart,
+    PhaseDetection,
+    PhaseIsolation,
+    PhaseSignatures,
+)
 from jetfdi.bundle.residual_vector import ResidualVectorDetection
 from jetfdi.detector.egt_models import EgtModelsSpec, window_decisions
 from jetfdi.detector.fault_tree import FaultTreeSpec, Isolation, TreeState
 from jetfdi.detector.residual_vector import ResidualVectorSpec
+from jetfdi.detector.signatures import SignaturesSpec, SignatureState
 from jetfdi.detector.status import VALUE_LIMIT, Status
 from jetfdi.regimes import DERIVED, regime_index, regime_of
 from jetfdi.snapshots import EGT
@@ -90,7 +98,10 @@ DETECTION_SPECS: dict[str, type[EgtModelsSpec] | type[ResidualVectorSpec]] = {
     PhaseDetection.METHOD: EgtModelsSpec,
     ResidualVectorDetection.METHOD: ResidualVectorSpec,
 }
-ISOLATION_SPECS = {PhaseIsolation.METHOD: FaultTreeSpec}
+ISOLATION_SPECS: dict[str, type[FaultTreeSpec] | type[SignaturesSpec]] = {
+    PhaseIsolation.METHOD: FaultTreeSpec,
+    PhaseSignatures.METHOD: SignaturesSpec,
+}
 
 
 @dataclass
@@ -100,7 +111,7 @@ class PhaseState:
 
     detection: Any  # the detection method's part (egt_models.Rings, residual_vector.Ring)
     detected: bool = False  # latched at the first alarm
-    isolation: TreeState = field(default_factory=TreeState)
+    isolation: TreeState | SignatureState = field(default_factory=TreeState)
 
     def copy(self) -> PhaseState:
         return PhaseState(self.detection.copy(), self.detected, self.isolation.copy())
@@ -154,7 +165,7 @@ class PhaseDetector:
     def __init__(
         self,
         phase: DetectionPart,
-        isolation: PhaseIsolation | None = None,
+        isolation: IsolationPart | None = None,
         real: type = np.float64,
     ) -> None:
         self.phase = phase
@@ -164,7 +175,13 @@ class PhaseDetector:
             real,
         )
         self.isolator = (
-            None if isolation is None else ISOLATION_SPECS[isolation.method](isolation, real)
+            None
+            if isolation is None
+            else ISOLATION_SPECS[isolation.method](
+                isolation,  # type: ignore[arg-type]  # the registry pairs spec and part
+                real,
+                phase,  # type: ignore[arg-type]
+            )
         )
         self.tree = isolation
         self.boxes = phase.regime_boxes()
@@ -224,14 +241,14 @@ class PhaseDetector:
         iso_r: list[float] | None = []
         if collecting:  # step 7
             assert self.isolator is not None
-            iso_r = self.isolator.residuals(x)
+            iso_r = self.isolator.residuals(x, k, getattr(d, "whitened", ()))
             if iso_r is None:
                 return StepResult(Status.MODEL_NONFINITE)
         self.detection.commit(state.detection, d)  # step 8: every check has passed
         state.detected = state.detected or d.alarm
         if collecting:
             assert self.isolator is not None and iso_r is not None
-            self.isolator.commit(iso, iso_r)  # and step 9 once the window is full
+            self.isolator.commit(iso, iso_r)  # type: ignore[arg-type]  # and step 9 when full
         return StepResult(
             Status.OK,
             k,
@@ -279,7 +296,7 @@ class PhaseDetector:
         for _ in range(n + 1):  # bounded: each pass refuses at least one row or ends
             first = int(np.flatnonzero(alarm)[0])
             rows = np.flatnonzero(ok & (np.arange(n) >= first))
-            node_r = self.isolator.run_residuals(cols, rows, n)
+            node_r = self.isolator.run_residuals(cols, rows, n, regime, z)
             bad = self.isolator.refused(node_r, rows)
             if bad.size == 0:
                 break

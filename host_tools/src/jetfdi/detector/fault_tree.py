@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -40,6 +41,8 @@ class Isolation:
     fault: str
     path: tuple[int, ...]
     means: tuple[float, ...]
+    severity_pct: float | None = None  # methods that estimate it (signatures)
+    margin: float | None = None  # to the runner-up (signatures: its share minus the best's)
 
 
 @dataclass
@@ -59,7 +62,9 @@ class TreeState:
 class FaultTreeSpec:
     """The ``fault_tree`` isolator of one phase, in precision ``real``."""
 
-    def __init__(self, tree: PhaseIsolation, real: type = np.float64) -> None:
+    def __init__(
+        self, tree: PhaseIsolation, real: type = np.float64, detection: Any = None
+    ) -> None:
         self.tree = tree
         self.real = real
         self.window = tree.window
@@ -72,8 +77,11 @@ class FaultTreeSpec:
         return TreeState(sums=[0.0] * len(self.nodes))
 
     # ---- one snapshot ----------------------------------------------------------------
-    def residuals(self, x: Mapping[str, float]) -> list[float] | None:
-        """Step 7: R_i of every node; None: MODEL_NONFINITE."""
+    def residuals(
+        self, x: Mapping[str, float], k: int = -1, u: Sequence[float] = ()
+    ) -> list[float] | None:
+        """Step 7: R_i of every node; None: MODEL_NONFINITE. (The regime and
+        the detector's residuals are other methods' inputs.)"""
         R = self.real
         out = []
         for nd in self.nodes:
@@ -108,7 +116,14 @@ class FaultTreeSpec:
         return Isolation(fault, tuple(path), tuple(float(means[j]) for j in path))
 
     # ---- a whole sequence --------------------------------------------------------------
-    def run_residuals(self, cols: Mapping[str, Array], rows: npt.NDArray[np.intp], n: int) -> Array:
+    def run_residuals(
+        self,
+        cols: Mapping[str, Array],
+        rows: npt.NDArray[np.intp],
+        n: int,
+        regime: Any = None,
+        z: Any = None,
+    ) -> Array:
         """Step 7 on ``rows`` of a sequence of ``n``: (nodes, n), NaN elsewhere."""
         node_r = np.full((len(self.nodes), n), np.nan)
         for i, nd in enumerate(self.nodes):

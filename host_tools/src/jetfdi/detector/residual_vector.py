@@ -168,11 +168,28 @@ class ResidualVectorSpec:
         ring.count = min(ring.count + 1, self.phase.window)
 
     # ---- a whole sequence (double) -----------------------------------------------------
+    def basis_inputs(self, cols: Mapping[str, Array]) -> Array:
+        """(rows, inputs): the references' inputs of every row (corrected, if
+        the phase corrects), not normalised."""
+        X = np.column_stack([cols[c] for c in self.inputs])
+        Z, _ = corrected.basis_rows(self.phase.correction, (), X, np.zeros((len(X), 0)))
+        out: Array = np.asarray(Z)
+        return out
+
+    def relative(self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp]) -> Array:
+        """Step 4 before the whitening: e (sensors, rows), NaN where no regime."""
+        return self._step4(cols, regime, whiten=False)
+
     def residuals(
         self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp]
     ) -> tuple[Array, Array]:
         """Step 4 on every row whose regime is set: (r, u) with r empty (no
         residual in K) and u (sensors, rows), NaN elsewhere."""
+        return np.full((1, len(regime)), np.nan), self._step4(cols, regime, whiten=True)
+
+    def _step4(
+        self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp], whiten: bool
+    ) -> Array:
         n = len(regime)
         u = np.full((self.n, n), np.nan)
         for k, reg in enumerate(self.phase.regimes):
@@ -189,8 +206,8 @@ class ResidualVectorSpec:
                     for _ in range(e):
                         phi[:, j] *= Z[:, i]
             e_rel = (Y - phi @ np.asarray(reg.weights).T) / np.asarray(reg.level)
-            u[:, m] = unpack(reg.whitening, self.n) @ e_rel.T
-        return np.full((1, n), np.nan), u
+            u[:, m] = unpack(reg.whitening, self.n) @ e_rel.T if whiten else e_rel.T
+        return u
 
     @staticmethod
     def refused(u: Array) -> BoolArray:

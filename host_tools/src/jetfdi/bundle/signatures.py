@@ -1,0 +1,200 @@
+"""Isolation method ``signatures`` in the bundle (issue 16): per phase and
+fault, how a fault moves the residual vector of the phase's
+``residual_vector`` detector, per % of severity, as a linear function of
+the operating point; the isolation window; the bound beyond which the best
+single-fault explanation is "unknown"; and the groups of faults the data
+cannot tell apart. Writer, reader and JSON Schema side by side.
+
+A fault f at severity s moves the relative residual e (the detector's step
+4, before whitening) by s * A_f [1, x_n], x_n the references' inputs
+(``ResidualVectorDetection.basis_inputs``) normalised by this part's
+``lo``/``hi``; A_f is sensors x (1 + inputs)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
+
+from jetfdi.bundle.fields import (
+    FAULT_NAMES,
+    NUM,
+    POS,
+    MethodPart,
+    integer,
+    need,
+    nonempty_list,
+    num,
+    obj,
+    positive,
+    schema_obj,
+)
+from jetfdi.snapshots import PHASES
+
+METHOD = "signatures"
+
+
+def _numbers(v: Any, at: str, n: int) -> tuple[float, ...]:
+    need(isinstance(v, list) and len(v) == n, at, f"must be a list of {n} numbers")
+    need(all(num(x) for x in v), at, "must be finite numbers")
+    return tuple(float(x) for x in v)
+
+
+@dataclass(frozen=True)
+class FaultSignature:
+    """One fault's signature: per sensor the coefficients of [1, x_n] of the
+    relative residual's change per % of severity, and the fit's figures."""
+
+    fault: str
+    coef: tuple[tuple[float, ...], ...]  # sensors x (1 + inputs)
+    figures: dict[str, Any] = field(default_factory=dict)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"fault": self.fault, "coef": [list(r) for r in self.coef], "figures": self.figures}
+
+    @classmethod
+    def from_json(cls, d: Any, at: str, n_sensors: int, n_inputs: int) -> FaultSignature:
+        d = obj(d, at, ("fault", "coef", "figures"))
+        need(d["fault"] in FAULT_NAMES, f"{at}.fault", f"one of {', '.join(FAULT_NAMES)}")
+        rows = d["coef"]
+        need(isinstance(rows, list) and len(rows) == n_sensors, f"{at}.coef", f"{n_sensors} rows")
+        coef = tuple(_numbers(r, f"{at}.coef[{s}]", 1 + n_inputs) for s, r in enumerate(rows))
+        need(any(c != 0.0 for r in coef for c in r), f"{at}.coef", "a fault that moves nothing")
+        need(isinstance(d["figures"], dict), f"{at}.figures", "must be an object")
+        return cls(str(d["fault"]), coef, dict(d["figures"]))
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        row = {"type": "array", "items": NUM}
+        return schema_obj(
+            {
+                "fault": {"enum": list(FAULT_NAMES)},
+                "coef": {"type": "array", "items": row},
+                "figures": {"type": "object"},
+            }
+        )
+
+
+@dataclass(frozen=True)
+class PhaseSignatures(MethodPart):
+    """A phase's isolation of method ``signatures``: the isolation window,
+    the inputs' normalisation, each fault's signature, the "unknown" bound
+    (the best fault's unexplained energy W |u_bar - s g|^2 above
+    ``unknown_floor`` plus ``unknown_share`` of W |u_bar|^2: the noise a
+    window keeps, chi-square, and the signatures' own mismatch, relative)
+    and the ambiguity groups (faults whose whitened
+    signatures are nearly parallel: named together, not guessed)."""
+
+    METHOD: ClassVar[str] = METHOD
+
+    phase: str
+    window: int
+    lo: tuple[float, ...]
+    hi: tuple[float, ...]
+    signatures: tuple[FaultSignature, ...]
+    unknown_share: float
+    unknown_floor: float
+    ambiguity: tuple[tuple[str, ...], ...] = ()
+    sources: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def faults(self) -> tuple[str, ...]:
+        return tuple(s.fault for s in self.signatures)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "method": self.METHOD,
+            "phase": self.phase,
+            "window": self.window,
+            "normalisation": {"min": list(self.lo), "max": list(self.hi)},
+            "signatures": [s.to_json() for s in self.signatures],
+            "unknown_share": self.unknown_share,
+            "unknown_floor": self.unknown_floor,
+            "ambiguity": [list(g) for g in self.ambiguity],
+            "sources": dict(self.sources),
+        }
+
+    @classmethod
+    def from_json(cls, d: Any, at: str, detected: set[str]) -> PhaseSignatures:
+        """The sizes are checked against the phase's detector by the bundle
+        (``check_signatures``): a signature has one row per watched sensor."""
+        keys: tuple[str, ...] = ("method", "phase", "window", "normalisation", "signatures")
+        keys = (*keys, "unknown_share", "unknown_floor")
+        d = obj(d, at, (*keys, "ambiguity", "sources"))
+        need(d["method"] == METHOD, f"{at}.method", f"must be {METHOD!r}")
+        need(
+            isinstance(d["phase"], str) and d["phase"] in detected,
+            f"{at}.phase",
+            "must be a phase the bundle detects",
+        )
+        norm = obj(d["normalisation"], f"{at}.normalisation", ("min", "max"))
+        lo_raw = norm["min"]
+        need(
+            isinstance(lo_raw, list) and len(lo_raw) > 0,
+            f"{at}.normalisation.min",
+            "a list of numbers",
+        )
+        lo = _numbers(lo_raw, f"{at}.normalisation.min", len(lo_raw))
+        hi = _numbers(norm["max"], f"{at}.normalisation.max", len(lo))
+        need(all(a <= b for a, b in zip(lo, hi, strict=True)), f"{at}.normalisation", "min <= max")
+        raw = nonempty_list(d, "signatures", at)
+        first = raw[0].get("coef") if isinstance(raw[0], dict) else None
+        n_sensors = len(first) if isinstance(first, list) else 0
+        need(n_sensors > 0, f"{at}.signatures[0].coef", "one row per sensor")
+        sigs = tuple(
+            FaultSignature.from_json(s, f"{at}.signatures[{k}]", n_sensors, len(lo))
+            for k, s in enumerate(raw)
+        )
+        faults = [s.fault for s in sigs]
+        need(len(set(faults)) == len(faults), f"{at}.signatures", "a fault appears twice")
+        share = positive(d, "unknown_share", at)
+        need(share <= 1.0, f"{at}.unknown_share", "a share: at most 1")
+        floor = d["unknown_floor"]
+        need(num(floor) and floor >= 0, f"{at}.unknown_floor", "a finite number >= 0")
+        groups = d["ambiguity"]
+        need(isinstance(groups, list), f"{at}.ambiguity", "a list of fault groups")
+        amb = []
+        for k, g in enumerate(groups):
+            ok = isinstance(g, list) and len(g) >= 2 and all(f in faults for f in g)
+            need(ok, f"{at}.ambiguity[{k}]", "two or more faults of this part's signatures")
+            amb.append(tuple(str(f) for f in g))
+        src = d["sources"]
+        need(
+            isinstance(src, dict) and all(isinstance(v, str) for v in src.values()),
+            f"{at}.sources",
+            "an object of strings",
+        )
+        return cls(
+            str(d["phase"]),
+            integer(d, "window", at),
+            lo,
+            hi,
+            sigs,
+            share,
+            float(floor),
+            tuple(amb),
+            dict(src),
+        )
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        numbers = {"type": "array", "items": NUM}
+        return schema_obj(
+            {
+                "method": {"const": METHOD},
+                "phase": {"enum": list(PHASES)},
+                "window": {"type": "integer", "minimum": 1},
+                "normalisation": schema_obj({"min": numbers, "max": numbers}),
+                "signatures": {
+                    "type": "array",
+                    "minItems": 1,
+                    "items": FaultSignature.json_schema(),
+                },
+                "unknown_share": {**POS, "maximum": 1},
+                "unknown_floor": {**NUM, "minimum": 0},
+                "ambiguity": {
+                    "type": "array",
+                    "items": {"type": "array", "minItems": 2, "items": {"enum": list(FAULT_NAMES)}},
+                },
+                "sources": {"type": "object", "additionalProperties": {"type": "string"}},
+            }
+        )

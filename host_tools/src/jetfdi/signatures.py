@@ -1,0 +1,341 @@
+"""Training isolation method ``signatures`` (issue 16): per phase and fault
+the change of the phase's ``residual_vector`` residuals per % of severity,
+linear in the operating point, fitted where the decision judges it (in the
+whitened residual space), with the "unknown" bound and the ambiguity groups
+(``jetfdi.detector.signatures`` is the decision).
+
+The fault rows are the simulator's responses (each fault at 0.5-10 %, at
+random operating points: ``isolation_sets.simulated_responses``) or the
+fault-labelled rows of the user's files, with the severity each row
+carries. A row's relative residual e comes from the detector's own step 4;
+the signature A_f minimises sum over rows of |L_k (e - s A_f [1, x_n])|^2
+(L_k the whitening of the row's regime, s its severity): one linear solve
+per fault.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from jetfdi.bundle import DetectionPart, FaultSignature, PhaseSignatures, ResidualVectorDetection
+from jetfdi.detector import PhaseDetector
+from jetfdi.detector.residual_vector import ResidualVectorSpec, unpack
+from jetfdi.detector.signatures import SignaturesSpec
+from jetfdi.isolation import IsolationConfig
+from jetfdi.isolation_sets import (
+    IsolationError,
+    TrainingSets,
+    simulated_responses,
+    table_sets,
+)
+from jetfdi.normalisation import span
+from jetfdi.regimes import regime_index
+from jetfdi.snapshots import PHASES, SnapshotTable
+
+Array = npt.NDArray[np.float64]
+RIDGE = 1e-12  # relative to the normal matrix's mean diagonal: a solve, never a prior
+# A fault whose whitened signature is this parallel to another's (|cos|) is
+# named with it: at the data's noise no window tells them apart.
+PARALLEL = 0.995
+# "unknown" (detector/signatures.py): the best fault's unexplained energy
+# W r beyond a floor, the chi-square quantile of the noise a window mean
+# keeps (sensors - 1 degrees, 1 - FLOOR_ALPHA), plus a share of W |u_bar|^2:
+# UNKNOWN_FACTOR times the largest that the true fault leaves above the
+# floor in a training window (severities from MIN_CAL_PCT on).
+FLOOR_ALPHA = 1e-3
+UNKNOWN_FACTOR = 2.0
+MIN_CAL_PCT = 1.0
+MIN_SHARE = 0.02
+
+
+def chi2_quantile(p: float, k: int) -> float:
+    """The p-quantile of chi-square with k degrees (Wilson-Hilferty: within
+    1 % from k = 3 at the tails used here)."""
+    from statistics import NormalDist
+
+    z = NormalDist().inv_cdf(p)
+    c = 2.0 / (9.0 * k)
+    return float(k * (1.0 - c + z * np.sqrt(c)) ** 3)
+
+
+def _rows(
+    det: PhaseDetector, rv: ResidualVectorSpec, cols: dict[str, Array]
+) -> tuple[Array, npt.NDArray[np.intp], Array]:
+    """Per row (in a regime): relative residuals e (rows x sensors), the
+    regime, and the references' inputs."""
+    k = regime_index(det.boxes, cols)
+    keep = k >= 0
+    sub = {c: v[keep] for c, v in cols.items()}
+    e = rv.relative(sub, k[keep]).T
+    return e, k[keep], rv.basis_inputs(sub)
+
+
+def _fit(
+    e: Array, s: Array, d: Array, k: npt.NDArray[np.intp], L: Sequence[Array]
+) -> tuple[Array, float]:
+    """A (sensors x m) minimising sum |L_k (e - s A d)|^2, and the fit's R^2
+    in whitened space."""
+    n, m = e.shape[1], d.shape[1]
+    D = s[:, None] * d
+    M = np.zeros((n * m, n * m))
+    rhs = np.zeros((n, m))
+    for r, Lr in enumerate(L):
+        q = k == r
+        if not q.any():
+            continue
+        W = Lr.T @ Lr
+        G = D[q].T @ D[q]
+        M += np.kron(W, G)
+        rhs += W @ (e[q].T @ D[q])
+    M += RIDGE * float(np.mean(np.diag(M))) * np.eye(n * m)
+    A: Array = np.asarray(np.linalg.solve(M, rhs.reshape(-1)), dtype=np.float64).reshape(n, m)
+    res = tot = 0.0
+    for r, Lr in enumerate(L):
+        q = k == r
+        if q.any():
+            u = e[q] @ Lr.T
+            res += float(np.sum((u - (D[q] @ A.T) @ Lr.T) ** 2))
+            tot += float(np.sum(u**2))
+    return A, (1.0 - res / tot) if tot > 0 else 0.0
+
+
+def _sets(
+    table: SnapshotTable | None, phase: str, cfg: IsolationConfig, source: str, engine: str,
+    noise: bool, where: str,
+) -> TrainingSets:  # fmt: skip
+    if source == "simulator":
+        return simulated_responses(
+            phase, engine, seed=cfg.seed + 505 + PHASES.index(phase), noise=noise
+        )
+    assert table is not None
+    return table_sets(table, phase, where)
+
+
+def train_phase(
+    det_part: ResidualVectorDetection, sets: TrainingSets, cfg: IsolationConfig
+) -> tuple[PhaseSignatures, list[str]]:
+    det = PhaseDetector(det_part)
+    rv = det.detection
+    assert isinstance(rv, ResidualVectorSpec)
+    L = [unpack(r.whitening, len(det_part.sensors)) for r in det_part.regimes]
+    per: dict[str, tuple[Array, npt.NDArray[np.intp], Array, Array]] = {}
+    for f in sets.faults:
+        cols = sets.faulty[f]
+        e, k, x = _rows(det, rv, cols)
+        sev = np.asarray(sets.severity_pct[f])[regime_index(det.boxes, cols) >= 0]
+        if len(e) < 2 * (1 + x.shape[1]):
+            raise IsolationError(
+                f"{sets.phase}: fault {f}: {len(e)} rows inside the detector's regimes; its "
+                "signature needs more"
+            )
+        per[f] = (e, k, x, sev)
+    allx = np.vstack([p[2] for p in per.values()])
+    lo, hi = allx.min(axis=0), allx.max(axis=0)
+    sp = span(lo, hi)
+    sigs, notes = [], []
+    for f, (e, k, x, sev) in per.items():
+        d = np.column_stack([np.ones(len(x)), (x - lo) / sp])
+        A, r2 = _fit(e, sev, d, k, L)
+        sigs.append(FaultSignature(f, tuple(tuple(map(float, row)) for row in A), {"fit_r2": r2}))
+        print(f"[signatures {sets.phase}] {f}: {len(e)} rows, fit R^2 {r2:.4f}", file=sys.stderr)
+    part = PhaseSignatures(
+        sets.phase, cfg.window, tuple(map(float, lo)), tuple(map(float, hi)), tuple(sigs), 1.0,
+        _floor(len(det_part.sensors)), (), {"training": sets.source},
+    )  # fmt: skip
+    share, per_fault = _calibrate(part, det_part, per)
+    amb = _ambiguity(part, det_part, per)
+    for g in amb:
+        notes.append(
+            f"{sets.phase}/signatures: {' and '.join(g)} move the sensors alike (whitened "
+            f"signatures within |cos| {PARALLEL}): isolated as one group"
+        )
+    figs = [replace_fig(s, per_fault.get(s.fault, {})) for s in sigs]
+    out = PhaseSignatures(
+        sets.phase,
+        cfg.window,
+        part.lo,
+        part.hi,
+        tuple(figs),
+        share,
+        part.unknown_floor,
+        amb,
+        part.sources,
+    )
+    return out, notes
+
+
+def _floor(n_sensors: int) -> float:
+    return chi2_quantile(1.0 - FLOOR_ALPHA, max(1, n_sensors - 1))
+
+
+def replace_fig(s: FaultSignature, extra: dict[str, Any]) -> FaultSignature:
+    return FaultSignature(s.fault, s.coef, {**s.figures, **extra})
+
+
+def _windows(
+    part: PhaseSignatures, det_part: ResidualVectorDetection, e: Array, k: npt.NDArray[np.intp],
+    x: Array, sev: Array,
+) -> list[tuple[list[float], float]]:  # fmt: skip
+    """The window means a decision sees, from consecutive rows of one
+    severity, ``window`` at a time; with each window's severity."""
+    spec = SignaturesSpec(part, np.float64, det_part)
+    L = spec.L
+    out = []
+    for s_pct in np.unique(sev):
+        idx = np.flatnonzero(sev == s_pct)
+        for a in range(0, len(idx) - part.window + 1, part.window):
+            rows = idx[a : a + part.window]
+            sums = np.zeros(spec.n + spec.n_regimes * spec.block)
+            for q in rows:
+                u = L[int(k[q])] @ e[q]
+                sums[: spec.n] += u
+                at = spec.n + int(k[q]) * spec.block
+                sums[at] += 1.0
+                sums[at + 1 : at + spec.block] += (x[q] - np.asarray(part.lo)) / np.asarray(
+                    spec.sp, dtype=np.float64
+                )
+            out.append((list(sums / part.window), float(s_pct)))
+    return out
+
+
+def _calibrate(
+    part: PhaseSignatures,
+    det_part: ResidualVectorDetection,
+    per: dict[str, tuple[Array, npt.NDArray[np.intp], Array, Array]],
+) -> tuple[float, dict[str, dict[str, Any]]]:
+    """The unknown bound, and per fault how its training windows decide."""
+    spec = SignaturesSpec(part, np.float64, det_part)
+    worst = 0.0
+    figs: dict[str, dict[str, Any]] = {}
+    for f, (e, k, x, sev) in per.items():
+        right = total = 0
+        errs = []
+        for means, s_pct in _windows(part, det_part, e, k, x, sev):
+            if s_pct < MIN_CAL_PCT:
+                continue
+            iso = spec.walk(means)
+            i = part.faults.index(f)
+            share, energy = _share_of(spec, means, i)
+            w = float(part.window)
+            above = max(0.0, share * w * energy - part.unknown_floor)
+            worst = max(worst, above / (w * energy) if energy > 0 else 0.0)
+            total += 1
+            right += iso.fault == f
+            if iso.severity_pct is not None and iso.fault == f:
+                errs.append(abs(iso.severity_pct - s_pct))
+        figs[f] = {
+            "training_windows": total,
+            "training_windows_right": right,
+            "severity_error_median_pct": float(np.median(errs)) if errs else None,
+        }
+    return float(min(1.0, max(MIN_SHARE, UNKNOWN_FACTOR * worst))), figs
+
+
+def _share_of(spec: SignaturesSpec, means: Sequence[float], i: int) -> tuple[float, float]:
+    """The unexplained share of fault i on these window means, and |u_bar|^2."""
+    m = np.asarray(means)
+    u = m[: spec.n]
+    g = np.zeros(spec.n)
+    for k in range(spec.n_regimes):
+        blk = m[spec.n + k * spec.block : spec.n + (k + 1) * spec.block]
+        if blk[0] != 0.0:
+            g += spec.L[k] @ (spec.A[i] @ blk)
+    s = max(0.0, float(g @ u) / float(g @ g))
+    r = u - s * g
+    energy = float(u @ u)
+    return float(r @ r) / energy, energy
+
+
+def _ambiguity(
+    part: PhaseSignatures,
+    det_part: ResidualVectorDetection,
+    per: dict[str, tuple[Array, npt.NDArray[np.intp], Array, Array]],
+) -> tuple[tuple[str, ...], ...]:
+    """Groups of faults whose whitened signatures at the mean operating point
+    of the training rows are within PARALLEL of each other."""
+    spec = SignaturesSpec(part, np.float64, det_part)
+    allx = np.vstack([p[2] for p in per.values()])
+    allk = np.concatenate([p[1] for p in per.values()])
+    z = (allx.mean(axis=0) - np.asarray(part.lo)) / np.asarray(spec.sp, dtype=np.float64)
+    k = int(np.bincount(allk).argmax())
+    G = np.array([spec.L[k] @ (A @ np.concatenate([[1.0], z])) for A in spec.A])
+    G /= np.linalg.norm(G, axis=1, keepdims=True)
+    cos = np.abs(G @ G.T)
+    groups: list[set[int]] = []
+    for i in range(len(G)):
+        for j in range(i + 1, len(G)):
+            if cos[i, j] > PARALLEL:
+                g = next((g for g in groups if i in g or j in g), None)
+                if g is None:
+                    groups.append({i, j})
+                else:
+                    g.update((i, j))
+    return tuple(tuple(part.faults[i] for i in sorted(g)) for g in groups)
+
+
+def recalibrated(
+    part: PhaseSignatures,
+    det_part: ResidualVectorDetection,
+    engine: str,
+    noise: bool,
+    seed: int,
+) -> tuple[PhaseSignatures, list[str]]:
+    """The same signatures (they live in the unwhitened residual space, which
+    a new noise does not move) with the "unknown" bound and the ambiguity
+    groups made again through the retuned detector's whitening, on
+    simulated responses with that noise."""
+    sets = simulated_responses(
+        part.phase, engine, seed=seed + 606 + PHASES.index(part.phase), noise=noise
+    )
+    det = PhaseDetector(det_part)
+    rv = det.detection
+    assert isinstance(rv, ResidualVectorSpec)
+    per = {}
+    for f in part.faults:
+        cols = sets.faulty[f]
+        e, k, x = _rows(det, rv, cols)
+        per[f] = (e, k, x, np.asarray(sets.severity_pct[f])[regime_index(det.boxes, cols) >= 0])
+    share, per_fault = _calibrate(part, det_part, per)
+    amb = _ambiguity(part, det_part, per)
+    sigs = tuple(replace_fig(s, per_fault.get(s.fault, {})) for s in part.signatures)
+    src = {**part.sources, "recalibrated": sets.source}
+    out = PhaseSignatures(
+        part.phase, part.window, part.lo, part.hi, sigs, share, part.unknown_floor, amb, src
+    )
+    notes = [
+        f"{part.phase}/signatures: unknown beyond {share:.3g} of the residual energy "
+        f"(was {part.unknown_share:.3g}), from {sets.source}"
+    ]
+    return out, notes
+
+
+def train(
+    table: SnapshotTable | None,
+    phases: Sequence[str],
+    cfg: IsolationConfig,
+    source: str,
+    engine: str = "reference",
+    noise: bool = False,
+    where: str = "data",
+    detection: Sequence[DetectionPart] = (),
+) -> tuple[tuple[PhaseSignatures, ...], list[str]]:
+    """Signature isolation for each phase whose detector is residual_vector."""
+    out, notes = [], []
+    by_phase = {p.phase: p for p in detection}
+    for phase in phases:
+        det_part = by_phase.get(phase)
+        if not isinstance(det_part, ResidualVectorDetection):
+            raise IsolationError(
+                f"{phase}: signatures isolate from the residual_vector detector's residuals "
+                "(--detection-method residual_vector)"
+            )
+        sets = _sets(table, phase, cfg, source, engine, noise, where)
+        part, n = train_phase(det_part, sets, cfg)
+        out.append(part)
+        notes.extend(n)
+    return tuple(out), notes
