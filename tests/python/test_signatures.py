@@ -1,0 +1,181 @@
+"""Isolation method ``signatures`` (issue 16): signatures that are the
+simulator's influence coefficients, a severity estimate linear in the
+severity, "unknown" for a fault it was not trained on and for a sensor
+bias, ambiguity groups, and the bundle refusing what the decision cannot
+use."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from jetfdi import bundle
+from jetfdi.bundle import BundleError, PhaseSignatures
+from jetfdi.detection import TrainConfig
+from jetfdi.detector import PhaseDetector
+from jetfdi.detector.signatures import UNKNOWN, SignaturesSpec
+from jetfdi.engine import Engine
+from jetfdi.isolation import IsolationConfig
+from jetfdi.isolation_sets import TrainingSets, simulated_responses
+from jetfdi.residual_vector import train as train_rv
+from jetfdi.signatures import train_phase
+from jetfdi.simulation import columns_of
+from jetfdi.snapshots import FAULTS, SnapshotTable
+
+ROOT = Path(__file__).resolve().parents[2]
+PHASE = "takeoff"
+
+
+def _table(cols: dict[str, np.ndarray]) -> SnapshotTable:
+    n = len(next(iter(cols.values())))
+    return SnapshotTable(
+        {c: np.asarray(v, dtype=np.float64) for c, v in cols.items()},
+        np.full(n, PHASE),
+        np.full(n, "none"),
+        ("sim",) * n,
+    )
+
+
+@pytest.fixture(scope="module")
+def trained() -> dict[str, Any]:
+    """A take-off residual_vector detector from 400 noise-free rows and its
+    signatures from the simulator's responses."""
+    eng = Engine("reference")
+    healthy = columns_of(eng.generate(PHASE, 400, seed=3, noise=False))
+    det = train_rv(_table(healthy), TrainConfig(phases=(PHASE,), window=5)).phases[0]
+    sets = simulated_responses(PHASE, seed=11)
+    part, notes = train_phase(det, sets, IsolationConfig())
+    return {"det": det, "part": part, "sets": sets, "notes": notes, "engine": eng}
+
+
+def _decide(t: dict[str, Any], cols: dict[str, np.ndarray], part: PhaseSignatures | None = None):
+    """The walk on the first ``window`` rows of ``cols``, as the detector
+    feeds it (every row collected)."""
+    part = part or t["part"]
+    det = PhaseDetector(t["det"], part)
+    spec = det.isolator
+    assert isinstance(spec, SignaturesSpec)
+    n = len(next(iter(cols.values())))
+    run_k = det.run(cols)
+    rows = np.flatnonzero(run_k.status == 0)[: part.window]
+    _, z = det.detection.residuals(cols, run_k.regime)
+    r = spec.run_residuals(cols, rows, n, run_k.regime, z)
+    return spec.isolate(r, rows)
+
+
+def _fault_cols(t: dict[str, Any], fault: str, sev: float, seed: int) -> dict[str, np.ndarray]:
+    b = t["engine"].generate(PHASE, 15, seed=seed, fault=fault, severity_pct=sev, noise=False)
+    return columns_of(b)
+
+
+def test_signatures_are_the_simulators_influence_coefficients(trained: dict[str, Any]) -> None:
+    """Per fault, the fitted change of each sensor's relative residual per %
+    at the training rows' mean point points where the simulator's own mean
+    % change per % does (libengine's signature matrix at 2 %)."""
+    t = trained
+    part, det = t["part"], t["det"]
+    sim = t["engine"].signatures(PHASE, severity_pct=2.0)
+    mid = np.concatenate([[1.0], np.full(len(part.lo), 0.5)])
+    for s in part.signatures:
+        fitted = np.asarray(s.coef) @ mid
+        truth = np.array([sim[s.fault][c] for c in det.sensors]) / 100.0 / 2.0
+        cos = float(fitted @ truth / (np.linalg.norm(fitted) * np.linalg.norm(truth)))
+        assert cos > 0.97, (s.fault, cos)
+        assert 0.6 < np.linalg.norm(fitted) / np.linalg.norm(truth) < 1.6, s.fault
+        assert s.figures["fit_r2"] > 0.98
+
+
+def test_every_fault_is_named_with_a_severity_linear_in_the_truth(
+    trained: dict[str, Any],
+) -> None:
+    t = trained
+    for k, f in enumerate(FAULTS[1:]):
+        est = []
+        for j, sev in enumerate((1.0, 3.0, 6.0, 10.0)):
+            iso = _decide(t, _fault_cols(t, f, sev, 900 + 10 * k + j))
+            assert iso.fault == f, (f, sev, iso)
+            assert iso.severity_pct is not None and iso.margin is not None and iso.margin > 0
+            est.append(iso.severity_pct)
+        slope, icpt = np.polyfit((1.0, 3.0, 6.0, 10.0), est, 1)
+        assert 0.8 < slope < 1.2 and abs(icpt) < 0.6, (f, est)
+
+
+def test_a_fault_left_out_of_training_is_unknown(trained: dict[str, Any]) -> None:
+    t = trained
+    sets: TrainingSets = t["sets"]
+    for left in ("LC_flow", "HT_flow"):
+        keep = {f: v for f, v in sets.faulty.items() if f != left}
+        sev = {f: v for f, v in sets.severity_pct.items() if f != left}
+        part, _ = train_phase(
+            t["det"], replace(sets, faulty=keep, severity_pct=sev), IsolationConfig()
+        )
+        assert left not in part.faults
+        iso = _decide(t, _fault_cols(t, left, 4.0, 77), part)
+        assert iso.fault == UNKNOWN, (left, iso)
+
+
+def test_a_sensor_bias_is_unknown(trained: dict[str, Any]) -> None:
+    t = trained
+    cols = columns_of(t["engine"].generate(PHASE, 15, seed=78, noise=False))
+    cols["P_hpc_Pa"] = cols["P_hpc_Pa"] * 1.01  # one sensor reads 1 % high
+    iso = _decide(t, cols)
+    assert iso.fault == UNKNOWN, iso
+
+
+def test_parallel_signatures_make_an_ambiguity_group(trained: dict[str, Any]) -> None:
+    """Two faults whose rows move the sensors alike are one group, named
+    together by the decision."""
+    t = trained
+    sets: TrainingSets = t["sets"]
+    faulty = dict(sets.faulty)
+    faulty["HC_flow"] = sets.faulty["HC_eff"]  # HC_flow's rows made HC_eff's
+    part, notes = train_phase(t["det"], replace(sets, faulty=faulty), IsolationConfig())
+    assert ("HC_eff", "HC_flow") in part.ambiguity
+    assert any("HC_eff and HC_flow" in n for n in notes)
+    iso = _decide(t, _fault_cols(t, "HC_eff", 4.0, 79), part)
+    assert iso.fault == "HC_eff|HC_flow"
+
+
+def test_step_and_run_decide_alike(trained: dict[str, Any]) -> None:
+    t = trained
+    cols = columns_of(
+        t["engine"].generate(
+            PHASE, 60, seed=80, fault="HT_eff", severity_pct=2.0, onset=10, noise=False
+        )
+    )
+    det = PhaseDetector(t["det"], t["part"])
+    run = det.run(cols)
+    state = det.new_state()
+    last = None
+    for i in range(60):
+        res = det.step(state, {c: float(v[i]) for c, v in cols.items()})
+        last = res.isolation or last
+    assert run.isolation is not None and last is not None
+    assert run.isolation.fault == last.fault == "HT_eff"
+    assert run.isolation.severity_pct == pytest.approx(last.severity_pct, rel=1e-9)
+
+
+def _rehashed(obj: dict[str, Any]) -> str:
+    obj["content_sha256"] = hashlib.sha256(bundle._canonical(obj).encode()).hexdigest()
+    return json.dumps(obj)
+
+
+def test_the_bundle_refuses_signatures_the_decision_cannot_use(trained: dict[str, Any]) -> None:
+    t = trained
+    b = bundle.loads((ROOT / "tests" / "data" / "bundle_rv_small.json").read_text(), "fixture")
+    good = replace(b, phases=(t["det"],), isolation=(t["part"],))
+    again = bundle.loads(bundle.dumps(good), "roundtrip")
+    assert again.isolation_of(PHASE) == t["part"]
+    d = json.loads(bundle.dumps(good))
+    d["isolation"][0]["signatures"][1]["coef"] = d["isolation"][0]["signatures"][1]["coef"][:-1]
+    with pytest.raises(BundleError, match=r"signatures\[1\]\.coef"):
+        bundle.loads(_rehashed(d), "edited")
+    egt = json.loads((ROOT / "tests" / "data" / "bundle_small_w10.json").read_text())
+    egt["isolation"] = list(json.loads(bundle.dumps(good))["isolation"])
+    with pytest.raises(BundleError, match="residual_vector"):
+        bundle.loads(_rehashed(egt), "egt bundle")
