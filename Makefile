@@ -527,14 +527,14 @@ demo: all
 # Detection as it ships by default, by every sensor's residual (issue 15), on the
 # same data: noise-free and retuned for the default noise, each evaluated beside
 # both oracles. (The thesis chain above trains --detection-method egt_models: its
-# tables are the thesis's. Isolation here is none: the fault tree would be the
-# one above, trained on the same simulated sets.)
+# tables are the thesis's.) Isolation here is by signatures (issue 16, not yet
+# generated onboard), evaluated beside the baselines as the tree is above.
 demo-residual-vector: all
 	@mkdir -p $(DEMO)
 	@test -f $(DEMO)/takeoff.csv || $(ENGINE_SIM) generate --phase takeoff --n 1520 --seed 1 --noise none > $(DEMO)/takeoff.csv
 	@test -f $(DEMO)/cruise.csv || $(ENGINE_SIM) generate --phase cruise --n 2400 --seed 2 --noise none > $(DEMO)/cruise.csv
 	$(VENV)/bin/jetfdi train --data $(DEMO)/takeoff.csv $(DEMO)/cruise.csv --out $(DEMO)/bundle_rv.json \
-	  --calibration simulator --sensor-noise none --isolation none
+	  --calibration simulator --sensor-noise none --isolation simulator --isolation-method signatures
 	$(VENV)/bin/jetfdi retune --bundle $(DEMO)/bundle_rv.json --keep-constants --calibration simulator \
 	  --sensor-noise default --window 10 --out $(DEMO)/bundle_rv_noisy.json
 	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle_rv.json --simulate --sequences 200 \

@@ -531,15 +531,60 @@ RV, ORACLE_ALL = "residual_vector", "oracle_all_sensors"
 
 
 def load_default(demo: Path) -> list[tuple[str, dict[str, Any]]]:
-    """The default method's evaluations: (noise label, simulated report)."""
+    """The default method's evaluations: (noise label, simulated report,
+    with its isolation report under "isolation" if it isolates)."""
     out = []
     for ename in ("evaluation_rv.json", "evaluation_rv_noisy.json"):
         if (demo / ename).exists():
-            sim = json.loads((demo / ename).read_text())["simulated"]
+            report = json.loads((demo / ename).read_text())
+            sim = dict(report["simulated"])
+            if report.get("isolation"):
+                sim["isolation"] = report["isolation"]
             noise = "noise-free" if sim["noise"] == "none" else f"{sim['noise']} noise"
             windows = sorted({ph["window"] for ph in sim["phases"].values()})
             out.append((f"{noise}, window {'/'.join(map(str, windows))}", sim))
     return out
+
+
+def default_isolation(rv: Sequence[tuple[str, dict[str, Any]]], runs: Sequence[Run]) -> None:
+    """Isolation by signatures (the residual_vector bundles), beside the
+    thesis's tree (the EGT bundle of the same noise) and the baselines."""
+    if not any("isolation" in sim for _, sim in rv):
+        return
+    tree = {r.noise: r for r in runs if r.iso}
+    print("\n### Isolation by fault signatures (`--isolation-method signatures`)\n")
+    print(
+        "Sequences isolated to the right fault; a missed detection, an unfinished window, "
+        '"unknown" or an ambiguity group counts as wrong. The baselines classify the '
+        "signatures bundle's isolation windows; the tree is the EGT bundle's, with its own "
+        "detection.\n"
+    )
+    cols = [("gp_tree", "signatures"), ("tree", "thesis tree")]
+    cols += [(m, n) for m, n in METHODS[1:]]
+    rows = []
+    for label, sim in rv:
+        iso = sim.get("isolation")
+        if not iso:
+            continue
+        other = tree.get(sim["noise"])
+        for phase in PHASES:
+            res = iso["phases"].get(phase)
+            if res is None:
+                continue
+            for key, name in PROTOCOLS:
+                if key not in res:
+                    continue
+                conf = res[key]["confusion"]
+                cells = []
+                for m, _ in cols:
+                    if m == "tree":
+                        t = (other.iso or {}).get("phases", {}).get(phase, {}) if other else {}
+                        c = t.get(key, {}).get("confusion", {}).get("gp_tree")
+                        cells.append(_rate(c["correct_rate"]) if c else "-")
+                    else:
+                        cells.append(_rate(conf[m]["correct_rate"]) if m in conf else "-")
+                rows.append([PHASE_LABEL[phase], label, name, *cells])
+    _table(["phase", "bundle", "protocol", *(n for _, n in cols)], rows)
 
 
 def default_detection(rv: Sequence[tuple[str, dict[str, Any]]], runs: Sequence[Run]) -> None:
@@ -630,6 +675,7 @@ def main() -> None:
     rv = load_default(demo)
     if rv:
         default_detection(rv, runs)
+        default_isolation(rv, runs)
     print("\n## Detection by the thesis's EGT models (`--detection-method egt_models`)")
     false_alarms(runs)
     modelling(runs)

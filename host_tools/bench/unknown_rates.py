@@ -1,0 +1,124 @@
+"""What an isolator answers when the truth is not one of its faults (issue
+16, item 4): two faults at once, and a bias on one sensor, from the onset
+of 100-flight sequences, through the bundle as it ships (its detector, its
+isolation window, its decision).
+
+    python host_tools/bench/unknown_rates.py --bundle build/demo/bundle_rv.json \\
+        [--noise none|default] [--sequences 40] [--out FILE.json]
+
+Two faults: a random pair at random severities of 2-6 % each; the rows are
+libengine's single-fault sequence of the first fault re-solved with both
+(``Engine.solve_many`` with two severities), with the same sensor noise
+(the generated noise, measured minus clean, added back). A sensor bias: a
+healthy sequence with one random sensor reading 0.5-2 % high or low from
+the onset. Per case: detected sequences, and of those "unknown", a group,
+one of the true faults (two faults only), and a confident single wrong
+fault.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Any
+
+import numpy as np
+from jetfdi import bundle as bundle_mod
+from jetfdi.detector import PhaseDetector
+from jetfdi.detector.signatures import UNKNOWN
+from jetfdi.engine import Engine
+from jetfdi.outputs import atomic_write_text
+from jetfdi.simulation import columns_of
+from jetfdi.snapshots import CONDITION_COLUMNS, FAULTS, SENSOR_COLUMNS
+
+FLIGHTS, ONSET = 100, 50
+
+
+def _two_faults(eng: Engine, phase: str, rng: np.random.Generator, noise: bool, seed: int) -> Any:
+    a, b = rng.choice(FAULTS[1:], 2, replace=False)
+    sa, sb = rng.uniform(2.0, 6.0, 2)
+    batch = eng.generate(phase, FLIGHTS, seed=seed, fault=str(a), severity_pct=float(sa),
+                         noise=noise, onset=ONSET)  # fmt: skip
+    cols = columns_of(batch)
+    clean = batch.clean[ONSET:]
+    wf = SENSOR_COLUMNS.index("Wf_kgps")
+    cond = np.column_stack([*(cols[c][ONSET:] for c in CONDITION_COLUMNS), clean[:, wf]])
+    both, status = eng.solve_many(cond, {str(a): float(sa), str(b): float(sb)})
+    if (status != 0).any():
+        return None, (str(a), str(b))
+    for i, c in enumerate(SENSOR_COLUMNS):
+        cols[c] = cols[c].copy()
+        cols[c][ONSET:] = both[:, i] + (cols[c][ONSET:] - clean[:, i])
+    return cols, (str(a), str(b))
+
+
+def _bias(eng: Engine, phase: str, rng: np.random.Generator, noise: bool, seed: int) -> Any:
+    cols = columns_of(eng.generate(phase, FLIGHTS, seed=seed, noise=noise))
+    sensor = str(rng.choice(SENSOR_COLUMNS))
+    frac = float(rng.uniform(0.005, 0.02) * rng.choice([-1.0, 1.0]))
+    cols[sensor] = cols[sensor].copy()
+    cols[sensor][ONSET:] *= 1.0 + frac
+    return cols, (f"{sensor} {frac:+.1%}",)
+
+
+def study(b: Any, noise: bool, sequences: int, seed: int) -> dict[str, Any]:
+    eng = Engine("reference")
+    out: dict[str, Any] = {}
+    for ph in b.phases:
+        iso = b.isolation_of(ph.phase)
+        if iso is None:
+            continue
+        det = PhaseDetector(ph, iso)
+        res: dict[str, Any] = {}
+        for case, make in (("two_faults", _two_faults), ("sensor_bias", _bias)):
+            rng = np.random.default_rng(seed + (7 if case == "sensor_bias" else 0))
+            counts = dict.fromkeys(("sequences", "detected", "unknown", "group", "one_true",
+                                    "wrong", "not_isolated"), 0)  # fmt: skip
+            for j in range(sequences):
+                cols, truth = make(eng, ph.phase, rng, noise, seed + 1000 * j)
+                if cols is None:
+                    continue
+                counts["sequences"] += 1
+                run = det.run(cols)
+                if run.detected_at is None:
+                    continue
+                counts["detected"] += 1
+                if run.isolation is None:
+                    counts["not_isolated"] += 1
+                elif run.isolation.fault == UNKNOWN:
+                    counts["unknown"] += 1
+                elif "|" in run.isolation.fault:
+                    counts["group"] += 1
+                elif run.isolation.fault in truth:
+                    counts["one_true"] += 1
+                else:
+                    counts["wrong"] += 1
+            res[case] = counts
+            print(f"[unknown rates] {ph.phase} {case}: {counts}", file=sys.stderr)
+        out[ph.phase] = res
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--bundle", required=True)
+    ap.add_argument("--noise", choices=("none", "default"), default="none")
+    ap.add_argument("--sequences", type=int, default=40)
+    ap.add_argument("--seed", type=int, default=9000)
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args()
+    try:
+        b = bundle_mod.load(args.bundle)
+    except (OSError, ValueError) as exc:
+        raise SystemExit(f"unknown_rates: {exc}") from None
+    res = study(b, args.noise == "default", args.sequences, args.seed)
+    text = json.dumps({"noise": args.noise, "phases": res}, indent=1)
+    if args.out:
+        atomic_write_text(args.out, text + "\n")
+    else:
+        print(text)
+
+
+if __name__ == "__main__":
+    main()
