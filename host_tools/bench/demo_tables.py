@@ -587,6 +587,45 @@ def default_isolation(rv: Sequence[tuple[str, dict[str, Any]]], runs: Sequence[R
     _table(["phase", "bundle", "protocol", *(n for _, n in cols)], rows)
 
 
+def unknown_rates(demo: Path) -> None:
+    """host_tools/bench/unknown_rates.py's figures, if make demo-residual-vector made them."""
+    found = [
+        json.loads((demo / n).read_text())
+        for n in ("unknown_rates.json", "unknown_rates_noisy.json")
+        if (demo / n).exists()
+    ]
+    if not found:
+        return
+    print("\n### When the truth is not one of the faults (`host_tools/bench/unknown_rates.py`)\n")
+    print(
+        "Of the detected sequences: two faults at once (2-6 % each) and a 0.5-2 % bias on one "
+        "sensor, from flight 50 of 100, through the signatures bundle of that noise.\n"
+    )
+    rows = []
+    for rep in found:
+        for phase in PHASES:
+            res = rep["phases"].get(phase)
+            if res is None:
+                continue
+            for case, label in (("two_faults", "two faults"), ("sensor_bias", "sensor bias")):
+                c = res[case]
+                d = c["detected"] or 1
+                rows.append(
+                    [
+                        PHASE_LABEL[phase],
+                        rep["noise"],
+                        label,
+                        f"{c['detected']} / {c['sequences']}",
+                        f"{c['unknown'] / d:.0%}",
+                        f"{c['one_true'] / d:.0%}" if case == "two_faults" else "-",
+                        f"{c['wrong'] / d:.0%}",
+                    ]
+                )
+    _table(
+        ["phase", "noise", "case", "detected", "unknown", "one of the two", "a wrong fault"], rows
+    )
+
+
 def default_detection(rv: Sequence[tuple[str, dict[str, Any]]], runs: Sequence[Run]) -> None:
     """The shipped default beside the EGT models (the run of the same noise)
     and both oracles: minimum detectable fault at 70 %, false alarms, and the
@@ -676,6 +715,7 @@ def main() -> None:
     if rv:
         default_detection(rv, runs)
         default_isolation(rv, runs)
+        unknown_rates(demo)
     print("\n## Detection by the thesis's EGT models (`--detection-method egt_models`)")
     false_alarms(runs)
     modelling(runs)

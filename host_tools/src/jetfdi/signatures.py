@@ -48,7 +48,7 @@ PARALLEL = 0.995
 # UNKNOWN_FACTOR times the largest that the true fault leaves above the
 # floor in a training window (severities from MIN_CAL_PCT on).
 FLOOR_ALPHA = 1e-3
-UNKNOWN_FACTOR = 2.0
+UNKNOWN_FACTOR = 1.2
 MIN_CAL_PCT = 1.0
 MIN_SHARE = 0.02
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -73,6 +74,11 @@ class SignaturesSpec:
         self.sp = [real(v) for v in span(np.asarray(part.lo), np.asarray(part.hi))]
         self.L = [unpack(r.whitening, self.n) for r in detection.regimes]
         self.A = [np.asarray(s.coef) for s in part.signatures]
+        # the walk's constants as the C holds them, in ``real``
+        self.Lp = [[real(v) for v in r.whitening] for r in detection.regimes]
+        self.Ar = [[[real(v) for v in row] for row in s.coef] for s in part.signatures]
+        self.floor = real(part.unknown_floor)
+        self.share = real(part.unknown_share)
         self.group = {f: "|".join(g) for g in part.ambiguity for f in g}
 
     def columns(self) -> list[str]:
@@ -109,30 +115,72 @@ class SignaturesSpec:
             st.isolation = self.walk([t / self.real(self.window) for t in st.sums])
 
     def walk(self, means: Sequence[float]) -> Isolation:
-        """Step 9 (in double: once per isolation, not per snapshot)."""
-        m = np.asarray(means, dtype=np.float64)
-        u = m[: self.n]
-        energy = float(u @ u)
-        shares, sev = [], []
-        for A in self.A:
-            g = np.zeros(self.n)
+        """Step 9 in precision ``real``, every sum from 0 in index order, as
+        libfdi's ``fdi_signatures_walk`` does it: per signature the whitened
+        window signature g (per regime block whose count is not 0: t = A m,
+        then g += L t, L packed by rows), gg, gu, the severity s = gu / gg
+        (0 when gg is 0 or s < 0), its residual r = sum (u - s g)^2; the
+        first signature of least r; "unknown" when W r > floor + share W
+        |u|^2 (no division); the margin (r_second - r_best) / |u|^2."""
+        R = self.real
+        n, B = self.n, self.block
+        m = [R(v) for v in means]
+        u = m[:n]
+        energy = R(0.0)
+        for v in u:
+            energy += v * v
+        rs: list[Any] = []
+        sev: list[Any] = []
+        for A in self.Ar:
+            g = [R(0.0)] * n
             for k in range(self.n_regimes):
-                blk = m[self.n + k * self.block : self.n + (k + 1) * self.block]
-                if blk[0] != 0.0:
-                    g += self.L[k] @ (A @ blk)
-            gg = float(g @ g)
-            s = max(0.0, float(g @ u) / gg) if gg > 0 else 0.0
-            r = u - s * g
-            shares.append(float(r @ r) / energy if energy > 0 else 1.0)
-            sev.append(s)
-        order = np.argsort(shares, kind="stable")
-        best = int(order[0])
-        margin = float(shares[int(order[1])] - shares[best]) if len(order) > 1 else 1.0
+                blk = m[n + k * B : n + (k + 1) * B]
+                if blk[0] == R(0.0):
+                    continue
+                t = []
+                for srow in A:
+                    acc = R(0.0)
+                    for a_j, b_j in zip(srow, blk, strict=True):
+                        acc += a_j * b_j
+                    t.append(acc)
+                lk = self.Lp[k]
+                at = 0
+                for i in range(n):
+                    acc = R(0.0)
+                    for j in range(i + 1):
+                        acc += lk[at] * t[j]
+                        at += 1
+                    g[i] = g[i] + acc
+            gg = R(0.0)
+            gu = R(0.0)
+            for gi, ui in zip(g, u, strict=True):
+                gg += gi * gi
+                gu += gi * ui
+            sf = gu / gg if gg > R(0.0) else R(0.0)
+            if not sf > R(0.0):
+                sf = R(0.0)
+            r = R(0.0)
+            for gi, ui in zip(g, u, strict=True):
+                d = ui - sf * gi
+                r += d * d
+            rs.append(r)
+            sev.append(sf)
+        best = 0
+        for f in range(1, len(rs)):
+            if rs[f] < rs[best]:
+                best = f
+        second = -1
+        for f in range(len(rs)):
+            if f != best and (second < 0 or rs[f] < rs[second]):
+                second = f
+        w = R(self.window)
+        margin = (rs[second] - rs[best]) / energy if second >= 0 and energy > R(0.0) else R(0.0)
+        share = rs[best] / energy if energy > R(0.0) else R(1.0)
+        unknown = w * rs[best] > self.floor + self.share * (w * energy)
         fault = self.part.faults[best]
-        w = float(self.window)
-        bound = self.part.unknown_floor + self.part.unknown_share * w * energy
-        fault = UNKNOWN if shares[best] * w * energy > bound else self.group.get(fault, fault)
-        return Isolation(fault, (), (float(shares[best]),), sev[best], margin)
+        fault = UNKNOWN if unknown else self.group.get(fault, fault)
+        # path: the signature chosen; means: the share of |u|^2 it leaves
+        return Isolation(fault, (best,), (float(share),), float(sev[best]), float(margin))
 
     # ---- a whole sequence --------------------------------------------------------------
     def run_residuals(
