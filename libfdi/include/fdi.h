@@ -70,6 +70,21 @@ typedef struct {
     uint8_t path[FDI_MAX_DEPTH];
 } fdi_fault_tree_state;
 
+#if FDI_USES_SIGNATURES
+/* Isolation method signatures' state: the isolation window's sums (u, then
+ * per regime [1, x_n]); once walked, the signature chosen, its severity (%),
+ * the margin, the share of |u|^2 it leaves, and whether that is "unknown". */
+typedef struct {
+    fdi_real sums[FDI_MAX_SIG_SUMS];
+    fdi_real severity;
+    fdi_real margin;
+    fdi_real share;
+    uint8_t best;
+    uint8_t unknown;
+    uint8_t group;
+} fdi_signatures_state;
+#endif
+
 /* One phase's state: the snapshots in the isolation window so far, the
  * latched result, and the part of each detection method the model uses
  * (FDI_USES_<METHOD>) and of the fault tree (arrays of 1 when no phase
@@ -86,6 +101,9 @@ typedef struct {
     fdi_residual_vector_state residual_vector;
 #endif
     fdi_fault_tree_state fault_tree;
+#if FDI_USES_SIGNATURES
+    fdi_signatures_state signatures;
+#endif
 } fdi_phase_state;
 
 typedef struct {
@@ -114,8 +132,15 @@ typedef struct {
                                                 statistic), once ready */
     fdi_real contributions[FDI_MAX_SENSORS]; /* residual_vector, once ready: each
                                                 component's part of the statistic */
-    uint8_t path[FDI_MAX_DEPTH];             /* node indices visited */
-    fdi_real means[FDI_MAX_DEPTH];           /* window mean of each visited node's residual */
+    uint8_t path[FDI_MAX_DEPTH];             /* node indices visited (signatures: the one
+                                                chosen, path_len 1) */
+    fdi_real means[FDI_MAX_DEPTH];           /* window mean of each visited node's residual
+                                                (signatures: the share of |u|^2 left) */
+    /* signatures, once isolated (0 for the fault tree): */
+    uint8_t unknown;   /* the best fault explains too little: fault is FDI_FAULT_NONE */
+    uint8_t group;     /* 1 + the ambiguity group of the fault, 0: none */
+    fdi_real severity; /* the fault's severity estimate, % */
+    fdi_real margin;   /* the runner-up's share of |u|^2 left minus the best's */
 } fdi_result;
 
 /* Clear every phase's state (also what a new flight or a reset does). */

@@ -20,8 +20,10 @@
  * FDI_MAX_RV_INPUTS, FDI_MAX_RV_TERMS; fdi_result.contributions). 5:
  * residual_vector's standard-day correction (fdi_residual_vector.divisor,
  * fdi_standard_day, FDI_USES_STANDARD_DAY; regime bounds on the corrected
- * fuel flow). */
-#define FDI_INTERFACE_VERSION 5
+ * fuel flow). 6: isolation method signatures (fdi_signatures, FDI_MAX_SIG_SUMS,
+ * FDI_USES_FAULT_TREE, FDI_USES_SIGNATURES; fdi_result.severity, .margin,
+ * .unknown, .group). */
+#define FDI_INTERFACE_VERSION 6
 
 /* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
 #ifdef FDI_DOUBLE
@@ -120,8 +122,9 @@ typedef enum {
 
 /* A phase's isolation method (fdi_phase_model.isolation). */
 typedef enum {
-    FDI_ISOLATION_NONE = 0,      /* the phase detects only */
-    FDI_ISOLATION_FAULT_TREE = 1 /* table fdi_phase_model.fault_tree */
+    FDI_ISOLATION_NONE = 0,       /* the phase detects only */
+    FDI_ISOLATION_FAULT_TREE = 1, /* table fdi_phase_model.fault_tree */
+    FDI_ISOLATION_SIGNATURES = 2  /* table fdi_phase_model.signatures */
 } fdi_isolation_method;
 
 /* Detection method "egt_models" (the thesis's EGT formulas): per variant and
@@ -197,6 +200,27 @@ typedef struct {
     const fdi_residual_vector_regime *regimes; /* per regime box */
 } fdi_residual_vector;
 
+/* Isolation method "signatures" (issue 16; jetfdi.detector.signatures), on
+ * the phase's residual_vector detector: per snapshot of the isolation window
+ * the whitened residual u and, in the block of its regime k, [1, x_n] (x_n
+ * the references' inputs normalised by lo and span) are summed; at the walk,
+ * per signature f the whitened window signature g = sum_k L_k A_f m_k (m_k
+ * the block's mean), its severity s = max(0, g.u / g.g) and residual r =
+ * |u - s g|^2; the first signature of least r is the fault, "unknown" when
+ * window r > floor + share window |u|^2. */
+typedef struct {
+    const fdi_real *lo;     /* per reference input: the normalisation's min */
+    const fdi_real *span;   /* per reference input: max - min (1 where equal) */
+    const fdi_real *coef;   /* [(f * n_sensors + sensor) * (1 + n_inputs) + j] */
+    const uint8_t *fault;   /* per signature its fdi_fault */
+    const uint8_t *group;   /* per signature 0, or 1 + its ambiguity group */
+    uint8_t n_signatures;
+    uint8_t n_inputs;       /* as the detector's references (3 corrected, 4 not) */
+    uint16_t window;        /* the isolation window, in snapshots */
+    fdi_real unknown_share; /* of window |u|^2 */
+    fdi_real unknown_floor; /* on window r */
+} fdi_signatures;
+
 /* Standard-day corrected parameters (jetfdi.corrected): from the fields H,
  * Mach, Tamb and Wf, theta = Tt2 / 288.15 K, delta = Pt2 / 101325 Pa (ISA
  * pressure of H as a piecewise polynomial, isentropic ram) and the corrected
@@ -225,6 +249,7 @@ typedef struct {
     const fdi_egt_models *egt_models;           /* FDI_DETECTION_EGT_MODELS */
     const fdi_residual_vector *residual_vector; /* FDI_DETECTION_RESIDUAL_VECTOR */
     const fdi_fault_tree *fault_tree;           /* FDI_ISOLATION_FAULT_TREE */
+    const fdi_signatures *signatures;           /* FDI_ISOLATION_SIGNATURES */
 } fdi_phase_model;
 
 #endif /* FDI_TYPES_H */

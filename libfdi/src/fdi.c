@@ -242,9 +242,11 @@ static void fdi_egt_models_commit(const fdi_egt_models *dm, fdi_egt_models_state
 /* ---- detection method "residual_vector": steps 4-6, and its part of step 8 ----- */
 #if FDI_USES_RESIDUAL_VECTOR
 
-/* What steps 4-6 hand to the commit: the whitened residual vector u. */
+/* What steps 4-6 hand to the commit: the whitened residual vector u, and the
+ * references' inputs before normalisation (isolation by signatures reads them). */
 typedef struct {
     fdi_real u[FDI_MAX_SENSORS];
+    fdi_real x[FDI_MAX_RV_INPUTS];
 } fdi_residual_vector_pending;
 
 /* Step 4 in regime table rg: normalise the inputs, the terms, each sensor's
@@ -255,7 +257,7 @@ typedef struct {
  * exactly). False: a component of u beyond FDI_VALUE_LIMIT (or NaN). */
 static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
                                        const fdi_residual_vector_regime *rg, const fdi_real *f,
-                                       fdi_real *u)
+                                       fdi_real *u, fdi_real *x)
 {
     fdi_real z[FDI_MAX_RV_INPUTS + 1];
     fdi_real term[FDI_MAX_RV_TERMS];
@@ -289,6 +291,7 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
 #endif
     }
     for (i = 0u; i < ni; ++i) {
+        x[i] = z[i];
         z[i] = (z[i] - rg->lo[i]) / rg->span[i];
     }
     z[ni] = (fdi_real)1;
@@ -335,7 +338,7 @@ static bool fdi_residual_vector_decide(const fdi_residual_vector *rm,
                                        int regime, fdi_residual_vector_pending *p,
                                        fdi_result *result)
 {
-    const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p->u);
+    const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p->u, p->x);
     const uint32_t w = rm->window;
     if (ok && ((rs->count + 1u) >= w)) {
         const uint32_t head = rs->head;
@@ -445,6 +448,7 @@ static void fdi_detection_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
 }
 
 /* ---- isolation method "fault_tree": steps 7 and 9, and its part of step 8 ------- */
+#if FDI_USES_FAULT_TREE
 
 /* What step 7 hands to the commit: each node's residual R_i. */
 typedef struct {
@@ -522,6 +526,297 @@ static void fdi_fault_tree_report(const fdi_fault_tree_state *ts, fdi_result *re
     }
 }
 
+#endif /* FDI_USES_FAULT_TREE */
+
+/* ---- isolation method "signatures": steps 7 and 9, and its part of step 8 ------- */
+#if FDI_USES_SIGNATURES
+
+/* What step 7 hands to the commit: u, then per regime [1, x_n] (0 but the
+ * snapshot's own regime's block). */
+typedef struct {
+    fdi_real r[FDI_MAX_SIG_SUMS];
+} fdi_signatures_pending;
+
+/* Step 7 from the detector's step 4 (u, the references' inputs). */
+static void fdi_signatures_residuals(const fdi_signatures *sg, const fdi_residual_vector *rm,
+                                     uint8_t n_regimes, const fdi_residual_vector_pending *rv,
+                                     int regime, fdi_signatures_pending *p)
+{
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t ni = sg->n_inputs;
+    const uint32_t nb = ni + 1u;
+    const uint32_t n = ns + ((uint32_t)n_regimes * nb);
+    const uint32_t at = ns + ((uint32_t)regime * nb);
+    uint32_t i;
+    for (i = 0u; i < n; ++i) {
+        p->r[i] = (fdi_real)0;
+    }
+    for (i = 0u; i < ns; ++i) {
+        p->r[i] = rv->u[i];
+    }
+    p->r[at] = (fdi_real)1;
+    for (i = 0u; i < ni; ++i) {
+        p->r[at + 1u + i] = (rv->x[i] - sg->lo[i]) / sg->span[i];
+    }
+}
+
+/* Step 8, signatures' part: the window's sums take the snapshot's. */
+static void fdi_signatures_commit(const fdi_residual_vector *rm, const fdi_signatures *sg,
+                                  uint8_t n_regimes, fdi_signatures_state *ss,
+                                  const fdi_signatures_pending *p)
+{
+    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
+    const uint32_t n = (uint32_t)rm->n_sensors + ((uint32_t)n_regimes * nb);
+    uint32_t i;
+    for (i = 0u; i < n; ++i) {
+        ss->sums[i] += p->r[i];
+    }
+}
+
+/* One signature's residual r and severity s on the window means m (u first):
+ * g = sum over the regimes seen of L_k (A m_k), then s = max(0, g.u / g.g)
+ * and r = |u - s g|^2, every sum from 0 in index order. */
+static fdi_real fdi_signatures_fit(const fdi_signatures *sg, const fdi_residual_vector *rm,
+                                   uint8_t n_regimes, const fdi_real *m, uint32_t f,
+                                   fdi_real *severity)
+{
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
+    const fdi_real *a = &sg->coef[f * ns * nb];
+    fdi_real g[FDI_MAX_SENSORS];
+    fdi_real t[FDI_MAX_SENSORS];
+    fdi_real gg = (fdi_real)0;
+    fdi_real gu = (fdi_real)0;
+    fdi_real r = (fdi_real)0;
+    fdi_real sf = (fdi_real)0;
+    uint32_t i;
+    uint32_t j;
+    uint32_t k;
+    for (i = 0u; i < ns; ++i) {
+        g[i] = (fdi_real)0;
+    }
+    for (k = 0u; k < (uint32_t)n_regimes; ++k) {
+        const fdi_real *blk = &m[ns + (k * nb)];
+        if (blk[0] != (fdi_real)0) {
+            const fdi_real *l = rm->regimes[k].whitening;
+            for (i = 0u; i < ns; ++i) {
+                fdi_real acc = (fdi_real)0;
+                for (j = 0u; j < nb; ++j) {
+                    acc += a[(i * nb) + j] * blk[j];
+                }
+                t[i] = acc;
+            }
+            for (i = 0u; i < ns; ++i) {
+                fdi_real acc = (fdi_real)0;
+                for (j = 0u; j <= i; ++j) {
+                    acc += l[j] * t[j];
+                }
+                l = &l[i + 1u];
+                g[i] = g[i] + acc;
+            }
+        }
+    }
+    for (i = 0u; i < ns; ++i) {
+        gg += g[i] * g[i];
+        gu += g[i] * m[i];
+    }
+    if (gg > (fdi_real)0) {
+        sf = gu / gg;
+    }
+    if (!(sf > (fdi_real)0)) {
+        sf = (fdi_real)0;
+    }
+    for (i = 0u; i < ns; ++i) {
+        const fdi_real d = m[i] - (sf * g[i]);
+        r += d * d;
+    }
+    *severity = sf;
+    return r;
+}
+
+/* Step 9: the window means, every signature's fit, the first of least
+ * residual, "unknown" when window r > floor + share window |u|^2; the
+ * fault (FDI_FAULT_NONE when unknown). */
+static uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_vector *rm,
+                                   uint8_t n_regimes, fdi_signatures_state *ss)
+{
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t n = ns + ((uint32_t)n_regimes * ((uint32_t)sg->n_inputs + 1u));
+    const fdi_real w = (fdi_real)sg->window;
+    fdi_real m[FDI_MAX_SIG_SUMS];
+    fdi_real energy = (fdi_real)0;
+    fdi_real best_r = (fdi_real)0;
+    fdi_real second_r = (fdi_real)0;
+    fdi_real best_s = (fdi_real)0;
+    bool second = false;
+    uint32_t best = 0u;
+    uint32_t i;
+    uint32_t f;
+    uint8_t fault;
+    for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+        m[i] = (i < n) ? (ss->sums[i] / w) : (fdi_real)0;
+    }
+    for (i = 0u; i < ns; ++i) {
+        energy += m[i] * m[i];
+    }
+    for (f = 0u; f < (uint32_t)sg->n_signatures; ++f) {
+        fdi_real s;
+        const fdi_real r = fdi_signatures_fit(sg, rm, n_regimes, m, f, &s);
+        if ((f == 0u) || (r < best_r)) {
+            if (f != 0u) {
+                second_r = best_r;
+                second = true;
+            }
+            best = f;
+            best_r = r;
+            best_s = s;
+        } else if (!second || (r < second_r)) {
+            second_r = r;
+            second = true;
+        } else {
+            /* neither the best nor the runner-up */
+        }
+    }
+    ss->best = (uint8_t)best;
+    ss->severity = best_s;
+    ss->margin = (fdi_real)0;
+    ss->share = (fdi_real)1;
+    if (energy > (fdi_real)0) {
+        ss->share = best_r / energy;
+        if (second) {
+            ss->margin = (second_r - best_r) / energy;
+        }
+    }
+    {
+        const fdi_real bound = sg->unknown_floor + (sg->unknown_share * (w * energy));
+        ss->unknown = 0u;
+        if ((w * best_r) > bound) {
+            ss->unknown = 1u;
+        }
+    }
+    ss->group = (ss->unknown != 0u) ? 0u : sg->group[best];
+    fault = (ss->unknown != 0u) ? (uint8_t)FDI_FAULT_NONE : sg->fault[best];
+    return fault;
+}
+
+/* The decision into the result: the signature chosen (path), the share it
+ * leaves (means), its severity, the margin, unknown and its group. */
+static void fdi_signatures_report(const fdi_signatures_state *ss, uint8_t isolated,
+                                  fdi_result *result)
+{
+    if (isolated != 0u) {
+        result->path_len = 1u;
+        result->path[0] = ss->best;
+        result->means[0] = ss->share;
+        result->severity = ss->severity;
+        result->margin = ss->margin;
+        result->unknown = ss->unknown;
+        result->group = ss->group;
+    }
+}
+#endif /* FDI_USES_SIGNATURES */
+
+/* ---- the phase's isolation method ------------------------------------------------ */
+
+/* What step 7 of the phase's isolation method hands to the commit. */
+typedef struct {
+#if FDI_USES_FAULT_TREE
+    fdi_fault_tree_pending fault_tree;
+#endif
+#if FDI_USES_SIGNATURES
+    fdi_signatures_pending signatures;
+#endif
+#if !(FDI_USES_FAULT_TREE || FDI_USES_SIGNATURES)
+    uint8_t none; /* no isolation method: C has no empty struct */
+#endif
+} fdi_isolation_pending;
+
+/* The phase's isolation window, 0 when it has no isolation this build runs. */
+static uint16_t fdi_isolation_window(const fdi_phase_model *pm)
+{
+    uint16_t w = 0u;
+#if FDI_USES_FAULT_TREE
+    if ((pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) && (pm->fault_tree != NULL)) {
+        w = pm->fault_tree->window;
+    }
+#endif
+#if FDI_USES_SIGNATURES
+    if ((pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) && (pm->signatures != NULL) &&
+        (pm->residual_vector != NULL)) {
+        w = pm->signatures->window;
+    }
+#endif
+    return w;
+}
+
+/* Step 7 by the phase's isolation method; false: refused (FDI_MODEL_NONFINITE). */
+static bool fdi_isolation_residuals(const fdi_phase_model *pm, const fdi_real *f, int regime,
+                                    const fdi_detection_pending *d, fdi_isolation_pending *p)
+{
+    bool ok = true;
+    (void)f;
+    (void)regime;
+    (void)d;
+    (void)p;
+#if FDI_USES_FAULT_TREE
+    if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
+        ok = fdi_fault_tree_residuals(pm->fault_tree, f, &p->fault_tree);
+    }
+#endif
+#if FDI_USES_SIGNATURES
+    if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
+        fdi_signatures_residuals(pm->signatures, pm->residual_vector, pm->n_regimes,
+                                 &d->residual_vector, regime, &p->signatures);
+    }
+#endif
+    return ok;
+}
+
+/* Step 8, the isolation method's part, and step 9 once the window is full:
+ * the fault. */
+static void fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
+                                 const fdi_isolation_pending *p, bool full)
+{
+    (void)p;
+    (void)full;
+#if FDI_USES_FAULT_TREE
+    if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
+        fdi_fault_tree_commit(pm->fault_tree, &ps->fault_tree, &p->fault_tree);
+        if (full) {
+            ps->fault = fdi_fault_tree_walk(pm->fault_tree, &ps->fault_tree);
+        }
+    }
+#endif
+#if FDI_USES_SIGNATURES
+    if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
+        fdi_signatures_commit(pm->residual_vector, pm->signatures, pm->n_regimes,
+                              &ps->signatures, &p->signatures);
+        if (full) {
+            ps->fault = fdi_signatures_walk(pm->signatures, pm->residual_vector, pm->n_regimes,
+                                            &ps->signatures);
+        }
+    }
+#endif
+}
+
+/* The isolation method's latched result into the step's result. */
+static void fdi_isolation_report(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                                 fdi_result *result)
+{
+    (void)ps;
+    (void)result;
+#if FDI_USES_FAULT_TREE
+    if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
+        fdi_fault_tree_report(&ps->fault_tree, result);
+    }
+#endif
+#if FDI_USES_SIGNATURES
+    if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
+        fdi_signatures_report(&ps->signatures, ps->isolated, result);
+    }
+#endif
+}
+
 /* ---- the API -------------------------------------------------------------------- */
 
 fdi_status fdi_init(fdi_state *state)
@@ -546,10 +841,10 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     static const fdi_result fdi_no_result = {.status = FDI_OK, .regime = -1};
     fdi_status st = FDI_OK;
     const fdi_phase_model *pm = NULL;
-    const fdi_fault_tree *tree = NULL; /* the phase's isolation table */
+    uint16_t window = 0u; /* the phase's isolation window; 0: it does not isolate */
     fdi_phase_state *ps = NULL;
     fdi_detection_pending detection;
-    fdi_fault_tree_pending isolation;
+    fdi_isolation_pending isolation;
     int regime = -1;
     bool detected = false; /* the latches as they were, read before any formula runs */
     bool open = false;     /* the phase isolates and has not yet */
@@ -565,11 +860,9 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         st = (pm == NULL) ? FDI_UNKNOWN_PHASE : FDI_OK;
     }
     if (st == FDI_OK) {
-        if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
-            tree = pm->fault_tree;
-        }
+        window = fdi_isolation_window(pm);
         detected = ps->detected != 0u;
-        open = (tree != NULL) && (ps->isolated == 0u);
+        open = (window != 0u) && (ps->isolated == 0u);
     }
     if (result != NULL) {
         *result = fdi_no_result;
@@ -586,7 +879,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     if (st == FDI_OK) {
         collecting = open && (detected || (result->alarm != 0u));
     }
-    if (collecting && !fdi_fault_tree_residuals(tree, snapshot->field, &isolation)) {
+    if (collecting &&
+        !fdi_isolation_residuals(pm, snapshot->field, regime, &detection, &isolation)) {
         st = FDI_MODEL_NONFINITE;
     }
     if (st == FDI_OK) {
@@ -596,10 +890,10 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
             ps->detected = 1u;
         }
         if (collecting) {
-            fdi_fault_tree_commit(tree, &ps->fault_tree, &isolation);
+            const bool full = (uint16_t)(ps->collected + 1u) == window; /* then step 9 */
+            fdi_isolation_commit(pm, ps, &isolation, full);
             ps->collected = (uint16_t)(ps->collected + 1u);
-            if (ps->collected == tree->window) { /* step 9 */
-                ps->fault = fdi_fault_tree_walk(tree, &ps->fault_tree);
+            if (full) {
                 ps->isolated = 1u;
             }
         }
@@ -608,7 +902,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         result->collected = ps->collected;
         result->isolated = ps->isolated;
         result->fault = ps->fault;
-        fdi_fault_tree_report(&ps->fault_tree, result);
+        fdi_isolation_report(pm, ps, result);
     } else if (result != NULL) {
         *result = fdi_no_result;
     } else {

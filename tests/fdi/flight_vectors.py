@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 from jetfdi import bundle
-from jetfdi.detector import Detector
+from jetfdi.detector import Detector, reported_fault
 from jetfdi.snapshots import read_csv
 from jetfdi_codegen.c_expr import FIELD_MACRO
 
@@ -51,7 +51,7 @@ def float32_verdict(
         if r.detected and detected < 0:
             detected = i
         if r.isolation is not None and isolated < 0:
-            isolated, fault = i, r.isolation.fault
+            isolated, fault = i, reported_fault(r.isolation, d.tree)
     return (detected, isolated, fault), refused
 
 
@@ -78,7 +78,7 @@ def flight(
     verdict = (
         -1 if run.detected_at is None else run.detected_at,
         -1 if run.isolated_at is None else run.isolated_at,
-        run.isolation.fault if run.isolation is not None else "none",
+        reported_fault(run.isolation, det.phases[phase].tree),
     )
     refused = int(np.count_nonzero(run.status))
     v32, refused32 = float32_verdict(det32, phase, t.columns)

@@ -132,10 +132,20 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             CHECK(res.regime >= 0 && res.regime < (int)pm->n_regimes);
             CHECK(res.path_len <= FDI_MAX_DEPTH && res.fault < FDI_N_FAULTS);
             CHECK(res.detected <= 1u && res.isolated <= 1u && res.alarm <= 1u);
-            CHECK(res.isolated == 0u || (res.detected != 0u && res.fault != FDI_FAULT_NONE &&
-                                         res.path_len > 0u));
+            /* isolated: a fault named, or (signatures) "unknown" with none */
+            CHECK(res.isolated == 0u ||
+                  (res.detected != 0u && res.path_len > 0u &&
+                   ((res.fault != FDI_FAULT_NONE) == (res.unknown == 0u))));
             CHECK(res.alarm == 0u || res.detected != 0u);
-            CHECK(res.collected <= ((pm->fault_tree != NULL) ? pm->fault_tree->window : 0u));
+            CHECK(res.unknown <= res.isolated && isfinite(res.severity) && isfinite(res.margin));
+            CHECK(res.severity >= 0);
+            {
+                const uint16_t window =
+                    (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) ? pm->fault_tree->window
+                    : (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) ? pm->signatures->window
+                                                                            : 0u;
+                CHECK(res.collected <= window);
+            }
             for (v = 0u; v < FDI_MAX_VARIANTS; ++v) {
                 const size_t nv = (pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS)
                                       ? pm->egt_models->n_variants
@@ -178,6 +188,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 #endif
             CHECK(finite_all(ps->fault_tree.sums, FDI_MAX_NODES) &&
                   finite_all(ps->fault_tree.means, FDI_MAX_DEPTH));
+#if FDI_USES_SIGNATURES
+            CHECK(finite_all(ps->signatures.sums, FDI_MAX_SIG_SUMS));
+#endif
         }
     }
     return 0;

@@ -47,7 +47,8 @@ static int decisions_differ(const fdi_result *r, const fdi_golden_expect *e)
 {
     int d = (r->alarm != e->alarm) || (r->detected != e->detected) ||
             (r->isolated != e->isolated) || (r->fault != e->fault) ||
-            (r->path_len != e->path_len);
+            (r->path_len != e->path_len) || (r->unknown != e->unknown) ||
+            (r->group != e->group);
     uint32_t j;
     for (j = 0u; j < FDI_MAX_VARIANTS; ++j) {
         d = d || (r->variant_alarm[j] != e->variant_alarm[j]);
@@ -128,6 +129,8 @@ void golden_check(golden_report *rep)
         for (j = 0u; j < e->path_len; ++j) {
             value(rep, i, "node mean", res.means[j], e->means[j], e->means_tol[j]);
         }
+        value(rep, i, "severity", res.severity, e->severity, e->severity_tol);
+        value(rep, i, "margin", res.margin, e->margin, e->margin_tol);
         if (!(isfinite(res.residual[0]) && isfinite(res.statistic[0]) &&
               isfinite(res.contributions[0]))) {
             fail(rep, i, "a non-finite output", 0, 0);

@@ -18,7 +18,7 @@ import pytest
 from jetfdi import bundle
 from jetfdi.bundle import FAULT_NAMES
 from jetfdi.cli import main
-from jetfdi.detector import PhaseDetector, Status
+from jetfdi.detector import PhaseDetector, Status, reported_fault
 from jetfdi.snapshots import read_csv
 from jetfdi_codegen import INTERFACE_VERSION, emit
 from jetfdi_codegen.c_expr import CodegenError
@@ -186,7 +186,7 @@ def test_a_method_without_an_emitter_is_refused_naming_bundle_and_phase(
         if kind == "detection":
             phases = (_Renamed(b.phases[0], "crystal_ball"), *b.phases[1:])
             return replace(b, phases=phases)  # type: ignore[arg-type]
-        parts = (_Renamed(b.isolation[0], "signatures"), *b.isolation[1:])
+        parts = (_Renamed(b.isolation[0], "dowsing"), *b.isolation[1:])
         return replace(b, isolation=parts)  # type: ignore[arg-type]
 
     monkeypatch.setattr(bundle, "loads", renamed)
@@ -194,7 +194,7 @@ def test_a_method_without_an_emitter_is_refused_naming_bundle_and_phase(
     assert main(["codegen", "--bundle", str(FIXTURE), "--out-dir", str(out)]) == 1
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1, err
-    name = "crystal_ball" if kind == "detection" else "signatures"
+    name = "crystal_ball" if kind == "detection" else "dowsing"
     phase = "takeoff"
     assert str(FIXTURE) in err and f"{phase}: {kind} method {name!r}" in err, err
     assert not out.exists()
@@ -259,7 +259,8 @@ def _spec(b: bundle.Bundle, csv: Path, real: type) -> list[tuple[int, int, int, 
     out = []
     for i in range(len(t)):
         res = det.step(st, {c: float(v[i]) for c, v in t.columns.items()})
-        fault = FAULT_NAMES.index(res.isolation.fault) + 1 if res.isolation else 0
+        name = reported_fault(res.isolation, b.isolation_of(phase))
+        fault = FAULT_NAMES.index(name) + 1 if name != "none" else 0
         out.append((int(res.status), int(res.detected), int(res.isolation is not None), fault))
     return out
 
@@ -304,7 +305,8 @@ def test_closed_loop_flights_through_libfdi_match_the_specification(
         if run.isolation is not None:
             isolated += 1
             # the row that isolated (a later row may be refused: its result is zero)
-            assert c_rows[iso.index(1)][5] == FAULT_NAMES.index(run.isolation.fault) + 1
+            name = reported_fault(run.isolation, b.isolation_of(phase))
+            assert c_rows[iso.index(1)][5] == (FAULT_NAMES.index(name) + 1 if name != "none" else 0)
         assert all(row[0] in {int(s) for s in Status} for row in c_rows)
     assert isolated >= 10, isolated  # the flights exercise the tree, not only detection
 
@@ -443,6 +445,6 @@ def test_residual_vector_tables_and_sizes(generated: tuple[Path, Path]) -> None:
         ph = q.phase
         assert f"static const fdi_residual_vector {ph}_residual_vector = {{" in c
         assert f".residual_vector = &{ph}_residual_vector," in c
-    # the only formulas are the fault indices
-    nodes = sum(len(i.nodes) for i in b.isolation)
+    # the only formulas are the fault indices (a signatures part has none)
+    nodes = sum(len(getattr(i, "nodes", ())) for i in b.isolation)
     assert f"#define FDI_N_FORMULAS {nodes}" in h

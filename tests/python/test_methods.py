@@ -15,7 +15,7 @@ DETECTION = ("egt_models", "residual_vector")
 ISOLATION = ("fault_tree", "signatures")
 # Host-side methods that codegen and libfdi do not carry yet (issue 15):
 # codegen refuses them in one line. Empty once every method flies.
-NOT_ONBOARD_YET: tuple[str, ...] = ("signatures",)  # issue 16: host side first
+NOT_ONBOARD_YET: tuple[str, ...] = ()
 
 
 def test_every_layer_implements_the_same_detection_methods() -> None:

@@ -18,4 +18,6 @@ __version__ = "0.1.0"
 #    FDI_MAX_RV_TERMS; fdi_result.contributions).
 # 5: residual_vector's standard-day correction (fdi_residual_vector.divisor,
 #    fdi_standard_day, FDI_USES_STANDARD_DAY; regime bounds on the corrected fuel flow).
-INTERFACE_VERSION = 5
+# 6: isolation method signatures (fdi_signatures, FDI_MAX_SIG_SUMS,
+#    FDI_USES_FAULT_TREE, FDI_USES_SIGNATURES; fdi_result.severity, margin, unknown, group).
+INTERFACE_VERSION = 6

@@ -30,6 +30,7 @@ from jetfdi_codegen import (
     emit_egt_models,
     emit_fault_tree,
     emit_residual_vector,
+    emit_signatures,
 )
 from jetfdi_codegen.c_expr import (
     FIELD_MACRO,
@@ -48,7 +49,10 @@ DETECTION: dict[str, DetectionEmitter] = {
     emit_egt_models.METHOD: emit_egt_models,
     emit_residual_vector.METHOD: emit_residual_vector,
 }
-ISOLATION: dict[str, Emitter] = {emit_fault_tree.METHOD: emit_fault_tree}
+ISOLATION: dict[str, Emitter] = {
+    emit_fault_tree.METHOD: emit_fault_tree,
+    emit_signatures.METHOD: emit_signatures,
+}
 NO_ISOLATION = "FDI_ISOLATION_NONE"  # fdi_phase_model.isolation of a phase without
 
 
@@ -66,6 +70,7 @@ class Sizes:
     max_rv_window: int = 1  # its ring
     max_rv_inputs: int = 1
     max_rv_terms: int = 1
+    max_sig_sums: int = 1
 
 
 def detectors(b: Bundle) -> list[PhaseDetector]:
@@ -128,6 +133,7 @@ def sizes(b: Bundle) -> Sizes:
         max_rv_window=max(1, most.get("max_rv_window", 0)),
         max_rv_inputs=max(1, most.get("max_rv_inputs", 0)),
         max_rv_terms=max(1, most.get("max_rv_terms", 0)),
+        max_sig_sums=max(1, most.get("max_sig_sums", 0)),
         pow_used=any(uses_pow(m) for m in models),
         float_ok=all(fits_float(v) for v in nums),
         formulas=len(models),
@@ -152,6 +158,7 @@ def uses(em: Emitter) -> str:
 def header(b: Bundle, b_hash: str) -> str:
     s = sizes(b)
     used = {p.method for p in b.phases}
+    used_iso = {p.method for p in b.isolation}
     out = [
         banner(
             b_hash,
@@ -177,6 +184,8 @@ def header(b: Bundle, b_hash: str) -> str:
         f"#define FDI_MAX_RV_INPUTS {s.max_rv_inputs}",
         f"#define FDI_MAX_RV_TERMS {s.max_rv_terms}",
         f"#define FDI_RV_DEGREE {emit_residual_vector.DEGREE} /* factors per term in its tables */",
+        "/* signatures: the isolation window's sums (sensors + regimes x (1 + inputs)) */",
+        f"#define FDI_MAX_SIG_SUMS {s.max_sig_sums}",
         f"#define FDI_MAX_NODES {s.max_nodes}",
         f"#define FDI_MAX_DEPTH {s.max_depth}",
         "/* The longest isolation window (a count: no array holds it; 0: no isolation). */",
@@ -186,6 +195,8 @@ def header(b: Bundle, b_hash: str) -> str:
         "/* The detection methods the phases use (1) or not (0): libfdi compiles only their",
         " * blocks and state. */",
         *(f"#define {uses(em)} {int(em.METHOD in used)}" for em in DETECTION.values()),
+        "/* The isolation methods the phases use (1) or not (0). */",
+        *(f"#define {uses(em)} {int(em.METHOD in used_iso)}" for em in ISOLATION.values()),
         "/* Standard-day correction (fdi_standard_day) used by a reference or a regime (1). */",
         f"#define FDI_USES_STANDARD_DAY {int(uses_standard_day(b))}",
         "",

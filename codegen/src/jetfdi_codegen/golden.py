@@ -30,8 +30,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from jetfdi.bundle import FAULT_NAMES, Bundle, PhaseIsolation
+from jetfdi.bundle import FAULT_NAMES, Bundle, PhaseIsolation, PhaseSignatures
 from jetfdi.detector import Detector, PhaseDetector, Status
+from jetfdi.detector.signatures import UNKNOWN as UNKNOWN_FAULT
 from jetfdi.snapshots import PHASES
 
 from jetfdi_codegen import emit
@@ -175,6 +176,34 @@ class Expect:
     path: list[int]
     means: list[float]
     means_tol: list[float]
+    # signatures, once isolated: unknown, 1 + group, severity (%), margin, with tolerances
+    unknown: int = 0
+    group: int = 0
+    severity: float = 0.0
+    severity_tol: float = 0.0
+    margin: float = 0.0
+    margin_tol: float = 0.0
+
+
+def _signatures_expect(part: PhaseSignatures, iso: Any, e: Expect) -> None:
+    """A signatures decision as libfdi reports it: the signature chosen
+    (path), the share of |u|^2 it leaves (means), the fault (none when
+    unknown), its group, severity and margin. The walk uses no libm call:
+    the tolerances are for the order of operations alone."""
+    best = iso.path[0]
+    unknown = iso.fault == UNKNOWN_FAULT
+    e.fault = 0 if unknown else FAULT_NAMES.index(part.faults[best]) + 1
+    group = {f: k + 1 for k, g in enumerate(part.ambiguity) for f in g}
+    e.unknown = int(unknown)
+    e.group = 0 if unknown else group.get(part.faults[best], 0)
+    e.path_len = 1
+    e.path[0] = best
+    e.means[0] = iso.means[0]
+    e.means_tol[0] = TOL * (1.0 + abs(iso.means[0]))
+    e.severity = float(iso.severity_pct)
+    e.severity_tol = TOL * (1.0 + abs(e.severity))
+    e.margin = float(iso.margin)
+    e.margin_tol = TOL * (1.0 + abs(e.margin))
 
 
 def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Expect]:
@@ -207,7 +236,9 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
                     X = np.array([[snap[c] for c in nd.index.inputs]])
                     fv = abs(float(nd.index.predict(X)[0])) + abs(nd.healthy_mean)
                     f_max[row.phase][i] = max(f_max[row.phase][i], fv)
-            if res.isolation is not None:
+            if res.isolation is not None and isinstance(pd.tree, PhaseSignatures):
+                _signatures_expect(pd.tree, res.isolation, e)
+            elif res.isolation is not None:
                 iso = res.isolation
                 e.fault = FAULT_NAMES.index(iso.fault) + 1
                 e.path_len = len(iso.path)
@@ -279,6 +310,8 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
         "    fdi_real contributions[FDI_MAX_SENSORS], contributions_tol[FDI_MAX_SENSORS];",
         "    uint8_t path[FDI_MAX_DEPTH];",
         "    fdi_real means[FDI_MAX_DEPTH], means_tol[FDI_MAX_DEPTH];",
+        "    uint8_t unknown, group; /* signatures */",
+        "    fdi_real severity, severity_tol, margin, margin_tol;",
         "} fdi_golden_expect;",
         "",
         "static const fdi_golden_input fdi_golden_in[FDI_GOLDEN_ROWS] = {",
@@ -300,7 +333,10 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
                 f"{_arr(v.residual, real)}, {_arr(v.residual_tol, real)}, "
                 f"{_arr(v.statistic, real)}, {_arr(v.statistic_tol, real)}, "
                 f"{_arr(v.contributions, real)}, {_arr(v.contributions_tol, real)}, "
-                f"{_iarr(e.path)}, {_arr(e.means, real)}, {_arr(e.means_tol, real)}}},"
+                f"{_iarr(e.path)}, {_arr(e.means, real)}, {_arr(e.means_tol, real)}, "
+                f"{e.unknown}u, {e.group}u, {_lit(e.severity, real)}, "
+                f"{_lit(e.severity_tol, real)}, {_lit(e.margin, real)}, "
+                f"{_lit(e.margin_tol, real)}}},"
             )
         out.append("};")
     out += ["#endif", "", "#endif /* FDI_GOLDEN_H */", ""]

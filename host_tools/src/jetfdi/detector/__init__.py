@@ -334,6 +334,18 @@ class Detector:
         return det.step(states[phase], snapshot)
 
 
+def reported_fault(iso: Isolation | None, part: IsolationPart | None) -> str:
+    """The fault libfdi reports (``fdi_result.fault``) for an isolation:
+    "none" before one and for "unknown" (``fdi_result.unknown``); for a
+    signatures group, the chosen member (``fdi_result.group`` names the
+    group)."""
+    if iso is None or iso.fault == "unknown":
+        return "none"
+    if isinstance(part, PhaseSignatures):
+        return part.faults[iso.path[0]]
+    return iso.fault
+
+
 def status_counts(statuses: Sequence[int] | npt.NDArray[np.int8]) -> dict[str, int]:
     """How many rows got each status (names as in ``Status``), zeros left out."""
     a = np.asarray(statuses)
@@ -352,6 +364,7 @@ __all__ = [
     "Run",
     "Status",
     "StepResult",
+    "reported_fault",
     "status_counts",
     "window_decisions",
 ]

@@ -1,0 +1,124 @@
+"""Isolation method ``signatures`` as C (issue 16; the specification's
+steps 7 and 9, ``jetfdi.detector.signatures``, libfdi's
+``fdi_signatures_*``): no functions, only tables: the references' inputs'
+normalisation, each signature's coefficients (fault x sensor x [1,
+inputs]), its fault and ambiguity group, the window and the "unknown"
+bound, in one ``fdi_signatures`` table. Satisfies
+``jetfdi_codegen.method.Emitter``."""
+
+from __future__ import annotations
+
+import numpy as np
+from jetfdi.bundle import PhaseSignatures, ResidualVectorDetection
+from jetfdi.detector import PhaseDetector
+from jetfdi.model import ExplicitModel
+from jetfdi.normalisation import span
+
+from jetfdi_codegen.c_expr import CodegenError, c_list, fault_enum, literal
+
+METHOD = "signatures"
+ID = "FDI_ISOLATION_SIGNATURES"  # fdi_phase_model.isolation
+MEMBER = "signatures"  # fdi_phase_model's pointer to the table
+
+
+def _part(d: PhaseDetector) -> PhaseSignatures:
+    assert isinstance(d.tree, PhaseSignatures)
+    return d.tree
+
+
+def _det(d: PhaseDetector) -> ResidualVectorDetection:
+    p = d.phase
+    if not isinstance(p, ResidualVectorDetection):
+        raise CodegenError(f"{p.phase}: signatures need the residual_vector detector")
+    return p
+
+
+def _spans(p: PhaseSignatures) -> list[float]:
+    return [float(v) for v in span(np.asarray(p.lo), np.asarray(p.hi))]
+
+
+def sums(d: PhaseDetector) -> int:
+    """The isolation window's sums: u, then per regime [1, inputs]."""
+    return len(_det(d).sensors) + len(_det(d).regimes) * (1 + len(_part(d).lo))
+
+
+def models(d: PhaseDetector) -> list[ExplicitModel]:
+    return []
+
+
+def numbers(d: PhaseDetector) -> list[float]:
+    p = _part(d)
+    coef = [c for s in p.signatures for row in s.coef for c in row]
+    return [*p.lo, *_spans(p), *coef, p.unknown_share, p.unknown_floor]
+
+
+def sizes(d: PhaseDetector) -> dict[str, int]:
+    return {"max_isolation_window": _part(d).window, "max_sig_sums": sums(d)}
+
+
+def limits(d: PhaseDetector) -> list[tuple[str, int, int]]:
+    p = _part(d)
+    return [
+        ("isolation window", p.window, 65535),
+        ("signatures", len(p.signatures), 255),
+        ("ambiguity groups", len(p.ambiguity), 254),
+    ]
+
+
+def defines(d: PhaseDetector) -> list[str]:
+    up = d.phase.phase.upper()
+    p = _part(d)
+    return [
+        f"#define FDI_{up}_SIGNATURES {len(p.signatures)}",
+        f"#define FDI_{up}_ISOLATION_WINDOW {p.window}",
+    ]
+
+
+def functions(d: PhaseDetector) -> list[str]:
+    return []
+
+
+def _reals(name: str, values: list[float], comment: str) -> list[str]:
+    return [
+        f"/* {comment} */",
+        f"static const fdi_real {name}[] = {{",
+        *c_list([literal(v) for v in values]),
+        "};",
+    ]
+
+
+def tables(d: PhaseDetector) -> tuple[list[str], str]:
+    ph = d.phase.phase
+    p = _part(d)
+    group = {f: k + 1 for k, g in enumerate(p.ambiguity) for f in g}
+    at = f"{ph}_sig"
+    coef = [c for s in p.signatures for row in s.coef for c in row]
+    out = [
+        *_reals(f"{at}_lo", list(p.lo), f"{ph}: per reference input the normalisation's min"),
+        *_reals(f"{at}_span", _spans(p), f"{ph}: per reference input its span"),
+        *_reals(f"{at}_coef", coef, f"{ph}: [(signature * sensors + sensor) * (1 + inputs) + j]"),
+        f"/* {ph}: per signature its fault and 1 + its ambiguity group (0: none) */",
+        f"static const uint8_t {at}_fault[] = {{",
+        *c_list([fault_enum(s.fault) for s in p.signatures]),
+        "};",
+        f"static const uint8_t {at}_group[] = {{",
+        *c_list([f"{group.get(s.fault, 0)}u" for s in p.signatures]),
+        "};",
+    ]
+    name = f"{ph}_signatures"
+    out += [
+        f"/* {ph}: isolation method signatures */",
+        f"static const fdi_signatures {name} = {{",
+        f"    .lo = {at}_lo,",
+        f"    .span = {at}_span,",
+        f"    .coef = {at}_coef,",
+        f"    .fault = {at}_fault,",
+        f"    .group = {at}_group,",
+        f"    .n_signatures = {len(p.signatures)}u,",
+        f"    .n_inputs = {len(p.lo)}u,",
+        f"    .window = {p.window}u,",
+        f"    .unknown_share = {literal(p.unknown_share)},",
+        f"    .unknown_floor = {literal(p.unknown_floor)},",
+        "};",
+    ]
+    return out, name
