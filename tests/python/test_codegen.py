@@ -366,7 +366,7 @@ def test_a_freshly_trained_tree_normalises_once_and_matches_its_golden_vectors(
     out = tmp_path / "b.json"
     tiny = ["--set", "generations=2", "--set", "population=8", "--set", "newborns=8"]
     tiny += ["--set", "finetune_starts=2", "--set", "finetune_iterations=100", "--restarts", "1"]
-    iso = ["--isolation", "simulator"]
+    iso = ["--isolation", "simulator", "--isolation-method", "fault_tree"]
     for kv in ("generations=3", "population=12", "newborns=12", "finetune_starts=2"):
         iso += ["--isolation-set", kv]
     assert main(["train", "--data", str(data), "--out", str(out), *tiny, *iso]) == 0

@@ -30,7 +30,11 @@ def test_every_layer_implements_the_same_isolation_methods() -> None:
     assert tuple(bundle.ISOLATION) == ISOLATION
     assert tuple(detector.ISOLATION_SPECS) == ISOLATION
     assert tuple(training.ISOLATION_TRAINERS) == ISOLATION
-    assert training.TrainRequest().isolation_method == ISOLATION[0]
+    # the default follows the detector: signatures on residual_vector's residuals
+    req = training.TrainRequest()
+    assert req.isolation_method == "auto" and req.isolation_method_used() == "signatures"
+    egt = training.TrainRequest(detection_method="egt_models")
+    assert egt.isolation_method_used() == "fault_tree"
 
 
 def test_codegen_emits_every_method() -> None:

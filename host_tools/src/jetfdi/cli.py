@@ -487,9 +487,11 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--isolation-method",
-        choices=tuple(ISOLATION_TRAINERS),
-        default="fault_tree",
-        help="how each phase isolates: fault_tree (the thesis's tree of GP fault indices)",
+        choices=("auto", *ISOLATION_TRAINERS),
+        default="auto",
+        help="how each phase isolates: signatures (each fault's residual signature, weighted "
+        "least squares, severity, unknown), fault_tree (the thesis's tree of GP fault "
+        "indices); auto: signatures with residual_vector detection, else fault_tree",
     )
     p.add_argument(
         "--isolation-objective",

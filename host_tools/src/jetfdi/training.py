@@ -48,7 +48,14 @@ class TrainRequest:
     isolation: IsolationConfig = field(default_factory=IsolationConfig)
     isolation_source: str = "auto"
     detection_method: str = "residual_vector"  # the default: it measures better (issue 15)
-    isolation_method: str = "fault_tree"
+    # auto: signatures when the detector is residual_vector (they isolate from
+    # its residuals, and measure better: issue 16), else the thesis's tree
+    isolation_method: str = "auto"
+
+    def isolation_method_used(self) -> str:
+        if self.isolation_method != "auto":
+            return self.isolation_method
+        return "signatures" if self.detection_method == "residual_vector" else "fault_tree"
 
 
 @dataclass(frozen=True)
@@ -104,7 +111,7 @@ def train_bundle(
         DETECTION_TRAINERS, req.detection_method, "--detection-method"
     )
     train_isolation: Callable[..., tuple[tuple[IsolationPart, ...], list[str]]] = _trainer(
-        ISOLATION_TRAINERS, req.isolation_method, "--isolation-method"
+        ISOLATION_TRAINERS, req.isolation_method_used(), "--isolation-method"
     )
     present = [ph for ph in cfg.phases if (table.phase == ph).any()]
     if req.isolation_source == "data" or (
