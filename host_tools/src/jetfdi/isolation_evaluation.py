@@ -170,6 +170,7 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
         for nm in names:
             conf[nm] = Confusion.empty(order)
         latencies: list[int] = []
+        sev_err: list[float] = []  # |estimate - truth|, % points, of the right isolations
         skipped = []
         for k, fault in enumerate(order):
             sev = severities_for(iso, fault, protocol, n, rng)
@@ -184,6 +185,9 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
                 if run.isolation is not None:
                     assert run.isolated_at is not None and run.detected_at is not None
                     latencies.append(run.isolated_at - cfg.onset)
+                    est = run.isolation.severity_pct
+                    if est is not None and outcome == fault:
+                        sev_err.append(abs(float(est) - float(s)))
                     ok = np.flatnonzero(
                         (run.status == 0) & (np.arange(len(run.status)) >= run.detected_at)
                     )
@@ -203,6 +207,12 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
             "not_isolable": skipped,
             "median_isolation_latency": float(np.median(latencies)) if latencies else None,
         }
+        if sev_err:
+            out[protocol]["severity_error_pct"] = {
+                "median": float(np.median(sev_err)),
+                "p90": float(np.quantile(sev_err, 0.9)),
+                "isolations": len(sev_err),
+            }
         if protocol == "thesis":
             c = conf["gp_tree"]
             tp = sum(c.counts[f][f] for f in iso.faults)

@@ -143,6 +143,12 @@ def _isolation_report_text(iso: dict[str, Any]) -> list[str]:
                     f"  {name:14s} correct {_rate(c['correct_rate'])} of {c['sequences']} sequences"
                     f" ({_rate(c['correct_of_detected'])} of detected)"
                 )
+            se = pr.get("severity_error_pct")
+            if se:
+                out.append(
+                    f"  severity estimate error: median {se['median']:.2f}, 90 % "
+                    f"{se['p90']:.2f} % points ({se['isolations']} right isolations)"
+                )
             c = pr["confusion"]["gp_tree"]
             outs = c["outcomes"]
             out.append("    true \\ isolated " + " ".join(o[:8].rjust(8) for o in outs))
