@@ -47,7 +47,7 @@ PARALLEL = 0.995
 # keeps (sensors - 1 degrees, 1 - FLOOR_ALPHA), plus a share of W |u_bar|^2:
 # UNKNOWN_FACTOR times the largest that the true fault leaves above the
 # floor in a training window (severities from MIN_CAL_PCT on).
-FLOOR_ALPHA = 1e-3
+FLOOR_ALPHA = 1e-2
 UNKNOWN_FACTOR = 1.2
 MIN_CAL_PCT = 1.0
 MIN_SHARE = 0.02
