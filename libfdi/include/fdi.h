@@ -121,7 +121,7 @@ typedef struct {
     int8_t regime;                           /* regime box; -1 when not OK */
     uint8_t alarm;                           /* the phase's rule (any variant) */
     uint8_t detected;                        /* latched: an alarm has happened */
-    uint8_t isolated;                        /* latched: the tree has been walked */
+    uint8_t isolated;                        /* latched: the isolation has decided */
     uint8_t fault;                           /* fdi_fault, once isolated */
     uint8_t path_len;                        /* nodes visited, root first */
     uint16_t collected;                      /* snapshots in the isolation window */

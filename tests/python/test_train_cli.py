@@ -458,7 +458,7 @@ def test_isolation_trains_from_the_files_fault_rows_of_another_engine(
     assert {f["file"].rsplit("/", 1)[-1] for f in rep["files"]} == {p.name for p in fresh}
     assert all("isolated" in f for f in rep["files"])
     assert main(["evaluate", "--bundle", str(out), "--data", *map(str, fresh)]) == 0
-    assert "isolation (fault tree) over 4 faulty file(s)" in capsys.readouterr().out
+    assert "isolation (fault_tree) over 4 faulty file(s)" in capsys.readouterr().out
 
 
 def test_isolation_bad_input_is_one_line_and_writes_nothing(
@@ -503,3 +503,17 @@ def test_too_few_rows_of_a_fault_are_refused_before_any_gp_run(
     assert len(line[0]) < 300
     assert " gen " not in err  # no GP ran
     assert not (tmp_path / "b.json").exists()
+
+
+def test_signatures_without_their_detector_is_refused_before_any_training(
+    engine_sim: Run, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Signatures isolate from residual_vector's residuals: asked for with
+    the EGT models, training stops at once (no GP run) and writes nothing."""
+    data = _gen(engine_sim, tmp_path / "to.csv", "--phase", "takeoff", "--n", "60", "--seed", "3")
+    out = tmp_path / "b.json"
+    args = ["train", "--data", str(data), "--out", str(out), "--detection-method", "egt_models"]
+    assert main([*args, "--isolation-method", "signatures", "--isolation", "simulator"]) == 1
+    err = capsys.readouterr().err
+    assert "--isolation-method signatures isolates from the residual_vector" in err
+    assert "[takeoff/" not in err and not out.exists()  # no GP run started

@@ -114,6 +114,10 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
             "detectors": dets,
             "files": files,
             "statuses": status_counts(statuses),
-            **({"isolation": confusion.to_json()} if confusion is not None else {}),
+            **(
+                {"isolation": dict[str, Any](method=tree.method, **confusion.to_json())}
+                if confusion is not None and tree is not None
+                else {}
+            ),
         }
     return out

@@ -191,7 +191,8 @@ def evaluation_text(report: dict[str, Any]) -> list[str]:
             iso = ph.get("isolation")
             if iso and iso["sequences"]:
                 out.append(
-                    f"  isolation (fault tree) over {iso['sequences']} faulty file(s): "
+                    f"  isolation ({iso.get('method', 'fault_tree')}) over {iso['sequences']} "
+                    "faulty file(s): "
                     f"{_rate(iso['correct_rate'])} correct (of detected "
                     f"{_rate(iso['correct_of_detected'])})"
                 )

@@ -113,6 +113,13 @@ def train_bundle(
     train_isolation: Callable[..., tuple[tuple[IsolationPart, ...], list[str]]] = _trainer(
         ISOLATION_TRAINERS, req.isolation_method_used(), "--isolation-method"
     )
+    iso_method = req.isolation_method_used()
+    if iso_method == "signatures" and req.detection_method != "residual_vector":
+        raise ValueError(
+            f"--isolation-method signatures isolates from the residual_vector detector's "
+            f"residuals; --detection-method {req.detection_method} has none (use "
+            "--isolation-method fault_tree, or the default detection)"
+        )
     present = [ph for ph in cfg.phases if (table.phase == ph).any()]
     if req.isolation_source == "data" or (
         req.isolation_source == "auto" and _labelled(table, present)
@@ -130,7 +137,10 @@ def train_bundle(
             )
     faulty = int((table.fault != "none").sum())
     if faulty:
-        use = "they train isolation" if source == "data" else "isolation is off"
+        use = {
+            "data": "they train isolation",
+            "simulator": "isolation trains on simulated sets",
+        }.get(source, "isolation is off")
         inform(f"{faulty} faulty rows are not used for detection ({use})")
     isolation: tuple[IsolationPart, ...] = ()
     iso_notes: list[str] = []

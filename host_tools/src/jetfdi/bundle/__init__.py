@@ -232,7 +232,7 @@ def check_signatures(iso: PhaseSignatures, det: DetectionPart, at: str) -> None:
         need(
             len(s.coef) == len(det.sensors),
             f"{at}.signatures[{k}].coef",
-            f"{len(det.sensors)} rows, one per watched sensor",
+            f"must have {len(det.sensors)} rows, one per watched sensor",
         )
 
 

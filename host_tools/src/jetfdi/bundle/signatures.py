@@ -56,7 +56,11 @@ class FaultSignature:
         d = obj(d, at, ("fault", "coef", "figures"))
         need(d["fault"] in FAULT_NAMES, f"{at}.fault", f"one of {', '.join(FAULT_NAMES)}")
         rows = d["coef"]
-        need(isinstance(rows, list) and len(rows) == n_sensors, f"{at}.coef", f"{n_sensors} rows")
+        need(
+            isinstance(rows, list) and len(rows) == n_sensors,
+            f"{at}.coef",
+            f"must have {n_sensors} rows, one per sensor (as signatures[0])",
+        )
         coef = tuple(_numbers(r, f"{at}.coef[{s}]", 1 + n_inputs) for s, r in enumerate(rows))
         need(any(c != 0.0 for r in coef for c in r), f"{at}.coef", "a fault that moves nothing")
         need(isinstance(d["figures"], dict), f"{at}.figures", "must be an object")
