@@ -640,10 +640,20 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
     for p in write(gen, args.out_dir, [args.bundle, *args.golden_data]):
         print(f"wrote {p}")
     s = gen.sizes
+    from jetfdi import bundle as bundle_mod
+
+    b = bundle_mod.load(args.bundle)
+    methods = sorted({p.method for p in b.phases} | {i.method for i in b.isolation})
+    iso = []
+    if "fault_tree" in methods:
+        iso.append(f"{s.max_nodes} tree nodes, depth {s.max_depth}")
+    if "signatures" in methods:
+        iso.append(f"{s.max_sig_sums} signature sums")
     print(
-        f"{s.formulas} formulas; state arrays: {s.max_variants} variants x window "
-        f"{s.max_window}, {s.max_nodes} nodes, depth {s.max_depth}, isolation window "
-        f"{s.max_isolation_window}; "
+        f"methods {', '.join(methods)}; {s.formulas} formulas; state arrays: "
+        f"{s.max_variants} variants x window {s.max_window}, "
+        + (", ".join(iso) + ", " if iso else "")
+        + f"isolation window {s.max_isolation_window}; "
         f"{gen.golden_rows} golden rows; libm: {'powf/pow' if s.pow_used else 'none'}"
     )
     for ph, d in gen.float_drift.items():
