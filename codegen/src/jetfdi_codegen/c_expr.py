@@ -270,3 +270,14 @@ def _code_break(s: str, width: int, least: int) -> int | None:
             best = (depth, -i)
         i += 1
     return None if best is None else -best[1]
+
+
+def real_table(name: str, values: list[float], comment: str) -> list[str]:
+    """A ``static const fdi_real`` table with a comment: the tables methods
+    emit (their numbers as ``literal`` writes them)."""
+    return [
+        f"/* {comment} */",
+        f"static const fdi_real {name}[] = {{",
+        *c_list([literal(v) for v in values]),
+        "};",
+    ]

@@ -22,7 +22,7 @@ from jetfdi.detector.residual_vector import unpack
 from jetfdi.model import ExplicitModel
 from jetfdi.normalisation import span
 
-from jetfdi_codegen.c_expr import FIELD_MACRO, CodegenError, c_list, literal
+from jetfdi_codegen.c_expr import FIELD_MACRO, CodegenError, c_list, literal, real_table
 from jetfdi_codegen.method import MARGIN, TOL, Values
 
 METHOD = "residual_vector"
@@ -107,15 +107,6 @@ def functions(d: PhaseDetector) -> list[str]:
     return []
 
 
-def _reals(name: str, values: list[float], comment: str) -> list[str]:
-    return [
-        f"/* {comment} */",
-        f"static const fdi_real {name}[] = {{",
-        *c_list([literal(v) for v in values]),
-        "};",
-    ]
-
-
 def tables(d: PhaseDetector) -> tuple[list[str], str]:
     ph = d.phase.phase
     p = _part(d)
@@ -150,19 +141,19 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         at = f"{ph}_rv_{k}"
         out += [
             f"/* ---- {ph} regime {k} ({box}): {len(reg.terms)} terms */",
-            *_reals(f"{at}_lo", list(reg.lo), "per input the normalisation's min"),
-            *_reals(f"{at}_span", _spans(reg), "per input its span"),
+            *real_table(f"{at}_lo", list(reg.lo), "per input the normalisation's min"),
+            *real_table(f"{at}_span", _spans(reg), "per input its span"),
             f"/* per term its {DEGREE} factors (input index; {ni}: the factor 1) */",
             f"static const uint8_t {at}_factor[] = {{",
             *c_list([f"{i}u" for t in reg.terms for i in factors(t, ni)]),
             "};",
-            *_reals(
+            *real_table(
                 f"{at}_weight",
                 [w for row in reg.weights for w in row],
                 "[sensor * terms + term]: y_hat = sum of weight x term",
             ),
-            *_reals(f"{at}_level", list(reg.level), "per sensor: e = (y - y_hat) / level"),
-            *_reals(f"{at}_whitening", list(reg.whitening), "u = L e, L packed by rows"),
+            *real_table(f"{at}_level", list(reg.level), "per sensor: e = (y - y_hat) / level"),
+            *real_table(f"{at}_whitening", list(reg.whitening), "u = L e, L packed by rows"),
         ]
         regimes.append(
             f"    {{.lo = {at}_lo, .span = {at}_span, .factor = {at}_factor, "

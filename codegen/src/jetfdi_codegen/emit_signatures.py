@@ -14,7 +14,7 @@ from jetfdi.detector import PhaseDetector
 from jetfdi.model import ExplicitModel
 from jetfdi.normalisation import span
 
-from jetfdi_codegen.c_expr import CodegenError, c_list, fault_enum, literal
+from jetfdi_codegen.c_expr import CodegenError, c_list, fault_enum, literal, real_table
 
 METHOD = "signatures"
 ID = "FDI_ISOLATION_SIGNATURES"  # fdi_phase_model.isolation
@@ -78,15 +78,6 @@ def functions(d: PhaseDetector) -> list[str]:
     return []
 
 
-def _reals(name: str, values: list[float], comment: str) -> list[str]:
-    return [
-        f"/* {comment} */",
-        f"static const fdi_real {name}[] = {{",
-        *c_list([literal(v) for v in values]),
-        "};",
-    ]
-
-
 def tables(d: PhaseDetector) -> tuple[list[str], str]:
     ph = d.phase.phase
     p = _part(d)
@@ -94,9 +85,11 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
     at = f"{ph}_sig"
     coef = [c for s in p.signatures for row in s.coef for c in row]
     out = [
-        *_reals(f"{at}_lo", list(p.lo), f"{ph}: per reference input the normalisation's min"),
-        *_reals(f"{at}_span", _spans(p), f"{ph}: per reference input its span"),
-        *_reals(f"{at}_coef", coef, f"{ph}: [(signature * sensors + sensor) * (1 + inputs) + j]"),
+        *real_table(f"{at}_lo", list(p.lo), f"{ph}: per reference input the normalisation's min"),
+        *real_table(f"{at}_span", _spans(p), f"{ph}: per reference input its span"),
+        *real_table(
+            f"{at}_coef", coef, f"{ph}: [(signature * sensors + sensor) * (1 + inputs) + j]"
+        ),
         f"/* {ph}: per signature its fault and 1 + its ambiguity group (0: none) */",
         f"static const uint8_t {at}_fault[] = {{",
         *c_list([fault_enum(s.fault) for s in p.signatures]),
