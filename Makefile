@@ -544,9 +544,9 @@ demo-residual-vector: all
 	$(VENV)/bin/jetfdi evaluate --bundle $(DEMO)/bundle_rv_noisy.json --simulate --sequences 200 \
 	  --out $(DEMO)/evaluation_rv_noisy.json > /dev/null
 	$(VENV)/bin/python host_tools/bench/unknown_rates.py --bundle $(DEMO)/bundle_rv.json --noise none \
-	  --sequences 40 --out $(DEMO)/unknown_rates.json
+	  --sequences 40 --healthy-sequences 1500 --out $(DEMO)/unknown_rates.json
 	$(VENV)/bin/python host_tools/bench/unknown_rates.py --bundle $(DEMO)/bundle_rv_noisy.json \
-	  --noise default --sequences 40 --out $(DEMO)/unknown_rates_noisy.json
+	  --noise default --sequences 40 --healthy-sequences 1500 --out $(DEMO)/unknown_rates_noisy.json
 
 clean:
 	rm -rf $(BUILD)

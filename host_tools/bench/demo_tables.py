@@ -607,7 +607,14 @@ def unknown_rates(demo: Path) -> None:
             res = rep["phases"].get(phase)
             if res is None:
                 continue
-            for case, label in (("two_faults", "two faults"), ("sensor_bias", "sensor bias")):
+            cases = (
+                ("two_faults", "two faults"),
+                ("sensor_bias", "sensor bias"),
+                ("healthy_alarm", "healthy, alarmed"),
+            )
+            for case, label in cases:
+                if case not in res:
+                    continue
                 c = res[case]
                 d = c["detected"] or 1
                 rows.append(

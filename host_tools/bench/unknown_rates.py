@@ -13,7 +13,8 @@ libengine's single-fault sequence of the first fault re-solved with both
 healthy sequence with one random sensor reading 0.5-2 % high or low from
 the onset. Per case: detected sequences, and of those "unknown", a group,
 one of the true faults (two faults only), and a confident single wrong
-fault.
+fault. And healthy sequences that alarm (``--healthy-sequences`` drawn, about
+the budget's share alarm): what the isolator then answers.
 """
 
 from __future__ import annotations
@@ -62,7 +63,28 @@ def _bias(eng: Engine, phase: str, rng: np.random.Generator, noise: bool, seed: 
     return cols, (f"{sensor} {frac:+.1%}",)
 
 
-def study(b: Any, noise: bool, sequences: int, seed: int) -> dict[str, Any]:
+def _healthy_alarms(det: Any, eng: Engine, phase: str, noise: bool, n: int, seed: int) -> Any:
+    """Of n healthy sequences, those that alarm: how their isolation ends."""
+    counts = dict.fromkeys(("sequences", "detected", "unknown", "group", "wrong",
+                            "not_isolated"), 0)  # fmt: skip
+    for j in range(n):
+        run = det.run(columns_of(eng.generate(phase, FLIGHTS, seed=seed + 7919 * j, noise=noise)))
+        counts["sequences"] += 1
+        if run.detected_at is None:
+            continue
+        counts["detected"] += 1
+        if run.isolation is None:
+            counts["not_isolated"] += 1
+        elif run.isolation.fault == UNKNOWN:
+            counts["unknown"] += 1
+        elif "|" in run.isolation.fault:
+            counts["group"] += 1
+        else:
+            counts["wrong"] += 1
+    return counts
+
+
+def study(b: Any, noise: bool, sequences: int, seed: int, healthy: int = 0) -> dict[str, Any]:
     eng = Engine("reference")
     out: dict[str, Any] = {}
     for ph in b.phases:
@@ -96,6 +118,9 @@ def study(b: Any, noise: bool, sequences: int, seed: int) -> dict[str, Any]:
                     counts["wrong"] += 1
             res[case] = counts
             print(f"[unknown rates] {ph.phase} {case}: {counts}", file=sys.stderr)
+        if healthy:
+            res["healthy_alarm"] = _healthy_alarms(det, eng, ph.phase, noise, healthy, seed + 3)
+            print(f"[unknown rates] {ph.phase} healthy: {res['healthy_alarm']}", file=sys.stderr)
         out[ph.phase] = res
     return out
 
@@ -106,13 +131,16 @@ def main() -> None:
     ap.add_argument("--noise", choices=("none", "default"), default="none")
     ap.add_argument("--sequences", type=int, default=40)
     ap.add_argument("--seed", type=int, default=9000)
+    ap.add_argument(
+        "--healthy-sequences", type=int, default=0, help="healthy sequences to draw (0: none)"
+    )
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     try:
         b = bundle_mod.load(args.bundle)
     except (OSError, ValueError) as exc:
         raise SystemExit(f"unknown_rates: {exc}") from None
-    res = study(b, args.noise == "default", args.sequences, args.seed)
+    res = study(b, args.noise == "default", args.sequences, args.seed, args.healthy_sequences)
     text = json.dumps({"noise": args.noise, "phases": res}, indent=1)
     if args.out:
         atomic_write_text(args.out, text + "\n")
