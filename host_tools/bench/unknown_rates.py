@@ -63,6 +63,17 @@ def _bias(eng: Engine, phase: str, rng: np.random.Generator, noise: bool, seed: 
     return cols, (f"{sensor} {frac:+.1%}",)
 
 
+def _outcome(run: Any, truth: tuple[str, ...]) -> str:
+    """How a detected sequence's isolation ended, as counted."""
+    if run.isolation is None:
+        return "not_isolated"
+    if run.isolation.fault == UNKNOWN:
+        return "unknown"
+    if "|" in run.isolation.fault:
+        return "group"
+    return "one_true" if run.isolation.fault in truth else "wrong"
+
+
 def _healthy_alarms(det: Any, eng: Engine, phase: str, noise: bool, n: int, seed: int) -> Any:
     """Of n healthy sequences, those that alarm: how their isolation ends."""
     counts = dict.fromkeys(("sequences", "detected", "unknown", "group", "wrong",
@@ -73,14 +84,7 @@ def _healthy_alarms(det: Any, eng: Engine, phase: str, noise: bool, n: int, seed
         if run.detected_at is None:
             continue
         counts["detected"] += 1
-        if run.isolation is None:
-            counts["not_isolated"] += 1
-        elif run.isolation.fault == UNKNOWN:
-            counts["unknown"] += 1
-        elif "|" in run.isolation.fault:
-            counts["group"] += 1
-        else:
-            counts["wrong"] += 1
+        counts[_outcome(run, ())] += 1
     return counts
 
 
@@ -106,16 +110,7 @@ def study(b: Any, noise: bool, sequences: int, seed: int, healthy: int = 0) -> d
                 if run.detected_at is None:
                     continue
                 counts["detected"] += 1
-                if run.isolation is None:
-                    counts["not_isolated"] += 1
-                elif run.isolation.fault == UNKNOWN:
-                    counts["unknown"] += 1
-                elif "|" in run.isolation.fault:
-                    counts["group"] += 1
-                elif run.isolation.fault in truth:
-                    counts["one_true"] += 1
-                else:
-                    counts["wrong"] += 1
+                counts[_outcome(run, truth)] += 1
             res[case] = counts
             print(f"[unknown rates] {ph.phase} {case}: {counts}", file=sys.stderr)
         if healthy:

@@ -63,16 +63,27 @@ def chi2_quantile(p: float, k: int) -> float:
     return float(k * (1.0 - c + z * np.sqrt(c)) ** 3)
 
 
-def _rows(
-    det: PhaseDetector, rv: ResidualVectorSpec, cols: dict[str, Array]
-) -> tuple[Array, npt.NDArray[np.intp], Array]:
-    """Per row (in a regime): relative residuals e (rows x sensors), the
-    regime, and the references' inputs."""
-    k = regime_index(det.boxes, cols)
-    keep = k >= 0
-    sub = {c: v[keep] for c, v in cols.items()}
-    e = rv.relative(sub, k[keep]).T
-    return e, k[keep], rv.basis_inputs(sub)
+FaultRows = tuple[Array, npt.NDArray[np.intp], Array, Array]
+
+
+def _fault_rows(
+    det_part: ResidualVectorDetection, sets: TrainingSets, faults: Sequence[str]
+) -> dict[str, FaultRows]:
+    """Per fault, its rows inside the detector's regimes: relative residuals
+    e (rows x sensors, the detector's step 4), the regime, the references'
+    inputs and the severity."""
+    det = PhaseDetector(det_part)
+    rv = det.detection
+    assert isinstance(rv, ResidualVectorSpec)
+    out = {}
+    for f in faults:
+        cols = sets.faulty[f]
+        k = regime_index(det.boxes, cols)
+        keep = k >= 0
+        sub = {c: v[keep] for c, v in cols.items()}
+        sev = np.asarray(sets.severity_pct[f])[keep]
+        out[f] = (rv.relative(sub, k[keep]).T, k[keep], rv.basis_inputs(sub), sev)
+    return out
 
 
 def _fit(
@@ -119,21 +130,14 @@ def _sets(
 def train_phase(
     det_part: ResidualVectorDetection, sets: TrainingSets, cfg: IsolationConfig
 ) -> tuple[PhaseSignatures, list[str]]:
-    det = PhaseDetector(det_part)
-    rv = det.detection
-    assert isinstance(rv, ResidualVectorSpec)
     L = [unpack(r.whitening, len(det_part.sensors)) for r in det_part.regimes]
-    per: dict[str, tuple[Array, npt.NDArray[np.intp], Array, Array]] = {}
-    for f in sets.faults:
-        cols = sets.faulty[f]
-        e, k, x = _rows(det, rv, cols)
-        sev = np.asarray(sets.severity_pct[f])[regime_index(det.boxes, cols) >= 0]
+    per = _fault_rows(det_part, sets, sets.faults)
+    for f, (e, _, x, _) in per.items():
         if len(e) < 2 * (1 + x.shape[1]):
             raise IsolationError(
                 f"{sets.phase}: fault {f}: {len(e)} rows inside the detector's regimes; its "
                 "signature needs more"
             )
-        per[f] = (e, k, x, sev)
     allx = np.vstack([p[2] for p in per.values()])
     lo, hi = allx.min(axis=0), allx.max(axis=0)
     sp = span(lo, hi)
@@ -206,7 +210,7 @@ def _windows(
 def _calibrate(
     part: PhaseSignatures,
     det_part: ResidualVectorDetection,
-    per: dict[str, tuple[Array, npt.NDArray[np.intp], Array, Array]],
+    per: dict[str, FaultRows],
 ) -> tuple[float, dict[str, dict[str, Any]]]:
     """The unknown bound, and per fault how its training windows decide."""
     spec = SignaturesSpec(part, np.float64, det_part)
@@ -254,7 +258,7 @@ def _share_of(spec: SignaturesSpec, means: Sequence[float], i: int) -> tuple[flo
 def _ambiguity(
     part: PhaseSignatures,
     det_part: ResidualVectorDetection,
-    per: dict[str, tuple[Array, npt.NDArray[np.intp], Array, Array]],
+    per: dict[str, FaultRows],
 ) -> tuple[tuple[str, ...], ...]:
     """Groups of faults whose whitened signatures at the mean operating point
     of the training rows are within PARALLEL of each other."""
@@ -292,14 +296,7 @@ def recalibrated(
     sets = simulated_responses(
         part.phase, engine, seed=seed + 606 + PHASES.index(part.phase), noise=noise
     )
-    det = PhaseDetector(det_part)
-    rv = det.detection
-    assert isinstance(rv, ResidualVectorSpec)
-    per = {}
-    for f in part.faults:
-        cols = sets.faulty[f]
-        e, k, x = _rows(det, rv, cols)
-        per[f] = (e, k, x, np.asarray(sets.severity_pct[f])[regime_index(det.boxes, cols) >= 0])
+    per = _fault_rows(det_part, sets, part.faults)
     share, per_fault = _calibrate(part, det_part, per)
     amb = _ambiguity(part, det_part, per)
     sigs = tuple(replace_fig(s, per_fault.get(s.fault, {})) for s in part.signatures)

@@ -31,6 +31,7 @@ from jetfdi.bundle.fields import (
     pct,
     positive,
     schema_obj,
+    strings,
 )
 from jetfdi.model import ExplicitModel
 from jetfdi.snapshots import PHASES
@@ -322,12 +323,7 @@ class PhaseIsolation(MethodPart):
                 pct(r["min_pct"], f"{at}.isolable.{f}.min_pct"),
                 pct(r["max_pct"], f"{at}.isolable.{f}.max_pct"),
             )
-        src = d["sources"]
-        need(
-            isinstance(src, dict) and all(isinstance(v, str) for v in src.values()),
-            f"{at}.sources",
-            "an object of strings",
-        )
+        src = strings(d, "sources", at)
         return cls(
             str(d["phase"]),
             integer(d, "window", at),

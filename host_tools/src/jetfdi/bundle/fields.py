@@ -55,6 +55,17 @@ def obj(d: Any, at: str, keys: Sequence[str]) -> dict[str, Any]:
     return d  # type: ignore[no-any-return]
 
 
+def strings(d: dict[str, Any], key: str, at: str) -> dict[str, str]:
+    """An object of strings (a part's ``sources``)."""
+    v = d[key]
+    need(
+        isinstance(v, dict) and all(isinstance(x, str) for x in v.values()),
+        f"{at}.{key}",
+        "an object of strings",
+    )
+    return dict(v)
+
+
 def num(v: Any) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
 

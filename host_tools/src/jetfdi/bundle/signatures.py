@@ -27,6 +27,7 @@ from jetfdi.bundle.fields import (
     obj,
     positive,
     schema_obj,
+    strings,
 )
 from jetfdi.snapshots import PHASES
 
@@ -161,12 +162,7 @@ class PhaseSignatures(MethodPart):
             ok = isinstance(g, list) and len(g) >= 2 and all(f in faults for f in g)
             need(ok, f"{at}.ambiguity[{k}]", "two or more faults of this part's signatures")
             amb.append(tuple(str(f) for f in g))
-        src = d["sources"]
-        need(
-            isinstance(src, dict) and all(isinstance(v, str) for v in src.values()),
-            f"{at}.sources",
-            "an object of strings",
-        )
+        src = strings(d, "sources", at)
         return cls(
             str(d["phase"]),
             integer(d, "window", at),
