@@ -73,7 +73,7 @@ typedef struct {
 #if FDI_USES_SIGNATURES
 /* Isolation method signatures' state: the isolation window's sums (u, then
  * per regime [1, x_n]); once walked, the signature chosen, its severity (%),
- * the margin, the share of |u|^2 it leaves, and whether that is "unknown". */
+ * the margin, the share of |u|^2 it leaves, and why it is "unknown" (0: not). */
 typedef struct {
     fdi_real sums[FDI_MAX_SIG_SUMS];
     fdi_real severity;
@@ -137,7 +137,8 @@ typedef struct {
     fdi_real means[FDI_MAX_DEPTH];           /* window mean of each visited node's residual
                                                 (signatures: the share of |u|^2 left) */
     /* signatures, once isolated (0 for the fault tree): */
-    uint8_t unknown;   /* the best fault explains too little: fault is FDI_FAULT_NONE */
+    uint8_t unknown;   /* why no fault is named (FDI_UNEXPLAINED...; fault is then
+                          FDI_FAULT_NONE), 0: named */
     uint8_t group;     /* 1 + the ambiguity group of the fault, 0: none */
     fdi_real severity; /* the fault's severity estimate, % */
     fdi_real margin;   /* the runner-up's share of |u|^2 left minus the best's */

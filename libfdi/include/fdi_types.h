@@ -22,8 +22,10 @@
  * fdi_standard_day, FDI_USES_STANDARD_DAY; regime bounds on the corrected
  * fuel flow). 6: isolation method signatures (fdi_signatures, FDI_MAX_SIG_SUMS,
  * FDI_USES_FAULT_TREE, FDI_USES_SIGNATURES; fdi_result.severity, .margin,
- * .unknown, .group). */
-#define FDI_INTERFACE_VERSION 6
+ * .unknown, .group). 7: signatures' alternatives and confirmation
+ * (fdi_signatures.bias_coef, .n_input_biases, .confirm_floor,
+ * .alternative_share; fdi_result.unknown is a reason, FDI_UNEXPLAINED...). */
+#define FDI_INTERFACE_VERSION 7
 
 /* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
 #ifdef FDI_DOUBLE
@@ -206,8 +208,15 @@ typedef struct {
  * the references' inputs normalised by lo and span) are summed; at the walk,
  * per signature f the whitened window signature g = sum_k L_k A_f m_k (m_k
  * the block's mean), its severity s = max(0, g.u / g.g) and residual r =
- * |u - s g|^2; the first signature of least r is the fault, "unknown" when
- * window r > floor + share window |u|^2. */
+ * |u - s g|^2; the first signature of least r is the fault. Its
+ * alternatives: each watched sensor's bias (column j of L_k, either sign),
+ * each input bias (bias_coef, laid out as coef, either sign), each pair of
+ * signatures (2 x 2 least squares, both severities > 0; not two of one
+ * ambiguity group). "unknown" (fdi_unknown), in this order: unconfirmed
+ * when window (|u|^2 - r) < confirm_floor; a bias or two faults when the
+ * best alternative's window (r - r_alt) > confirm_floor +
+ * alternative_share window |u|^2; unexplained when window r > floor +
+ * share window |u|^2. */
 typedef struct {
     const fdi_real *lo;     /* per reference input: the normalisation's min */
     const fdi_real *span;   /* per reference input: max - min (1 where equal) */
@@ -219,7 +228,21 @@ typedef struct {
     uint16_t window;        /* the isolation window, in snapshots */
     fdi_real unknown_share; /* of window |u|^2 */
     fdi_real unknown_floor; /* on window r */
+    const fdi_real *bias_coef; /* per input bias as coef; NULL when none */
+    uint8_t n_input_biases;
+    fdi_real confirm_floor;     /* on window (|u|^2 - r), and on the alternatives' gain */
+    fdi_real alternative_share; /* of window |u|^2 */
 } fdi_signatures;
+
+/* Why isolation by signatures names no fault (fdi_result.unknown; uint8_t):
+ * jetfdi.detector.signatures.UNKNOWN_REASONS. */
+typedef enum {
+    FDI_NAMED = 0,             /* a fault (or its ambiguity group) is named */
+    FDI_UNEXPLAINED = 1,       /* the best fault leaves too much unexplained */
+    FDI_UNCONFIRMED = 2,       /* the window shows no fault beyond the noise */
+    FDI_SENSOR_BIAS = 3,       /* a bias on one sensor or input fits better */
+    FDI_TWO_FAULTS = 4         /* two faults at once fit better */
+} fdi_unknown;
 
 /* Standard-day corrected parameters (jetfdi.corrected): from the fields H,
  * Mach, Tamb and Wf, theta = Tt2 / 288.15 K, delta = Pt2 / 101325 Pa (ISA

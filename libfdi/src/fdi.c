@@ -573,22 +573,15 @@ static void fdi_signatures_commit(const fdi_residual_vector *rm, const fdi_signa
     }
 }
 
-/* One signature's residual r and severity s on the window means m (u first):
- * g = sum over the regimes seen of L_k (A m_k), then s = max(0, g.u / g.g)
- * and r = |u - s g|^2, every sum from 0 in index order. */
-static fdi_real fdi_signatures_fit(const fdi_signatures *sg, const fdi_residual_vector *rm,
-                                   uint8_t n_regimes, const fdi_real *m, uint32_t f,
-                                   fdi_real *severity)
+/* A table's whitened window signature g on the window means m (u first):
+ * g = sum over the regimes seen (count not 0) of L_k (A m_k), A the table
+ * (sensors x (1 + inputs)), every sum from 0 in index order. */
+static void fdi_signatures_window(const fdi_real *a, const fdi_residual_vector *rm,
+                                  uint8_t n_regimes, uint32_t nb, const fdi_real *m,
+                                  fdi_real *g)
 {
     const uint32_t ns = rm->n_sensors;
-    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
-    const fdi_real *a = &sg->coef[f * ns * nb];
-    fdi_real g[FDI_MAX_SENSORS];
     fdi_real t[FDI_MAX_SENSORS];
-    fdi_real gg = (fdi_real)0;
-    fdi_real gu = (fdi_real)0;
-    fdi_real r = (fdi_real)0;
-    fdi_real sf = (fdi_real)0;
     uint32_t i;
     uint32_t j;
     uint32_t k;
@@ -616,38 +609,143 @@ static fdi_real fdi_signatures_fit(const fdi_signatures *sg, const fdi_residual_
             }
         }
     }
+}
+
+/* |u - s b|^2 at s = b.u / b.b (0 when b.b is 0); s >= 0 when losses_only
+ * (a fault), either sign otherwise (a bias). gg and gu are given back. */
+static fdi_real fdi_signatures_fit(const fdi_real *b, const fdi_real *u, uint32_t ns,
+                                   bool losses_only, fdi_real *severity, fdi_real *gg,
+                                   fdi_real *gu)
+{
+    fdi_real bb = (fdi_real)0;
+    fdi_real bu = (fdi_real)0;
+    fdi_real sf = (fdi_real)0;
+    fdi_real r = (fdi_real)0;
+    uint32_t i;
     for (i = 0u; i < ns; ++i) {
-        gg += g[i] * g[i];
-        gu += g[i] * m[i];
+        bb += b[i] * b[i];
+        bu += b[i] * u[i];
     }
-    if (gg > (fdi_real)0) {
-        sf = gu / gg;
+    if (bb > (fdi_real)0) {
+        sf = bu / bb;
     }
-    if (!(sf > (fdi_real)0)) {
+    if (losses_only && !(sf > (fdi_real)0)) {
         sf = (fdi_real)0;
     }
     for (i = 0u; i < ns; ++i) {
-        const fdi_real d = m[i] - (sf * g[i]);
+        const fdi_real d = u[i] - (sf * b[i]);
         r += d * d;
     }
     *severity = sf;
+    *gg = bb;
+    *gu = bu;
     return r;
 }
 
+/* The least residual of the alternatives and its kind (FDI_SENSOR_BIAS,
+ * FDI_TWO_FAULTS; the first of equals): each watched sensor's bias (column
+ * j of L_k, weighted by the regime's count), each input bias, each pair a < c
+ * of signatures not in one ambiguity group whose 2 x 2 least squares gives
+ * both severities > 0. g, gg, gu: the signatures' fits. */
+static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
+                                           const fdi_residual_vector *rm, uint8_t n_regimes,
+                                           const fdi_real *m,
+                                           fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS],
+                                           const fdi_real *gg, const fdi_real *gu,
+                                           uint8_t *kind)
+{
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
+    const uint32_t nf = sg->n_signatures;
+    fdi_real b[FDI_MAX_SENSORS];
+    fdi_real best = (fdi_real)0;
+    fdi_real s;
+    fdi_real bb;
+    fdi_real bu;
+    uint32_t i;
+    uint32_t j;
+    uint32_t k;
+    uint32_t c;
+    *kind = (uint8_t)FDI_SENSOR_BIAS;
+    for (j = 0u; j < ns; ++j) {
+        fdi_real r;
+        for (i = 0u; i < ns; ++i) {
+            b[i] = (fdi_real)0;
+        }
+        for (k = 0u; k < (uint32_t)n_regimes; ++k) {
+            const fdi_real cnt = m[ns + (k * nb)];
+            if (cnt != (fdi_real)0) {
+                const fdi_real *l = rm->regimes[k].whitening;
+                for (i = j; i < ns; ++i) {
+                    b[i] = b[i] + (cnt * l[((i * (i + 1u)) / 2u) + j]);
+                }
+            }
+        }
+        r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
+        if ((j == 0u) || (r < best)) {
+            best = r;
+        }
+    }
+    for (j = 0u; j < (uint32_t)sg->n_input_biases; ++j) {
+        fdi_real r;
+        fdi_signatures_window(&sg->bias_coef[j * ns * nb], rm, n_regimes, nb, m, b);
+        r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
+        if (r < best) {
+            best = r;
+        }
+    }
+    for (j = 0u; j < nf; ++j) {
+        for (c = j + 1u; c < nf; ++c) {
+            const bool grouped = (sg->group[j] != 0u) && (sg->group[j] == sg->group[c]);
+            fdi_real ac = (fdi_real)0;
+            fdi_real det = (fdi_real)0;
+            if (!grouped) {
+                for (i = 0u; i < ns; ++i) {
+                    ac += g[j][i] * g[c][i];
+                }
+                det = (gg[j] * gg[c]) - (ac * ac);
+            }
+            if (det > (fdi_real)0) {
+                const fdi_real sa = ((gg[c] * gu[j]) - (ac * gu[c])) / det;
+                const fdi_real sc = ((gg[j] * gu[c]) - (ac * gu[j])) / det;
+                if ((sa > (fdi_real)0) && (sc > (fdi_real)0)) {
+                    fdi_real r = (fdi_real)0;
+                    for (i = 0u; i < ns; ++i) {
+                        const fdi_real d = (m[i] - (sa * g[j][i])) - (sc * g[c][i]);
+                        r += d * d;
+                    }
+                    if (r < best) {
+                        best = r;
+                        *kind = (uint8_t)FDI_TWO_FAULTS;
+                    }
+                }
+            }
+        }
+    }
+    return best;
+}
+
 /* Step 9: the window means, every signature's fit, the first of least
- * residual, "unknown" when window r > floor + share window |u|^2; the
- * fault (FDI_FAULT_NONE when unknown). */
+ * residual, the margin, the best alternative; "unknown" (fdi_unknown, in
+ * this order): unconfirmed, a bias or two faults, unexplained; the fault
+ * (FDI_FAULT_NONE when unknown). */
 static uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_vector *rm,
                                    uint8_t n_regimes, fdi_signatures_state *ss)
 {
     const uint32_t ns = rm->n_sensors;
-    const uint32_t n = ns + ((uint32_t)n_regimes * ((uint32_t)sg->n_inputs + 1u));
+    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
+    const uint32_t n = ns + ((uint32_t)n_regimes * nb);
     const fdi_real w = (fdi_real)sg->window;
     fdi_real m[FDI_MAX_SIG_SUMS];
+    fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS];
+    fdi_real gg[FDI_N_FAULTS];
+    fdi_real gu[FDI_N_FAULTS];
     fdi_real energy = (fdi_real)0;
     fdi_real best_r = (fdi_real)0;
     fdi_real second_r = (fdi_real)0;
     fdi_real best_s = (fdi_real)0;
+    fdi_real alt_r;
+    uint8_t alt_kind;
     bool second = false;
     uint32_t best = 0u;
     uint32_t i;
@@ -661,7 +759,9 @@ static uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_
     }
     for (f = 0u; f < (uint32_t)sg->n_signatures; ++f) {
         fdi_real s;
-        const fdi_real r = fdi_signatures_fit(sg, rm, n_regimes, m, f, &s);
+        fdi_real r;
+        fdi_signatures_window(&sg->coef[f * ns * nb], rm, n_regimes, nb, m, g[f]);
+        r = fdi_signatures_fit(g[f], m, ns, true, &s, &gg[f], &gu[f]);
         if ((f == 0u) || (r < best_r)) {
             if (f != 0u) {
                 second_r = best_r;
@@ -677,6 +777,7 @@ static uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_
             /* neither the best nor the runner-up */
         }
     }
+    alt_r = fdi_signatures_alternative(sg, rm, n_regimes, m, g, gg, gu, &alt_kind);
     ss->best = (uint8_t)best;
     ss->severity = best_s;
     ss->margin = (fdi_real)0;
@@ -687,12 +788,16 @@ static uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_
             ss->margin = (second_r - best_r) / energy;
         }
     }
-    {
-        const fdi_real bound = sg->unknown_floor + (sg->unknown_share * (w * energy));
-        ss->unknown = 0u;
-        if ((w * best_r) > bound) {
-            ss->unknown = 1u;
-        }
+    ss->unknown = (uint8_t)FDI_NAMED;
+    if ((w * (energy - best_r)) < sg->confirm_floor) {
+        ss->unknown = (uint8_t)FDI_UNCONFIRMED;
+    } else if ((w * (best_r - alt_r)) >
+               (sg->confirm_floor + (sg->alternative_share * (w * energy)))) {
+        ss->unknown = alt_kind;
+    } else if ((w * best_r) > (sg->unknown_floor + (sg->unknown_share * (w * energy)))) {
+        ss->unknown = (uint8_t)FDI_UNEXPLAINED;
+    } else {
+        /* named */
     }
     ss->group = (ss->unknown != 0u) ? 0u : sg->group[best];
     fault = (ss->unknown != 0u) ? (uint8_t)FDI_FAULT_NONE : sg->fault[best];

@@ -20,4 +20,6 @@ __version__ = "0.1.0"
 #    fdi_standard_day, FDI_USES_STANDARD_DAY; regime bounds on the corrected fuel flow).
 # 6: isolation method signatures (fdi_signatures, FDI_MAX_SIG_SUMS,
 #    FDI_USES_FAULT_TREE, FDI_USES_SIGNATURES; fdi_result.severity, margin, unknown, group).
-INTERFACE_VERSION = 6
+# 7: signatures' alternatives and confirmation (fdi_signatures.bias_coef,
+#    n_input_biases, confirm_floor, alternative_share; fdi_result.unknown a reason).
+INTERFACE_VERSION = 7

@@ -2,8 +2,9 @@
 steps 7 and 9, ``jetfdi.detector.signatures``, libfdi's
 ``fdi_signatures_*``): no functions, only tables: the references' inputs'
 normalisation, each signature's coefficients (fault x sensor x [1,
-inputs]), its fault and ambiguity group, the window and the "unknown"
-bound, in one ``fdi_signatures`` table. Satisfies
+inputs]), its fault and ambiguity group, the input biases' signatures
+(laid out alike), the window, the "unknown" bound, the confirm floor and
+the alternatives' share, in one ``fdi_signatures`` table. Satisfies
 ``jetfdi_codegen.method.Emitter``."""
 
 from __future__ import annotations
@@ -49,7 +50,11 @@ def models(d: PhaseDetector) -> list[ExplicitModel]:
 def numbers(d: PhaseDetector) -> list[float]:
     p = _part(d)
     coef = [c for s in p.signatures for row in s.coef for c in row]
-    return [*p.lo, *_spans(p), *coef, p.unknown_share, p.unknown_floor]
+    bias = [c for s in p.input_biases for row in s.coef for c in row]
+    return [
+        *p.lo, *_spans(p), *coef, p.unknown_share, p.unknown_floor, *bias, p.confirm_floor,
+        p.alternative_share,
+    ]  # fmt: skip
 
 
 def sizes(d: PhaseDetector) -> dict[str, int]:
@@ -61,6 +66,7 @@ def limits(d: PhaseDetector) -> list[tuple[str, int, int]]:
     return [
         ("isolation window", p.window, 65535),
         ("signatures", len(p.signatures), 255),
+        ("input biases", len(p.input_biases), 255),
         ("ambiguity groups", len(p.ambiguity), 254),
     ]
 
@@ -98,6 +104,10 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         *c_list([f"{group.get(s.fault, 0)}u" for s in p.signatures]),
         "};",
     ]
+    bias = [c for s in p.input_biases for row in s.coef for c in row]
+    if bias:
+        names = ", ".join(s.fault for s in p.input_biases)
+        out += real_table(f"{at}_bias", bias, f"{ph}: input biases ({names}), laid out as coef")
     name = f"{ph}_signatures"
     out += [
         f"/* {ph}: isolation method signatures */",
@@ -112,6 +122,10 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         f"    .window = {p.window}u,",
         f"    .unknown_share = {literal(p.unknown_share)},",
         f"    .unknown_floor = {literal(p.unknown_floor)},",
+        f"    .bias_coef = {f'{at}_bias' if bias else 'NULL'},",
+        f"    .n_input_biases = {len(p.input_biases)}u,",
+        f"    .confirm_floor = {literal(p.confirm_floor)},",
+        f"    .alternative_share = {literal(p.alternative_share)},",
         "};",
     ]
     return out, name

@@ -17,6 +17,10 @@ snapshot file): per phase,
 * *hostile*: the nominal pattern with invalid snapshots between (NaN, +Inf
   and -Inf in each field the phase reads, each envelope edge overstepped, an
   unknown phase) and values exactly on regime box edges;
+* *signatures* (that isolation method only): nominal rows moved, from the
+  middle on, as the part's own signatures say for one fault, for two at
+  once, and by a bias on one sensor (``_Draw.signature``), so the walk
+  names a fault and answers each alternative;
 * *data*: rows of ``--golden-data`` files, in file order per phase.
 
 Every input is a float32 value, so both builds read the same numbers.
@@ -30,9 +34,16 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from jetfdi.bundle import FAULT_NAMES, Bundle, PhaseIsolation, PhaseSignatures
+from jetfdi.bundle import (
+    FAULT_NAMES,
+    Bundle,
+    PhaseIsolation,
+    PhaseSignatures,
+    ResidualVectorDetection,
+)
 from jetfdi.detector import Detector, PhaseDetector, Status
 from jetfdi.detector.signatures import UNKNOWN as UNKNOWN_FAULT
+from jetfdi.detector.signatures import UNKNOWN_REASONS, SignaturesSpec
 from jetfdi.snapshots import PHASES
 
 from jetfdi_codegen import emit
@@ -95,6 +106,30 @@ class _Draw:
             out.append(x)
         return out
 
+    def signature(
+        self, n: int, onset: int, faults: Mapping[int, float], bias: tuple[int, float] | None
+    ) -> list[dict[str, float]]:
+        """Signatures isolation: nominal rows with, from row ``onset`` on,
+        the watched sensors moved as the part's signatures say for
+        ``faults`` (signature index: severity %) and one sensor biased
+        (``bias``: its index, %), so the walk names a fault, a pair or a bias."""
+        d = self.d
+        assert isinstance(d.tree, PhaseSignatures) and isinstance(d.phase, ResidualVectorDetection)
+        spec = SignaturesSpec(d.tree, np.float64, d.phase)
+        out = self.nominal(n, n)
+        for x in out[onset:]:
+            if d.regime_of(x) < 0:
+                continue
+            z = np.concatenate([[1.0], spec.normalised_inputs(x)])
+            e = np.zeros(len(d.phase.sensors))
+            for f, s_pct in faults.items():
+                e += s_pct * (np.asarray(d.tree.signatures[f].coef) @ z)
+            if bias is not None:
+                e[bias[0]] += bias[1] / 100.0
+            for i, c in enumerate(d.phase.sensors):
+                x[c] = _f32(x[c] * (1.0 + float(e[i])))
+        return out
+
     def random(self) -> dict[str, float]:
         """A point anywhere in the widened envelope (its emitter's ``scatter``)."""
         x = self.point(self.wide)
@@ -153,6 +188,12 @@ def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) 
                 gi += 1
         rows.extend(Row(seq, name, tuple(x[c] for c in FIELDS)) for x in good[gi:])
         seq += 1
+        if isinstance(d.tree, PhaseSignatures):  # a fault, two faults, a sensor bias
+            two = {0: 3.0, 1: 3.0} if len(d.tree.signatures) > 1 else {0: 6.0}
+            for faults, bias in (({0: 3.0}, None), (two, None), ({}, (0, 2.0))):
+                for x in draw.signature(n_nom, win + 5, faults, bias):
+                    rows.append(Row(seq, name, tuple(x[c] for c in FIELDS)))
+                seq += 1
         mine = [r for r in data if r.get("phase") == name]
         if mine:
             for r in mine:
@@ -194,7 +235,7 @@ def _signatures_expect(part: PhaseSignatures, iso: Any, e: Expect) -> None:
     unknown = iso.fault == UNKNOWN_FAULT
     e.fault = 0 if unknown else FAULT_NAMES.index(part.faults[best]) + 1
     group = {f: k + 1 for k, g in enumerate(part.ambiguity) for f in g}
-    e.unknown = int(unknown)
+    e.unknown = UNKNOWN_REASONS.index(iso.unknown) if unknown else 0
     e.group = 0 if unknown else group.get(part.faults[best], 0)
     e.path_len = 1
     e.path[0] = best

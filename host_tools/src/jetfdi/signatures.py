@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from jetfdi.bundle import DetectionPart, FaultSignature, PhaseSignatures, ResidualVectorDetection
+from jetfdi.bundle.signatures import FIELD_NAMES as BIAS_FIELDS
 from jetfdi.detector import PhaseDetector
 from jetfdi.detector.residual_vector import ResidualVectorSpec, unpack
 from jetfdi.detector.signatures import SignaturesSpec
@@ -51,6 +53,14 @@ FLOOR_ALPHA = 1e-2
 UNKNOWN_FACTOR = 1.2
 MIN_CAL_PCT = 1.0
 MIN_SHARE = 0.02
+# The alternatives (a sensor bias, two faults): beyond the noise one more
+# degree explains (the confirm floor, chi-square 1 degree at 1 - FLOOR_ALPHA
+# over the faults), UNKNOWN_FACTOR times the largest share an alternative
+# gains on a training window of one fault, at least MIN_ALT_SHARE.
+MIN_ALT_SHARE = 1e-3
+# An input bias's signature: from the healthy rows with that input reading
+# off by each of these (%).
+INPUT_BIASES_PCT = (-2.0, -1.0, -0.5, 0.5, 1.0, 2.0)
 
 
 def chi2_quantile(p: float, k: int) -> float:
@@ -147,34 +157,75 @@ def train_phase(
         A, r2 = _fit(e, sev, d, k, L)
         sigs.append(FaultSignature(f, tuple(tuple(map(float, row)) for row in A), {"fit_r2": r2}))
         print(f"[signatures {sets.phase}] {f}: {len(e)} rows, fit R^2 {r2:.4f}", file=sys.stderr)
+    biases = _input_biases(det_part, sets, lo, sp, L)
     part = PhaseSignatures(
         sets.phase, cfg.window, tuple(map(float, lo)), tuple(map(float, hi)), tuple(sigs), 1.0,
-        _floor(len(det_part.sensors)), (), {"training": sets.source},
+        _floor(len(det_part.sensors)), (), {"training": sets.source}, biases,
+        _confirm_floor(len(sigs)), 1.0,
     )  # fmt: skip
-    share, per_fault = _calibrate(part, det_part, per)
     amb = _ambiguity(part, det_part, per)
+    part = replace(part, ambiguity=amb)
+    share, alt_share, per_fault = _calibrate(part, det_part, per)
     for g in amb:
         notes.append(
             f"{sets.phase}/signatures: {' and '.join(g)} move the sensors alike (whitened "
             f"signatures within |cos| {PARALLEL}): isolated as one group"
         )
-    figs = [replace_fig(s, per_fault.get(s.fault, {})) for s in sigs]
-    out = PhaseSignatures(
-        sets.phase,
-        cfg.window,
-        part.lo,
-        part.hi,
-        tuple(figs),
-        share,
-        part.unknown_floor,
-        amb,
-        part.sources,
-    )
+    figs = tuple(replace_fig(s, per_fault.get(s.fault, {})) for s in sigs)
+    out = replace(part, signatures=figs, unknown_share=share, alternative_share=alt_share)
     return out, notes
 
 
 def _floor(n_sensors: int) -> float:
     return chi2_quantile(1.0 - FLOOR_ALPHA, max(1, n_sensors - 1))
+
+
+def _confirm_floor(n_faults: int) -> float:
+    """Chi-square with 1 degree at 1 - FLOOR_ALPHA / faults (exact: z^2)."""
+    from statistics import NormalDist
+
+    z = NormalDist().inv_cdf(1.0 - FLOOR_ALPHA / (2.0 * max(1, n_faults)))
+    return float(z * z)
+
+
+def _input_biases(
+    det_part: ResidualVectorDetection, sets: TrainingSets, lo: Array, sp: Array,
+    L: Sequence[Array],
+) -> tuple[FaultSignature, ...]:  # fmt: skip
+    """Per reference input that is an engine sensor, its bias's signature:
+    the healthy rows' relative residuals with the input off by each of
+    INPUT_BIASES_PCT, minus their own, fitted as a fault's (either sign)."""
+    det = PhaseDetector(det_part)
+    rv = det.detection
+    assert isinstance(rv, ResidualVectorSpec)
+    cols = sets.healthy
+    k = regime_index(det.boxes, cols)
+    keep = k >= 0
+    if keep.sum() < 2 * (1 + len(lo)):
+        return ()
+    sub = {c: v[keep] for c, v in cols.items()}
+    kk = k[keep]
+    e0 = rv.relative(sub, kk).T
+    x = rv.basis_inputs(sub)
+    d1 = np.column_stack([np.ones(len(x)), (x - lo) / sp])
+    out = []
+    for name in det_part.inputs:
+        if name not in BIAS_FIELDS:
+            continue
+        es, ss, ks, ds = [], [], [], []
+        for b in INPUT_BIASES_PCT:
+            pert = dict(sub)
+            pert[name] = sub[name] * (1.0 + b / 100.0)
+            es.append(rv.relative(pert, kk).T - e0)
+            ss.append(np.full(len(kk), b))
+            ks.append(kk)
+            ds.append(d1)
+        e, sv, kq, d = np.vstack(es), np.concatenate(ss), np.concatenate(ks), np.vstack(ds)
+        ok = np.isfinite(e).all(axis=1)
+        A, r2 = _fit(e[ok], sv[ok], d[ok], kq[ok], L)
+        out.append(FaultSignature(name, tuple(tuple(map(float, row)) for row in A), {"fit_r2": r2}))
+        print(f"[signatures {sets.phase}] bias of {name}: fit R^2 {r2:.4f}", file=sys.stderr)
+    return tuple(out)
 
 
 def replace_fig(s: FaultSignature, extra: dict[str, Any]) -> FaultSignature:
@@ -211,23 +262,28 @@ def _calibrate(
     part: PhaseSignatures,
     det_part: ResidualVectorDetection,
     per: dict[str, FaultRows],
-) -> tuple[float, dict[str, dict[str, Any]]]:
-    """The unknown bound, and per fault how its training windows decide."""
+) -> tuple[float, float, dict[str, dict[str, Any]]]:
+    """The unknown bound's share, the alternatives' share, and per fault how
+    its training windows decide."""
     spec = SignaturesSpec(part, np.float64, det_part)
-    worst = 0.0
+    worst = alt_worst = 0.0
     figs: dict[str, dict[str, Any]] = {}
+    w = float(part.window)
     for f, (e, k, x, sev) in per.items():
         right = total = 0
         errs = []
+        i = part.faults.index(f)
         for means, s_pct in _windows(part, det_part, e, k, x, sev):
             if s_pct < MIN_CAL_PCT:
                 continue
             iso = spec.walk(means)
-            i = part.faults.index(f)
-            share, energy = _share_of(spec, means, i)
-            w = float(part.window)
-            above = max(0.0, share * w * energy - part.unknown_floor)
-            worst = max(worst, above / (w * energy) if energy > 0 else 0.0)
+            u, energy, rs, _, G, ggs, gus = spec.fits(means)
+            alt_r, _ = spec.alternative(means, u, G, ggs, gus)
+            if energy > 0:
+                above = max(0.0, w * rs[i] - part.unknown_floor)
+                worst = max(worst, above / (w * energy))
+                gain = max(0.0, w * (rs[i] - alt_r) - part.confirm_floor)
+                alt_worst = max(alt_worst, gain / (w * energy))
             total += 1
             right += iso.fault == f
             if iso.severity_pct is not None and iso.fault == f:
@@ -237,22 +293,9 @@ def _calibrate(
             "training_windows_right": right,
             "severity_error_median_pct": float(np.median(errs)) if errs else None,
         }
-    return float(min(1.0, max(MIN_SHARE, UNKNOWN_FACTOR * worst))), figs
-
-
-def _share_of(spec: SignaturesSpec, means: Sequence[float], i: int) -> tuple[float, float]:
-    """The unexplained share of fault i on these window means, and |u_bar|^2."""
-    m = np.asarray(means)
-    u = m[: spec.n]
-    g = np.zeros(spec.n)
-    for k in range(spec.n_regimes):
-        blk = m[spec.n + k * spec.block : spec.n + (k + 1) * spec.block]
-        if blk[0] != 0.0:
-            g += spec.L[k] @ (spec.A[i] @ blk)
-    s = max(0.0, float(g @ u) / float(g @ g))
-    r = u - s * g
-    energy = float(u @ u)
-    return float(r @ r) / energy, energy
+    share = float(min(1.0, max(MIN_SHARE, UNKNOWN_FACTOR * worst)))
+    alt = float(min(1.0, max(MIN_ALT_SHARE, UNKNOWN_FACTOR * alt_worst)))
+    return share, alt, figs
 
 
 def _ambiguity(
@@ -297,12 +340,12 @@ def recalibrated(
         part.phase, engine, seed=seed + 606 + PHASES.index(part.phase), noise=noise
     )
     per = _fault_rows(det_part, sets, part.faults)
-    share, per_fault = _calibrate(part, det_part, per)
-    amb = _ambiguity(part, det_part, per)
+    part = replace(part, ambiguity=_ambiguity(part, det_part, per))
+    share, alt, per_fault = _calibrate(part, det_part, per)
     sigs = tuple(replace_fig(s, per_fault.get(s.fault, {})) for s in part.signatures)
     src = {**part.sources, "recalibrated": sets.source}
-    out = PhaseSignatures(
-        part.phase, part.window, part.lo, part.hi, sigs, share, part.unknown_floor, amb, src
+    out = replace(
+        part, signatures=sigs, unknown_share=share, alternative_share=alt, sources=src
     )
     notes = [
         f"{part.phase}/signatures: unknown beyond {share:.3g} of the residual energy "

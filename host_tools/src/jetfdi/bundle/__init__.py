@@ -234,6 +234,17 @@ def check_signatures(iso: PhaseSignatures, det: DetectionPart, at: str) -> None:
             f"{at}.signatures[{k}].coef",
             f"must have {len(det.sensors)} rows, one per watched sensor",
         )
+    for k, s in enumerate(iso.input_biases):
+        need(
+            s.fault in det.inputs,
+            f"{at}.input_biases[{k}].fault",
+            f"one of the references' inputs ({', '.join(det.inputs)})",
+        )
+        need(
+            len(s.coef) == len(det.sensors),
+            f"{at}.input_biases[{k}].coef",
+            f"must have {len(det.sensors)} rows, one per watched sensor",
+        )
 
 
 def _method(table: dict[str, Any], d: Any, at: str, kind: str) -> Any:

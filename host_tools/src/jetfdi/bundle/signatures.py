@@ -8,7 +8,13 @@ cannot tell apart. Writer, reader and JSON Schema side by side.
 A fault f at severity s moves the relative residual e (the detector's step
 4, before whitening) by s * A_f [1, x_n], x_n the references' inputs
 (``ResidualVectorDetection.basis_inputs``) normalised by this part's
-``lo``/``hi``; A_f is sensors x (1 + inputs)."""
+``lo``/``hi``; A_f is sensors x (1 + inputs).
+
+What else could explain a window, the decision's alternatives: a bias on
+one watched sensor (a unit change of its relative residual, no table) or
+on a reference input that is an engine sensor (``input_biases``: its
+signature per % of bias, either sign, fitted like a fault's), and two
+faults at once (any pair of the signatures, both severities >= 0)."""
 
 from __future__ import annotations
 
@@ -29,7 +35,11 @@ from jetfdi.bundle.fields import (
     schema_obj,
     strings,
 )
-from jetfdi.snapshots import PHASES
+from jetfdi.snapshots import PHASES, SENSOR_COLUMNS
+
+# What an input bias may name: an engine sensor (a flight condition comes
+# from the aircraft's air data system, whose own monitoring votes it).
+FIELD_NAMES = SENSOR_COLUMNS
 
 METHOD = "signatures"
 
@@ -53,9 +63,12 @@ class FaultSignature:
         return {"fault": self.fault, "coef": [list(r) for r in self.coef], "figures": self.figures}
 
     @classmethod
-    def from_json(cls, d: Any, at: str, n_sensors: int, n_inputs: int) -> FaultSignature:
+    def from_json(
+        cls, d: Any, at: str, n_sensors: int, n_inputs: int, names: tuple[str, ...] = FAULT_NAMES
+    ) -> FaultSignature:
+        """``names``: what ``fault`` may be (an input bias names its input)."""
         d = obj(d, at, ("fault", "coef", "figures"))
-        need(d["fault"] in FAULT_NAMES, f"{at}.fault", f"one of {', '.join(FAULT_NAMES)}")
+        need(d["fault"] in names, f"{at}.fault", f"one of {', '.join(names)}")
         rows = d["coef"]
         need(
             isinstance(rows, list) and len(rows) == n_sensors,
@@ -68,11 +81,11 @@ class FaultSignature:
         return cls(str(d["fault"]), coef, dict(d["figures"]))
 
     @staticmethod
-    def json_schema() -> dict[str, Any]:
+    def json_schema(name: dict[str, Any] | None = None) -> dict[str, Any]:
         row = {"type": "array", "items": NUM}
         return schema_obj(
             {
-                "fault": {"enum": list(FAULT_NAMES)},
+                "fault": name or {"enum": list(FAULT_NAMES)},
                 "coef": {"type": "array", "items": row},
                 "figures": {"type": "object"},
             }
@@ -87,7 +100,14 @@ class PhaseSignatures(MethodPart):
     ``unknown_floor`` plus ``unknown_share`` of W |u_bar|^2: the noise a
     window keeps, chi-square, and the signatures' own mismatch, relative)
     and the ambiguity groups (faults whose whitened
-    signatures are nearly parallel: named together, not guessed)."""
+    signatures are nearly parallel: named together, not guessed).
+
+    The decision's two further tests ("unknown" too): ``confirm_floor``,
+    the explained energy W (|u_bar|^2 - r_best) below which the window
+    shows no fault beyond the noise (chi-square, 1 degree: a healthy
+    alarm); and ``alternative_share``: an alternative (a sensor bias, an
+    ``input_biases`` bias, two faults) that leaves W r_alt with W (r_best -
+    r_alt) > confirm_floor + alternative_share W |u_bar|^2."""
 
     METHOD: ClassVar[str] = METHOD
 
@@ -100,6 +120,9 @@ class PhaseSignatures(MethodPart):
     unknown_floor: float
     ambiguity: tuple[tuple[str, ...], ...] = ()
     sources: dict[str, str] = field(default_factory=dict)
+    input_biases: tuple[FaultSignature, ...] = ()  # ``fault``: the input's column
+    confirm_floor: float = 0.0
+    alternative_share: float = 1.0
 
     @property
     def faults(self) -> tuple[str, ...]:
@@ -115,6 +138,9 @@ class PhaseSignatures(MethodPart):
             "unknown_share": self.unknown_share,
             "unknown_floor": self.unknown_floor,
             "ambiguity": [list(g) for g in self.ambiguity],
+            "input_biases": [s.to_json() for s in self.input_biases],
+            "confirm_floor": self.confirm_floor,
+            "alternative_share": self.alternative_share,
             "sources": dict(self.sources),
         }
 
@@ -123,8 +149,8 @@ class PhaseSignatures(MethodPart):
         """The sizes are checked against the phase's detector by the bundle
         (``check_signatures``): a signature has one row per watched sensor."""
         keys: tuple[str, ...] = ("method", "phase", "window", "normalisation", "signatures")
-        keys = (*keys, "unknown_share", "unknown_floor")
-        d = obj(d, at, (*keys, "ambiguity", "sources"))
+        keys = (*keys, "unknown_share", "unknown_floor", "ambiguity", "input_biases")
+        d = obj(d, at, (*keys, "confirm_floor", "alternative_share", "sources"))
         need(d["method"] == METHOD, f"{at}.method", f"must be {METHOD!r}")
         need(
             isinstance(d["phase"], str) and d["phase"] in detected,
@@ -162,6 +188,20 @@ class PhaseSignatures(MethodPart):
             ok = isinstance(g, list) and len(g) >= 2 and all(f in faults for f in g)
             need(ok, f"{at}.ambiguity[{k}]", "two or more faults of this part's signatures")
             amb.append(tuple(str(f) for f in g))
+        raw_b = d["input_biases"]
+        need(isinstance(raw_b, list), f"{at}.input_biases", "a list of input bias signatures")
+        biases = tuple(
+            FaultSignature.from_json(
+                s, f"{at}.input_biases[{k}]", n_sensors, len(lo), FIELD_NAMES
+            )
+            for k, s in enumerate(raw_b)
+        )
+        names = [s.fault for s in biases]
+        need(len(set(names)) == len(names), f"{at}.input_biases", "an input appears twice")
+        confirm = d["confirm_floor"]
+        need(num(confirm) and confirm >= 0, f"{at}.confirm_floor", "a finite number >= 0")
+        alt = positive(d, "alternative_share", at)
+        need(alt <= 1.0, f"{at}.alternative_share", "a share: at most 1")
         src = strings(d, "sources", at)
         return cls(
             str(d["phase"]),
@@ -173,6 +213,9 @@ class PhaseSignatures(MethodPart):
             float(floor),
             tuple(amb),
             dict(src),
+            biases,
+            float(confirm),
+            alt,
         )
 
     @staticmethod
@@ -195,6 +238,12 @@ class PhaseSignatures(MethodPart):
                     "type": "array",
                     "items": {"type": "array", "minItems": 2, "items": {"enum": list(FAULT_NAMES)}},
                 },
+                "input_biases": {
+                    "type": "array",
+                    "items": FaultSignature.json_schema({"enum": list(FIELD_NAMES)}),
+                },
+                "confirm_floor": {**NUM, "minimum": 0},
+                "alternative_share": {**POS, "maximum": 1},
                 "sources": {"type": "object", "additionalProperties": {"type": "string"}},
             }
         )

@@ -43,6 +43,7 @@ class Isolation:
     means: tuple[float, ...]
     severity_pct: float | None = None  # methods that estimate it (signatures)
     margin: float | None = None  # to the runner-up (signatures: its share minus the best's)
+    unknown: str | None = None  # signatures: why the fault is "unknown" (UNKNOWN_REASONS)
 
 
 @dataclass

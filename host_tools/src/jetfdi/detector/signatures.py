@@ -40,6 +40,8 @@ from jetfdi.normalisation import span
 
 Array = npt.NDArray[np.float64]
 UNKNOWN = "unknown"
+# Why a decision is "unknown", by libfdi's fdi_result.unknown code (0: named).
+UNKNOWN_REASONS = ("", "unexplained", "unconfirmed", "sensor bias", "two faults")
 
 
 @dataclass
@@ -80,6 +82,12 @@ class SignaturesSpec:
         self.floor = real(part.unknown_floor)
         self.share = real(part.unknown_share)
         self.group = {f: "|".join(g) for g in part.ambiguity for f in g}
+        self.group_no = [
+            next((1 + i for i, g in enumerate(part.ambiguity) if f in g), 0) for f in part.faults
+        ]
+        self.Br = [[[real(v) for v in row] for row in s.coef] for s in part.input_biases]
+        self.confirm = real(part.confirm_floor)
+        self.alt_share = real(part.alternative_share)
 
     def columns(self) -> list[str]:
         return list(self.det.inputs)
@@ -87,7 +95,9 @@ class SignaturesSpec:
     def new_state(self) -> SignatureState:
         return SignatureState(sums=[0.0] * (self.n + self.n_regimes * self.block))
 
-    def _inputs(self, x: Mapping[str, float]) -> list[float]:
+    def normalised_inputs(self, x: Mapping[str, float]) -> list[float]:
+        """x_n: the references' inputs of snapshot x (corrected, if the
+        phase corrects), normalised by lo and span."""
         R = self.real
         raw = [R(x[c]) for c in self.det.inputs]
         if self.det.correction == "standard-day":
@@ -102,7 +112,7 @@ class SignaturesSpec:
         out = [R(v) for v in u] + [R(0.0)] * (self.n_regimes * self.block)
         at = self.n + k * self.block
         out[at] = R(1.0)
-        for i, z in enumerate(self._inputs(x)):
+        for i, z in enumerate(self.normalised_inputs(x)):
             out[at + 1 + i] = z
         return out
 
@@ -114,43 +124,76 @@ class SignaturesSpec:
         if st.collected == self.window:
             st.isolation = self.walk([t / self.real(self.window) for t in st.sums])
 
-    def walk(self, means: Sequence[float]) -> Isolation:
-        """Step 9 in precision ``real``, every sum from 0 in index order, as
-        libfdi's ``fdi_signatures_walk`` does it: per signature the whitened
-        window signature g (per regime block whose count is not 0: t = A m,
-        then g += L t, L packed by rows), gg, gu, the severity s = gu / gg
-        (0 when gg is 0 or s < 0), its residual r = sum (u - s g)^2; the
-        first signature of least r; "unknown" when W r > floor + share W
-        |u|^2 (no division); the margin (r_second - r_best) / |u|^2."""
+    def _window_signature(self, A: Sequence[Sequence[Any]], m: Sequence[Any]) -> list[Any]:
+        """g = sum over the regimes seen (count not 0) of L_k (A m_k)."""
         R = self.real
         n, B = self.n, self.block
-        m = [R(v) for v in means]
-        u = m[:n]
+        g = [R(0.0)] * n
+        for k in range(self.n_regimes):
+            blk = m[n + k * B : n + (k + 1) * B]
+            if blk[0] == R(0.0):
+                continue
+            t = []
+            for srow in A:
+                acc = R(0.0)
+                for a_j, b_j in zip(srow, blk, strict=True):
+                    acc += a_j * b_j
+                t.append(acc)
+            lk = self.Lp[k]
+            at = 0
+            for i in range(n):
+                acc = R(0.0)
+                for j in range(i + 1):
+                    acc += lk[at] * t[j]
+                    at += 1
+                g[i] = g[i] + acc
+        return g
+
+    def _sensor_bias(self, j: int, m: Sequence[Any]) -> list[Any]:
+        """A unit bias of sensor j's relative residual, whitened over the
+        window: sum_k count_k (column j of L_k)."""
+        R = self.real
+        n, B = self.n, self.block
+        b = [R(0.0)] * n
+        for k in range(self.n_regimes):
+            c = m[n + k * B]
+            if c == R(0.0):
+                continue
+            lk = self.Lp[k]
+            for i in range(j, n):
+                b[i] = b[i] + c * lk[(i * (i + 1)) // 2 + j]
+        return b
+
+    def _free_fit(self, b: Sequence[Any], u: Sequence[Any]) -> Any:
+        """|u - s b|^2 at s = b.u / b.b, either sign (u itself when b is 0)."""
+        R = self.real
+        bb = R(0.0)
+        bu = R(0.0)
+        for bi, ui in zip(b, u, strict=True):
+            bb += bi * bi
+            bu += bi * ui
+        s = bu / bb if bb > R(0.0) else R(0.0)
+        r = R(0.0)
+        for bi, ui in zip(b, u, strict=True):
+            d = ui - s * bi
+            r += d * d
+        return r
+
+    def fits(self, m: Sequence[Any]) -> tuple[Any, ...]:
+        """Every signature's fit on the window means m: u, |u|^2, and per
+        signature r, s, g, g.g and g.u."""
+        R = self.real
+        u = list(m[: self.n])
         energy = R(0.0)
         for v in u:
             energy += v * v
         rs: list[Any] = []
         sev: list[Any] = []
+        G: list[list[Any]] = []
+        ggs: list[Any] = []
+        gus: list[Any] = []
         for A in self.Ar:
-            g = [R(0.0)] * n
-            for k in range(self.n_regimes):
-                blk = m[n + k * B : n + (k + 1) * B]
-                if blk[0] == R(0.0):
-                    continue
-                t = []
-                for srow in A:
-                    acc = R(0.0)
-                    for a_j, b_j in zip(srow, blk, strict=True):
-                        acc += a_j * b_j
-                    t.append(acc)
-                lk = self.Lp[k]
-                at = 0
-                for i in range(n):
-                    acc = R(0.0)
-                    for j in range(i + 1):
-                        acc += lk[at] * t[j]
-                        at += 1
-                    g[i] = g[i] + acc
+            g = self._window_signature(A, m)
             gg = R(0.0)
             gu = R(0.0)
             for gi, ui in zip(g, u, strict=True):
@@ -165,6 +208,69 @@ class SignaturesSpec:
                 r += d * d
             rs.append(r)
             sev.append(sf)
+            G.append(g)
+            ggs.append(gg)
+            gus.append(gu)
+        return u, energy, rs, sev, G, ggs, gus
+
+    def alternative(
+        self, m: Sequence[Any], u: Sequence[Any], G: Sequence[Sequence[Any]],
+        ggs: Sequence[Any], gus: Sequence[Any],
+    ) -> tuple[Any, int]:  # fmt: skip
+        """The least residual of the alternatives and its kind (3 a bias, 4
+        two faults): each watched sensor's bias, each input bias, each pair
+        a < c of signatures not in one ambiguity group whose 2 x 2 least
+        squares gives both severities > 0; the first of equals."""
+        R = self.real
+        alt_r: Any = None
+        alt_kind = 0
+        for j in range(self.n):
+            r = self._free_fit(self._sensor_bias(j, m), u)
+            if alt_r is None or r < alt_r:
+                alt_r, alt_kind = r, 3
+        for A in self.Br:
+            r = self._free_fit(self._window_signature(A, m), u)
+            if r < alt_r:
+                alt_r, alt_kind = r, 3
+        F = len(G)
+        for a in range(F):
+            for c in range(a + 1, F):
+                if self.group_no[a] != 0 and self.group_no[a] == self.group_no[c]:
+                    continue
+                ac = R(0.0)
+                for ga, gc in zip(G[a], G[c], strict=True):
+                    ac += ga * gc
+                det = ggs[a] * ggs[c] - ac * ac
+                if not det > R(0.0):
+                    continue
+                sa = (ggs[c] * gus[a] - ac * gus[c]) / det
+                sc = (ggs[a] * gus[c] - ac * gus[a]) / det
+                if not (sa > R(0.0) and sc > R(0.0)):
+                    continue
+                r = R(0.0)
+                for ga, gc, ui in zip(G[a], G[c], u, strict=True):
+                    d = ui - sa * ga - sc * gc
+                    r += d * d
+                if r < alt_r:
+                    alt_r, alt_kind = r, 4
+        return alt_r, alt_kind
+
+    def walk(self, means: Sequence[float]) -> Isolation:
+        """Step 9 in precision ``real``, every sum from 0 in index order, as
+        libfdi's ``fdi_signatures_walk`` does it: per signature the whitened
+        window signature g (per regime block whose count is not 0: t = A m,
+        then g += L t, L packed by rows), gg, gu, the severity s = gu / gg
+        (0 when gg is 0 or s < 0), its residual r = sum (u - s g)^2; the
+        first signature of least r; the margin (r_second - r_best) / |u|^2;
+        the least residual r_alt of the alternatives. "unknown" (no
+        division), in this order:
+        unconfirmed when W (|u|^2 - r_best) < confirm_floor; a sensor bias or
+        two faults when W (r_best - r_alt) > confirm_floor +
+        alternative_share W |u|^2; unexplained when W r_best > floor + share
+        W |u|^2."""
+        R = self.real
+        m = [R(v) for v in means]
+        u, energy, rs, sev, G, ggs, gus = self.fits(m)
         best = 0
         for f in range(1, len(rs)):
             if rs[f] < rs[best]:
@@ -173,14 +279,24 @@ class SignaturesSpec:
         for f in range(len(rs)):
             if f != best and (second < 0 or rs[f] < rs[second]):
                 second = f
+        alt_r, alt_kind = self.alternative(m, u, G, ggs, gus)
         w = R(self.window)
         margin = (rs[second] - rs[best]) / energy if second >= 0 and energy > R(0.0) else R(0.0)
         share = rs[best] / energy if energy > R(0.0) else R(1.0)
-        unknown = w * rs[best] > self.floor + self.share * (w * energy)
+        reason = 0
+        if w * (energy - rs[best]) < self.confirm:
+            reason = 2
+        elif w * (rs[best] - alt_r) > self.confirm + self.alt_share * (w * energy):
+            reason = alt_kind
+        elif w * rs[best] > self.floor + self.share * (w * energy):
+            reason = 1
         fault = self.part.faults[best]
-        fault = UNKNOWN if unknown else self.group.get(fault, fault)
+        fault = UNKNOWN if reason else self.group.get(fault, fault)
         # path: the signature chosen; means: the share of |u|^2 it leaves
-        return Isolation(fault, (best,), (float(share),), float(sev[best]), float(margin))
+        return Isolation(
+            fault, (best,), (float(share),), float(sev[best]), float(margin),
+            UNKNOWN_REASONS[reason] if reason else None,
+        )  # fmt: skip
 
     # ---- a whole sequence --------------------------------------------------------------
     def run_residuals(
