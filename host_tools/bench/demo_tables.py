@@ -626,11 +626,14 @@ def unknown_rates(demo: Path) -> None:
                         f"{c['unknown'] / d:.0%}",
                         f"{c['one_true'] / d:.0%}" if case == "two_faults" else "-",
                         f"{c['wrong'] / d:.0%}",
+                        ", ".join(f"{k} {v}" for k, v in sorted(c.get("why", {}).items())),
                     ]
                 )
     _table(
-        ["phase", "noise", "case", "detected", "unknown", "one of the two", "a wrong fault"], rows
-    )
+        ["phase", "noise", "case", "detected", "unknown", "one of the two", "a wrong fault",
+         "why unknown"],
+        rows,
+    )  # fmt: skip
 
 
 def default_detection(rv: Sequence[tuple[str, dict[str, Any]]], runs: Sequence[Run]) -> None:

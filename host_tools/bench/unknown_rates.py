@@ -13,8 +13,9 @@ libengine's single-fault sequence of the first fault re-solved with both
 healthy sequence with one random sensor reading 0.5-2 % high or low from
 the onset. Per case: detected sequences, and of those "unknown", a group,
 one of the true faults (two faults only), and a confident single wrong
-fault. And healthy sequences that alarm (``--healthy-sequences`` drawn, about
-the budget's share alarm): what the isolator then answers.
+fault; of the unknown, why (the decision's reason). And healthy sequences
+that alarm (``--healthy-sequences`` drawn, about the budget's share alarm):
+what the isolator then answers.
 """
 
 from __future__ import annotations
@@ -84,8 +85,17 @@ def _healthy_alarms(det: Any, eng: Engine, phase: str, noise: bool, n: int, seed
         if run.detected_at is None:
             continue
         counts["detected"] += 1
-        counts[_outcome(run, ())] += 1
+        _tally(counts, run, ())
     return counts
+
+
+def _tally(counts: dict[str, Any], run: Any, truth: tuple[str, ...]) -> None:
+    """Count a detected sequence's outcome and, if unknown, why."""
+    out = _outcome(run, truth)
+    counts[out] += 1
+    if out == "unknown":
+        why = counts.setdefault("why", {})
+        why[run.isolation.unknown] = why.get(run.isolation.unknown, 0) + 1
 
 
 def study(b: Any, noise: bool, sequences: int, seed: int, healthy: int = 0) -> dict[str, Any]:
@@ -110,7 +120,7 @@ def study(b: Any, noise: bool, sequences: int, seed: int, healthy: int = 0) -> d
                 if run.detected_at is None:
                     continue
                 counts["detected"] += 1
-                counts[_outcome(run, truth)] += 1
+                _tally(counts, run, truth)
             res[case] = counts
             print(f"[unknown rates] {ph.phase} {case}: {counts}", file=sys.stderr)
         if healthy:

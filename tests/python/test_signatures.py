@@ -25,7 +25,7 @@ from jetfdi.isolation_sets import TrainingSets, simulated_responses
 from jetfdi.residual_vector import train as train_rv
 from jetfdi.signatures import train_phase
 from jetfdi.simulation import columns_of
-from jetfdi.snapshots import FAULTS, SnapshotTable
+from jetfdi.snapshots import FAULTS, SENSOR_COLUMNS, SnapshotTable
 
 ROOT = Path(__file__).resolve().parents[2]
 PHASE = "takeoff"
@@ -119,12 +119,44 @@ def test_a_fault_left_out_of_training_is_unknown(trained: dict[str, Any]) -> Non
         assert iso.fault == UNKNOWN, (left, iso)
 
 
-def test_a_sensor_bias_is_unknown(trained: dict[str, Any]) -> None:
+@pytest.mark.parametrize(
+    ("sensor", "frac"),
+    [("P_hpc_Pa", 0.01), ("N1_rpm", -0.01), ("T_lpt_K", 0.005), ("Wf_kgps", 0.01)],
+)
+def test_a_sensor_bias_is_unknown(trained: dict[str, Any], sensor: str, frac: float) -> None:
+    """A watched sensor's bias, and a bias of the fuel flow the references
+    read (an input: every residual moves, along its fitted signature)."""
     t = trained
+    assert [s.fault for s in t["part"].input_biases] == ["Wf_kgps"]
     cols = columns_of(t["engine"].generate(PHASE, 15, seed=78, noise=False))
-    cols["P_hpc_Pa"] = cols["P_hpc_Pa"] * 1.01  # one sensor reads 1 % high
+    cols[sensor] = cols[sensor] * (1.0 + frac)
     iso = _decide(t, cols)
-    assert iso.fault == UNKNOWN, iso
+    assert (iso.fault, iso.unknown) == (UNKNOWN, "sensor bias"), (sensor, iso)
+
+
+@pytest.mark.parametrize(("a", "b"), [("HC_eff", "LT_flow"), ("LC_eff", "HT_eff")])
+def test_two_faults_at_once_are_unknown(trained: dict[str, Any], a: str, b: str) -> None:
+    t = trained
+    eng = t["engine"]
+    cols = columns_of(eng.generate(PHASE, 15, seed=80, noise=False))
+    cond = np.column_stack([cols[c] for c in ("H_m", "Mach", "Tamb_K", "Wf_kgps")])
+    both, status = eng.solve_many(cond, {a: 3.0, b: 2.0})
+    assert (status == 0).all()
+    for i, c in enumerate(SENSOR_COLUMNS):
+        cols[c] = both[:, i]
+    iso = _decide(t, cols)
+    assert (iso.fault, iso.unknown) == (UNKNOWN, "two faults"), (a, b, iso)
+
+
+def test_a_window_with_no_fault_beyond_the_noise_is_unconfirmed(
+    trained: dict[str, Any],
+) -> None:
+    """A healthy window (what follows a false alarm) names no fault."""
+    t = trained
+    cols = columns_of(t["engine"].generate(PHASE, 15, seed=81, noise=False))
+    iso = _decide(t, cols)
+    assert (iso.fault, iso.unknown) == (UNKNOWN, "unconfirmed"), iso
+    assert t["part"].confirm_floor > 0
 
 
 def test_parallel_signatures_make_an_ambiguity_group(trained: dict[str, Any]) -> None:

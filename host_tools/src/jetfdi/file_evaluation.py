@@ -69,6 +69,14 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                     "onset_row": onset,
                     "statuses": status_counts(run.status),
                     **({"isolated": isolated} if tree is not None else {}),
+                    **(
+                        {
+                            "severity_pct": run.isolation.severity_pct,
+                            "unknown": run.isolation.unknown,
+                        }
+                        if run.isolation is not None and run.isolation.severity_pct is not None
+                        else {}
+                    ),
                     **{f"{n}_alarm": v.alarm for n, v in verdicts.items()},
                     **{f"{n}_latency": v.latency for n, v in verdicts.items()},
                 }

@@ -93,6 +93,12 @@ def _signatures_text(ps: PhaseSignatures) -> list[str]:
     for s in ps.signatures:
         fit = s.figures.get("fit_r2")
         out.append(f"  {s.fault}: fit R^2 {fit:.4f}" if isinstance(fit, float) else f"  {s.fault}")
+    biases = ", ".join(["each watched sensor", *(s.fault for s in ps.input_biases)])
+    out.append(
+        f"  unknown too: no fault beyond the noise (window explained < {ps.confirm_floor:.3g}), "
+        f"or a bias ({biases}) or two faults fit better by {ps.alternative_share:.3g} of "
+        "the residual energy"
+    )
     if ps.ambiguity:
         out.append("  ambiguous: " + "; ".join(" | ".join(g) for g in ps.ambiguity))
     return out

@@ -344,9 +344,7 @@ def recalibrated(
     share, alt, per_fault = _calibrate(part, det_part, per)
     sigs = tuple(replace_fig(s, per_fault.get(s.fault, {})) for s in part.signatures)
     src = {**part.sources, "recalibrated": sets.source}
-    out = replace(
-        part, signatures=sigs, unknown_share=share, alternative_share=alt, sources=src
-    )
+    out = replace(part, signatures=sigs, unknown_share=share, alternative_share=alt, sources=src)
     notes = [
         f"{part.phase}/signatures: unknown beyond {share:.3g} of the residual energy "
         f"(was {part.unknown_share:.3g}), from {sets.source}"

@@ -191,9 +191,7 @@ class PhaseSignatures(MethodPart):
         raw_b = d["input_biases"]
         need(isinstance(raw_b, list), f"{at}.input_biases", "a list of input bias signatures")
         biases = tuple(
-            FaultSignature.from_json(
-                s, f"{at}.input_biases[{k}]", n_sensors, len(lo), FIELD_NAMES
-            )
+            FaultSignature.from_json(s, f"{at}.input_biases[{k}]", n_sensors, len(lo), FIELD_NAMES)
             for k, s in enumerate(raw_b)
         )
         names = [s.fault for s in biases]
