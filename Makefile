@@ -273,11 +273,9 @@ test-target-one: firmware
 # its own directories. Its flights' verdicts are the float32 specification's:
 # the float build is what flies on the M4, and on this noise-free bundle float
 # and double disagree at take-off (libfdi/README.md, "float or double"). It
-# isolates by signatures (issue 16), whose tables take it past the 8 KiB of
-# make firmware (9.6 KB): sizes reported, not enforced.
+# isolates by constant signatures (issue 16): under make firmware's 8 KiB too.
 RV_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_RV) GEN=$(GEN_RV) FW=$(BUILD)/firmware-rv \
-          FUZZ=$(BUILD)/fuzz-rv FDI_CHECK_OUT=$(BUILD)/checks-rv FLIGHT_REFERENCE=float32 \
-          FW_SIZE_FLAGS=--report-only
+          FUZZ=$(BUILD)/fuzz-rv FDI_CHECK_OUT=$(BUILD)/checks-rv FLIGHT_REFERENCE=float32
 
 test-target-rv:
 	@$(RV_MAKE) test-target-one
@@ -519,18 +517,18 @@ demo: all
 	  --noise none --out $(DEMO)/float_vs_double.md > /dev/null
 	$(VENV)/bin/python host_tools/bench/float_vs_double.py --bundle $(DEMO)/bundle_noisy.json \
 	  --noise default --out $(DEMO)/float_vs_double_noisy.md > /dev/null
+	$(MAKE) --no-print-directory demo-residual-vector
 	$(VENV)/bin/python host_tools/bench/demo_tables.py --demo $(DEMO) > host_tools/RESULTS.md.tmp \
 	  && mv host_tools/RESULTS.md.tmp host_tools/RESULTS.md
 	$(VENV)/bin/python host_tools/bench/demo_tables.py --demo $(DEMO) --details > $(DEMO)/tables.md
-	@echo "demo outputs in $(DEMO)/ (bundle.json, bundle_noisy.json, evaluation*.json, tables.md, plots/);"
+	@echo "demo outputs in $(DEMO)/ (bundle*.json, evaluation*.json, tables.md, plots/);"
 	@echo "host_tools/RESULTS.md regenerated from them"
-	$(MAKE) --no-print-directory demo-residual-vector
 
 # Detection as it ships by default, by every sensor's residual (issue 15), on the
 # same data: noise-free and retuned for the default noise, each evaluated beside
 # both oracles. (The thesis chain above trains --detection-method egt_models: its
-# tables are the thesis's.) Isolation here is by signatures (issue 16, not yet
-# generated onboard), evaluated beside the baselines as the tree is above.
+# tables are the thesis's.) Isolation here is by signatures (issue 16), evaluated
+# beside the baselines as the tree is above; make demo's tables come after it.
 demo-residual-vector: all
 	@mkdir -p $(DEMO)
 	@test -f $(DEMO)/takeoff.csv || $(ENGINE_SIM) generate --phase takeoff --n 1520 --seed 1 --noise none > $(DEMO)/takeoff.csv

@@ -218,13 +218,13 @@ typedef struct {
  * alternative_share window |u|^2; unexplained when window r > floor +
  * share window |u|^2. */
 typedef struct {
-    const fdi_real *lo;     /* per reference input: the normalisation's min */
+    const fdi_real *lo;     /* per reference input: the normalisation's min; NULL: n_inputs 0 */
     const fdi_real *span;   /* per reference input: max - min (1 where equal) */
     const fdi_real *coef;   /* [(f * n_sensors + sensor) * (1 + n_inputs) + j] */
     const uint8_t *fault;   /* per signature its fdi_fault */
     const uint8_t *group;   /* per signature 0, or 1 + its ambiguity group */
     uint8_t n_signatures;
-    uint8_t n_inputs;       /* as the detector's references (3 corrected, 4 not) */
+    uint8_t n_inputs;       /* 0: constant signatures, or the references' (3 corrected, 4 not) */
     uint16_t window;        /* the isolation window, in snapshots */
     fdi_real unknown_share; /* of window |u|^2 */
     fdi_real unknown_floor; /* on window r */

@@ -8,22 +8,25 @@
  *   7 isolation residuals (detected or alarming now, not yet isolated: every
  *     node's R_i = F_i - healthy mean, bounded by FDI_VALUE_LIMIT x threshold)
  *   8 commit (only now the state changes: rings, detected latch, node sums,
- *     collected count)   9 walk (when the isolation window is full)
+ *     collected count)   9 walk (when the isolation window is full; an
+ *     unconfirmed result, signatures, is reported and starts a new window)
  *
  * Steps 1-3 and the commit's latches are every phase's; the rest is the
  * phase's methods, which its table names (fdi_phase_model.detection,
  * .isolation), one block of static functions each: detection "egt_models"
  * (fdi_egt_models_*) or "residual_vector" (fdi_residual_vector_*), and
- * isolation "fault_tree" (fdi_fault_tree_*). fdi_step calls them in the order
- * above.
+ * isolation "fault_tree" (fdi_fault_tree_*) or "signatures" (fdi_signatures_*).
+ * fdi_step calls them in the order above.
  *
  * Cost of fdi_step: at most FDI_N_FIELDS finiteness tests, the envelope and
  * regime bounds of the phase; egt_models: one EGT formula and one window sum
  * (its window length) per variant; residual_vector: per term
  * FDI_RV_DEGREE - 1 products, per sensor one weighted sum over the terms, the
  * triangular whitening, per sensor one window sum; while collecting one formula
- * per tree node; the walk visits at most FDI_MAX_DEPTH nodes. No loop depends
- * on the data.
+ * per tree node (signatures: one sum per window sum); the tree's walk visits at
+ * most FDI_MAX_DEPTH nodes; the signatures' walk fits each signature, each
+ * sensor and input bias and each pair of signatures once. No loop depends on
+ * the data.
  */
 #include "fdi.h"
 
@@ -878,12 +881,13 @@ static bool fdi_isolation_residuals(const fdi_phase_model *pm, const fdi_real *f
 }
 
 /* Step 8, the isolation method's part, and step 9 once the window is full:
- * the fault. */
-static void fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
+ * the fault. True when that result is settled (latched); an unconfirmed one
+ * (signatures) clears the window's sums for a new window. */
+static bool fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
                                  const fdi_isolation_pending *p, bool full)
 {
+    bool settled = full;
     (void)p;
-    (void)full;
 #if FDI_USES_FAULT_TREE
     if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
         fdi_fault_tree_commit(pm->fault_tree, &ps->fault_tree, &p->fault_tree);
@@ -899,9 +903,31 @@ static void fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
         if (full) {
             ps->fault = fdi_signatures_walk(pm->signatures, pm->residual_vector, pm->n_regimes,
                                             &ps->signatures);
+            if (ps->signatures.unknown == (uint8_t)FDI_UNCONFIRMED) {
+                uint32_t i;
+                for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+                    ps->signatures.sums[i] = (fdi_real)0;
+                }
+                settled = false;
+            }
         }
     }
 #endif
+    return settled;
+}
+
+/* Whether the phase's isolation is latched for good (no more collecting). */
+static bool fdi_isolation_settled(const fdi_phase_model *pm, const fdi_phase_state *ps)
+{
+    bool settled = ps->isolated != 0u;
+    (void)pm;
+#if FDI_USES_SIGNATURES
+    if ((pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) &&
+        (ps->signatures.unknown == (uint8_t)FDI_UNCONFIRMED)) {
+        settled = false;
+    }
+#endif
+    return settled;
 }
 
 /* The isolation method's latched result into the step's result. */
@@ -967,7 +993,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     if (st == FDI_OK) {
         window = fdi_isolation_window(pm);
         detected = ps->detected != 0u;
-        open = (window != 0u) && (ps->isolated == 0u);
+        open = (window != 0u) && !fdi_isolation_settled(pm, ps);
     }
     if (result != NULL) {
         *result = fdi_no_result;
@@ -996,10 +1022,13 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         }
         if (collecting) {
             const bool full = (uint16_t)(ps->collected + 1u) == window; /* then step 9 */
-            fdi_isolation_commit(pm, ps, &isolation, full);
+            const bool settled = fdi_isolation_commit(pm, ps, &isolation, full);
             ps->collected = (uint16_t)(ps->collected + 1u);
             if (full) {
                 ps->isolated = 1u;
+                if (!settled) { /* unconfirmed: a new window from the next snapshot */
+                    ps->collected = 0u;
+                }
             }
         }
         result->regime = (int8_t)regime;

@@ -448,3 +448,32 @@ def test_residual_vector_tables_and_sizes(generated: tuple[Path, Path]) -> None:
     # the only formulas are the fault indices (a signatures part has none)
     nodes = sum(len(getattr(i, "nodes", ())) for i in b.isolation)
     assert f"#define FDI_N_FORMULAS {nodes}" in h
+
+
+def test_constant_and_linear_signatures_in_one_bundle(tmp_path: Path) -> None:
+    """Signatures constant (no inputs: the tables' lo and span are NULL) at
+    cruise and linear in the operating point at take-off, in one bundle:
+    the golden vectors (a fault, two faults, a sensor bias, unconfirmed
+    windows) match bit for bit in float and double."""
+    from jetfdi.isolation import IsolationConfig
+    from jetfdi.isolation_sets import simulated_responses
+    from jetfdi.signatures import train_phase
+
+    rv = bundle.load(FIXTURE_RV)
+    det = rv.phase("takeoff")
+    assert isinstance(det, bundle.ResidualVectorDetection)
+    cfg = IsolationConfig(window=rv.isolation_of("takeoff").window, signature_terms="linear")
+    linear, _ = train_phase(det, simulated_responses("takeoff", seed=11), cfg)
+    assert linear.lo and not rv.isolation_of("cruise").lo  # type: ignore[union-attr]
+    mixed = replace(rv, isolation=(linear, rv.isolation_of("cruise")))  # type: ignore[arg-type]
+    src = tmp_path / "mixed.json"
+    bundle.save(src, mixed)
+    gen = tmp_path / "gen"
+    assert main(["codegen", "--bundle", str(src), "--out-dir", str(gen)]) == 0
+    c = (gen / "fdi_model.c").read_text()
+    assert ".lo = takeoff_sig_lo," in c and ".lo = NULL," in c
+    assert ".bias_coef = takeoff_sig_bias," in c
+    for double in (False, True):
+        run = _golden(gen, tmp_path / f"golden_{double}", src, double)
+        assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr
+        _all_exact(run.stdout)

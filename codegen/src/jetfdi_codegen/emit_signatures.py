@@ -90,9 +90,16 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
     group = {f: k + 1 for k, g in enumerate(p.ambiguity) for f in g}
     at = f"{ph}_sig"
     coef = [c for s in p.signatures for row in s.coef for c in row]
+    norm = (
+        [
+            *real_table(f"{at}_lo", list(p.lo), f"{ph}: per reference input its min"),
+            *real_table(f"{at}_span", _spans(p), f"{ph}: per reference input its span"),
+        ]
+        if p.lo
+        else []  # constant signatures: no inputs
+    )
     out = [
-        *real_table(f"{at}_lo", list(p.lo), f"{ph}: per reference input the normalisation's min"),
-        *real_table(f"{at}_span", _spans(p), f"{ph}: per reference input its span"),
+        *norm,
         *real_table(
             f"{at}_coef", coef, f"{ph}: [(signature * sensors + sensor) * (1 + inputs) + j]"
         ),
@@ -112,8 +119,8 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
     out += [
         f"/* {ph}: isolation method signatures */",
         f"static const fdi_signatures {name} = {{",
-        f"    .lo = {at}_lo,",
-        f"    .span = {at}_span,",
+        f"    .lo = {f'{at}_lo' if p.lo else 'NULL'},",
+        f"    .span = {f'{at}_span' if p.lo else 'NULL'},",
         f"    .coef = {at}_coef,",
         f"    .fault = {at}_fault,",
         f"    .group = {at}_group,",

@@ -172,6 +172,7 @@ def _isolation_config(args: argparse.Namespace) -> Any:
         settings=settings,
         seed=args.seed,
         scheduler=args.scheduler,
+        signature_terms=args.signature_terms,
     )
 
 
@@ -492,6 +493,13 @@ def _train_args(p: argparse.ArgumentParser) -> None:
         help="how each phase isolates: signatures (each fault's residual signature, weighted "
         "least squares, severity, unknown), fault_tree (the thesis's tree of GP fault "
         "indices); auto: signatures with residual_vector detection, else fault_tree",
+    )
+    p.add_argument(
+        "--signature-terms",
+        choices=("auto", "constant", "linear"),
+        default="auto",
+        help="signatures: constant, or linear in the operating point; auto: linear only "
+        "where its training windows show it pays (a constant one is a quarter of the tables)",
     )
     p.add_argument(
         "--isolation-objective",

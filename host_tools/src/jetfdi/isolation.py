@@ -134,6 +134,7 @@ class IsolationConfig:
     settings: GPSettings = INDEX_SETTINGS
     seed: int = 0
     scheduler: str | None = None
+    signature_terms: str = "auto"  # signatures: auto, constant or linear
 
 
 def screen(model: ExplicitModel, X: Array) -> str | None:

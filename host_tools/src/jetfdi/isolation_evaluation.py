@@ -188,10 +188,12 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
                     est = run.isolation.severity_pct
                     if est is not None and outcome == fault:
                         sev_err.append(abs(float(est) - float(s)))
+                    # the baselines judge the window the bundle's isolator decided on
+                    at = np.arange(len(run.status))
                     ok = np.flatnonzero(
-                        (run.status == 0) & (np.arange(len(run.status)) >= run.detected_at)
+                        (run.status == 0) & (at >= run.detected_at) & (at <= run.isolated_at)
                     )
-                    rows = ok[: iso.window]
+                    rows = ok[-iso.window :]
                     windows.append({c: v[rows] for c, v in cols.items()})
                     truths.append(fault)
                 conf["gp_tree"].add(fault, outcome)

@@ -87,7 +87,8 @@ def phases_text(phases: Sequence[DetectionPart], budget: Budget) -> list[str]:
 
 def _signatures_text(ps: PhaseSignatures) -> list[str]:
     out = [
-        f"{ps.phase} isolation (signatures, window {ps.window}; unknown beyond "
+        f"{ps.phase} isolation ({'linear' if ps.lo else 'constant'} signatures, window "
+        f"{ps.window}; unknown beyond "
         f"{ps.unknown_share:.3g} of the residual energy unexplained):"
     ]
     for s in ps.signatures:

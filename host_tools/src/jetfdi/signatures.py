@@ -58,6 +58,10 @@ MIN_SHARE = 0.02
 # over the faults), UNKNOWN_FACTOR times the largest share an alternative
 # gains on a training window of one fault, at least MIN_ALT_SHARE.
 MIN_ALT_SHARE = 1e-3
+# Signatures linear in the operating point only if they estimate the
+# severity better than constant ones by this much (% points, training
+# windows' median), or name more training windows.
+SEVERITY_GAIN = 0.02
 # An input bias's signature: from the healthy rows with that input reading
 # off by each of these (%).
 INPUT_BIASES_PCT = (-2.0, -1.0, -0.5, 0.5, 1.0, 2.0)
@@ -140,6 +144,10 @@ def _sets(
 def train_phase(
     det_part: ResidualVectorDetection, sets: TrainingSets, cfg: IsolationConfig
 ) -> tuple[PhaseSignatures, list[str]]:
+    """The phase's signatures, constant or linear in the operating point:
+    linear only where the data shows it pays (its training windows named
+    more often, or the severity estimated better by SEVERITY_GAIN % points);
+    a constant one is a quarter of the tables onboard."""
     L = [unpack(r.whitening, len(det_part.sensors)) for r in det_part.regimes]
     per = _fault_rows(det_part, sets, sets.faults)
     for f, (e, _, x, _) in per.items():
@@ -148,6 +156,40 @@ def train_phase(
                 f"{sets.phase}: fault {f}: {len(e)} rows inside the detector's regimes; its "
                 "signature needs more"
             )
+    if cfg.signature_terms == "auto":
+        pc, nc, fc = _train_terms(det_part, sets, cfg, per, L, linear=False)
+        pl, nl, fl = _train_terms(det_part, sets, cfg, per, L, linear=True)
+        pick_linear = fl[0] > fc[0] or (fl[1] < fc[1] - SEVERITY_GAIN)
+        part, notes = (pl, nl) if pick_linear else (pc, nc)
+        how = (
+            f"{'linear in the operating point' if pick_linear else 'constant'} (auto: training "
+            f"windows named: constant {fc[0]}, linear {fl[0]}; severity error median: constant "
+            f"{fc[1]:.3g}, linear {fl[1]:.3g} % points)"
+        )
+    else:
+        part, notes, _ = _train_terms(
+            det_part, sets, cfg, per, L, linear=cfg.signature_terms == "linear"
+        )
+        how = f"{cfg.signature_terms} (as asked)"
+    notes.append(f"{sets.phase}/signatures: {how}")
+    part = replace(part, sources={**part.sources, "terms": how})
+    for s in (*part.signatures, *part.input_biases):
+        what = s.fault if s in part.signatures else f"bias of {s.fault}"
+        print(
+            f"[signatures {sets.phase}] {what}: fit R^2 {s.figures['fit_r2']:.4f}",
+            file=sys.stderr,
+        )
+    return part, notes
+
+
+def _train_terms(
+    det_part: ResidualVectorDetection, sets: TrainingSets, cfg: IsolationConfig,
+    per_all: dict[str, FaultRows], L: Sequence[Array], linear: bool,
+) -> tuple[PhaseSignatures, list[str], tuple[int, float]]:  # fmt: skip
+    """Signatures with terms [1] (constant) or [1, x_n] (linear), fitted and
+    calibrated; with the training windows' figures (named, median
+    severity error)."""
+    per = per_all if linear else {f: (e, k, x[:, :0], s) for f, (e, k, x, s) in per_all.items()}
     allx = np.vstack([p[2] for p in per.values()])
     lo, hi = allx.min(axis=0), allx.max(axis=0)
     sp = span(lo, hi)
@@ -156,8 +198,7 @@ def train_phase(
         d = np.column_stack([np.ones(len(x)), (x - lo) / sp])
         A, r2 = _fit(e, sev, d, k, L)
         sigs.append(FaultSignature(f, tuple(tuple(map(float, row)) for row in A), {"fit_r2": r2}))
-        print(f"[signatures {sets.phase}] {f}: {len(e)} rows, fit R^2 {r2:.4f}", file=sys.stderr)
-    biases = _input_biases(det_part, sets, lo, sp, L)
+    biases = _input_biases(det_part, sets, lo, sp, L, linear)
     part = PhaseSignatures(
         sets.phase, cfg.window, tuple(map(float, lo)), tuple(map(float, hi)), tuple(sigs), 1.0,
         _floor(len(det_part.sensors)), (), {"training": sets.source}, biases,
@@ -173,7 +214,10 @@ def train_phase(
         )
     figs = tuple(replace_fig(s, per_fault.get(s.fault, {})) for s in sigs)
     out = replace(part, signatures=figs, unknown_share=share, alternative_share=alt_share)
-    return out, notes
+    named = sum(int(v["training_windows_right"]) for v in per_fault.values())
+    errs = [v["severity_error_median_pct"] for v in per_fault.values()]
+    med = float(np.median([e for e in errs if e is not None])) if any(errs) else float("inf")
+    return out, notes, (named, med)
 
 
 def _floor(n_sensors: int) -> float:
@@ -190,7 +234,7 @@ def _confirm_floor(n_faults: int) -> float:
 
 def _input_biases(
     det_part: ResidualVectorDetection, sets: TrainingSets, lo: Array, sp: Array,
-    L: Sequence[Array],
+    L: Sequence[Array], linear: bool,
 ) -> tuple[FaultSignature, ...]:  # fmt: skip
     """Per reference input that is an engine sensor, its bias's signature:
     the healthy rows' relative residuals with the input off by each of
@@ -206,7 +250,7 @@ def _input_biases(
     sub = {c: v[keep] for c, v in cols.items()}
     kk = k[keep]
     e0 = rv.relative(sub, kk).T
-    x = rv.basis_inputs(sub)
+    x = rv.basis_inputs(sub) if linear else np.zeros((len(kk), 0))
     d1 = np.column_stack([np.ones(len(x)), (x - lo) / sp])
     out = []
     for name in det_part.inputs:
@@ -224,7 +268,6 @@ def _input_biases(
         ok = np.isfinite(e).all(axis=1)
         A, r2 = _fit(e[ok], sv[ok], d[ok], kq[ok], L)
         out.append(FaultSignature(name, tuple(tuple(map(float, row)) for row in A), {"fit_r2": r2}))
-        print(f"[signatures {sets.phase}] bias of {name}: fit R^2 {r2:.4f}", file=sys.stderr)
     return tuple(out)
 
 
@@ -339,7 +382,11 @@ def recalibrated(
     sets = simulated_responses(
         part.phase, engine, seed=seed + 606 + PHASES.index(part.phase), noise=noise
     )
-    per = _fault_rows(det_part, sets, part.faults)
+    n_in = len(part.lo)  # 0: constant signatures
+    per = {
+        f: (e, k, x[:, :n_in], sv)
+        for f, (e, k, x, sv) in _fault_rows(det_part, sets, part.faults).items()
+    }
     part = replace(part, ambiguity=_ambiguity(part, det_part, per))
     share, alt, per_fault = _calibrate(part, det_part, per)
     sigs = tuple(replace_fig(s, per_fault.get(s.fault, {})) for s in part.signatures)

@@ -227,7 +227,11 @@ def check_signatures(iso: PhaseSignatures, det: DetectionPart, at: str) -> None:
     )
     assert isinstance(det, ResidualVectorDetection)
     n_in = len(det.basis_inputs)
-    need(len(iso.lo) == n_in, f"{at}.normalisation.min", f"{n_in} inputs (the references')")
+    need(
+        len(iso.lo) in (0, n_in),
+        f"{at}.normalisation.min",
+        f"{n_in} inputs (the references'), or none (constant signatures)",
+    )
     for k, s in enumerate(iso.signatures):
         need(
             len(s.coef) == len(det.sensors),

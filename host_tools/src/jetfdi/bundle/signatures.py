@@ -8,7 +8,8 @@ cannot tell apart. Writer, reader and JSON Schema side by side.
 A fault f at severity s moves the relative residual e (the detector's step
 4, before whitening) by s * A_f [1, x_n], x_n the references' inputs
 (``ResidualVectorDetection.basis_inputs``) normalised by this part's
-``lo``/``hi``; A_f is sensors x (1 + inputs).
+``lo``/``hi``; A_f is sensors x (1 + inputs). A part with no inputs
+(``lo`` empty) has constant signatures: A_f is sensors x 1.
 
 What else could explain a window, the decision's alternatives: a bias on
 one watched sensor (a unit change of its relative residual, no table) or
@@ -159,11 +160,7 @@ class PhaseSignatures(MethodPart):
         )
         norm = obj(d["normalisation"], f"{at}.normalisation", ("min", "max"))
         lo_raw = norm["min"]
-        need(
-            isinstance(lo_raw, list) and len(lo_raw) > 0,
-            f"{at}.normalisation.min",
-            "a list of numbers",
-        )
+        need(isinstance(lo_raw, list), f"{at}.normalisation.min", "a list of numbers")
         lo = _numbers(lo_raw, f"{at}.normalisation.min", len(lo_raw))
         hi = _numbers(norm["max"], f"{at}.normalisation.max", len(lo))
         need(all(a <= b for a, b in zip(lo, hi, strict=True)), f"{at}.normalisation", "min <= max")

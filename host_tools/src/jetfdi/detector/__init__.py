@@ -27,7 +27,9 @@ same order. Per phase there is one state; per snapshot of that phase:
    as detected, the isolation window takes its residuals. Any other status
    leaves the state exactly as it was.
 9. **Isolate**, when the isolation window is full: the tree walk. The result
-   stays latched until a new state.
+   stays latched until a new state, unless it is unconfirmed (signatures:
+   the window shows no fault beyond the noise), which is reported and
+   starts a new window at the next snapshot.
 
 Nothing non-finite reaches an output: a step that is not ``OK`` reports its
 status and no statistic.
@@ -236,7 +238,9 @@ class PhaseDetector:
             return StepResult(Status.MODEL_NONFINITE)
         iso = state.isolation
         collecting = (
-            self.isolator is not None and (state.detected or d.alarm) and iso.isolation is None
+            self.isolator is not None
+            and (state.detected or d.alarm)
+            and (iso.isolation is None or not iso.isolation.settled)
         )
         iso_r: list[float] | None = []
         if collecting:  # step 7
@@ -307,10 +311,16 @@ class PhaseDetector:
             stat, variant_alarm, alarm = self.detection.decisions(z, ok)
             if not alarm.any():
                 return Run(status, regime, r, stat, variant_alarm, alarm, self.variants)
-        if len(rows) < self.isolator.window:
+        W = self.isolator.window
+        if len(rows) < W:
             return Run(status, regime, r, stat, variant_alarm, alarm, self.variants, first)
-        iso = self.isolator.isolate(node_r, rows)  # steps 8-9
-        at = int(rows[self.isolator.window - 1])
+        # Steps 8-9, window after window until a result is settled (an
+        # unconfirmed one starts the next window); the last full one stands.
+        for start in range(0, len(rows) - W + 1, W):
+            iso = self.isolator.isolate(node_r, rows[start : start + W])
+            at = int(rows[start + W - 1])
+            if iso.settled:
+                break
         return Run(status, regime, r, stat, variant_alarm, alarm, self.variants, first, at, iso)
 
 

@@ -33,6 +33,9 @@ from jetfdi.detector.status import VALUE_LIMIT
 Array = npt.NDArray[np.float64]
 
 
+UNCONFIRMED = "unconfirmed"  # Isolation.unknown of a window that shows no fault
+
+
 @dataclass(frozen=True)
 class Isolation:
     """The result of the walk: the fault, the nodes visited (root first) and
@@ -44,6 +47,12 @@ class Isolation:
     severity_pct: float | None = None  # methods that estimate it (signatures)
     margin: float | None = None  # to the runner-up (signatures: its share minus the best's)
     unknown: str | None = None  # signatures: why the fault is "unknown" (UNKNOWN_REASONS)
+
+    @property
+    def settled(self) -> bool:
+        """Latched for good; else (no fault beyond the noise: what follows a
+        false alarm) the isolation window starts again at the next snapshot."""
+        return self.unknown != UNCONFIRMED
 
 
 @dataclass

@@ -34,14 +34,14 @@ import numpy.typing as npt
 from jetfdi import corrected
 from jetfdi.bundle.residual_vector import ResidualVectorDetection
 from jetfdi.bundle.signatures import PhaseSignatures
-from jetfdi.detector.fault_tree import Isolation
+from jetfdi.detector.fault_tree import UNCONFIRMED, Isolation
 from jetfdi.detector.residual_vector import unpack
 from jetfdi.normalisation import span
 
 Array = npt.NDArray[np.float64]
 UNKNOWN = "unknown"
 # Why a decision is "unknown", by libfdi's fdi_result.unknown code (0: named).
-UNKNOWN_REASONS = ("", "unexplained", "unconfirmed", "sensor bias", "two faults")
+UNKNOWN_REASONS = ("", "unexplained", UNCONFIRMED, "sensor bias", "two faults")
 
 
 @dataclass
@@ -99,6 +99,8 @@ class SignaturesSpec:
         """x_n: the references' inputs of snapshot x (corrected, if the
         phase corrects), normalised by lo and span."""
         R = self.real
+        if self.nb == 0:  # constant signatures
+            return []
         raw = [R(x[c]) for c in self.det.inputs]
         if self.det.correction == "standard-day":
             theta, _, wfc = corrected.standard_day(raw[0], raw[1], raw[2], raw[3], R)
@@ -123,6 +125,9 @@ class SignaturesSpec:
         st.collected += 1
         if st.collected == self.window:
             st.isolation = self.walk([t / self.real(self.window) for t in st.sums])
+            if not st.isolation.settled:  # unconfirmed: a new window from the next snapshot
+                st.collected = 0
+                st.sums = [0.0] * len(st.sums)
 
     def _window_signature(self, A: Sequence[Sequence[Any]], m: Sequence[Any]) -> list[Any]:
         """g = sum over the regimes seen (count not 0) of L_k (A m_k)."""
@@ -314,6 +319,7 @@ class SignaturesSpec:
         X = np.column_stack([cols[c][rows] for c in self.det.inputs])
         if self.det.correction == "standard-day":
             X = corrected.inputs_of(X)[0]
+        X = X[:, : self.nb]  # constant signatures: none of them
         Z = (X - np.asarray(self.part.lo)) / np.asarray(self.sp, dtype=np.float64)
         for j, q in enumerate(rows):
             at = self.n + int(regime[q]) * self.block
@@ -326,6 +332,7 @@ class SignaturesSpec:
         return rows[:0]
 
     def isolate(self, r: Array, rows: npt.NDArray[np.intp]) -> Isolation:
+        """Step 9 on the first ``window`` of ``rows``, summed in row order."""
         sums = [0.0] * r.shape[0]
         for i in range(r.shape[0]):
             for q in rows[: self.window]:
