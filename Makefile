@@ -287,7 +287,8 @@ firmware-rv:
 #   fuzz-short    fdi_step under libFuzzer + ASan + UBSan (tests/fdi/fuzz_fdi_step.c),
 #                 FUZZ_TIME seconds per precision; `make fuzz`: FUZZ_LONG_TIME each.
 #                 The corpus grows in $(BUILD)/fuzz/corpus_<precision>, seeded with
-#                 the all-zero input that walks every golden row; a finding is
+#                 the all-zero input that walks every golden row, and one that
+#                 walks them from state bytes of its own ("STATE"...); a finding is
 #                 saved as $(BUILD)/fuzz/crash_<precision>-<sha1>.
 #   misra         cppcheck --addon=misra on libfdi and the generated model: fails on a
 #                 finding not in libfdi/misra-deviations.txt (libfdi/README.md) and
@@ -338,7 +339,8 @@ define fdi_fuzz
 	@echo "== fuzz fdi_step ($(1), $(2) s)"; mkdir -p $(FUZZ)/corpus_$(1); \
 	len=$$(( $$(sed -n 's/^#define FDI_GOLDEN_ROWS //p' $(GEN)/fdi_golden.h) * $(FUZZ_RECORD_$(1)) )); \
 	head -c $$len /dev/zero > $(FUZZ)/corpus_$(1)/golden-walk; \
-	$(FUZZ)/fuzz_fdi_step_$(1) -max_total_time=$(2) -max_len=$$len -timeout=10 \
+	{ printf STATE; head -c $$len /dev/zero; } > $(FUZZ)/corpus_$(1)/state-bytes; \
+	$(FUZZ)/fuzz_fdi_step_$(1) -max_total_time=$(2) -max_len=$$(( len + 8192 )) -timeout=10 \
 	  -artifact_prefix=$(FUZZ)/crash_$(1)- $(FUZZ)/corpus_$(1) > $(FUZZ)/fuzz_$(1).log 2>&1 \
 	  || { tail -n 40 $(FUZZ)/fuzz_$(1).log; echo "fuzz: a finding (log $(FUZZ)/fuzz_$(1).log)"; exit 1; }; \
 	grep -E '^Done [0-9]+ runs' $(FUZZ)/fuzz_$(1).log

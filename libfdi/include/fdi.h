@@ -106,7 +106,12 @@ typedef struct {
 #endif
 } fdi_phase_state;
 
+/* The whole state, caller-owned: fdi_init sets model to the model's
+ * FDI_MODEL_HASH32, and fdi_step refuses (FDI_BAD_STATE) a state of another
+ * model, one never initialised, or one whose indices a stray write or an
+ * upset bit has put out of bounds. */
 typedef struct {
+    uint32_t model;
     fdi_phase_state phase[FDI_N_PHASE_IDS];
 } fdi_state;
 
@@ -144,7 +149,8 @@ typedef struct {
     fdi_real margin;   /* the runner-up's share of |u|^2 left minus the best's */
 } fdi_result;
 
-/* Clear every phase's state (also what a new flight or a reset does). */
+/* Clear every phase's state and mark it as this model's (also what a new
+ * flight or a reset does). A state must be made by it before fdi_step. */
 fdi_status fdi_init(fdi_state *state);
 
 /* One snapshot, the specification's steps 1-9: validate, envelope, regime,

@@ -94,7 +94,10 @@ typedef enum {
     FDI_UNKNOWN_PHASE = 2,   /* the model has no detector for the phase */
     FDI_OUT_OF_ENVELOPE = 3, /* outside the validated envelope, or in no regime */
     FDI_MODEL_NONFINITE = 4, /* a formula gave NaN, Inf or a value beyond FDI_VALUE_LIMIT */
-    FDI_BAD_ARGUMENT = 5     /* a NULL pointer */
+    FDI_BAD_ARGUMENT = 5,    /* a NULL pointer */
+    FDI_BAD_STATE = 6        /* the state is not one fdi_init made for this model, or an
+                                index in it is out of its bounds: nothing is written;
+                                fdi_init it again */
 } fdi_status;
 
 /* A formula: the raw snapshot fields in, its value out (normalisation inside). */

@@ -30,6 +30,7 @@
  */
 #include "fdi.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdbool.h>
 #include <string.h>
@@ -50,6 +51,23 @@ static bool fdi_inside(fdi_real x, const fdi_bound *b)
 static bool fdi_bounded(fdi_real v, fdi_real limit)
 {
     return FDI_ABS(v) <= limit;
+}
+
+/* Finite: neither NaN nor infinite (no libm call). */
+static bool fdi_finite(fdi_real v)
+{
+    return fdi_bounded(v, FDI_K(FLT_MAX, DBL_MAX));
+}
+
+/* Every one of v[0..n) finite. */
+static bool fdi_all_finite(const fdi_real *v, uint32_t n)
+{
+    bool ok = true;
+    uint32_t i;
+    for (i = 0u; i < n; ++i) {
+        ok = ok && fdi_finite(v[i]);
+    }
+    return ok;
 }
 
 #if FDI_USES_STANDARD_DAY
@@ -948,6 +966,76 @@ static void fdi_isolation_report(const fdi_phase_model *pm, const fdi_phase_stat
 #endif
 }
 
+/* ---- the state's bounds ------------------------------------------------------------ */
+
+/* Every index and latch fdi_step reads from a phase's state within its
+ * bounds (rings' heads and counts, the isolation window's count, the
+ * tree's path, the signature chosen and its codes), the latches consistent
+ * with each other and the reported values finite: a state corrupted by a
+ * stray write or an upset bit is refused before anything is read through
+ * it, and so are rings and window sums that are not finite (no snapshot
+ * can make them so: every committed value is bounded). Cost: one
+ * comparison per ring slot and window sum, a few per variant and tree level. */
+static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                              uint16_t window)
+{
+    bool ok = (ps->detected <= 1u) && (ps->isolated <= ps->detected) &&
+              (ps->fault < (uint8_t)FDI_N_FAULTS) && (ps->collected <= window) &&
+              ((ps->collected < window) || (ps->isolated != 0u) || (window == 0u)) &&
+              ((ps->isolated != 0u) || (ps->fault == (uint8_t)FDI_FAULT_NONE));
+#if FDI_USES_EGT_MODELS
+    if ((pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) && (pm->egt_models != NULL)) {
+        const fdi_egt_models *dm = pm->egt_models;
+        const fdi_egt_models_state *ds = &ps->egt_models;
+        uint8_t v;
+        for (v = 0u; v < dm->n_variants; ++v) {
+            ok = ok && (ds->head[v] < dm->window[v]) && (ds->count[v] <= dm->window[v]) &&
+                 fdi_all_finite(ds->ring[v], dm->window[v]);
+        }
+    }
+#endif
+#if FDI_USES_RESIDUAL_VECTOR
+    if ((pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) &&
+        (pm->residual_vector != NULL)) {
+        const fdi_residual_vector_state *rs = &ps->residual_vector;
+        const uint16_t w = pm->residual_vector->window;
+        uint32_t c;
+        ok = ok && (rs->head < w) && (rs->count <= w);
+        for (c = 0u; ok && (c < (uint32_t)pm->residual_vector->n_sensors); ++c) {
+            ok = fdi_all_finite(rs->ring[c], w);
+        }
+    }
+#endif
+#if FDI_USES_FAULT_TREE
+    if ((pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) && (pm->fault_tree != NULL)) {
+        const fdi_fault_tree_state *ts = &ps->fault_tree;
+        uint32_t i;
+        ok = ok && (ts->path_len <= (uint8_t)FDI_MAX_DEPTH) &&
+             fdi_all_finite(ts->sums, pm->fault_tree->n_nodes) &&
+             ((ts->path_len != 0u) == (ps->isolated != 0u)) &&
+             ((ps->isolated == 0u) || (ps->fault != (uint8_t)FDI_FAULT_NONE));
+        for (i = 0u; ok && (i < (uint32_t)ts->path_len); ++i) {
+            ok = (ts->path[i] < pm->fault_tree->n_nodes) && fdi_finite(ts->means[i]);
+        }
+    }
+#endif
+#if FDI_USES_SIGNATURES
+    if ((pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) && (pm->signatures != NULL)) {
+        const fdi_signatures_state *ss = &ps->signatures;
+        ok = ok && (ss->best < pm->signatures->n_signatures) &&
+             (ss->unknown <= (uint8_t)FDI_TWO_FAULTS) &&
+             (ss->group <= pm->signatures->n_signatures) &&
+             ((ps->isolated != 0u) || (ss->unknown == 0u)) &&
+             ((ps->isolated == 0u) ||
+              ((ps->fault == (uint8_t)FDI_FAULT_NONE) == (ss->unknown != 0u))) &&
+             fdi_finite(ss->severity) && fdi_finite(ss->margin) && fdi_finite(ss->share) &&
+             fdi_all_finite(ss->sums, (uint32_t)FDI_MAX_SIG_SUMS);
+    }
+#endif
+    (void)pm;
+    return ok;
+}
+
 /* ---- the API -------------------------------------------------------------------- */
 
 fdi_status fdi_init(fdi_state *state)
@@ -955,6 +1043,7 @@ fdi_status fdi_init(fdi_state *state)
     fdi_status st = FDI_BAD_ARGUMENT;
     if (state != NULL) {
         (void)memset(state, 0, sizeof(*state));
+        state->model = (uint32_t)FDI_MODEL_HASH32;
         st = FDI_OK;
     }
     return st;
@@ -990,8 +1079,16 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         ps = &state->phase[snapshot->phase];
         st = (pm == NULL) ? FDI_UNKNOWN_PHASE : FDI_OK;
     }
+    if ((st == FDI_OK) && (state->model != (uint32_t)FDI_MODEL_HASH32)) {
+        st = FDI_BAD_STATE; /* another model's, or never made by fdi_init */
+    }
     if (st == FDI_OK) {
         window = fdi_isolation_window(pm);
+        if (!fdi_state_bounded(pm, ps, window)) {
+            st = FDI_BAD_STATE;
+        }
+    }
+    if (st == FDI_OK) {
         detected = ps->detected != 0u;
         open = (window != 0u) && !fdi_isolation_settled(pm, ps);
     }

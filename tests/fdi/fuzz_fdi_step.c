@@ -13,13 +13,18 @@
  *   then per field sizeof(fdi_real) bytes XORed into the raw bits of the base
  *   row's value, so every bit pattern occurs (NaN, Inf, huge, denormal, -0)
  *
+ * An input that starts with "STATE" then has sizeof(fdi_state) bytes (fewer if
+ * it ends first) XORed into the state fdi_init made (so any state bytes occur: another model's key, a
+ * ring head or a path length out of bounds, NaN sums), and its records after
+ * them step through that state, with no fdi_init between sequences.
+ *
  * An all-zero input walks the golden rows in order as the golden test does
  * (they detect and isolate): the seed corpus (make) is such a file, and
  * mutations of it reach every path.
  *
  * Checked after every step (a failure aborts, which libFuzzer reports):
  *   - the status returned is result.status and one of the enum values, never
- *     FDI_BAD_ARGUMENT (no pointer is NULL);
+ *     FDI_BAD_ARGUMENT (no pointer is NULL), FDI_BAD_STATE only from state bytes;
  *   - not FDI_OK: the state is byte-identical to before and the result is the
  *     documented one (all zero, regime -1), so nothing in it is non-finite;
  *   - FDI_OK: every output value (residuals, statistics, contributions, node
@@ -39,6 +44,8 @@
 #include "fdi_golden.h"
 
 #define RECORD_BYTES (3u + (FDI_N_FIELDS * sizeof(fdi_real)))
+#define STATE_MARK "STATE"
+#define STATE_MARK_BYTES 5u
 
 #define CHECK(cond)                                                                     \
     do {                                                                                \
@@ -89,14 +96,27 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     uint32_t seq = UINT32_MAX;
     size_t rec;
 
+    int crafted = 0; /* the state's bytes come from the input */
+
     rec = 0u;
     CHECK(fdi_init(&st) == FDI_OK);
+    if ((size >= STATE_MARK_BYTES) && (memcmp(data, STATE_MARK, STATE_MARK_BYTES) == 0)) {
+        uint8_t *bytes = (uint8_t *)&st;
+        const size_t n = (size - STATE_MARK_BYTES < sizeof st) ? size - STATE_MARK_BYTES : sizeof st;
+        size_t b;
+        for (b = 0u; b < n; ++b) {
+            bytes[b] ^= data[STATE_MARK_BYTES + b];
+        }
+        data += STATE_MARK_BYTES + n;
+        size -= STATE_MARK_BYTES + n;
+        crafted = 1;
+    }
     for (rec = 0u; ((rec + 1u) * RECORD_BYTES) <= size; ++rec) {
         const uint8_t *r = data + (rec * RECORD_BYTES);
         const uint32_t skip = (uint32_t)r[1] | ((uint32_t)(r[2] & 0x7fu) << 8);
         fdi_status s;
         row = (row + 1u + skip) % FDI_GOLDEN_ROWS;
-        if ((fdi_golden_in[row].seq != seq) && ((r[2] & 0x80u) == 0u)) {
+        if ((fdi_golden_in[row].seq != seq) && ((r[2] & 0x80u) == 0u) && !crafted) {
             CHECK(fdi_init(&st) == FDI_OK);
         }
         seq = fdi_golden_in[row].seq;
@@ -109,7 +129,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
         CHECK(s == res.status);
         CHECK(s == FDI_OK || s == FDI_INVALID_INPUT || s == FDI_UNKNOWN_PHASE ||
-              s == FDI_OUT_OF_ENVELOPE || s == FDI_MODEL_NONFINITE);
+              s == FDI_OUT_OF_ENVELOPE || s == FDI_MODEL_NONFINITE ||
+              (s == FDI_BAD_STATE && crafted));
         if (s != FDI_OK) {
             CHECK(memcmp(&st, &before, sizeof st) == 0);
             memset(&refused, 0, sizeof refused);
@@ -137,7 +158,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                   (res.detected != 0u && res.path_len > 0u &&
                    ((res.fault != FDI_FAULT_NONE) == (res.unknown == 0u))));
             CHECK(res.alarm == 0u || res.detected != 0u);
-            CHECK(res.unknown <= res.isolated && isfinite(res.severity) && isfinite(res.margin));
+            CHECK(res.unknown == 0u || res.isolated != 0u);
+            CHECK(isfinite(res.severity));
+            CHECK(isfinite(res.margin));
             CHECK(res.severity >= 0);
             {
                 const uint16_t window =
@@ -165,7 +188,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 CHECK(res.variant_alarm[0] == ((res.ready[0] != 0u && total > rm->threshold) ? 1u : 0u));
                 CHECK(res.alarm == res.variant_alarm[0]);
 #if FDI_USES_RESIDUAL_VECTOR
-                CHECK(finite_all(&ps->residual_vector.ring[0][0],
+                CHECK(crafted || finite_all(&ps->residual_vector.ring[0][0],
                                  sizeof ps->residual_vector.ring / sizeof ps->residual_vector.ring[0][0]));
                 CHECK(ps->residual_vector.head < rm->window && ps->residual_vector.count <= rm->window);
 #endif
@@ -182,14 +205,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     CHECK(memcmp(&st.phase[q], &before.phase[q], sizeof st.phase[q]) == 0);
                 }
             }
+            /* a state of finite values keeps them (crafted bytes may not be) */
 #if FDI_USES_EGT_MODELS
-            CHECK(finite_all(&ps->egt_models.ring[0][0],
-                             sizeof ps->egt_models.ring / sizeof ps->egt_models.ring[0][0]));
+            CHECK(crafted || finite_all(&ps->egt_models.ring[0][0],
+                                        sizeof ps->egt_models.ring / sizeof ps->egt_models.ring[0][0]));
 #endif
-            CHECK(finite_all(ps->fault_tree.sums, FDI_MAX_NODES) &&
-                  finite_all(ps->fault_tree.means, FDI_MAX_DEPTH));
+            CHECK(crafted || (finite_all(ps->fault_tree.sums, FDI_MAX_NODES) &&
+                              finite_all(ps->fault_tree.means, FDI_MAX_DEPTH)));
 #if FDI_USES_SIGNATURES
-            CHECK(finite_all(ps->signatures.sums, FDI_MAX_SIG_SUMS));
+            CHECK(crafted || finite_all(ps->signatures.sums, FDI_MAX_SIG_SUMS));
 #endif
         }
     }

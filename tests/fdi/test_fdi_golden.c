@@ -9,6 +9,7 @@
 #include <cmocka.h>
 
 #include "fdi.h"
+#include "fdi_golden.h"
 #include "golden_check.h"
 
 static void test_golden_parity(void **unused)
@@ -106,6 +107,118 @@ static void test_model_hash_is_the_bundles(void **unused)
     assert_true(strtoul(first, NULL, 16) == (unsigned long)FDI_MODEL_HASH32);
 }
 
+/* The golden row i as a snapshot. */
+static void golden_snapshot(uint32_t i, fdi_snapshot *snap)
+{
+    size_t j;
+    memset(snap, 0, sizeof *snap);
+    snap->phase = fdi_golden_in[i].phase;
+    for (j = 0u; j < FDI_N_FIELDS; ++j) {
+        snap->field[j] = (fdi_real)fdi_golden_in[i].field[j];
+    }
+}
+
+/* A corrupt state is refused (FDI_BAD_STATE), left as it was, and the
+ * result is the documented refusal: never a write out of bounds. */
+static void assert_refused(fdi_state *st, const fdi_snapshot *snap)
+{
+    static fdi_state before;
+    fdi_result res;
+    fdi_result refused;
+    before = *st;
+    memset(&res, 0xa5, sizeof res);
+    assert_int_equal(fdi_step(st, snap, &res), FDI_BAD_STATE);
+    assert_memory_equal(st, &before, sizeof *st);
+    memset(&refused, 0, sizeof refused);
+    refused.status = FDI_BAD_STATE;
+    refused.regime = -1;
+    assert_memory_equal(&res, &refused, sizeof res);
+}
+
+/* States fdi_init never made, another model's, and single upsets of the
+ * indices fdi_step reads (ring head, isolation count, the latches, the
+ * tree's path or the signature chosen), at a point of the golden walk
+ * where the phase is detected and collecting or isolated. */
+static void test_a_corrupt_state_is_refused(void **unused)
+{
+    static fdi_state st;
+    static fdi_state good;
+    fdi_snapshot snap;
+    fdi_result res;
+    uint32_t i;
+    uint32_t at = 0u;
+    fdi_phase_state *ps;
+    (void)unused;
+    fdi_init(&st);
+    for (i = 0u; (i < FDI_GOLDEN_ROWS) && (fdi_golden_in[i].seq == fdi_golden_in[0].seq); ++i) {
+        golden_snapshot(i, &snap);
+        (void)fdi_step(&st, &snap, &res);
+        at = i;
+    }
+    good = st;
+    golden_snapshot(at, &snap);
+    ps = &st.phase[snap.phase];
+
+    memset(&st, 0xff, sizeof st); /* never initialised */
+    assert_refused(&st, &snap);
+    memset(&st, 0, sizeof st); /* zeroed, not fdi_init's */
+    assert_refused(&st, &snap);
+    st = good;
+    st.model ^= 1u; /* another model's state of the same size */
+    assert_refused(&st, &snap);
+    st = good;
+    ps->detected = 2u;
+    assert_refused(&st, &snap);
+    st = good;
+    ps->fault = (uint8_t)FDI_N_FAULTS;
+    assert_refused(&st, &snap);
+    st = good;
+    ps->collected = (uint16_t)(ps->collected | 0x8000u);
+    assert_refused(&st, &snap);
+#if FDI_USES_RESIDUAL_VECTOR
+    if (fdi_phases[snap.phase]->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) {
+        st = good;
+        ps->residual_vector.head = fdi_phases[snap.phase]->residual_vector->window;
+        assert_refused(&st, &snap);
+    }
+#endif
+#if FDI_USES_EGT_MODELS
+    if (fdi_phases[snap.phase]->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) {
+        st = good;
+        ps->egt_models.head[0] = (uint16_t)(ps->egt_models.head[0] | 0x4000u);
+        assert_refused(&st, &snap);
+        st = good;
+        ps->egt_models.count[0] = (uint16_t)(fdi_phases[snap.phase]->egt_models->window[0] + 1u);
+        assert_refused(&st, &snap);
+    }
+#endif
+#if FDI_USES_FAULT_TREE
+    if (fdi_phases[snap.phase]->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
+        st = good;
+        ps->fault_tree.path_len = (uint8_t)(FDI_MAX_DEPTH + 1);
+        assert_refused(&st, &snap);
+        st = good;
+        ps->fault_tree.path_len = 1u;
+        ps->fault_tree.path[0] = fdi_phases[snap.phase]->fault_tree->n_nodes;
+        assert_refused(&st, &snap);
+    }
+#endif
+#if FDI_USES_SIGNATURES
+    if (fdi_phases[snap.phase]->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
+        st = good;
+        ps->signatures.best = fdi_phases[snap.phase]->signatures->n_signatures;
+        assert_refused(&st, &snap);
+        st = good;
+        ps->signatures.unknown = 0x80u;
+        assert_refused(&st, &snap);
+    }
+#endif
+    /* and fdi_init makes it good again */
+    assert_int_equal(fdi_init(&st), FDI_OK);
+    assert_int_equal(fdi_step(&st, &snap, &res), res.status);
+    assert_true(res.status != FDI_BAD_STATE);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -114,6 +227,7 @@ int main(void)
         cmocka_unit_test(test_unknown_phase_changes_nothing),
         cmocka_unit_test(test_state_size),
         cmocka_unit_test(test_model_hash_is_the_bundles),
+        cmocka_unit_test(test_a_corrupt_state_is_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -213,3 +213,38 @@ def test_a_field_of_any_wrong_json_type_is_one_line_naming_the_bundle() -> None:
                 bundle.loads(json.dumps(obj), "b.json")
             except bundle.BundleError as exc:
                 assert "\n" not in str(exc) and str(exc).startswith("b.json")
+
+
+def _rehash(obj: dict[str, Any]) -> str:
+    """The edit with its hash recomputed: what the hash alone cannot catch."""
+    obj["content_sha256"] = hashlib.sha256(bundle._canonical(obj).encode()).hexdigest()
+    return json.dumps(obj)
+
+
+def _first(obj: Any, *keys: str) -> dict[str, Any]:
+    """The first object holding every one of ``keys`` (depth first)."""
+    if isinstance(obj, dict) and all(k in obj for k in keys):
+        return obj
+    for v in obj.values() if isinstance(obj, dict) else obj if isinstance(obj, list) else ():
+        try:
+            return _first(v, *keys)
+        except KeyError:
+            pass
+    raise KeyError(keys)
+
+
+def test_text_that_reaches_generated_c_cannot_be_crafted() -> None:
+    """A regime name is its bounds' (a name that closes the C comment it is
+    printed into, with code after, is refused), and a model's expression
+    text must be what its prefix computes; both with the hash recomputed."""
+    fixture = FIXTURE
+    obj = json.loads(fixture.read_text())
+    regime = _first(obj, "name", "bounds")
+    regime["name"] = "all */ __attribute__((constructor)) static void x(void) {} /*"
+    with pytest.raises(bundle.BundleError, match=r"\.name: must be its bounds' name"):
+        bundle.loads(_rehash(obj), "crafted")
+    obj = json.loads(fixture.read_text())
+    model = _first(obj, "expression")
+    model["expression"] = "p0 + 1"
+    with pytest.raises(bundle.BundleError, match=r"\.expression: .* is not what its prefix computes"):
+        bundle.loads(_rehash(obj), "crafted")

@@ -180,7 +180,16 @@ class ExplicitModel:
             need += (OPERATORS[int(v)].arity if kind == OP else 0) - 1
         if need != 0:
             raise ModelError(f"{where}.prefix: incomplete expression ({need} operand(s) missing)")
-        return cls(inputs, lo, hi, tuple(tree), params)
+        m = cls(inputs, lo, hi, tuple(tree), params)
+        # The text is for people; the prefix is what runs (and what the
+        # generated C's comment re-derives): a text that says otherwise is refused.
+        text = d.get("expression")
+        if text is not None and text != m.expression():
+            raise ModelError(
+                f"{where}.expression: {str(text)[:60]!r} is not what its prefix computes "
+                f"({m.expression()[:60]!r})"
+            )
+        return m
 
 
 def _finite_number(x: Any) -> bool:

@@ -14,7 +14,7 @@ from typing import Any, ClassVar
 
 from jetfdi.calibration import CONFIDENCE, ThresholdFit
 from jetfdi.model import ExplicitModel, ModelError
-from jetfdi.regimes import Bound, Regime
+from jetfdi.regimes import Bound, Regime, regime_name
 from jetfdi.snapshots import CONDITION_COLUMNS, EGT, FAULTS, SENSOR_COLUMNS
 
 # Snapshot columns a model may read and a regime or envelope may bound.
@@ -217,7 +217,12 @@ def bounds_schema(closed: bool) -> dict[str, Any]:
 def regime_from_json(d: Any, at: str) -> Regime:
     d = obj(d, at, ("name", "bounds"))
     need(isinstance(d["name"], str), f"{at}.name", "must be a string")
-    return Regime(d["name"], bounds_from_json(d["bounds"], f"{at}.bounds", closed=False))
+    bounds = bounds_from_json(d["bounds"], f"{at}.bounds", closed=False)
+    # The name is its bounds' (regime_name), never free text: it is printed
+    # into the generated C's comments, which a crafted name could close.
+    name = regime_name(bounds)
+    need(d["name"] == name, f"{at}.name", f"must be its bounds' name {name!r}")
+    return Regime(name, bounds)
 
 
 def regime_schema() -> dict[str, Any]:
