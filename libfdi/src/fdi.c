@@ -59,6 +59,12 @@ static bool fdi_finite(fdi_real v)
     return fdi_bounded(v, FDI_K(FLT_MAX, DBL_MAX));
 }
 
+/* 1 when b holds, else 0 (MISRA C:2012 Rule 10.5: no cast of a boolean). */
+static uint32_t fdi_flag(bool b)
+{
+    return b ? 1u : 0u;
+}
+
 /* Every one of v[0..n) finite. */
 static bool fdi_all_finite(const fdi_real *v, uint32_t n)
 {
@@ -934,6 +940,25 @@ static bool fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
     return settled;
 }
 
+/* The isolation window's sums finite (a corrupt state's may not be). */
+static bool fdi_isolation_finite(const fdi_phase_model *pm, const fdi_phase_state *ps)
+{
+    bool ok = true;
+    (void)pm;
+    (void)ps;
+#if FDI_USES_FAULT_TREE
+    if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
+        ok = fdi_all_finite(ps->fault_tree.sums, pm->fault_tree->n_nodes);
+    }
+#endif
+#if FDI_USES_SIGNATURES
+    if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
+        ok = fdi_all_finite(ps->signatures.sums, (uint32_t)FDI_MAX_SIG_SUMS);
+    }
+#endif
+    return ok;
+}
+
 /* Whether the phase's isolation is latched for good (no more collecting). */
 static bool fdi_isolation_settled(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
@@ -973,24 +998,29 @@ static void fdi_isolation_report(const fdi_phase_model *pm, const fdi_phase_stat
  * tree's path, the signature chosen and its codes), the latches consistent
  * with each other and the reported values finite: a state corrupted by a
  * stray write or an upset bit is refused before anything is read through
- * it, and so are rings and window sums that are not finite (no snapshot
- * can make them so: every committed value is bounded). Cost: one
- * comparison per ring slot and window sum, a few per variant and tree level. */
+ * it. Rings and window sums are not read here (that would cost a test per
+ * slot on every step): a non-finite one, which no snapshot can make (every
+ * committed value is bounded), shows as a non-finite statistic or window
+ * sum where fdi_step uses them (fdi_detection_finite, fdi_isolation_finite)
+ * and is refused there as FDI_BAD_STATE. Cost: a few comparisons per
+ * variant and tree level. */
 static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps,
                               uint16_t window)
 {
-    bool ok = (ps->detected <= 1u) && (ps->isolated <= ps->detected) &&
-              (ps->fault < (uint8_t)FDI_N_FAULTS) && (ps->collected <= window) &&
-              ((ps->collected < window) || (ps->isolated != 0u) || (window == 0u)) &&
-              ((ps->isolated != 0u) || (ps->fault == (uint8_t)FDI_FAULT_NONE));
+    /* each term 1 when out of bounds; OR-ed, not branched: one test at the end */
+    uint32_t bad = fdi_flag(ps->detected > 1u) | fdi_flag(ps->isolated > ps->detected) |
+                   fdi_flag(ps->fault >= (uint8_t)FDI_N_FAULTS) |
+                   fdi_flag(ps->collected > window) |
+                   fdi_flag((ps->collected == window) && (window != 0u) && (ps->isolated == 0u)) |
+                   fdi_flag((ps->isolated == 0u) && (ps->fault != (uint8_t)FDI_FAULT_NONE));
 #if FDI_USES_EGT_MODELS
     if ((pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) && (pm->egt_models != NULL)) {
         const fdi_egt_models *dm = pm->egt_models;
         const fdi_egt_models_state *ds = &ps->egt_models;
         uint8_t v;
         for (v = 0u; v < dm->n_variants; ++v) {
-            ok = ok && (ds->head[v] < dm->window[v]) && (ds->count[v] <= dm->window[v]) &&
-                 fdi_all_finite(ds->ring[v], dm->window[v]);
+            const uint16_t w = dm->window[v];
+            bad |= fdi_flag(ds->head[v] >= w) | fdi_flag(ds->count[v] > w);
         }
     }
 #endif
@@ -999,41 +1029,38 @@ static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *
         (pm->residual_vector != NULL)) {
         const fdi_residual_vector_state *rs = &ps->residual_vector;
         const uint16_t w = pm->residual_vector->window;
-        uint32_t c;
-        ok = ok && (rs->head < w) && (rs->count <= w);
-        for (c = 0u; ok && (c < (uint32_t)pm->residual_vector->n_sensors); ++c) {
-            ok = fdi_all_finite(rs->ring[c], w);
-        }
+        bad |= fdi_flag(rs->head >= w) | fdi_flag(rs->count > w);
     }
 #endif
 #if FDI_USES_FAULT_TREE
     if ((pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) && (pm->fault_tree != NULL)) {
         const fdi_fault_tree_state *ts = &ps->fault_tree;
+        const uint32_t n = (ts->path_len <= (uint8_t)FDI_MAX_DEPTH) ? ts->path_len : 0u;
         uint32_t i;
-        ok = ok && (ts->path_len <= (uint8_t)FDI_MAX_DEPTH) &&
-             fdi_all_finite(ts->sums, pm->fault_tree->n_nodes) &&
-             ((ts->path_len != 0u) == (ps->isolated != 0u)) &&
-             ((ps->isolated == 0u) || (ps->fault != (uint8_t)FDI_FAULT_NONE));
-        for (i = 0u; ok && (i < (uint32_t)ts->path_len); ++i) {
-            ok = (ts->path[i] < pm->fault_tree->n_nodes) && fdi_finite(ts->means[i]);
+        bad |= fdi_flag(ts->path_len > (uint8_t)FDI_MAX_DEPTH) |
+               fdi_flag((ts->path_len != 0u) != (ps->isolated != 0u)) |
+               fdi_flag((ps->isolated != 0u) && (ps->fault == (uint8_t)FDI_FAULT_NONE)) |
+               fdi_flag(!fdi_all_finite(ts->means, n));
+        for (i = 0u; i < n; ++i) {
+            bad |= fdi_flag(ts->path[i] >= pm->fault_tree->n_nodes);
         }
     }
 #endif
 #if FDI_USES_SIGNATURES
     if ((pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) && (pm->signatures != NULL)) {
         const fdi_signatures_state *ss = &ps->signatures;
-        ok = ok && (ss->best < pm->signatures->n_signatures) &&
-             (ss->unknown <= (uint8_t)FDI_TWO_FAULTS) &&
-             (ss->group <= pm->signatures->n_signatures) &&
-             ((ps->isolated != 0u) || (ss->unknown == 0u)) &&
-             ((ps->isolated == 0u) ||
-              ((ps->fault == (uint8_t)FDI_FAULT_NONE) == (ss->unknown != 0u))) &&
-             fdi_finite(ss->severity) && fdi_finite(ss->margin) && fdi_finite(ss->share) &&
-             fdi_all_finite(ss->sums, (uint32_t)FDI_MAX_SIG_SUMS);
+        bad |= fdi_flag(ss->best >= pm->signatures->n_signatures) |
+               fdi_flag(ss->unknown > (uint8_t)FDI_TWO_FAULTS) |
+               fdi_flag(ss->group > pm->signatures->n_signatures) |
+               fdi_flag((ps->isolated == 0u) && (ss->unknown != 0u)) |
+               fdi_flag((ps->isolated != 0u) &&
+                          ((ps->fault == (uint8_t)FDI_FAULT_NONE) != (ss->unknown != 0u))) |
+               fdi_flag(!fdi_finite(ss->severity)) | fdi_flag(!fdi_finite(ss->margin)) |
+               fdi_flag(!fdi_finite(ss->share));
     }
 #endif
     (void)pm;
-    return ok;
+    return bad == 0u;
 }
 
 /* ---- the API -------------------------------------------------------------------- */
@@ -1102,6 +1129,9 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         !fdi_detection_decide(pm, ps, snapshot->field, regime, &detection, result)) {
         st = FDI_MODEL_NONFINITE;
     }
+    if ((st == FDI_OK) && !fdi_all_finite(result->statistic, (uint32_t)FDI_MAX_VARIANTS)) {
+        st = FDI_BAD_STATE; /* only a corrupt ring makes a statistic of bounded values so */
+    }
     /* Step 7, by the phase's isolation method: once detected (or alarming
      * now) and until isolated. */
     if (st == FDI_OK) {
@@ -1110,6 +1140,9 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     if (collecting &&
         !fdi_isolation_residuals(pm, snapshot->field, regime, &detection, &isolation)) {
         st = FDI_MODEL_NONFINITE;
+    }
+    if (collecting && (st == FDI_OK) && !fdi_isolation_finite(pm, ps)) {
+        st = FDI_BAD_STATE; /* likewise the isolation window's sums */
     }
     if (st == FDI_OK) {
         /* Step 8: commit; every check has passed. */

@@ -5,6 +5,7 @@
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <math.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -180,6 +181,10 @@ static void test_a_corrupt_state_is_refused(void **unused)
         st = good;
         ps->residual_vector.head = fdi_phases[snap.phase]->residual_vector->window;
         assert_refused(&st, &snap);
+        st = good; /* a value no snapshot can commit: shows in the statistic */
+        ps->residual_vector.ring[0][(ps->residual_vector.head + 1u) %
+                                    fdi_phases[snap.phase]->residual_vector->window] = NAN;
+        assert_refused(&st, &snap);
     }
 #endif
 #if FDI_USES_EGT_MODELS
@@ -190,6 +195,12 @@ static void test_a_corrupt_state_is_refused(void **unused)
         st = good;
         ps->egt_models.count[0] = (uint16_t)(fdi_phases[snap.phase]->egt_models->window[0] + 1u);
         assert_refused(&st, &snap);
+        if (fdi_phases[snap.phase]->egt_models->window[0] > 1u) {
+            st = good;
+            ps->egt_models.ring[0][(ps->egt_models.head[0] + 1u) %
+                                   fdi_phases[snap.phase]->egt_models->window[0]] = INFINITY;
+            assert_refused(&st, &snap);
+        }
     }
 #endif
 #if FDI_USES_FAULT_TREE
