@@ -147,6 +147,27 @@ fdi_real fdi_corrected_fuel_flow(const fdi_real *field)
 }
 #endif /* FDI_USES_STANDARD_DAY */
 
+/* Per field (fdi_field order) its plausible range, SI units: outside is a
+ * dead sensor or a unit mix-up (an EGT of 0 K), refused as FDI_INVALID_INPUT
+ * in step 1 as the host's CSV reader refuses it (jetfdi.snapshots.PLAUSIBLE;
+ * tests/python/test_one_source.py holds the two equal). */
+static const fdi_real fdi_plausible[FDI_N_FIELDS][2] = {
+    {FDI_K(-1000.0f, -1000.0), FDI_K(25000.0f, 25000.0)},       /* H_m */
+    {FDI_K(0.0f, 0.0), FDI_K(1.5f, 1.5)},                       /* Mach */
+    {FDI_K(150.0f, 150.0), FDI_K(350.0f, 350.0)},               /* Tamb_K */
+    {FDI_K(0.0f, 0.0), FDI_K(50.0f, 50.0)},                     /* Wf_kgps */
+    {FDI_K(0.0f, 0.0), FDI_K(100000.0f, 100000.0)},             /* N1_rpm */
+    {FDI_K(0.0f, 0.0), FDI_K(100000.0f, 100000.0)},             /* N2_rpm */
+    {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_lpc_K */
+    {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_lpc_Pa */
+    {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_hpc_K */
+    {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_hpc_Pa */
+    {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_hpt_K */
+    {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_hpt_Pa */
+    {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_lpt_K */
+    {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_lpt_Pa */
+};
+
 /* Steps 1-3: validate (finite fields), envelope, regime; the box index or -1.
  * The first two are accumulated without early exits: every field and bound
  * is tested on every call (the same work for good and bad snapshots, and
@@ -154,26 +175,21 @@ fdi_real fdi_corrected_fuel_flow(const fdi_real *field)
 static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *regime)
 {
     fdi_status st = FDI_OK;
-    fdi_real zero = (fdi_real)0; /* stays +0 only if every field read is finite */
+    uint32_t implausible = 0u;
     uint32_t outside = 0u;
     const uint8_t n_reads = pm->n_reads;
     uint8_t i;
     *regime = -1;
-    if (n_reads == (uint8_t)FDI_N_FIELDS) { /* every field: a fixed loop the compiler unrolls */
-        for (i = 0u; i < (uint8_t)FDI_N_FIELDS; ++i) {
-            zero += f[i] - f[i]; /* +0 for a finite value, NaN for NaN or +-Inf */
-        }
-    } else {
-        for (i = 0u; i < n_reads; ++i) {
-            const fdi_real x = f[pm->reads[i]];
-            zero += x - x;
-        }
+    for (i = 0u; i < n_reads; ++i) { /* false for NaN too, and +-Inf is outside */
+        const uint8_t k = pm->reads[i];
+        const fdi_real x = f[k];
+        implausible |= ((x >= fdi_plausible[k][0]) && (x <= fdi_plausible[k][1])) ? 0u : 1u;
     }
     for (i = 0u; i < pm->n_envelope; ++i) {
         const fdi_bound *b = &pm->envelope[i];
         outside |= fdi_inside(f[b->field], b) ? 0u : 1u;
     }
-    if (!(zero == (fdi_real)0)) { /* also NaN */
+    if (implausible != 0u) {
         st = FDI_INVALID_INPUT;
     } else if (outside != 0u) {
         st = FDI_OUT_OF_ENVELOPE;

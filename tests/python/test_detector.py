@@ -38,6 +38,8 @@ def test_step_regime_residual_scale_and_decision() -> None:
         (_snap(math.nan, 0.5, 0.0, 900.0), Status.INVALID_INPUT),
         (_snap(0.2, math.inf, 0.0, 900.0), Status.INVALID_INPUT),
         (_snap(0.2, 0.5, math.nan, 900.0), Status.INVALID_INPUT),  # an internal input
+        (_snap(0.2, 0.5, 0.0, 0.0), Status.INVALID_INPUT),  # EGT 0 K: finite, implausible
+        (_snap(0.2, 2.0, 0.0, 900.0), Status.INVALID_INPUT),  # Mach 2 beyond PLAUSIBLE
         (_snap(0.2, 0.5, 0.0, -math.inf), Status.INVALID_INPUT),
         ({"H_m": 0.2, "Mach": 0.5, "T_lpt_K": 900.0}, Status.INVALID_INPUT),  # a field missing
         (_snap(1.2, 0.5, 0.0, 900.0), Status.OUT_OF_ENVELOPE),  # beyond max + 5 % margin
@@ -140,15 +142,16 @@ def test_a_residual_beyond_the_value_limit_is_refused_like_nan() -> None:
     untouched (window sums of such values could overflow in float)."""
     from jetfdi.detector import VALUE_LIMIT
 
-    det = PhaseDetector(phase())
+    scale = 1e-4  # K: a plausible EGT (at most 3000 K) reaches the limit
+    det = PhaseDetector(phase(scales=(scale, scale)))
     st = det.new_state()
     before = st.copy()
-    egt = 900.0 + 2.0 * 1.5 * VALUE_LIMIT  # external, regime 0: z = 1.5e6 (scale 2)
+    egt = 901.0 + scale * 1.5 * VALUE_LIMIT  # external, regime 0 (901 K): z = 1.5e6
     r = det.step(st, _snap(0.2, 0.5, 0.0, egt))
     assert r.status == Status.MODEL_NONFINITE and st == before
     run = det.run({k: np.array([v]) for k, v in _snap(0.2, 0.5, 0.0, egt).items()})
     assert run.status[0] == Status.MODEL_NONFINITE
-    ok = det.step(st, _snap(0.2, 0.5, 0.0, 900.0 + 2.0 * 0.5 * VALUE_LIMIT))
+    ok = det.step(st, _snap(0.2, 0.5, 0.0, 901.0 + scale * 0.5 * VALUE_LIMIT))
     assert ok.status == Status.OK
 
 

@@ -27,7 +27,7 @@ import pytest
 from jetfdi import bundle
 from jetfdi import engine as engine_binding
 from jetfdi.bundle import BOUND_COLUMNS, FAULT_NAMES
-from jetfdi.snapshots import CONDITION_COLUMNS, FAULTS, PHASES, SENSOR_COLUMNS
+from jetfdi.snapshots import CONDITION_COLUMNS, FAULTS, NUMERIC, PHASES, SENSOR_COLUMNS
 from jetfdi_codegen import golden
 from jetfdi_codegen.c_expr import FIELD_MACRO
 from jetfdi_codegen.generate import generate, write
@@ -246,3 +246,21 @@ def test_libfdi_standard_day_constants_are_jetfdi_corrected() -> None:
     assert f"h <= (fdi_real){hi1:.0f}" in src
     assert f"/ (fdi_real){corrected.T_REF_K}" in src
     assert f"(fdi_real){corrected.RAM_COEF} * m" in src
+
+
+def test_libfdi_plausible_ranges_are_the_csv_readers() -> None:
+    """fdi.c's step 1 refuses what jetfdi.snapshots.PLAUSIBLE refuses, field
+    by field in fdi_field order (the double literal of each pair)."""
+    from jetfdi.snapshots import PLAUSIBLE
+
+    src = (ROOT / "libfdi" / "src" / "fdi.c").read_text()
+    body = re.search(r"fdi_plausible\[FDI_N_FIELDS\]\[2\] = \{(.*?)\n\};", src, re.DOTALL)
+    assert body is not None
+    rows = re.findall(
+        r"\{FDI_K\([^,]+, ([-0-9.e+]+)\), FDI_K\([^,]+, ([-0-9.e+]+)\)\},\s*/\* (\w+) \*/",
+        body.group(1),
+    )
+    fields = [c for c in NUMERIC if c != "severity_pct"]
+    assert [r[2] for r in rows] == fields
+    for lo, hi, c in rows:
+        assert (float(lo), float(hi)) == PLAUSIBLE[c], c

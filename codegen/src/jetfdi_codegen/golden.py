@@ -14,8 +14,8 @@ snapshot file): per phase,
   emitter makes these values (``DetectionEmitter.nominal``);
 * *random*: points anywhere in the widened envelope (alarms at once;
   ``DetectionEmitter.scatter``);
-* *hostile*: the nominal pattern with invalid snapshots between (NaN, +Inf
-  and -Inf in each field the phase reads, each envelope edge overstepped, an
+* *hostile*: the nominal pattern with invalid snapshots between (NaN, +Inf,
+  -Inf and a finite value below its plausible range in each field the phase reads, each envelope edge overstepped, an
   unknown phase) and values exactly on regime box edges;
 * *signatures* (that isolation method only): nominal rows moved, from the
   middle on, as the part's own signatures say for one fault, for two at
@@ -44,7 +44,7 @@ from jetfdi.bundle import (
 from jetfdi.detector import Detector, PhaseDetector, Status
 from jetfdi.detector.signatures import UNKNOWN as UNKNOWN_FAULT
 from jetfdi.detector.signatures import UNKNOWN_REASONS, SignaturesSpec
-from jetfdi.snapshots import PHASES
+from jetfdi.snapshots import PHASES, PLAUSIBLE
 
 from jetfdi_codegen import emit
 from jetfdi_codegen.c_expr import FIELD_MACRO
@@ -159,8 +159,8 @@ def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) 
         seq += 1
         good = draw.nominal(n_nom, win + 5)
         bad: list[tuple[str, dict[str, float]]] = []
-        for c in d.columns:
-            for v in (math.nan, math.inf, -math.inf):
+        for c in d.columns:  # non-finite, and finite but implausible (EGT 0 K)
+            for v in (math.nan, math.inf, -math.inf, _f32(PLAUSIBLE[c][0] - 100.0)):
                 x = dict(good[0])
                 x[c] = v
                 bad.append((name, x))

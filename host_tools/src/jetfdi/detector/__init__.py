@@ -7,7 +7,9 @@ next to ``libfdi/src/fdi.c``: the steps are numbered alike and run in the
 same order. Per phase there is one state; per snapshot of that phase:
 
 1. **Validate.** Every field the phase reads (model inputs, EGT, regime and
-   envelope columns, fault-index inputs) must be finite, else
+   envelope columns, fault-index inputs) must be finite and inside its
+   plausible range (``jetfdi.snapshots.PLAUSIBLE``, what the CSV reader
+   refuses: an EGT of 0 K is a dead sensor, not a reading), else
    ``INVALID_INPUT``. A phase the bundle has no detector for gives
    ``UNKNOWN_PHASE``.
 2. **Envelope.** Each envelope column must lie in its [min, max] widened by
@@ -66,7 +68,7 @@ from jetfdi.detector.residual_vector import ResidualVectorSpec
 from jetfdi.detector.signatures import SignaturesSpec, SignatureState
 from jetfdi.detector.status import VALUE_LIMIT, Status
 from jetfdi.regimes import DERIVED, regime_index, regime_of
-from jetfdi.snapshots import EGT
+from jetfdi.snapshots import EGT, PLAUSIBLE
 
 Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -225,7 +227,8 @@ class PhaseDetector:
             if v is None or not np.isfinite(v):
                 return StepResult(Status.INVALID_INPUT)
             x[c] = R(v)
-            if not np.isfinite(x[c]):  # finite in double, beyond float's range
+            lo, hi = PLAUSIBLE[c]  # also: finite in double, beyond float's range
+            if not R(lo) <= x[c] <= R(hi):
                 return StepResult(Status.INVALID_INPUT)
         for b in self.envelope:  # step 2
             if not R(b.lo) <= x[b.column] <= R(b.hi):
@@ -277,7 +280,8 @@ class PhaseDetector:
             if v is None:
                 status[:] = Status.INVALID_INPUT
                 break
-            status[(status == 0) & ~np.isfinite(v)] = Status.INVALID_INPUT
+            lo, hi = PLAUSIBLE[c]
+            status[(status == 0) & ~((v >= lo) & (v <= hi))] = Status.INVALID_INPUT
         for b in self.envelope:  # step 2
             v = cols[b.column]
             status[(status == 0) & ~((v >= b.lo) & (v <= b.hi))] = Status.OUT_OF_ENVELOPE
