@@ -246,5 +246,7 @@ def test_text_that_reaches_generated_c_cannot_be_crafted() -> None:
     obj = json.loads(fixture.read_text())
     model = _first(obj, "expression")
     model["expression"] = "p0 + 1"
-    with pytest.raises(bundle.BundleError, match=r"\.expression: .* is not what its prefix computes"):
+    with pytest.raises(
+        bundle.BundleError, match=r"\.expression: .* is not what its prefix computes"
+    ):
         bundle.loads(_rehash(obj), "crafted")

@@ -15,8 +15,9 @@ snapshot file): per phase,
 * *random*: points anywhere in the widened envelope (alarms at once;
   ``DetectionEmitter.scatter``);
 * *hostile*: the nominal pattern with invalid snapshots between (NaN, +Inf,
-  -Inf and a finite value below its plausible range in each field the phase reads, each envelope edge overstepped, an
-  unknown phase) and values exactly on regime box edges;
+  -Inf and a finite value below its plausible range in each field the phase
+  reads, each envelope edge overstepped, an unknown phase) and values
+  exactly on regime box edges;
 * *signatures* (that isolation method only): nominal rows moved, from the
   middle on, as the part's own signatures say for one fault, for two at
   once, and by a bias on one sensor (``_Draw.signature``), so the walk
