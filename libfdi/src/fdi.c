@@ -6,7 +6,8 @@
  *     FDI_VALUE_LIMIT), the window statistic (on the ring as it would be after
  *     this snapshot; the state is only read), the decision
  *   7 isolation residuals (detected or alarming now, not yet isolated: every
- *     node's R_i = F_i - healthy mean, bounded by FDI_VALUE_LIMIT x threshold)
+ *     node's R_i = F_i - healthy mean, bounded by FDI_VALUE_LIMIT x threshold;
+ *     one beyond leaves the snapshot out of the isolation window only)
  *   8 commit (only now the state changes: rings, detected latch, node sums,
  *     collected count)   9 walk (when the isolation window is full; an
  *     unconfirmed result, signatures, is reported and starts a new window)
@@ -897,7 +898,8 @@ static uint16_t fdi_isolation_window(const fdi_phase_model *pm)
     return w;
 }
 
-/* Step 7 by the phase's isolation method; false: refused (FDI_MODEL_NONFINITE). */
+/* Step 7 by the phase's isolation method; false: refused (the snapshot is
+ * left out of the isolation window, not out of detection). */
 static bool fdi_isolation_residuals(const fdi_phase_model *pm, const fdi_real *f, int regime,
                                     const fdi_detection_pending *d, fdi_isolation_pending *p)
 {
@@ -1155,7 +1157,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     }
     if (collecting &&
         !fdi_isolation_residuals(pm, snapshot->field, regime, &detection, &isolation)) {
-        st = FDI_MODEL_NONFINITE;
+        collecting = false; /* not the isolation window's; detection takes it still */
     }
     if (collecting && (st == FDI_OK) && !fdi_isolation_finite(pm, ps)) {
         st = FDI_BAD_STATE; /* likewise the isolation window's sums */

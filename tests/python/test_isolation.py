@@ -178,9 +178,23 @@ def test_bad_snapshots_during_collection_change_nothing() -> None:
     before = st.copy()
     bad_input = det.step(st, _snap(990.0, 5.0, math.nan))  # an index input
     assert bad_input.status == Status.INVALID_INPUT and st == before
-    pole = det.step(st, _snap(990.0, 5.0, 0.0))  # 1 / 0 in node 1's index
-    assert pole.status == Status.MODEL_NONFINITE and st == before
-    assert pole.statistic == () and pole.isolation is None
+    # 1 / 0 in node 1's index: the snapshot is not the isolation window's,
+    # but detection takes it (neither part vetoes the other)
+    pole = det.step(st, _snap(990.0, 5.0, 0.0))
+    assert pole.status == Status.OK and pole.alarm and pole.collected == 1
+    assert st.isolation == before.isolation and pole.statistic[0] is not None
+
+
+def test_an_alarm_whose_isolation_is_refused_still_latches() -> None:
+    """The first alarm with a fault index outside its domain: detected,
+    and the isolation window starts with the next snapshot it accepts."""
+    det = PhaseDetector(phase(windows=(1, 1)), _tree())
+    st = det.new_state()
+    first = det.step(st, _snap(990.0, 5.0, 0.0))
+    assert first.status == Status.OK and first.alarm and first.detected
+    assert first.collected == 0
+    nxt = det.step(st, _snap(901.0, 5.0, 1.0))  # no alarm now: collected as detected
+    assert nxt.detected and nxt.collected == 1
 
 
 def test_run_equals_stepping_with_isolation() -> None:
@@ -207,7 +221,8 @@ def test_run_equals_stepping_with_isolation() -> None:
     first_iso = next(i for i, s in enumerate(stepped) if s.isolation is not None)
     assert run.isolated_at == first_iso
     assert stepped[-1].isolation == run.isolation
-    assert run.status[22] == Status.MODEL_NONFINITE
+    assert run.status[22] == Status.OK  # detection took it; isolation did not
+    assert stepped[22].collected == stepped[21].collected
 
 
 # ---- the bundle ------------------------------------------------------------------------

@@ -23,7 +23,10 @@ same order. Per phase there is one state; per snapshot of that phase:
    (``jetfdi.detector.egt_models``) is the only one so far.
 7. **Isolation residuals**, by the phase's isolation method, while the
    phase is detected (latched now or earlier) and not yet isolated:
-   ``fault_tree`` (``jetfdi.detector.fault_tree``).
+   ``fault_tree`` (``jetfdi.detector.fault_tree``) or ``signatures``. A
+   snapshot whose isolation residuals are refused (a fault index outside
+   its domain) is left out of the isolation window; detection still takes
+   it (neither part vetoes the other).
 8. **Commit.** Only a snapshot that passed 1-7 changes the state: the
    detection windows take its residuals, the first alarm latches the phase
    as detected, the isolation window takes its residuals. Any other status
@@ -249,8 +252,9 @@ class PhaseDetector:
         if collecting:  # step 7
             assert self.isolator is not None
             iso_r = self.isolator.residuals(x, k, getattr(d, "whitened", ()))
-            if iso_r is None:
-                return StepResult(Status.MODEL_NONFINITE)
+            # refused (a fault index outside its domain): this snapshot is not
+            # the isolation window's, but detection takes it all the same
+            collecting = iso_r is not None
         self.detection.commit(state.detection, d)  # step 8: every check has passed
         state.detected = state.detected or d.alarm
         if collecting:
@@ -298,23 +302,13 @@ class PhaseDetector:
         stat, variant_alarm, alarm = self.detection.decisions(z, ok)  # steps 5-6
         if self.isolator is None or not alarm.any():
             return Run(status, regime, r, stat, variant_alarm, alarm, self.variants)
-        # Step 7 on the rows from the first alarm on; a refused row
-        # (MODEL_NONFINITE) leaves the windows, which are recomputed without
-        # it, until the first alarm stands.
-        for _ in range(n + 1):  # bounded: each pass refuses at least one row or ends
-            first = int(np.flatnonzero(alarm)[0])
-            rows = np.flatnonzero(ok & (np.arange(n) >= first))
-            node_r = self.isolator.run_residuals(cols, rows, n, regime, z)
-            bad = self.isolator.refused(node_r, rows)
-            if bad.size == 0:
-                break
-            status[bad] = Status.MODEL_NONFINITE
-            ok[bad] = False
-            regime[bad] = -1
-            r[:, bad] = np.nan
-            stat, variant_alarm, alarm = self.detection.decisions(z, ok)
-            if not alarm.any():
-                return Run(status, regime, r, stat, variant_alarm, alarm, self.variants)
+        # Step 7 on the rows from the first alarm on; a row the isolator
+        # refuses (a fault index outside its domain) is left out of the
+        # isolation windows only: detection took it.
+        first = int(np.flatnonzero(alarm)[0])
+        rows = np.flatnonzero(ok & (np.arange(n) >= first))
+        node_r = self.isolator.run_residuals(cols, rows, n, regime, z)
+        rows = np.setdiff1d(rows, self.isolator.refused(node_r, rows))
         W = self.isolator.window
         if len(rows) < W:
             return Run(status, regime, r, stat, variant_alarm, alarm, self.variants, first)

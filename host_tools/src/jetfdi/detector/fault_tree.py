@@ -5,8 +5,8 @@ thesis, 4.1.2); libfdi's ``fdi_fault_tree_*`` block is the same.
    the first of the isolation window) until isolated, every snapshot also
    evaluates every node's fault index F_i (normalised inputs, protected
    operators) and R_i = F_i - healthy mean; a non-finite R_i, or |R_i| >
-   ``VALUE_LIMIT`` x threshold_i, gives ``MODEL_NONFINITE``: like every
-   refused snapshot, it changes nothing.
+   ``VALUE_LIMIT`` x threshold_i, refuses the snapshot for isolation: it is
+   left out of the isolation window (detection still takes it).
 9. **Walk.** When the isolation window (``window`` accepted snapshots, 15
    by default) is full, the tree is walked from the root: at node i the
    mean R_i (sum / window) goes to class A when |mean| > threshold_i
@@ -90,7 +90,7 @@ class FaultTreeSpec:
     def residuals(
         self, x: Mapping[str, float], k: int = -1, u: Sequence[float] = ()
     ) -> list[float] | None:
-        """Step 7: R_i of every node; None: MODEL_NONFINITE. (The regime and
+        """Step 7: R_i of every node; None: refused for isolation. (The regime and
         the detector's residuals are other methods' inputs.)"""
         R = self.real
         out = []
@@ -142,7 +142,7 @@ class FaultTreeSpec:
         return node_r
 
     def refused(self, node_r: Array, rows: npt.NDArray[np.intp]) -> npt.NDArray[np.intp]:
-        """The rows among ``rows`` where step 7 gives MODEL_NONFINITE."""
+        """The rows among ``rows`` that step 7 refuses for isolation."""
         limit = VALUE_LIMIT * np.array([nd.threshold for nd in self.nodes])[:, None]
         out: npt.NDArray[np.intp] = rows[~np.all(np.abs(node_r[:, rows]) <= limit, axis=0)]
         return out
