@@ -181,10 +181,12 @@ static void test_a_corrupt_state_is_refused(void **unused)
         st = good;
         ps->residual_vector.head = fdi_phases[snap.phase]->residual_vector->window;
         assert_refused(&st, &snap);
-        st = good; /* a value no snapshot can commit: shows in the statistic */
-        ps->residual_vector.ring[0][(ps->residual_vector.head + 1u) %
-                                    fdi_phases[snap.phase]->residual_vector->window] = NAN;
-        assert_refused(&st, &snap);
+        if (fdi_phases[snap.phase]->residual_vector->window > 1u) {
+            st = good; /* a value no snapshot can commit, in a slot the statistic reads */
+            ps->residual_vector.ring[0][(ps->residual_vector.head + 1u) %
+                                        fdi_phases[snap.phase]->residual_vector->window] = NAN;
+            assert_refused(&st, &snap);
+        }
     }
 #endif
 #if FDI_USES_EGT_MODELS

@@ -87,6 +87,13 @@ def _check_common(args: argparse.Namespace) -> None:
         if v is not None and (v < 0 or (name != "seed" and v < 1)):
             flag = "--" + name.replace("_", "-")
             raise ValueError(f"{flag} {v}: must be {'>= 0' if name == 'seed' else '>= 1'}")
+    from jetfdi.bundle.fields import MAX_WINDOW
+
+    for name in ("window", "isolation_window"):
+        v = getattr(args, name, None)
+        if v is not None and not 1 <= v <= MAX_WINDOW:
+            flag = "--" + name.replace("_", "-")
+            raise ValueError(f"{flag} {v}: must be 1 to {MAX_WINDOW} snapshots")
     engine = getattr(args, "engine", None)
     if engine is not None and engine not in MODELS:
         raise ValueError(f"--engine {engine!r}: one of {', '.join(MODELS)}")
@@ -163,8 +170,6 @@ def _print(lines: Sequence[str]) -> None:
 def _isolation_config(args: argparse.Namespace) -> Any:
     from jetfdi.isolation import INDEX_SETTINGS, IsolationConfig
 
-    if args.isolation_window < 1:
-        raise ValueError(f"--isolation-window {args.isolation_window}: must be >= 1")
     settings = _apply_settings(INDEX_SETTINGS, args.isolation_set, "--isolation-set")
     return IsolationConfig(
         objective=args.isolation_objective,

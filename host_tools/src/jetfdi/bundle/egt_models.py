@@ -13,13 +13,13 @@ from typing import Any, ClassVar
 from jetfdi.bundle.fields import (
     INPUT_COLUMNS,
     POS,
+    WINDOW_SCHEMA,
     BundleError,
     MethodPart,
     bounds_from_json,
     bounds_schema,
     fit_from_json,
     fit_schema,
-    integer,
     model_from_json,
     model_schema,
     need,
@@ -31,11 +31,12 @@ from jetfdi.bundle.fields import (
     regime_from_json,
     regime_schema,
     schema_obj,
+    window,
 )
 from jetfdi.calibration import ThresholdFit
 from jetfdi.model import ExplicitModel
 from jetfdi.regimes import Bound, Regime
-from jetfdi.snapshots import PHASES
+from jetfdi.snapshots import EGT, PHASES
 
 METHOD = "egt_models"
 RULES = ("any",)
@@ -158,7 +159,7 @@ class VariantDetector:
         regs = tuple(RegimeModel.from_json(r, f"{at}.regimes[{k}]", thr) for k, r in enumerate(raw))
         return cls(
             str(v["variant"]),
-            integer(v, "window", at),
+            window(v, "window", at),
             thr,
             fit_from_json(v["threshold_fit"], f"{at}.threshold_fit"),
             regs,
@@ -169,7 +170,7 @@ class VariantDetector:
         return schema_obj(
             {
                 "variant": {"type": "string"},
-                "window": {"type": "integer", "minimum": 1},
+                "window": WINDOW_SCHEMA,
                 "threshold": POS,
                 "threshold_fit": fit_schema(),
                 "regimes": {"type": "array", "minItems": 1, "items": RegimeModel.json_schema()},
@@ -213,6 +214,11 @@ class PhaseDetection(MethodPart):
         one_of(p, "phase", at, PHASES)
         one_of(p, "rule", at, RULES)
         envelope = Envelope.from_json(p["envelope"], f"{at}.envelope")
+        need(
+            all(b.column != EGT for b in envelope.bounds),
+            f"{at}.envelope",
+            f"bounds {EGT}, what it watches: a hot fault would be out of envelope and never alarm",
+        )
         variants = [
             VariantDetector.from_json(v, f"{at}.variants[{j}]")
             for j, v in enumerate(nonempty_list(p, "variants", at))

@@ -18,8 +18,8 @@ from jetfdi.bundle.fields import (
     NUM,
     PCT,
     POS,
+    WINDOW_SCHEMA,
     MethodPart,
-    integer,
     model_from_json,
     model_schema,
     names,
@@ -32,6 +32,7 @@ from jetfdi.bundle.fields import (
     positive,
     schema_obj,
     strings,
+    window,
 )
 from jetfdi.model import ExplicitModel
 from jetfdi.snapshots import PHASES
@@ -326,7 +327,7 @@ class PhaseIsolation(MethodPart):
         src = strings(d, "sources", at)
         return cls(
             str(d["phase"]),
-            integer(d, "window", at),
+            window(d, "window", at),
             str(d["objective"]),
             tuple(nodes),
             isolable,
@@ -339,7 +340,7 @@ class PhaseIsolation(MethodPart):
             {
                 "method": {"const": METHOD},
                 "phase": {"enum": list(PHASES)},
-                "window": {"type": "integer", "minimum": 1},
+                "window": WINDOW_SCHEMA,
                 "objective": {"enum": list(OBJECTIVES)},
                 "nodes": {"type": "array", "minItems": 1, "items": IsolationNode.json_schema()},
                 "isolable": {

@@ -76,6 +76,20 @@ def positive(d: dict[str, Any], key: str, at: str) -> float:
     return float(v)
 
 
+# A detection or isolation window longer than this is not a monitoring
+# window (1000 snapshots are 1000 flights) and would make the golden vectors
+# and the onboard state huge; refused at load, and by train before any work.
+MAX_WINDOW = 1000
+WINDOW_SCHEMA: dict[str, Any] = {"type": "integer", "minimum": 1, "maximum": MAX_WINDOW}
+
+
+def window(d: dict[str, Any], key: str, at: str) -> int:
+    """A window length: an integer in [1, MAX_WINDOW]."""
+    v = integer(d, key, at)
+    need(v <= MAX_WINDOW, f"{at}.{key}", f"at most {MAX_WINDOW} snapshots (got {v})")
+    return v
+
+
 def integer(d: dict[str, Any], key: str, at: str, lo: int = 1) -> int:
     v = d[key]
     need(

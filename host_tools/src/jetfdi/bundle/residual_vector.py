@@ -17,10 +17,10 @@ from jetfdi.bundle.fields import (
     BOUND_COLUMNS,
     NUM,
     POS,
+    WINDOW_SCHEMA,
     MethodPart,
     fit_from_json,
     fit_schema,
-    integer,
     names,
     need,
     nonempty_list,
@@ -31,6 +31,7 @@ from jetfdi.bundle.fields import (
     regime_from_json,
     regime_schema,
     schema_obj,
+    window,
 )
 from jetfdi.calibration import ThresholdFit
 from jetfdi.regimes import Regime
@@ -220,12 +221,20 @@ class ResidualVectorDetection(MethodPart):
             RegimeReference.from_json(r, f"{at}.regimes[{k}]", n_basis, len(sensors))
             for k, r in enumerate(nonempty_list(p, "regimes", at))
         )
+        envelope = Envelope.from_json(p["envelope"], f"{at}.envelope")
+        blind = sorted({b.column for b in envelope.bounds} & set(sensors))
+        need(
+            not blind,
+            f"{at}.envelope",
+            f"bounds a watched sensor ({', '.join(blind)}): a fault that moves it would be "
+            "out of envelope and never alarm",
+        )
         return cls(
             str(p["phase"]),
-            Envelope.from_json(p["envelope"], f"{at}.envelope"),
+            envelope,
             inputs,
             sensors,
-            integer(p, "window", at),
+            window(p, "window", at),
             positive(p, "threshold", at),
             fit_from_json(p["threshold_fit"], f"{at}.threshold_fit"),
             regs,
@@ -243,7 +252,7 @@ class ResidualVectorDetection(MethodPart):
                 "inputs": columns,
                 "sensors": columns,
                 "correction": {"enum": list(CORRECTIONS)},
-                "window": {"type": "integer", "minimum": 1},
+                "window": WINDOW_SCHEMA,
                 "threshold": POS,
                 "threshold_fit": fit_schema(),
                 "regimes": {"type": "array", "minItems": 1, "items": RegimeReference.json_schema()},

@@ -26,8 +26,8 @@ from jetfdi.bundle.fields import (
     FAULT_NAMES,
     NUM,
     POS,
+    WINDOW_SCHEMA,
     MethodPart,
-    integer,
     need,
     nonempty_list,
     num,
@@ -35,6 +35,7 @@ from jetfdi.bundle.fields import (
     positive,
     schema_obj,
     strings,
+    window,
 )
 from jetfdi.snapshots import PHASES, SENSOR_COLUMNS
 
@@ -200,7 +201,7 @@ class PhaseSignatures(MethodPart):
         src = strings(d, "sources", at)
         return cls(
             str(d["phase"]),
-            integer(d, "window", at),
+            window(d, "window", at),
             lo,
             hi,
             sigs,
@@ -220,7 +221,7 @@ class PhaseSignatures(MethodPart):
             {
                 "method": {"const": METHOD},
                 "phase": {"enum": list(PHASES)},
-                "window": {"type": "integer", "minimum": 1},
+                "window": WINDOW_SCHEMA,
                 "normalisation": schema_obj({"min": numbers, "max": numbers}),
                 "signatures": {
                     "type": "array",

@@ -209,6 +209,29 @@ class ResidualVectorSpec:
             u[:, m] = unpack(reg.whitening, self.n) @ e_rel.T if whiten else e_rel.T
         return u
 
+    def healthy(self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp]) -> dict[str, Array]:
+        """Per watched sensor what the references say a healthy engine reads
+        at these rows (in double; the self-test's nominal values)."""
+        n = len(regime)
+        out = {c: np.full(n, np.nan) for c in self.sensors}
+        for k, reg in enumerate(self.phase.regimes):
+            m = regime == k
+            if not m.any():
+                continue
+            X = np.column_stack([cols[c][m] for c in self.inputs])
+            ones = np.ones((int(m.sum()), len(self.sensors)))
+            Xb, inv = corrected.basis_rows(self.phase.correction, self.sensors, X, ones)
+            Z = normalise(Xb, np.asarray(reg.lo), np.asarray(reg.hi))
+            phi = np.ones((len(Z), len(reg.terms)))
+            for j, t in enumerate(reg.terms):
+                for i, e in enumerate(t):
+                    for _ in range(e):
+                        phi[:, j] *= Z[:, i]
+            y = (phi @ np.asarray(reg.weights).T) / np.asarray(inv)  # corrected back to measured
+            for i, c in enumerate(self.sensors):
+                out[c][m] = y[:, i]
+        return out
+
     @staticmethod
     def refused(u: Array) -> BoolArray:
         return np.asarray(~np.all(np.abs(u) <= VALUE_LIMIT, axis=0))

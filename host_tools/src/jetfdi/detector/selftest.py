@@ -1,0 +1,147 @@
+"""Does a bundle's detector work at all? (issue 17: a bundle can be valid
+field by field and still make blind or self-vetoing firmware: a threshold of
+1e30, a scale of 1e-300, a formula that is infinite everywhere, a fault
+index that refuses every snapshot.)
+
+Per phase, in double and in float (the two builds), through the
+specification: at operating points drawn in the phase's envelope, inside
+its regimes, with what it watches set to what its own models call healthy
+(egt_models: each variant's model EGT; residual_vector: every reference),
+every snapshot must be ``OK`` and raise no alarm; and with a plausible
+fault on top (EGT ``FAULT_EGT_K`` hotter; every watched sensor
+``FAULT_SHIFT`` off) the detector must alarm within its window and, if the
+phase isolates, the isolation must come to a result. ``problems`` says what
+fails, one line each; ``bundle.load`` and codegen refuse a bundle with any.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from jetfdi.bundle import PhaseIsolation
+from jetfdi.detector import PhaseDetector, Status
+from jetfdi.detector.egt_models import EgtModelsSpec
+from jetfdi.detector.residual_vector import ResidualVectorSpec
+from jetfdi.snapshots import EGT, NUMERIC, PLAUSIBLE
+
+Array = npt.NDArray[np.float64]
+FAULT_EGT_K = 20.0  # a hot-section fault's EGT rise, K
+FAULT_SHIFT = 0.02  # residual_vector: every watched sensor off by this share
+POINTS = 24  # healthy snapshots drawn per phase
+FIELDS = [c for c in NUMERIC if c != "severity_pct"]
+
+
+def _points(d: PhaseDetector, rng: np.random.Generator) -> dict[str, Array] | None:
+    """POINTS operating points inside the envelope and a regime; every other
+    field in its models' normalisation range (else the middle of its
+    plausible one)."""
+    box: dict[str, tuple[float, float]] = {}
+    spec = d.detection
+    models = [m for per in spec.models for m, _ in per] if isinstance(spec, EgtModelsSpec) else []
+    if isinstance(d.tree, PhaseIsolation):  # the fault indices' inputs too
+        models += [nd.index for nd in d.tree.nodes]
+    for m in models:
+        for c, lo, hi in zip(m.inputs, m.lo, m.hi, strict=True):
+            a, b = box.get(c, (lo, hi))
+            box[c] = (min(a, lo), max(b, hi))
+    for b in d.phase.envelope.bounds:
+        box[b.column] = (b.lo, b.hi)
+    out: dict[str, list[float]] = {c: [] for c in FIELDS}
+    for _ in range(50 * POINTS):  # bounded: most draws fall in a regime
+        x = {}
+        for c in FIELDS:
+            lo, hi = box.get(c, PLAUSIBLE[c])
+            x[c] = float(rng.uniform(lo, hi)) if c in box else 0.5 * (lo + hi)
+        if d.regime_of(x) >= 0:
+            for c in FIELDS:
+                out[c].append(x[c])
+            if len(out[EGT]) == POINTS:
+                break
+    if not out[EGT]:
+        return None
+    return {c: np.asarray(v) for c, v in out.items()}
+
+
+def _healthy(d: PhaseDetector, cols: dict[str, Array], variant: int) -> dict[str, Array]:
+    """The watched fields set to the phase's own healthy values."""
+    out = dict(cols)
+    spec = d.detection
+    n = len(cols[EGT])
+    regime = np.array([d.regime_of({c: v[i] for c, v in cols.items()}) for i in range(n)])
+    if isinstance(spec, EgtModelsSpec):
+        egt = np.empty(len(regime))
+        for i, k in enumerate(regime):
+            m, _ = spec.models[variant][int(k)]
+            egt[i] = float(m.predict(np.array([[cols[c][i] for c in m.inputs]]))[0])
+        out[EGT] = egt
+    elif isinstance(spec, ResidualVectorSpec):
+        out.update(spec.healthy(cols, regime))
+    return out
+
+
+def _fault(d: PhaseDetector, cols: Mapping[str, Array]) -> dict[str, Array]:
+    out = dict(cols)
+    if isinstance(d.detection, ResidualVectorSpec):
+        for c in d.detection.sensors:
+            out[c] = cols[c] * (1.0 + FAULT_SHIFT)
+    else:
+        out[EGT] = cols[EGT] + FAULT_EGT_K
+    return out
+
+
+def _steps(d: PhaseDetector, cols: Mapping[str, Array], st: Any) -> list[Any]:
+    n = len(cols[EGT])
+    return [d.step(st, {c: float(v[i]) for c, v in cols.items()}) for i in range(n)]
+
+
+def problems(b: Any) -> list[str]:
+    """What keeps the bundle's detectors from working, one line each."""
+    out: list[str] = []
+    for ph in b.phases:
+        iso = b.isolation_of(ph.phase)
+        for real, name in ((np.float64, "double"), (np.float32, "float")):
+            d = PhaseDetector(ph, iso, real)
+            cols = _points(d, np.random.default_rng(0))
+            if cols is None:
+                out.append(f"{ph.phase}: no operating point of its envelope lies in a regime")
+                break
+            variants = range(len(d.variants)) if isinstance(d.detection, EgtModelsSpec) else [0]
+            for j in variants:
+                healthy = _healthy(d, cols, j)
+                res = _steps(d, healthy, d.new_state())
+                bad = sorted({Status(r.status).name for r in res if r.status != Status.OK})
+                if bad:
+                    out.append(
+                        f"{ph.phase} ({name}): its own healthy operating points are refused "
+                        f"({', '.join(bad)})"
+                    )
+                    continue
+                if any(r.variant_alarm[j] for r in res):
+                    out.append(
+                        f"{ph.phase} ({name}): {d.variants[j]} alarms on its own healthy "
+                        "operating points"
+                    )
+                    continue
+                # the fault after the healthy points, long enough for both windows
+                st = d.new_state()
+                _steps(d, healthy, st)
+                need = d.windows[j] + (iso.window if iso is not None else 0) + 1
+                reps = 1 + need // len(healthy[EGT])
+                res = _steps(d, _fault(d, {c: np.tile(v, reps) for c, v in healthy.items()}), st)
+                if not any(r.status == Status.OK and r.variant_alarm[j] for r in res):
+                    what = (
+                        f"an EGT {FAULT_EGT_K:g} K hot"
+                        if isinstance(d.detection, EgtModelsSpec)
+                        else f"every watched sensor {FAULT_SHIFT:.0%} off"
+                    )
+                    out.append(f"{ph.phase} ({name}): {d.variants[j]} never alarms on {what}")
+                elif j == 0 and iso is not None and not any(r.isolation for r in res):
+                    out.append(
+                        f"{ph.phase} ({name}): its isolation never decides on an alarming fault "
+                        "(every snapshot refused)"
+                    )
+    return out
