@@ -63,7 +63,8 @@ def study(args: argparse.Namespace, work: Path) -> dict[str, Any]:
     r = subprocess.run(cmd, check=True, capture_output=True, text=True)
     rep = json.loads(r.stdout)
     out: dict[str, Any] = {"engine": args.engine, "noise": args.noise, "phases": {}}
-    for f in rep["files"]:
+    files = [f for ph in rep["files"]["phases"].values() for f in ph["files"]]
+    for f in files:
         name = Path(f["file"]).stem  # fresh_<phase>_<fault>_<sev>
         parts = name.split("_")
         phase, fault = parts[1], f"{parts[2]}_{parts[3]}"
@@ -77,6 +78,14 @@ def study(args: argparse.Namespace, work: Path) -> dict[str, Any]:
         else:
             outcome = "wrong"
         out["phases"].setdefault(phase, Counter())[outcome] += 1
+        if outcome != "right":
+            out.setdefault("missed", []).append(
+                {
+                    "file": name,
+                    "isolated": got,
+                    "alarm": f.get("combined_alarm", f.get("residual_vector_alarm")),
+                }
+            )
     out["phases"] = {k: dict(v) for k, v in out["phases"].items()}
     return out
 
