@@ -12,6 +12,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 import pytest
@@ -477,3 +478,66 @@ def test_constant_and_linear_signatures_in_one_bundle(tmp_path: Path) -> None:
         run = _golden(gen, tmp_path / f"golden_{double}", src, double)
         assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr
         _all_exact(run.stdout)
+
+
+def test_codegen_writes_its_files_as_one_set(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    engine_sim: Run,
+) -> None:
+    """A disk that fills at the third file leaves the old set whole (no new
+    fdi_model.h beside an old fdi_golden.h) and no temporary behind; an
+    empty --out-dir, a negative --seed, golden data of a phase the bundle
+    lacks and a Ctrl-C are one-line errors."""
+    import tempfile as tf
+
+    from jetfdi_codegen import generate as gen_mod
+
+    out = tmp_path / "gen"
+    assert main(["codegen", "--bundle", str(FIXTURE), "--out-dir", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    gen = gen_mod.generate(FIXTURE_RV)
+    real = tf.mkstemp
+    calls = {"n": 0}
+
+    def full_disk(*a: Any, **k: Any) -> Any:
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise OSError(28, "No space left on device")
+        return real(*a, **k)
+
+    monkeypatch.setattr(tf, "mkstemp", full_disk)
+    with pytest.raises(CodegenError, match="No space left on device; nothing was replaced"):
+        gen_mod.write(gen, out)
+    monkeypatch.setattr(tf, "mkstemp", real)
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    capsys.readouterr()
+    for argv, msg in (
+        (["--out-dir", ""], "--out-dir: empty"),
+        (["--out-dir", str(out), "--seed", "-1"], "--seed -1: must be >= 0"),
+    ):
+        assert main(["codegen", "--bundle", str(FIXTURE), *argv]) == 1
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and msg in err, err
+    b = bundle.load(FIXTURE)
+    one = tmp_path / "takeoff_only.json"
+    bundle.save(one, replace(b, phases=b.phases[:1], isolation=b.isolation[:1]))
+    cruise = tmp_path / "cruise.csv"
+    r = engine_sim("generate", "--phase", "cruise", "--n", "5", "--seed", "3", "--noise", "none")
+    assert r.returncode == 0, r.stderr
+    cruise.write_text(r.stdout)
+    rc = main(
+        ["codegen", "--bundle", str(one), "--out-dir", str(out), "--golden-data", str(cruise)]
+    )
+    err = capsys.readouterr().err.strip()
+    assert rc == 1 and "rows of phase cruise" in err and len(err.splitlines()) == 1, err
+
+    def interrupted(*a: Any, **k: Any) -> Any:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(gen_mod, "generate", interrupted)
+    assert main(["codegen", "--bundle", str(FIXTURE), "--out-dir", str(out)]) == 130
+    err = capsys.readouterr().err.strip()
+    assert err == "jetfdi codegen: interrupted; nothing half-written"
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from jetfdi import bundle
 from jetfdi.detector import Detector
-from jetfdi.outputs import atomic_write_text, check_output_path
+from jetfdi.outputs import atomic_write_set, check_output_path
 from jetfdi.snapshots import read_csv
 
 from jetfdi_codegen import emit, golden
@@ -47,6 +47,12 @@ def generate(
     data: list[dict[str, Any]] = []
     if golden_data:
         t = read_csv(golden_data)
+        lacking = sorted({str(ph) for ph in t.phase} - {p.phase for p in b.phases})
+        if lacking:  # those rows would be dropped: say so rather than test less
+            raise CodegenError(
+                f"--golden-data: rows of phase {', '.join(lacking)}, which {path} has no "
+                "detector for"
+            )
         for i in range(len(t)):
             row = {c: float(v[i]) for c, v in t.columns.items()}
             data.append({**row, "phase": str(t.phase[i])})
@@ -84,8 +90,9 @@ def write(
     out_dir: str | os.PathLike[str],
     inputs: Sequence[str | os.PathLike[str]] = (),
 ) -> list[Path]:
-    """Each file atomically; none is written if any would replace an input
-    (the bundle, a golden-data file) or is not a regular file's path."""
+    """The files as one set (``atomic_write_set``); none is written if any
+    would replace an input (the bundle, a golden-data file) or is not a
+    regular file's path."""
     d = Path(out_dir)
     if d.exists() and not d.is_dir():
         raise CodegenError(f"{d}: exists and is not a directory")
@@ -93,8 +100,8 @@ def write(
         for name in gen.files:
             check_output_path(d / name, inputs)
     d.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, text in gen.files.items():
-        atomic_write_text(d / name, text)
-        written.append(d / name)
-    return written
+    try:  # the set as one: never a new fdi_model.h beside an old fdi_golden.h
+        atomic_write_set({d / name: text for name, text in gen.files.items()})
+    except OSError as exc:
+        raise CodegenError(f"{d}: cannot write: {exc.strerror}; nothing was replaced") from None
+    return [d / name for name in gen.files]

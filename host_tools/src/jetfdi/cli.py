@@ -19,6 +19,9 @@ from typing import Any
 from jetfdi import __version__
 
 InputErrors: tuple[type[Exception], ...] = (ValueError, OSError, RuntimeError)
+# Exit statuses: 0 done; 1 a data or option error (one line naming the file,
+# line, field or option); 2 a usage error (argparse); 130 interrupted (Ctrl-C).
+EXIT_INTERRUPTED = 130
 
 
 def _settings(args: argparse.Namespace) -> Any:
@@ -649,6 +652,10 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
         raise RuntimeError(
             "jetfdi codegen needs the codegen package: pip install -e codegen (make does this)"
         ) from None
+    if not args.out_dir.strip():
+        raise ValueError("--out-dir: empty (give a directory; . is the current one)")
+    if args.seed < 0:
+        raise ValueError(f"--seed {args.seed}: must be >= 0")
     gen = generate(args.bundle, args.golden_data, args.seed)
     for p in write(gen, args.out_dir, [args.bundle, *args.golden_data]):
         print(f"wrote {p}")
@@ -714,6 +721,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputErrors as exc:
         print(f"jetfdi {args.command}: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # Ctrl-C: outputs are written atomically, so none is half done
+        print(f"jetfdi {args.command}: interrupted; nothing half-written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except SystemError as exc:  # numba's compiled code turns a Ctrl-C into this
+        if not isinstance(exc.__cause__ or exc.__context__, KeyboardInterrupt):
+            raise
+        print(f"jetfdi {args.command}: interrupted; nothing half-written", file=sys.stderr)
+        return EXIT_INTERRUPTED
     return rc
 
 

@@ -69,3 +69,29 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def atomic_write_set(files: dict[Path, str]) -> None:
+    """Write several files as one: every one into a temporary file beside
+    it first, then all renamed. A failure while writing (a full disk)
+    removes the temporaries and replaces none, so the set on disk is the old
+    one or the whole new one (a crash between two renames, not a write
+    error, could still mix them)."""
+    tmps: list[tuple[str, Path]] = []
+    try:
+        for dest, text in files.items():
+            dest.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
+            tmps.append((tmp, dest))
+            os.fchmod(fd, 0o666 & ~_umask())
+            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
+    except BaseException:
+        for tmp, _ in tmps:
+            Path(tmp).unlink(missing_ok=True)
+        raise
+    for tmp, dest in tmps:
+        os.replace(tmp, dest)
+
