@@ -94,4 +94,3 @@ def atomic_write_set(files: dict[Path, str]) -> None:
         raise
     for tmp, dest in tmps:
         os.replace(tmp, dest)
-
