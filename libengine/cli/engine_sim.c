@@ -75,7 +75,10 @@ static int parse_double(const char *s, double *out) {
     char *end = NULL;
     errno = 0;
     double v = strtod(s, &end);
-    if (errno || end == s || *end != '\0' || !isfinite(v)) return 0;
+    /* ERANGE on underflow (1e-320) is a tiny number, not an error */
+    if ((errno && !(errno == ERANGE && fabs(v) < 1.0)) || end == s || *end != '\0' ||
+        !isfinite(v))
+        return 0;
     *out = v;
     return 1;
 }
@@ -94,7 +97,8 @@ typedef struct options {
     engine_phase phase;
     engine_fault fault;
     double severity;
-    long long n, seed, onset;
+    long long n, onset;
+    unsigned long long seed;
     int noise; /* 1 default, 0 none */
     double alt, mach, tamb, isa_dev, wf;
     int have_phase, have_severity, have_n, have_seed;
@@ -159,8 +163,12 @@ static int parse_options(int argc, char **argv, const char *allowed, options *o)
                 return fail_arg("must be an integer in [1, 100000000]", opt, val);
             o->have_n = 1;
         } else if (strcmp(opt, "--seed") == 0) {
-            if (!parse_count(val, 0x7fffffffffffffffLL, &o->seed))
-                return fail_arg("must be a non-negative integer", opt, val);
+            char *end = NULL;
+            errno = 0;
+            const unsigned long long v = strtoull(val, &end, 10);
+            if (errno || end == val || *end != '\0' || val[0] == '-')
+                return fail_arg("must be an integer in [0, 2^64 - 1]", opt, val);
+            o->seed = v;
             o->have_seed = 1;
         } else if (strcmp(opt, "--onset") == 0) {
             if (!parse_count(val, 100000000LL, &o->onset))
@@ -197,6 +205,16 @@ static int init_engine(engine *eng, const char *model) {
     return s == ENGINE_OK;
 }
 
+/* The end of a command's output: a write error (stdout closed, a full disk)
+ * is an error, not a success. */
+static int finish_output(void) {
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "engine_sim: write error on stdout\n");
+        return 1;
+    }
+    return 0;
+}
+
 static int cmd_generate(int argc, char **argv) {
     options o;
     int rc = parse_options(argc, argv, "--engine --phase --fault --severity --n --seed --noise --onset", &o);
@@ -208,6 +226,11 @@ static int cmd_generate(int argc, char **argv) {
         return fail_arg("is required with a fault", "--severity", NULL);
     if (o.fault == ENGINE_FAULT_NONE && o.severity != 0.0)
         return fail_arg("must be 0 with --fault none", "--severity", NULL);
+    if (o.fault != ENGINE_FAULT_NONE && o.onset >= o.n) {
+        fprintf(stderr, "engine_sim: --onset %lld: the fault would start after the last of "
+                        "--n %lld rows (the file would be healthy)\n", o.onset, o.n);
+        return 2;
+    }
 
     engine eng;
     if (!init_engine(&eng, o.model)) return 1;
@@ -237,15 +260,12 @@ static int cmd_generate(int argc, char **argv) {
         for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%.10g", v[i]);
         printf(",%s,%.10g,%lld\n", engine_fault_name((engine_fault)r.fault), r.severity_pct,
                row + 1);
+        if (ferror(stdout)) break; /* /dev/full, a closed pipe: stop, do not compute on */
     }
     if (sampler.redraws)
         fprintf(stderr, "engine_sim: note: %lld operating points redrawn after failed solves\n",
                 sampler.redraws);
-    if (fflush(stdout) != 0 || ferror(stdout)) {
-        fprintf(stderr, "engine_sim: write error on stdout\n");
-        return 1;
-    }
-    return 0;
+    return finish_output();
 }
 
 static int cmd_signatures(int argc, char **argv) {
@@ -273,7 +293,7 @@ static int cmd_signatures(int argc, char **argv) {
         for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%.6f", sig[f - 1][i]);
         printf("\n");
     }
-    return 0;
+    return finish_output();
 }
 
 static int cmd_point(int argc, char **argv) {
@@ -294,6 +314,25 @@ static int cmd_point(int argc, char **argv) {
     engine_health h;
     memset(&h, 0, sizeof h);
     if (o.fault != ENGINE_FAULT_NONE) h.severity_pct[o.fault] = o.severity;
+    {
+        const struct { const char *opt; double v, lo, hi; } lim[] = {
+            {"--alt", c.alt_m, ENGINE_ALT_MIN_M, ENGINE_ALT_MAX_M},
+            {"--mach", c.mach, ENGINE_MACH_MIN, ENGINE_MACH_MAX},
+            {o.have_tamb ? "--tamb" : "--isa-dev", c.tamb_K, ENGINE_TAMB_MIN_K, ENGINE_TAMB_MAX_K},
+        };
+        for (size_t i = 0; i < sizeof lim / sizeof lim[0]; ++i)
+            if (!(lim[i].v >= lim[i].lo && lim[i].v <= lim[i].hi)) {
+                fprintf(stderr, "engine_sim: %s: %g%s is outside the engine's range %g..%g%s\n",
+                        lim[i].opt, lim[i].v, i == 2 ? " K (ambient)" : "", lim[i].lo, lim[i].hi,
+                        i == 2 ? " K" : "");
+                return 2;
+            }
+        if (!(c.wf_kgps > 0.0 && c.wf_kgps <= ENGINE_WF_MAX_KGPS)) {
+            fprintf(stderr, "engine_sim: --wf: %g is outside the engine's range (0, %g] kg/s\n",
+                    c.wf_kgps, ENGINE_WF_MAX_KGPS);
+            return 2;
+        }
+    }
     engine_point p;
     engine_status s = engine_solve(&eng, &c, &h, &p);
     if (s != ENGINE_OK) {
@@ -324,7 +363,7 @@ static int cmd_point(int argc, char **argv) {
     ROW("bypass_nozzle_choked", p.bypass_nozzle_choked);
 #undef ROW
     printf("iterations,%d\nresidual_norm,%.3g\n", p.iterations, p.residual_norm);
-    return 0;
+    return finish_output();
 }
 
 static int cmd_design(int argc, char **argv) {
@@ -356,7 +395,7 @@ static int cmd_design(int argc, char **argv) {
     ROW("inertia_lp_kgm2", d->inertia_lp_kgm2);
     ROW("inertia_hp_kgm2", d->inertia_hp_kgm2);
 #undef ROW
-    return 0;
+    return finish_output();
 }
 
 int main(int argc, char **argv) {

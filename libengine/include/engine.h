@@ -104,6 +104,16 @@ typedef enum engine_fault {
 
 #define ENGINE_MAX_SEVERITY_PCT 10.0
 
+/* The operating conditions engine_solve accepts (else ENGINE_ERR_INVALID_INPUT):
+ * altitude, flight Mach, ambient temperature, and fuel flow above 0 up to the max. */
+#define ENGINE_ALT_MIN_M -1000.0
+#define ENGINE_ALT_MAX_M 20000.0
+#define ENGINE_MACH_MIN 0.0
+#define ENGINE_MACH_MAX 0.98
+#define ENGINE_TAMB_MIN_K 180.0
+#define ENGINE_TAMB_MAX_K 340.0
+#define ENGINE_WF_MAX_KGPS 5.0
+
 /* Health state: severity (percent, [0, 10]) of each fault; index
  * ENGINE_FAULT_NONE is ignored. Several faults may be set at once. */
 typedef struct engine_health {

@@ -14,10 +14,10 @@ using namespace eng;
 namespace {
 
 // Validity ranges of the inputs (engine.h documents the same numbers).
-constexpr double kAltLo = -1000.0, kAltHi = 20000.0;
-constexpr double kMachLo = 0.0, kMachHi = 0.98;
-constexpr double kTambLo = 180.0, kTambHi = 340.0;
-constexpr double kWfHi = 5.0;
+constexpr double kAltLo = ENGINE_ALT_MIN_M, kAltHi = ENGINE_ALT_MAX_M;
+constexpr double kMachLo = ENGINE_MACH_MIN, kMachHi = ENGINE_MACH_MAX;
+constexpr double kTambLo = ENGINE_TAMB_MIN_K, kTambHi = ENGINE_TAMB_MAX_K;
+constexpr double kWfHi = ENGINE_WF_MAX_KGPS;
 
 engine_status from_newton(NewtonStatus s) {
     switch (s) {

@@ -282,7 +282,33 @@ def test_point_with_tamb_or_isa_offset(engine_sim: Run) -> None:
         ),
         (
             ("point", "--alt", "0", "--mach", "3", "--tamb", "300", "--wf", "1.8"),
-            "invalid input",
+            "--mach: 3 is outside the engine's range 0..0.98",
+        ),
+        (
+            ("point", "--alt", "0", "--mach", "0.3", "--tamb", "300", "--wf", "9"),
+            "--wf: 9 is outside the engine's range (0, 5] kg/s",
+        ),
+        (
+            (
+                "generate",
+                "--phase",
+                "takeoff",
+                "--n",
+                "5",
+                "--seed",
+                "1",
+                "--fault",
+                "HC_eff",
+                "--severity",
+                "2",
+                "--onset",
+                "5",
+            ),
+            "--onset 5: the fault would start after the last of --n 5 rows",
+        ),
+        (
+            ("generate", "--phase", "takeoff", "--n", "5", "--seed", "18446744073709551616"),
+            "--seed must be an integer in [0, 2^64 - 1]",
         ),
         (
             ("point", "--alt", "zero", "--mach", "0.5", "--tamb", "300", "--wf", "1.8"),
@@ -416,3 +442,35 @@ def test_reference_rows_unchanged(engine_sim: Run) -> None:
             assert [float(x) for x in got[1:]] == pytest.approx(
                 [float(x) for x in want.split(",")[1:]], rel=1e-9
             )
+
+
+def test_a_full_or_closed_stdout_is_an_error_and_stops_early() -> None:
+    """Every command fails (exit 1, one line) when its output cannot be written,
+    and generate stops at once instead of computing 1e8 rows for nothing."""
+    import time
+
+    from conftest import ENGINE_SIM
+
+    for args in (
+        ("design",),
+        ("signatures", "--phase", "takeoff", "--severity", "2", "--n", "5"),
+        ("point", "--alt", "0", "--mach", "0.3", "--tamb", "288", "--wf", "1.5"),
+    ):
+        with open("/dev/full", "w") as full:
+            r = subprocess.run([str(ENGINE_SIM), *args], stdout=full, stderr=subprocess.PIPE,
+                               text=True, check=False)  # fmt: skip
+        assert r.returncode == 1 and r.stderr.strip() == "engine_sim: write error on stdout"
+    t = time.monotonic()
+    with open("/dev/full", "w") as full:
+        r = subprocess.run(
+            [str(ENGINE_SIM), "generate", "--phase", "takeoff", "--n", "100000000", "--seed", "1"],
+            stdout=full, stderr=subprocess.PIPE, text=True, check=False, timeout=60,
+        )  # fmt: skip
+    assert r.returncode == 1 and time.monotonic() - t < 30
+
+
+def test_a_tiny_severity_is_a_number(engine_sim: Run) -> None:
+    out = engine_sim("generate", "--phase", "takeoff", "--n", "2", "--seed", "1", "--fault",
+                     "HC_eff", "--severity", "1e-320", "--noise", "none")  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert ",HC_eff," in out.stdout.splitlines()[-1]
