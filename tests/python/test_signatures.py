@@ -203,11 +203,38 @@ def test_the_bundle_refuses_signatures_the_decision_cannot_use(trained: dict[str
     good = replace(b, phases=(t["det"],), isolation=(t["part"],))
     again = bundle.loads(bundle.dumps(good), "roundtrip")
     assert again.isolation_of(PHASE) == t["part"]
+    n = len(t["det"].sensors)
+    for k in (0, 1):  # the short one is named, with the detector's count
+        d = json.loads(bundle.dumps(good))
+        d["isolation"][0]["signatures"][k]["coef"] = d["isolation"][0]["signatures"][k]["coef"][:-1]
+        with pytest.raises(BundleError, match=rf"signatures\[{k}\]\.coef: must have {n} rows"):
+            bundle.loads(_rehashed(d), "edited")
     d = json.loads(bundle.dumps(good))
-    d["isolation"][0]["signatures"][1]["coef"] = d["isolation"][0]["signatures"][1]["coef"][:-1]
-    with pytest.raises(BundleError, match=r"signatures\[1\]\.coef"):
+    d["isolation"][0]["signatures"][2]["coef"][0][0] = 1e300
+    with pytest.raises(BundleError, match=r"signatures\[2\]\.coef: a relative change beyond"):
+        bundle.loads(_rehashed(d), "edited")
+    d = json.loads(bundle.dumps(good))
+    d["isolation"][0]["input_biases"][0]["fault"] = "N1_rpm"  # a sensor, not an input
+    with pytest.raises(BundleError, match=r"input_biases\[0\]\.fault: a reference input that is an "
+                       r"engine sensor \(Wf_kgps\)"):  # fmt: skip
         bundle.loads(_rehashed(d), "edited")
     egt = json.loads((ROOT / "tests" / "data" / "bundle_small_w10.json").read_text())
     egt["isolation"] = list(json.loads(bundle.dumps(good))["isolation"])
     with pytest.raises(BundleError, match="residual_vector"):
         bundle.loads(_rehashed(egt), "egt bundle")
+
+
+def test_isolation_options_that_would_be_ignored_are_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from jetfdi.cli import main
+
+    base = ["train", "--data", str(tmp_path / "none.csv"), "--out", str(tmp_path / "b.json")]
+    for extra, msg in (
+        (["--isolation", "none", "--isolation-method", "signatures"], "nothing to isolate"),
+        (["--isolation-method", "fault_tree", "--signature-terms", "linear"], "signatures only"),
+        (["--detection-method", "egt_models", "--signature-terms", "constant"], "signatures only"),
+    ):
+        assert main([*base, *extra]) == 1
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and msg in err, err

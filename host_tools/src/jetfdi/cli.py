@@ -122,6 +122,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     from jetfdi.training import TrainRequest, train_bundle
 
     _check_common(args)
+    _check_isolation_options(args)
     check_output_path(args.out, args.data)
     settings = _settings(args)
     budget = _budget(args)
@@ -168,6 +169,21 @@ def _cmd_train(args: argparse.Namespace) -> int:
 def _print(lines: Sequence[str]) -> None:
     for line in lines:
         print(line)
+
+
+def _check_isolation_options(args: argparse.Namespace) -> None:
+    """Isolation options that would be ignored, refused before any work."""
+    if args.isolation == "none" and args.isolation_method != "auto":
+        raise ValueError(
+            f"--isolation-method {args.isolation_method} with --isolation none: nothing to isolate"
+        )
+    tree = args.isolation_method == "fault_tree" or (
+        args.isolation_method == "auto" and args.detection_method == "egt_models"
+    )
+    if args.signature_terms != "auto" and tree:
+        raise ValueError(
+            f"--signature-terms {args.signature_terms}: signatures only, not fault_tree"
+        )
 
 
 def _isolation_config(args: argparse.Namespace) -> Any:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi.bundle import Bundle, PhaseDetection
+from jetfdi.bundle import Bundle, PhaseDetection, PhaseSignatures
 from jetfdi.detector import COMBINED, PhaseDetector, Status, status_counts
 from jetfdi.isolation_evaluation import Confusion
 from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, expected_rate, run_verdicts
@@ -26,7 +26,31 @@ from jetfdi.snapshots import SnapshotTable
 
 
 def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) -> dict[str, Any]:
-    out: dict[str, Any] = {"sequences": len(tables), "phases": {}}
+    """Raises ValueError for a file with two faults in one phase's rows (a
+    sequence has one truth) and when no file has rows of a phase the bundle
+    detects; rows of other phases are said in ``notes``."""
+    detects = {p.phase for p in bundle.phases}
+    notes: list[str] = []
+    judged = 0
+    for name, t in tables:
+        for ph in sorted({str(x) for x in t.phase}):
+            labels = sorted({str(f) for f in t.of_phase(ph).fault} - {"none"})
+            if len(labels) > 1:
+                raise ValueError(
+                    f"{name}: {ph}: rows of {len(labels)} faults ({', '.join(labels)}); a file "
+                    "is one sequence with one truth: split it"
+                )
+            if ph in detects:
+                judged += 1
+            else:
+                notes.append(
+                    f"{name}: its {ph} rows are not judged: the bundle has no {ph} detector"
+                )
+    if judged == 0:
+        raise ValueError(
+            f"no file has rows of a phase the bundle detects ({', '.join(sorted(detects))})"
+        )
+    out: dict[str, Any] = {"sequences": len(tables), "phases": {}, "notes": notes}
     budget = bundle.calibration.budget
     for phase in bundle.phases:
         tree = bundle.isolation_of(phase.phase)
@@ -37,6 +61,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
         healthy_r: list[list[np.ndarray[Any, Any]]] = [[] for _ in det.variants]
         counter = RegimeCounter(len(det.variants), len(det.boxes))
         files = []
+        unseen: dict[str, int] = {}  # faulty files of a fault the isolator was not trained on
         statuses = np.zeros(0, dtype=np.int8)
         for name, t in tables:
             t = t.of_phase(phase.phase)
@@ -51,8 +76,11 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                 isolated = run.isolation.fault if run.isolation is not None else None
                 if onset is not None:
                     true = str(t.fault[onset])
-                    if confusion is not None and true in confusion.counts:
-                        confusion.add(true, run.outcome)
+                    judged_after = bool((run.status[onset:] == Status.OK).any())
+                    if confusion is not None and true not in confusion.counts:
+                        unseen[true] = unseen.get(true, 0) + 1  # said, not left out silently
+                    elif confusion is not None:
+                        confusion.add(true, run.outcome if judged_after else "not_judged")
             healthy_rows = np.arange(len(t)) < (onset if onset is not None else len(t))
             ok = run.status == Status.OK
             verdicts = run_verdicts(run, onset)
@@ -69,12 +97,16 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                     "onset_row": onset,
                     "statuses": status_counts(run.status),
                     **({"isolated": isolated} if tree is not None else {}),
+                    # signatures: the best fault's severity (also when "unknown": what
+                    # that fault alone would be) and why unknown; None until isolated
                     **(
                         {
-                            "severity_pct": run.isolation.severity_pct,
-                            "unknown": run.isolation.unknown,
+                            "severity_pct": None
+                            if run.isolation is None
+                            else run.isolation.severity_pct,
+                            "unknown": None if run.isolation is None else run.isolation.unknown,
                         }
-                        if run.isolation is not None and run.isolation.severity_pct is not None
+                        if isinstance(tree, PhaseSignatures)
                         else {}
                     ),
                     **{f"{n}_alarm": v.alarm for n, v in verdicts.items()},
@@ -123,9 +155,18 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
             "files": files,
             "statuses": status_counts(statuses),
             **(
-                {"isolation": dict[str, Any](method=tree.method, **confusion.to_json())}
+                {
+                    "isolation": dict[str, Any](
+                        method=tree.method, **confusion.to_json(), untrained_faults=unseen
+                    )
+                }
                 if confusion is not None and tree is not None
                 else {}
             ),
         }
+        for f, k in sorted(unseen.items()):
+            notes.append(
+                f"{phase.phase}: {k} file(s) of {f}, which the isolation was not trained on: "
+                "not in its score"
+            )
     return out

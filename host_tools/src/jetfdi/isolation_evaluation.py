@@ -34,7 +34,9 @@ from jetfdi.snapshots import FAULTS, PHASES
 Array = npt.NDArray[np.float64]
 # "unknown": an isolator that says it cannot name the fault (signatures);
 # "ambiguous": one that names a group of faults it cannot tell apart.
-OUTCOMES = (*FAULTS[1:], "unknown", "ambiguous", "missed", "incomplete")
+# "not_judged": files (evaluate --data) whose rows from the onset on the
+# detector judged none of (out of envelope, invalid): not a miss.
+OUTCOMES = (*FAULTS[1:], "unknown", "ambiguous", "missed", "incomplete", "not_judged")
 PROTOCOLS = ("thesis", "isolable", "all")
 
 

@@ -208,6 +208,7 @@ def evaluation_text(report: dict[str, Any]) -> list[str]:
                 for f, row in iso["counts"].items():
                     if sum(row.values()):
                         out.append(f"    {f:16s} " + " ".join(str(row[o]).rjust(8) for o in outs))
+        out.extend(note(n) for n in files.get("notes", ()))
     sim = report.get("simulated")
     if not sim:
         return out

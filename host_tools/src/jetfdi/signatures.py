@@ -162,9 +162,9 @@ def train_phase(
         pick_linear = fl[0] > fc[0] or (fl[1] < fc[1] - SEVERITY_GAIN)
         part, notes = (pl, nl) if pick_linear else (pc, nc)
         how = (
-            f"{'linear in the operating point' if pick_linear else 'constant'} (auto: training "
-            f"windows named: constant {fc[0]}, linear {fl[0]}; severity error median: constant "
-            f"{fc[1]:.3g}, linear {fl[1]:.3g} % points)"
+            f"{'linear in the operating point' if pick_linear else 'constant'} (auto: of "
+            f"{fc[2]} training windows named: constant {fc[0]}, linear {fl[0]}; severity error "
+            f"median: constant {fc[1]:.3g}, linear {fl[1]:.3g} % points)"
         )
     else:
         part, notes, _ = _train_terms(
@@ -185,7 +185,7 @@ def train_phase(
 def _train_terms(
     det_part: ResidualVectorDetection, sets: TrainingSets, cfg: IsolationConfig,
     per_all: dict[str, FaultRows], L: Sequence[Array], linear: bool,
-) -> tuple[PhaseSignatures, list[str], tuple[int, float]]:  # fmt: skip
+) -> tuple[PhaseSignatures, list[str], tuple[int, float, int]]:  # fmt: skip
     """Signatures with terms [1] (constant) or [1, x_n] (linear), fitted and
     calibrated; with the training windows' figures (named, median
     severity error)."""
@@ -215,9 +215,10 @@ def _train_terms(
     figs = tuple(replace_fig(s, per_fault.get(s.fault, {})) for s in sigs)
     out = replace(part, signatures=figs, unknown_share=share, alternative_share=alt_share)
     named = sum(int(v["training_windows_right"]) for v in per_fault.values())
+    windows = sum(int(v["training_windows"]) for v in per_fault.values())
     errs = [v["severity_error_median_pct"] for v in per_fault.values()]
     med = float(np.median([e for e in errs if e is not None])) if any(errs) else float("inf")
-    return out, notes, (named, med)
+    return out, notes, (named, med, windows)
 
 
 def _floor(n_sensors: int) -> float:

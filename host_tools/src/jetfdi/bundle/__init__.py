@@ -217,6 +217,8 @@ def from_json(d: Any, where: str) -> Bundle:
 
 
 def check_signatures(iso: PhaseSignatures, det: DetectionPart, at: str) -> None:
+    from jetfdi.bundle.signatures import FIELD_NAMES as SIGNATURE_BIAS_FIELDS
+
     """Signatures live in the residual space of the phase's residual_vector
     detector: one row per watched sensor, one column per reference input."""
     need(
@@ -238,11 +240,12 @@ def check_signatures(iso: PhaseSignatures, det: DetectionPart, at: str) -> None:
             f"{at}.signatures[{k}].coef",
             f"must have {len(det.sensors)} rows, one per watched sensor",
         )
+    biased = [c for c in det.inputs if c in SIGNATURE_BIAS_FIELDS]
     for k, s in enumerate(iso.input_biases):
         need(
-            s.fault in det.inputs,
+            s.fault in biased,
             f"{at}.input_biases[{k}].fault",
-            f"one of the references' inputs ({', '.join(det.inputs)})",
+            f"a reference input that is an engine sensor ({', '.join(biased) or 'none here'})",
         )
         need(
             len(s.coef) == len(det.sensors),

@@ -39,6 +39,9 @@ from jetfdi.bundle.fields import (
 )
 from jetfdi.snapshots import PHASES, SENSOR_COLUMNS
 
+# A signature's coefficient (relative residual change per %) beyond this is
+# no engine's: refused, as a value float cannot carry through the walk.
+COEF_LIMIT = 1e3
 # What an input bias may name: an engine sensor (a flight condition comes
 # from the aircraft's air data system, whose own monitoring votes it).
 FIELD_NAMES = SENSOR_COLUMNS
@@ -66,19 +69,21 @@ class FaultSignature:
 
     @classmethod
     def from_json(
-        cls, d: Any, at: str, n_sensors: int, n_inputs: int, names: tuple[str, ...] = FAULT_NAMES
+        cls, d: Any, at: str, n_inputs: int, names: tuple[str, ...] = FAULT_NAMES
     ) -> FaultSignature:
         """``names``: what ``fault`` may be (an input bias names its input)."""
         d = obj(d, at, ("fault", "coef", "figures"))
         need(d["fault"] in names, f"{at}.fault", f"one of {', '.join(names)}")
         rows = d["coef"]
-        need(
-            isinstance(rows, list) and len(rows) == n_sensors,
-            f"{at}.coef",
-            f"must have {n_sensors} rows, one per sensor (as signatures[0])",
-        )
+        # the row count is checked against the detector's sensors (check_signatures)
+        need(isinstance(rows, list) and len(rows) > 0, f"{at}.coef", "one row per watched sensor")
         coef = tuple(_numbers(r, f"{at}.coef[{s}]", 1 + n_inputs) for s, r in enumerate(rows))
         need(any(c != 0.0 for r in coef for c in r), f"{at}.coef", "a fault that moves nothing")
+        need(
+            all(abs(c) <= COEF_LIMIT for r in coef for c in r),
+            f"{at}.coef",
+            f"a relative change beyond {COEF_LIMIT:g} per % (absurd; beyond float onboard)",
+        )
         need(isinstance(d["figures"], dict), f"{at}.figures", "must be an object")
         return cls(str(d["fault"]), coef, dict(d["figures"]))
 
@@ -165,13 +170,9 @@ class PhaseSignatures(MethodPart):
         lo = _numbers(lo_raw, f"{at}.normalisation.min", len(lo_raw))
         hi = _numbers(norm["max"], f"{at}.normalisation.max", len(lo))
         need(all(a <= b for a, b in zip(lo, hi, strict=True)), f"{at}.normalisation", "min <= max")
-        raw = nonempty_list(d, "signatures", at)
-        first = raw[0].get("coef") if isinstance(raw[0], dict) else None
-        n_sensors = len(first) if isinstance(first, list) else 0
-        need(n_sensors > 0, f"{at}.signatures[0].coef", "one row per sensor")
+        raw = nonempty_list(d, "signatures", at)  # rows: check_signatures, by the detector
         sigs = tuple(
-            FaultSignature.from_json(s, f"{at}.signatures[{k}]", n_sensors, len(lo))
-            for k, s in enumerate(raw)
+            FaultSignature.from_json(s, f"{at}.signatures[{k}]", len(lo)) for k, s in enumerate(raw)
         )
         faults = [s.fault for s in sigs]
         need(len(set(faults)) == len(faults), f"{at}.signatures", "a fault appears twice")
@@ -189,7 +190,7 @@ class PhaseSignatures(MethodPart):
         raw_b = d["input_biases"]
         need(isinstance(raw_b, list), f"{at}.input_biases", "a list of input bias signatures")
         biases = tuple(
-            FaultSignature.from_json(s, f"{at}.input_biases[{k}]", n_sensors, len(lo), FIELD_NAMES)
+            FaultSignature.from_json(s, f"{at}.input_biases[{k}]", len(lo), FIELD_NAMES)
             for k, s in enumerate(raw_b)
         )
         names = [s.fault for s in biases]
