@@ -238,3 +238,35 @@ def test_isolation_options_that_would_be_ignored_are_refused(
         assert main([*base, *extra]) == 1
         err = capsys.readouterr().err.strip()
         assert len(err.splitlines()) == 1 and msg in err, err
+
+
+def test_evaluate_says_what_it_does_not_score(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], engine_sim: Any
+) -> None:
+    """A file with two faults is refused (one sequence, one truth); a fault
+    the isolation was not trained on is said, not silently left out."""
+    from jetfdi.cli import main
+
+    b = bundle.load(ROOT / "tests" / "data" / "bundle_rv_small.json")
+    iso = b.isolation_of("takeoff")
+    assert isinstance(iso, PhaseSignatures)
+    fewer = replace(iso, signatures=iso.signatures[1:], ambiguity=())
+    src = tmp_path / "fewer.json"
+    bundle.save(src, replace(b, isolation=(fewer, b.isolation_of("cruise"))))
+    files = []
+    for f in ("LC_eff", "HT_eff"):
+        r = engine_sim("generate", "--phase", "takeoff", "--n", "40", "--seed", "4", "--noise",
+                       "none", "--fault", f, "--severity", "5", "--onset", "10")  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        files.append(tmp_path / f"{f}.csv")
+        files[-1].write_text(r.stdout)
+    capsys.readouterr()
+    assert main(["evaluate", "--bundle", str(src), "--data", *map(str, files)]) == 0
+    out = capsys.readouterr().out
+    assert f"1 file(s) of {iso.faults[0]}, which the isolation was not trained on" in out
+    both = tmp_path / "both.csv"
+    lines = files[0].read_text().splitlines()
+    both.write_text("\n".join([*lines, *files[1].read_text().splitlines()[1:]]) + "\n")
+    assert main(["evaluate", "--bundle", str(src), "--data", str(both)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert "rows of 2 faults (HT_eff, LC_eff)" in err and len(err.splitlines()) == 1, err
