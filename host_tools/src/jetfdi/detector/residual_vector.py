@@ -36,7 +36,7 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import corrected
-from jetfdi.bundle.residual_vector import ResidualVectorDetection
+from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
 from jetfdi.detector.status import VALUE_LIMIT
 from jetfdi.normalisation import normalise, span
 
@@ -199,13 +199,7 @@ class ResidualVectorSpec:
             X = np.column_stack([cols[c][m] for c in self.inputs])
             Y = np.column_stack([cols[c][m] for c in self.sensors])
             X, Y = corrected.basis_rows(self.phase.correction, self.sensors, X, Y)
-            Z = normalise(X, np.asarray(reg.lo), np.asarray(reg.hi))
-            phi = np.ones((len(Z), len(reg.terms)))
-            for j, t in enumerate(reg.terms):
-                for i, e in enumerate(t):
-                    for _ in range(e):
-                        phi[:, j] *= Z[:, i]
-            e_rel = (Y - phi @ np.asarray(reg.weights).T) / np.asarray(reg.level)
+            e_rel = (Y - _references(reg, X)) / np.asarray(reg.level)
             u[:, m] = unpack(reg.whitening, self.n) @ e_rel.T if whiten else e_rel.T
         return u
 
@@ -221,13 +215,7 @@ class ResidualVectorSpec:
             X = np.column_stack([cols[c][m] for c in self.inputs])
             ones = np.ones((int(m.sum()), len(self.sensors)))
             Xb, inv = corrected.basis_rows(self.phase.correction, self.sensors, X, ones)
-            Z = normalise(Xb, np.asarray(reg.lo), np.asarray(reg.hi))
-            phi = np.ones((len(Z), len(reg.terms)))
-            for j, t in enumerate(reg.terms):
-                for i, e in enumerate(t):
-                    for _ in range(e):
-                        phi[:, j] *= Z[:, i]
-            y = (phi @ np.asarray(reg.weights).T) / np.asarray(inv)  # corrected back to measured
+            y = _references(reg, Xb) / np.asarray(inv)  # corrected back to measured
             for i, c in enumerate(self.sensors):
                 out[c][m] = y[:, i]
         return out
@@ -259,6 +247,20 @@ def window_statistic(
         stat[rows[window - 1 :]] = s
         alarms[rows[window - 1 :]] = s > threshold
     return stat, alarms
+
+
+def _references(reg: RegimeReference, X: Array) -> Array:
+    """Every sensor's reference at the rows X of the references' inputs
+    (corrected, if the phase corrects): the regime's terms of its
+    normalised inputs, weighted (rows x sensors)."""
+    Z = normalise(X, np.asarray(reg.lo), np.asarray(reg.hi))
+    phi = np.ones((len(Z), len(reg.terms)))
+    for j, t in enumerate(reg.terms):
+        for i, e in enumerate(t):
+            for _ in range(e):
+                phi[:, j] *= Z[:, i]
+    out: Array = phi @ np.asarray(reg.weights).T
+    return out
 
 
 def unpack(p: Sequence[float], n: int) -> Array:
