@@ -373,3 +373,24 @@ def test_constant_subtrees_follow_ieee_not_python(bad: tuple[tuple[int, float], 
     p = fitting.parameterise(t, 2)
     r = fitting.fit(p, X, np.array([1.0, 2.0, 3.0]), np.random.default_rng(0), 1, 10, 0.0, (-1, 1))
     assert math.isinf(r.loss)
+
+
+def test_no_candidate_is_an_individual_never_fitted(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Individuals refused unfitted (an input in an exponent) rank last and
+    never become a candidate: they would ship with no constants."""
+    from jetfdi.gp import regressor as reg
+
+    refused = {"n": 0}
+
+    def every_other(tree: Any) -> bool:
+        refused["n"] += 1
+        return hash(tree) % 2 == 0  # half the structures count as exponent-bearing
+
+    monkeypatch.setattr(reg, "has_variable_exponent", every_other)
+    X, y = _known_problem()
+    s = GPSettings(
+        generations=2, population=30, newborns=10, candidates=40, variable_exponents=False
+    )
+    g = GPRegressor(s, seed=3).fit(X, y, ["a", "b", "c"])
+    assert refused["n"] > 0
+    assert all(math.isfinite(c.loss) and c.params for c in g.candidates_[:-1])
