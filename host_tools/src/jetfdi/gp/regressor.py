@@ -227,9 +227,7 @@ class GPRegressor:
         ranked = sorted(self._unique(pop), key=lambda ind: ind.score)
         # never an individual that was never fitted (an input in an exponent,
         # a non-finite loss: score inf): it would ship with no constants
-        others = [
-            i for i in ranked if i.structure != best.structure and math.isfinite(i.score)
-        ]
+        others = [i for i in ranked if i.structure != best.structure and math.isfinite(i.score)]
         self.candidates_ = [self.best_, *others[: max(0, s.candidates - 1)]]
         if self._index is None:
             self.candidates_.append(self._linear(master))
