@@ -270,3 +270,18 @@ def test_evaluate_says_what_it_does_not_score(
     assert main(["evaluate", "--bundle", str(src), "--data", str(both)]) == 1
     err = capsys.readouterr().err.strip()
     assert "rows of 2 faults (HT_eff, LC_eff)" in err and len(err.splitlines()) == 1, err
+
+
+def test_a_fault_whose_rows_are_healthy_ones_is_left_out(trained: dict[str, Any]) -> None:
+    """Rows labelled HC_eff that are copies of healthy rows (with their noise)
+    show no fault: left out with a note, not isolated "from 0 %"."""
+    t = trained
+    sets: TrainingSets = t["sets"]
+    eng = t["engine"]
+    n = len(sets.severity_pct["HC_eff"])
+    for noise in (False, True):  # the detector's noise (chi-square), and more (R^2)
+        healthy = columns_of(eng.generate(PHASE, n, seed=12, noise=noise))
+        faulty = {**sets.faulty, "HC_eff": healthy}
+        part, notes = train_phase(t["det"], replace(sets, faulty=faulty), IsolationConfig())
+        assert "HC_eff" not in part.faults and len(part.faults) == 7
+        assert any("HC_eff's rows do not differ from healthy ones" in m for m in notes), notes

@@ -58,6 +58,14 @@ MIN_SHARE = 0.02
 # over the faults), UNKNOWN_FACTOR times the largest share an alternative
 # gains on a training window of one fault, at least MIN_ALT_SHARE.
 MIN_ALT_SHARE = 1e-3
+# A fault's rows whose signature explains no more whitened energy than
+# healthy rows would by chance (the 1 - NOT_A_FAULT_ALPHA quantile of
+# chi-square with as many degrees as coefficients) are not a fault's.
+NOT_A_FAULT_ALPHA = 1e-3
+# ... nor one that explains under this share of their whitened energy (a
+# detector whitened for less noise than the rows carry: the chi-square
+# then says nothing). Faults at 2-6 % in the default noise fit 0.7-0.96.
+MIN_FIT_R2 = 0.1
 # Signatures linear in the operating point only if they estimate the
 # severity better than constant ones by this much (% points, training
 # windows' median), or name more training windows.
@@ -102,9 +110,10 @@ def _fault_rows(
 
 def _fit(
     e: Array, s: Array, d: Array, k: npt.NDArray[np.intp], L: Sequence[Array]
-) -> tuple[Array, float]:
-    """A (sensors x m) minimising sum |L_k (e - s A d)|^2, and the fit's R^2
-    in whitened space."""
+) -> tuple[Array, float, float]:
+    """A (sensors x m) minimising sum |L_k (e - s A d)|^2, the fit's R^2 in
+    whitened space and the whitened energy it explains (chi-square with
+    sensors x m degrees when the rows are healthy ones)."""
     n, m = e.shape[1], d.shape[1]
     D = s[:, None] * d
     M = np.zeros((n * m, n * m))
@@ -126,7 +135,7 @@ def _fit(
             u = e[q] @ Lr.T
             res += float(np.sum((u - (D[q] @ A.T) @ Lr.T) ** 2))
             tot += float(np.sum(u**2))
-    return A, (1.0 - res / tot) if tot > 0 else 0.0
+    return A, (1.0 - res / tot) if tot > 0 else 0.0, tot - res
 
 
 def _sets(
@@ -189,15 +198,28 @@ def _train_terms(
     """Signatures with terms [1] (constant) or [1, x_n] (linear), fitted and
     calibrated; with the training windows' figures (named, median
     severity error)."""
-    per = per_all if linear else {f: (e, k, x[:, :0], s) for f, (e, k, x, s) in per_all.items()}
+    per = (
+        dict(per_all) if linear else {f: (e, k, x[:, :0], s) for f, (e, k, x, s) in per_all.items()}
+    )
     allx = np.vstack([p[2] for p in per.values()])
     lo, hi = allx.min(axis=0), allx.max(axis=0)
     sp = span(lo, hi)
     sigs, notes = [], []
-    for f, (e, k, x, sev) in per.items():
+    for f, (e, k, x, sev) in list(per.items()):
         d = np.column_stack([np.ones(len(x)), (x - lo) / sp])
-        A, r2 = _fit(e, sev, d, k, L)
+        A, r2, explained = _fit(e, sev, d, k, L)
+        chance = chi2_quantile(1.0 - NOT_A_FAULT_ALPHA, A.size)
+        if not (explained > chance and r2 > MIN_FIT_R2):  # healthy rows, as far as one tells
+            notes.append(
+                f"{sets.phase}/signatures: {f}'s rows do not differ from healthy ones beyond "
+                f"the noise (its signature explains {explained:.3g} of whitened energy, chance "
+                f"alone {chance:.3g}; R^2 {r2:.3g}): not isolable from these rows, left out"
+            )
+            del per[f]
+            continue
         sigs.append(FaultSignature(f, tuple(tuple(map(float, row)) for row in A), {"fit_r2": r2}))
+    if not sigs:
+        raise IsolationError(f"{sets.phase}: no fault's rows differ from healthy ones")
     biases = _input_biases(det_part, sets, lo, sp, L, linear)
     part = PhaseSignatures(
         sets.phase, cfg.window, tuple(map(float, lo)), tuple(map(float, hi)), tuple(sigs), 1.0,
@@ -267,7 +289,7 @@ def _input_biases(
             ds.append(d1)
         e, sv, kq, d = np.vstack(es), np.concatenate(ss), np.concatenate(ks), np.vstack(ds)
         ok = np.isfinite(e).all(axis=1)
-        A, r2 = _fit(e[ok], sv[ok], d[ok], kq[ok], L)
+        A, r2, _ = _fit(e[ok], sv[ok], d[ok], kq[ok], L)
         out.append(FaultSignature(name, tuple(tuple(map(float, row)) for row in A), {"fit_r2": r2}))
     return tuple(out)
 
