@@ -148,26 +148,6 @@ fdi_real fdi_corrected_fuel_flow(const fdi_real *field)
 }
 #endif /* FDI_USES_STANDARD_DAY */
 
-/* Per field (fdi_field order) its plausible range, SI units: outside is a
- * dead sensor or a unit mix-up (an EGT of 0 K), refused as FDI_INVALID_INPUT
- * in step 1 as the host's CSV reader refuses it (jetfdi.snapshots.PLAUSIBLE;
- * tests/python/test_one_source.py holds the two equal). */
-static const fdi_real fdi_plausible[FDI_N_FIELDS][2] = {
-    {FDI_K(-1000.0f, -1000.0), FDI_K(25000.0f, 25000.0)},       /* H_m */
-    {FDI_K(0.0f, 0.0), FDI_K(1.5f, 1.5)},                       /* Mach */
-    {FDI_K(150.0f, 150.0), FDI_K(350.0f, 350.0)},               /* Tamb_K */
-    {FDI_K(0.0f, 0.0), FDI_K(50.0f, 50.0)},                     /* Wf_kgps */
-    {FDI_K(0.0f, 0.0), FDI_K(100000.0f, 100000.0)},             /* N1_rpm */
-    {FDI_K(0.0f, 0.0), FDI_K(100000.0f, 100000.0)},             /* N2_rpm */
-    {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_lpc_K */
-    {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_lpc_Pa */
-    {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_hpc_K */
-    {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_hpc_Pa */
-    {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_hpt_K */
-    {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_hpt_Pa */
-    {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_lpt_K */
-    {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_lpt_Pa */
-};
 
 /* Steps 1-3: validate (finite fields), envelope, regime; the box index or -1.
  * The first two are accumulated without early exits: every field and bound
@@ -175,6 +155,26 @@ static const fdi_real fdi_plausible[FDI_N_FIELDS][2] = {
  * fewer branches than stopping at the first failure). */
 static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *regime)
 {
+    /* Per field (fdi_field order) its plausible range, SI units: outside is a
+     * dead sensor or a unit mix-up (an EGT of 0 K), refused as FDI_INVALID_INPUT
+     * in step 1 as the host's CSV reader refuses it (jetfdi.snapshots.PLAUSIBLE;
+     * tests/python/test_one_source.py holds the two equal). */
+    static const fdi_real fdi_plausible[FDI_N_FIELDS][2] = {
+        {FDI_K(-1000.0f, -1000.0), FDI_K(25000.0f, 25000.0)},       /* H_m */
+        {FDI_K(0.0f, 0.0), FDI_K(1.5f, 1.5)},                       /* Mach */
+        {FDI_K(150.0f, 150.0), FDI_K(350.0f, 350.0)},               /* Tamb_K */
+        {FDI_K(0.0f, 0.0), FDI_K(50.0f, 50.0)},                     /* Wf_kgps */
+        {FDI_K(0.0f, 0.0), FDI_K(100000.0f, 100000.0)},             /* N1_rpm */
+        {FDI_K(0.0f, 0.0), FDI_K(100000.0f, 100000.0)},             /* N2_rpm */
+        {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_lpc_K */
+        {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_lpc_Pa */
+        {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_hpc_K */
+        {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_hpc_Pa */
+        {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_hpt_K */
+        {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_hpt_Pa */
+        {FDI_K(100.0f, 100.0), FDI_K(3000.0f, 3000.0)},             /* T_lpt_K */
+        {FDI_K(1000.0f, 1000.0), FDI_K(20000000.0f, 20000000.0)},   /* P_lpt_Pa */
+    };
     fdi_status st = FDI_OK;
     uint32_t implausible = 0u;
     uint32_t outside = 0u;

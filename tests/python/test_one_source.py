@@ -254,7 +254,7 @@ def test_libfdi_plausible_ranges_are_the_csv_readers() -> None:
     from jetfdi.snapshots import PLAUSIBLE
 
     src = (ROOT / "libfdi" / "src" / "fdi.c").read_text()
-    body = re.search(r"fdi_plausible\[FDI_N_FIELDS\]\[2\] = \{(.*?)\n\};", src, re.DOTALL)
+    body = re.search(r"fdi_plausible\[FDI_N_FIELDS\]\[2\] = \{(.*?)\n\s*\};", src, re.DOTALL)
     assert body is not None
     rows = re.findall(
         r"\{FDI_K\([^,]+, ([-0-9.e+]+)\), FDI_K\([^,]+, ([-0-9.e+]+)\)\},\s*/\* (\w+) \*/",
