@@ -285,3 +285,31 @@ def test_a_fault_whose_rows_are_healthy_ones_is_left_out(trained: dict[str, Any]
         part, notes = train_phase(t["det"], replace(sets, faulty=faulty), IsolationConfig())
         assert "HC_eff" not in part.faults and len(part.faults) == 7
         assert any("HC_eff's rows do not differ from healthy ones" in m for m in notes), notes
+
+
+def test_the_same_file_twice_trains_isolation_as_once(trained: dict[str, Any]) -> None:
+    """Exact repeats of rows count once in the isolation sets, as detection's
+    healthy rows do (a node threshold moved 172 -> 47 when they did not)."""
+    from jetfdi.isolation_sets import table_sets
+
+    eng = trained["engine"]
+    parts = [columns_of(eng.generate(PHASE, 30, seed=20, noise=False))]
+    labels = ["none"] * 30
+    for k, f in enumerate(("HC_eff", "LT_flow")):
+        parts.append(columns_of(eng.generate(PHASE, 30, seed=21 + k, fault=f, severity_pct=3.0,
+                                             noise=False)))  # fmt: skip
+        labels += [f] * 30
+    cols = {c: np.concatenate([p[c] for p in parts]) for c in parts[0]}
+    cols["severity_pct"] = np.where(np.asarray(labels) == "none", 0.0, 3.0)
+    once = SnapshotTable(cols, np.full(90, PHASE), np.asarray(labels), ("a",) * 90)
+    twice = SnapshotTable(
+        {c: np.concatenate([v, v]) for c, v in cols.items()},
+        np.full(180, PHASE),
+        np.asarray(labels * 2),
+        ("a",) * 180,
+    )
+    a, b = table_sets(once, PHASE), table_sets(twice, PHASE)
+    assert a.faults == b.faults
+    for f in a.faults:
+        assert np.array_equal(a.severity_pct[f], b.severity_pct[f])
+    assert len(b.healthy["T_lpt_K"]) == 30

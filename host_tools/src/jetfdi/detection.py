@@ -67,7 +67,7 @@ from jetfdi.screening import (
     variable_exponent,
     wild,
 )
-from jetfdi.snapshots import EGT, PHASES, SnapshotTable
+from jetfdi.snapshots import EGT, PHASES, SnapshotTable, without_duplicates
 from jetfdi.thesis_protocol import thesis_protocol
 
 Array = npt.NDArray[np.float64]
@@ -204,15 +204,6 @@ def _leave_one_out_outside(rows: SnapshotTable) -> float:
         outside[order[0]] |= lo1 < lo2 - m * (hi1 - lo2)
         outside[order[-1]] |= hi1 > hi2 + m * (hi2 - lo1)
     return float(outside.mean())
-
-
-def without_duplicates(rows: SnapshotTable) -> tuple[SnapshotTable, int]:
-    """The rows with exact repeats of an earlier row removed, in order."""
-    M = np.column_stack([rows.columns[c] for c in sorted(rows.columns)])
-    _, first = np.unique(M, axis=0, return_index=True)
-    keep = np.zeros(len(rows), dtype=bool)
-    keep[first] = True
-    return rows.select(keep), int(len(rows) - keep.sum())
 
 
 def _phase_regimes(

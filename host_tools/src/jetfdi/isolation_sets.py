@@ -12,7 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi.fault_tree import CONDITIONS, VARIABLES, Node
-from jetfdi.snapshots import FAULTS, SnapshotTable
+from jetfdi.snapshots import FAULTS, SnapshotTable, without_duplicates
 
 Array = npt.NDArray[np.float64]
 Columns = Mapping[str, Array]
@@ -118,8 +118,9 @@ def simulated_responses(
 
 def table_sets(table: SnapshotTable, phase: str, where: str = "data") -> TrainingSets:
     """The training sets from snapshot rows of any source: the phase's healthy
-    rows and, per fault, its labelled rows (whatever their severities)."""
-    rows = table.of_phase(phase)
+    rows and, per fault, its labelled rows (whatever their severities); an
+    exact repeat of a row (the same file twice) counts once, as in detection."""
+    rows, _ = without_duplicates(table.of_phase(phase))
     healthy = rows.healthy()
     if len(healthy) < MIN_SET_ROWS:
         raise IsolationError(

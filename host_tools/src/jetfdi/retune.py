@@ -32,11 +32,11 @@ from jetfdi.bundle import (
     VariantDetector,
 )
 from jetfdi.calibration import MIN_SAMPLES, Budget
-from jetfdi.detection import MIN_ROWS, without_duplicates
+from jetfdi.detection import MIN_ROWS
 from jetfdi.detection_calibration import TrainingError, calibrated_phase, confidence_notes
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.screening import egt_spread, spread_rows
-from jetfdi.snapshots import EGT, PHASES, SnapshotTable
+from jetfdi.snapshots import EGT, PHASES, SnapshotTable, without_duplicates
 
 
 @dataclass(frozen=True)

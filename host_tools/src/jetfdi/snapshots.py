@@ -184,3 +184,13 @@ def read_csv(paths: Iterable[str | os.PathLike[str]]) -> SnapshotTable:
         np.asarray(fault),
         tuple(source),
     )
+
+
+def without_duplicates(rows: SnapshotTable) -> tuple[SnapshotTable, int]:
+    """The rows with exact repeats of an earlier row removed, in order (the
+    same file given twice is not twice the flights), and how many went."""
+    M = np.column_stack([rows.columns[c] for c in sorted(rows.columns)])
+    _, first = np.unique(M, axis=0, return_index=True)
+    keep = np.zeros(len(rows), dtype=bool)
+    keep[first] = True
+    return rows.select(keep), int(len(rows) - keep.sum())
