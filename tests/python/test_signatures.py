@@ -313,3 +313,26 @@ def test_the_same_file_twice_trains_isolation_as_once(trained: dict[str, Any]) -
     for f in a.faults:
         assert np.array_equal(a.severity_pct[f], b.severity_pct[f])
     assert len(b.healthy["T_lpt_K"]) == 30
+
+
+def test_fault_rows_outside_the_healthy_conditions_are_refused_by_name(
+    trained: dict[str, Any],
+) -> None:
+    from jetfdi.isolation_sets import IsolationError, table_sets
+
+    eng = trained["engine"]
+    parts = [columns_of(eng.generate(PHASE, 30, seed=20, noise=False))]
+    labels = ["none"] * 30
+    for k, f in enumerate(("HC_eff", "LT_flow")):
+        parts.append(columns_of(eng.generate(PHASE, 30, seed=21 + k, fault=f, severity_pct=3.0,
+                                             noise=False)))  # fmt: skip
+        labels += [f] * 30
+    cols = {c: np.concatenate([p[c] for p in parts]) for c in parts[0]}
+    cols["severity_pct"] = np.where(np.asarray(labels) == "none", 0.0, 3.0)
+    cols["H_m"][45] = 24000.0  # one HC_eff row at 24 km
+    src = tuple(f"f.csv:{i + 2}" for i in range(90))
+    t = SnapshotTable(cols, np.full(90, PHASE), np.asarray(labels), src)
+    with pytest.raises(
+        IsolationError, match=r"fault HC_eff: 1 row\(s\) with H_m outside .*f.csv:47"
+    ):
+        table_sets(t, PHASE)

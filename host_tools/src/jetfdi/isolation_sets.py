@@ -116,6 +116,29 @@ def simulated_responses(
     return TrainingSets(phase, healthy, faulty, sev, src)
 
 
+# A fault row this far (in spans of the healthy rows) outside the healthy
+# rows' operating conditions is of another flight regime: refused by name,
+# as it would stretch every normalisation (one row at 24 km widened a
+# take-off one 24x). Generous: a few dozen healthy rows understate the span.
+OUTSIDE_MARGIN = 0.5
+
+
+def _inside_healthy(fr: SnapshotTable, healthy: SnapshotTable, where: str) -> None:
+    for c in CONDITIONS:
+        h = healthy.columns[c]
+        lo, hi = float(h.min()), float(h.max())
+        m = OUTSIDE_MARGIN * max(hi - lo, 1e-12)
+        v = fr.columns[c]
+        out = np.flatnonzero((v < lo - m) | (v > hi + m))
+        if out.size:
+            rows = ", ".join(fr.source[i] for i in out[:3]) + (" ..." if out.size > 3 else "")
+            raise IsolationError(
+                f"{where}: {out.size} row(s) with {c} outside the healthy rows' range "
+                f"{lo:g}..{hi:g} ({rows}): fault rows must come from the operating "
+                "conditions the detector was trained on"
+            )
+
+
 def table_sets(table: SnapshotTable, phase: str, where: str = "data") -> TrainingSets:
     """The training sets from snapshot rows of any source: the phase's healthy
     rows and, per fault, its labelled rows (whatever their severities); an
@@ -143,6 +166,7 @@ def table_sets(table: SnapshotTable, phase: str, where: str = "data") -> Trainin
         s = np.asarray(fr.columns["severity_pct"], dtype=np.float64)
         if not np.all(s > 0):
             raise IsolationError(f"{where}: {phase}: fault {f} rows need severity_pct > 0")
+        _inside_healthy(fr, healthy, f"{where}: {phase}: fault {f}")
         faulty[f] = _columns(fr.columns, f"{where}: {phase}: fault {f}")
         sev[f] = s
     missing = [f for f in FAULTS[1:] if f not in faulty]
