@@ -336,3 +336,31 @@ def test_fault_rows_outside_the_healthy_conditions_are_refused_by_name(
         IsolationError, match=r"fault HC_eff: 1 row\(s\) with H_m outside .*f.csv:47"
     ):
         table_sets(t, PHASE)
+
+
+def test_fault_rows_of_one_phase_isolate_that_phase(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], engine_sim: Any
+) -> None:
+    """Take-off fault labels with healthy cruise rows: take-off is isolated
+    from the files, cruise detected only, and said (was refused)."""
+    from jetfdi.cli import main
+
+    files = []
+    for name, args in (
+        ("to", ("--phase", "takeoff", "--n", "200", "--seed", "1")),
+        ("cr", ("--phase", "cruise", "--n", "300", "--seed", "2")),
+        *(
+            (f, ("--phase", "takeoff", "--n", "30", "--seed", "3", "--fault", f, "--severity", "3"))
+            for f in ("HC_eff", "LT_flow", "HT_eff")
+        ),
+    ):
+        r = engine_sim("generate", *args, "--noise", "none")
+        assert r.returncode == 0, r.stderr
+        files.append(tmp_path / f"{name}.csv")
+        files[-1].write_text(r.stdout)
+    out = tmp_path / "b.json"
+    assert main(["train", "--data", *map(str, files), "--out", str(out)]) == 0
+    assert "cruise is detected but not isolated" in capsys.readouterr().err
+    b = bundle.load(out)
+    assert [p.phase for p in b.phases] == ["takeoff", "cruise"]
+    assert [i.phase for i in b.isolation] == ["takeoff"]

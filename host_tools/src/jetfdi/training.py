@@ -121,10 +121,12 @@ def train_bundle(
             "--isolation-method fault_tree, or the default detection)"
         )
     present = [ph for ph in cfg.phases if (table.phase == ph).any()]
-    if req.isolation_source == "data" or (
-        req.isolation_source == "auto" and _labelled(table, present)
-    ):
-        check_isolation_data(table, present, files_text(data))
+    # auto: isolation from the files for each phase that has fault-labelled
+    # rows (a phase without them is detected only, and said); data: all phases
+    labelled = [ph for ph in present if _labelled(table, [ph])]
+    iso_phases = present if req.isolation_source == "data" else labelled
+    if req.isolation_source == "data" or (req.isolation_source == "auto" and labelled):
+        check_isolation_data(table, iso_phases, files_text(data))
     result = train_detection(table, cfg)
     phases = [p.phase for p in result.phases]
     source = req.isolation_source
@@ -135,6 +137,13 @@ def train_bundle(
                 "no fault-labelled rows, so no isolation "
                 "(give --isolation simulator to draw the training sets from libengine)"
             )
+        for ph in (p for p in phases if p not in labelled):
+            if source == "data":
+                inform(
+                    f"{ph}: no fault-labelled rows, so {ph} is detected but not isolated "
+                    "(--isolation simulator trains every phase from libengine)"
+                )
+    iso_train = [p for p in phases if p in labelled] if req.isolation_source == "auto" else phases
     faulty = int((table.fault != "none").sum())
     if faulty:
         use = {
@@ -148,7 +157,7 @@ def train_bundle(
     if source != "none":
         isolation, iso_notes = train_isolation(
             table if source == "data" else None,
-            phases,
+            iso_train if source == "data" else phases,
             iso_cfg,
             source,
             engine=cfg.engine,
