@@ -59,10 +59,10 @@ def _rv_threshold(obj: dict[str, Any]) -> None:
 @pytest.mark.parametrize(
     ("src", "edit", "message"),
     [
-        (EGT_FIXTURE, _egt_threshold, r"takeoff \(double\): external never alarms on an EGT 20 K"),
+        (EGT_FIXTURE, _egt_threshold, r"takeoff \(double\): external never alarms on an EGT 50 K"),
         (EGT_FIXTURE, _egt_scale, r"takeoff \((double|float)\): .*(never alarms|refused)"),
         (EGT_FIXTURE, _tree_threshold, r"takeoff \(double\): its isolation never decides"),
-        (RV_FIXTURE, _rv_threshold, r"takeoff \(double\): .* never alarms on every watched"),
+        (RV_FIXTURE, _rv_threshold, r"takeoff \(double\): .* never alarms on every watched sensor 5% off"),
     ],
     ids=["threshold 1e30", "scale 1e-300", "node thresholds 1e-300", "rv threshold 1e30"],
 )

@@ -29,8 +29,10 @@ from jetfdi.detector.residual_vector import ResidualVectorSpec
 from jetfdi.snapshots import EGT, NUMERIC, PLAUSIBLE
 
 Array = npt.NDArray[np.float64]
-FAULT_EGT_K = 20.0  # a hot-section fault's EGT rise, K
-FAULT_SHIFT = 0.02  # residual_vector: every watched sensor off by this share
+# Gross faults, which any detector that works sees (a 5 % HT_eff loss moves
+# EGT by some 30-40 K): the test is for blind bundles, not for sensitivity.
+FAULT_EGT_K = 50.0  # EGT rise, K
+FAULT_SHIFT = 0.05  # residual_vector: every watched sensor off by this share
 POINTS = 24  # healthy snapshots drawn per phase
 FIELDS = [c for c in NUMERIC if c != "severity_pct"]
 
@@ -133,9 +135,11 @@ def problems(b: Any) -> list[str]:
                 reps = 1 + need // len(healthy[EGT])
                 res = _steps(d, _fault(d, {c: np.tile(v, reps) for c, v in healthy.items()}), st)
                 if not any(r.status == Status.OK and r.variant_alarm[j] for r in res):
+                    spec = d.detection
                     what = (
-                        f"an EGT {FAULT_EGT_K:g} K hot"
-                        if isinstance(d.detection, EgtModelsSpec)
+                        f"an EGT {FAULT_EGT_K:g} K hot (its thresholds reach "
+                        f"{max(spec.thresholds[j] * sc for _, sc in spec.models[j]):.3g} K)"
+                        if isinstance(spec, EgtModelsSpec)
                         else f"every watched sensor {FAULT_SHIFT:.0%} off"
                     )
                     out.append(f"{ph.phase} ({name}): {d.variants[j]} never alarms on {what}")
