@@ -62,7 +62,11 @@ def _rv_threshold(obj: dict[str, Any]) -> None:
         (EGT_FIXTURE, _egt_threshold, r"takeoff \(double\): external never alarms on an EGT 50 K"),
         (EGT_FIXTURE, _egt_scale, r"takeoff \((double|float)\): .*(never alarms|refused)"),
         (EGT_FIXTURE, _tree_threshold, r"takeoff \(double\): its isolation never decides"),
-        (RV_FIXTURE, _rv_threshold, r"takeoff \(double\): .* never alarms on every watched sensor 5% off"),
+        (
+            RV_FIXTURE,
+            _rv_threshold,
+            r"takeoff \(double\): .* never alarms on every watched sensor 5% off",
+        ),
     ],
     ids=["threshold 1e30", "scale 1e-300", "node thresholds 1e-300", "rv threshold 1e30"],
 )
