@@ -43,7 +43,7 @@ C_TEST_BINS := $(patsubst tests/c/%.c,$(BUILD)/tests/%,$(C_TESTS_C)) \
 DEPS_STAMP := $(BUILD)/.deps-ok
 VENV_STAMP := $(VENV)/.installed
 
-.PHONY: all deps engine venv test test-c test-py lint test-sanitize bench bench-deps bench-fdi demo demo-residual-vector clean \
+.PHONY: all deps engine venv test test-c test-py lint test-sanitize bench bench-deps bench-fdi demo demo-residual-vector mutation clean \
         firmware test-target
 
 all: engine venv
@@ -550,6 +550,13 @@ demo-residual-vector: all
 	  --sequences 40 --healthy-sequences 1500 --out $(DEMO)/unknown_rates.json
 	$(VENV)/bin/python host_tools/bench/unknown_rates.py --bundle $(DEMO)/bundle_rv_noisy.json \
 	  --noise default --sequences 40 --healthy-sequences 1500 --out $(DEMO)/unknown_rates_noisy.json
+
+# Would the tests notice? Small plausible bugs, one at a time, each with the
+# tests that should catch it (host_tools/bench/mutation.py); prints the kill
+# rate. It edits the working tree one file at a time and restores it: run it on
+# a clean tree.
+mutation: all
+	$(VENV)/bin/python host_tools/bench/mutation.py --out $(BUILD)/mutation.json
 
 clean:
 	rm -rf $(BUILD)

@@ -75,3 +75,34 @@ def test_a_csv_without_phase_or_fault_is_refused(tmp_path: Path, column: str) ->
     p.write_text(",".join(cols) + "\n" + ",".join("1" for _ in cols) + "\n")
     with pytest.raises(SnapshotError, match=rf"{p}:1: .*{column}"):
         read_csv([p])
+
+
+def test_the_residual_vector_alarm_is_strictly_above_its_threshold(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """A whitened residual whose statistic is exactly the threshold (window 1,
+    |u|^2 = 4 = threshold) does not alarm; a hair above does."""
+    from dataclasses import replace
+
+    from jetfdi.detector.residual_vector import ResidualVectorSpec
+
+    b = bundle.load(ROOT / "tests" / "data" / "bundle_rv_small.json")
+    part = replace(b.phase("takeoff"), window=1, threshold=4.0)
+    spec = ResidualVectorSpec(part)  # type: ignore[arg-type]
+    for u0, alarms in ((2.0, False), (2.0 + 1e-12, True)):
+        u = [u0] + [0.0] * (spec.n - 1)
+        monkeypatch.setattr(spec, "whitened", lambda x, k, u=u: u)
+        d = spec.decide(spec.new_state(), {}, 0)
+        assert d is not None and d.alarm is alarms, (u0, d)
+    u_rows = np.array([[2.0, 2.0 + 1e-12]] + [[0.0, 0.0]] * (spec.n - 1))
+    alarm = spec.decisions(u_rows, np.ones(2, bool))[2]
+    assert alarm.tolist() == [False, True]
+
+
+def test_a_constant_column_normalises_to_zero_not_nan() -> None:
+    """span's guard: an input constant over the training rows has span 1."""
+    from jetfdi.normalisation import normalise, span
+
+    lo, hi = np.array([1.0, 2.0]), np.array([1.0, 3.0])
+    assert span(lo, hi).tolist() == [1.0, 1.0]
+    assert normalise(np.array([[1.0, 2.5]]), lo, hi).tolist() == [[0.0, 0.5]]

@@ -364,3 +364,19 @@ def test_fault_rows_of_one_phase_isolate_that_phase(
     b = bundle.load(out)
     assert [p.phase for p in b.phases] == ["takeoff", "cruise"]
     assert [i.phase for i in b.isolation] == ["takeoff"]
+
+
+def test_a_window_opposite_to_a_fault_is_not_that_fault_at_a_negative_severity(
+    trained: dict[str, Any],
+) -> None:
+    """Faults are losses: a window moved against HT_eff's signature is not
+    HT_eff at -3 %, and no severity reported is negative."""
+    t = trained
+    part = t["part"]
+    spec = SignaturesSpec(part, np.float64, t["det"])
+    i = part.faults.index("HT_eff")
+    block = [1.0] + [0.5] * spec.nb
+    m = [0.0] * spec.n + block + [0.0] * (spec.block * (spec.n_regimes - 1))
+    g = spec._window_signature(spec.Ar[i], m)
+    iso = spec.walk([-3.0 * v for v in g] + m[spec.n :])
+    assert iso.fault != "HT_eff" and iso.severity_pct is not None and iso.severity_pct >= 0
