@@ -271,7 +271,7 @@ def test_training_sets_need_two_faults_and_enough_rows() -> None:
     with pytest.raises(isolation_sets.IsolationError, match="LC_eff has 5 rows"):
         isolation_sets.table_sets(few, "takeoff", "x.csv")
     # the sets' source goes into the bundle: no file names (the hash would depend on them)
-    both = {c: np.r_[v, v[12:]] for c, v in cols.items()}
+    both = {c: np.r_[v, v[12:] * 1.001] for c, v in cols.items()}  # not repeats: they count once
     faulty = np.array(["none"] * 12 + ["LC_eff"] * 12 + ["HC_eff"] * 12)
     two = SnapshotTable(both, np.array(["takeoff"] * 36), faulty, tuple(["x.csv:2"] * 36))
     src = isolation_sets.table_sets(two, "takeoff", "/some/where/x.csv").source
