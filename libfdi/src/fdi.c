@@ -958,7 +958,10 @@ static bool fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
     return settled;
 }
 
-/* The isolation window's sums finite (a corrupt state's may not be). */
+/* The isolation window's sums finite (a corrupt state's may not be);
+ * signatures: each within what a window of committed values can sum to,
+ * FDI_VALUE_LIMIT x window (every committed u is bounded by it, every input
+ * block by its plausible range), so the walk's products stay finite. */
 static bool fdi_isolation_finite(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
     bool ok = true;
@@ -971,7 +974,11 @@ static bool fdi_isolation_finite(const fdi_phase_model *pm, const fdi_phase_stat
 #endif
 #if FDI_USES_SIGNATURES
     if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
-        ok = fdi_all_finite(ps->signatures.sums, (uint32_t)FDI_MAX_SIG_SUMS);
+        const fdi_real limit = FDI_VALUE_LIMIT * (fdi_real)pm->signatures->window;
+        uint32_t i;
+        for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+            ok = ok && fdi_bounded(ps->signatures.sums[i], limit);
+        }
     }
 #endif
     return ok;
