@@ -1,0 +1,125 @@
+"""Bad input, table-driven (issue 17): each case is a command line, its
+input, the exit status and a fragment of the one-line message, run as a
+user runs it (a subprocess: the real exit status, no traceback ever), and
+nothing written where the output would go."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+JETFDI = str(ROOT / ".venv" / "bin" / "jetfdi")
+ENGINE_SIM = str(ROOT / "build" / "bin" / "engine_sim")
+RV = ROOT / "tests" / "data" / "bundle_rv_small.json"
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    d = tmp_path_factory.mktemp("bad")
+    out: dict[str, Path] = {}
+
+    def gen(name: str, *args: str) -> None:
+        r = subprocess.run([ENGINE_SIM, "generate", *args], capture_output=True, text=True)
+        assert r.returncode == 0, r.stderr
+        out[name] = d / f"{name}.csv"
+        out[name].write_text(r.stdout)
+
+    gen("healthy", "--phase", "takeoff", "--n", "40", "--seed", "1", "--noise", "none")
+    gen("hc", "--phase", "takeoff", "--n", "30", "--seed", "2", "--noise", "none",
+        "--fault", "HC_eff", "--severity", "3", "--onset", "10")  # fmt: skip
+    gen("lt", "--phase", "takeoff", "--n", "30", "--seed", "3", "--noise", "none",
+        "--fault", "LT_flow", "--severity", "3", "--onset", "10")  # fmt: skip
+    out["two"] = d / "two.csv"
+    out["two"].write_text(
+        out["hc"].read_text() + "".join(out["lt"].read_text().splitlines(True)[1:])
+    )
+    out["empty"] = d / "empty.csv"
+    out["empty"].write_text("")
+    out["notjson"] = d / "notjson.json"
+    out["notjson"].write_text("{not json")
+    obj = json.loads(RV.read_text())
+    obj["phases"][0]["threshold"] = 1.0  # edited without rehashing
+    out["tampered"] = d / "tampered.json"
+    out["tampered"].write_text(json.dumps(obj))
+    obj["phases"][0]["threshold"] = 1e30  # and with the hash recomputed: blind
+    import jetfdi.bundle as bm
+
+    obj["content_sha256"] = hashlib.sha256(bm._canonical(obj).encode()).hexdigest()
+    out["blind"] = d / "blind.json"
+    out["blind"].write_text(json.dumps(obj))
+    out["dir"] = d
+    return out
+
+
+CASES = [
+    # (id, argv with {name} placeholders, exit, message fragment)
+    ("train: a missing file", [JETFDI, "train", "--data", "{dir}/nope.csv", "--out", "{out}"],
+     1, "nope.csv: cannot open"),
+    ("train: an empty file", [JETFDI, "train", "--data", "{empty}", "--out", "{out}"], 1,
+     "empty.csv"),
+    ("train: window 0", [JETFDI, "train", "--data", "{healthy}", "--window", "0", "--out",
+                         "{out}"], 1, "--window 0: must be 1 to 1000"),
+    ("train: isolation window 5000", [JETFDI, "train", "--data", "{healthy}",
+                                      "--isolation-window", "5000", "--out", "{out}"], 1,
+     "--isolation-window 5000"),
+    ("train: negative seed", [JETFDI, "train", "--data", "{healthy}", "--seed", "-1", "--out",
+                              "{out}"], 1, "--seed -1"),
+    ("train: a method with no isolation", [JETFDI, "train", "--data", "{healthy}",
+                                           "--isolation", "none", "--isolation-method",
+                                           "signatures", "--out", "{out}"], 1,
+     "nothing to isolate"),
+    ("train: terms without signatures", [JETFDI, "train", "--data", "{healthy}",
+                                         "--isolation-method", "fault_tree",
+                                         "--signature-terms", "linear", "--out", "{out}"], 1,
+     "signatures only"),
+    ("train: out over an input", [JETFDI, "train", "--data", "{healthy}", "--out",
+                                  "{healthy}"], 1, "input"),
+    ("evaluate: a missing bundle", [JETFDI, "evaluate", "--bundle", "{dir}/nope.json",
+                                    "--data", "{healthy}"], 1, "nope.json: cannot read"),
+    ("evaluate: an edited bundle", [JETFDI, "evaluate", "--bundle", "{tampered}", "--data",
+                                    "{healthy}"], 1, "content_sha256"),
+    ("evaluate: a blind bundle", [JETFDI, "evaluate", "--bundle", "{blind}", "--data",
+                                  "{healthy}"], 1, "its detector cannot work"),
+    ("evaluate: two faults in one file", [JETFDI, "evaluate", "--bundle", str(RV), "--data",
+                                          "{two}"], 1, "rows of 2 faults"),
+    ("codegen: not JSON", [JETFDI, "codegen", "--bundle", "{notjson}", "--out-dir", "{outdir}"],
+     1, "invalid JSON"),
+    ("codegen: empty out-dir", [JETFDI, "codegen", "--bundle", str(RV), "--out-dir", ""], 1,
+     "--out-dir: empty"),
+    ("codegen: negative seed", [JETFDI, "codegen", "--bundle", str(RV), "--out-dir",
+                                "{outdir}", "--seed", "-1"], 1, "--seed -1"),
+    ("retune: window 5000", [JETFDI, "retune", "--bundle", str(RV), "--keep-constants",
+                             "--window", "5000", "--out", "{out}"], 1, "--window 5000"),
+    ("jetfdi: an unknown command", [JETFDI, "fly"], 2, "invalid choice"),
+    ("engine_sim: no rows", [ENGINE_SIM, "generate", "--phase", "takeoff", "--n", "0", "--seed",
+                             "1"], 2, "--n"),
+    ("engine_sim: Mach 3", [ENGINE_SIM, "point", "--alt", "0", "--mach", "3", "--tamb", "288",
+                            "--wf", "1"], 2, "--mach: 3 is outside"),
+    ("engine_sim: onset after the rows", [ENGINE_SIM, "generate", "--phase", "takeoff", "--n",
+                                          "5", "--seed", "1", "--fault", "HC_eff", "--severity",
+                                          "2", "--onset", "9"], 2, "--onset 9"),
+    ("engine_sim: an unknown command", [ENGINE_SIM, "fly"], 2, "unknown command 'fly'"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("argv", "status", "fragment"), [c[1:] for c in CASES],
+                         ids=[c[0] for c in CASES])  # fmt: skip
+def test_bad_input_is_one_line_and_writes_nothing(
+    files: dict[str, Path], tmp_path: Path, argv: list[str], status: int, fragment: str
+) -> None:
+    out, outdir = tmp_path / "out.json", tmp_path / "gen"
+    names = {**{k: str(v) for k, v in files.items()}, "out": str(out), "outdir": str(outdir)}
+    cmd = [a.format(**names) if "{" in a else a for a in argv]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert r.returncode == status, (cmd, r.stderr)
+    assert "Traceback" not in r.stderr
+    err = r.stderr.strip().splitlines()
+    assert any(fragment in line for line in err), r.stderr
+    if status == 1 and argv[0] == JETFDI:
+        assert len([e for e in err if "error" in e]) == 1, r.stderr
+    assert not out.exists() and not outdir.exists()
