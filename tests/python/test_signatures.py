@@ -287,12 +287,9 @@ def test_a_fault_whose_rows_are_healthy_ones_is_left_out(trained: dict[str, Any]
         assert any("HC_eff's rows do not differ from healthy ones" in m for m in notes), notes
 
 
-def test_the_same_file_twice_trains_isolation_as_once(trained: dict[str, Any]) -> None:
-    """Exact repeats of rows count once in the isolation sets, as detection's
-    healthy rows do (a node threshold moved 172 -> 47 when they did not)."""
-    from jetfdi.isolation_sets import table_sets
-
-    eng = trained["engine"]
+def _labelled_rows(eng: Engine) -> tuple[dict[str, np.ndarray], list[str]]:
+    """30 healthy take-off rows, then 30 each of HC_eff and LT_flow at 3 %,
+    as a file's columns (with severity_pct) and fault labels."""
     parts = [columns_of(eng.generate(PHASE, 30, seed=20, noise=False))]
     labels = ["none"] * 30
     for k, f in enumerate(("HC_eff", "LT_flow")):
@@ -301,6 +298,15 @@ def test_the_same_file_twice_trains_isolation_as_once(trained: dict[str, Any]) -
         labels += [f] * 30
     cols = {c: np.concatenate([p[c] for p in parts]) for c in parts[0]}
     cols["severity_pct"] = np.where(np.asarray(labels) == "none", 0.0, 3.0)
+    return cols, labels
+
+
+def test_the_same_file_twice_trains_isolation_as_once(trained: dict[str, Any]) -> None:
+    """Exact repeats of rows count once in the isolation sets, as detection's
+    healthy rows do (a node threshold moved 172 -> 47 when they did not)."""
+    from jetfdi.isolation_sets import table_sets
+
+    cols, labels = _labelled_rows(trained["engine"])
     once = SnapshotTable(cols, np.full(90, PHASE), np.asarray(labels), ("a",) * 90)
     twice = SnapshotTable(
         {c: np.concatenate([v, v]) for c, v in cols.items()},
@@ -320,15 +326,7 @@ def test_fault_rows_outside_the_healthy_conditions_are_refused_by_name(
 ) -> None:
     from jetfdi.isolation_sets import IsolationError, table_sets
 
-    eng = trained["engine"]
-    parts = [columns_of(eng.generate(PHASE, 30, seed=20, noise=False))]
-    labels = ["none"] * 30
-    for k, f in enumerate(("HC_eff", "LT_flow")):
-        parts.append(columns_of(eng.generate(PHASE, 30, seed=21 + k, fault=f, severity_pct=3.0,
-                                             noise=False)))  # fmt: skip
-        labels += [f] * 30
-    cols = {c: np.concatenate([p[c] for p in parts]) for c in parts[0]}
-    cols["severity_pct"] = np.where(np.asarray(labels) == "none", 0.0, 3.0)
+    cols, labels = _labelled_rows(trained["engine"])
     cols["H_m"][45] = 24000.0  # one HC_eff row at 24 km
     src = tuple(f"f.csv:{i + 2}" for i in range(90))
     t = SnapshotTable(cols, np.full(90, PHASE), np.asarray(labels), src)

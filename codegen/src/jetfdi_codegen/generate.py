@@ -28,6 +28,7 @@ class Generated:
     sizes: emit.Sizes
     golden_rows: int
     float_drift: dict[str, float]  # per phase: max float - double, in thresholds (golden rows)
+    bundle: bundle.Bundle  # what was generated from (loaded, and self-tested, once)
 
 
 def generate(
@@ -64,7 +65,7 @@ def generate(
             b, rows, sz, emit.banner(b_hash, "fdi_golden.h - golden vectors for the parity tests.")
         ),
     }
-    return Generated(files, sz, len(rows), float_drift(b, rows, sz))
+    return Generated(files, sz, len(rows), float_drift(b, rows, sz), b)
 
 
 def float_drift(b: bundle.Bundle, rows: Sequence[golden.Row], sz: emit.Sizes) -> dict[str, float]:

@@ -676,9 +676,7 @@ def _cmd_codegen(args: argparse.Namespace) -> int:
     for p in write(gen, args.out_dir, [args.bundle, *args.golden_data]):
         print(f"wrote {p}")
     s = gen.sizes
-    from jetfdi import bundle as bundle_mod
-
-    b = bundle_mod.load(args.bundle)
+    b = gen.bundle
     methods = sorted({p.method for p in b.phases} | {i.method for i in b.isolation})
     iso = []
     if "fault_tree" in methods:

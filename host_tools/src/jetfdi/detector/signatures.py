@@ -169,8 +169,10 @@ class SignaturesSpec:
                 b[i] = b[i] + c * lk[(i * (i + 1)) // 2 + j]
         return b
 
-    def _free_fit(self, b: Sequence[Any], u: Sequence[Any]) -> Any:
-        """|u - s b|^2 at s = b.u / b.b, either sign (u itself when b is 0)."""
+    def _fit(self, b: Sequence[Any], u: Sequence[Any], losses_only: bool) -> tuple[Any, ...]:
+        """libfdi's ``fdi_signatures_fit``: |u - s b|^2 at s = b.u / b.b (0
+        when b.b is 0), s >= 0 when ``losses_only`` (a fault), either sign
+        otherwise (a bias); with s, b.b and b.u."""
         R = self.real
         bb = R(0.0)
         bu = R(0.0)
@@ -178,11 +180,13 @@ class SignaturesSpec:
             bb += bi * bi
             bu += bi * ui
         s = bu / bb if bb > R(0.0) else R(0.0)
+        if losses_only and not s > R(0.0):
+            s = R(0.0)
         r = R(0.0)
         for bi, ui in zip(b, u, strict=True):
             d = ui - s * bi
             r += d * d
-        return r
+        return r, s, bb, bu
 
     def fits(self, m: Sequence[Any]) -> tuple[Any, ...]:
         """Every signature's fit on the window means m: u, |u|^2, and per
@@ -199,18 +203,7 @@ class SignaturesSpec:
         gus: list[Any] = []
         for A in self.Ar:
             g = self._window_signature(A, m)
-            gg = R(0.0)
-            gu = R(0.0)
-            for gi, ui in zip(g, u, strict=True):
-                gg += gi * gi
-                gu += gi * ui
-            sf = gu / gg if gg > R(0.0) else R(0.0)
-            if not sf > R(0.0):
-                sf = R(0.0)
-            r = R(0.0)
-            for gi, ui in zip(g, u, strict=True):
-                d = ui - sf * gi
-                r += d * d
+            r, sf, gg, gu = self._fit(g, u, losses_only=True)
             rs.append(r)
             sev.append(sf)
             G.append(g)
@@ -230,11 +223,11 @@ class SignaturesSpec:
         alt_r: Any = None
         alt_kind = 0
         for j in range(self.n):
-            r = self._free_fit(self._sensor_bias(j, m), u)
+            r = self._fit(self._sensor_bias(j, m), u, losses_only=False)[0]
             if alt_r is None or r < alt_r:
                 alt_r, alt_kind = r, 3
         for A in self.Br:
-            r = self._free_fit(self._window_signature(A, m), u)
+            r = self._fit(self._window_signature(A, m), u, losses_only=False)[0]
             if r < alt_r:
                 alt_r, alt_kind = r, 3
         F = len(G)
