@@ -374,6 +374,13 @@ engine_status engine_envelope_get(engine_phase phase, engine_envelope *env);
 engine_status engine_envelope_sample(const engine *eng, engine_phase phase,
                                      engine_rng *rng, engine_conditions *out);
 
+/* The point engine_envelope_sample draws for the uniforms u (altitude, Mach,
+ * ambient temperature, fuel flow; each in [0, 1], else
+ * ENGINE_ERR_INVALID_INPUT): u = {0.5, 0.5, 0.5, 0.5} is the middle of the
+ * flyable envelope, a grid of u a grid over it. */
+engine_status engine_envelope_point(const engine *eng, engine_phase phase, const double u[4],
+                                    engine_conditions *out);
+
 /* ---- snapshot generation (shared by engine_sim and the Python binding) -- */
 
 /* One generated snapshot: the operating point, the measured (noisy) and the

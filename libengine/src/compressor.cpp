@@ -10,7 +10,7 @@ Compressor::Result Compressor::run(const Station& in, double N, double beta, dou
                                    double eff_mult, Station& out) const {
     Result r;
     r.nc_rel = corrected_speed(N, in) / nc_design;
-    const CompressorMapPoint mp = compressor_map_eval(*map, r.nc_rel, beta, pr_design, eff_design);
+    const CompressorMapPoint mp = map->eval(r.nc_rel, beta, pr_design, eff_design);
     r.wc = mp.wc_rel * wc_design * flow_mult;
     r.pr = mp.pr;
     r.pr_surge = mp.pr_surge;

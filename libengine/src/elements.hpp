@@ -19,7 +19,7 @@ struct Inlet {
 
 // Fan/LPC and HPC: a map, design scalars, and fault multipliers.
 struct Compressor {
-    const CompressorMapData* map = nullptr;
+    const CompressorMap* map = nullptr;
     double pr_design = 0, eff_design = 0;  // map normalisation
     double wc_design = 0;                  // design corrected flow, kg/s
     double nc_design = 0;                  // design corrected speed N/sqrt(Tt)
@@ -48,7 +48,7 @@ struct Burner {
 };
 
 struct Turbine {
-    const TurbineMapData* map = nullptr;
+    const TurbineMap* map = nullptr;
     double pr_design = 0, eff_design = 0;
     double wc_design = 0;       // design corrected flow (inlet)
     double nc_design = 0;       // design corrected speed

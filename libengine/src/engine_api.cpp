@@ -152,8 +152,8 @@ bool fd_jacobian(const Turbofan& tf, const OperatingInput& in, const Vec& x, Mat
 // Per temperature, each Mach column is marched from the node nearest q = 1
 // (solved on the robust path) up and then down in q, each node from its
 // neighbour; the Jacobian is kept at the middle temperature.
-void build_start_table(const engine_design& d, StartTable& t) {
-    const Turbofan tf(d);
+void build_start_table(const engine_design& d, const MapSet& maps, StartTable& t) {
+    const Turbofan tf(d, maps);
     const NewtonOptions opt;
     const int i1 = static_cast<int>(std::lround((1.0 - kStartQlo) / (kStartQhi - kStartQlo) *
                                                 (kStartQ - 1)));
@@ -179,7 +179,7 @@ void build_start_table(const engine_design& d, StartTable& t) {
                     const Attempt a =
                         solve_robust(tf, d, in, have ? &prev : nullptr, opt, it, ev, done, &p);
                     Mat J;
-                    const bool ok = done && Turbofan::on_map(p) && fd_jacobian(tf, in, a.x, J);
+                    const bool ok = done && tf.on_map(p) && fd_jacobian(tf, in, a.x, J);
                     t.ok[i][j] = t.ok[i][j] && ok;
                     if (!ok) continue;
                     table_store(t, in, i, j, k, a.x, k == kStartT / 2 ? &J : nullptr);
@@ -195,11 +195,11 @@ void build_start_table(const engine_design& d, StartTable& t) {
 constexpr int kMaxTables = 16;  // engine models with a start table (built-in and from files)
 
 // The model's start table, solved on first use (once per process; static).
-const StartTable* start_table(int model, const engine_design& d) {
+const StartTable* start_table(int model, const engine_design& d, const MapSet& maps) {
     static StartTable tables[kMaxTables];
     static std::once_flag once[kMaxTables];
     if (model < 0 || model >= kMaxTables) return nullptr;
-    std::call_once(once[model], [&] { build_start_table(d, tables[model]); });
+    std::call_once(once[model], [&] { build_start_table(d, maps, tables[model]); });
     return &tables[model];
 }
 
@@ -246,7 +246,7 @@ engine_status engine_init_model(engine* eng, const char* model_name) {
     const int m = model_index(model_name);
     if (m < 0) return ENGINE_ERR_INVALID_INPUT;
     design_from_spec(kModels[m].spec, eng->design);
-    if (!Turbofan::size(eng->design)) {
+    if (!Turbofan::size(eng->design, analytic_maps())) {
         std::memset(eng, 0, sizeof *eng);
         return ENGINE_ERR_INVALID_INPUT;
     }
@@ -274,7 +274,8 @@ engine_status engine_solve(engine* eng, const engine_conditions* cond, const eng
     if (eng->magic != kMagic) return ENGINE_ERR_NOT_INITIALISED;
     if (!valid_inputs(*cond, *health)) return ENGINE_ERR_INVALID_INPUT;
 
-    const Turbofan tf(eng->design);
+    const MapSet& maps = maps_of(eng);
+    const Turbofan tf(eng->design, maps);
     const OperatingInput in = make_input(*cond, *health);
     NewtonOptions opt;
     opt.max_iterations = eng->options.max_iterations > 0 ? eng->options.max_iterations : 40;
@@ -288,7 +289,7 @@ engine_status engine_solve(engine* eng, const engine_conditions* cond, const eng
     Attempt start{};
     bool have = false;
     const StartTable* table =
-        eng->options.start_table ? start_table(eng->model, eng->design) : nullptr;
+        eng->options.start_table ? start_table(eng->model, eng->design, maps) : nullptr;
     if (table && table_start(*table, eng->design, in, start.x, start.J)) {
         start.J_valid = true;
         have = true;
@@ -306,7 +307,7 @@ engine_status engine_solve(engine* eng, const engine_conditions* cond, const eng
     out->iterations = iterations;
     out->residual_evals = evals;
     out->residual_norm = a.summary.norm;
-    if (!Turbofan::on_map(*out)) {
+    if (!tf.on_map(*out)) {
         std::memset(out, 0, sizeof *out);
         return ENGINE_ERR_OFF_MAP;
     }

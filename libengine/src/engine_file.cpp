@@ -3,8 +3,12 @@
 // by key; every error names the file and line. A model read from a file is
 // kept in a small process-wide registry (static storage, no heap) so that
 // engine_envelope_of, engine_model_name and the start table find it by the
-// index in struct engine, as they find the built-in models.
+// index in struct engine, as they find the built-in models. A file may name
+// map files for its components ("fan_map = FILE", with the map's design
+// coordinates); they are read (relative to the engine file's directory) and
+// kept with the model, so its engine flies those tables.
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -22,13 +26,58 @@ using namespace eng;
 namespace {
 
 constexpr int kMaxFileModels = 6;  // distinct engine files per process
+constexpr int kComponents = 5;     // fan, lpc, hpc, hpt, lpt: MapSet order
+const char* const kComponentNames[kComponents] = {"fan", "lpc", "hpc", "hpt", "lpt"};
+
 struct FileModel {
     char name[48];
     EngineModel model;
+    bool has_table[kComponents];
+    double map_design[kComponents][2];  // speed, beta (turbine: speed, pressure ratio)
+    engine_map table[kComponents];
+    MapSet maps;  // points into this FileModel (see point_maps)
 };
+// All under g_files_mutex: the registry, and the model being read (a
+// FileModel holds five map tables, ~200 KB: static, not on a caller's stack).
 FileModel g_files[kMaxFileModels];
+FileModel g_reading;
+char g_map_text[1 << 20];
 int g_n_files = 0;
 std::mutex g_files_mutex;
+
+// The maps of fm: its tables where it has them, the analytic maps elsewhere.
+void point_maps(FileModel& fm) {
+    const MapSet& a = analytic_maps();
+    CompressorMap* comp[3] = {&fm.maps.fan, &fm.maps.lpc, &fm.maps.hpc};
+    const CompressorMap* comp_a[3] = {&a.fan, &a.lpc, &a.hpc};
+    for (int c = 0; c < 3; ++c)
+        *comp[c] = fm.has_table[c] ? CompressorMap::of(fm.table[c], fm.map_design[c][0],
+                                                       fm.map_design[c][1])
+                                   : *comp_a[c];
+    TurbineMap* turb[2] = {&fm.maps.hpt, &fm.maps.lpt};
+    const TurbineMap* turb_a[2] = {&a.hpt, &a.lpt};
+    for (int t = 0; t < 2; ++t)
+        *turb[t] = fm.has_table[3 + t] ? TurbineMap::of(fm.table[3 + t], fm.map_design[3 + t][0],
+                                                        fm.map_design[3 + t][1])
+                                       : *turb_a[t];
+    fm.model.name = fm.name;
+    fm.model.maps = &fm.maps;
+}
+
+// Two readings of one engine: the same design, envelopes and maps.
+bool same_model(const FileModel& a, const FileModel& b) {
+    if (std::memcmp(&a.model.spec, &b.model.spec, sizeof a.model.spec) != 0 ||
+        std::memcmp(a.model.envelope, b.model.envelope, sizeof a.model.envelope) != 0)
+        return false;
+    for (int c = 0; c < kComponents; ++c) {
+        if (a.has_table[c] != b.has_table[c]) return false;
+        if (!a.has_table[c]) continue;
+        if (std::memcmp(a.map_design[c], b.map_design[c], sizeof a.map_design[c]) != 0 ||
+            std::memcmp(&a.table[c], &b.table[c], sizeof a.table[c]) != 0)
+            return false;
+    }
+    return true;
+}
 
 // The design keys, in DesignSpec order, with their ranges.
 struct Key {
@@ -98,12 +147,91 @@ bool envelope_ok(Parse& p, const char* key, const double* v) {
     return true;
 }
 
-bool parse(Parse& p, const char* text, char* name, size_t name_len, DesignSpec& spec,
-           engine_envelope* env) {
+// A component's map keys as read: the map file's path and the line of each key.
+struct MapKeys {
+    char path[512];
+    int path_line = 0, design_line = 0;
+    double design[2];
+};
+
+// The file named at `path`, relative to the directory of the engine file
+// `where` (as include paths are), into out.
+bool resolve(const char* where, const char* path, char* out, size_t len) {
+    const char* slash = (where && path[0] != '/') ? std::strrchr(where, '/') : nullptr;
+    const int dir = slash ? static_cast<int>(slash - where + 1) : 0;
+    const int n = std::snprintf(out, len, "%.*s%s", dir, where ? where : "", path);
+    return n > 0 && static_cast<size_t>(n) < len;
+}
+
+// Read, parse and place component c's map: its kind, its design coordinates
+// inside the table, and the table's values there usable as design values.
+bool load_map(Parse& p, int c, const MapKeys& k, FileModel& fm) {
+    const char* comp = kComponentNames[c];
+    p.line = k.path_line;
+    if (!k.design_line)
+        return p.fail("%s_map: no '%s_map_design = SPEED %s' (the map's design point)", comp, comp,
+                      c < 3 ? "BETA" : "PR");
+    char file[600];
+    if (!resolve(p.where, k.path, file, sizeof file))
+        return p.fail("%s_map: the path is too long", comp);
+    switch (read_text_file(file, g_map_text, sizeof g_map_text)) {
+        case FileStatus::Read: break;
+        case FileStatus::CannotOpen:
+            return p.fail("%s_map: %s: cannot open: %s", comp, file, std::strerror(errno));
+        case FileStatus::TooLarge:
+            return p.fail("%s_map: %s: larger than %zu KiB", comp, file, sizeof g_map_text >> 10);
+        case FileStatus::HasNul: return p.fail("%s_map: %s: not a text file (a NUL byte)", comp, file);
+    }
+    engine_map& t = fm.table[c];
+    char err[240];
+    if (engine_map_parse(g_map_text, file, &t, err, sizeof err) != ENGINE_OK)
+        return p.fail("%s_map: %s", comp, err);
+    const bool compressor = c < 3;
+    if (t.kind != (compressor ? ENGINE_MAP_COMPRESSOR : ENGINE_MAP_TURBINE))
+        return p.fail("%s_map: %s is a %s map; the %s needs a %s map", comp, file,
+                      compressor ? "turbine" : "compressor", comp,
+                      compressor ? "compressor" : "turbine");
+    p.line = k.design_line;
+    const double speed = k.design[0], y = k.design[1];
+    if (!(speed >= t.speed[0] && speed <= t.speed[t.n_speeds - 1]))
+        return p.fail("%s_map_design: speed %g is outside the map's %g .. %g", comp, speed,
+                      t.speed[0], t.speed[t.n_speeds - 1]);
+    fm.has_table[c] = true;
+    fm.map_design[c][0] = speed;
+    fm.map_design[c][1] = y;
+    if (compressor) {
+        if (!(y >= t.beta[0] && y <= t.beta[t.n_betas - 1]))
+            return p.fail("%s_map_design: beta %g is outside the map's %g .. %g", comp, y,
+                          t.beta[0], t.beta[t.n_betas - 1]);
+        const CompressorMap m = CompressorMap::of(t, speed, y);
+        if (!(m.wc_d > 0.0 && m.pr_d > 1.0 && m.eff_d > 0.0 && m.eff_d < 1.0))
+            return p.fail("%s_map_design: the map there (flow %g, pressure ratio %g, efficiency "
+                          "%g) cannot be a design point", comp, m.wc_d, m.pr_d, m.eff_d);
+    } else {
+        double lo = 0.0, hi = 0.0;
+        engine_map_eval(&t, speed, t.beta[0], nullptr, &lo, nullptr);
+        engine_map_eval(&t, speed, t.beta[t.n_betas - 1], nullptr, &hi, nullptr);
+        if (!(y > 1.0 && y >= lo && y <= hi))
+            return p.fail("%s_map_design: pressure ratio %g is outside the map's %g .. %g at "
+                          "speed %g", comp, y, lo, hi, speed);
+        const TurbineMap m = TurbineMap::of(t, speed, y);
+        if (!(m.wc_d > 0.0 && m.eff_d > 0.0 && m.eff_d < 1.0))
+            return p.fail("%s_map_design: the map there (flow %g, efficiency %g) cannot be a "
+                          "design point", comp, m.wc_d, m.eff_d);
+    }
+    return true;
+}
+
+bool parse(Parse& p, const char* text, FileModel& fm) {
+    char* name = fm.name;
+    const size_t name_len = sizeof fm.name;
+    DesignSpec& spec = fm.model.spec;
+    engine_envelope* env = fm.model.envelope;
     double design[kNDesign];
     bool have[kNDesign] = {};
     bool have_env[2] = {false, false};
     bool have_name = false;
+    MapKeys maps[kComponents] = {};
     const char* s = skip_bom(text);
     while (*s) {
         const char* e = s;
@@ -150,6 +278,32 @@ bool parse(Parse& p, const char* text, char* name, size_t name_len, DesignSpec& 
             have_env[phase] = true;
             continue;
         }
+        int c = 0;  // a component's map keys: "fan_map", "fan_map_design", ...
+        char map_key[24], design_key[24];
+        for (; c < kComponents; ++c) {
+            std::snprintf(map_key, sizeof map_key, "%s_map", kComponentNames[c]);
+            std::snprintf(design_key, sizeof design_key, "%s_map_design", kComponentNames[c]);
+            if (std::strcmp(key, map_key) == 0 || std::strcmp(key, design_key) == 0) break;
+        }
+        if (c < kComponents) {
+            MapKeys& mk = maps[c];
+            if (std::strcmp(key, design_key) == 0) {
+                if (mk.design_line) return p.fail("%s: given twice", key);
+                if (!numbers(p, key, v, b, mk.design, 2)) return false;
+                mk.design_line = p.line;
+                continue;
+            }
+            if (mk.path_line) return p.fail("%s: given twice", key);
+            while (v < b && std::isspace(static_cast<unsigned char>(*v))) ++v;
+            const size_t n = static_cast<size_t>(b - v);
+            if (n == 0 || n >= sizeof mk.path)
+                return p.fail("%s: a map file's path of 1 to %zu characters", key,
+                              sizeof mk.path - 1);
+            std::memcpy(mk.path, v, n);
+            mk.path[n] = '\0';
+            mk.path_line = p.line;
+            continue;
+        }
         int k = 0;
         while (k < kNDesign && std::strcmp(key, kDesignKeys[k].name) != 0) ++k;
         if (k == kNDesign) return p.fail("unknown key '%s'", key);
@@ -168,6 +322,16 @@ bool parse(Parse& p, const char* text, char* name, size_t name_len, DesignSpec& 
         if (!have_env[ph])
             return p.fail("no '%s = ...' (12 numbers: the envelope)", ph ? "cruise" : "takeoff");
     std::memcpy(&spec, design, sizeof spec);
+    for (int c = 0; c < kComponents; ++c) {
+        if (maps[c].path_line) {
+            if (!load_map(p, c, maps[c], fm)) return false;
+        } else if (maps[c].design_line) {
+            p.line = maps[c].design_line;
+            return p.fail("%s_map_design: no '%s_map = FILE' to place it on", kComponentNames[c],
+                          kComponentNames[c]);
+        }
+    }
+    p.line = 0;
     return true;
 }
 
@@ -186,43 +350,39 @@ extern "C" engine_status engine_init_file(engine* eng, const char* text, const c
     std::memset(eng, 0, sizeof *eng);
     if (err && err_len > 0) err[0] = '\0';
     Parse p{where ? where : "engine file", err, err_len};
-    FileModel fm{};
-    if (!parse(p, text, fm.name, sizeof fm.name, fm.model.spec, fm.model.envelope))
-        return ENGINE_ERR_INVALID_INPUT;
-    fm.model.name = fm.name;
+    std::lock_guard<std::mutex> lock(g_files_mutex);
+    FileModel& fm = g_reading;
+    std::memset(static_cast<void*>(&fm), 0, sizeof fm);  // plain data: pointers and numbers
+    if (!parse(p, text, fm)) return ENGINE_ERR_INVALID_INPUT;
+    point_maps(fm);
     design_from_spec(fm.model.spec, eng->design);
-    if (!Turbofan::size(eng->design)) {
+    if (!Turbofan::size(eng->design, fm.maps)) {
         std::memset(eng, 0, sizeof *eng);
         p.line = 0;
         p.fail("the design point does not size (a turbine or nozzle cannot deliver it)");
         return ENGINE_ERR_INVALID_INPUT;
     }
     int slot = -1;
-    {
-        std::lock_guard<std::mutex> lock(g_files_mutex);
-        for (int i = 0; i < g_n_files && slot < 0; ++i) {
-            if (std::strcmp(g_files[i].name, fm.name) != 0) continue;
-            if (std::memcmp(&g_files[i].model.spec, &fm.model.spec, sizeof fm.model.spec) != 0 ||
-                std::memcmp(g_files[i].model.envelope, fm.model.envelope,
-                            sizeof fm.model.envelope) != 0) {
-                std::memset(eng, 0, sizeof *eng);
-                p.line = 0;
-                p.fail("name: '%s' is another engine file's in this process", fm.name);
-                return ENGINE_ERR_INVALID_INPUT;
-            }
-            slot = i;
+    for (int i = 0; i < g_n_files && slot < 0; ++i) {
+        if (std::strcmp(g_files[i].name, fm.name) != 0) continue;
+        if (!same_model(g_files[i], fm)) {
+            std::memset(eng, 0, sizeof *eng);
+            p.line = 0;
+            p.fail("name: '%s' is another engine file's in this process", fm.name);
+            return ENGINE_ERR_INVALID_INPUT;
         }
-        if (slot < 0) {
-            if (g_n_files == kMaxFileModels) {
-                std::memset(eng, 0, sizeof *eng);
-                p.line = 0;
-                p.fail("more than %d engine files in one process", kMaxFileModels);
-                return ENGINE_ERR_INVALID_INPUT;
-            }
-            slot = g_n_files++;
-            g_files[slot] = fm;
-            g_files[slot].model.name = g_files[slot].name;
+        slot = i;
+    }
+    if (slot < 0) {
+        if (g_n_files == kMaxFileModels) {
+            std::memset(eng, 0, sizeof *eng);
+            p.line = 0;
+            p.fail("more than %d engine files in one process", kMaxFileModels);
+            return ENGINE_ERR_INVALID_INPUT;
         }
+        slot = g_n_files++;
+        std::memcpy(static_cast<void*>(&g_files[slot]), &fm, sizeof fm);
+        point_maps(g_files[slot]);  // its maps point into its own tables
     }
     eng->options.max_iterations = 40;
     eng->options.tolerance = 1e-11;

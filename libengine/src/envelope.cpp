@@ -53,12 +53,21 @@ engine_status engine_envelope_of(const engine* eng, engine_phase phase, engine_e
 engine_status engine_envelope_sample(const engine* eng, engine_phase phase, engine_rng* rng,
                                      engine_conditions* out) {
     if (!eng || !rng || !out) return ENGINE_ERR_NULL;
+    double u[4];
+    for (double& v : u) v = engine_rng_uniform(rng);
+    return engine_envelope_point(eng, phase, u, out);
+}
+
+engine_status engine_envelope_point(const engine* eng, engine_phase phase, const double u[4],
+                                    engine_conditions* out) {
+    if (!eng || !u || !out) return ENGINE_ERR_NULL;
     const eng::EngineModel* m = eng::model_of(eng);
     if (!m) return ENGINE_ERR_NOT_INITIALISED;
     if (phase < 0 || phase >= ENGINE_PHASE_COUNT) return ENGINE_ERR_INVALID_INPUT;
+    for (int i = 0; i < 4; ++i)
+        if (!(u[i] >= 0.0 && u[i] <= 1.0)) return ENGINE_ERR_INVALID_INPUT;
     const engine_envelope& e = m->envelope[phase];
-    const double u_alt = engine_rng_uniform(rng), u_mach = engine_rng_uniform(rng);
-    const double u_t = engine_rng_uniform(rng), u_wf = engine_rng_uniform(rng);
+    const double u_alt = u[0], u_mach = u[1], u_t = u[2], u_wf = u[3];
 
     out->alt_m = e.alt_min_m + u_alt * (e.alt_max_m - e.alt_min_m);
     out->mach = e.mach_min + u_mach * (e.mach_max - e.mach_min);

@@ -131,7 +131,7 @@ bool cross_table(Reader& r, const char* name, engine_map& m, double (*table)[ENG
     if (!r.next_line()) return r.fail("%s: the table is missing", name);
     const int header_line = r.line;
     if (!counts(r, name, rows, cols, ENGINE_MAP_MAX_SPEEDS, ENGINE_MAP_MAX_BETAS)) return false;
-    double beta[ENGINE_MAP_MAX_BETAS], speed[ENGINE_MAP_MAX_SPEEDS];
+    double beta[ENGINE_MAP_MAX_BETAS] = {}, speed[ENGINE_MAP_MAX_SPEEDS] = {};  // zero past the used ones: a map is compared by bytes
     char what[96];
     for (int j = 0; j < cols; ++j) {
         std::snprintf(what, sizeof what, "%s: beta value %d of %d", name, j + 1, cols);

@@ -64,4 +64,15 @@ MapValue map_table_eval(const engine_map& m, double speed, double beta) {
     return v;
 }
 
+double map_table_surge_pr(const engine_map& m, double speed) {
+    return surface(m, m.pr, speed, m.beta[0]);
+}
+
+double map_table_turbine_beta(const engine_map& m, double speed, double pr) {
+    const double lo = curve(m.speed, m.pr_min, m.n_speeds, speed);
+    const double hi = curve(m.speed, m.pr_max, m.n_speeds, speed);
+    const double b = (pr - lo) / (hi - lo);
+    return m.beta[0] + b * (m.beta[m.n_betas - 1] - m.beta[0]);
+}
+
 }  // namespace eng

@@ -20,4 +20,11 @@ struct MapValue {
 
 MapValue map_table_eval(const engine_map& m, double speed, double beta);
 
+// A compressor table's pressure ratio on its first beta line (the surge side).
+double map_table_surge_pr(const engine_map& m, double speed);
+
+// A turbine table's beta (table units) where its pressure ratio is pr at this
+// speed: the inverse of min + beta' (max - min); beta' outside 0 .. 1 is off.
+double map_table_turbine_beta(const engine_map& m, double speed, double pr);
+
 }  // namespace eng

@@ -24,7 +24,8 @@ const EngineModel kModels[] = {
          {0.0, 1000.0, 0.42, 0.56, 296.15, 301.15, -30.0, 35.0, 1.6, 2.0, 0.35, 1.0},
          // cruise (thesis Table 3.9)
          {3000.0, 14000.0, 0.55, 0.95, 229.15, 307.15, -30.0, 35.0, 0.9, 1.55, 0.35, 1.0},
-     }},
+     },
+     nullptr},
     // A regional-jet class engine (Tay / BR710 size): a third of the airflow,
     // lower bypass ratio, higher fan pressure ratio, faster spools; fan x LPC x
     // HPC = 1.75 x 1.5 x 8 = 21.
@@ -36,7 +37,8 @@ const EngineModel kModels[] = {
          {0.0, 2500.0, 0.30, 0.45, 258.15, 318.15, -30.0, 35.0, 0.55, 0.75, 0.35, 1.0},
          // cruise
          {6000.0, 12500.0, 0.60, 0.82, 203.15, 283.15, -30.0, 35.0, 0.15, 0.40, 0.35, 1.0},
-     }},
+     },
+     nullptr},
 };
 const int kModelCount = sizeof kModels / sizeof kModels[0];
 
@@ -51,6 +53,11 @@ const EngineModel* model_of(const engine* eng) {
     if (!eng || eng->magic != kMagic || eng->model < 0) return nullptr;
     if (eng->model >= kModelCount) return file_model(eng->model - kModelCount);
     return &kModels[eng->model];
+}
+
+const MapSet& maps_of(const engine* eng) {
+    const EngineModel* m = model_of(eng);
+    return m && m->maps ? *m->maps : analytic_maps();
 }
 
 void design_from_spec(const DesignSpec& s, engine_design& d) {

@@ -1,13 +1,15 @@
 // models.hpp - the engine models libengine simulates. A model is data: a
 // name, a design-point specification (Turbofan::size turns it into the map
 // scalars, areas and design results) and its flight envelopes. All models
-// share the elements, the component maps (normalised, so each model's sizing
-// scales them) and the fixed losses of turbofan.cpp.
+// share the elements and the fixed losses of turbofan.cpp; the built-in models
+// fly the analytic component maps (normalised, so each model's sizing scales
+// them), an engine file's model may name map tables instead.
 #pragma once
 
 #include <cstdint>
 
 #include "engine.h"
+#include "maps.hpp"
 
 namespace eng {
 
@@ -25,6 +27,7 @@ struct EngineModel {
     const char* name;
     DesignSpec spec;
     engine_envelope envelope[ENGINE_PHASE_COUNT];  // take-off, cruise
+    const MapSet* maps;                            // nullptr: the analytic maps
 };
 
 extern const EngineModel kModels[];
@@ -39,6 +42,10 @@ const EngineModel* model_of(const engine* eng);
 // A model read from an engine file (engine_file.cpp), by its registry index;
 // nullptr if none. An engine's `model` is kModelCount + that index.
 const EngineModel* file_model(int index);
+
+// The maps an initialised engine flies (the analytic maps if eng is not
+// initialised).
+const MapSet& maps_of(const engine* eng);
 
 // A zeroed design with the specification filled in (the sizing does the rest).
 void design_from_spec(const DesignSpec& s, engine_design& d);

@@ -43,4 +43,21 @@ inline TokenStatus read_number(const char*& s, const char* end, double& v, char 
                                                                 : TokenStatus::Number;
 }
 
+enum class FileStatus { Read, CannotOpen, TooLarge, HasNul };
+
+// A whole text file into buf (NUL-terminated; at most cap - 1 bytes).
+inline FileStatus read_text_file(const char* path, char* buf, size_t cap) {
+    std::FILE* f = std::fopen(path, "rb");
+    if (!f) return FileStatus::CannotOpen;
+    const size_t n = std::fread(buf, 1, cap, f);
+    const bool bad = std::ferror(f) != 0;
+    std::fclose(f);
+    if (bad) return FileStatus::CannotOpen;
+    if (n >= cap) return FileStatus::TooLarge;
+    buf[n] = '\0';
+    for (size_t i = 0; i < n; ++i)
+        if (buf[i] == '\0') return FileStatus::HasNul;
+    return FileStatus::Read;
+}
+
 }  // namespace eng

@@ -11,13 +11,14 @@ Turbine::Result Turbine::run(const Station& in, double N, double pr, double flow
                              double eff_mult, Station& out) const {
     Result r;
     r.nc_rel = corrected_speed(N, in) / nc_design;
-    r.wc = turbine_map_flow(*map, r.nc_rel, pr, pr_design) * wc_design * flow_mult;
-    r.W_capacity = physical_flow(r.wc, in);
     const double T_is = gas_T_isentropic(in.Tt, in.far, 1.0 / pr, in.Tt * std::pow(pr, -0.25));
     const double dh_is = in.ht - gas_h(T_is, in.far);
     const double loading = dh_is / in.Tt;
     const double nu = loading > 0.0 ? r.nc_rel * std::sqrt(loading_design / loading) : r.nc_rel;
-    r.eff = turbine_map_eff(*map, nu, eff_design) * eff_mult;
+    const TurbineMap::Point mp = map->eval(r.nc_rel, pr, nu, pr_design, eff_design);
+    r.wc = mp.wc_rel * wc_design * flow_mult;
+    r.W_capacity = physical_flow(r.wc, in);
+    r.eff = mp.eff * eff_mult;
     const double dh = r.eff * dh_is;
     out.far = in.far;
     out.W = in.W;

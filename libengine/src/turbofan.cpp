@@ -22,18 +22,18 @@ constexpr double kBurnerEff = 0.995, kMechEff = 0.99;
 constexpr double kDesignAlt = 0.0, kDesignMach = 0.0;
 }  // namespace
 
-Turbofan::Turbofan(const engine_design& d) : d_(d) {
+Turbofan::Turbofan(const engine_design& d, const MapSet& maps) : d_(d), maps_(maps) {
     inlet_.duct_recovery = kInletRecovery;
-    fan_ = {&kFanMap, d.fan_pr, d.eff_fan, d.wc_fan, d.ncd_fan};
-    lpc_ = {&kLpcMap, d.lpc_pr, d.eff_lpc, d.wc_lpc, d.ncd_lpc};
-    hpc_ = {&kHpcMap, d.hpc_pr, d.eff_hpc, d.wc_hpc, d.ncd_hpc};
+    fan_ = {&maps.fan, d.fan_pr, d.eff_fan, d.wc_fan, d.ncd_fan};
+    lpc_ = {&maps.lpc, d.lpc_pr, d.eff_lpc, d.wc_lpc, d.ncd_lpc};
+    hpc_ = {&maps.hpc, d.hpc_pr, d.eff_hpc, d.wc_hpc, d.ncd_hpc};
     duct24_ = {kLossDuct24, d.wc_duct24};
     duct5_ = {kLossDuct5, d.wc_duct5};
     duct13_ = {kLossDuct13, d.wc_duct13};
     burner_.eff = kBurnerEff;
     burner_.loss = {kLossBurner, d.wc_burner};
-    hpt_ = {&kHptMap, d.hpt_pr, d.eff_hpt, d.wc_hpt, d.ncd_hpt, d.dh_hpt};
-    lpt_ = {&kLptMap, d.lpt_pr, d.eff_lpt, d.wc_lpt, d.ncd_lpt, d.dh_lpt};
+    hpt_ = {&maps.hpt, d.hpt_pr, d.eff_hpt, d.wc_hpt, d.ncd_hpt, d.dh_hpt};
+    lpt_ = {&maps.lpt, d.lpt_pr, d.eff_lpt, d.wc_lpt, d.ncd_lpt, d.dh_lpt};
     core_nozzle_.area = d.a_core_m2;
     bypass_nozzle_.area = d.a_bypass_m2;
     lp_shaft_ = {kMechEff, d.inertia_lp_kgm2};
@@ -49,7 +49,8 @@ Turbofan::Turbofan(const engine_design& d) : d_(d) {
 
 Vec Turbofan::design_x() const {
     Vec x;
-    x << 1.0, 1.0, kFanMap.beta_design, kLpcMap.beta_design, kHpcMap.beta_design, 1.0, 1.0, 1.0;
+    x << 1.0, 1.0, maps_.fan.beta_design(), maps_.lpc.beta_design(), maps_.hpc.beta_design(), 1.0,
+        1.0, 1.0;
     return x;
 }
 
@@ -140,31 +141,29 @@ bool Turbofan::residual(const Vec& x, const OperatingInput& in, Vec& r, engine_p
     return true;
 }
 
-bool Turbofan::on_map(const engine_point& p) {
-    auto comp_ok = [](const engine_map_point& m, const CompressorMapData& d) {
-        return m.beta >= 0.0 && m.beta <= 1.0 && m.nc_rel >= d.n_min && m.nc_rel <= d.n_max &&
-               m.eff > 0.0 && m.eff < 1.0;
+bool Turbofan::on_map(const engine_point& p) const {
+    auto comp_ok = [](const engine_map_point& m, const CompressorMap& c) {
+        return c.on_map(m.nc_rel, m.beta, m.eff);
     };
-    auto turb_ok = [](const engine_map_point& m, const TurbineMapData& d) {
-        return m.nc_rel >= d.n_min && m.nc_rel <= d.n_max && m.pr >= d.pr_min && m.eff > 0.0 &&
-               m.eff < 1.0;
+    auto turb_ok = [](const engine_map_point& m, const TurbineMap& t, double pr_design) {
+        return t.on_map(m.nc_rel, m.pr, pr_design, m.eff);
     };
     const double t4 = p.st[ENGINE_ST_4].tt_K;
-    return comp_ok(p.fan, kFanMap) && comp_ok(p.lpc, kLpcMap) && comp_ok(p.hpc, kHpcMap) &&
-           turb_ok(p.hpt, kHptMap) &&
-           turb_ok(p.lpt, kLptMap) && t4 > 0.0 && t4 < 2100.0 && p.st[ENGINE_ST_8].pt_Pa > p.pamb_Pa &&
+    return comp_ok(p.fan, maps_.fan) && comp_ok(p.lpc, maps_.lpc) && comp_ok(p.hpc, maps_.hpc) &&
+           turb_ok(p.hpt, maps_.hpt, d_.hpt_pr) && turb_ok(p.lpt, maps_.lpt, d_.lpt_pr) &&
+           t4 > 0.0 && t4 < 2100.0 && p.st[ENGINE_ST_8].pt_Pa > p.pamb_Pa &&
            p.st[ENGINE_ST_18].pt_Pa > p.pamb_Pa;
 }
 
 namespace {
 // Compressor design: map scalars so that (n = 1, beta = beta_d) is the design
 // point at the inlet `in` (its flow W), and the exit state there.
-Compressor::Result size_compressor(const CompressorMapData& map, double pr, double eff, double N,
+Compressor::Result size_compressor(const CompressorMap& map, double pr, double eff, double N,
                                    const Station& in, double& wc, double& ncd, Station& out) {
     const Compressor c{&map, pr, eff, corrected_flow(in.W, in), corrected_speed(N, in)};
     wc = c.wc_design;
     ncd = c.nc_design;
-    return c.run(in, N, map.beta_design, 1.0, 1.0, out);
+    return c.run(in, N, map.beta_design(), 1.0, 1.0, out);
 }
 
 // Turbine design: the work is given by the shaft; find exit state and PR.
@@ -182,7 +181,7 @@ void size_turbine(const Station& in, double power, double eff, double& pr, Stati
 }
 }  // namespace
 
-bool Turbofan::size(engine_design& d) {
+bool Turbofan::size(engine_design& d, const MapSet& maps) {
     double T0, P0;
     isa(kDesignAlt, T0, P0);
     Inlet inlet;
@@ -195,7 +194,7 @@ bool Turbofan::size(engine_design& d) {
     // core duct and the HPC.
     Station s21;
     const Compressor::Result fr =
-        size_compressor(kFanMap, d.fan_pr, d.eff_fan, d.n1_rpm, s2, d.wc_fan, d.ncd_fan, s21);
+        size_compressor(maps.fan, d.fan_pr, d.eff_fan, d.n1_rpm, s2, d.wc_fan, d.ncd_fan, s21);
     const double W21 = d.w2_kgps / (1.0 + d.bpr), W13 = d.w2_kgps - W21;
     Station s13 = s21;
     s13.W = W13;
@@ -203,13 +202,13 @@ bool Turbofan::size(engine_design& d) {
 
     Station s24;
     const Compressor::Result lr =
-        size_compressor(kLpcMap, d.lpc_pr, d.eff_lpc, d.n1_rpm, s21, d.wc_lpc, d.ncd_lpc, s24);
+        size_compressor(maps.lpc, d.lpc_pr, d.eff_lpc, d.n1_rpm, s21, d.wc_lpc, d.ncd_lpc, s24);
     d.wc_duct24 = corrected_flow(W21, s24);
     Station s25;
     Duct{kLossDuct24, d.wc_duct24}.run(s24, s25);
     Station s3;
     const Compressor::Result hr =
-        size_compressor(kHpcMap, d.hpc_pr, d.eff_hpc, d.n2_rpm, s25, d.wc_hpc, d.ncd_hpc, s3);
+        size_compressor(maps.hpc, d.hpc_pr, d.eff_hpc, d.n2_rpm, s25, d.wc_hpc, d.ncd_hpc, s3);
 
     // Fuel flow for the design turbine entry temperature (fixed point on FAR).
     d.wc_burner = corrected_flow(W21, s3);

@@ -45,7 +45,8 @@ struct OperatingInput {
 
 class Turbofan {
 public:
-    explicit Turbofan(const engine_design& d);
+    // d: a sized design; maps: the model's (both outlive the Turbofan).
+    Turbofan(const engine_design& d, const MapSet& maps);
 
     // Evaluate all balances at x. If out != nullptr, also fill the point.
     // Returns false if a value became non-finite.
@@ -55,14 +56,15 @@ public:
     Vec design_x() const;
 
     // Valid-map check of a converged point.
-    static bool on_map(const engine_point& p);
+    bool on_map(const engine_point& p) const;
 
-    // Size an engine: fills the design results of d from its specification.
-    // Returns false if the specification cannot be met.
-    static bool size(engine_design& d);
+    // Size an engine on these maps: fills the design results of d from its
+    // specification. Returns false if the specification cannot be met.
+    static bool size(engine_design& d, const MapSet& maps);
 
 private:
     const engine_design& d_;
+    const MapSet& maps_;
     Inlet inlet_;
     Compressor fan_, lpc_, hpc_;
     Duct duct24_, duct5_, duct13_;

@@ -175,7 +175,7 @@ static void compressor_map_shape(void**) {
 
 static void compressor_and_turbine_steps(void**) {
     const Station in = gas_station(50.0, 300.0, 1.0e5, 0.0);
-    Compressor c{&kHpcMap, 10.0, 0.85, 50.0, 600.0 / std::sqrt(300.0)};
+    Compressor c{&analytic_maps().hpc, 10.0, 0.85, 50.0, 600.0 / std::sqrt(300.0)};
     Station out;
     // eff_mult chosen so the efficiency is exactly 1 at the design point:
     const Compressor::Result r = c.run(in, 600.0, kHpcMap.beta_design, 1.0, 1.0 / 0.85, out);
@@ -186,7 +186,7 @@ static void compressor_and_turbine_steps(void**) {
     assert_true(out.Tt > 300.0 * std::pow(10.0, 0.2857));  // lossy: hotter than isentropic
 
     const Station hot = gas_station(50.0, 1500.0, 2.0e6, 0.025);
-    Turbine t{&kHptMap, 4.0, 0.9, 10.0, 1.0, 1.0};
+    Turbine t{&analytic_maps().hpt, 4.0, 0.9, 10.0, 1.0, 1.0};
     Station tout;
     const Turbine::Result tr = t.run(hot, 1.0 * std::sqrt(1500.0), 4.0, 1.0, 1.0, tout);
     assert_rel(tr.power, hot.W * (hot.ht - gas_h(tout.Tt, 0.025)), 1e-10);

@@ -79,12 +79,37 @@ static const char *const kBad[][3] = {
     {"cruise = 3000 14000 0.55 0.95 229.15 307.15 -30 35 0.9 1.55 0.35 1.0", "",
      "other.engine:0: no 'cruise = ...'"},
     {"hpc_pr = 8.947368421052632", "hpc_pr = 39", "other.engine:0: the design point does not size"},
+    /* map keys (paths relative to the engine file's directory: here the working one) */
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/maps/npss_hbtf_fan.map",
+     "other.engine:18: fan_map: no 'fan_map_design = SPEED BETA'"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = nope.map\nfan_map_design = 1 2",
+     "other.engine:18: fan_map: nope.map: cannot open"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/maps/npss_hbtf_hpt.map\nfan_map_design = 1 2",
+     "other.engine:18: fan_map: libengine/maps/npss_hbtf_hpt.map is a turbine map; the fan needs a compressor map"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nhpt_map = libengine/maps/npss_hbtf_fan.map\nhpt_map_design = 1 2",
+     "the hpt needs a turbine map"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/maps/npss_hbtf_fan.map\nfan_map_design = 2 2.2",
+     "other.engine:19: fan_map_design: speed 2 is outside the map's 0.3 .. 1.15"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/maps/npss_hbtf_fan.map\nfan_map_design = 0.99 5",
+     "other.engine:19: fan_map_design: beta 5 is outside the map's 1 .. 3"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/maps/npss_hbtf_fan.map\nfan_map_design = 0.99",
+     "other.engine:19: fan_map_design: 2 numbers expected, 1 given"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nhpt_map = libengine/maps/npss_hbtf_hpt.map\nhpt_map_design = 100 9",
+     "other.engine:19: hpt_map_design: pressure ratio 9 is outside the map's 3 .. 8 at speed 100"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nlpt_map_design = 100 6",
+     "other.engine:18: lpt_map_design: no 'lpt_map = FILE' to place it on"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/maps/npss_hbtf_fan.map\nfan_map = libengine/maps/npss_hbtf_fan.map",
+     "other.engine:19: fan_map: given twice"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/engines/npss_hbtf.engine\nfan_map_design = 1 2",
+     "other.engine:18: fan_map: libengine/engines/npss_hbtf.engine:"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = \nfan_map_design = 1 2",
+     "other.engine:18: fan_map: a map file's path of 1 to 511 characters"},
 };
 
 static void a_bad_engine_file_is_one_line_naming_the_line(void **state) {
     (void)state;
     for (size_t k = 0; k < sizeof kBad / sizeof kBad[0]; ++k) {
-        char text[2048], err[320];
+        char text[4096], err[320];
         const char *at = strstr(kReference, kBad[k][0]);
         assert_non_null(at);
         const size_t head = (size_t)(at - kReference);

@@ -1,6 +1,7 @@
 /* Fault responses against what the references say (libengine/README.md,
  * "Fault responses and their references"): per fault, 1 % at the middle of
- * each model's take-off and cruise envelopes, fuel flow held, the sign of
+ * each model's flyable take-off and cruise envelopes (engine_envelope_point
+ * at u = 0.5), fuel flow held, the sign of
  * the changes of N1, N2, fan exit pressure (P13) and EGT that gas-path
  * physics at fixed fuel flow gives, and the magnitudes the thesis's EGT
  * detection needs: every fault moves EGT by at least 0.3 K per 1 % (the
@@ -9,7 +10,9 @@
  * that move it most (both detected at 0.1 %; here LT_eff moves EGT a little
  * more than HC_eff at the reference's take-off, 5.3 against 4.6 K, where
  * the thesis's GSP engine needed 1 % of LT_eff: a documented difference),
- * and no response exceeds 2 % per 1 % of fault. */
+ * and no response exceeds 2 % per 1 % of fault. The engine file flying the
+ * NPSS maps (libengine/engines/npss_hbtf.engine) is held to the same, but
+ * for HT_eff's first place (below). */
 #include <math.h>
 #include <string.h>
 
@@ -58,16 +61,13 @@ static response respond(engine *eng, const engine_conditions *c, int fault) {
     return r;
 }
 
-static void check_model(const char *model) {
+static void check_model(const char *model, int ht_first) {
     engine eng;
-    assert_int_equal(engine_init_model(&eng, model), ENGINE_OK);
+    init_engine_named(&eng, model);
     for (int ph = 0; ph < ENGINE_PHASE_COUNT; ++ph) {
-        engine_envelope e;
-        assert_int_equal(engine_envelope_of(&eng, (engine_phase)ph, &e), ENGINE_OK);
-        const engine_conditions c = {0.5 * (e.alt_min_m + e.alt_max_m),
-                                     0.5 * (e.mach_min + e.mach_max),
-                                     0.5 * (e.tamb_min_K + e.tamb_max_K),
-                                     0.5 * (e.wf_min_kgps + e.wf_max_kgps)};
+        const double middle[4] = {0.5, 0.5, 0.5, 0.5};
+        engine_conditions c;
+        assert_int_equal(engine_envelope_point(&eng, (engine_phase)ph, middle, &c), ENGINE_OK);
         response r[ENGINE_FAULT_COUNT - 1];
         printf("%s %s, 1 %% of each fault (%% per %%; EGT also in K):\n", model,
                engine_phase_name((engine_phase)ph));
@@ -94,31 +94,42 @@ static void check_model(const char *model) {
                 fail();
             }
         }
-        /* HT_eff moves EGT most; HC_eff is among the three that move it most */
-        int above_hc = 0;
+        /* HT_eff moves EGT most (ht_first), or at least is among the three
+         * that move it most; HC_eff is among those three */
+        int above_hc = 0, above_ht = 0;
         for (int f = 0; f < ENGINE_FAULT_COUNT - 1; ++f) {
-            if (f + 1 != ENGINE_FAULT_HT_EFF)
-                assert_true(fabs(r[ENGINE_FAULT_HT_EFF - 1].egt_K) > fabs(r[f].egt_K));
+            above_ht += fabs(r[f].egt_K) > fabs(r[ENGINE_FAULT_HT_EFF - 1].egt_K);
             above_hc += fabs(r[f].egt_K) > fabs(r[ENGINE_FAULT_HC_EFF - 1].egt_K);
         }
+        assert_true(above_ht <= (ht_first ? 0 : 2));
         assert_true(above_hc <= 2);
     }
 }
 
 static void reference_responses(void **state) {
     (void)state;
-    check_model("reference");
+    check_model("reference", 1);
 }
 
 static void regional_responses(void **state) {
     (void)state;
-    check_model("regional");
+    check_model("regional", 1);
+}
+
+/* The same physics on tables: the NPSS high-bypass turbofan example's maps.
+ * HT_eff first is the thesis's GSP engine's ranking; on these maps LT_eff
+ * moves EGT more at cruise (6.3 against 4.7 K), so HT_eff is held to the
+ * three that move it most. */
+static void npss_map_responses(void **state) {
+    (void)state;
+    check_model("libengine/engines/npss_hbtf.engine", 0);
 }
 
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(reference_responses),
         cmocka_unit_test(regional_responses),
+        cmocka_unit_test(npss_map_responses),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -13,16 +13,6 @@
 
 static engine_map g_map;
 
-static char *read_all(const char *path) {
-    FILE *f = fopen(path, "rb");
-    assert_non_null(f);
-    static char buf[1 << 20];
-    const size_t n = fread(buf, 1, sizeof buf - 1, f);
-    fclose(f);
-    buf[n] = '\0';
-    return buf;
-}
-
 static const char *const kShipped[] = {
     "libengine/maps/npss_hbtf_fan.map", "libengine/maps/npss_hbtf_lpc.map",
     "libengine/maps/npss_hbtf_hpc.map", "libengine/maps/npss_hbtf_hpt.map",

@@ -8,6 +8,7 @@
 #include <setjmp.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 #include <cmocka.h>
 
 /* |a - b| <= rel * max(|a|, |b|) (+ a tiny absolute floor), with a message. */
@@ -40,5 +41,33 @@ static inline long env_long(const char *name, long fallback) {
     long n = strtol(v, &end, 10);
     return (end && *end == '\0' && n > 0) ? n : fallback;
 }
+
+/* A whole text file (at most 1 MiB) in a static buffer, overwritten by the
+ * next call; the test fails if it cannot be read. */
+static inline char *read_all(const char *path) {
+    FILE *f = fopen(path, "rb");
+    if (!f) print_error("cannot open %s\n", path);
+    assert_non_null(f);
+    static char buf[1 << 20];
+    const size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    return buf;
+}
+
+#ifdef ENGINE_API_VERSION
+/* A built-in model by name, or an engine file by its path (any name with a
+ * '/'), as engine_sim --engine takes them. */
+static inline void init_engine_named(engine *eng, const char *model) {
+    if (!strchr(model, '/')) {
+        assert_int_equal(engine_init_model(eng, model), ENGINE_OK);
+        return;
+    }
+    char err[320];
+    const engine_status s = engine_init_file(eng, read_all(model), model, err, sizeof err);
+    if (s != ENGINE_OK) print_error("%s\n", err);
+    assert_int_equal(s, ENGINE_OK);
+}
+#endif
 
 #endif

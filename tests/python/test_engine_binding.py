@@ -312,3 +312,35 @@ def test_an_engine_file_flies_as_the_model_it_describes(tmp_path: Path) -> None:
         Engine(str(bad))
     with pytest.raises(ValueError, match="cannot read the engine file"):
         Engine(str(tmp_path / "none.engine"))
+
+
+def test_an_engine_file_with_map_tables_flies_them() -> None:
+    """The shipped engine file that flies the NPSS high-bypass maps (paths
+    relative to it, read wherever Python runs) gives its own engine: the
+    same rows as engine_sim, and not the reference's."""
+    path = ROOT / "libengine" / "engines" / "npss_hbtf.engine"
+    eng = Engine(str(path))
+    assert eng.model == "npss_hbtf"
+    batch = eng.generate("takeoff", 50, seed=2)
+    cli = subprocess.run(
+        [
+            str(ROOT / "build" / "bin" / "engine_sim"),
+            "generate",
+            "--engine",
+            str(path),
+            "--phase",
+            "takeoff",
+            "--n",
+            "50",
+            "--seed",
+            "2",
+        ],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd="/",
+    )
+    rows = list(csv.DictReader(io.StringIO(cli.stdout)))
+    assert np.allclose(batch.column("T_lpt_K"), [float(r["T_lpt_K"]) for r in rows], rtol=1e-9)
+    assert eng.design["n1_rpm"] == 4666.0
+    assert eng.design["thrust_N"] != Engine().design["thrust_N"]
