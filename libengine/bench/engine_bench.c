@@ -7,7 +7,8 @@
  * evaluations per point, and failures. One point is solved before the
  * clock starts: the first solve of a process solves the model's start
  * table (libengine/src/start_table.hpp), a one-off cost reported apart.
- * Usage: engine_bench [N_warm] [N_cold] [MODEL] (MODEL: an engine model, default reference)
+ * Usage: engine_bench [N_warm] [N_cold] [MODEL] (MODEL: an engine model, default
+ * reference, or an engine file's path, e.g. libengine/engines/npss_hbtf.engine)
  */
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
@@ -23,9 +24,24 @@ static double now_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* A built-in model by name, or an engine file (a name with a '/'). */
+static int init_named(engine *eng, const char *model) {
+    if (!strchr(model, '/')) return engine_init_model(eng, model) == ENGINE_OK;
+    static char text[1 << 16];
+    FILE *f = fopen(model, "rb");
+    if (!f) return 0;
+    const size_t n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[n] = '\0';
+    char err[320];
+    if (engine_init_file(eng, text, model, err, sizeof err) == ENGINE_OK) return 1;
+    fprintf(stderr, "engine_bench: %s\n", err);
+    return 0;
+}
+
 static void run(const char *model, engine_phase phase, int warm, long n) {
     engine eng;
-    if (engine_init_model(&eng, model) != ENGINE_OK) return;
+    if (!init_named(&eng, model)) return;
     engine_rng rng;
     engine_rng_seed(&rng, 12345);
     engine_health h;
@@ -64,8 +80,8 @@ int main(int argc, char **argv) {
     const long n_cold = argc > 2 ? atol(argv[2]) : 5000;
     const char *model = argc > 3 ? argv[3] : engine_model_at(0);
     engine probe;
-    if (engine_init_model(&probe, model) != ENGINE_OK) {
-        fprintf(stderr, "engine_bench: unknown engine model '%s'\n", model);
+    if (!init_named(&probe, model)) {
+        fprintf(stderr, "engine_bench: not an engine model or engine file: '%s'\n", model);
         return 2;
     }
     printf("%-10s %-8s %-5s %8s %10s %8s %8s %8s\n", "engine", "phase", "start", "points",

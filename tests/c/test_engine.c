@@ -13,6 +13,7 @@
 #include "test_util.h"
 
 static engine g_eng;
+static const char *g_name;  /* as setup_model was given it */
 static double g_wf_scale = 1.0;
 static const engine_health k_healthy = {{0}};
 
@@ -20,7 +21,9 @@ static double wf_of(double wf_reference) { return wf_reference * g_wf_scale; }
 
 static int setup_model(const char *name) {
     engine ref;
-    if (engine_init(&ref) != ENGINE_OK || engine_init_model(&g_eng, name) != ENGINE_OK) return -1;
+    if (engine_init(&ref) != ENGINE_OK) return -1;
+    init_engine_named(&g_eng, name);
+    g_name = name;
     g_wf_scale = g_eng.design.wf_kgps / ref.design.wf_kgps;
     return 0;
 }
@@ -33,6 +36,12 @@ static int setup_reference(void **state) {
 static int setup_regional(void **state) {
     (void)state;
     return setup_model("regional");
+}
+
+/* An engine file flying map tables (the NPSS high-bypass turbofan's). */
+static int setup_npss_maps(void **state) {
+    (void)state;
+    return setup_model("libengine/engines/npss_hbtf.engine");
 }
 
 static engine_point solve_ok(const engine_conditions *c, const engine_health *h) {
@@ -426,7 +435,7 @@ static void sampler_is_deterministic(void **state) {
                      ENGINE_OK);
     assert_int_equal(engine_sampler_fill(&g_eng, &s, a, N, NULL), ENGINE_OK);
     engine eng2;
-    assert_int_equal(engine_init_model(&eng2, engine_model_name(&g_eng)), ENGINE_OK);
+    init_engine_named(&eng2, g_name);
     assert_int_equal(engine_sampler_init(&s, ENGINE_PHASE_CRUISE, ENGINE_FAULT_LT_EFF, 2.0, 100, 1, 42),
                      ENGINE_OK);
     assert_int_equal(engine_sampler_fill(&eng2, &s, b, N, NULL), ENGINE_OK);
@@ -626,8 +635,10 @@ int main(void) {
         cmocka_unit_test(design_point_is_regional_engine),
         MODEL_TESTS,
     };
+    const struct CMUnitTest npss_maps[] = {MODEL_TESTS};
 #undef MODEL_TESTS
     int failed = cmocka_run_group_tests_name("reference", reference, setup_reference, NULL);
     failed += cmocka_run_group_tests_name("regional", regional, setup_regional, NULL);
+    failed += cmocka_run_group_tests_name("npss_hbtf.engine", npss_maps, setup_npss_maps, NULL);
     return failed;
 }
