@@ -142,18 +142,20 @@ endif
 # records, read here from the JSON (not through codegen).
 sha256_of = $(shell $(PYTHON) -c 'import json, sys; print(json.load(open(sys.argv[1]))["content_sha256"])' $(1))
 
-# $(call fdi_golden_test,generated directory,bundle,precision)
+# $(call fdi_golden_test,generated directory,bundle,precision[,extra flags])
+# The rv fixture's state limit is 1.5 KiB: signatures linear in the operating
+# point (the trainer's choice at cruise) keep 18 sums a window, 1,028 B in float.
 # STRICT_ALARM_EXACT: these fixtures are known to put some bisected EGT exactly
 # on an egt_models threshold, so the strict-alarm test must find one.
 define fdi_golden_test
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_) $(if $(filter double,$(3)),-DFDI_DOUBLE) $(FDI_INC) -I$(1) -Itests/fdi \
-	  -DFDI_EXPECTED_HASH='"$(call sha256_of,$(2))"' -DSTRICT_ALARM_EXACT \
+	  -DFDI_EXPECTED_HASH='"$(call sha256_of,$(2))"' -DSTRICT_ALARM_EXACT $(4) \
 	  $(FDI_SRC) $(1)/fdi_model.c tests/fdi/golden_check.c $< -lcmocka -lm $(SAN) -o $@
 endef
 
 $(BUILD)/tests/test_fdi_golden_rv_%: tests/fdi/test_fdi_golden.c tests/fdi/golden_check.c $(FDI_SRC) $(FDI_HDR) $(GEN_RV_FILES) | $(DEPS_STAMP)
-	$(call fdi_golden_test,$(GEN_RV),$(FIXTURE_RV),$*)
+	$(call fdi_golden_test,$(GEN_RV),$(FIXTURE_RV),$*,-DFDI_STATE_LIMIT=1536u)
 $(BUILD)/tests/test_fdi_golden_%: tests/fdi/test_fdi_golden.c tests/fdi/golden_check.c $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(DEPS_STAMP)
 	$(call fdi_golden_test,$(GEN),$(FIXTURE),$*)
 

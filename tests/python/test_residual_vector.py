@@ -202,3 +202,48 @@ def test_corrected_references_are_judged_only_where_their_rows_were(tmp_path: Pa
     below["Wf_kgps"] *= 0.97  # 3 % below the lowest corrected flow, inside the raw envelope
     det = PhaseDetector(ph)
     assert det.step(det.new_state(), below).status == Status.OUT_OF_ENVELOPE
+
+
+def test_a_small_data_bundle_keeps_its_false_alarm_bound_on_fresh_flights(tmp_path: Path) -> None:
+    """100 noise-free cruise rows of the regional engine, trained with the
+    defaults: fresh healthy flights beat the threshold no more often than
+    the bundle's stated 90 % bound. Before the out-of-sample calibration,
+    the 10-rows-per-term basis and the unjudged low end, 0.64 % of fresh
+    flights beat it (35 % of 100-flight sequences against an 8.5 % bound):
+    the lowest corrected flows, where a nozzle unchokes, and whitening by a
+    covariance the calibration rows had helped estimate."""
+    from jetfdi.engine import Engine
+    from jetfdi.simulation import columns_of
+
+    p = _csv(
+        tmp_path, "small.csv", "--engine", "regional", "--phase", "cruise", "--n", "100",
+        "--seed", "101", "--noise", "none",
+    )  # fmt: skip
+    res = train(read_csv([p]), TrainConfig(phases=("cruise",)))
+    ph = res.phases[0]
+    assert any("is not judged" in n and "unchoking" in n for n in res.notes)
+    fresh = Engine("regional").generate("cruise", 8000, seed=9, noise=False)
+    run = PhaseDetector(ph).run(columns_of(fresh))
+    stat = run.statistic[0][run.status == Status.OK]
+    judged = len(stat)
+    assert judged > 0.85 * 8000  # the unjudged low end is a few per cent of flights
+    beaten = int(np.sum(stat > ph.threshold))
+    assert beaten <= 2.0 * ph.threshold_fit.upper_per_flight * judged + 2, beaten
+
+
+def test_calibration_rows_are_whitened_as_new_flights_are() -> None:
+    """Whitened by the other rows' covariance, a row is as far as a new one:
+    in-sample distances are smaller (Hotelling)."""
+    rng = np.random.default_rng(3)
+    A = rng.standard_normal((10, 10))
+    r = rng.standard_normal((40, 10)) @ A.T * 1e-3
+    out = reference_models.whitened_out_of_sample(r)
+    W = reference_models.whitening(r)
+    d_in = np.mean(np.sum((r @ W.T) ** 2, axis=1))
+    d_out = np.mean(np.sum(out**2, axis=1))
+    assert d_out > 1.2 * d_in
+    # row 7 is whitened by exactly the covariance of the other 39 rows
+    W7 = reference_models.whitening(np.delete(r, 7, axis=0))
+    assert np.allclose(out[7], W7 @ r[7], rtol=1e-9, atol=0)
+    r[5, 2] = np.nan
+    assert np.all(np.isnan(reference_models.whitened_out_of_sample(r)[5]))

@@ -36,7 +36,12 @@ Array = npt.NDArray[np.float64]
 INPUTS: tuple[str, ...] = ("H_m", "Mach", "Tamb_K", "Wf_kgps")
 MAX_DEGREE = 3
 MIN_GAIN = 0.05  # a term must cut the out-of-fold error by 5 % (geometric mean)
-ROWS_PER_TERM = 3  # the basis never has more terms than rows / 3
+# the basis never has more terms than rows / 10: ten rows per coefficient, the
+# usual rule for a regression to generalise. At rows / 3, 40 noise-free rows
+# took 13 terms whose out-of-fold errors looked fine while fresh flights in
+# the rows' sparse corners missed by hundreds of thresholds (regional engine:
+# 84 % of healthy 100-flight sequences alarmed, against an 18 % bound).
+ROWS_PER_TERM = 10
 RIDGES = (1e-10, 1e-8, 1e-6, 1e-4)  # relative to the mean diagonal of Phi'Phi
 FOLDS = 5
 
@@ -186,26 +191,59 @@ def fit(X: Array, Y: Array, max_degree: int = MAX_DEGREE) -> ReferenceFit:
     )
 
 
-def whitening(r: Array, floor: float = 0.0) -> Array:
-    """The inverse Cholesky factor (lower triangular) of the healthy
-    residual covariance, shrunk towards its diagonal by S / (n + S) (S
-    sensors, n rows) so that it stays positive definite on small data: u =
-    factor @ r has identity covariance for healthy r. ``floor``: the
-    smallest standard deviation a component may have (an exact twin's
-    residual is 0 up to rounding)."""
-    r = r[np.all(np.isfinite(r), axis=1)]
-    n, s = r.shape
-    if n < 2:
-        raise ValueError(f"{n} residual rows: a covariance needs at least 2")
-    C = (r.T @ r) / n  # about zero: a residual's bias counts against it
+def _whitening_of(C: Array, n: int, floor: float) -> Array:
+    """The whitening factor of a raw second-moment matrix C of n rows."""
+    s = C.shape[0]
     alpha = s / (n + s)
     C = (1.0 - alpha) * C + alpha * np.diag(np.diag(C))
-    C += np.diag(np.maximum(floor * floor - np.diag(C), 0.0))  # a variance never below floor^2
+    # every sensor's own resolution, floor, as independent noise: no direction
+    # of the residuals then has a variance below floor^2, so the factor's
+    # gain never exceeds 1 / floor (a floor on the diagonal alone left
+    # correlated sensors' differences below it: gain 1.15 / floor, measured)
+    C = C + floor * floor * np.eye(s)
     if not np.all(np.diag(C) > 0):
         raise ValueError("a sensor's healthy residual is identically zero: nothing to whiten")
     L = np.linalg.cholesky(C)
     out: Array = np.linalg.inv(L)
     return np.tril(out)
+
+
+def whitening(r: Array, floor: float = 0.0) -> Array:
+    """The inverse Cholesky factor (lower triangular) of the healthy
+    residual covariance, shrunk towards its diagonal by S / (n + S) (S
+    sensors, n rows) so that it stays positive definite on small data: u =
+    factor @ r has identity covariance for healthy r. ``floor``: a standard
+    deviation added to every sensor's, independently (an exact twin's
+    residual is 0 up to rounding)."""
+    r = r[np.all(np.isfinite(r), axis=1)]
+    n = len(r)
+    if n < 2:
+        raise ValueError(f"{n} residual rows: a covariance needs at least 2")
+    C = (r.T @ r) / n  # about zero: a residual's bias counts against it
+    return _whitening_of(C, n, floor)
+
+
+def whitened_out_of_sample(r: Array, floor: float = 0.0) -> Array:
+    """Each row of r whitened by the covariance of the other rows, as a new
+    flight is by the covariance of the training rows. Whitened by a
+    covariance it helped estimate, a row looks closer to the rest than a new
+    one does (Hotelling: with 40 rows of 10 sensors a new row's squared
+    distance is about 1.3 times an old one's, with a far heavier tail), so
+    thresholds calibrated on in-sample distances are beaten by new flights
+    (measured: 40 noisy take-off rows, 27-51 % of healthy sequences against
+    an 18 % bound). Rows with a non-finite value stay NaN."""
+    ok = np.all(np.isfinite(r), axis=1)
+    out = np.full(r.shape, np.nan)
+    R = r[ok]
+    n = len(R)
+    if n < 3:
+        raise ValueError(f"{n} residual rows: an out-of-sample covariance needs at least 3")
+    S = R.T @ R
+    idx = np.flatnonzero(ok)
+    for i in range(n):  # bounded: one small factorisation per row
+        W = _whitening_of((S - np.outer(R[i], R[i])) / (n - 1), n - 1, floor)
+        out[idx[i]] = W @ R[i]
+    return out
 
 
 def packed(L: Array) -> tuple[float, ...]:

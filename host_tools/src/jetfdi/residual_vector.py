@@ -52,6 +52,14 @@ MIN_RELATIVE_SD = 1e-5
 DEFAULT_REGIMES: dict[str, str] = {"takeoff": "none", "cruise": "none"}
 SPLIT_COLUMN = "Wf_corrected_kgps"
 SPLIT_GAIN = 0.25  # a second regime doubles the tables: it must cut the error by 25 %
+# Leaving the lowest corrected fuel flows unjudged (at most a tenth of the
+# rows) must halve the out-of-fold error: where a nozzle unchokes the
+# references bend, and a few rows there cannot show the bend (measured:
+# regional engine, 100 cruise rows, the lowest tenth left out: out-of-fold
+# error 3.8x smaller, healthy sequences alarming 35 % -> 0.2 %, 5.6 % of
+# flights not judged).
+LOW_END_GAIN = 0.5
+LOW_END_SHARES = (0.03, 0.05, 0.1)
 
 
 @dataclass
@@ -96,7 +104,8 @@ def _references(pr: PhaseRows, correction: str, regimes: Sequence[Regime]) -> Re
             white = reference_models.whitening(fit.oof, floor=MIN_RELATIVE_SD)
         except ValueError as exc:
             raise TrainingError(f"{pr.phase}/{reg.name}: whitening: {exc}") from None
-        u[m] = fit.oof @ white.T
+        # the calibration's statistics: each row whitened as a new flight is
+        u[m] = reference_models.whitened_out_of_sample(fit.oof, floor=MIN_RELATIVE_SD)
         oof_all[m] = fit.oof
         regime[m] = k
         # in sensor units: the relative residual times the reading (the
@@ -135,7 +144,10 @@ def _split_search(pr: PhaseRows, cfg: TrainConfig) -> References:
     the corrected fuel flow where that lowers the out-of-fold score by
     ``SPLIT_GAIN`` (the best such decile). A corrected engine's references
     are smooth except where a nozzle unchokes, at low corrected flow: one
-    cut there is worth more than many boxes in measured quantities."""
+    cut there is worth more than many boxes in measured quantities. With
+    too few rows for a regime below the cut, one regime may leave the
+    lowest few per cent of the rows' corrected flows unjudged instead
+    (``LOW_END_GAIN``; those snapshots are OUT_OF_ENVELOPE, and said)."""
     best = _references(pr, "standard-day", pr.regimes)
     wfc = regimes_mod.column(pr.rows.columns, SPLIT_COLUMN)
     n_min = max(cfg.min_regime_rows, MIN_ROWS)
@@ -147,6 +159,16 @@ def _split_search(pr: PhaseRows, cfg: TrainConfig) -> References:
         r = _references(pr, "standard-day", regs)
         if r.score < best.score * (1.0 - SPLIT_GAIN):
             best = r
+    if len(best.regimes) == 1:
+        one = best
+        for q in LOW_END_SHARES:
+            edge = float(f"{float(np.quantile(wfc, q)):.4g}")
+            if int(np.sum(wfc >= edge)) < n_min:
+                continue
+            above = regimes_mod.parse_regimes(f"{SPLIT_COLUMN}:{edge}", pr.rows.columns)[1:]
+            r = _references(pr, "standard-day", above)
+            if r.score < one.score * (1.0 - LOW_END_GAIN) and r.score < best.score:
+                best = r
     return best
 
 
@@ -191,7 +213,9 @@ def _chosen(pr: PhaseRows, cfg: TrainConfig, notes: list[str]) -> References:
         return _references(pr, c, pr.regimes)
 
     if cfg.correction != "auto":
-        return _bounded(under(cfg.correction), pr)
+        refs = under(cfg.correction)
+        _note_low_end(refs, pr, notes)
+        return _bounded(refs, pr)
     both = [under(c) for c in ("none", "standard-day")]
     # every regime beyond the first must have earned its tables (SPLIT_GAIN)
     best = min(both, key=lambda r: r.score / (1.0 - SPLIT_GAIN) ** (len(r.regimes) - 1))
@@ -201,11 +225,29 @@ def _chosen(pr: PhaseRows, cfg: TrainConfig, notes: list[str]) -> References:
         f"{len(best.regimes)} regime(s) (out-of-fold relative RMS, geometric mean over "
         f"sensors: measured {both[0].score:.2e}, corrected {both[1].score:.2e})"
     )
+    _note_low_end(best, pr, notes)
     return _bounded(best, pr)
 
 
-def _statistics(u: Array, window: int) -> Array:
-    """The statistic of every full window of the rows in order."""
+def _note_low_end(refs: References, pr: PhaseRows, notes: list[str]) -> None:
+    """Say so when the references leave the lowest corrected flows unjudged."""
+    if refs.correction != "standard-day" or not refs.regimes:
+        return
+    own = [b for b in refs.regimes[0].regime.bounds if b.column == SPLIT_COLUMN]
+    if not own or not np.isfinite(own[0].lo):
+        return
+    wfc = regimes_mod.column(pr.rows.columns, SPLIT_COLUMN)
+    below = float(np.mean(wfc < own[0].lo))
+    notes.append(
+        f"{pr.phase}/residual_vector: corrected fuel flow below {own[0].lo:g} kg/s is not "
+        f"judged ({below:.0%} of these rows; OUT_OF_ENVELOPE): the references there bend "
+        "(a nozzle unchoking) more than the rows show; more rows at low power would cover it"
+    )
+
+
+def calibration_statistics(u: Array, window: int) -> Array:
+    """The statistic of every full window of the rows in order (u: each
+    row's whitened residual, NaN where the row is not judged)."""
     ok = np.all(np.isfinite(u), axis=1)
     stat, _ = window_statistic(u.T, ok, window, np.inf)
     out: Array = stat[np.isfinite(stat)]
@@ -253,9 +295,9 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
         if cfg.calibration == "simulator":
             stats = _simulated_statistics(det, cfg)
         else:
-            stats = _statistics(refs.u, cfg.window)
+            stats = calibration_statistics(refs.u, cfg.window)
         try:
-            fit = calibration.threshold_for_rate(stats, per_flight, cfg.budget)
+            fit = calibration.threshold_for_rate(stats, per_flight, cfg.budget, squared=True)
         except CalibrationError as exc:
             raise TrainingError(f"{pr.phase}/residual_vector: {exc}") from None
         phases.append(

@@ -240,12 +240,18 @@ def _retune_residual_vector(
         sets = [rows.columns]
     det = PhaseDetector(raw)
     per_regime: list[list[npt.NDArray[np.float64]]] = [[] for _ in ph.regimes]
+    u_rows: list[npt.NDArray[np.float64]] = []  # the data's rows whitened out of sample
     for cols in sets:
         run = det.run(cols)
         ok = run.status == Status.OK
         _, e = det.detection.residuals(cols, np.where(ok, run.regime, -1))
+        u = np.full((e.shape[1], n), np.nan)
         for k in range(len(ph.regimes)):
-            per_regime[k].append(e[:, ok & (run.regime == k)].T)
+            m = ok & (run.regime == k)
+            per_regime[k].append(e[:, m].T)
+            if cfg.calibration != "simulator" and np.count_nonzero(m) >= 3:
+                u[m] = reference_models.whitened_out_of_sample(e[:, m].T, floor=MIN_RELATIVE_SD)
+        u_rows.append(u)
     regimes = []
     for k, r in enumerate(ph.regimes):
         E = np.concatenate(per_regime[k]) if per_regime[k] else np.zeros((0, n))
@@ -256,10 +262,15 @@ def _retune_residual_vector(
         regimes.append(replace(r, whitening=reference_models.packed(white)))
     probe = replace(raw, regimes=tuple(regimes))
     det = PhaseDetector(probe)
-    stats = np.concatenate([det.run(cols).statistic[0] for cols in sets])
+    if cfg.calibration == "simulator":  # fresh flights: their own whitening is out of sample
+        stats = np.concatenate([det.run(cols).statistic[0] for cols in sets])
+    else:  # the rows the whitening came from: each whitened as a new flight is (train's way)
+        from jetfdi.residual_vector import calibration_statistics
+
+        stats = np.concatenate([calibration_statistics(u, window) for u in u_rows])
     try:
         fit = calibration.threshold_for_rate(
-            stats[np.isfinite(stats)], budget.per_flight(1), budget
+            stats[np.isfinite(stats)], budget.per_flight(1), budget, squared=True
         )
     except CalibrationError as exc:
         raise TrainingError(f"{ph.phase}/residual_vector: {exc}") from None
