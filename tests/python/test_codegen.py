@@ -207,7 +207,9 @@ def test_golden_parity_on_the_host(
 ) -> None:
     if shutil.which("gcc") is None:
         pytest.fail("gcc missing")
-    r = _golden(generated[1], tmp_path / "golden", generated[0], double)
+    # the rv fixture's state limit, as the Makefile's golden rule gives it
+    limit = ("FDI_STATE_LIMIT=1536u",) if generated[0] == FIXTURE_RV else ()
+    r = _golden(generated[1], tmp_path / "golden", generated[0], double, limit)
     assert r.returncode == 0, r.stdout + r.stderr
     assert " 0 failures" in r.stdout
     _all_exact(r.stdout)
@@ -465,8 +467,12 @@ def test_constant_and_linear_signatures_in_one_bundle(tmp_path: Path) -> None:
     assert isinstance(det, bundle.ResidualVectorDetection)
     cfg = IsolationConfig(window=rv.isolation_of("takeoff").window, signature_terms="linear")
     linear, _ = train_phase(det, simulated_responses("takeoff", seed=11), cfg)
-    assert linear.lo and not rv.isolation_of("cruise").lo  # type: ignore[union-attr]
-    mixed = replace(rv, isolation=(linear, rv.isolation_of("cruise")))  # type: ignore[arg-type]
+    cr = rv.phase("cruise")
+    assert isinstance(cr, bundle.ResidualVectorDetection)
+    cfg_c = IsolationConfig(window=rv.isolation_of("cruise").window, signature_terms="constant")
+    constant, _ = train_phase(cr, simulated_responses("cruise", seed=11), cfg_c)
+    assert linear.lo and not constant.lo  # type: ignore[union-attr]
+    mixed = replace(rv, isolation=(linear, constant))  # type: ignore[arg-type]
     src = tmp_path / "mixed.json"
     bundle.save(src, mixed)
     gen = tmp_path / "gen"
