@@ -230,8 +230,9 @@ def whitened_out_of_sample(r: Array, floor: float = 0.0) -> Array:
     one does (Hotelling: with 40 rows of 10 sensors a new row's squared
     distance is about 1.3 times an old one's, with a far heavier tail), so
     thresholds calibrated on in-sample distances are beaten by new flights
-    (measured: 40 noisy take-off rows, 27-51 % of healthy sequences against
-    an 18 % bound). Rows with a non-finite value stay NaN."""
+    (measured: 40 noisy take-off rows, 27 % of healthy sequences against an
+    18 % bound, 51 % once the basis had ten rows per term; 0.6 % whitened
+    out of sample). Rows with a non-finite value stay NaN."""
     ok = np.all(np.isfinite(r), axis=1)
     out = np.full(r.shape, np.nan)
     R = r[ok]
