@@ -52,7 +52,8 @@ static void usage(FILE *f) {
             "  engine_sim point --alt M --mach M (--tamb K | --isa-dev K) --wf KGPS\n"
             "                   [--fault F --severity PCT]\n"
             "  engine_sim design\n"
-            "  engine_sim map FILE [--speed S --beta B]   (check a component map file)\n"
+            "  engine_sim map FILE [--speed S --beta B]   (check a component map file; B is the\n"
+            "      table's beta: a turbine's runs over its min..max pressure ratio, not the ratio)\n"
             "every command but map: [--engine NAME|FILE] (default %s; FILE: an engine file,\n"
             "  libengine/README.md \"Engine files\")\n"
             "faults:" FAULT_LABELS "\n"
@@ -335,7 +336,11 @@ static int cmd_signatures(int argc, char **argv) {
     double sig[ENGINE_FAULT_COUNT - 1][ENGINE_SENSOR_COUNT];
     engine_status s = engine_signatures(&eng, o.phase, o.severity, o.n, (uint64_t)o.seed, sig);
     if (s != ENGINE_OK) {
-        fprintf(stderr, "engine_sim: signatures: %s\n", engine_status_str(s));
+        fprintf(stderr, "engine_sim: signatures: %s%s\n", engine_status_str(s),
+                s == ENGINE_ERR_OFF_MAP
+                    ? " (a fault at this --severity takes the engine off its maps at every point "
+                      "drawn; a lower one may fly)"
+                    : "");
         return 1;
     }
     printf("fault");

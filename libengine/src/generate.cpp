@@ -21,6 +21,26 @@ engine_status solve_drawn(engine* eng, engine_phase phase, engine_rng* rng, cons
     return s;
 }
 
+// A point where the healthy and the faulty engine both solve: drawn again
+// (at most ENGINE_SAMPLER_MAX_REDRAWS times) where either does not, as a
+// severe fault can take a map-table engine off its maps where the healthy
+// one is on them. An engine that solves every point draws as before.
+engine_status solve_pair_drawn(engine* eng, engine_phase phase, engine_rng* rng,
+                               const engine_health& healthy, const engine_health& faulty,
+                               engine_point& base, engine_point& p, long long& redraws) {
+    engine_status s = ENGINE_ERR_MAX_ITER;
+    for (int k = 0; k < ENGINE_SAMPLER_MAX_REDRAWS; ++k) {
+        engine_conditions c;
+        s = engine_envelope_sample(eng, phase, rng, &c);
+        if (s != ENGINE_OK) return s;
+        s = engine_solve(eng, &c, &healthy, &base);
+        if (s == ENGINE_OK) s = engine_solve(eng, &c, &faulty, &p);
+        if (s == ENGINE_OK) return s;
+        ++redraws;
+    }
+    return s;
+}
+
 }  // namespace
 
 extern "C" {
@@ -92,10 +112,9 @@ engine_status engine_signatures(engine* eng, engine_phase phase, double severity
             std::memset(&healthy, 0, sizeof healthy);
             faulty = healthy;
             faulty.severity_pct[f] = severity_pct;
-            engine_conditions c;
             engine_point base, p;
-            engine_status st = solve_drawn(eng, phase, &rng, healthy, c, base, redraws);
-            if (st == ENGINE_OK) st = engine_solve(eng, &c, &faulty, &p);
+            const engine_status st =
+                solve_pair_drawn(eng, phase, &rng, healthy, faulty, base, p, redraws);
             if (st != ENGINE_OK) return st;
             const double* a = &base.sensors.wf_kgps;
             const double* b = &p.sensors.wf_kgps;

@@ -172,6 +172,22 @@ static void npss_maps_severe_faults_converge(void **state) {
     converge_where(kNpssHbtf, ENGINE_PHASE_CRUISE, points() / 20, 10.0, 10.0, 1);
 }
 
+/* Signatures on the NPSS maps at 8 %: a point where the faulty engine runs
+ * off its maps is drawn again, as generate draws it (signatures stopped
+ * there); at 10 % some fault is off at every point, and that is the status. */
+static void npss_maps_signatures_redraw_off_map_points(void **state) {
+    (void)state;
+    engine eng;
+    init_engine_named(&eng, kNpssHbtf);
+    double sig[ENGINE_FAULT_COUNT - 1][ENGINE_SENSOR_COUNT];
+    for (int ph = 0; ph < ENGINE_PHASE_COUNT; ++ph) {
+        assert_int_equal(engine_signatures(&eng, (engine_phase)ph, 8.0, 100, 1, sig), ENGINE_OK);
+        assert_true(sig[ENGINE_FAULT_HT_EFF - 1][ENGINE_SENSOR_COUNT - 2] > 0.0); /* EGT up */
+        assert_int_equal(engine_signatures(&eng, (engine_phase)ph, 10.0, 100, 1, sig),
+                         ENGINE_ERR_OFF_MAP);
+    }
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(takeoff_converges),
@@ -183,6 +199,7 @@ int main(void) {
         cmocka_unit_test(npss_maps_takeoff_converges),
         cmocka_unit_test(npss_maps_cruise_converges),
         cmocka_unit_test(npss_maps_severe_faults_converge),
+        cmocka_unit_test(npss_maps_signatures_redraw_off_map_points),
         cmocka_unit_test(start_table_answers_equal_cold_ones),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

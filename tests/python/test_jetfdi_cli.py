@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import json
+import subprocess
+from pathlib import Path
 
 import pytest
 from jetfdi.cli import COMMANDS, build_parser, main
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_design_json(capsys: pytest.CaptureFixture[str]) -> None:
@@ -55,3 +59,30 @@ def test_help_of_every_command(capsys: pytest.CaptureFixture[str]) -> None:
         out = capsys.readouterr().out
         assert out.startswith(f"usage: jetfdi {name}"), name
         assert run.__doc__ and run.__doc__.split()[0] in out, name  # the command says what it does
+
+
+def test_a_fault_the_engine_cannot_fly_at_every_severity_is_judged_below_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """On the engine file flying the NPSS maps, HT_eff at 10 % takes the
+    booster off its map at every point: evaluate --simulate judges the
+    severities it can fly (it stopped with "off the component maps")."""
+    eng = ROOT / "libengine" / "engines" / "npss_hbtf.engine"
+    files = []
+    for k, phase in enumerate(("takeoff", "cruise")):
+        f = tmp_path / f"{phase}.csv"
+        gen = [str(ROOT / "build" / "bin" / "engine_sim"), "generate", "--engine", str(eng)]
+        gen += ["--phase", phase, "--n", "100", "--seed", str(100 + k), "--noise", "none"]
+        f.write_text(subprocess.run(gen, capture_output=True, text=True, check=True).stdout)
+        files.append(str(f))
+    b = tmp_path / "b.json"
+    assert main(["train", "--data", *files, "--out", str(b)]) == 0
+    out = tmp_path / "e.json"
+    args = ["evaluate", "--bundle", str(b), "--simulate", "--engine", str(eng), "--fault"]
+    args += ["HT_eff", "--sequences", "5", "--healthy-sequences", "20", "--no-oracle"]
+    assert main([*args, "--out", str(out)]) == 0
+    capsys.readouterr()
+    res = json.loads(out.read_text())["simulated"]["phases"]
+    for ph in ("takeoff", "cruise"):
+        cell = res[ph]["faults"]["HT_eff"]["residual_vector"]["large"]["0.70"]
+        assert cell["min_detectable_pct"] is not None and cell["min_detectable_pct"] < 10

@@ -34,6 +34,7 @@ N_FAULTS = len(FAULTS)
 N_STATIONS = 12
 N_UNKNOWNS = 8
 STATUS_OK = 0
+STATUS_OFF_MAP = 7  # ENGINE_ERR_OFF_MAP: converged, but outside a component map
 
 
 def _doubles(*names: str) -> list[tuple[str, type]]:

@@ -356,11 +356,34 @@ def fault_stage(
             o.count(False, Verdict(alarm, None, False))
         return o
 
+    def flyable(i: int) -> bool:
+        """Whether the engine flies this fault at grid severity i: a map-table
+        engine can run off its maps at every point of a severe fault (the
+        NPSS booster past its stall line), where no flight exists to judge."""
+        from jetfdi.engine import STATUS_OFF_MAP, EngineError
+
+        try:
+            at(i)
+        except EngineError as exc:
+            if exc.status != STATUS_OFF_MAP:
+                raise
+            return False
+        return True
+
+    top = len(cfg.grid) - 1
+    while top > 0 and not flyable(top):  # bounded: one step per grid severity
+        top -= 1
     protocols = {
         "large": (cfg.sequences, cfg.sequences),
         "thesis": (cfg.thesis_faulty, cfg.thesis_healthy),
     }
     result: dict[str, Any] = {}
+    if not flyable(top):
+        off = {"min_detectable_pct": None, "note": "off the maps at every severity"}
+        return {
+            name: {proto: {f"{lv:.2f}": dict(off) for lv in cfg.levels} for proto in protocols}
+            for name in flags
+        }
     for name in flags:
         result[name] = {}
         for proto, (nf, nh) in protocols.items():
@@ -370,12 +393,13 @@ def fault_stage(
                 def acc(i: int, name: str = name, nf: int = nf, nh: int = nh) -> float:
                     return outcome(name, i, nf, nh).accuracy() or 0.0
 
-                lo, hi = 0, len(cfg.grid) - 1
+                lo, hi = 0, top
                 key = f"{level:.2f}"
                 if acc(hi) < level:
                     result[name][proto][key] = {
                         "min_detectable_pct": None,
-                        "note": f"not detectable up to {cfg.grid[hi]:g} %",
+                        "note": f"not detectable up to {cfg.grid[hi]:g} %"
+                        + ("" if hi == len(cfg.grid) - 1 else " (beyond it off the maps)"),
                         **outcome(name, hi, nf, nh).metrics(),
                     }
                     continue
