@@ -207,6 +207,16 @@ bool load_map(Parse& p, int c, const MapKeys& k, FileModel& fm) {
         if (!(m.wc_d > 0.0 && m.pr_d > 1.0 && m.eff_d > 0.0 && m.eff_d < 1.0))
             return p.fail("%s_map_design: the map there (flow %g, pressure ratio %g, efficiency "
                           "%g) cannot be a design point", comp, m.wc_d, m.pr_d, m.eff_d);
+        // the table is scaled on PR - 1: a design rise far below the table's
+        // would multiply every other cell's rise by as much (a user's trial:
+        // 1.0001 sized, then no point converged)
+        double rise = 0.0;
+        for (int i = 0; i < t.n_speeds; ++i)
+            for (int j = 0; j < t.n_betas; ++j) rise = std::fmax(rise, t.pr[i][j] - 1.0);
+        if (m.pr_d - 1.0 < 0.02 * rise)
+            return p.fail("%s_map_design: the map's pressure ratio there, %g, is almost 1 (under "
+                          "2 %% of its largest rise, %g): place the design where the map works",
+                          comp, m.pr_d, 1.0 + rise);
     } else {
         double lo = 0.0, hi = 0.0;
         engine_map_eval(&t, speed, t.beta[0], nullptr, &lo, nullptr);

@@ -92,6 +92,8 @@ static const char *const kBad[][3] = {
      "other.engine:19: fan_map_design: speed 2 is outside the map's 0.3 .. 1.15"},
     {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/maps/npss_hbtf_fan.map\nfan_map_design = 0.99 5",
      "other.engine:19: fan_map_design: beta 5 is outside the map's 1 .. 3"},
+    {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/maps/npss_hbtf_fan.map\nfan_map_design = 0.3 2.99",
+     "other.engine:19: fan_map_design: the map's pressure ratio there, 1.00044, is almost 1"},
     {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nfan_map = libengine/maps/npss_hbtf_fan.map\nfan_map_design = 0.99",
      "other.engine:19: fan_map_design: 2 numbers expected, 1 given"},
     {"inertia_hp_kgm2 = 40", "inertia_hp_kgm2 = 40\nhpt_map = libengine/maps/npss_hbtf_hpt.map\nhpt_map_design = 100 9",
