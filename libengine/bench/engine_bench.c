@@ -24,17 +24,10 @@ static double now_s(void) {
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* A built-in model by name, or an engine file (a name with a '/'). */
+/* A built-in model by name, or an engine file by its path. */
 static int init_named(engine *eng, const char *model) {
-    if (!strchr(model, '/')) return engine_init_model(eng, model) == ENGINE_OK;
-    static char text[1 << 16];
-    FILE *f = fopen(model, "rb");
-    if (!f) return 0;
-    const size_t n = fread(text, 1, sizeof text - 1, f);
-    fclose(f);
-    text[n] = '\0';
     char err[320];
-    if (engine_init_file(eng, text, model, err, sizeof err) == ENGINE_OK) return 1;
+    if (engine_init_named(eng, model, err, sizeof err) == ENGINE_OK) return 1;
     fprintf(stderr, "engine_bench: %s\n", err);
     return 0;
 }

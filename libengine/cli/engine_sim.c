@@ -238,23 +238,12 @@ static char *read_text_file(const char *path, size_t cap) {
  * "Engine files"). 0, or the exit status: 2 for a bad engine file (bad input),
  * 1 for a built-in model that does not size. */
 static int init_engine(engine *eng, const char *model) {
-    for (int m = 0; m < engine_model_count(); ++m) {
-        if (strcmp(model, engine_model_at(m)) != 0) continue;
-        engine_status s = engine_init_model(eng, model);
-        if (s != ENGINE_OK)
-            fprintf(stderr, "engine_sim: design point of %s: %s\n", model, engine_status_str(s));
-        return s == ENGINE_OK ? 0 : 1;
-    }
-    char *text = read_text_file(model, 1 << 16);
-    if (!text) return 2;
     char err[320];
-    const engine_status s = engine_init_file(eng, text, model, err, sizeof err);
-    free(text);
-    if (s != ENGINE_OK) {
-        fprintf(stderr, "engine_sim: %s\n", err);
-        return 2;
-    }
-    return 0;
+    if (engine_init_named(eng, model, err, sizeof err) == ENGINE_OK) return 0;
+    fprintf(stderr, "engine_sim: %s\n", err);
+    for (int m = 0; m < engine_model_count(); ++m)
+        if (strcmp(model, engine_model_at(m)) == 0) return 1;
+    return 2;
 }
 
 /* The end of a command's output: a write error (stdout closed, a full disk)

@@ -441,8 +441,11 @@ engine_status engine_signatures(engine *eng, engine_phase phase, double severity
  * name, airflow_kgps, bypass_ratio, fan_pr, lpc_pr, hpc_pr, t4_K, eff_fan,
  * eff_lpc, eff_hpc, eff_hpt, eff_lpt, n1_rpm, n2_rpm, inertia_lp_kgm2,
  * inertia_hp_kgm2, and takeoff and cruise (each the 12 numbers of
- * engine_envelope, in its order). It shares the built-in models' elements
- * and maps. `where` names the text in messages; on an error the return is
+ * engine_envelope, in its order); optionally per component (fan, lpc, hpc,
+ * hpt, lpt) a map file, COMPONENT_map = FILE and COMPONENT_map_design =
+ * SPEED BETA (turbines: SPEED PR), read relative to the directory of
+ * `where`. It shares the built-in models' elements, and their analytic maps
+ * where it names none. `where` names the text in messages; on an error the return is
  * ENGINE_ERR_INVALID_INPUT and err holds one line "WHERE:LINE: what is
  * wrong" (an unknown or repeated key, a value not a number or out of its
  * range, an empty envelope range, a missing key, a design point that does
@@ -450,6 +453,15 @@ engine_status engine_signatures(engine *eng, engine_phase phase, double severity
  * distinct files per process. */
 engine_status engine_init_file(engine *eng, const char *text, const char *where, char *err,
                                unsigned long err_len);
+
+/* A built-in model by its name, or else an engine file by its path (read by
+ * the library, at most 64 KiB of text), as engine_sim --engine takes them.
+ * An unknown name that cannot be read as a file is ENGINE_ERR_INVALID_INPUT
+ * with err "PATH: cannot open: why"; a bad file, err as engine_init_file's;
+ * a built-in model that does not size, ENGINE_ERR_INVALID_INPUT with err
+ * "design point of NAME: ...". */
+engine_status engine_init_named(engine *eng, const char *model, char *err,
+                                unsigned long err_len);
 
 /* ---- component maps as tables (libengine/README.md, "Map files") ---------
  * A compressor or turbine map read from the text layout GasTurb writes and

@@ -402,3 +402,32 @@ extern "C" engine_status engine_init_file(engine* eng, const char* text, const c
     eng->magic = kMagic;
     return ENGINE_OK;
 }
+
+extern "C" engine_status engine_init_named(engine* eng, const char* model, char* err,
+                                           unsigned long err_len) {
+    if (!eng || !model) return ENGINE_ERR_NULL;
+    if (err && err_len > 0) err[0] = '\0';
+    if (model_index(model) >= 0) {
+        const engine_status s = engine_init_model(eng, model);
+        if (s != ENGINE_OK && err && err_len > 0)
+            std::snprintf(err, err_len, "design point of %s: %s", model, engine_status_str(s));
+        return s;
+    }
+    static char text[1 << 16];  // one reading at a time: its own lock (engine_init_file takes
+    static std::mutex text_mutex;  // the registry's)
+    std::lock_guard<std::mutex> lock(text_mutex);
+    errno = 0;
+    const FileStatus st = read_text_file(model, text, sizeof text);
+    if (st == FileStatus::Read) return engine_init_file(eng, text, model, err, err_len);
+    std::memset(eng, 0, sizeof *eng);
+    if (err && err_len > 0) {
+        if (st == FileStatus::CannotOpen)
+            std::snprintf(err, err_len, "%s: cannot open: %s", model,
+                          errno ? std::strerror(errno) : "read error");
+        else
+            std::snprintf(err, err_len, "%s: %s", model,
+                          st == FileStatus::TooLarge ? "larger than 64 KiB"
+                                                     : "not a text file (a NUL byte)");
+    }
+    return ENGINE_ERR_INVALID_INPUT;
+}

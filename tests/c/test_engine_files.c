@@ -133,10 +133,34 @@ static void a_bad_engine_file_is_one_line_naming_the_line(void **state) {
     assert_int_equal(engine_init_file(NULL, kReference, "x", NULL, 0), ENGINE_ERR_NULL);
 }
 
+/* engine_init_named: a built-in model by name, else a file by its path, read
+ * by the library; what cannot be read is one line naming the path. */
+static void a_model_is_named_or_read_from_its_path(void **state) {
+    (void)state;
+    engine a, b;
+    char err[320];
+    assert_int_equal(engine_init_named(&a, "regional", err, sizeof err), ENGINE_OK);
+    assert_string_equal(engine_model_name(&a), "regional");
+    assert_int_equal(engine_init_named(&b, "libengine/engines/npss_hbtf.engine", err, sizeof err),
+                     ENGINE_OK);
+    assert_string_equal(engine_model_name(&b), "npss_hbtf");
+    assert_int_equal(engine_init_named(&b, "no/such.engine", err, sizeof err),
+                     ENGINE_ERR_INVALID_INPUT);
+    assert_string_equal(err, "no/such.engine: cannot open: No such file or directory");
+    assert_null(engine_model_name(&b));
+    assert_int_equal(engine_init_named(&b, "libengine", err, sizeof err), ENGINE_ERR_INVALID_INPUT);
+    assert_string_equal(err, "libengine: cannot open: Is a directory");
+    assert_int_equal(engine_init_named(&b, "libengine/maps/npss_hbtf_fan.map", err, sizeof err),
+                     ENGINE_ERR_INVALID_INPUT);
+    assert_non_null(strstr(err, "libengine/maps/npss_hbtf_fan.map:1: expected 'key = value'"));
+    assert_int_equal(engine_init_named(NULL, "regional", err, sizeof err), ENGINE_ERR_NULL);
+}
+
 int main(void) {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(a_file_of_the_reference_is_the_reference),
         cmocka_unit_test(a_bad_engine_file_is_one_line_naming_the_line),
+        cmocka_unit_test(a_model_is_named_or_read_from_its_path),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -56,15 +56,11 @@ static inline char *read_all(const char *path) {
 }
 
 #ifdef ENGINE_API_VERSION
-/* A built-in model by name, or an engine file by its path (any name with a
- * '/'), as engine_sim --engine takes them. */
+/* A built-in model by name, or an engine file by its path, as engine_sim
+ * --engine takes them (engine_init_named). */
 static inline void init_engine_named(engine *eng, const char *model) {
-    if (!strchr(model, '/')) {
-        assert_int_equal(engine_init_model(eng, model), ENGINE_OK);
-        return;
-    }
     char err[320];
-    const engine_status s = engine_init_file(eng, read_all(model), model, err, sizeof err);
+    const engine_status s = engine_init_named(eng, model, err, sizeof err);
     if (s != ENGINE_OK) print_error("%s\n", err);
     assert_int_equal(s, ENGINE_OK);
 }
