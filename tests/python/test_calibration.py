@@ -89,21 +89,3 @@ def test_variant_scales_per_regime_and_window_threshold() -> None:
     assert w.window.value < 1.0  # a mean of 10 scaled residuals spreads less
     with pytest.raises(CalibrationError, match="regime 1"):
         calibrate_variant([(r[:20], np.zeros(20, dtype=np.intp))], 2, 1, 1e-3, Budget())
-
-
-def test_a_squared_statistic_has_its_tail_fitted_on_its_magnitude() -> None:
-    """W |r|^2 of heavy-tailed residuals: the exponential tail is fitted on
-    |r| and squared back, a higher threshold than a tail in the square; the
-    order statistic, on enough samples, is the same either way."""
-    rng = np.random.default_rng(5)
-    s = rng.standard_t(3, (400, 4)) ** 2
-    stat = s.sum(axis=1)
-    few, many = stat[:100], np.tile(stat, 100)
-    a = threshold_for_rate(few, 1e-4, Budget())
-    b = threshold_for_rate(few, 1e-4, Budget(), squared=True)
-    assert a.method == b.method == "exponential-tail"
-    assert b.value > a.value >= a.largest_abs == b.largest_abs
-    assert 0 < b.expected_per_flight <= b.upper_per_flight <= 1
-    c = threshold_for_rate(many, 1e-4, Budget())
-    d = threshold_for_rate(many, 1e-4, Budget(), squared=True)
-    assert c.method == d.method == "order-statistic" and c.value == d.value

@@ -24,13 +24,6 @@ samples at hand:
   confidence limit (chi-square, 2k degrees of freedom); it covers the
   estimation error, not a tail heavier than exponential. A normal fit was
   tried first and rejected: GP model errors have heavier tails.
-  A statistic that is a squared norm (residual_vector's W |mean whitened
-  residual|^2; ``squared``) has its tail fitted on its square root, the
-  residual's magnitude, as an EGT model's is on |error| in K: an
-  exponential tail in the square would be a Gaussian one in the residual,
-  and model errors are heavier than that (measured: on 40-100 noise-free
-  rows, thresholds so fitted were beaten by 15-85 % of healthy 100-flight
-  sequences against a 7.7-18 % bound).
 * ``thesis-max`` (thesis 3.2.1.3: the maximum modelling error) on request:
   the largest |s| times a margin; a new statistic exceeds it with probability
   1 / (n + 1).
@@ -199,11 +192,8 @@ def rate_upper(events: int, trials: int, confidence: float = 0.95) -> float:
 
 
 # ---- thresholds ----------------------------------------------------------------
-def threshold_for_rate(
-    samples: Array, per_flight: float, budget: Budget, squared: bool = False
-) -> ThresholdFit:
-    """Threshold on |statistic| for the given per-statistic rate (see module;
-    ``squared``: the statistic is a squared norm)."""
+def threshold_for_rate(samples: Array, per_flight: float, budget: Budget) -> ThresholdFit:
+    """Threshold on |statistic| for the given per-statistic rate (see module)."""
     s = np.asarray(samples, dtype=np.float64)
     s = s[np.isfinite(s)]
     n = len(s)
@@ -229,17 +219,15 @@ def threshold_for_rate(
     # exponential tail overstates a normal tail, so it errs towards fewer
     # false alarms.
     k = min(max(MIN_TAIL, math.ceil(TAIL_FRACTION * n)), n - 1)
-    m = np.sqrt(a) if squared else a  # the magnitude the tail is fitted on
-    u = float(m[k])  # the tail starts above the (k+1)-th largest
-    beta = max(float(np.mean(m[:k] - u)), THRESHOLD_FLOOR_K)
+    u = float(a[k])  # the tail starts above the (k+1)-th largest
+    beta = max(float(np.mean(a[:k] - u)), THRESHOLD_FLOOR_K)
     frac = k / n
     t_fit = u + beta * math.log(frac / per_flight)
-    t = max(t_fit, float(m[0]), THRESHOLD_FLOOR_K)
+    value = max(t_fit, largest, THRESHOLD_FLOOR_K)
     # 2 k beta_hat / beta ~ chi-square(2 k): the mean excess at its upper limit
     beta_up = 2 * k * beta / chi2_quantile(1.0 - CONFIDENCE, 2 * k)
-    expected = min(frac * math.exp(-(t - u) / beta), per_flight)
-    upper = min(1.0, frac * math.exp(-(t - u) / beta_up))
-    value = t * t if squared else t
+    expected = min(frac * math.exp(-(value - u) / beta), per_flight)
+    upper = min(1.0, frac * math.exp(-(value - u) / beta_up))
     return ThresholdFit("exponential-tail", value, n, per_flight, expected, upper, largest)
 
 

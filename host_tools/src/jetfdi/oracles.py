@@ -100,9 +100,7 @@ def calibrate_oracle(
     # noise-free, the twin's residuals are 0 up to the solver's rounding
     white = reference_models.whitening(E[: max(2, len(E) // 2)], floor=ORACLE_FLOOR)
     stat, _ = window_statistic(white @ E.T, np.ones(len(E), dtype=bool), window, np.inf)
-    fit = calibration.threshold_for_rate(
-        stat[np.isfinite(stat)], budget.per_flight(1), budget, squared=True
-    )
+    fit = calibration.threshold_for_rate(stat[np.isfinite(stat)], budget.per_flight(1), budget)
     so = SensorOracle(reference_models.packed(white), fit.value, window)
     return (
         o,

@@ -56,8 +56,8 @@ SPLIT_GAIN = 0.25  # a second regime doubles the tables: it must cut the error b
 # rows) must halve the out-of-fold error: where a nozzle unchokes the
 # references bend, and a few rows there cannot show the bend (measured:
 # regional engine, 100 cruise rows, the lowest tenth left out: out-of-fold
-# error 3.8x smaller, healthy sequences alarming 35 % -> 0.2 %, 5.6 % of
-# flights not judged).
+# error 3.8x smaller, healthy sequences alarming 35 % -> 4 % against an
+# 8.5 % bound, 5.6 % of flights not judged).
 LOW_END_GAIN = 0.5
 LOW_END_SHARES = (0.03, 0.05, 0.1)
 
@@ -297,7 +297,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
         else:
             stats = calibration_statistics(refs.u, cfg.window)
         try:
-            fit = calibration.threshold_for_rate(stats, per_flight, cfg.budget, squared=True)
+            fit = calibration.threshold_for_rate(stats, per_flight, cfg.budget)
         except CalibrationError as exc:
             raise TrainingError(f"{pr.phase}/residual_vector: {exc}") from None
         phases.append(

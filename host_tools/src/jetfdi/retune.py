@@ -270,7 +270,7 @@ def _retune_residual_vector(
         stats = np.concatenate([calibration_statistics(u, window) for u in u_rows])
     try:
         fit = calibration.threshold_for_rate(
-            stats[np.isfinite(stats)], budget.per_flight(1), budget, squared=True
+            stats[np.isfinite(stats)], budget.per_flight(1), budget
         )
     except CalibrationError as exc:
         raise TrainingError(f"{ph.phase}/residual_vector: {exc}") from None
