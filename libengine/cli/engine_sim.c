@@ -305,8 +305,8 @@ static int cmd_generate(int argc, char **argv) {
         if (ferror(stdout)) break; /* /dev/full, a closed pipe: stop, do not compute on */
     }
     if (sampler.redraws)
-        fprintf(stderr, "engine_sim: note: %lld operating points redrawn after failed solves\n",
-                sampler.redraws);
+        fprintf(stderr, "engine_sim: note: %lld operating point%s redrawn after failed solves\n",
+                sampler.redraws, sampler.redraws == 1 ? "" : "s");
     return finish_output();
 }
 
