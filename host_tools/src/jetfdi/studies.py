@@ -370,15 +370,14 @@ def fault_stage(
             return False
         return True
 
-    top = len(cfg.grid) - 1
-    while top > 0 and not flyable(top):  # bounded: one step per grid severity
-        top -= 1
+    # the highest grid severity the engine flies (each tried once, from the top)
+    top = next((i for i in reversed(range(len(cfg.grid))) if flyable(i)), -1)
     protocols = {
         "large": (cfg.sequences, cfg.sequences),
         "thesis": (cfg.thesis_faulty, cfg.thesis_healthy),
     }
     result: dict[str, Any] = {}
-    if not flyable(top):
+    if top < 0:
         off = {"min_detectable_pct": None, "note": "off the maps at every severity"}
         return {
             name: {proto: {f"{lv:.2f}": dict(off) for lv in cfg.levels} for proto in protocols}
