@@ -122,7 +122,7 @@ FIXTURE     ?= tests/data/bundle_small_w10.json
 GEN         := $(BUILD)/gen/fixture
 GEN_FILES   := $(GEN)/fdi_model.h $(GEN)/fdi_model.c $(GEN)/fdi_golden.h
 CODEGEN_SRC := $(wildcard codegen/src/jetfdi_codegen/*.py host_tools/src/jetfdi/detector/*.py \
-                 host_tools/src/jetfdi/bundle/*.py)
+                 host_tools/src/jetfdi/bundle/*.py host_tools/src/jetfdi/methods/*/*.py)
 FIXTURE_RV  ?= tests/data/bundle_rv_small.json
 GEN_RV      := $(BUILD)/gen/rv
 GEN_RV_FILES:= $(GEN_RV)/fdi_model.h $(GEN_RV)/fdi_model.c $(GEN_RV)/fdi_golden.h

@@ -11,9 +11,9 @@ import statistics
 import time
 
 import numpy as np
-from jetfdi.detection import VARIANTS
 from jetfdi.engine import Engine
 from jetfdi.gp.regressor import GPRegressor
+from jetfdi.methods.egt_models.train import VARIANTS
 from jetfdi.screening import spread_rows
 
 

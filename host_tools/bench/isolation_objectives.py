@@ -15,8 +15,10 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
-from jetfdi import bundle, isolation, isolation_sets
+from jetfdi import bundle, isolation_sets
 from jetfdi.isolation_evaluation import IsoStudyConfig, evaluate_isolation
+from jetfdi.methods.fault_tree import train as isolation
+from jetfdi.train_config import IsolationConfig
 
 
 def main() -> None:
@@ -42,7 +44,7 @@ def main() -> None:
         else:
             # Phase by phase: a loss that cannot train one phase's tree is a
             # result (reported), not the end of the comparison.
-            cfg = isolation.IsolationConfig(objective=objective, seed=info.seed)
+            cfg = IsolationConfig(objective=objective, seed=info.seed)
             isos: list[bundle.PhaseIsolation] = []
             for phase in phases:
                 try:

@@ -28,8 +28,8 @@ from typing import Any
 import numpy as np
 from jetfdi import bundle as bundle_mod
 from jetfdi.detector import PhaseDetector
-from jetfdi.detector.signatures import UNKNOWN
 from jetfdi.engine import Engine
+from jetfdi.methods.signatures.spec import UNKNOWN
 from jetfdi.outputs import atomic_write_text
 from jetfdi.simulation import columns_of
 from jetfdi.snapshots import CONDITION_COLUMNS, FAULTS, SENSOR_COLUMNS

@@ -9,9 +9,8 @@ import numpy.typing as npt
 import pytest
 from jetfdi import baselines as bl
 from jetfdi.engine import Engine
-from jetfdi.fault_tree import CONDITIONS, VARIABLES
 from jetfdi.simulation import columns_of
-from jetfdi.snapshots import FAULTS
+from jetfdi.snapshots import FAULTS, MEASURED_SENSORS, OPERATING_CONDITIONS
 
 Array = npt.NDArray[np.float64]
 Columns = dict[str, Array]
@@ -68,7 +67,7 @@ def _accuracy(pred: list[str], truth: list[str]) -> float:
 def test_the_three_in_a_fixed_order() -> None:
     assert [b.name for b in bl.baselines()] == ["mlp", "random_forest", "signature_wls"]
     assert len(bl.INPUTS) == 14
-    assert tuple(bl.INPUTS) == CONDITIONS + VARIABLES
+    assert tuple(bl.INPUTS) == OPERATING_CONDITIONS + MEASURED_SENSORS
 
 
 # Measured on these sets: mlp 1.0, random_forest 1.0, signature_wls 1.0.
@@ -142,18 +141,18 @@ def _synthetic(severity: float = 3.0) -> tuple[Columns, dict[str, Columns], dict
     """Variables quadratic in the conditions plus small noise; fault f adds
     severity x S[f] to every row."""
     rng = np.random.default_rng(3)
-    S = {f: rng.normal(0.0, 1.0, len(VARIABLES)) for f in FAULTS[1:]}
+    S = {f: rng.normal(0.0, 1.0, len(MEASURED_SENSORS)) for f in FAULTS[1:]}
 
     def rows(n: int, shift: Array) -> Columns:
-        cond = {c: rng.uniform(0.0, 1.0, n) for c in CONDITIONS}
-        x = np.column_stack([cond[c] for c in CONDITIONS])
+        cond = {c: rng.uniform(0.0, 1.0, n) for c in OPERATING_CONDITIONS}
+        x = np.column_stack([cond[c] for c in OPERATING_CONDITIONS])
         cols: Columns = dict(cond)
-        for i, v in enumerate(VARIABLES):
+        for i, v in enumerate(MEASURED_SENSORS):
             base = 100.0 + 10.0 * x[:, i % 4] + 5.0 * x[:, 0] * x[:, (i + 1) % 4]
             cols[v] = base + shift[i] + rng.normal(0.0, 0.01, n)
         return cols
 
-    healthy = rows(100, np.zeros(len(VARIABLES)))
+    healthy = rows(100, np.zeros(len(MEASURED_SENSORS)))
     faulty = {f: rows(100, severity * S[f]) for f in FAULTS[1:]}
     return healthy, faulty, S
 
@@ -161,10 +160,10 @@ def _synthetic(severity: float = 3.0) -> tuple[Columns, dict[str, Columns], dict
 def _shifted(S: Array, scale: float, n: int = WINDOW) -> Columns:
     """A window whose deltas are exactly scale x S (the noise-free quadratic)."""
     rng = np.random.default_rng(11)
-    cond = {c: rng.uniform(0.0, 1.0, n) for c in CONDITIONS}
-    x = np.column_stack([cond[c] for c in CONDITIONS])
+    cond = {c: rng.uniform(0.0, 1.0, n) for c in OPERATING_CONDITIONS}
+    x = np.column_stack([cond[c] for c in OPERATING_CONDITIONS])
     cols: Columns = dict(cond)
-    for i, v in enumerate(VARIABLES):
+    for i, v in enumerate(MEASURED_SENSORS):
         cols[v] = 100.0 + 10.0 * x[:, i % 4] + 5.0 * x[:, 0] * x[:, (i + 1) % 4] + scale * S[i]
     return cols
 

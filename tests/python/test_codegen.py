@@ -458,9 +458,9 @@ def test_constant_and_linear_signatures_in_one_bundle(tmp_path: Path) -> None:
     cruise and linear in the operating point at take-off, in one bundle:
     the golden vectors (a fault, two faults, a sensor bias, unconfirmed
     windows) match bit for bit in float and double."""
-    from jetfdi.isolation import IsolationConfig
     from jetfdi.isolation_sets import simulated_responses
-    from jetfdi.signatures import train_phase
+    from jetfdi.methods.signatures.train import train_phase
+    from jetfdi.train_config import IsolationConfig
 
     rv = bundle.load(FIXTURE_RV)
     det = rv.phase("takeoff")

@@ -85,15 +85,15 @@ def test_corrected_references_span_the_cruise_envelope() -> None:
     inputs in one regime fit an order of magnitude better than on measured
     ones: altitude and ambient temperature drop out."""
     from jetfdi.engine import Engine
-    from jetfdi.fault_tree import VARIABLES
+    from jetfdi.snapshots import MEASURED_SENSORS
 
     eng = Engine("reference")
     rows = eng.generate("cruise", 400, seed=5, noise=False)
     X = np.column_stack([rows.column(c) for c in reference_models.INPUTS])
-    Y = np.column_stack([rows.column(c) for c in VARIABLES])
+    Y = np.column_stack([rows.column(c) for c in MEASURED_SENSORS])
     rms = {}
     for c in ("none", "standard-day"):
-        Z, T = corrected.basis_rows(c, VARIABLES, X, Y)
+        Z, T = corrected.basis_rows(c, MEASURED_SENSORS, X, Y)
         fit = reference_models.fit(Z, T)
         rms[c] = float(np.exp(np.mean(np.log(np.sqrt(np.nanmean(fit.oof**2, axis=0))))))
     assert rms["standard-day"] < rms["none"] / 5

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from jetfdi import fault_tree as ft
 from jetfdi.cli import main
 from jetfdi.engine import Engine
+from jetfdi.methods.fault_tree import tree as ft
 from jetfdi.simulation import columns_of
 from jetfdi.snapshots import FAULTS, NUMERIC, SnapshotTable
 
@@ -18,14 +18,14 @@ def _synthetic() -> ft.Signatures:
     changes = {}
     for i, f in enumerate(FAULTS[1:]):
         base = shapes[0] if i < 4 else shapes[1]
-        changes[f] = {v: base * (1 + i) + rng.normal(0, 0.05, 50) for v in ft.VARIABLES}
+        changes[f] = {v: base * (1 + i) + rng.normal(0, 0.05, 50) for v in ft.MEASURED_SENSORS}
     return ft.Signatures(FAULTS[1:], changes, "synthetic")
 
 
 def test_counts_and_a_balanced_tree_that_keeps_look_alikes_together() -> None:
     sig = _synthetic()
     C = ft.counts(sig)
-    assert np.array_equal(C, C.T) and (np.diag(C) == len(ft.VARIABLES)).all()
+    assert np.array_equal(C, C.T) and (np.diag(C) == len(ft.MEASURED_SENSORS)).all()
     assert C[0, 1] == 10 and C[0, 4] == 0
     nodes = ft.build_tree(sig.faults, C)
     assert len(nodes) == 7  # seven residuals for eight faults

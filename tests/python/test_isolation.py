@@ -13,15 +13,17 @@ import numpy as np
 import pytest
 from helpers import bundle, phase
 from jetfdi import bundle as bundle_mod
-from jetfdi import isolation as iso
-from jetfdi import isolation_sets, isolation_thresholds
+from jetfdi import isolation_sets
 from jetfdi.bundle import IsolationNode, NodeFigures, PhaseIsolation, Response
-from jetfdi.bundle.fault_tree import Z_WORST
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.gp import kernel
 from jetfdi.gp.primitives import OP_INDEX
 from jetfdi.gp.tree import OP, PARAM, VAR
+from jetfdi.methods.fault_tree import thresholds as isolation_thresholds
+from jetfdi.methods.fault_tree import train as iso
+from jetfdi.methods.fault_tree.part import Z_WORST
 from jetfdi.model import ExplicitModel
+from jetfdi.train_config import INDEX_SETTINGS, IsolationConfig
 
 
 # ---- the losses ------------------------------------------------------------------------
@@ -279,7 +281,7 @@ def test_training_sets_need_two_faults_and_enough_rows() -> None:
 
 
 SMALL_GP = replace(
-    iso.INDEX_SETTINGS,
+    INDEX_SETTINGS,
     population=20,
     newborns=40,
     generations=15,
@@ -291,8 +293,8 @@ SMALL_GP = replace(
 def test_small_end_to_end_isolation_isolates_well() -> None:
     """Four take-off faults, a small GP: trained, thresholded and walked
     through the specification on fresh sequences, it must isolate well."""
-    from jetfdi import fault_tree
     from jetfdi.engine import Engine
+    from jetfdi.methods.fault_tree import tree as fault_tree
     from jetfdi.simulation import columns_of
 
     faults = ("LC_eff", "HC_flow", "HT_eff", "LT_flow")
@@ -303,7 +305,7 @@ def test_small_end_to_end_isolation_isolates_well() -> None:
     sets = isolation_sets.simulated_sets("takeoff", n=60)
     sets = replace(sets, faulty={f: sets.faulty[f] for f in faults})
     resp = isolation_sets.simulated_responses("takeoff", n=15, severities=(1.0, 3.0, 6.0, 10.0))
-    cfg = iso.IsolationConfig(settings=SMALL_GP, scheduler="serial")
+    cfg = IsolationConfig(settings=SMALL_GP, scheduler="serial")
     pi, notes = iso.train_phase(sets, tree, resp, cfg, {"training": "test"})
     assert len(pi.nodes) == 3
     for nd in pi.nodes:

@@ -12,8 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 from helpers import FIT
-from jetfdi import fault_tree, isolation_sets, plots
-from jetfdi import isolation as iso
+from jetfdi import isolation_sets, plots
 from jetfdi.bundle import (
     Bundle,
     Calibration,
@@ -26,12 +25,15 @@ from jetfdi.bundle import (
 from jetfdi.calibration import Budget
 from jetfdi.gp.primitives import OP_INDEX
 from jetfdi.gp.tree import OP, PARAM, VAR
+from jetfdi.methods.fault_tree import train as iso
+from jetfdi.methods.fault_tree import tree as fault_tree
 from jetfdi.model import ExplicitModel
 from jetfdi.regimes import Bound, Regime
 from jetfdi.snapshots import EGT
+from jetfdi.train_config import INDEX_SETTINGS, IsolationConfig
 
 FAULTS = ("LC_flow", "HT_eff", "LC_eff")  # both scenario faults and one more
-TINY_GP = replace(iso.INDEX_SETTINGS, population=20, newborns=20, generations=5, candidates=5)
+TINY_GP = replace(INDEX_SETTINGS, population=20, newborns=20, generations=5, candidates=5)
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
@@ -67,7 +69,7 @@ def small_bundle() -> Bundle:
     sets = isolation_sets.simulated_sets("takeoff", n=60)
     sets = replace(sets, faulty={f: sets.faulty[f] for f in FAULTS})
     resp = isolation_sets.simulated_responses("takeoff", n=10, severities=(1.0, 3.0, 6.0))
-    cfg = iso.IsolationConfig(settings=TINY_GP, scheduler="serial")
+    cfg = IsolationConfig(settings=TINY_GP, scheduler="serial")
     pi, _ = iso.train_phase(sets, tree, resp, cfg, {"training": "test"})
     return Bundle(
         Calibration(Budget(), "simulator", "none", "reference"),

@@ -17,9 +17,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from jetfdi import bundle
 from jetfdi.detector import PhaseDetector
-from jetfdi.detector.egt_models import window_decisions
-from jetfdi.detector.status import VALUE_LIMIT
+from jetfdi.methods.egt_models.spec import window_decisions
 from jetfdi.snapshots import REQUIRED, SnapshotError, read_csv
+from jetfdi.status import VALUE_LIMIT
 from jetfdi_codegen.c_expr import literal
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -84,7 +84,7 @@ def test_the_residual_vector_alarm_is_strictly_above_its_threshold(
     |u|^2 = 4 = threshold) does not alarm; a hair above does."""
     from dataclasses import replace
 
-    from jetfdi.detector.residual_vector import ResidualVectorSpec
+    from jetfdi.methods.residual_vector.spec import ResidualVectorSpec
 
     b = bundle.load(ROOT / "tests" / "data" / "bundle_rv_small.json")
     part = replace(b.phase("takeoff"), window=1, threshold=4.0)

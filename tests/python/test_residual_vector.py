@@ -13,11 +13,10 @@ import numpy as np
 import pytest
 from jetfdi import bundle, reference_models
 from jetfdi.calibration import Budget
-from jetfdi.detection import TrainConfig
-from jetfdi.detection_calibration import TrainingError
 from jetfdi.detector import PhaseDetector, Status
-from jetfdi.residual_vector import SENSORS, train
+from jetfdi.methods.residual_vector.train import SENSORS, train
 from jetfdi.snapshots import read_csv
+from jetfdi.train_config import TrainConfig, TrainingError
 
 ROOT = Path(__file__).resolve().parents[2]
 SIM = ROOT / "build" / "bin" / "engine_sim"
@@ -152,7 +151,7 @@ def test_noise_free_data_do_not_make_a_whitening_float_cannot_carry(tmp_path: Pa
     """Noise-free rows give residuals near 1e-7 of a reading; no sensor is
     that exact, and whitening by them amplifies float's rounding past the
     threshold. Every residual scale is floored at MIN_RELATIVE_SD."""
-    from jetfdi.residual_vector import MIN_RELATIVE_SD
+    from jetfdi.methods.residual_vector.train import MIN_RELATIVE_SD
 
     p = _csv(
         tmp_path, "exact.csv", "--phase", "takeoff", "--n", "200", "--seed", "44", "--noise", "none"

@@ -16,16 +16,15 @@ import numpy as np
 import pytest
 from jetfdi import bundle
 from jetfdi.bundle import BundleError, PhaseSignatures
-from jetfdi.detection import TrainConfig
 from jetfdi.detector import PhaseDetector
-from jetfdi.detector.signatures import UNKNOWN, SignaturesSpec
 from jetfdi.engine import Engine
-from jetfdi.isolation import IsolationConfig
 from jetfdi.isolation_sets import TrainingSets, simulated_responses
-from jetfdi.residual_vector import train as train_rv
-from jetfdi.signatures import train_phase
+from jetfdi.methods.residual_vector.train import train as train_rv
+from jetfdi.methods.signatures.spec import UNKNOWN, SignaturesSpec
+from jetfdi.methods.signatures.train import train_phase
 from jetfdi.simulation import columns_of
 from jetfdi.snapshots import FAULTS, SENSOR_COLUMNS, SnapshotTable
+from jetfdi.train_config import IsolationConfig, TrainConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 PHASE = "takeoff"

@@ -7,14 +7,15 @@ import numpy as np
 import pytest
 from helpers import phase
 from jetfdi.calibration import Budget
-from jetfdi.detection import Job, TrainConfig, _choose
-from jetfdi.detection_calibration import TrainingError, calibrated_phase
 from jetfdi.gp.primitives import OP_INDEX
 from jetfdi.gp.tree import CONST, OP, PARAM, VAR
+from jetfdi.methods.egt_models.calibration import calibrated_phase
+from jetfdi.methods.egt_models.train import Job, _choose
 from jetfdi.model import ExplicitModel
 from jetfdi.regimes import Regime
 from jetfdi.screening import neighbour_segments, pole_between
 from jetfdi.snapshots import NUMERIC, SnapshotTable
+from jetfdi.train_config import TrainConfig, TrainingError
 
 EXT = ("H_m", "Mach", "Tamb_K", "Wf_kgps")
 
@@ -108,7 +109,7 @@ def test_an_absurd_threshold_is_never_written() -> None:
 
 
 def test_leave_one_out_estimates_flights_outside_a_small_envelope() -> None:
-    from jetfdi.detection import _leave_one_out_outside
+    from jetfdi.phase_rows import _leave_one_out_outside
 
     rng = np.random.default_rng(7)
     small = _table(rng.uniform(0, 1000, 20))
@@ -139,7 +140,7 @@ def test_small_data_rejects_inputs_in_exponents() -> None:
 def test_a_variant_that_cannot_detect_a_plausible_fault_is_named() -> None:
     """Issue 15 item 5: a threshold beyond what any 10 % fault does to EGT,
     or many times the model's own held-out error, makes the variant blind."""
-    from jetfdi.detection import BLIND_RMSE_MULTIPLE, blind_variants
+    from jetfdi.methods.egt_models.train import BLIND_RMSE_MULTIPLE, blind_variants
 
     ph = phase(spec="none", scales=(1.0,))
     rng = np.random.default_rng(3)

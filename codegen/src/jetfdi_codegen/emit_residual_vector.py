@@ -1,5 +1,5 @@
 """Detection method ``residual_vector`` as C (issue 15; the specification's
-steps 4-6, ``jetfdi.detector.residual_vector``, libfdi's
+steps 4-6, ``jetfdi.methods.residual_vector.spec``, libfdi's
 ``fdi_residual_vector_*``): no formula functions, only tables, which
 libfdi's block evaluates: per regime the inputs' normalisation, each term's
 factors, the weights (sensor x term), each sensor's level and the whitening
@@ -16,9 +16,9 @@ from collections.abc import Mapping
 import numpy as np
 import numpy.typing as npt
 from jetfdi import corrected
-from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
 from jetfdi.detector import PhaseDetector, StepResult
-from jetfdi.detector.residual_vector import unpack
+from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
+from jetfdi.methods.residual_vector.spec import unpack
 from jetfdi.model import ExplicitModel
 from jetfdi.normalisation import span
 

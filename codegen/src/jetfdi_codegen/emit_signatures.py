@@ -1,5 +1,5 @@
 """Isolation method ``signatures`` as C (issue 16; the specification's
-steps 7 and 9, ``jetfdi.detector.signatures``, libfdi's
+steps 7 and 9, ``jetfdi.methods.signatures.spec``, libfdi's
 ``fdi_signatures_*``): no functions, only tables: the references' inputs'
 normalisation, each signature's coefficients (fault x sensor x [1,
 inputs]), its fault and ambiguity group, the input biases' signatures

@@ -43,8 +43,8 @@ from jetfdi.bundle import (
     ResidualVectorDetection,
 )
 from jetfdi.detector import Detector, PhaseDetector, Status
-from jetfdi.detector.signatures import UNKNOWN as UNKNOWN_FAULT
-from jetfdi.detector.signatures import UNKNOWN_REASONS, SignaturesSpec
+from jetfdi.methods.signatures.spec import UNKNOWN as UNKNOWN_FAULT
+from jetfdi.methods.signatures.spec import UNKNOWN_REASONS, SignaturesSpec
 from jetfdi.snapshots import PHASES, PLAUSIBLE
 
 from jetfdi_codegen import emit

@@ -36,13 +36,15 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.fault_tree import CONDITIONS, VARIABLES, healthy_reference
-from jetfdi.snapshots import FAULTS, SnapshotTable
+from jetfdi.methods.fault_tree.tree import healthy_reference
+from jetfdi.snapshots import FAULTS, MEASURED_SENSORS, OPERATING_CONDITIONS, SnapshotTable
 
 Array = npt.NDArray[np.float64]
 Columns = Mapping[str, Array]
 
-INPUTS: tuple[str, ...] = CONDITIONS + VARIABLES  # the 14 inputs the GP fault indices also see
+INPUTS: tuple[str, ...] = (
+    OPERATING_CONDITIONS + MEASURED_SENSORS
+)  # the 14 inputs the GP fault indices also see
 MIN_ROWS = 10  # training rows needed per class (and healthy)
 DEFAULT_SEVERITY_PCT = 3.0
 NO_CHANGE = 1e-12  # S'WS per %^2 below this: a fault that changes nothing beyond the noise
@@ -259,9 +261,11 @@ def _table(cols: Array) -> SnapshotTable:
 
 
 def _deltas(reference: Any, X: Array) -> Array:
-    """(n, VARIABLES): readings minus the healthy reference, X in INPUTS order."""
-    pred = reference({c: X[:, i] for i, c in enumerate(CONDITIONS)})
-    out: Array = X[:, len(CONDITIONS) :] - np.column_stack([pred[v] for v in VARIABLES])
+    """(n, MEASURED_SENSORS): readings minus the healthy reference, X in INPUTS order."""
+    pred = reference({c: X[:, i] for i, c in enumerate(OPERATING_CONDITIONS)})
+    out: Array = X[:, len(OPERATING_CONDITIONS) :] - np.column_stack(
+        [pred[v] for v in MEASURED_SENSORS]
+    )
     return out
 
 
@@ -270,7 +274,7 @@ class SignatureMatching:
     coefficients (Urban 1972) and single-fault WLS isolation as in Doel's
     TEMPER (ASME 1994).
 
-    Delta of a snapshot: each of the 10 VARIABLES minus its healthy
+    Delta of a snapshot: each of the 10 MEASURED_SENSORS minus its healthy
     reference (a quadratic in the operating conditions fitted to the healthy
     rows) at that snapshot's conditions. Influence coefficients ``S[f]``: the
     mean delta of fault f's training rows per % of its mean severity (or,
@@ -285,8 +289,10 @@ class SignatureMatching:
 
     def __init__(self) -> None:
         self.faults: tuple[str, ...] = ()
-        self.influence: Array = np.zeros((0, len(VARIABLES)))  # (faults, VARIABLES), per %
-        self.sigma: Array = np.ones(len(VARIABLES))
+        self.influence: Array = np.zeros(
+            (0, len(MEASURED_SENSORS))
+        )  # (faults, MEASURED_SENSORS), per %
+        self.sigma: Array = np.ones(len(MEASURED_SENSORS))
         self._reference: Any = None
         self._percent: Mapping[str, Mapping[str, float]] | None = None
         self._percent_at: float = DEFAULT_SEVERITY_PCT
@@ -330,7 +336,7 @@ class SignatureMatching:
         except ValueError as exc:
             raise ValueError(f"healthy: {exc}") from None
         D = _deltas(reference, H)
-        mean_h = H[:, len(CONDITIONS) :].mean(axis=0)
+        mean_h = H[:, len(OPERATING_CONDITIONS) :].mean(axis=0)
         sigma = np.maximum(D.std(axis=0), 1e-9 * (1.0 + np.abs(mean_h)))
 
         if self._percent is None:
@@ -341,7 +347,10 @@ class SignatureMatching:
                 raise ValueError("severity_pct: not used with simulator influence coefficients")
             pct = self._percent
             S = np.array(
-                [[pct[f][v] / 100.0 * mean_h[i] for i, v in enumerate(VARIABLES)] for f in faults]
+                [
+                    [pct[f][v] / 100.0 * mean_h[i] for i, v in enumerate(MEASURED_SENSORS)]
+                    for f in faults
+                ]
             )
             S /= self._percent_at
         w = 1.0 / sigma**2

@@ -52,9 +52,9 @@ def _apply_settings(base_settings: Any, items: Sequence[str] | None, flag: str) 
 
 
 def _regimes(items: Sequence[str] | None) -> dict[str, str]:
-    from jetfdi.detection import DEFAULT_REGIMES
-    from jetfdi.detection_calibration import TrainingError
+    from jetfdi.methods.egt_models.train import DEFAULT_REGIMES
     from jetfdi.regimes import parse_regimes
+    from jetfdi.train_config import TrainingError
 
     out: dict[str, str] = {}
     for item in items or []:
@@ -90,7 +90,7 @@ def _check_common(args: argparse.Namespace) -> None:
         if v is not None and (v < 0 or (name != "seed" and v < 1)):
             flag = "--" + name.replace("_", "-")
             raise ValueError(f"{flag} {v}: must be {'>= 0' if name == 'seed' else '>= 1'}")
-    from jetfdi.bundle.fields import MAX_WINDOW
+    from jetfdi.bundle_fields import MAX_WINDOW
 
     for name in ("window", "isolation_window"):
         v = getattr(args, name, None)
@@ -122,7 +122,7 @@ def _check_common(args: argparse.Namespace) -> None:
 
 def _cmd_train(args: argparse.Namespace) -> int:
     """Train a bundle: each phase's detector (calibrated for the budget) and isolator."""
-    from jetfdi import bundle, detection, report
+    from jetfdi import bundle, report, train_config
     from jetfdi.outputs import check_output_path
     from jetfdi.snapshots import PHASES, read_csv
     from jetfdi.training import TrainRequest, train_bundle
@@ -134,7 +134,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
     budget = _budget(args)
     table = read_csv(args.data)
     regimes = _regimes(args.regimes)
-    cfg = detection.TrainConfig(
+    cfg = train_config.TrainConfig(
         phases=tuple(args.phase or PHASES),
         variants=tuple(args.variant or ("external", "internal")),
         regimes=tuple(regimes.items()),
@@ -193,7 +193,7 @@ def _check_isolation_options(args: argparse.Namespace) -> None:
 
 
 def _isolation_config(args: argparse.Namespace) -> Any:
-    from jetfdi.isolation import INDEX_SETTINGS, IsolationConfig
+    from jetfdi.train_config import INDEX_SETTINGS, IsolationConfig
 
     settings = _apply_settings(INDEX_SETTINGS, args.isolation_set, "--isolation-set")
     return IsolationConfig(
@@ -352,7 +352,7 @@ def _cmd_signatures(args: argparse.Namespace) -> int:
 
 def _cmd_fault_tree(args: argparse.Namespace) -> int:
     """The fault tree from signature correlation (thesis 4.2.1): counts and splits."""
-    from jetfdi import fault_tree
+    from jetfdi.methods.fault_tree import tree as fault_tree
     from jetfdi.snapshots import read_csv
 
     _check_common(args)
@@ -452,7 +452,8 @@ def _calibration_args(p: argparse.ArgumentParser, defaults: bool) -> None:
 
 
 def _train_args(p: argparse.ArgumentParser) -> None:
-    from jetfdi.detection import DEFAULT_MIN_REGIME_ROWS, DEFAULT_REGIMES
+    from jetfdi.methods.egt_models.train import DEFAULT_REGIMES
+    from jetfdi.train_config import DEFAULT_MIN_REGIME_ROWS
     from jetfdi.training import DETECTION_TRAINERS, ISOLATION_TRAINERS
 
     p.add_argument("--data", nargs="+", required=True, metavar="CSV", help="snapshot CSV file(s)")

@@ -36,6 +36,8 @@ from typing import Any
 
 import numpy as np
 
+from jetfdi.snapshots import OPERATING_CONDITIONS
+
 # ISA pressure ratio P(H) / 101325 Pa: per piece [lo, hi] of H (m) the
 # coefficients of x^0 .. x^d in x = (H - lo) / (hi - lo), least squares on
 # 20001 points (Chebyshev fit, converted): degree 6 up to the tropopause,
@@ -66,7 +68,7 @@ RAM_COEF = 0.2  # (gamma - 1) / 2 for gamma = 1.4
 
 # The measured columns the correction reads, in this order, and the
 # variables the corrected references are functions of.
-MEASURED = ("H_m", "Mach", "Tamb_K", "Wf_kgps")
+MEASURED = OPERATING_CONDITIONS
 INPUTS = ("Mach", "Wf_corrected_kgps", "theta2")
 
 # Per sensor how its reading is corrected: divided by sqrt(theta) (a shaft

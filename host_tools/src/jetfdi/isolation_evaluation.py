@@ -247,7 +247,7 @@ def residual_traces(
     detection statistic and every node residual smoothed by the isolation
     window (trailing mean), with the run's path."""
     from jetfdi.engine import Engine
-    from jetfdi.isolation_thresholds import residual_rows
+    from jetfdi.methods.fault_tree.thresholds import residual_rows
 
     det, iso = bundle.phase(phase), bundle.isolation_of(phase)
     assert det is not None and iso is not None

@@ -11,13 +11,21 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.fault_tree import CONDITIONS, VARIABLES, Node
-from jetfdi.snapshots import FAULTS, SnapshotTable, without_duplicates
+from jetfdi.methods.fault_tree.tree import Node
+from jetfdi.snapshots import (
+    FAULTS,
+    MEASURED_SENSORS,
+    OPERATING_CONDITIONS,
+    SnapshotTable,
+    without_duplicates,
+)
 
 Array = npt.NDArray[np.float64]
 Columns = Mapping[str, Array]
 
-INPUTS: tuple[str, ...] = CONDITIONS + VARIABLES  # what every index may read (thesis 4.1.3)
+INPUTS: tuple[str, ...] = (
+    OPERATING_CONDITIONS + MEASURED_SENSORS
+)  # what every index may read (thesis 4.1.3)
 TRAIN_SEVERITY = 3.0  # eq. 4.2.3
 TRAIN_ROWS = 100
 MIN_SET_ROWS = 10
@@ -124,7 +132,7 @@ OUTSIDE_MARGIN = 0.5
 
 
 def _inside_healthy(fr: SnapshotTable, healthy: SnapshotTable, where: str) -> None:
-    for c in CONDITIONS:
+    for c in OPERATING_CONDITIONS:
         h = healthy.columns[c]
         lo, hi = float(h.min()), float(h.max())
         m = OUTSIDE_MARGIN * max(hi - lo, 1e-12)

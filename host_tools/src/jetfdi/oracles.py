@@ -15,16 +15,17 @@ import numpy.typing as npt
 from jetfdi import calibration, reference_models
 from jetfdi.calibration import Budget
 from jetfdi.detector import window_decisions
-from jetfdi.detector.residual_vector import unpack, window_statistic
-from jetfdi.fault_tree import VARIABLES
+from jetfdi.methods.residual_vector.spec import unpack, window_statistic
 from jetfdi.simulation import batches, flights_needed
-from jetfdi.snapshots import EGT, PHASES, SENSOR_COLUMNS
+from jetfdi.snapshots import EGT, MEASURED_SENSORS, PHASES, SENSOR_COLUMNS
 
 Array = npt.NDArray[np.float64]
 
 EGT_INDEX = SENSOR_COLUMNS.index(EGT)
 ORACLE_FLOOR = 1e-9  # the all-sensor oracle's smallest relative residual scale
-SENSOR_INDEX = [SENSOR_COLUMNS.index(c) for c in VARIABLES]  # the sensors residual_vector watches
+SENSOR_INDEX = [
+    SENSOR_COLUMNS.index(c) for c in MEASURED_SENSORS
+]  # the sensors residual_vector watches
 
 
 def healthy_twin(eng: Any, batch: Any) -> tuple[Array, npt.NDArray[np.bool_]]:

@@ -30,10 +30,11 @@ import numpy.typing as npt
 
 from jetfdi import normalisation
 from jetfdi.screening import spatial_folds
+from jetfdi.snapshots import OPERATING_CONDITIONS
 
 Array = npt.NDArray[np.float64]
 
-INPUTS: tuple[str, ...] = ("H_m", "Mach", "Tamb_K", "Wf_kgps")
+INPUTS: tuple[str, ...] = OPERATING_CONDITIONS
 MAX_DEGREE = 3
 MIN_GAIN = 0.05  # a term must cut the out-of-fold error by 5 % (geometric mean)
 # the basis never has more terms than rows / 10: ten rows per coefficient, the

@@ -32,11 +32,11 @@ from jetfdi.bundle import (
     VariantDetector,
 )
 from jetfdi.calibration import MIN_SAMPLES, Budget
-from jetfdi.detection import MIN_ROWS
-from jetfdi.detection_calibration import TrainingError, calibrated_phase, confidence_notes
 from jetfdi.detector import PhaseDetector, Status
+from jetfdi.methods.egt_models.calibration import calibrated_phase, confidence_notes
 from jetfdi.screening import egt_spread, spread_rows
 from jetfdi.snapshots import EGT, PHASES, SnapshotTable, without_duplicates
+from jetfdi.train_config import MIN_ROWS, TrainingError
 
 
 @dataclass(frozen=True)
@@ -167,10 +167,10 @@ def retune(
             )
             continue
         from jetfdi.isolation_sets import simulated_responses, simulated_sets
-        from jetfdi.isolation_thresholds import rethreshold
+        from jetfdi.methods.fault_tree.thresholds import rethreshold
 
         if not isinstance(pi, PhaseIsolation):
-            from jetfdi import signatures
+            from jetfdi.methods.signatures import train as signatures
 
             det_new = next(p for p in phases if p.phase == pi.phase)
             assert isinstance(det_new, ResidualVectorDetection)
@@ -207,7 +207,7 @@ def _retune_residual_vector(
     Re-fitting the weights is training again (closed form, fast)."""
     from jetfdi import calibration, reference_models
     from jetfdi.calibration import CalibrationError
-    from jetfdi.residual_vector import MIN_RELATIVE_SD
+    from jetfdi.methods.residual_vector.train import MIN_RELATIVE_SD
 
     if not cfg.keep_constants:
         raise TrainingError(
@@ -265,7 +265,7 @@ def _retune_residual_vector(
     if cfg.calibration == "simulator":  # fresh flights: their own whitening is out of sample
         stats = np.concatenate([det.run(cols).statistic[0] for cols in sets])
     else:  # the rows the whitening came from: each whitened as a new flight is (train's way)
-        from jetfdi.residual_vector import calibration_statistics
+        from jetfdi.methods.residual_vector.train import calibration_statistics
 
         stats = np.concatenate([calibration_statistics(u, window) for u in u_rows])
     try:

@@ -45,6 +45,11 @@ SENSOR_COLUMNS: tuple[str, ...] = (  # the order of libengine's engine_snapshot
     "T_lpt_K",
     "P_lpt_Pa",
 )
+# The operating conditions every method models from (the flight condition
+# and the throttle, fuel flow), and the measured engine sensors that respond
+# to them: the one definition of both.
+OPERATING_CONDITIONS: tuple[str, ...] = (*CONDITION_COLUMNS, "Wf_kgps")
+MEASURED_SENSORS: tuple[str, ...] = tuple(c for c in SENSOR_COLUMNS if c != "Wf_kgps")
 NUMERIC = (*CONDITION_COLUMNS, *SENSOR_COLUMNS, "severity_pct")
 REQUIRED = ("phase", *NUMERIC[:-1], "fault", "severity_pct")
 EGT = "T_lpt_K"

@@ -14,19 +14,22 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi import detection, fault_tree, residual_vector, signatures
-from jetfdi import isolation as iso
 from jetfdi.bundle import Bundle, IsolationPart, IsolationRecord, TrainingRecord
-from jetfdi.isolation import IsolationConfig
 from jetfdi.isolation_sets import IsolationError, table_sets
+from jetfdi.methods.egt_models import train as detection
+from jetfdi.methods.fault_tree import train as iso
+from jetfdi.methods.fault_tree import tree as fault_tree
+from jetfdi.methods.residual_vector import train as residual_vector
+from jetfdi.methods.signatures import train as signatures
 from jetfdi.outputs import file_digest
 from jetfdi.snapshots import SnapshotTable
+from jetfdi.train_config import IsolationConfig, TrainConfig, TrainResult
 
 ISOLATION_SOURCES = ("auto", "data", "simulator", "none")
 
 # The methods' trainers, by the name the bundle records (``bundle.DETECTION``,
 # ``bundle.ISOLATION``); a new method is a trainer module and an entry here.
-DETECTION_TRAINERS: dict[str, Callable[..., detection.TrainResult]] = {
+DETECTION_TRAINERS: dict[str, Callable[..., TrainResult]] = {
     "egt_models": detection.train,
     "residual_vector": residual_vector.train,
 }
@@ -38,13 +41,13 @@ ISOLATION_TRAINERS: dict[str, Callable[..., tuple[tuple[IsolationPart, ...], lis
 
 @dataclass(frozen=True)
 class TrainRequest:
-    """What to train: detection (``detection.TrainConfig``), isolation
+    """What to train: detection (``TrainConfig``), isolation
     (``isolation.IsolationConfig``) and where isolation's training sets come
     from: ``data`` (the files' fault-labelled rows), ``simulator`` (drawn
     from libengine), ``none``, or ``auto`` (data where the files have such
     rows, else none)."""
 
-    detection: detection.TrainConfig = field(default_factory=detection.TrainConfig)
+    detection: TrainConfig = field(default_factory=TrainConfig)
     isolation: IsolationConfig = field(default_factory=IsolationConfig)
     isolation_source: str = "auto"
     detection_method: str = "residual_vector"  # the default: it measures better (issue 15)
@@ -107,7 +110,7 @@ def train_bundle(
         raise ValueError(
             f"--isolation {req.isolation_source!r}: one of {', '.join(ISOLATION_SOURCES)}"
         )
-    train_detection: Callable[..., detection.TrainResult] = _trainer(
+    train_detection: Callable[..., TrainResult] = _trainer(
         DETECTION_TRAINERS, req.detection_method, "--detection-method"
     )
     train_isolation: Callable[..., tuple[tuple[IsolationPart, ...], list[str]]] = _trainer(

@@ -7,10 +7,10 @@ Layout (schema 4; the JSON Schema is published beside the package, see
     Bundle
       calibration   the stated false-alarm budget and how thresholds were set
       phases[]      one detector per phase, named by its "method":
-                    egt_models (``jetfdi.bundle.egt_models``),
-                    residual_vector (``jetfdi.bundle.residual_vector``)
+                    egt_models (``jetfdi.methods.egt_models.part``),
+                    residual_vector (``jetfdi.methods.residual_vector.part``)
       isolation[]   one isolator per phase, named by its "method":
-                    fault_tree (``jetfdi.bundle.fault_tree``)
+                    fault_tree (``jetfdi.methods.fault_tree.part``)
       training      what trained it (``jetfdi.bundle.training``)
 
 A method's part of the bundle is one module with its types, each type's
@@ -36,14 +36,14 @@ from pathlib import Path
 from typing import Any
 
 from jetfdi import __version__
-from jetfdi.bundle.egt_models import Envelope, PhaseDetection, RegimeModel, VariantDetector
-from jetfdi.bundle.fault_tree import IsolationNode, NodeFigures, PhaseIsolation, Response
-from jetfdi.bundle.fields import (
+from jetfdi.bundle.training import IsolationRecord, RetuneRecord, TrainingRecord
+from jetfdi.bundle_fields import (
     BOUND_COLUMNS,
     FAULT_NAMES,
     INDEX_COLUMNS,
     INPUT_COLUMNS,
     BundleError,
+    Envelope,
     integer,
     need,
     nonempty_list,
@@ -52,10 +52,11 @@ from jetfdi.bundle.fields import (
     rate,
     schema_obj,
 )
-from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
-from jetfdi.bundle.signatures import FaultSignature, PhaseSignatures
-from jetfdi.bundle.training import IsolationRecord, RetuneRecord, TrainingRecord
 from jetfdi.calibration import Budget, CalibrationError
+from jetfdi.methods.egt_models.part import PhaseDetection, RegimeModel, VariantDetector
+from jetfdi.methods.fault_tree.part import IsolationNode, NodeFigures, PhaseIsolation, Response
+from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
+from jetfdi.methods.signatures.part import FaultSignature, PhaseSignatures
 from jetfdi.outputs import atomic_write_text, check_output_path
 
 SCHEMA = 4
@@ -217,7 +218,7 @@ def from_json(d: Any, where: str) -> Bundle:
 
 
 def check_signatures(iso: PhaseSignatures, det: DetectionPart, at: str) -> None:
-    from jetfdi.bundle.signatures import FIELD_NAMES as SIGNATURE_BIAS_FIELDS
+    from jetfdi.methods.signatures.part import FIELD_NAMES as SIGNATURE_BIAS_FIELDS
 
     """Signatures live in the residual space of the phase's residual_vector
     detector: one row per watched sensor, one column per reference input."""

@@ -16,7 +16,7 @@ import sys
 from typing import Any
 
 from jetfdi.bundle import DETECTION, ISOLATION, SCHEMA, Calibration, TrainingRecord
-from jetfdi.bundle.fields import schema_obj
+from jetfdi.bundle_fields import schema_obj
 
 
 def _any_of(parts: list[dict[str, Any]]) -> dict[str, Any]:

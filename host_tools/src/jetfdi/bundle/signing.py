@@ -34,7 +34,7 @@ import secrets
 import stat
 from pathlib import Path
 
-from jetfdi.bundle.fields import BundleError
+from jetfdi.bundle_fields import BundleError
 
 SCHEME = "jetfdi-bundle-hmac-sha256"
 KEY_BYTES = 32  # at least this many (SHA-256's block is 64, its output 32)

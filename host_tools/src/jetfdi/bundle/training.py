@@ -14,7 +14,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from jetfdi.bundle.fields import BundleError, need, num, obj, schema_obj
+from jetfdi.bundle_fields import BundleError, need, num, obj, schema_obj
 
 
 def _opt_int(d: dict[str, Any], key: str, at: str) -> int | None:

@@ -20,10 +20,10 @@ same order. Per phase there is one state; per snapshot of that phase:
    a snapshot in none is out of envelope.
 4. - 6. **Detection**, by the phase's detection method: residuals, the
    window statistic (read-only), the decision. ``egt_models``
-   (``jetfdi.detector.egt_models``) is the only one so far.
+   (``jetfdi.methods.egt_models.spec``) is the only one so far.
 7. **Isolation residuals**, by the phase's isolation method, while the
    phase is detected (latched now or earlier) and not yet isolated:
-   ``fault_tree`` (``jetfdi.detector.fault_tree``) or ``signatures``. A
+   ``fault_tree`` (``jetfdi.methods.fault_tree.spec``) or ``signatures``. A
    snapshot whose isolation residuals are refused (a fault index outside
    its domain) is left out of the isolation window; detection still takes
    it (neither part vetoes the other).
@@ -64,14 +64,14 @@ from jetfdi.bundle import (
     PhaseIsolation,
     PhaseSignatures,
 )
-from jetfdi.bundle.residual_vector import ResidualVectorDetection
-from jetfdi.detector.egt_models import EgtModelsSpec, window_decisions
-from jetfdi.detector.fault_tree import FaultTreeSpec, Isolation, TreeState
-from jetfdi.detector.residual_vector import ResidualVectorSpec
-from jetfdi.detector.signatures import SignaturesSpec, SignatureState
-from jetfdi.detector.status import VALUE_LIMIT, Status
+from jetfdi.methods.egt_models.spec import EgtModelsSpec, window_decisions
+from jetfdi.methods.fault_tree.spec import FaultTreeSpec, Isolation, TreeState
+from jetfdi.methods.residual_vector.part import ResidualVectorDetection
+from jetfdi.methods.residual_vector.spec import ResidualVectorSpec
+from jetfdi.methods.signatures.spec import SignaturesSpec, SignatureState
 from jetfdi.regimes import DERIVED, regime_index, regime_of
 from jetfdi.snapshots import EGT, PLAUSIBLE
+from jetfdi.status import VALUE_LIMIT, Status
 
 Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

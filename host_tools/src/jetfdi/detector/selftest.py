@@ -24,8 +24,8 @@ import numpy.typing as npt
 
 from jetfdi.bundle import PhaseIsolation
 from jetfdi.detector import PhaseDetector, Status
-from jetfdi.detector.egt_models import EgtModelsSpec
-from jetfdi.detector.residual_vector import ResidualVectorSpec
+from jetfdi.methods.egt_models.spec import EgtModelsSpec
+from jetfdi.methods.residual_vector.spec import ResidualVectorSpec
 from jetfdi.snapshots import EGT, NUMERIC, PLAUSIBLE
 
 Array = npt.NDArray[np.float64]

@@ -34,7 +34,7 @@ and calibrated for the stated false-alarm budget (``jetfdi.calibration``).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -48,13 +48,14 @@ from jetfdi.bundle import (
     RegimeModel,
     VariantDetector,
 )
-from jetfdi.calibration import Budget, ThresholdFit
-from jetfdi.detection_calibration import TrainingError, calibrated_phase, confidence_notes
+from jetfdi.calibration import ThresholdFit
 from jetfdi.gp.regressor import GPRegressor, printer
 from jetfdi.gp.settings import GPSettings
+from jetfdi.methods.egt_models.calibration import calibrated_phase, confidence_notes
 from jetfdi.model import ExplicitModel
 from jetfdi.parallel import run_all
-from jetfdi.regimes import Bound, Regime, RegimeError, parse_regimes, supported_regimes
+from jetfdi.phase_rows import ENVELOPE_COLUMNS, ENVELOPE_MARGIN, phase_rows
+from jetfdi.regimes import Regime
 from jetfdi.screening import (
     FOLDS,
     Screen,
@@ -67,18 +68,17 @@ from jetfdi.screening import (
     variable_exponent,
     wild,
 )
-from jetfdi.snapshots import EGT, PHASES, SnapshotTable, without_duplicates
+from jetfdi.snapshots import EGT, OPERATING_CONDITIONS, SnapshotTable
 from jetfdi.thesis_protocol import thesis_protocol
+from jetfdi.train_config import TrainConfig, TrainingError, TrainResult
 
 Array = npt.NDArray[np.float64]
 
-EXTERNAL = ("H_m", "Mach", "Tamb_K", "Wf_kgps")
+EXTERNAL = OPERATING_CONDITIONS
 VARIANTS: dict[str, tuple[str, ...]] = {
     "external": EXTERNAL,
     "internal": (*EXTERNAL, "N1_rpm", "N2_rpm", "P_hpc_Pa"),
 }
-ENVELOPE_COLUMNS = EXTERNAL  # operating conditions; sensors move with faults, so never these
-ENVELOPE_MARGIN = 0.05
 # Cruise spans 3-14 km: one formula cannot cover it (measured: a single
 # external-input model misses by 70 K), nor can 1.5 km altitude bands alone
 # (42 K in the worst), because the flyable fuel flow spans 35-100 % of design
@@ -88,11 +88,6 @@ DEFAULT_REGIMES: dict[str, str] = {
     "takeoff": "none",
     "cruise": "H_m:6000,9000,12000/Wf_kgps:q=2",
 }
-# The thesis trains on 20 snapshots; a model needs that many healthy rows,
-# and a threshold needs calibration.MIN_SAMPLES out-of-sample residuals,
-# which cross-fitting gives from the same 20.
-MIN_ROWS = 20
-DEFAULT_MIN_REGIME_ROWS = 60  # a default split is only made where each box gets this many
 HOLDOUT_ROWS = 100  # fewer rows left after training: cross-fit instead of holding out
 THESIS_SET_SIZE = {"takeoff": 100, "cruise": 65}
 
@@ -119,52 +114,6 @@ def gp_task(
     }
 
 
-@dataclass(frozen=True)
-class TrainConfig:
-    phases: tuple[str, ...] = PHASES
-    variants: tuple[str, ...] = ("external", "internal")
-    regimes: tuple[tuple[str, str], ...] = ()  # user specs; phases not named use the default
-    min_regime_rows: int = DEFAULT_MIN_REGIME_ROWS
-    n_train: int = 20
-    train_select: str = "spread"  # or "first": the first n_train rows, as the thesis
-    select_rows: int = 200  # held-out rows that choose among GP candidates (max 1/4)
-    restarts: int = 2
-    seed: int = 0
-    window: int = 1
-    budget: Budget = field(default_factory=Budget)
-    calibration: str = "data"  # or "simulator"
-    engine: str = "reference"  # simulator model for calibration="simulator"
-    sensor_noise: str = "none"  # simulator noise for calibration="simulator"
-    calibration_flights: int | None = None  # simulator flights per phase (None: as needed)
-    n_sets: int = 15
-    refit_rows: int = 20
-    settings: GPSettings = field(default_factory=GPSettings)
-    scheduler: str | None = None
-    # residual_vector: references on measured or standard-day corrected
-    # inputs (jetfdi.corrected), or whichever fits better out of fold (auto)
-    correction: str = "auto"
-
-    def validate(self) -> None:
-        self.settings.validate()
-        for v in self.variants:
-            if v not in VARIANTS:
-                raise TrainingError(f"unknown variant {v!r} (expected {', '.join(VARIANTS)})")
-        if not self.n_train >= MIN_ROWS // 2:
-            raise TrainingError(f"--n-train {self.n_train}: must be at least {MIN_ROWS // 2}")
-        if self.restarts < 1:
-            raise TrainingError(f"--restarts {self.restarts}: must be at least 1")
-        if self.window < 1:
-            raise TrainingError(f"--window {self.window}: must be at least 1")
-        if self.train_select not in ("spread", "first"):
-            raise TrainingError(f"--train-select {self.train_select!r}: spread or first")
-        if self.calibration not in ("data", "simulator"):
-            raise TrainingError(f"--calibration {self.calibration!r}: data or simulator")
-        if self.min_regime_rows < MIN_ROWS:
-            raise TrainingError(f"--min-regime-rows {self.min_regime_rows}: at least {MIN_ROWS}")
-        if self.correction not in ("auto", "none", "standard-day"):
-            raise TrainingError(f"--correction {self.correction!r}: auto, none or standard-day")
-
-
 @dataclass
 class Job:
     phase: str
@@ -181,126 +130,12 @@ class Chosen:
     figures: dict[str, Any]
 
 
-@dataclass
-class TrainResult:
-    phases: list[DetectionPart]
-    calibration: Calibration
-    notes: list[str]  # one line each: fallbacks, confidence
-
-
-def _leave_one_out_outside(rows: SnapshotTable) -> float:
-    """The fraction of rows outside the widened envelope of all the others:
-    an estimate of how many new flights the envelope will not cover."""
-    n = len(rows)
-    if n < 3:
-        return 1.0
-    outside = np.zeros(n, dtype=bool)
-    for c in ENVELOPE_COLUMNS:
-        v = rows.columns[c]
-        order = np.argsort(v, kind="stable")
-        lo1, lo2, hi2, hi1 = v[order[0]], v[order[1]], v[order[-2]], v[order[-1]]
-        # without the lowest row the range is [lo2, hi1]; without the highest, [lo1, hi2]
-        m = ENVELOPE_MARGIN
-        outside[order[0]] |= lo1 < lo2 - m * (hi1 - lo2)
-        outside[order[-1]] |= hi1 > hi2 + m * (hi2 - lo1)
-    return float(outside.mean())
-
-
-def _phase_regimes(
-    phase: str, rows: SnapshotTable, cfg: TrainConfig, notes: list[str], defaults: dict[str, str]
-) -> list[Regime]:
-    user = dict(cfg.regimes)
-    try:
-        if phase in user:
-            regs = parse_regimes(user[phase], rows.columns)
-            for r in regs:
-                n = int(r.mask_of(rows.columns).sum())
-                if n < MIN_ROWS:
-                    raise TrainingError(
-                        f"{phase} regime {r.name}: {n} healthy snapshots; a model needs at least "
-                        f"{MIN_ROWS} (use fewer regimes: --regimes {phase}=none)"
-                    )
-            return regs
-        spec = defaults.get(phase, "none")
-        used, regs, why = supported_regimes(spec, rows.columns, cfg.min_regime_rows)
-    except RegimeError as exc:
-        raise TrainingError(str(exc)) from None
-    if why is not None:
-        notes.append(
-            f"{phase}: regimes {used!r} instead of the default {spec!r}, from "
-            f"{len(rows)} healthy rows: {why}"
-        )
-    return regs
-
-
-@dataclass(frozen=True)
-class PhaseRows:
-    """A phase's healthy rows as every detection trainer takes them: exact
-    repeats left out, at least MIN_ROWS, the envelope they span and the
-    regimes they support."""
-
-    phase: str
-    rows: SnapshotTable
-    envelope: Envelope
-    regimes: list[Regime]
-
-
-def phase_rows(
-    table: SnapshotTable,
-    cfg: TrainConfig,
-    notes: list[str],
-    default_regimes: dict[str, str] = DEFAULT_REGIMES,
-) -> list[PhaseRows]:
-    """Per phase of ``cfg`` present in ``table``: its ``PhaseRows``, with the
-    user's regimes or the method's ``default_regimes``."""
-    healthy = table.healthy()
-    out = []
-    for phase in cfg.phases:
-        rows = healthy.of_phase(phase)
-        if len(rows) == 0:
-            continue
-        rows, dups = without_duplicates(rows)
-        if dups:
-            notes.append(
-                f"{phase}: {dups} healthy rows repeat an earlier row exactly (the same file "
-                "twice?) and were left out: a repeated row is not another flight"
-            )
-        if len(rows) < MIN_ROWS:
-            raise TrainingError(
-                f"{phase}: {len(rows)} healthy snapshots; training needs at least {MIN_ROWS} "
-                "per phase (20 fit the formula, and out-of-fold residuals of the same rows "
-                "calibrate its threshold)"
-            )
-        out_frac = _leave_one_out_outside(rows)
-        if out_frac >= 0.01:
-            notes.append(
-                f"{phase}: about {out_frac:.0%} of new flights like these {len(rows)} rows would "
-                "fall outside the envelope they span (leave-one-out) and not be judged "
-                "(OUT_OF_ENVELOPE); more rows widen it"
-            )
-        envelope = Envelope(
-            tuple(
-                Bound(c, float(rows.columns[c].min()), float(rows.columns[c].max()))
-                for c in ENVELOPE_COLUMNS
-            ),
-            ENVELOPE_MARGIN,
-        )
-        out.append(
-            PhaseRows(
-                phase, rows, envelope, _phase_regimes(phase, rows, cfg, notes, default_regimes)
-            )
-        )
-    if not out:
-        raise TrainingError("no healthy snapshots of the requested phase(s) in the data")
-    return out
-
-
 def _jobs(
     table: SnapshotTable, cfg: TrainConfig, notes: list[str]
 ) -> tuple[list[Job], dict[str, Envelope]]:
     jobs: list[Job] = []
     envelopes: dict[str, Envelope] = {}
-    for pr in phase_rows(table, cfg, notes):
+    for pr in phase_rows(table, cfg, notes, DEFAULT_REGIMES):
         envelopes[pr.phase] = pr.envelope
         for regime in pr.regimes:
             sub = pr.rows.select(regime.mask_of(pr.rows.columns))
@@ -438,6 +273,9 @@ def _placeholder(
 def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
     """The bundle's detection: one PhaseDetection per phase in the data."""
     cfg.validate()
+    for v in cfg.variants:
+        if v not in VARIANTS:
+            raise TrainingError(f"unknown variant {v!r} (expected {', '.join(VARIANTS)})")
     notes: list[str] = []
     jobs, envelopes = _jobs(table, cfg, notes)
     settings = cfg.settings.to_dict()

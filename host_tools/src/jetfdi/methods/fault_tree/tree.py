@@ -37,12 +37,11 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import normalisation
-from jetfdi.snapshots import FAULTS, SENSOR_COLUMNS, SnapshotTable
+from jetfdi.snapshots import FAULTS, MEASURED_SENSORS, OPERATING_CONDITIONS, SnapshotTable
 
 Array = npt.NDArray[np.float64]
-CONDITIONS = ("H_m", "Mach", "Tamb_K", "Wf_kgps")
-# The thesis's 10 engine variables: every sensor but fuel flow, an input.
-VARIABLES: tuple[str, ...] = tuple(c for c in SENSOR_COLUMNS if c != "Wf_kgps")
+# The thesis's 10 engine variables are MEASURED_SENSORS: every sensor but
+# fuel flow, an input (OPERATING_CONDITIONS).
 THRESHOLD = 0.8
 
 
@@ -69,13 +68,13 @@ def simulated_signatures(
     for f in FAULTS[1:]:
         b = eng.generate(phase, n, seed=seed, fault=f, severity_pct=severity_pct, noise=False)
         cols = columns_of(b)
-        out[f] = {v: cols[v] - healthy[v] for v in VARIABLES}
+        out[f] = {v: cols[v] - healthy[v] for v in MEASURED_SENSORS}
     return Signatures(FAULTS[1:], out, "simulator twins")
 
 
 def _design(cols: Mapping[str, Array]) -> Array:
     """The operating conditions as (n, 4) columns."""
-    return np.column_stack([cols[c] for c in CONDITIONS])
+    return np.column_stack([cols[c] for c in OPERATING_CONDITIONS])
 
 
 def healthy_reference(healthy: SnapshotTable, what: str = "healthy rows") -> Any:
@@ -98,11 +97,11 @@ def healthy_reference(healthy: SnapshotTable, what: str = "healthy rows") -> Any
             f"{len(A)} {what}: the quadratic reference over the operating conditions "
             f"needs at least {A.shape[1] + 5}"
         )
-    coef = {v: np.linalg.lstsq(A, healthy.columns[v], rcond=None)[0] for v in VARIABLES}
+    coef = {v: np.linalg.lstsq(A, healthy.columns[v], rcond=None)[0] for v in MEASURED_SENSORS}
 
     def predict(cols: Mapping[str, Array]) -> dict[str, Array]:
         F = features(_design(cols))
-        return {v: F @ coef[v] for v in VARIABLES}
+        return {v: F @ coef[v] for v in MEASURED_SENSORS}
 
     return predict
 
@@ -116,7 +115,7 @@ def table_signatures(table: SnapshotTable, phase: str, per_fault: int = 100) -> 
     rows = table.of_phase(phase)
     healthy = rows.healthy()
     ref = healthy_reference(healthy)
-    points = {c: healthy.columns[c][:per_fault] for c in CONDITIONS}
+    points = {c: healthy.columns[c][:per_fault] for c in OPERATING_CONDITIONS}
     base = ref(points)
     out: dict[str, dict[str, Array]] = {}
     faults = []
@@ -128,7 +127,7 @@ def table_signatures(table: SnapshotTable, phase: str, per_fault: int = 100) -> 
             faulty_at = healthy_reference(fr, f"rows of {f}")(points)
         except ValueError as exc:
             raise ValueError(str(exc)) from None
-        out[f] = {v: faulty_at[v] - base[v] for v in VARIABLES}
+        out[f] = {v: faulty_at[v] - base[v] for v in MEASURED_SENSORS}
         faults.append(f)
     if len(faults) < 2:
         raise ValueError(f"{phase}: faulty rows of at least two faults are needed, found {faults}")
@@ -152,7 +151,7 @@ def counts(sig: Signatures, threshold: float = THRESHOLD) -> Array:
     """Table 4.3: for each fault pair, the number of variables whose change
     correlates above ``threshold`` (Table 4.2 rounded, summed)."""
     total = np.zeros((len(sig.faults), len(sig.faults)), dtype=np.int64)
-    for v in VARIABLES:
+    for v in MEASURED_SENSORS:
         total += (correlation(sig, v) > threshold).astype(np.int64)
     out: Array = total.astype(np.float64)
     return out

@@ -5,7 +5,7 @@ statistic for the stated false-alarm budget (``jetfdi.calibration``, the
 one place a threshold is made).
 
 The phase's healthy rows, envelope and regimes are the ones every detection
-trainer takes (``detection.phase_rows``). The whitening comes from the
+trainer takes (``jetfdi.phase_rows``). The whitening comes from the
 references' out-of-fold residuals (a residual of a row the weights did not
 see, as a new flight's is). The threshold comes from the statistics of the
 same out-of-fold residuals in row order (``--calibration data``), or from
@@ -25,19 +25,18 @@ import numpy.typing as npt
 from jetfdi import calibration, corrected, reference_models
 from jetfdi import regimes as regimes_mod
 from jetfdi.bundle import Calibration
-from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
 from jetfdi.calibration import CalibrationError, ThresholdFit
-from jetfdi.detection import MIN_ROWS, PhaseRows, TrainConfig, TrainResult, phase_rows
-from jetfdi.detection_calibration import TrainingError
-from jetfdi.detector.residual_vector import window_statistic
-from jetfdi.fault_tree import VARIABLES
+from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
+from jetfdi.methods.residual_vector.spec import window_statistic
+from jetfdi.phase_rows import PhaseRows, phase_rows
 from jetfdi.regimes import Regime
-from jetfdi.snapshots import SnapshotTable
+from jetfdi.snapshots import MEASURED_SENSORS, SnapshotTable
+from jetfdi.train_config import MIN_ROWS, TrainConfig, TrainingError, TrainResult
 
 Array = npt.NDArray[np.float64]
 
 INPUTS = reference_models.INPUTS  # the operating conditions (Wf among them)
-SENSORS: tuple[str, ...] = VARIABLES  # every measured sensor: N1, N2, T and P at 4 stations
+SENSORS: tuple[str, ...] = MEASURED_SENSORS  # every measured sensor: N1, N2, T and P at 4 stations
 # No sensor reads better than 1e-5 of its value (0.008 K of an 800 K EGT, 1 Pa
 # of 1 bar): a residual scale below it is the data being noise-free, not the
 # engine being exact, and whitening by it would amplify float's rounding of

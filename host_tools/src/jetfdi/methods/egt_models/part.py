@@ -10,14 +10,13 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from jetfdi.bundle.fields import (
+from jetfdi.bundle_fields import (
     INPUT_COLUMNS,
     POS,
     WINDOW_SCHEMA,
     BundleError,
+    Envelope,
     MethodPart,
-    bounds_from_json,
-    bounds_schema,
     fit_from_json,
     fit_schema,
     model_from_json,
@@ -35,48 +34,12 @@ from jetfdi.bundle.fields import (
 )
 from jetfdi.calibration import ThresholdFit
 from jetfdi.model import ExplicitModel
-from jetfdi.regimes import Bound, Regime
+from jetfdi.regimes import Regime
 from jetfdi.snapshots import EGT, PHASES
 
 METHOD = "egt_models"
 RULES = ("any",)
 VARIANT_NAMES = ("external", "internal")
-
-
-@dataclass(frozen=True)
-class Envelope:
-    """Where the phase's models were validated: per column [min, max] of the
-    healthy rows, widened by ``margin`` x span on each side. A snapshot
-    outside it gets OUT_OF_ENVELOPE and changes nothing."""
-
-    bounds: tuple[Bound, ...]
-    margin: float
-
-    def widened(self) -> tuple[Bound, ...]:
-        out = []
-        for b in self.bounds:
-            w = self.margin * (b.hi - b.lo)
-            out.append(Bound(b.column, b.lo - w, b.hi + w))
-        return tuple(out)
-
-    def to_json(self) -> dict[str, Any]:
-        return {"margin": self.margin, "bounds": [bd.to_dict() for bd in self.bounds]}
-
-    @classmethod
-    def from_json(cls, d: Any, at: str) -> Envelope:
-        env = obj(d, at, ("margin", "bounds"))
-        margin = env["margin"]
-        need(num(margin) and 0 <= margin <= 1, f"{at}.margin", "a number in [0, 1]")
-        return cls(bounds_from_json(env["bounds"], f"{at}.bounds", True), float(margin))
-
-    @staticmethod
-    def json_schema() -> dict[str, Any]:
-        return schema_obj(
-            {
-                "margin": {"type": "number", "minimum": 0, "maximum": 1},
-                "bounds": {"type": "array", "items": bounds_schema(closed=True)},
-            }
-        )
 
 
 @dataclass(frozen=True)

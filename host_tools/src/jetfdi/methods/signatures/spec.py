@@ -32,10 +32,10 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import corrected
-from jetfdi.bundle.residual_vector import ResidualVectorDetection
-from jetfdi.bundle.signatures import PhaseSignatures
-from jetfdi.detector.fault_tree import UNCONFIRMED, Isolation
-from jetfdi.detector.residual_vector import unpack
+from jetfdi.methods.fault_tree.spec import UNCONFIRMED, Isolation
+from jetfdi.methods.residual_vector.part import ResidualVectorDetection
+from jetfdi.methods.residual_vector.spec import unpack
+from jetfdi.methods.signatures.part import PhaseSignatures
 from jetfdi.normalisation import span
 
 Array = npt.NDArray[np.float64]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from jetfdi.calibration import CONFIDENCE, ThresholdFit
@@ -286,3 +287,39 @@ def model_schema(columns: Sequence[str]) -> dict[str, Any]:
             "uses": {"type": "array", "items": {"enum": list(columns)}},
         }
     )
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Where the phase's models were validated: per column [min, max] of the
+    healthy rows, widened by ``margin`` x span on each side. A snapshot
+    outside it gets OUT_OF_ENVELOPE and changes nothing."""
+
+    bounds: tuple[Bound, ...]
+    margin: float
+
+    def widened(self) -> tuple[Bound, ...]:
+        out = []
+        for b in self.bounds:
+            w = self.margin * (b.hi - b.lo)
+            out.append(Bound(b.column, b.lo - w, b.hi + w))
+        return tuple(out)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"margin": self.margin, "bounds": [bd.to_dict() for bd in self.bounds]}
+
+    @classmethod
+    def from_json(cls, d: Any, at: str) -> Envelope:
+        env = obj(d, at, ("margin", "bounds"))
+        margin = env["margin"]
+        need(num(margin) and 0 <= margin <= 1, f"{at}.margin", "a number in [0, 1]")
+        return cls(bounds_from_json(env["bounds"], f"{at}.bounds", True), float(margin))
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        return schema_obj(
+            {
+                "margin": {"type": "number", "minimum": 0, "maximum": 1},
+                "bounds": {"type": "array", "items": bounds_schema(closed=True)},
+            }
+        )

@@ -2,7 +2,7 @@
 the change of the phase's ``residual_vector`` residuals per % of severity,
 linear in the operating point, fitted where the decision judges it (in the
 whitened residual space), with the "unknown" bound and the ambiguity groups
-(``jetfdi.detector.signatures`` is the decision).
+(``jetfdi.methods.signatures.spec`` is the decision).
 
 The fault rows are the simulator's responses (each fault at 0.5-10 %, at
 random operating points: ``isolation_sets.simulated_responses``) or the
@@ -24,21 +24,21 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi.bundle import DetectionPart, FaultSignature, PhaseSignatures, ResidualVectorDetection
-from jetfdi.bundle.signatures import FIELD_NAMES as BIAS_FIELDS
 from jetfdi.calibration import chi2_quantile
 from jetfdi.detector import PhaseDetector
-from jetfdi.detector.residual_vector import ResidualVectorSpec, unpack
-from jetfdi.detector.signatures import SignaturesSpec
-from jetfdi.isolation import IsolationConfig
 from jetfdi.isolation_sets import (
     IsolationError,
     TrainingSets,
     simulated_responses,
     table_sets,
 )
+from jetfdi.methods.residual_vector.spec import ResidualVectorSpec, unpack
+from jetfdi.methods.signatures.part import FIELD_NAMES as BIAS_FIELDS
+from jetfdi.methods.signatures.spec import SignaturesSpec
 from jetfdi.normalisation import span
 from jetfdi.regimes import regime_index
 from jetfdi.snapshots import PHASES, SnapshotTable
+from jetfdi.train_config import IsolationConfig
 
 Array = npt.NDArray[np.float64]
 RIDGE = 1e-12  # relative to the normal matrix's mean diagonal: a solve, never a prior

@@ -36,9 +36,9 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import corrected
-from jetfdi.bundle.residual_vector import RegimeReference, ResidualVectorDetection
-from jetfdi.detector.status import VALUE_LIMIT
+from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
 from jetfdi.normalisation import normalise, span
+from jetfdi.status import VALUE_LIMIT
 
 Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

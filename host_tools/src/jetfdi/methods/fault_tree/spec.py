@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi.bundle import PhaseIsolation
-from jetfdi.detector.status import VALUE_LIMIT
+from jetfdi.status import VALUE_LIMIT
 
 Array = npt.NDArray[np.float64]
 

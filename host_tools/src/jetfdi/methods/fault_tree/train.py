@@ -1,5 +1,5 @@
 """Isolation training, method ``fault_tree`` (thesis 4.1, 4.2): the tree
-from signature correlation (``jetfdi.fault_tree``), then one GP fault index
+from signature correlation (``jetfdi.methods.fault_tree.tree``), then one GP fault index
 per node, its residual, its threshold and the isolable ranges.
 
 1. **Training sets** (eq. 4.2.3; ``jetfdi.isolation_sets``): per phase,
@@ -15,16 +15,16 @@ per node, its residual, its threshold and the isolable ranges.
 3. **Residual** (eq. 4.2.2): R = F - mean of F over the healthy training
    rows; the tree walk uses the mean of R over the isolation window.
 4. **Threshold** and isolable ranges (4.1.2, 4.2.2.1;
-   ``jetfdi.isolation_thresholds``).
+   ``jetfdi.methods.fault_tree.thresholds``).
 
 The tree walk itself is part of the detector specification
-(``jetfdi.detector.fault_tree``).
+(``jetfdi.methods.fault_tree.spec``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -32,7 +32,6 @@ import numpy.typing as npt
 
 from jetfdi import normalisation
 from jetfdi.bundle import IsolationNode, PhaseIsolation
-from jetfdi.fault_tree import Node
 from jetfdi.gp import kernel
 from jetfdi.gp.regressor import GPRegressor, printer
 from jetfdi.gp.settings import GPSettings
@@ -46,34 +45,22 @@ from jetfdi.isolation_sets import (
     simulated_sets,
     table_sets,
 )
-from jetfdi.isolation_thresholds import (
+from jetfdi.methods.fault_tree.thresholds import (
     INDEX_MAGNITUDE,
     isolable_ranges,
     threshold_node,
     unseen_notes,
 )
+from jetfdi.methods.fault_tree.tree import Node
 from jetfdi.model import ExplicitModel
 from jetfdi.screening import neighbour_segments, pole_between
 from jetfdi.snapshots import FAULTS, PHASES, SnapshotTable
+from jetfdi.train_config import IsolationConfig
 
 Array = npt.NDArray[np.float64]
 Columns = Mapping[str, Array]
 
-WINDOW = 15  # moving window of the isolation residuals (thesis 4.2.2)
 OBJECTIVES = {"thesis": kernel.THESIS, "margin": kernel.MARGIN}
-# Index GP: the thesis settings (Table 3.2) with at most 5 constants (the
-# fine-tune stage may not add any) and random starts in [-10, 10]: inputs
-# are normalised to [0, 1], so constants of order 1000 only make poles. No
-# input in an exponent: at 50 generations the GP otherwise found, at one
-# node, only indices of the |x|^(y) kind, all of them infinite on rows of
-# other severities (the full-budget demo failed twice this way).
-INDEX_SETTINGS = GPSettings(
-    max_params=5,
-    finetune_params=5,
-    init_range=(-10.0, 10.0),
-    candidates=20,
-    variable_exponents=False,
-)
 
 
 def evolve_index(
@@ -130,16 +117,6 @@ def loss_of(
             np.ascontiguousarray(f), theta, group, role.astype(np.int64), OBJECTIVES[objective]
         )
     )
-
-
-@dataclass(frozen=True)
-class IsolationConfig:
-    objective: str = "margin"
-    window: int = WINDOW
-    settings: GPSettings = INDEX_SETTINGS
-    seed: int = 0
-    scheduler: str | None = None
-    signature_terms: str = "auto"  # signatures: auto, constant or linear
 
 
 def screen(model: ExplicitModel, X: Array) -> str | None:
@@ -291,7 +268,7 @@ def train(
     ``table`` (signatures by healthy regression, responses from the same
     rows); "simulator": sets drawn from libengine (signatures from exact
     twins at 2 %, responses at several severities)."""
-    from jetfdi import fault_tree
+    from jetfdi.methods.fault_tree import tree as fault_tree
 
     out: list[PhaseIsolation] = []
     notes: list[str] = []

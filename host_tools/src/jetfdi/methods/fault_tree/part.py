@@ -12,7 +12,7 @@ from typing import Any, ClassVar
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.bundle.fields import (
+from jetfdi.bundle_fields import (
     FAULT_NAMES,
     INDEX_COLUMNS,
     NUM,

@@ -14,12 +14,9 @@ import numpy.typing as npt
 from jetfdi import calibration
 from jetfdi.bundle import PhaseDetection, RegimeModel, VariantDetector
 from jetfdi.calibration import Budget, CalibrationError
+from jetfdi.train_config import TrainingError
 
 Array = npt.NDArray[np.float64]
-
-
-class TrainingError(ValueError):
-    pass
 
 
 def calibrated_phase(

@@ -12,12 +12,12 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from jetfdi import corrected
-from jetfdi.bundle.egt_models import Envelope
-from jetfdi.bundle.fields import (
+from jetfdi.bundle_fields import (
     BOUND_COLUMNS,
     NUM,
     POS,
     WINDOW_SCHEMA,
+    Envelope,
     MethodPart,
     fit_from_json,
     fit_schema,

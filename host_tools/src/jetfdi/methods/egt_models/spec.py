@@ -32,8 +32,8 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi.bundle import PhaseDetection
-from jetfdi.detector.status import VALUE_LIMIT
 from jetfdi.snapshots import EGT
+from jetfdi.status import VALUE_LIMIT
 
 Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]

@@ -22,7 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from jetfdi.bundle.fields import (
+from jetfdi.bundle_fields import (
     FAULT_NAMES,
     NUM,
     POS,

@@ -1,0 +1,1 @@
+"""Detection method ``egt_models``: the thesis's GP formulas of EGT (chapter 3)."""

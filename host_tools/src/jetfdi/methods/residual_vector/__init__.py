@@ -1,0 +1,2 @@
+"""Detection method ``residual_vector``: every sensor's healthy reference, one
+whitened statistic (the default)."""
