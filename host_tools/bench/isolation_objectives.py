@@ -16,6 +16,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from jetfdi import bundle, isolation_sets
+from jetfdi.detector import selftest
 from jetfdi.isolation_evaluation import IsoStudyConfig, evaluate_isolation
 from jetfdi.methods.fault_tree import train as isolation
 from jetfdi.train_config import IsolationConfig
@@ -27,7 +28,7 @@ def main() -> None:
     ap.add_argument("--out", required=True, help="directory for the bundles and the report")
     ap.add_argument("--sequences", type=int, default=50)
     args = ap.parse_args()
-    b = bundle.load(args.bundle)
+    b = selftest.load(args.bundle)
     info = b.training.isolation
     if info is None or info.source != "simulator":
         raise SystemExit(f"{args.bundle}: isolation was not trained on the simulator")
@@ -67,7 +68,7 @@ def main() -> None:
             training = replace(b.training, isolation=replace(info, objective=objective))
             bo = replace(b, isolation=tuple(isos), training=training)
         path = out / f"bundle_{objective}.json"
-        bundle.save(path, bo, [])
+        selftest.save(path, bo, [])
         if not trained:
             continue
         r = evaluate_isolation(

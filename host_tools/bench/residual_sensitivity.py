@@ -10,8 +10,7 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from jetfdi import bundle
-from jetfdi.detector import PhaseDetector
+from jetfdi.detector import PhaseDetector, selftest
 from jetfdi.engine import Engine
 from jetfdi.oracles import Oracle, healthy_twin
 from jetfdi.simulation import columns_of
@@ -25,7 +24,7 @@ def main() -> None:
     ap.add_argument("--severity", type=float, default=3.0)
     ap.add_argument("--n", type=int, default=3000)
     args = ap.parse_args()
-    b = bundle.load(args.bundle)
+    b = selftest.load(args.bundle)
     ph = b.phase(args.phase)
     if ph is None:
         raise SystemExit(f"{args.bundle}: no {args.phase} detector")

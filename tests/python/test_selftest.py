@@ -73,8 +73,10 @@ def _rv_threshold(obj: dict[str, Any]) -> None:
 def test_a_bundle_whose_detector_cannot_work_is_refused(
     src: Path, edit: Callable[[dict[str, Any]], None], message: str
 ) -> None:
+    text = _crafted(src, edit)
+    bundle.loads(text, "crafted")  # its form is sound: loading it reads it
     with pytest.raises(bundle.BundleError, match=r"crafted: its detector cannot work: " + message):
-        bundle.loads(_crafted(src, edit), "crafted")
+        selftest.loads(text, "crafted")
 
 
 def test_an_envelope_on_what_the_detector_watches_is_refused() -> None:

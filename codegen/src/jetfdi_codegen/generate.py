@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 from jetfdi import bundle
 from jetfdi.bundle import signing
-from jetfdi.detector import Detector
+from jetfdi.detector import Detector, selftest
 from jetfdi.outputs import atomic_write_set, check_output_path
 from jetfdi.snapshots import read_csv
 
@@ -49,7 +49,7 @@ def generate(
     if key is not None:
         sig = signing.default_signature_path(path) if signature is None else signature
         signing.verify(text.encode("utf-8"), str(path), sig, key)
-    b = bundle.loads(text, str(path))
+    b = selftest.loads(text, str(path))
     b_hash = bundle.content_hash(text)
     try:
         emit.check(b)

@@ -122,7 +122,8 @@ def _check_common(args: argparse.Namespace) -> None:
 
 def _cmd_train(args: argparse.Namespace) -> int:
     """Train a bundle: each phase's detector (calibrated for the budget) and isolator."""
-    from jetfdi import bundle, report, train_config
+    from jetfdi import report, train_config
+    from jetfdi.detector import selftest
     from jetfdi.outputs import check_output_path
     from jetfdi.snapshots import PHASES, read_csv
     from jetfdi.training import TrainRequest, train_bundle
@@ -163,7 +164,7 @@ def _cmd_train(args: argparse.Namespace) -> int:
         inform=lambda text: print(f"jetfdi train: note: {text}", file=sys.stderr),
     )
     b = trained.bundle
-    bundle.save(args.out, b, args.data)
+    selftest.save(args.out, b, args.data)
     _print(report.phases_text(b.phases, budget))
     _print(report.isolation_text(b.isolation))
     for n in trained.notes:
@@ -208,7 +209,8 @@ def _isolation_config(args: argparse.Namespace) -> Any:
 
 def _cmd_retune(args: argparse.Namespace) -> int:
     """Re-fit a bundle's constants on newer data (or keep them); recalibrate its thresholds."""
-    from jetfdi import bundle, report
+    from jetfdi import report
+    from jetfdi.detector import selftest
     from jetfdi.outputs import check_output_path, file_digest
     from jetfdi.retune import RetuneConfig, retune
     from jetfdi.snapshots import read_csv
@@ -218,7 +220,7 @@ def _cmd_retune(args: argparse.Namespace) -> int:
     if args.out:  # replacing the bundle itself is what no --out does; any other input is not
         same = os.path.exists(out) and os.path.samefile(out, args.bundle)
         check_output_path(out, (args.data or []) if same else [args.bundle, *(args.data or [])])
-    b = bundle.load(args.bundle)
+    b = selftest.load(args.bundle)
     table = read_csv(args.data) if args.data else None
     cfg = RetuneConfig(
         keep_constants=args.keep_constants,
@@ -232,7 +234,7 @@ def _cmd_retune(args: argparse.Namespace) -> int:
         seed=args.seed,
     )
     res = retune(b, table, cfg, [file_digest(p) for p in args.data or []])
-    bundle.save(out, res.bundle, args.data or [])
+    selftest.save(out, res.bundle, args.data or [])
     for m in res.moves:
         print(f"{m.model}: largest relative constant change {m.largest_relative():.3%}")
         for k, (a, c) in enumerate(zip(m.old, m.new, strict=True)):
@@ -249,7 +251,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     """Detection figures of a bundle, on snapshot files and/or the simulator."""
     from pathlib import Path
 
-    from jetfdi import bundle
+    from jetfdi.detector import selftest
     from jetfdi.outputs import atomic_write_text, check_output_path, file_digest
     from jetfdi.report import evaluation_text
     from jetfdi.snapshots import FAULTS, PHASES, read_csv
@@ -259,7 +261,7 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     _check_common(args)
     if args.out:
         check_output_path(args.out, [args.bundle, *(args.data or [])])
-    b = bundle.load(args.bundle)
+    b = selftest.load(args.bundle)
     report: dict[str, Any] = {"bundle": file_digest(args.bundle)}
     tables = []
     if args.data:
@@ -655,28 +657,6 @@ def _fault_tree_args(p: argparse.ArgumentParser) -> None:
     _engine_arg(p)
 
 
-def _codegen_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--bundle", required=True, help="the model bundle (JSON)")
-    p.add_argument("--out-dir", required=True, help="where fdi_model.h/.c and fdi_golden.h go")
-    p.add_argument(
-        "--golden-data",
-        nargs="+",
-        metavar="CSV",
-        default=(),
-        help="snapshot rows added to the golden vectors (as sequences per phase)",
-    )
-    p.add_argument("--seed", type=int, default=0, help="seed of the generated golden inputs")
-    p.add_argument(
-        "--require-signature",
-        action="store_true",
-        help="generate only from a bundle signed with --key (jetfdi sign), unchanged since",
-    )
-    p.add_argument("--key", help="--require-signature: the key file (jetfdi keygen)")
-    p.add_argument(
-        "--signature", help="--require-signature: the signature file (default BUNDLE.sig)"
-    )
-
-
 def _key_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help="the key file to write (new; mode 0600)")
 
@@ -704,71 +684,16 @@ def _cmd_sign(args: argparse.Namespace) -> int:
     """Sign a bundle with a key (HMAC-SHA256 of its bytes) for codegen --require-signature."""
     from jetfdi import bundle
     from jetfdi.bundle import signing
+    from jetfdi.detector import selftest
     from jetfdi.outputs import atomic_write_text, check_output_path
 
     key = signing.read_key(args.key)
     text = bundle.read_text(args.bundle)
-    bundle.loads(text, args.bundle)  # only a bundle that loads is worth a signature
+    selftest.loads(text, args.bundle)  # only a bundle that loads is worth a signature
     out = args.out or str(signing.default_signature_path(args.bundle))
     check_output_path(out, [args.bundle, args.key])
     atomic_write_text(out, signing.signature_text(text.encode("utf-8"), key))
     print(f"wrote {out} (key id {signing.key_id(key)})")
-    return 0
-
-
-def _cmd_codegen(args: argparse.Namespace) -> int:
-    """Emit the bundle as C99 for libfdi (fdi_model.h, fdi_model.c) with golden vectors."""
-    try:
-        from jetfdi_codegen.generate import generate, write
-    except ImportError:
-        raise RuntimeError(
-            "jetfdi codegen needs the codegen package: pip install -e codegen (make does this)"
-        ) from None
-    if not args.out_dir.strip():
-        raise ValueError("--out-dir: empty (give a directory; . is the current one)")
-    if args.seed < 0:
-        raise ValueError(f"--seed {args.seed}: must be >= 0")
-    key = None
-    if args.require_signature:
-        from jetfdi.bundle import signing
-
-        if not args.key:
-            raise ValueError("--require-signature: give the --key it is checked with")
-        key = signing.read_key(args.key)
-    elif args.key or args.signature:
-        raise ValueError("--key/--signature: only with --require-signature")
-    gen = generate(args.bundle, args.golden_data, args.seed, key, args.signature)
-    if key is not None:
-        print(f"{args.bundle}: signature verified (key id {signing.key_id(key)})")
-    for p in write(gen, args.out_dir, [args.bundle, *args.golden_data]):
-        print(f"wrote {p}")
-    s = gen.sizes
-    b = gen.bundle
-    methods = sorted({p.method for p in b.phases} | {i.method for i in b.isolation})
-    iso = []
-    if "fault_tree" in methods:
-        iso.append(f"{s.max_nodes} tree nodes, depth {s.max_depth}")
-    if "signatures" in methods:
-        iso.append(f"{s.max_sig_sums} signature sums")
-    print(
-        f"methods {', '.join(methods)}; {s.formulas} formulas; state arrays: "
-        f"{s.max_variants} variants x window {s.max_window}, "
-        + (", ".join(iso) + ", " if iso else "")
-        + f"isolation window {s.max_isolation_window}; "
-        f"{gen.golden_rows} golden rows; libm: {'powf/pow' if s.pow_used else 'none'}"
-    )
-    for ph, d in gen.float_drift.items():
-        print(
-            f"{ph}: float vs double, largest difference of a statistic {d:.2g} of its "
-            "threshold (or of itself, where beyond it)"
-        )
-        if d > 1e-3:
-            print(
-                f"warning: {ph}: float moves a statistic by {d:.2g} of its threshold; "
-                "consider building with -DFDI_DOUBLE"
-            )
-    if not s.float_ok:
-        print("warning: a constant is beyond float's range: the header requires -DFDI_DOUBLE")
     return 0
 
 
@@ -779,17 +704,38 @@ COMMANDS: list[Command] = [
     ("design", _engine_arg, _cmd_design),
     ("signatures", _signature_args, _cmd_signatures),
     ("fault-tree", _fault_tree_args, _cmd_fault_tree),
-    ("codegen", _codegen_args, _cmd_codegen),
     ("keygen", _key_args, _cmd_keygen),
     ("sign", _sign_args, _cmd_sign),
 ]
+
+
+def _no_codegen(args: argparse.Namespace) -> int:
+    """Emit a bundle as C99 for libfdi (needs the jetfdi-codegen package)."""
+    raise RuntimeError(
+        "jetfdi codegen needs the codegen package: pip install -e codegen (make does this)"
+    )
+
+
+def plugin_commands() -> list[Command]:
+    """Subcommands that other installed packages add (entry points of group
+    ``jetfdi.commands``, each a ``(add_args, run)`` pair): ``codegen`` comes
+    from jetfdi-codegen this way, so jetfdi itself never imports codegen."""
+    from importlib.metadata import entry_points
+
+    found: list[Command] = []
+    for ep in sorted(entry_points(group="jetfdi.commands"), key=lambda e: e.name):
+        add_args, run = ep.load()
+        found.append((ep.name, add_args, run))
+    if not any(name == "codegen" for name, _, _ in found):
+        found.append(("codegen", lambda p: None, _no_codegen))
+    return found
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="jetfdi", description=__doc__)
     parser.add_argument("--version", action="version", version=f"jetfdi {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for name, add_args, run in COMMANDS:
+    for name, add_args, run in [*COMMANDS, *plugin_commands()]:
         doc = (run.__doc__ or "").strip()
         p = sub.add_parser(name, help=doc or None, description=doc or None)
         add_args(p)

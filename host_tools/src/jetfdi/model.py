@@ -13,7 +13,6 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import normalisation
-from jetfdi.gp import fitting
 from jetfdi.gp.primitives import OP_INDEX, OPERATORS
 from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Tree, evaluate, to_infix
 
@@ -65,6 +64,8 @@ class ExplicitModel:
             raise ModelError(
                 "only a model of the form p_a + p_b * f(x) (as GP makes) can be re-fitted"
             )
+        from jetfdi.gp import fitting  # numba: only a re-fit needs the fitting kernel
+
         p = fitting.Parameterised(self.tree, n_inner, tuple(self.params[:n_inner]))
         Xn = self.normalise(X).T.copy()
         r = fitting.fit(

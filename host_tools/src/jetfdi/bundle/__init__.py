@@ -315,24 +315,13 @@ def content_hash(text: str) -> str:
 def save(
     path: str | os.PathLike[str], b: Bundle, inputs: Sequence[str | os.PathLike[str]] = ()
 ) -> None:
-    """Validate (by a round trip through the loader, and that its detectors
-    work) and write atomically."""
+    """Validate (by a round trip through the loader) and write atomically.
+    Whether its detector works is asked one layer up
+    (``jetfdi.detector.selftest.save``)."""
     text = dumps(b)
-    check_works(from_json(json.loads(text), str(path)), str(path))
+    from_json(json.loads(text), str(path))
     check_output_path(path, inputs)
     atomic_write_text(path, text)
-
-
-def check_works(b: Bundle, where: str) -> Bundle:
-    """Refuse a bundle valid field by field whose detector cannot work
-    (``jetfdi.detector.selftest``: blind, or refusing its own healthy
-    operating points)."""
-    from jetfdi.detector import selftest  # the specification reads the bundle types
-
-    found = selftest.problems(b)
-    more = f" (and {len(found) - 1} more)" if len(found) > 1 else ""
-    need(not found, where, f"its detector cannot work: {found[0] if found else ''}{more}")
-    return b
 
 
 def loads(text: str, where: str) -> Bundle:
@@ -352,7 +341,7 @@ def loads(text: str, where: str) -> Bundle:
             f"{where}: content does not match its content_sha256 (edited after jetfdi wrote "
             "it?); retrain or retune to change a bundle"
         )
-    return check_works(from_json(obj, where), where)
+    return from_json(obj, where)
 
 
 def read_text(path: str | os.PathLike[str]) -> str:

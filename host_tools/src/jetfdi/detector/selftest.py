@@ -11,28 +11,30 @@ every snapshot must be ``OK`` and raise no alarm; and with a plausible
 fault on top (EGT ``FAULT_EGT_K`` hotter; every watched sensor
 ``FAULT_SHIFT`` off) the detector must alarm within its window and, if the
 phase isolates, the isolation must come to a result. ``problems`` says what
-fails, one line each; ``bundle.load`` and codegen refuse a bundle with any.
+fails, one line each. Loading a bundle checks its form only; whether its
+detector works is asked here, one layer up, where bundles are trained,
+retuned, generated and evaluated: ``load``, ``loads`` and ``save`` below are
+``jetfdi.bundle``'s with this check, and ``check_works`` is the check.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import json
+import os
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.bundle import PhaseIsolation
+from jetfdi import bundle
+from jetfdi.bundle import Bundle, BundleError
 from jetfdi.detector import PhaseDetector, Status
-from jetfdi.methods.egt_models.spec import EgtModelsSpec
-from jetfdi.methods.residual_vector.spec import ResidualVectorSpec
 from jetfdi.snapshots import EGT, NUMERIC, PLAUSIBLE
 
 Array = npt.NDArray[np.float64]
-# Gross faults, which any detector that works sees (a 5 % HT_eff loss moves
-# EGT by some 30-40 K): the test is for blind bundles, not for sensitivity.
-FAULT_EGT_K = 50.0  # EGT rise, K
-FAULT_SHIFT = 0.05  # residual_vector: every watched sensor off by this share
+# Each detection method's spec gives its gross fault (``faulty``), which any
+# detector that works sees: the test is for blind bundles, not for sensitivity.
 POINTS = 24  # healthy snapshots drawn per phase
 FIELDS = [c for c in NUMERIC if c != "severity_pct"]
 
@@ -42,10 +44,9 @@ def _points(d: PhaseDetector, rng: np.random.Generator) -> dict[str, Array] | No
     field in its models' normalisation range (else the middle of its
     plausible one)."""
     box: dict[str, tuple[float, float]] = {}
-    spec = d.detection
-    models = [m for per in spec.models for m, _ in per] if isinstance(spec, EgtModelsSpec) else []
-    if isinstance(d.tree, PhaseIsolation):  # the fault indices' inputs too
-        models += [nd.index for nd in d.tree.nodes]
+    models = d.detection.fitted_models()
+    if d.isolator is not None:  # the isolation's formulas' inputs too
+        models += d.isolator.fitted_models()
     for m in models:
         for c, lo, hi in zip(m.inputs, m.lo, m.hi, strict=True):
             a, b = box.get(c, (lo, hi))
@@ -71,27 +72,44 @@ def _points(d: PhaseDetector, rng: np.random.Generator) -> dict[str, Array] | No
 def _healthy(d: PhaseDetector, cols: dict[str, Array], variant: int) -> dict[str, Array]:
     """The watched fields set to the phase's own healthy values."""
     out = dict(cols)
-    spec = d.detection
     n = len(cols[EGT])
     regime = np.array([d.regime_of({c: v[i] for c, v in cols.items()}) for i in range(n)])
-    if isinstance(spec, EgtModelsSpec):
-        egt = np.empty(len(regime))
-        for i, k in enumerate(regime):
-            m, _ = spec.models[variant][int(k)]
-            egt[i] = float(m.predict(np.array([[cols[c][i] for c in m.inputs]]))[0])
-        out[EGT] = egt
-    elif isinstance(spec, ResidualVectorSpec):
-        out.update(spec.healthy(cols, regime))
+    out.update(d.detection.healthy(cols, regime, variant))
     return out
+
+
+def check_works(b: Bundle, where: str) -> Bundle:
+    """Refuse a bundle valid field by field whose detector cannot work
+    (blind, or refusing its own healthy operating points)."""
+    found = problems(b)
+    if found:
+        more = f" (and {len(found) - 1} more)" if len(found) > 1 else ""
+        raise BundleError(f"{where}: its detector cannot work: {found[0]}{more}")
+    return b
+
+
+def loads(text: str, where: str) -> Bundle:
+    """``bundle.loads``, then refused unless its detector works."""
+    return check_works(bundle.loads(text, where), where)
+
+
+def load(path: str | os.PathLike[str]) -> Bundle:
+    """``bundle.load``, then refused unless its detector works."""
+    return check_works(bundle.load(path), str(path))
+
+
+def save(
+    path: str | os.PathLike[str], b: Bundle, inputs: Sequence[str | os.PathLike[str]] = ()
+) -> None:
+    """``bundle.save`` of a bundle whose detector works (checked on what
+    the file will hold: the bundle read back from its text)."""
+    check_works(bundle.from_json(json.loads(bundle.dumps(b)), str(path)), str(path))
+    bundle.save(path, b, inputs)
 
 
 def _fault(d: PhaseDetector, cols: Mapping[str, Array]) -> dict[str, Array]:
     out = dict(cols)
-    if isinstance(d.detection, ResidualVectorSpec):
-        for c in d.detection.sensors:
-            out[c] = cols[c] * (1.0 + FAULT_SHIFT)
-    else:
-        out[EGT] = cols[EGT] + FAULT_EGT_K
+    out.update(d.detection.faulty(cols))
     return out
 
 
@@ -111,8 +129,7 @@ def problems(b: Any) -> list[str]:
             if cols is None:
                 out.append(f"{ph.phase}: no operating point of its envelope lies in a regime")
                 break
-            variants = range(len(d.variants)) if isinstance(d.detection, EgtModelsSpec) else [0]
-            for j in variants:
+            for j in d.detection.tested_variants():
                 healthy = _healthy(d, cols, j)
                 res = _steps(d, healthy, d.new_state())
                 bad = sorted({Status(r.status).name for r in res if r.status != Status.OK})
@@ -135,13 +152,7 @@ def problems(b: Any) -> list[str]:
                 reps = 1 + need // len(healthy[EGT])
                 res = _steps(d, _fault(d, {c: np.tile(v, reps) for c, v in healthy.items()}), st)
                 if not any(r.status == Status.OK and r.variant_alarm[j] for r in res):
-                    spec = d.detection
-                    what = (
-                        f"an EGT {FAULT_EGT_K:g} K hot (its thresholds reach "
-                        f"{max(spec.thresholds[j] * sc for _, sc in spec.models[j]):.3g} K)"
-                        if isinstance(spec, EgtModelsSpec)
-                        else f"every watched sensor {FAULT_SHIFT:.0%} off"
-                    )
+                    what = d.detection.fault_text(j)
                     out.append(f"{ph.phase} ({name}): {d.variants[j]} never alarms on {what}")
                 elif j == 0 and iso is not None and not any(r.isolation for r in res):
                     out.append(

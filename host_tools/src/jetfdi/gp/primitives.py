@@ -26,10 +26,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-import numba as nb
 import numpy as np
 import numpy.typing as npt
-import sympy
 
 Array = npt.NDArray[np.float64]
 Value = Array | float
@@ -45,17 +43,31 @@ class Operator:
     precedence: int  # for infix printing
 
 
-# float32: the reference for generated C built in float (powf, as the C).
-@nb.vectorize(["float32(float32, float32)", "float64(float64, float64)"], cache=True)  # type: ignore[untyped-decorator,no-untyped-call]
 def _pow_abs(a: float, b: float) -> float:
     return abs(a) ** b  # type: ignore[no-any-return]  # compiled: C pow(), as kernel and C
+
+
+_POW_UFUNC: list[Any] = []  # compiled on first use: numba only for formulas that power
 
 
 def _np_pow(a: Value, b: Value) -> Value:
     # numpy's own power is vectorised and differs from C pow() in the last
     # bit on about 5 % of arguments; this ufunc is C pow(), bit for bit the
     # fitting kernel's (gp.kernel) and what the generated C computes.
-    return _pow_abs(a, b)  # type: ignore[no-any-return]
+    # float32: the reference for generated C built in float (powf, as the C).
+    if not _POW_UFUNC:
+        import numba as nb
+
+        signatures = ["float32(float32, float32)", "float64(float64, float64)"]
+        compile_ufunc = nb.vectorize(signatures, cache=True)  # type: ignore[no-untyped-call]
+        _POW_UFUNC.append(compile_ufunc(_pow_abs))
+    return _POW_UFUNC[0](a, b)  # type: ignore[no-any-return]
+
+
+def _sympy_pow(a: Any, b: Any) -> Any:
+    import sympy  # only symbolic work (simplification) needs it
+
+    return sympy.Abs(a) ** b
 
 
 OPERATORS: tuple[Operator, ...] = (
@@ -63,7 +75,7 @@ OPERATORS: tuple[Operator, ...] = (
     Operator("-", 2, lambda a, b: a - b, lambda a, b: a - b, "({a} - {b})", 1),
     Operator("*", 2, lambda a, b: a * b, lambda a, b: a * b, "({a} * {b})", 2),
     Operator("/", 2, lambda a, b: a / b, lambda a, b: a / b, "({a} / {b})", 2),
-    Operator("^", 2, _np_pow, lambda a, b: sympy.Abs(a) ** b, "FDI_POW(FDI_FABS({a}), {b})", 3),
+    Operator("^", 2, _np_pow, _sympy_pow, "FDI_POW(FDI_FABS({a}), {b})", 3),
 )
 OP_INDEX: dict[str, int] = {op.symbol: i for i, op in enumerate(OPERATORS)}
 ADD, SUB, MUL, DIV, POW = (OP_INDEX[s] for s in "+-*/^")
@@ -71,6 +83,8 @@ ADD, SUB, MUL, DIV, POW = (OP_INDEX[s] for s in "+-*/^")
 
 def check_operators() -> None:
     """Raise AssertionError if numpy and sympy semantics disagree anywhere on the grid."""
+    import sympy
+
     grid = (-3.0, -1.5, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0, 3.0)
     with np.errstate(all="ignore"):
         for op in OPERATORS:
@@ -86,6 +100,3 @@ def check_operators() -> None:
                         raise AssertionError(f"{a} {op.symbol} {b}: numpy {v}, sympy {sv}")
                     if math.isfinite(v) and not math.isclose(v, sv, rel_tol=1e-12, abs_tol=1e-300):
                         raise AssertionError(f"{a} {op.symbol} {b}: numpy {v}, sympy {sv}")
-
-
-check_operators()

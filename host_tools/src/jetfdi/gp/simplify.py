@@ -28,8 +28,12 @@ from dataclasses import dataclass
 
 import sympy
 
-from jetfdi.gp.primitives import ADD, DIV, MUL, POW, SUB
+from jetfdi.gp.primitives import ADD, DIV, MUL, POW, SUB, check_operators
 from jetfdi.gp.tree import CONST, OP, PARAM, VAR, Tree, size, to_sympy
+
+# numpy and sympy must agree on every operator before any formula is
+# simplified (once, where sympy is first used)
+check_operators()
 
 
 class UnconvertibleError(ValueError):

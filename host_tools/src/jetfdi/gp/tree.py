@@ -12,11 +12,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy
 
 from jetfdi.gp.primitives import DIV, MUL, OPERATORS, POW, SUB, Array
+
+if TYPE_CHECKING:  # sympy is imported by the functions that convert to it
+    import sympy
 
 OP, VAR, CONST, PARAM = 0, 1, 2, 3
 Node = tuple[int, float]
@@ -134,12 +137,16 @@ def _fold(op: int, a: sympy.Expr, b: sympy.Expr) -> sympy.Expr:
     """Two numbers combine as the evaluators compute them (IEEE doubles), not
     exactly: sympy's exact 7**(10**9) would never finish. Non-finite -> nan,
     which simplification leaves alone."""
+    import sympy
+
     with np.errstate(all="ignore"):
         v = float(OPERATORS[op].numpy(np.float64(float(a)), np.float64(float(b))))
     return _sympy_number(v) if math.isfinite(v) else sympy.nan
 
 
 def _sympy_number(value: float) -> sympy.Expr:
+    import sympy
+
     if float(value).is_integer() and abs(value) < 1e15:
         return sympy.Integer(int(value))
     return sympy.Float(value)

@@ -66,6 +66,10 @@ class Decision:
     contributions: tuple[float, ...] = ()  # no components: one residual per variant
 
 
+# The self-test's gross fault: a 5 % HT_eff loss moves EGT by some 30-40 K.
+FAULT_EGT_K = 50.0
+
+
 class EgtModelsSpec:
     """The ``egt_models`` detector of one phase, in precision ``real``."""
 
@@ -83,6 +87,32 @@ class EgtModelsSpec:
             for model, _ in per_regime:
                 cols.extend(model.inputs)
         return cols
+
+    # ---- the self-test's probes (jetfdi.detector.selftest) --------------------------
+    def fitted_models(self) -> list[Any]:
+        """The formulas whose normalisation ranges bound the self-test's points."""
+        return [m for per in self.models for m, _ in per]
+
+    def tested_variants(self) -> range:
+        return range(len(self.variants))
+
+    def healthy(
+        self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp], variant: int = 0
+    ) -> dict[str, Array]:
+        """EGT as the variant's own formula says a healthy engine reads it."""
+        egt = np.empty(len(regime))
+        for i, k in enumerate(regime):
+            m, _ = self.models[variant][int(k)]
+            egt[i] = float(m.predict(np.array([[cols[c][i] for c in m.inputs]]))[0])
+        return {EGT: egt}
+
+    def faulty(self, cols: Mapping[str, Array]) -> dict[str, Array]:
+        """A gross fault any working detector sees: EGT ``FAULT_EGT_K`` hotter."""
+        return {EGT: cols[EGT] + FAULT_EGT_K}
+
+    def fault_text(self, j: int) -> str:
+        top = max(self.thresholds[j] * sc for _, sc in self.models[j])
+        return f"an EGT {FAULT_EGT_K:g} K hot (its thresholds reach {top:.3g} K)"
 
     def new_state(self) -> Rings:
         return Rings(

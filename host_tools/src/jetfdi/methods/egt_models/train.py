@@ -49,7 +49,6 @@ from jetfdi.bundle import (
     VariantDetector,
 )
 from jetfdi.calibration import ThresholdFit
-from jetfdi.gp.regressor import GPRegressor, printer
 from jetfdi.gp.settings import GPSettings
 from jetfdi.methods.egt_models.calibration import calibrated_phase, confidence_notes
 from jetfdi.model import ExplicitModel
@@ -96,6 +95,7 @@ def gp_task(
     X: Array, y: Array, names: tuple[str, ...], settings: dict[str, Any], seed: int, label: str
 ) -> dict[str, Any]:
     """One GP run (a Dask task): its candidate models and training figures."""
+    from jetfdi.gp.regressor import GPRegressor, printer  # numba, sympy: the GP's own
 
     report = printer(
         label, lambda p: f"best MSE {p.best_loss:.4g} K^2 ({p.fits} fits): {p.best_formula}"

@@ -83,6 +83,10 @@ class FaultTreeSpec:
     def columns(self) -> list[str]:
         return [c for nd in self.nodes for c in nd.index.inputs]
 
+    def fitted_models(self) -> list[Any]:
+        """The fault indices, whose inputs the self-test's points must also fit."""
+        return [nd.index for nd in self.nodes]
+
     def new_state(self) -> TreeState:
         return TreeState(sums=[0.0] * len(self.nodes))
 

@@ -32,8 +32,6 @@ import numpy.typing as npt
 
 from jetfdi import normalisation
 from jetfdi.bundle import IsolationNode, PhaseIsolation
-from jetfdi.gp import kernel
-from jetfdi.gp.regressor import GPRegressor, printer
 from jetfdi.gp.settings import GPSettings
 from jetfdi.gp.tree import CONST, PARAM
 from jetfdi.isolation_sets import (
@@ -45,6 +43,7 @@ from jetfdi.isolation_sets import (
     simulated_sets,
     table_sets,
 )
+from jetfdi.methods.fault_tree.part import OBJECTIVES
 from jetfdi.methods.fault_tree.thresholds import (
     INDEX_MAGNITUDE,
     isolable_ranges,
@@ -60,8 +59,6 @@ from jetfdi.train_config import IsolationConfig
 Array = npt.NDArray[np.float64]
 Columns = Mapping[str, Array]
 
-OBJECTIVES = {"thesis": kernel.THESIS, "margin": kernel.MARGIN}
-
 
 def evolve_index(
     X: Array,
@@ -76,15 +73,24 @@ def evolve_index(
     """One GP run for one node (a Dask task); its candidates, best first, as
     models. With a ``label``, progress goes to stderr. ``bounds``: the
     normalisation (``phase_bounds``), else the node's rows' own."""
+    from jetfdi.gp.regressor import GPRegressor, printer  # numba, sympy: the GP's own
+
     progress = (
         None
         if label is None
         else printer(label, lambda p: f"best loss {p.best_loss:.4g} ({p.elapsed_s:.0f} s)")
     )
     gp = GPRegressor(settings, seed=seed, progress=progress)
-    gp.fit_index(X, group, role.astype(np.int64), INPUTS, OBJECTIVES[objective], bounds)
+    gp.fit_index(X, group, role.astype(np.int64), INPUTS, _objective(objective), bounds)
     lo, hi = tuple(map(float, gp.lo_)), tuple(map(float, gp.hi_))
     return [ExplicitModel(INPUTS, lo, hi, c.model, c.params) for c in gp.candidates_]
+
+
+def _objective(name: str) -> int:
+    """The fitting kernel's code of a node objective (``part.OBJECTIVES``)."""
+    from jetfdi.gp import kernel
+
+    return int({"thesis": kernel.THESIS, "margin": kernel.MARGIN}[name])
 
 
 def phase_bounds(sets: TrainingSets) -> tuple[Array, Array]:
@@ -109,12 +115,14 @@ def loss_of(
     model: ExplicitModel, X: Array, group: npt.NDArray[np.int64], role: Array, objective: str
 ) -> float:
     """The node loss of a finished model (the same kernel arithmetic)."""
+    from jetfdi.gp import kernel  # numba: the GP's fitting kernel
+
     with np.errstate(all="ignore"):
         f = model.predict(X)
     theta = np.asarray(model.params, dtype=np.float64)
     return float(
         kernel.separation_loss(
-            np.ascontiguousarray(f), theta, group, role.astype(np.int64), OBJECTIVES[objective]
+            np.ascontiguousarray(f), theta, group, role.astype(np.int64), _objective(objective)
         )
     )
 

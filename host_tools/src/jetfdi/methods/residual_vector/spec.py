@@ -70,6 +70,9 @@ class Decision:
     contributions: tuple[float, ...]  # per component; () until ready
 
 
+FAULT_SHIFT = 0.05  # the self-test's gross fault: every watched sensor off by this share
+
+
 class ResidualVectorSpec:
     """The ``residual_vector`` detector of one phase, in precision ``real``."""
 
@@ -203,7 +206,23 @@ class ResidualVectorSpec:
             u[:, m] = unpack(reg.whitening, self.n) @ e_rel.T if whiten else e_rel.T
         return u
 
-    def healthy(self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp]) -> dict[str, Array]:
+    # ---- the self-test's probes (jetfdi.detector.selftest) --------------------------
+    def fitted_models(self) -> list[Any]:
+        return []  # no formulas: the envelope bounds the self-test's points
+
+    def tested_variants(self) -> range:
+        return range(1)
+
+    def faulty(self, cols: Mapping[str, Array]) -> dict[str, Array]:
+        """A gross fault any working detector sees: every watched sensor off."""
+        return {c: cols[c] * (1.0 + FAULT_SHIFT) for c in self.sensors}
+
+    def fault_text(self, j: int) -> str:
+        return f"every watched sensor {FAULT_SHIFT:.0%} off"
+
+    def healthy(
+        self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp], variant: int = 0
+    ) -> dict[str, Array]:
         """Per watched sensor what the references say a healthy engine reads
         at these rows (in double; the self-test's nominal values)."""
         n = len(regime)

@@ -93,6 +93,9 @@ class SignaturesSpec:
     def columns(self) -> list[str]:
         return list(self.det.inputs)
 
+    def fitted_models(self) -> list[Any]:
+        return []  # no formulas of its own
+
     def new_state(self) -> SignatureState:
         return SignatureState(sums=[0.0] * (self.n + self.n_regimes * self.block))
 
