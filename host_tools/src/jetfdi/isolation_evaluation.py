@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import seeds
 from jetfdi.bundle import Bundle, IsolationPart, PhaseIsolation
 from jetfdi.detector import PhaseDetector
 from jetfdi.snapshots import FAULTS, PHASES
@@ -180,7 +181,12 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
                 skipped.append(fault)
             windows, truths = [], []
             for j, s in enumerate(sev):
-                seed = cfg.seed + 100_000 * (PROTOCOLS.index(protocol) + 1) + 1000 * k + j
+                seed = (
+                    cfg.seed
+                    + seeds.PER_PROTOCOL * (PROTOCOLS.index(protocol) + 1)
+                    + seeds.PER_FAULT * k
+                    + j
+                )
                 cols = _sequence_cols(engine, phase, fault, s, cfg, seed)
                 run = spec.run(cols)
                 outcome = run.outcome

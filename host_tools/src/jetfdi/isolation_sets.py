@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import seeds
 from jetfdi.methods.fault_tree.tree import Node
 from jetfdi.snapshots import (
     FAULTS,
@@ -82,7 +83,12 @@ def simulated_sets(
     faulty = {}
     for k, f in enumerate(FAULTS[1:], start=1):
         b = eng.generate(
-            phase, n, seed=seed + 1000 * k, fault=f, severity_pct=severity_pct, noise=noise
+            phase,
+            n,
+            seed=seed + seeds.PER_FAULT * k,
+            fault=f,
+            severity_pct=severity_pct,
+            noise=noise,
         )
         faulty[f] = _columns(columns_of(b), f)
     sev = {f: np.full(n, float(severity_pct)) for f in faulty}
@@ -112,7 +118,12 @@ def simulated_responses(
         parts = []
         for j, s_pct in enumerate(severities):
             b = eng.generate(
-                phase, n, seed=seed + 1000 * k + j, fault=f, severity_pct=s_pct, noise=noise
+                phase,
+                n,
+                seed=seed + seeds.PER_FAULT * k + j,
+                fault=f,
+                severity_pct=s_pct,
+                noise=noise,
             )
             parts.append(_columns(columns_of(b), f))
         faulty[f] = {c: np.concatenate([p[c] for p in parts]) for c in INPUTS}

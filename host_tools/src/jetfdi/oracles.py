@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi import calibration, reference_models
+from jetfdi import calibration, reference_models, seeds
 from jetfdi.calibration import Budget
 from jetfdi.detector import window_decisions
 from jetfdi.methods.residual_vector.spec import unpack, window_statistic
@@ -88,7 +88,7 @@ def calibrate_oracle(
     sets = []
     vectors = []
     drawn = 0
-    parts = (cfg.seed, 9, PHASES.index(phase), int(noise))
+    parts = (cfg.seed, seeds.ORACLE_FLIGHTS, PHASES.index(phase), int(noise))
     for batch in batches(eng, phase, noise, need, parts):
         healthy, ok = healthy_twin(eng, batch)
         r = Oracle.residuals(batch, healthy)

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import seeds
 from jetfdi.bundle import (
     Bundle,
     Calibration,
@@ -182,8 +183,12 @@ def retune(
             continue
 
         noise = cfg.sensor_noise == "default"
-        hsets = simulated_sets(pi.phase, cfg.engine, seed=cfg.seed + 303, noise=noise)
-        responses = simulated_responses(pi.phase, cfg.engine, seed=cfg.seed + 404, noise=noise)
+        hsets = simulated_sets(
+            pi.phase, cfg.engine, seed=cfg.seed + seeds.RETUNE_HEALTHY_SETS, noise=noise
+        )
+        responses = simulated_responses(
+            pi.phase, cfg.engine, seed=cfg.seed + seeds.RETUNE_RESPONSES, noise=noise
+        )
         new_iso, warn = rethreshold(pi, hsets.healthy, responses)
         isolation.append(new_iso)
         notes.extend(warn)
@@ -228,7 +233,12 @@ def _retune_residual_vector(
         from jetfdi.simulation import MAX_FLIGHTS, batches, columns_of, flights_needed
 
         need = cfg.flights or flights_needed(budget, 1)
-        parts = (cfg.seed, 79, PHASES.index(ph.phase), int(cfg.sensor_noise == "default"))
+        parts = (
+            cfg.seed,
+            seeds.RV_RETUNE_FLIGHTS,
+            PHASES.index(ph.phase),
+            int(cfg.sensor_noise == "default"),
+        )
         noise = cfg.sensor_noise == "default"
         sets = [
             columns_of(b)

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import seeds
 from jetfdi.bundle import DetectionPart, PhaseDetection
 from jetfdi.calibration import Budget
 from jetfdi.snapshots import CONDITION_COLUMNS, PHASES, SENSOR_COLUMNS
@@ -80,7 +81,9 @@ def healthy_residuals(
     counts = np.zeros(n_reg, dtype=np.int64)
     drawn = 0
     pi = PHASES.index(phase.phase)
-    for batch in batches(eng, phase.phase, noise, cap, (seed, 77, pi, int(noise))):
+    for batch in batches(
+        eng, phase.phase, noise, cap, (seed, seeds.EGT_CALIBRATION_FLIGHTS, pi, int(noise))
+    ):
         run = det.run(columns_of(batch))
         ok = run.status == Status.OK
         for j, v in enumerate(det.variants):
@@ -119,7 +122,9 @@ def healthy_statistics(
     out: list[Array] = []
     got = 0
     pi = PHASES.index(phase.phase)
-    for batch in batches(eng, phase.phase, noise, cap, (seed, 78, pi, int(noise))):
+    for batch in batches(
+        eng, phase.phase, noise, cap, (seed, seeds.RV_CALIBRATION_FLIGHTS, pi, int(noise))
+    ):
         s = det.run(columns_of(batch)).statistic[0]
         s = s[np.isfinite(s)]
         out.append(s)

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi import calibration
+from jetfdi import calibration, seeds
 from jetfdi.bundle import Bundle, PhaseDetection
 from jetfdi.detector import COMBINED, PhaseDetector, Status
 from jetfdi.metrics import (
@@ -176,7 +176,10 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
     size = cfg.set_size.get(phase_name, 100)
     sets = [
         eng.generate(
-            phase_name, size, seed=seed_of(cfg.seed, 1, pi, int(cfg.noise), k), noise=cfg.noise
+            phase_name,
+            size,
+            seed=seed_of(cfg.seed, seeds.STUDY_VALIDATION_SETS, pi, int(cfg.noise), k),
+            noise=cfg.noise,
         )
         for k in range(cfg.n_sets)
     ]
@@ -194,7 +197,7 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
         cfg,
         "none",
         0.0,
-        (cfg.seed, 2, pi, int(cfg.noise)),
+        (cfg.seed, seeds.STUDY_HEALTHY, pi, int(cfg.noise)),
     )
     names = [*det.variants, *([COMBINED] if len(det.variants) > 1 else [])]
     flags: dict[str, list[bool]] = {
@@ -339,7 +342,7 @@ def fault_stage(
                 cfg,
                 fault,
                 cfg.grid[i],
-                (cfg.seed, 3, pi, int(cfg.noise), fi),
+                (cfg.seed, seeds.STUDY_FAULTY, pi, int(cfg.noise), fi),
             )
             per: dict[str, list[Verdict]] = {}
             for s in seqs:

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi import normalisation
+from jetfdi import normalisation, seeds
 from jetfdi.bundle import IsolationNode, PhaseIsolation
 from jetfdi.gp.settings import GPSettings
 from jetfdi.gp.tree import CONST, PARAM
@@ -166,7 +166,7 @@ def train_phase(
     bounds = phase_bounds(sets)
     for i, nd in enumerate(tree):
         X, g, r = node_rows(sets, nd)
-        seed = cfg.seed + 7919 * i
+        seed = cfg.seed + seeds.PER_INDEX_NODE * i
         tasks.append((X, g, r, cfg.objective, cfg.settings, seed, f"{sets.phase} R{i + 1}", bounds))
     results = parallel.run_all(evolve_index, tasks, cfg.scheduler, label=f"{sets.phase} indices")
     notes: list[str] = []
@@ -178,7 +178,7 @@ def train_phase(
             if not isinstance(picked, list):
                 break
             notes.append(f"{name}: every candidate refused; GP run {retry + 1} of this node")
-            task = (*task[:5], task[5] + 104729 * retry, *task[6:])
+            task = (*task[:5], task[5] + seeds.PER_NODE_RETRY * retry, *task[6:])
             picked = _pick(nd, evolve_index(*task), task, sets, responses_from, cfg, name)
         if isinstance(picked, list):
             raise IsolationError(
@@ -258,7 +258,7 @@ def _pick(
 def set_seed(cfg: IsolationConfig, phase: str) -> int:
     """The seed the simulated training sets of ``phase`` are drawn with (the
     bundle records it, so the baselines can be trained on the same sets)."""
-    return cfg.seed + 101 + FAULTS.index("none") + PHASES.index(phase)
+    return cfg.seed + seeds.ISOLATION_HEALTHY_SET + FAULTS.index("none") + PHASES.index(phase)
 
 
 def train(
@@ -285,7 +285,10 @@ def train(
             sig = fault_tree.simulated_signatures(phase, engine=engine)
             sets = simulated_sets(phase, engine, seed=set_seed(cfg, phase), noise=noise)
             responses = simulated_responses(
-                phase, engine, seed=cfg.seed + 202 + PHASES.index(phase), noise=noise
+                phase,
+                engine,
+                seed=cfg.seed + seeds.ISOLATION_SETS + PHASES.index(phase),
+                noise=noise,
             )
         else:
             assert table is not None

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from jetfdi import seeds
 from jetfdi.bundle import DetectionPart, FaultSignature, PhaseSignatures, ResidualVectorDetection
 from jetfdi.calibration import chi2_quantile
 from jetfdi.detector import PhaseDetector
@@ -135,7 +136,7 @@ def _sets(
 ) -> TrainingSets:  # fmt: skip
     if source == "simulator":
         return simulated_responses(
-            phase, engine, seed=cfg.seed + 505 + PHASES.index(phase), noise=noise
+            phase, engine, seed=cfg.seed + seeds.SIGNATURE_SETS + PHASES.index(phase), noise=noise
         )
     assert table is not None
     return table_sets(table, phase, where)
@@ -400,7 +401,10 @@ def recalibrated(
     groups made again through the retuned detector's whitening, on
     simulated responses with that noise."""
     sets = simulated_responses(
-        part.phase, engine, seed=seed + 606 + PHASES.index(part.phase), noise=noise
+        part.phase,
+        engine,
+        seed=seed + seeds.SIGNATURE_RECALIBRATION + PHASES.index(part.phase),
+        noise=noise,
     )
     n_in = len(part.lo)  # 0: constant signatures
     per = {
