@@ -19,7 +19,7 @@ import pytest
 from jetfdi import bundle
 from jetfdi.bundle import FAULT_NAMES
 from jetfdi.cli import main
-from jetfdi.detector import PhaseDetector, Status, reported_fault
+from jetfdi.detector import PhaseDetector, Status, reported_fault, selftest
 from jetfdi.snapshots import read_csv
 from jetfdi_codegen import INTERFACE_VERSION, emit
 from jetfdi_codegen.c_expr import CodegenError
@@ -180,7 +180,7 @@ def test_a_method_without_an_emitter_is_refused_naming_bundle_and_phase(
     """Codegen dispatches on the method each phase names in the bundle; a
     name it has no emitter for generates nothing and gets one line naming
     the bundle, the phase and the method."""
-    real = bundle.loads
+    real = selftest.loads  # codegen reads a bundle that works, then dispatches
 
     def renamed(text: str, where: str) -> bundle.Bundle:
         b = real(text, where)
@@ -190,7 +190,7 @@ def test_a_method_without_an_emitter_is_refused_naming_bundle_and_phase(
         parts = (_Renamed(b.isolation[0], "dowsing"), *b.isolation[1:])
         return replace(b, isolation=parts)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(bundle, "loads", renamed)
+    monkeypatch.setattr(selftest, "loads", renamed)
     out = tmp_path / "out"
     assert main(["codegen", "--bundle", str(FIXTURE), "--out-dir", str(out)]) == 1
     err = capsys.readouterr().err.strip()

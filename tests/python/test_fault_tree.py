@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from jetfdi import fault_effects
 from jetfdi.cli import main
 from jetfdi.engine import Engine
 from jetfdi.methods.fault_tree import tree as ft
@@ -19,7 +20,7 @@ def _synthetic() -> ft.Signatures:
     for i, f in enumerate(FAULTS[1:]):
         base = shapes[0] if i < 4 else shapes[1]
         changes[f] = {v: base * (1 + i) + rng.normal(0, 0.05, 50) for v in ft.MEASURED_SENSORS}
-    return ft.Signatures(FAULTS[1:], changes, "synthetic")
+    return fault_effects.Signatures(FAULTS[1:], changes, "synthetic")
 
 
 def test_counts_and_a_balanced_tree_that_keeps_look_alikes_together() -> None:
@@ -44,7 +45,7 @@ def test_counts_and_a_balanced_tree_that_keeps_look_alikes_together() -> None:
 
 
 def test_correlation_matches_numpy() -> None:
-    sig = ft.simulated_signatures("takeoff", n=60)
+    sig = fault_effects.simulated_signatures("takeoff", n=60)
     C = ft.correlation(sig, "N1_rpm")
     M = np.array([sig.changes[f]["N1_rpm"] for f in sig.faults])
     np.testing.assert_allclose(C, np.corrcoef(M), atol=1e-12)
@@ -69,14 +70,16 @@ def test_rows_without_healthy_twins_give_the_same_root_split() -> None:
         np.array(fault),
         ("x",) * n,
     )
-    by_rows = ft.table_signatures(table, "takeoff")
-    twins = ft.simulated_signatures("takeoff")
+    by_rows = fault_effects.table_signatures(table, "takeoff")
+    twins = fault_effects.simulated_signatures("takeoff")
     assert by_rows.source == "healthy regression"
     r1 = ft.build_tree(by_rows.faults, ft.counts(by_rows))[0]
     t1 = ft.build_tree(twins.faults, ft.counts(twins))[0]
     assert {frozenset(r1.a), frozenset(r1.b)} == {frozenset(t1.a), frozenset(t1.b)}
     with pytest.raises(ValueError, match="at least two faults"):
-        ft.table_signatures(table.select(np.isin(table.fault, ["none", "HT_eff"])), "takeoff")
+        fault_effects.table_signatures(
+            table.select(np.isin(table.fault, ["none", "HT_eff"])), "takeoff"
+        )
 
 
 def test_cli(capsys: pytest.CaptureFixture[str]) -> None:

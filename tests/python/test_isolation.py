@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from helpers import bundle, phase
 from jetfdi import bundle as bundle_mod
-from jetfdi import isolation_sets
+from jetfdi import fault_effects, isolation_sets
 from jetfdi.bundle import IsolationNode, NodeFigures, PhaseIsolation, Response
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.gp import kernel
@@ -298,7 +298,7 @@ def test_small_end_to_end_isolation_isolates_well() -> None:
     from jetfdi.simulation import columns_of
 
     faults = ("LC_eff", "HC_flow", "HT_eff", "LT_flow")
-    sig = fault_tree.simulated_signatures("takeoff", n=40)
+    sig = fault_effects.simulated_signatures("takeoff", n=40)
     idx = [sig.faults.index(f) for f in faults]
     C = fault_tree.counts(sig)[np.ix_(idx, idx)]
     tree = fault_tree.build_tree(faults, C)

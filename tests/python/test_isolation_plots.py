@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 from helpers import FIT
-from jetfdi import isolation_sets, plots
+from jetfdi import fault_effects, isolation_sets, plots
 from jetfdi.bundle import (
     Bundle,
     Calibration,
@@ -63,7 +63,7 @@ def _detection(threshold: float) -> PhaseDetection:
 
 @pytest.fixture(scope="module")
 def small_bundle() -> Bundle:
-    sig = fault_tree.simulated_signatures("takeoff", n=20)
+    sig = fault_effects.simulated_signatures("takeoff", n=20)
     idx = [sig.faults.index(f) for f in FAULTS]
     tree = fault_tree.build_tree(FAULTS, fault_tree.counts(sig)[np.ix_(idx, idx)])
     sets = isolation_sets.simulated_sets("takeoff", n=60)

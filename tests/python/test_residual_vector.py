@@ -165,7 +165,8 @@ def test_noise_free_data_do_not_make_a_whitening_float_cannot_carry(tmp_path: Pa
 def test_retune_keeps_the_references_and_recalibrates_for_another_window(
     trained: Any, data: Path
 ) -> None:
-    from jetfdi.retune import RetuneConfig, retune
+    from jetfdi.retune import retune
+    from jetfdi.train_config import RetuneConfig
 
     b = bundle.Bundle(
         bundle.Calibration(Budget(), "data", "unknown"), (trained,), bundle.TrainingRecord(seed=0)

@@ -19,7 +19,7 @@ on:
     Weighted-least-squares single-fault gas path analysis: fault influence
     coefficients (Urban 1972) and single-fault WLS isolation as in Doel's
     TEMPER (ASME 1994). Deltas are the readings minus the healthy reference
-    (``fault_tree.healthy_reference``) at the same operating conditions.
+    (``jetfdi.fault_effects.healthy_reference``) at the same operating conditions.
 
 The two classifiers decide a window by the mean of the per-snapshot class
 probabilities, argmax; signature matching by the fault of least weighted
@@ -36,7 +36,7 @@ from typing import Any, Protocol
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.methods.fault_tree.tree import healthy_reference
+from jetfdi.fault_effects import healthy_reference
 from jetfdi.snapshots import FAULTS, MEASURED_SENSORS, OPERATING_CONDITIONS, SnapshotTable
 
 Array = npt.NDArray[np.float64]

@@ -42,6 +42,53 @@ class MethodPart:
     def method(self) -> str:
         return self.METHOD
 
+    def summary(self) -> list[str]:
+        """The part as the training printout describes it, one line each."""
+        raise NotImplementedError
+
+
+class DetectionMethodPart(MethodPart):
+    """A phase's detector in the bundle. What shared code (evaluation,
+    reports, plots) may ask of any detection method, with the answers of a
+    method that has no such thing."""
+
+    DEFAULT_ISOLATION: ClassVar[str]  # the isolation method "auto" pairs with it
+
+    def egt_variants(self) -> tuple[Any, ...]:
+        """Its EGT formulas' variants (``egt_models``), whose residuals are
+        in K: the thesis's modelling-error figures. None by default."""
+        return ()
+
+
+class IsolationMethodPart(MethodPart):
+    """A phase's isolator in the bundle, and what shared code may ask of it."""
+
+    # the detection methods whose residuals it isolates from (None: any)
+    DETECTS_FROM: ClassVar[tuple[str, ...] | None] = None
+    ESTIMATES_SEVERITY: ClassVar[bool] = False  # its result has a severity and "unknown"
+
+    def check_detector(self, det: Any, at: str) -> None:
+        """Refuse a phase detector whose residuals it cannot read (its
+        shapes); the pairing itself is checked by the bundle (``DETECTS_FROM``)."""
+
+    def index_nodes(self) -> tuple[Any, ...]:
+        """Its fault-index nodes (``fault_tree``), in walk order. None by default."""
+        return ()
+
+    def isolable_range(self, fault: str) -> tuple[float | None, float | None] | None:
+        """The severities (%) at which ``fault`` is isolable, as trained;
+        None: the method states none (every severity is judged)."""
+        return None
+
+    def reported_fault(self, fault: str, path: tuple[int, ...]) -> str:
+        """The fault libfdi reports (``fdi_result.fault``) for a named result."""
+        return fault
+
+
+def fmt(x: float | None, unit: str = " K", digits: int = 3) -> str:
+    """A figure for a printout; n/a where it could not be computed."""
+    return "n/a" if x is None else f"{x:.{digits}f}{unit}"
+
 
 # ---- primitives ---------------------------------------------------------------------
 def need(ok: bool, at: str, rule: str) -> None:

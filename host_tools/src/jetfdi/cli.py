@@ -184,13 +184,11 @@ def _check_isolation_options(args: argparse.Namespace) -> None:
         raise ValueError(
             f"--isolation-method {args.isolation_method} with --isolation none: nothing to isolate"
         )
-    tree = args.isolation_method == "fault_tree" or (
-        args.isolation_method == "auto" and args.detection_method == "egt_models"
-    )
-    if args.signature_terms != "auto" and tree:
-        raise ValueError(
-            f"--signature-terms {args.signature_terms}: signatures only, not fault_tree"
-        )
+    from jetfdi.bundle import isolation_for
+
+    used = isolation_for(args.detection_method, args.isolation_method)
+    if args.signature_terms != "auto" and used != "signatures":
+        raise ValueError(f"--signature-terms {args.signature_terms}: signatures only, not {used}")
 
 
 def _isolation_config(args: argparse.Namespace) -> Any:
@@ -212,8 +210,9 @@ def _cmd_retune(args: argparse.Namespace) -> int:
     from jetfdi import report
     from jetfdi.detector import selftest
     from jetfdi.outputs import check_output_path, file_digest
-    from jetfdi.retune import RetuneConfig, retune
+    from jetfdi.retune import retune
     from jetfdi.snapshots import read_csv
+    from jetfdi.train_config import RetuneConfig
 
     _check_common(args)
     out = args.out or args.bundle
@@ -354,6 +353,7 @@ def _cmd_signatures(args: argparse.Namespace) -> int:
 
 def _cmd_fault_tree(args: argparse.Namespace) -> int:
     """The fault tree from signature correlation (thesis 4.2.1): counts and splits."""
+    from jetfdi import fault_effects
     from jetfdi.methods.fault_tree import tree as fault_tree
     from jetfdi.snapshots import read_csv
 
@@ -361,11 +361,11 @@ def _cmd_fault_tree(args: argparse.Namespace) -> int:
     if not 0.0 < args.threshold < 1.0:
         raise ValueError(f"--threshold {args.threshold}: a correlation in (0, 1)")
     if args.data:
-        sig = fault_tree.table_signatures(read_csv(args.data), args.phase)
+        sig = fault_effects.table_signatures(read_csv(args.data), args.phase)
     else:
         if not 0.0 < args.severity <= 10.0:
             raise ValueError(f"--severity {args.severity:g}: percent in (0, 10]")
-        sig = fault_tree.simulated_signatures(args.phase, args.severity, engine=args.engine)
+        sig = fault_effects.simulated_signatures(args.phase, args.severity, engine=args.engine)
     C = fault_tree.counts(sig, args.threshold)
     nodes = fault_tree.build_tree(sig.faults, C)
     if args.json:

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi.bundle import Bundle, PhaseDetection, PhaseSignatures
+from jetfdi.bundle import Bundle
 from jetfdi.detector import COMBINED, PhaseDetector, Status, status_counts
 from jetfdi.isolation_evaluation import Confusion
 from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, expected_rate, run_verdicts
@@ -107,7 +107,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                             else run.isolation.severity_pct,
                             "unknown": None if run.isolation is None else run.isolation.unknown,
                         }
-                        if isinstance(tree, PhaseSignatures)
+                        if tree is not None and tree.ESTIMATES_SEVERITY
                         else {}
                     ),
                     **{f"{n}_alarm": v.alarm for n, v in verdicts.items()},
@@ -117,7 +117,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
         if not files:
             continue
         dets: dict[str, Any] = {}
-        if not isinstance(phase, PhaseDetection):  # one statistic, no residual in K
+        if not phase.egt_variants():  # one statistic, no residual in K
             name = det.variants[0]
             dets[name] = {
                 "window": det.windows[0],
@@ -125,7 +125,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                 "threshold": det.thresholds[0],
                 "budget_per_sequence": budget.per_sequence,
             }
-        for j, vd in enumerate(phase.variants if isinstance(phase, PhaseDetection) else ()):
+        for j, vd in enumerate(phase.egt_variants()):
             hr = np.concatenate(healthy_r[j]) if healthy_r[j] else np.zeros(0)
             regimes = {
                 rm.regime.name: RegimeRate.of(

@@ -28,7 +28,7 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import seeds
-from jetfdi.bundle import Bundle, IsolationPart, PhaseIsolation
+from jetfdi.bundle import Bundle, IsolationPart
 from jetfdi.detector import PhaseDetector
 from jetfdi.snapshots import FAULTS, PHASES
 
@@ -97,9 +97,10 @@ def severities_for(
     """Random severities: inside the bundle's isolable range of the fault
     (thesis, isolable), or uniform on [1, 10] % (all, and every protocol of
     a method without isolable ranges)."""
-    if protocol == "all" or not isinstance(iso, PhaseIsolation):
+    isolable = iso.isolable_range(fault)
+    if protocol == "all" or isolable is None:
         return rng.uniform(1.0, 10.0, n)
-    lo, hi = iso.isolable[fault]
+    lo, hi = isolable
     if lo is None:
         return np.zeros(0)  # not isolable anywhere up to 10 %
     top = 10.0 if hi is None else hi
@@ -261,7 +262,7 @@ def residual_traces(
     run = PhaseDetector(det, iso).run(cols)
     w = iso.window
     smooth = []
-    for nd in iso.nodes if isinstance(iso, PhaseIsolation) else ():
+    for nd in iso.index_nodes():
         r = residual_rows(nd, cols)
         c = np.convolve(r, np.ones(w) / w, mode="full")[: len(r)]
         c[: w - 1] = np.nan

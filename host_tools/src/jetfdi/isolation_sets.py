@@ -12,7 +12,6 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import seeds
-from jetfdi.methods.fault_tree.tree import Node
 from jetfdi.snapshots import (
     FAULTS,
     MEASURED_SENSORS,
@@ -203,15 +202,3 @@ def table_sets(table: SnapshotTable, phase: str, where: str = "data") -> Trainin
         # the files' digests), so its hash does not depend on how they were typed
         f"data: {len(healthy)} healthy rows, {len(faulty)} faults",
     )
-
-
-def node_rows(sets: TrainingSets, node: Node) -> tuple[Array, npt.NDArray[np.int64], Array]:
-    """(X, group, role) of a node's index run: set 0 healthy, then the node's
-    faults in order; role 1 for class A, 2 for class B."""
-    blocks = [np.column_stack([sets.healthy[c] for c in INPUTS])]
-    roles = [0]
-    for f in node.faults:
-        blocks.append(np.column_stack([sets.faulty[f][c] for c in INPUTS]))
-        roles.append(1 if f in node.a else 2)
-    group = np.concatenate([np.full(len(b), g, dtype=np.int64) for g, b in enumerate(blocks)])
-    return np.vstack(blocks), group, np.array(roles, dtype=np.float64)

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from jetfdi.bundle import Bundle, DetectionPart, PhaseDetection, PhaseIsolation
+from jetfdi.bundle import Bundle, DetectionPart, IsolationPart
 from jetfdi.detector import PhaseDetector, Run
 from jetfdi.outputs import check_output_path
 from jetfdi.simulation import columns_of
@@ -191,7 +191,7 @@ def all_figures(
         written += [
             model_vs_simulator(bundle, p.phase, out, engine)
             for p in bundle.phases
-            if isinstance(p, PhaseDetection)  # the EGT formulas beside the simulator
+            if p.egt_variants()  # the EGT formulas beside the simulator
         ]
         p = training_count(sim, out)
         if p:
@@ -232,12 +232,12 @@ def _iso_engine(bundle: Bundle, engine: str | None) -> str:
     return str(named) if named else "reference"
 
 
-def _with_isolation(bundle: Bundle) -> list[tuple[DetectionPart, PhaseIsolation]]:
+def _with_isolation(bundle: Bundle) -> list[tuple[DetectionPart, IsolationPart]]:
     """The phases that isolate by a fault tree, each with its tree."""
     out = []
     for ph in bundle.phases:
         iso = bundle.isolation_of(ph.phase)
-        if isinstance(iso, PhaseIsolation):
+        if iso is not None and iso.index_nodes():
             out.append((ph, iso))
     return out
 
@@ -306,7 +306,7 @@ def isolation_scenarios(
             ax0.tick_params(labelsize=8)
             for q, i in enumerate(walked):
                 ax = axes[1 + q, 0]
-                nd = iso.nodes[i]
+                nd = iso.index_nodes()[i]
                 ax.plot(tr["residuals"][i], "C0-", lw=0.9, label=f"R{i + 1} (window {iso.window})")
                 ax.axhline(nd.threshold, color="C3", lw=0.8, label="+-threshold")
                 ax.axhline(-nd.threshold, color="C3", lw=0.8)
@@ -358,7 +358,7 @@ def isolation_responses(
             )["residuals"]
             for k, f in enumerate(order)
         }
-        for i, nd in enumerate(iso.nodes):
+        for i, nd in enumerate(iso.index_nodes()):
             fig, ax = plt.subplots(figsize=(9, 4))
             for f in nd.faults:
                 c = f"C{order.index(f) % 10}"

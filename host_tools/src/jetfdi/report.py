@@ -10,11 +10,9 @@ from typing import Any
 from jetfdi.bundle import (
     DetectionPart,
     IsolationPart,
-    PhaseSignatures,
-    ResidualVectorDetection,
 )
+from jetfdi.bundle_fields import fmt
 from jetfdi.calibration import Budget
-from jetfdi.snapshots import EGT
 from jetfdi.studies import min_detectable_pct
 
 
@@ -23,55 +21,10 @@ def note(text: str) -> str:
     return text if text.startswith(("warning:", "note:")) else f"note: {text}"
 
 
-def fmt(x: float | None, unit: str = " K", digits: int = 3) -> str:
-    return "n/a" if x is None else f"{x:.{digits}f}{unit}"
-
-
-def _residual_vector_text(ph: ResidualVectorDetection) -> list[str]:
-    f = ph.threshold_fit
-    out = [
-        f"{ph.phase}.residual_vector (window {ph.window}, threshold {ph.threshold:.4g} on "
-        f"W |mean whitened residual|^2, {f.method}, {f.samples} healthy statistics; "
-        f"{len(ph.sensors)} sensors; references on "
-        f"{'standard-day corrected' if ph.correction == 'standard-day' else 'measured'} "
-        f"{', '.join(ph.basis_inputs)}):"
-    ]
-    for r in ph.regimes:
-        fig = r.figures
-        egt = fig.get("out_of_fold_max_abs", {}).get(EGT)
-        out.append(
-            f"  {r.regime.name}: {len(r.terms)} terms (ridge {fig.get('ridge', 0):.0e}), "
-            f"{fig.get('rows')} healthy rows, out-of-fold max |EGT error| {fmt(egt)}"
-        )
-    return out
-
-
 def phases_text(phases: Sequence[DetectionPart], budget: Budget) -> list[str]:
     out: list[str] = []
     for ph in phases:
-        if isinstance(ph, ResidualVectorDetection):
-            out.extend(_residual_vector_text(ph))
-            continue
-        for v in ph.variants:
-            w = (
-                f"window {v.window}, threshold {v.threshold:.4g} on r/scale"
-                if v.window > 1
-                else "window 1"
-            )
-            out.append(f"{ph.phase}.{v.variant} ({w}):")
-            for k, rm in enumerate(v.regimes):
-                f, fig = rm.scale_fit, rm.figures
-                sel = fig.get("selection_max_abs_K")
-                tp = fig.get("thesis_protocol", {})
-                thesis = (
-                    f", thesis-protocol max {fmt(tp['max_error_K'])}" if "max_error_K" in tp else ""
-                )
-                out.append(
-                    f"  {rm.regime.name}: threshold {fmt(v.threshold_K(k))} ({f.method}, "
-                    f"{f.samples} healthy rows), out-of-sample max |r| {fmt(sel)} "
-                    f"({fig.get('out_of_sample', 'retuned')}){thesis}\n"
-                    f"    EGT = {rm.model.expression()}"
-                )
+        out.extend(ph.summary())
     if budget.rule == "thesis-max":
         out.append(
             f"thresholds: thesis-max, the largest healthy statistic x {budget.margin:g} (no "
@@ -85,47 +38,10 @@ def phases_text(phases: Sequence[DetectionPart], budget: Budget) -> list[str]:
     return out
 
 
-def _signatures_text(ps: PhaseSignatures) -> list[str]:
-    out = [
-        f"{ps.phase} isolation ({'linear' if ps.lo else 'constant'} signatures, window "
-        f"{ps.window}; unknown beyond "
-        f"{min(ps.unknown_share):.3g}-{max(ps.unknown_share):.3g} of the residual energy "
-        "unexplained, per fault):"
-    ]
-    for s in ps.signatures:
-        fit = s.figures.get("fit_r2")
-        out.append(f"  {s.fault}: fit R^2 {fit:.4f}" if isinstance(fit, float) else f"  {s.fault}")
-    biases = ", ".join(["each watched sensor", *(s.fault for s in ps.input_biases)])
-    out.append(
-        f"  unknown too: no fault beyond the noise (window explained < {ps.confirm_floor:.3g}), "
-        f"or a bias ({biases}) or two faults fit better by {min(ps.alternative_share):.3g}-"
-        f"{max(ps.alternative_share):.3g} of "
-        "the residual energy"
-    )
-    if ps.ambiguity:
-        out.append("  ambiguous: " + "; ".join(" | ".join(g) for g in ps.ambiguity))
-    return out
-
-
 def isolation_text(isolation: Sequence[IsolationPart]) -> list[str]:
     out: list[str] = []
     for pi in isolation:
-        if isinstance(pi, PhaseSignatures):
-            out += _signatures_text(pi)
-            continue
-        out.append(f"{pi.phase} isolation ({pi.objective} objective, window {pi.window}):")
-        for i, nd in enumerate(pi.nodes):
-            out.append(
-                f"  R{i + 1}: {{{', '.join(nd.a)}}} vs {{{', '.join(nd.b)}}}  "
-                f"|R| > {nd.threshold:.4g}  F = {nd.index.expression()}"
-            )
-        ranges = []
-        for f, (lo, hi) in pi.isolable.items():
-            if lo is None or (hi is not None and hi <= lo):
-                ranges.append(f"{f} not isolable")
-            else:
-                ranges.append(f"{f} {lo:g}-{'' if hi is None else f'{hi:g}'}")
-        out.append("  isolable (%): " + "; ".join(ranges))
+        out += pi.summary()
     return out
 
 

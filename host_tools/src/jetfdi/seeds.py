@@ -9,6 +9,8 @@ changing one changes every bundle and figure made with that seed.
 
 from __future__ import annotations
 
+from jetfdi.snapshots import FAULTS, PHASES
+
 # ---- offsets added to --seed (libengine's generators take one integer) ----------
 ISOLATION_HEALTHY_SET = 101  # fault_tree: the simulated healthy set (+ phase index)
 ISOLATION_SETS = 202  # fault_tree: the simulated training sets (+ phase index)
@@ -32,3 +34,9 @@ RV_RETUNE_FLIGHTS = 79  # retune of residual_vector --calibration simulator
 
 # Not a table entry: each GP run of egt_models draws from SeedSequence(seed,
 # job, restart) (``jetfdi.methods.egt_models.train``), one stream per run.
+
+
+def isolation_sets(seed: int, phase: str) -> int:
+    """The seed the simulated isolation training sets of ``phase`` are drawn
+    with (the bundle records it, so the baselines train on the same sets)."""
+    return seed + ISOLATION_HEALTHY_SET + FAULTS.index("none") + PHASES.index(phase)

@@ -34,7 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import calibration, seeds
-from jetfdi.bundle import Bundle, PhaseDetection
+from jetfdi.bundle import Bundle, DetectionPart
 from jetfdi.detector import COMBINED, PhaseDetector, Status
 from jetfdi.metrics import (
     Outcome,
@@ -186,7 +186,7 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
     # the EGT formulas' modelling error (residual_vector reports its own in the bundle)
     modelling = (
         _modelling(phase, det, sets, cfg)
-        if isinstance(phase, PhaseDetection)
+        if phase.egt_variants()
         else {"variants": {}, "regimes": {}}
     )
     # healthy sequences
@@ -231,11 +231,11 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
             if name in (COMBINED, ORACLE, ORACLE_ALL) or len(det.variants) == 1
             else share,
         }
-        if name in det.variants and not isinstance(phase, PhaseDetection):
+        if name in det.variants and not phase.egt_variants():
             d["threshold"] = det.thresholds[det.variants.index(name)]
-        elif name in det.variants and isinstance(phase, PhaseDetection):
+        elif name in det.variants:
             j = det.variants.index(name)
-            vd = phase.variants[j]
+            vd = phase.egt_variants()[j]
             d["threshold"] = vd.threshold
             d["regimes"] = {
                 rm.regime.name: {
@@ -260,11 +260,11 @@ def healthy_stage(bundle: Bundle, phase_name: str, cfg: SimConfig) -> dict[str, 
 
 
 def _modelling(
-    phase: PhaseDetection, det: PhaseDetector, sets: list[Any], cfg: SimConfig
+    phase: DetectionPart, det: PhaseDetector, sets: list[Any], cfg: SimConfig
 ) -> dict[str, Any]:
     out: dict[str, Any] = {"variants": {}, "regimes": {}}
     runs = [det.run(columns_of(s)) for s in sets]
-    for j, v in enumerate(phase.variants):
+    for j, v in enumerate(phase.egt_variants()):
         r = np.concatenate([run.residual_K[j] for run in runs])
         k = np.concatenate([run.regime for run in runs])
         for kk, rm in enumerate(v.regimes):

@@ -98,3 +98,34 @@ class IsolationConfig:
     seed: int = 0
     scheduler: str | None = None
     signature_terms: str = "auto"  # signatures: auto, constant or linear
+
+
+@dataclass(frozen=True)
+class RetuneConfig:
+    keep_constants: bool = False
+    n_train: int | None = None  # default: the bundle's
+    window: int | None = None  # default: the bundle's
+    budget: Budget | None = None  # default: the bundle's
+    calibration: str = "data"  # or "simulator"
+    engine: str = "reference"
+    sensor_noise: str = "none"
+    flights: int | None = None
+    seed: int = 0
+
+    def validate(self, n_train: int) -> None:
+        """The options, before any work (``n_train``: this or the bundle's)."""
+        if not self.keep_constants and n_train < MIN_ROWS // 2:
+            raise TrainingError(f"--n-train {n_train}: must be at least {MIN_ROWS // 2}")
+        if self.window is not None and self.window < 1:
+            raise TrainingError(f"--window {self.window}: must be at least 1")
+
+
+@dataclass(frozen=True)
+class ConstantMove:
+    model: str
+    old: tuple[float, ...]
+    new: tuple[float, ...]
+
+    def largest_relative(self) -> float:
+        rel = [abs(b - a) / abs(a) for a, b in zip(self.old, self.new, strict=True) if a]
+        return max(rel, default=0.0)

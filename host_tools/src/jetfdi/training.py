@@ -10,32 +10,74 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
-from jetfdi.bundle import Bundle, IsolationPart, IsolationRecord, TrainingRecord
+from jetfdi import fault_effects, seeds
+from jetfdi.bundle import (
+    Bundle,
+    DetectionPart,
+    IsolationPart,
+    IsolationRecord,
+    TrainingRecord,
+    isolation_for,
+    pairing_problem,
+)
+from jetfdi.calibration import Budget
 from jetfdi.isolation_sets import IsolationError, table_sets
-from jetfdi.methods.egt_models import train as detection
-from jetfdi.methods.fault_tree import train as iso
-from jetfdi.methods.fault_tree import tree as fault_tree
+from jetfdi.methods.egt_models import train as egt_models
+from jetfdi.methods.fault_tree import train as fault_tree
 from jetfdi.methods.residual_vector import train as residual_vector
 from jetfdi.methods.signatures import train as signatures
 from jetfdi.outputs import file_digest
 from jetfdi.snapshots import SnapshotTable
-from jetfdi.train_config import IsolationConfig, TrainConfig, TrainResult
+from jetfdi.train_config import (
+    ConstantMove,
+    IsolationConfig,
+    RetuneConfig,
+    TrainConfig,
+    TrainResult,
+)
 
 ISOLATION_SOURCES = ("auto", "data", "simulator", "none")
 
+
+class DetectionTrainer(Protocol):
+    """A detection method's trainer module (``methods/<name>/train.py``)."""
+
+    def train(self, table: SnapshotTable, cfg: TrainConfig) -> TrainResult: ...
+    def retune(
+        self, ph: Any, rows: SnapshotTable | None, cfg: RetuneConfig, budget: Budget, n_train: int
+    ) -> tuple[Any, list[ConstantMove], list[str]]: ...
+
+
+class IsolationTrainer(Protocol):
+    """An isolation method's trainer module (``methods/<name>/train.py``)."""
+
+    def train(
+        self,
+        table: SnapshotTable | None,
+        phases: Sequence[str],
+        cfg: IsolationConfig,
+        source: str,
+        engine: str = ...,
+        noise: bool = ...,
+        where: str = ...,
+        detection: Sequence[DetectionPart] = ...,
+    ) -> tuple[tuple[Any, ...], list[str]]: ...
+    def retune(self, pi: Any, det: Any, cfg: RetuneConfig) -> tuple[Any, list[str]]: ...
+
+
 # The methods' trainers, by the name the bundle records (``bundle.DETECTION``,
-# ``bundle.ISOLATION``); a new method is a trainer module and an entry here.
-DETECTION_TRAINERS: dict[str, Callable[..., TrainResult]] = {
-    "egt_models": detection.train,
-    "residual_vector": residual_vector.train,
+# ``bundle.ISOLATION``): a new method is a trainer module and an entry here.
+DETECTION_TRAINERS: dict[str, DetectionTrainer] = {
+    "egt_models": egt_models,
+    "residual_vector": residual_vector,
 }
-ISOLATION_TRAINERS: dict[str, Callable[..., tuple[tuple[IsolationPart, ...], list[str]]]] = {
-    "fault_tree": iso.train,
-    "signatures": signatures.train,
+ISOLATION_TRAINERS: dict[str, IsolationTrainer] = {
+    "fault_tree": fault_tree,
+    "signatures": signatures,
 }
 
 
@@ -51,14 +93,13 @@ class TrainRequest:
     isolation: IsolationConfig = field(default_factory=IsolationConfig)
     isolation_source: str = "auto"
     detection_method: str = "residual_vector"  # the default: it measures better (issue 15)
-    # auto: signatures when the detector is residual_vector (they isolate from
-    # its residuals, and measure better: issue 16), else the thesis's tree
+    # auto: the detection method's pairing (``bundle.isolation_for``): signatures
+    # with residual_vector (they isolate from its residuals, and measure better:
+    # issue 16), the thesis's tree with its EGT models
     isolation_method: str = "auto"
 
     def isolation_method_used(self) -> str:
-        if self.isolation_method != "auto":
-            return self.isolation_method
-        return "signatures" if self.detection_method == "residual_vector" else "fault_tree"
+        return isolation_for(self.detection_method, self.isolation_method)
 
 
 @dataclass(frozen=True)
@@ -85,7 +126,7 @@ def check_isolation_data(table: SnapshotTable, phases: Sequence[str], where: str
     for ph in phases:
         table_sets(table, ph, where)
         try:
-            fault_tree.table_signatures(table, ph)
+            fault_effects.table_signatures(table, ph)
         except ValueError as exc:
             raise IsolationError(f"{where}: {ph}: signatures: {exc}") from None
 
@@ -110,19 +151,13 @@ def train_bundle(
         raise ValueError(
             f"--isolation {req.isolation_source!r}: one of {', '.join(ISOLATION_SOURCES)}"
         )
-    train_detection: Callable[..., TrainResult] = _trainer(
-        DETECTION_TRAINERS, req.detection_method, "--detection-method"
-    )
-    train_isolation: Callable[..., tuple[tuple[IsolationPart, ...], list[str]]] = _trainer(
+    train_detection = _trainer(DETECTION_TRAINERS, req.detection_method, "--detection-method").train
+    train_isolation = _trainer(
         ISOLATION_TRAINERS, req.isolation_method_used(), "--isolation-method"
-    )
-    iso_method = req.isolation_method_used()
-    if iso_method == "signatures" and req.detection_method != "residual_vector":
-        raise ValueError(
-            f"--isolation-method signatures isolates from the residual_vector detector's "
-            f"residuals; --detection-method {req.detection_method} has none (use "
-            "--isolation-method fault_tree, or the default detection)"
-        )
+    ).train
+    unpaired = pairing_problem(req.detection_method, req.isolation_method_used())
+    if unpaired:
+        raise ValueError(unpaired)
     present = [ph for ph in cfg.phases if (table.phase == ph).any()]
     # auto: isolation from the files for each phase that has fault-labelled
     # rows (a phase without them is detected only, and said); data: all phases
@@ -183,7 +218,9 @@ def train_bundle(
             source=source,
             engine=cfg.engine if simulated else None,
             sensor_noise=sensor_noise if simulated else None,
-            set_seeds={p: iso.set_seed(iso_cfg, p) for p in phases} if simulated else {},
+            set_seeds={p: seeds.isolation_sets(iso_cfg.seed, p) for p in phases}
+            if simulated
+            else {},
             objective=iso_cfg.objective,
             window=iso_cfg.window,
             seed=iso_cfg.seed,

@@ -205,9 +205,14 @@ def from_json(d: Any, where: str) -> Bundle:
     names = [pi.phase for pi in isolation]
     need(len(set(names)) == len(names), f"{where}: isolation", "a phase appears twice")
     for i, pi in enumerate(isolation):
-        if isinstance(pi, PhaseSignatures):
-            det = next(p for p in phases if p.phase == pi.phase)
-            check_signatures(pi, det, f"{where}: isolation[{i}]")
+        det = next(p for p in phases if p.phase == pi.phase)
+        at = f"{where}: isolation[{i}]"
+        need(
+            pi.DETECTS_FROM is None or det.method in pi.DETECTS_FROM,
+            f"{at}.method",
+            _unpaired(pi, det),
+        )
+        pi.check_detector(det, at)
     return Bundle(
         cal,
         tuple(phases),
@@ -217,42 +222,29 @@ def from_json(d: Any, where: str) -> Bundle:
     )
 
 
-def check_signatures(iso: PhaseSignatures, det: DetectionPart, at: str) -> None:
-    from jetfdi.methods.signatures.part import FIELD_NAMES as SIGNATURE_BIAS_FIELDS
+# ---- the method-pairing rule (the one place it is written) -----------------------
+def isolation_for(detection: str, isolation: str = "auto") -> str:
+    """The isolation method a phase detected by ``detection`` uses when the
+    user asks for ``isolation`` ("auto": the detection method's own pairing,
+    its ``DEFAULT_ISOLATION``)."""
+    return DETECTION[detection].DEFAULT_ISOLATION if isolation == "auto" else isolation
 
-    """Signatures live in the residual space of the phase's residual_vector
-    detector: one row per watched sensor, one column per reference input."""
-    need(
-        isinstance(det, ResidualVectorDetection),
-        f"{at}.method",
-        f"signatures isolate from a residual_vector detector; {det.phase} detects with "
-        f"{det.method}",
+
+def pairing_problem(detection: str, isolation: str) -> str | None:
+    """Why ``isolation`` cannot isolate from ``detection``'s residuals (None: it can)."""
+    reads = ISOLATION[isolation].DETECTS_FROM
+    if reads is None or detection in reads:
+        return None
+    return (
+        f"--isolation-method {isolation} isolates from the {' or '.join(reads)} detector's "
+        f"residuals; --detection-method {detection} has none (use --isolation-method "
+        f"{DETECTION[detection].DEFAULT_ISOLATION}, or the default detection)"
     )
-    assert isinstance(det, ResidualVectorDetection)
-    n_in = len(det.basis_inputs)
-    need(
-        len(iso.lo) in (0, n_in),
-        f"{at}.normalisation.min",
-        f"{n_in} inputs (the references'), or none (constant signatures)",
-    )
-    for k, s in enumerate(iso.signatures):
-        need(
-            len(s.coef) == len(det.sensors),
-            f"{at}.signatures[{k}].coef",
-            f"must have {len(det.sensors)} rows, one per watched sensor",
-        )
-    biased = [c for c in det.inputs if c in SIGNATURE_BIAS_FIELDS]
-    for k, s in enumerate(iso.input_biases):
-        need(
-            s.fault in biased,
-            f"{at}.input_biases[{k}].fault",
-            f"a reference input that is an engine sensor ({', '.join(biased) or 'none here'})",
-        )
-        need(
-            len(s.coef) == len(det.sensors),
-            f"{at}.input_biases[{k}].coef",
-            f"must have {len(det.sensors)} rows, one per watched sensor",
-        )
+
+
+def _unpaired(pi: IsolationPart, det: DetectionPart) -> str:
+    reads = " or ".join(pi.DETECTS_FROM or ())
+    return f"{pi.method} isolate from a {reads} detector; {det.phase} detects with {det.method}"
 
 
 def _method(table: dict[str, Any], d: Any, at: str, kind: str) -> Any:

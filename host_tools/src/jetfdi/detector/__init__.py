@@ -355,11 +355,9 @@ def reported_fault(iso: Isolation | None, part: IsolationPart | None) -> str:
     "none" before one and for "unknown" (``fdi_result.unknown``); for a
     signatures group, the chosen member (``fdi_result.group`` names the
     group)."""
-    if iso is None or iso.fault == "unknown":
-        return "none"
-    if isinstance(part, PhaseSignatures):
-        return part.faults[iso.path[0]]
-    return iso.fault
+    if iso is None or iso.fault == "unknown" or part is None:
+        return "none" if iso is None or iso.fault == "unknown" else iso.fault
+    return part.reported_fault(iso.fault, iso.path)
 
 
 def status_counts(statuses: Sequence[int] | npt.NDArray[np.int8]) -> dict[str, int]:

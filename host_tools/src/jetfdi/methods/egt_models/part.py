@@ -15,10 +15,11 @@ from jetfdi.bundle_fields import (
     POS,
     WINDOW_SCHEMA,
     BundleError,
+    DetectionMethodPart,
     Envelope,
-    MethodPart,
     fit_from_json,
     fit_schema,
+    fmt,
     model_from_json,
     model_schema,
     need,
@@ -142,12 +143,13 @@ class VariantDetector:
 
 
 @dataclass(frozen=True)
-class PhaseDetection(MethodPart):
+class PhaseDetection(DetectionMethodPart):
     """A phase's detector of method ``egt_models``: the envelope, the rule
     that combines the variants ("any": the phase alarms when any does), and
     the variants (every variant has the same regime boxes, in order)."""
 
     METHOD: ClassVar[str] = METHOD
+    DEFAULT_ISOLATION: ClassVar[str] = "fault_tree"
 
     phase: str
     envelope: Envelope
@@ -157,6 +159,33 @@ class PhaseDetection(MethodPart):
     def regime_boxes(self) -> tuple[Regime, ...]:
         """The phase's regimes (every variant has the same boxes, in order)."""
         return tuple(rm.regime for rm in self.variants[0].regimes)
+
+    def egt_variants(self) -> tuple[VariantDetector, ...]:
+        return self.variants
+
+    def summary(self) -> list[str]:
+        out: list[str] = []
+        for v in self.variants:
+            w = (
+                f"window {v.window}, threshold {v.threshold:.4g} on r/scale"
+                if v.window > 1
+                else "window 1"
+            )
+            out.append(f"{self.phase}.{v.variant} ({w}):")
+            for k, rm in enumerate(v.regimes):
+                f, fig = rm.scale_fit, rm.figures
+                sel = fig.get("selection_max_abs_K")
+                tp = fig.get("thesis_protocol", {})
+                thesis = (
+                    f", thesis-protocol max {fmt(tp['max_error_K'])}" if "max_error_K" in tp else ""
+                )
+                out.append(
+                    f"  {rm.regime.name}: threshold {fmt(v.threshold_K(k))} ({f.method}, "
+                    f"{f.samples} healthy rows), out-of-sample max |r| {fmt(sel)} "
+                    f"({fig.get('out_of_sample', 'retuned')}){thesis}\n"
+                    f"    EGT = {rm.model.expression()}"
+                )
+        return out
 
     def variant(self, name: str) -> VariantDetector | None:
         return next((v for v in self.variants if v.variant == name), None)

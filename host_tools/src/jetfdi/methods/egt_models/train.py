@@ -48,7 +48,8 @@ from jetfdi.bundle import (
     RegimeModel,
     VariantDetector,
 )
-from jetfdi.calibration import ThresholdFit
+from jetfdi.calibration import MIN_SAMPLES, Budget, ThresholdFit
+from jetfdi.detector import PhaseDetector, Status
 from jetfdi.gp.settings import GPSettings
 from jetfdi.methods.egt_models.calibration import calibrated_phase, confidence_notes
 from jetfdi.model import ExplicitModel
@@ -67,9 +68,9 @@ from jetfdi.screening import (
     variable_exponent,
     wild,
 )
-from jetfdi.snapshots import EGT, OPERATING_CONDITIONS, SnapshotTable
+from jetfdi.snapshots import EGT, OPERATING_CONDITIONS, SnapshotTable, without_duplicates
 from jetfdi.thesis_protocol import thesis_protocol
-from jetfdi.train_config import TrainConfig, TrainingError, TrainResult
+from jetfdi.train_config import ConstantMove, RetuneConfig, TrainConfig, TrainingError, TrainResult
 
 Array = npt.NDArray[np.float64]
 
@@ -435,3 +436,103 @@ def egt_levels(jobs: Sequence[Job], idx: Sequence[int]) -> dict[str, float]:
 
 def spans(jobs: Sequence[Job], idx: Sequence[int]) -> dict[str, float]:
     return {jobs[i].regime.name: egt_spread(jobs[i].rows.columns[EGT]) for i in idx}
+
+
+# ---- retune (``jetfdi.retune``) ---------------------------------------------------------
+def retune(
+    ph: PhaseDetection,
+    rows: SnapshotTable | None,
+    cfg: RetuneConfig,
+    budget: Budget,
+    n_train: int,
+) -> tuple[PhaseDetection, list[ConstantMove], list[str]]:
+    """The phase's formulas with their constants re-fitted on ``n_train``
+    of the new healthy ``rows`` (unless kept), its scales and thresholds
+    recalibrated on the rest (or on simulated flights)."""
+    moves: list[ConstantMove] = []
+    notes: list[str] = []
+    window = cfg.window or ph.variants[0].window
+    if rows is not None:
+        rows, dups = without_duplicates(rows)
+        if dups:
+            notes.append(f"{ph.phase}: {dups} repeated healthy rows left out")
+    if rows is not None and len(rows) == 0 and cfg.calibration == "data":
+        notes.append(f"{ph.phase}: no healthy snapshots of this phase in --data: kept as it was")
+        return ph, moves, notes
+    current = ph
+    cal_rows = rows
+    if not cfg.keep_constants:
+        assert rows is not None
+        current, cal_rows, moved = _refit(ph, rows, n_train)
+        moves.extend(moved)
+    spans = None
+    if cfg.calibration == "simulator":
+        from jetfdi.simulation import healthy_residuals
+
+        sets = healthy_residuals(
+            current, cfg.engine, cfg.sensor_noise == "default", budget, cfg.flights, cfg.seed
+        )
+    else:
+        assert cal_rows is not None
+        det = PhaseDetector(current)
+        sets = _sequences(det, cal_rows)
+        spans = {}
+        for box in det.boxes:
+            egt = cal_rows.columns[EGT][box.mask_of(cal_rows.columns)]
+            if len(egt) < MIN_SAMPLES:
+                raise TrainingError(
+                    f"{ph.phase} regime {box.name}: {len(egt)} healthy calibration rows in "
+                    f"the new data; a threshold needs at least {MIN_SAMPLES}"
+                )
+            spans[box.name] = egt_spread(egt)
+    new = calibrated_phase(current, sets, window, budget, None, spans)
+    notes.extend(confidence_notes(new, budget))
+    return new, moves, notes
+
+
+def _sequences(det: PhaseDetector, rows: SnapshotTable) -> dict[str, list[tuple[Any, Any]]]:
+    run = det.run(rows.columns)
+    ok = run.status == Status.OK
+    return {v: [(run.residual_K[j, ok], run.regime[ok])] for j, v in enumerate(det.variants)}
+
+
+def _refit(
+    ph: PhaseDetection, rows: SnapshotTable, n_train: int
+) -> tuple[PhaseDetection, SnapshotTable, list[ConstantMove]]:
+    """Constants re-fitted per regime on n_train spread rows; the other rows
+    (every regime's) are returned to calibrate."""
+    boxes = ph.regime_boxes()
+    cal_mask = np.ones(len(rows), dtype=bool)
+    fitted: dict[tuple[str, int], Any] = {}
+    moves = []
+    for k, box in enumerate(boxes):
+        m = box.mask_of(rows.columns)
+        idx = np.flatnonzero(m)
+        if len(idx) < n_train + MIN_SAMPLES:
+            raise TrainingError(
+                f"{ph.phase} regime {box.name}: {len(idx)} healthy snapshots in the new data; "
+                f"re-fitting needs {n_train + MIN_SAMPLES} ({n_train} to fit, {MIN_SAMPLES} to "
+                "calibrate), or use --keep-constants"
+            )
+        for v in ph.variants:
+            old = v.regimes[k].model
+            sub = rows.select(m)
+            pick = spread_rows(sub.matrix(old.inputs), n_train)
+            cal_mask[idx[pick]] = False
+            new = old.refit(sub.matrix(old.inputs)[pick], sub.columns[EGT][pick])
+            fitted[(v.variant, k)] = new
+            moves.append(ConstantMove(f"{ph.phase}.{v.variant}.{box.name}", old.params, new.params))
+    variants = []
+    for v in ph.variants:
+        regs = tuple(
+            RegimeModel(
+                rm.regime,
+                fitted[(v.variant, k)],
+                rm.scale_K,
+                rm.scale_fit,
+                {"out_of_sample": f"retuned: constants re-fitted on {n_train} new rows"},
+            )
+            for k, rm in enumerate(v.regimes)
+        )
+        variants.append(VariantDetector(v.variant, v.window, v.threshold, v.threshold_fit, regs))
+    return replace(ph, variants=tuple(variants)), rows.select(cal_mask), moves

@@ -19,7 +19,7 @@ from jetfdi.bundle_fields import (
     PCT,
     POS,
     WINDOW_SCHEMA,
-    MethodPart,
+    IsolationMethodPart,
     model_from_json,
     model_schema,
     names,
@@ -245,7 +245,7 @@ def _child(d: dict[str, Any], key: str, at: str, n: int, i: int) -> int | None:
 
 
 @dataclass(frozen=True)
-class PhaseIsolation(MethodPart):
+class PhaseIsolation(IsolationMethodPart):
     """A phase's isolation of method ``fault_tree``: the tree (node 0 the
     root), the isolation window, the index objective it was trained with,
     per fault its isolable severity range along its path (min, max in %;
@@ -265,6 +265,29 @@ class PhaseIsolation(MethodPart):
     @property
     def faults(self) -> tuple[str, ...]:
         return self.nodes[0].faults
+
+    def index_nodes(self) -> tuple[IsolationNode, ...]:
+        return self.nodes
+
+    def isolable_range(self, fault: str) -> tuple[float | None, float | None] | None:
+        return self.isolable[fault]
+
+    def summary(self) -> list[str]:
+        out: list[str] = []
+        out.append(f"{self.phase} isolation ({self.objective} objective, window {self.window}):")
+        for i, nd in enumerate(self.nodes):
+            out.append(
+                f"  R{i + 1}: {{{', '.join(nd.a)}}} vs {{{', '.join(nd.b)}}}  "
+                f"|R| > {nd.threshold:.4g}  F = {nd.index.expression()}"
+            )
+        ranges = []
+        for f, (lo, hi) in self.isolable.items():
+            if lo is None or (hi is not None and hi <= lo):
+                ranges.append(f"{f} not isolable")
+            else:
+                ranges.append(f"{f} {lo:g}-{'' if hi is None else f'{hi:g}'}")
+        out.append("  isolable (%): " + "; ".join(ranges))
+        return out
 
     def to_json(self) -> dict[str, Any]:
         return {

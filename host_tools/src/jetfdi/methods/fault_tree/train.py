@@ -38,7 +38,6 @@ from jetfdi.isolation_sets import (
     INPUTS,
     IsolationError,
     TrainingSets,
-    node_rows,
     simulated_responses,
     simulated_sets,
     table_sets,
@@ -47,14 +46,15 @@ from jetfdi.methods.fault_tree.part import OBJECTIVES
 from jetfdi.methods.fault_tree.thresholds import (
     INDEX_MAGNITUDE,
     isolable_ranges,
+    rethreshold,
     threshold_node,
     unseen_notes,
 )
-from jetfdi.methods.fault_tree.tree import Node
+from jetfdi.methods.fault_tree.tree import Node, build_tree, counts
 from jetfdi.model import ExplicitModel
 from jetfdi.screening import neighbour_segments, pole_between
 from jetfdi.snapshots import FAULTS, PHASES, SnapshotTable
-from jetfdi.train_config import IsolationConfig
+from jetfdi.train_config import IsolationConfig, RetuneConfig
 
 Array = npt.NDArray[np.float64]
 Columns = Mapping[str, Array]
@@ -91,6 +91,18 @@ def _objective(name: str) -> int:
     from jetfdi.gp import kernel
 
     return int({"thesis": kernel.THESIS, "margin": kernel.MARGIN}[name])
+
+
+def node_rows(sets: TrainingSets, node: Node) -> tuple[Array, npt.NDArray[np.int64], Array]:
+    """(X, group, role) of a node's index run: set 0 healthy, then the node's
+    faults in order; role 1 for class A, 2 for class B."""
+    blocks = [np.column_stack([sets.healthy[c] for c in INPUTS])]
+    roles = [0]
+    for f in node.faults:
+        blocks.append(np.column_stack([sets.faulty[f][c] for c in INPUTS]))
+        roles.append(1 if f in node.a else 2)
+    group = np.concatenate([np.full(len(b), g, dtype=np.int64) for g, b in enumerate(blocks)])
+    return np.vstack(blocks), group, np.array(roles, dtype=np.float64)
 
 
 def phase_bounds(sets: TrainingSets) -> tuple[Array, Array]:
@@ -256,9 +268,8 @@ def _pick(
 
 
 def set_seed(cfg: IsolationConfig, phase: str) -> int:
-    """The seed the simulated training sets of ``phase`` are drawn with (the
-    bundle records it, so the baselines can be trained on the same sets)."""
-    return cfg.seed + seeds.ISOLATION_HEALTHY_SET + FAULTS.index("none") + PHASES.index(phase)
+    """The seed the simulated training sets of ``phase`` are drawn with."""
+    return seeds.isolation_sets(cfg.seed, phase)
 
 
 def train(
@@ -276,13 +287,13 @@ def train(
     ``table`` (signatures by healthy regression, responses from the same
     rows); "simulator": sets drawn from libengine (signatures from exact
     twins at 2 %, responses at several severities)."""
-    from jetfdi.methods.fault_tree import tree as fault_tree
+    from jetfdi import fault_effects
 
     out: list[PhaseIsolation] = []
     notes: list[str] = []
     for phase in phases:
         if source == "simulator":
-            sig = fault_tree.simulated_signatures(phase, engine=engine)
+            sig = fault_effects.simulated_signatures(phase, engine=engine)
             sets = simulated_sets(phase, engine, seed=set_seed(cfg, phase), noise=noise)
             responses = simulated_responses(
                 phase,
@@ -300,13 +311,29 @@ def train(
                     f"isolates only the {len(sets.faulty)} faults it has seen"
                 )
             try:
-                sig = fault_tree.table_signatures(table, phase)
+                sig = fault_effects.table_signatures(table, phase)
             except ValueError as exc:
                 raise IsolationError(f"{where}: {phase}: signatures: {exc}") from None
             responses = sets
-        tree = fault_tree.build_tree(sig.faults, fault_tree.counts(sig))
+        tree = build_tree(sig.faults, counts(sig))
         sources = {"signatures": sig.source, "training": sets.source, "responses": responses.source}
         iso, n = train_phase(sets, tree, responses, cfg, sources)
         out.append(iso)
         notes.extend(n)
     return tuple(out), notes
+
+
+# ---- retune (``jetfdi.retune``) ---------------------------------------------------------
+def retune(pi: PhaseIsolation, det: Any, cfg: RetuneConfig) -> tuple[PhaseIsolation, list[str]]:
+    """The same indices, their thresholds set again on simulated healthy sets
+    and fault responses with the retune's engine and noise."""
+    from jetfdi.isolation_sets import simulated_responses, simulated_sets
+
+    noise = cfg.sensor_noise == "default"
+    hsets = simulated_sets(
+        pi.phase, cfg.engine, seed=cfg.seed + seeds.RETUNE_HEALTHY_SETS, noise=noise
+    )
+    responses = simulated_responses(
+        pi.phase, cfg.engine, seed=cfg.seed + seeds.RETUNE_RESPONSES, noise=noise
+    )
+    return rethreshold(pi, hsets.healthy, responses)

@@ -17,10 +17,11 @@ from jetfdi.bundle_fields import (
     NUM,
     POS,
     WINDOW_SCHEMA,
+    DetectionMethodPart,
     Envelope,
-    MethodPart,
     fit_from_json,
     fit_schema,
+    fmt,
     names,
     need,
     nonempty_list,
@@ -35,7 +36,7 @@ from jetfdi.bundle_fields import (
 )
 from jetfdi.calibration import ThresholdFit
 from jetfdi.regimes import Regime
-from jetfdi.snapshots import PHASES
+from jetfdi.snapshots import EGT, PHASES
 
 METHOD = "residual_vector"
 MAX_DEGREE = 3  # of a term, in all inputs together
@@ -150,7 +151,7 @@ class RegimeReference:
 
 
 @dataclass(frozen=True)
-class ResidualVectorDetection(MethodPart):
+class ResidualVectorDetection(DetectionMethodPart):
     """A phase's detector of method ``residual_vector``: every watched
     sensor's residual from its healthy reference, whitened, summed over the
     window; the statistic is |sum|^2 / window (chi-square with as many
@@ -158,6 +159,7 @@ class ResidualVectorDetection(MethodPart):
     alarming above ``threshold``."""
 
     METHOD: ClassVar[str] = METHOD
+    DEFAULT_ISOLATION: ClassVar[str] = "signatures"
 
     phase: str
     envelope: Envelope
@@ -176,6 +178,25 @@ class ResidualVectorDetection(MethodPart):
 
     def regime_boxes(self) -> tuple[Regime, ...]:
         return tuple(r.regime for r in self.regimes)
+
+    def summary(self) -> list[str]:
+        f = self.threshold_fit
+        out = [
+            f"{self.phase}.residual_vector (window {self.window}, threshold "
+            f"{self.threshold:.4g} on W |mean whitened residual|^2, {f.method}, "
+            f"{f.samples} healthy statistics; "
+            f"{len(self.sensors)} sensors; references on "
+            f"{'standard-day corrected' if self.correction == 'standard-day' else 'measured'} "
+            f"{', '.join(self.basis_inputs)}):"
+        ]
+        for r in self.regimes:
+            fig = r.figures
+            egt = fig.get("out_of_fold_max_abs", {}).get(EGT)
+            out.append(
+                f"  {r.regime.name}: {len(r.terms)} terms (ridge {fig.get('ridge', 0):.0e}), "
+                f"{fig.get('rows')} healthy rows, out-of-fold max |EGT error| {fmt(egt)}"
+            )
+        return out
 
     def to_json(self) -> dict[str, Any]:
         return {

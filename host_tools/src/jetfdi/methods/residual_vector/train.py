@@ -15,6 +15,7 @@ detector specification (``--calibration simulator``).
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -22,16 +23,24 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi import calibration, corrected, reference_models
+from jetfdi import calibration, corrected, reference_models, seeds
 from jetfdi import regimes as regimes_mod
 from jetfdi.bundle import Calibration
-from jetfdi.calibration import CalibrationError, ThresholdFit
+from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
+from jetfdi.detector import PhaseDetector, Status
 from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
 from jetfdi.methods.residual_vector.spec import window_statistic
 from jetfdi.phase_rows import PhaseRows, phase_rows
 from jetfdi.regimes import Regime
-from jetfdi.snapshots import MEASURED_SENSORS, SnapshotTable
-from jetfdi.train_config import MIN_ROWS, TrainConfig, TrainingError, TrainResult
+from jetfdi.snapshots import MEASURED_SENSORS, PHASES, SnapshotTable
+from jetfdi.train_config import (
+    MIN_ROWS,
+    ConstantMove,
+    RetuneConfig,
+    TrainConfig,
+    TrainingError,
+    TrainResult,
+)
 
 Array = npt.NDArray[np.float64]
 
@@ -326,3 +335,96 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
         cfg.engine if cfg.calibration == "simulator" else None,
     )
     return TrainResult(list(phases), cal, notes)
+
+
+# ---- retune (``jetfdi.retune``) ---------------------------------------------------------
+def retune(
+    ph: ResidualVectorDetection,
+    rows: SnapshotTable | None,
+    cfg: RetuneConfig,
+    budget: Budget,
+    n_train: int,
+) -> tuple[ResidualVectorDetection, list[ConstantMove], list[str]]:
+    """The same references, a new whitening, window and threshold (below);
+    no constant moves and nothing to say."""
+    return _retune(ph, rows, cfg, budget), [], []
+
+
+def _retune(
+    ph: ResidualVectorDetection, rows: SnapshotTable | None, cfg: RetuneConfig, budget: Budget
+) -> ResidualVectorDetection:
+    """The same references (weights), a new whitening, window and threshold:
+    the whitening from the residual covariance of the healthy rows or of
+    simulated healthy flights (their noise, not the training data's), the
+    threshold from their statistics, both through the specification.
+    Re-fitting the weights is training again (closed form, fast)."""
+
+    if not cfg.keep_constants:
+        raise TrainingError(
+            f"{ph.phase}: a residual_vector detector is retuned with --keep-constants (its "
+            "references re-fit by training again: jetfdi train --detection-method residual_vector)"
+        )
+    window = cfg.window or ph.window
+    n = len(ph.sensors)
+    identity = reference_models.packed(np.eye(n))
+    raw = replace(
+        ph,
+        window=window,
+        threshold=math.inf,
+        regimes=tuple(replace(r, whitening=identity) for r in ph.regimes),
+    )
+    if cfg.calibration == "simulator":
+        from jetfdi.engine import Engine
+        from jetfdi.simulation import MAX_FLIGHTS, batches, columns_of, flights_needed
+
+        need = cfg.flights or flights_needed(budget, 1)
+        parts = (
+            cfg.seed,
+            seeds.RV_RETUNE_FLIGHTS,
+            PHASES.index(ph.phase),
+            int(cfg.sensor_noise == "default"),
+        )
+        noise = cfg.sensor_noise == "default"
+        sets = [
+            columns_of(b)
+            for b in batches(Engine(cfg.engine), ph.phase, noise, min(need, MAX_FLIGHTS), parts)
+        ]
+    else:
+        if rows is None or len(rows) == 0:
+            raise TrainingError(f"{ph.phase}: no healthy snapshots of this phase in --data")
+        sets = [rows.columns]
+    det = PhaseDetector(raw)
+    per_regime: list[list[npt.NDArray[np.float64]]] = [[] for _ in ph.regimes]
+    u_rows: list[npt.NDArray[np.float64]] = []  # the data's rows whitened out of sample
+    for cols in sets:
+        run = det.run(cols)
+        ok = run.status == Status.OK
+        _, e = det.detection.residuals(cols, np.where(ok, run.regime, -1))
+        u = np.full((e.shape[1], n), np.nan)
+        for k in range(len(ph.regimes)):
+            m = ok & (run.regime == k)
+            per_regime[k].append(e[:, m].T)
+            if cfg.calibration != "simulator" and np.count_nonzero(m) >= 3:
+                u[m] = reference_models.whitened_out_of_sample(e[:, m].T, floor=MIN_RELATIVE_SD)
+        u_rows.append(u)
+    regimes = []
+    for k, r in enumerate(ph.regimes):
+        E = np.concatenate(per_regime[k]) if per_regime[k] else np.zeros((0, n))
+        try:
+            white = reference_models.whitening(E, floor=MIN_RELATIVE_SD)
+        except ValueError as exc:
+            raise TrainingError(f"{ph.phase}/{r.regime.name}: whitening: {exc}") from None
+        regimes.append(replace(r, whitening=reference_models.packed(white)))
+    probe = replace(raw, regimes=tuple(regimes))
+    det = PhaseDetector(probe)
+    if cfg.calibration == "simulator":  # fresh flights: their own whitening is out of sample
+        stats = np.concatenate([det.run(cols).statistic[0] for cols in sets])
+    else:  # the rows the whitening came from: each whitened as a new flight is (train's way)
+        stats = np.concatenate([calibration_statistics(u, window) for u in u_rows])
+    try:
+        fit = calibration.threshold_for_rate(
+            stats[np.isfinite(stats)], budget.per_flight(1), budget
+        )
+    except CalibrationError as exc:
+        raise TrainingError(f"{ph.phase}/residual_vector: {exc}") from None
+    return replace(probe, threshold=fit.value, threshold_fit=fit)

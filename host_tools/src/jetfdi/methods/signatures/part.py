@@ -27,7 +27,7 @@ from jetfdi.bundle_fields import (
     NUM,
     POS,
     WINDOW_SCHEMA,
-    MethodPart,
+    IsolationMethodPart,
     need,
     nonempty_list,
     num,
@@ -111,7 +111,7 @@ def _shares(d: dict[str, Any], key: str, at: str, n: int) -> tuple[float, ...]:
 
 
 @dataclass(frozen=True)
-class PhaseSignatures(MethodPart):
+class PhaseSignatures(IsolationMethodPart):
     """A phase's isolation of method ``signatures``: the isolation window,
     the inputs' normalisation, each fault's signature, the "unknown" bound
     (the best fault's unexplained energy W |u_bar - s g|^2 above
@@ -131,6 +131,8 @@ class PhaseSignatures(MethodPart):
     signature's alternative_share W |u_bar|^2."""
 
     METHOD: ClassVar[str] = METHOD
+    DETECTS_FROM: ClassVar[tuple[str, ...] | None] = ("residual_vector",)
+    ESTIMATES_SEVERITY: ClassVar[bool] = True
 
     phase: str
     window: int
@@ -148,6 +150,61 @@ class PhaseSignatures(MethodPart):
     @property
     def faults(self) -> tuple[str, ...]:
         return tuple(s.fault for s in self.signatures)
+
+    def check_detector(self, det: Any, at: str) -> None:
+        """Signatures live in the residual space of the phase's residual_vector
+        detector: one row per watched sensor, one column per reference input."""
+        n_in = len(det.basis_inputs)
+        need(
+            len(self.lo) in (0, n_in),
+            f"{at}.normalisation.min",
+            f"{n_in} inputs (the references'), or none (constant signatures)",
+        )
+        for k, s in enumerate(self.signatures):
+            need(
+                len(s.coef) == len(det.sensors),
+                f"{at}.signatures[{k}].coef",
+                f"must have {len(det.sensors)} rows, one per watched sensor",
+            )
+        biased = [c for c in det.inputs if c in FIELD_NAMES]
+        for k, s in enumerate(self.input_biases):
+            need(
+                s.fault in biased,
+                f"{at}.input_biases[{k}].fault",
+                f"a reference input that is an engine sensor ({', '.join(biased) or 'none here'})",
+            )
+            need(
+                len(s.coef) == len(det.sensors),
+                f"{at}.input_biases[{k}].coef",
+                f"must have {len(det.sensors)} rows, one per watched sensor",
+            )
+
+    def reported_fault(self, fault: str, path: tuple[int, ...]) -> str:
+        """A group's chosen member (``fdi_result.group`` names the group)."""
+        return self.faults[path[0]]
+
+    def summary(self) -> list[str]:
+        out = [
+            f"{self.phase} isolation ({'linear' if self.lo else 'constant'} signatures, window "
+            f"{self.window}; unknown beyond "
+            f"{min(self.unknown_share):.3g}-{max(self.unknown_share):.3g} of the residual energy "
+            "unexplained, per fault):"
+        ]
+        for s in self.signatures:
+            fit = s.figures.get("fit_r2")
+            out.append(
+                f"  {s.fault}: fit R^2 {fit:.4f}" if isinstance(fit, float) else f"  {s.fault}"
+            )
+        biases = ", ".join(["each watched sensor", *(s.fault for s in self.input_biases)])
+        out.append(
+            "  unknown too: no fault beyond the noise (window explained < "
+            f"{self.confirm_floor:.3g}), or a bias ({biases}) or two faults fit better by "
+            f"{min(self.alternative_share):.3g}-{max(self.alternative_share):.3g} of "
+            "the residual energy"
+        )
+        if self.ambiguity:
+            out.append("  ambiguous: " + "; ".join(" | ".join(g) for g in self.ambiguity))
+        return out
 
     def to_json(self) -> dict[str, Any]:
         return {

@@ -39,7 +39,7 @@ from jetfdi.methods.signatures.spec import SignaturesSpec
 from jetfdi.normalisation import span
 from jetfdi.regimes import regime_index
 from jetfdi.snapshots import PHASES, SnapshotTable
-from jetfdi.train_config import IsolationConfig
+from jetfdi.train_config import IsolationConfig, RetuneConfig
 
 Array = npt.NDArray[np.float64]
 RIDGE = 1e-12  # relative to the normal matrix's mean diagonal: a solve, never a prior
@@ -449,3 +449,12 @@ def train(
         out.append(part)
         notes.extend(n)
     return tuple(out), notes
+
+
+# ---- retune (``jetfdi.retune``) ---------------------------------------------------------
+def retune(
+    pi: PhaseSignatures, det: ResidualVectorDetection, cfg: RetuneConfig
+) -> tuple[PhaseSignatures, list[str]]:
+    """``recalibrated`` through the retuned detector, with the retune's
+    engine and noise."""
+    return recalibrated(pi, det, cfg.engine, cfg.sensor_noise == "default", cfg.seed)
