@@ -115,9 +115,14 @@ $(BUILD)/tests/%: tests/c/%.cpp tests/c/test_util.h $(ENGINE_A)
 # in double (FDI_DOUBLE). FIXTURE_RV, the same with detection method
 # residual_vector, goes through the same tests (test_fdi_golden_rv_*), and
 # through the target and the checks in its own directories (RV_MAKE below).
+# The runtime: the shared core (fdi.c) and one file per method, each compiled
+# empty unless the generated header's FDI_USES_<METHOD> says the model uses it;
+# fdi_method.h and fdi_window.h are its internal headers (libfdi/README.md).
 FDI_INC     := -Ilibfdi/include
-FDI_SRC     := libfdi/src/fdi.c
-FDI_HDR     := libfdi/include/fdi.h libfdi/include/fdi_types.h
+FDI_SRC     := libfdi/src/fdi.c libfdi/src/fdi_egt_models.c libfdi/src/fdi_residual_vector.c \
+               libfdi/src/fdi_fault_tree.c libfdi/src/fdi_signatures.c
+FDI_HDR     := libfdi/include/fdi.h libfdi/include/fdi_types.h libfdi/src/fdi_method.h \
+               libfdi/src/fdi_window.h
 FIXTURE     ?= tests/data/bundle_small_w10.json
 GEN         := $(BUILD)/gen/fixture
 GEN_FILES   := $(GEN)/fdi_model.h $(GEN)/fdi_model.c $(GEN)/fdi_golden.h
@@ -204,7 +209,8 @@ QEMU_RUN     := timeout 60 qemu-system-arm -M mps2-an386 -nographic -monitor non
                 -semihosting-config enable=on,target=native -icount shift=$(ICOUNT_SHIFT)
 
 FW_BOARD_OBJ := $(patsubst $(FW_DIR)/%.c,$(FW)/obj/%.o,$(wildcard $(FW_DIR)/*.c))
-FW_FDI_OBJ   := $(FW)/obj/fdi.o $(FW)/obj/fdi_model.o
+FW_RT_OBJ    := $(patsubst libfdi/src/%.c,$(FW)/obj/%.o,$(FDI_SRC))
+FW_FDI_OBJ   := $(FW_RT_OBJ) $(FW)/obj/fdi_model.o
 FW_TEST_OBJ  := $(addprefix $(FW)/obj/,startup.o semihost.o print.o timer.o main.o \
                 golden_check.o flight_check.o) $(FW_FDI_OBJ)
 FW_MIN_OBJ   := $(addprefix $(FW)/obj/,startup.o semihost.o minimal.o) $(FW_FDI_OBJ)
@@ -235,7 +241,7 @@ $(FW)/gen/fdi_flights.h: tests/fdi/flight_vectors.py $(FLIGHT_CSV) $(FIXTURE) $(
 	$(VENV)/bin/python tests/fdi/flight_vectors.py --bundle $(FIXTURE) --out $@ \
 	  $(if $(FLIGHT_REFERENCE),--reference $(FLIGHT_REFERENCE)) $(FLIGHT_CSV)
 
-$(FW)/obj/fdi.o: $(FDI_SRC) $(FW_DEPS)
+$(FW_RT_OBJ): $(FW)/obj/%.o: libfdi/src/%.c $(FW_DEPS)
 	@mkdir -p $(@D)
 	$(FW_COMPILE)
 $(FW)/obj/fdi_model.o: $(GEN)/fdi_model.c $(FW_DEPS)
@@ -259,7 +265,8 @@ $(FW)/fdi_min.elf: $(FW_MIN_OBJ) $(FW_DIR)/mps2-an386.ld
 
 # Sizes: the runtime and model objects, and what a minimal image links.
 firmware: $(FW)/fdi_min.elf $(FW)/fdi_test.elf
-	@$(PYTHON) libfdi/target/size_report.py --tool-prefix $(ARM) --objects $(FW_FDI_OBJ) \
+	@$(PYTHON) libfdi/target/size_report.py --tool-prefix $(ARM) --objects $(FW_RT_OBJ) \
+	  --model-objects $(FW)/obj/fdi_model.o \
 	  --image $(FW)/fdi_min.elf --map $(FW)/fdi_min.elf.map --state-symbol fdi_min_state \
 	  --out $(FW)/size.txt $(FW_SIZE_FLAGS)
 
@@ -316,8 +323,9 @@ FUZZ_RECORD_double := 115
 CPPCHECK_FDI   := cppcheck --std=c99 --language=c --quiet --error-exitcode=1 $(FDI_INC) -I$(GEN) \
                   --template='{file}:{line}:{column}: {severity}: {id}: {message}\n{code}'
 FDI_CHECK_OUT  ?= $(BUILD)
-NOHEAP_OBJ     := $(foreach p,float double,$(FDI_CHECK_OUT)/obj/fdi-noheap/$(p)/fdi.o \
-                    $(FDI_CHECK_OUT)/obj/fdi-noheap/$(p)/fdi_model.o)
+NOHEAP_DIR     := $(FDI_CHECK_OUT)/obj/fdi-noheap
+NOHEAP_OBJ     := $(foreach p,float double,$(patsubst libfdi/src/%.c,$(NOHEAP_DIR)/$(p)/%.o,$(FDI_SRC)) \
+                    $(NOHEAP_DIR)/$(p)/fdi_model.o)
 
 .PHONY: test-fdi-checks test-fdi-checks-one test-fdi-checks-rv fuzz-short fuzz misra cppcheck-fdi no-heap
 
@@ -376,18 +384,25 @@ cppcheck-fdi: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(FDI_CHECK_STAMP)
 	@echo "== cppcheck --enable=warning,style,performance,portability on libfdi and the model"
 	@$(CPPCHECK_FDI) --enable=warning,style,performance,portability --inline-suppr $(FDI_SRC) $(GEN)/fdi_model.c
 
-$(FDI_CHECK_OUT)/obj/fdi-noheap/%/fdi.o: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES)
+# $(call noheap_cc,precision): one object of libfdi or the model
+define noheap_cc
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -c $< -o $@
-$(FDI_CHECK_OUT)/obj/fdi-noheap/%/fdi_model.o: $(GEN)/fdi_model.c $(FDI_HDR) $(GEN_FILES)
-	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_) $(if $(filter double,$*),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -c $< -o $@
+	$(CC) $(CFLAGS_) $(if $(filter double,$(1)),-DFDI_DOUBLE) $(FDI_INC) -I$(GEN) -c $< -o $@
+endef
+$(NOHEAP_DIR)/float/%.o: libfdi/src/%.c $(FDI_HDR) $(GEN_FILES)
+	$(call noheap_cc,float)
+$(NOHEAP_DIR)/double/%.o: libfdi/src/%.c $(FDI_HDR) $(GEN_FILES)
+	$(call noheap_cc,double)
+$(NOHEAP_DIR)/%/fdi_model.o: $(GEN)/fdi_model.c $(FDI_HDR) $(GEN_FILES)
+	$(call noheap_cc,$*)
 
+# (_GLOBAL_OFFSET_TABLE_ is the linker's, which -fPIC calls between the objects name.)
 no-heap: $(NOHEAP_OBJ)
 	@heap=$$(nm -uA $^ | grep -wE 'malloc|calloc|realloc|free|aligned_alloc|posix_memalign'); \
 	if [ -n "$$heap" ]; then echo "no-heap: heap functions referenced:"; echo "$$heap"; exit 1; fi; \
 	echo "no-heap: libfdi + model objects reference from outside only:" \
-	  $$(comm -23 <(nm -u $^ | awk 'NF == 2 {print $$2}' | sort -u) <(nm --defined-only $^ | awk 'NF == 3 {print $$3}' | sort -u))
+	  $$(comm -23 <(nm -u $^ | awk 'NF == 2 && $$2 != "_GLOBAL_OFFSET_TABLE_" {print $$2}' | sort -u) \
+	              <(nm --defined-only $^ | awk 'NF == 3 {print $$3}' | sort -u))
 
 # ---- benchmarks and demo -------------------------------------------------------
 BENCH_STAMP := $(VENV)/.bench-installed
@@ -457,18 +472,24 @@ $(BENCH_DIR)/%_bench: libfdi/bench/baseline_bench.c $(BENCH_H) $(FDI_HDR) $(BASE
 	  $(BASELINES)/$*_model.c -lm -o $@
 
 # Objects for the code sizes: x86-64 with the benchmark's flags, Cortex-M4 -Os.
-$(BENCH_DIR)/obj/x86/fdi.o: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES)
+# fdi.o is the runtime as one object: its files' objects (obj/*/libfdi/)
+# partially linked (-r).
+$(BENCH_DIR)/obj/x86/libfdi/%.o: libfdi/src/%.c $(FDI_HDR) $(GEN_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(BENCH_CFLAGS) $(FDI_INC) -I$(GEN) -c $< -o $@
+$(BENCH_DIR)/obj/x86/fdi.o: $(patsubst libfdi/src/%.c,$(BENCH_DIR)/obj/x86/libfdi/%.o,$(FDI_SRC))
+	$(CC) -r -nostdlib $^ -o $@
 $(BENCH_DIR)/obj/x86/fdi_model.o: $(GEN)/fdi_model.c $(FDI_HDR) $(GEN_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(BENCH_CFLAGS) $(FDI_INC) -I$(GEN) -c $< -o $@
 $(BENCH_DIR)/obj/x86/%_model.o: $(BASELINES)/%_model.c $(BENCH_H)
 	@mkdir -p $(@D)
 	$(CC) $(BENCH_CFLAGS) $(EMLEARN_NOWARN) -I$(EMLEARN_INC) -Ilibfdi/bench -c $< -o $@
-$(BENCH_DIR)/obj/arm/fdi.o: $(FDI_SRC) $(FDI_HDR) $(GEN_FILES) | $(BENCH_DEPS_STAMP)
+$(BENCH_DIR)/obj/arm/libfdi/%.o: libfdi/src/%.c $(FDI_HDR) $(GEN_FILES) | $(BENCH_DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(BENCH_ARM_CC) $(BENCH_ARM_CFLAGS) $(FDI_INC) -I$(GEN) -c $< -o $@
+$(BENCH_DIR)/obj/arm/fdi.o: $(patsubst libfdi/src/%.c,$(BENCH_DIR)/obj/arm/libfdi/%.o,$(FDI_SRC))
+	$(BENCH_ARM_CC) -r -nostdlib $^ -o $@
 $(BENCH_DIR)/obj/arm/fdi_model.o: $(GEN)/fdi_model.c $(FDI_HDR) $(GEN_FILES) | $(BENCH_DEPS_STAMP)
 	@mkdir -p $(@D)
 	$(BENCH_ARM_CC) $(BENCH_ARM_CFLAGS) $(FDI_INC) -I$(GEN) -c $< -o $@

@@ -1,46 +1,19 @@
 /*
- * fdi.c - the runtime: jetfdi.detector's steps 1-9, one snapshot at a time,
- * in the specification's order and with its numbers:
- *   1 validate (finite fields)   2 envelope   3 regime
- *   4-6 detection, by the phase's method: residuals (bounded by
- *     FDI_VALUE_LIMIT), the window statistic (on the ring as it would be after
- *     this snapshot; the state is only read), the decision
- *   7 isolation residuals (detected or alarming now, not yet isolated: every
- *     node's R_i = F_i - healthy mean, bounded by FDI_VALUE_LIMIT x threshold;
- *     one beyond leaves the snapshot out of the isolation window only)
- *   8 commit (only now the state changes: rings, detected latch, node sums,
- *     collected count)   9 walk (when the isolation window is full; an
- *     unconfirmed result, signatures, is reported and starts a new window)
+ * fdi.c - the runtime's shared core: the API (fdi_init, fdi_step,
+ * fdi_model_hash), the steps every phase shares (1-3: validate, envelope,
+ * regime; the latches, the collected count and the result), the standard-day
+ * correction, the state's checks, and the dispatch that calls the phase's
+ * methods (fdi_detection_*, fdi_isolation_*) in their files. fdi_step runs
+ * the detector specification's steps in the order fdi_method.h states.
  *
- * Steps 1-3 and the commit's latches are every phase's; the rest is the
- * phase's methods, which its table names (fdi_phase_model.detection,
- * .isolation), one block of static functions each: detection "egt_models"
- * (fdi_egt_models_*) or "residual_vector" (fdi_residual_vector_*), and
- * isolation "fault_tree" (fdi_fault_tree_*) or "signatures" (fdi_signatures_*).
- * fdi_step calls them in the order above.
- *
- * Cost of fdi_step: at most FDI_N_FIELDS finiteness tests, the envelope and
- * regime bounds of the phase; egt_models: one EGT formula and one window sum
- * (its window length) per variant; residual_vector: per term
- * FDI_RV_DEGREE - 1 products, per sensor one weighted sum over the terms, the
- * triangular whitening, per sensor one window sum; while collecting one formula
- * per tree node (signatures: one sum per window sum); the tree's walk visits at
- * most FDI_MAX_DEPTH nodes; the signatures' walk fits each signature, each
- * sensor and input bias and each pair of signatures once. No loop depends on
- * the data.
+ * Cost of the core per step: at most FDI_N_FIELDS plausibility tests, the
+ * phase's envelope bounds and its regime lookup (each tested on every call),
+ * a few comparisons per variant and tree level for the state's checks; each
+ * method's file says its own. No loop depends on the data.
  */
-#include "fdi.h"
+#include "fdi_method.h"
 
-#include <float.h>
-#include <math.h>
-#include <stdbool.h>
 #include <string.h>
-
-#ifdef FDI_DOUBLE
-#define FDI_ABS(x) fabs(x)
-#else
-#define FDI_ABS(x) fabsf(x)
-#endif
 
 /* Within the envelope bound [lo, hi]; NaN is not. */
 static bool fdi_inside(fdi_real x, const fdi_bound *b)
@@ -48,47 +21,8 @@ static bool fdi_inside(fdi_real x, const fdi_bound *b)
     return (x >= b->lo) && (x <= b->hi);
 }
 
-/* |v| <= limit, false for NaN (a comparison with NaN is false). */
-static bool fdi_bounded(fdi_real v, fdi_real limit)
-{
-    return FDI_ABS(v) <= limit;
-}
-
-/* Finite: neither NaN nor infinite (no libm call). */
-static bool fdi_finite(fdi_real v)
-{
-    return fdi_bounded(v, FDI_K(FLT_MAX, DBL_MAX));
-}
-
-/* 1 when b holds, else 0 (MISRA C:2012 Rule 10.5: no cast of a boolean). */
-static uint32_t fdi_flag(bool b)
-{
-    return b ? 1u : 0u;
-}
-
-/* Every one of v[0..n) finite. */
-static bool fdi_all_finite(const fdi_real *v, uint32_t n)
-{
-    bool ok = true;
-    uint32_t i;
-    for (i = 0u; i < n; ++i) {
-        ok = ok && fdi_finite(v[i]);
-    }
-    return ok;
-}
-
 #if FDI_USES_STANDARD_DAY
 /* ---- standard-day corrected parameters (jetfdi.corrected) ------------------- */
-
-/* The square root in fdi_real (correctly rounded: IEEE 754, and the M4's VSQRT). */
-static fdi_real fdi_sqrt(fdi_real x)
-{
-#ifdef FDI_DOUBLE
-    return sqrt(x);
-#else
-    return sqrtf(x);
-#endif
-}
 
 /* c[n-1] x^(n-1) + ... + c[0], by Horner's rule from the top: n - 1 steps. */
 static fdi_real fdi_horner(const fdi_real *c, uint32_t n, fdi_real x)
@@ -203,244 +137,11 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
     return st;
 }
 
-/* ---- detection method "egt_models": steps 4-6, and its part of step 8 ----------- */
-#if FDI_USES_EGT_MODELS
-
-/* What steps 4-6 hand to the commit: each variant's scaled residual. */
-typedef struct {
-    fdi_real z[FDI_MAX_VARIANTS];
-} fdi_egt_models_pending;
-
-/* Steps 4-6 of one snapshot in regime `regime`: each variant's residual and
- * scaled residual (step 4), then, once its window is full, the statistic on
- * its ring as it would be after this snapshot (step 5) and its alarm
- * (step 6); result->alarm is the phase rule, any variant. The state is only
- * read. False: a scaled residual beyond FDI_VALUE_LIMIT (or NaN). */
-static bool fdi_egt_models_decide(const fdi_egt_models *dm, uint8_t n_regimes,
-                                  const fdi_egt_models_state *ds, const fdi_real *f, int regime,
-                                  fdi_egt_models_pending *p, fdi_result *result)
-{
-    bool ok = true;
-    const uint8_t nv = dm->n_variants; /* in a local: stores through result would reload it */
-    uint8_t v;
-    /* Step 4: residuals; each variant's, scaled by its regime's scale. */
-    for (v = 0u; v < nv; ++v) {
-        const fdi_regime_model *m = &dm->models[((uint16_t)v * n_regimes) + (uint16_t)regime];
-        const fdi_real r = f[FDI_T_LPT_K] - m->egt(f);
-        p->z[v] = r / m->scale;
-        result->residual[v] = r;
-        if (!fdi_bounded(p->z[v], FDI_VALUE_LIMIT)) {
-            ok = false;
-            break; /* the snapshot is refused: no further formula */
-        }
-    }
-    /* Steps 5-6: statistic and decision, on the rings as they would be after
-     * this snapshot (read, not written). */
-    for (v = 0u; ok && (v < nv); ++v) {
-        const uint16_t w = dm->window[v];
-        if ((uint16_t)(ds->count[v] + 1u) >= w) {
-            /* The w - 1 newest values, oldest first: after the slot the new
-             * value will take (head) to the end, then from the start to it;
-             * then the new value. */
-            fdi_real total = (fdi_real)0;
-            if (w > 1u) {
-                const uint16_t head = ds->head[v];
-                const fdi_real *ring = ds->ring[v];
-                uint16_t i;
-                for (i = (uint16_t)(head + 1u); i < w; ++i) {
-                    total += ring[i];
-                }
-                for (i = 0u; i < head; ++i) {
-                    total += ring[i];
-                }
-            }
-            total += p->z[v];
-            result->statistic[v] = total / (fdi_real)w;
-            result->ready[v] = 1u;
-            result->variant_alarm[v] = (FDI_ABS(result->statistic[v]) > dm->threshold[v]) ? 1u : 0u;
-            if (result->variant_alarm[v] != 0u) {
-                result->alarm = 1u;
-            }
-        }
-    }
-    return ok;
-}
-
-/* Step 8, egt_models' part: each ring takes its variant's z. */
-static void fdi_egt_models_commit(const fdi_egt_models *dm, fdi_egt_models_state *ds,
-                                  const fdi_egt_models_pending *p)
-{
-    const uint8_t nv = dm->n_variants;
-    uint8_t v;
-    for (v = 0u; v < nv; ++v) {
-        const uint16_t w = dm->window[v];
-        ds->ring[v][ds->head[v]] = p->z[v];
-        ds->head[v] = (uint16_t)(((ds->head[v] + 1u) == w) ? 0u : (ds->head[v] + 1u));
-        if (ds->count[v] < w) {
-            ds->count[v] = (uint16_t)(ds->count[v] + 1u);
-        }
-    }
-}
-#endif /* FDI_USES_EGT_MODELS */
-
-/* ---- detection method "residual_vector": steps 4-6, and its part of step 8 ----- */
-#if FDI_USES_RESIDUAL_VECTOR
-
-/* What steps 4-6 hand to the commit: the whitened residual vector u, and the
- * references' inputs before normalisation (isolation by signatures reads them). */
-typedef struct {
-    fdi_real u[FDI_MAX_SENSORS];
-    fdi_real x[FDI_MAX_RV_INPUTS];
-} fdi_residual_vector_pending;
-
-/* Step 4 in regime table rg: normalise the inputs, the terms, each sensor's
- * reference and relative residual e, then u = L e. Each sum starts from 0 and
- * adds in index order, as jetfdi.detector.residual_vector does. A term is its
- * factors multiplied in order; the specification starts from 1 (1 * z is z,
- * exactly) and a lower degree's missing factors are 1 here (x * 1 is x,
- * exactly). False: a component of u beyond FDI_VALUE_LIMIT (or NaN). */
-static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
-                                       const fdi_residual_vector_regime *rg, const fdi_real *f,
-                                       fdi_real *u, fdi_real *x)
-{
-    fdi_real z[FDI_MAX_RV_INPUTS + 1];
-    fdi_real term[FDI_MAX_RV_TERMS];
-    fdi_real e[FDI_MAX_SENSORS];
-    /* The counts in locals (stores through u would reload them) and the
-     * indices 32-bit (no narrowing in the loops: they run 400 times a step). */
-    const uint32_t ni = rm->n_inputs;
-    const uint32_t ns = rm->n_sensors;
-    const uint32_t nt = rg->n_terms;
-    const fdi_real *w = rg->weight;
-    const fdi_real *l = rg->whitening;
-    uint32_t i;
-    uint32_t j;
-    uint32_t k;
-    bool ok = true;
-    fdi_real div[4] = {(fdi_real)1, (fdi_real)1, (fdi_real)1, (fdi_real)1};
-    if (rm->input != NULL) {
-        for (i = 0u; i < ni; ++i) {
-            z[i] = f[rm->input[i]];
-        }
-    } else {
-#if FDI_USES_STANDARD_DAY
-        fdi_real theta;
-        fdi_real delta;
-        fdi_standard_day(f, &theta, &delta, &z[1]);
-        z[0] = f[FDI_MACH];
-        z[2] = theta;
-        div[1] = fdi_sqrt(theta);
-        div[2] = theta;
-        div[3] = delta;
-#endif
-    }
-    for (i = 0u; i < ni; ++i) {
-        x[i] = z[i];
-        z[i] = (z[i] - rg->lo[i]) / rg->span[i];
-    }
-    z[ni] = (fdi_real)1;
-    for (k = 0u; k < nt; ++k) {
-        const uint8_t *fa = &rg->factor[k * (uint32_t)FDI_RV_DEGREE];
-        fdi_real v = z[fa[0]];
-        for (j = 1u; j < (uint32_t)FDI_RV_DEGREE; ++j) {
-            v *= z[fa[j]];
-        }
-        term[k] = v;
-    }
-    for (i = 0u; i < ns; ++i) {
-        fdi_real y_hat = (fdi_real)0;
-        for (k = 0u; k < nt; ++k) {
-            y_hat += w[k] * term[k];
-        }
-        w = &w[nt];
-        if (rm->divisor != NULL) {
-            e[i] = ((f[rm->sensor[i]] / div[rm->divisor[i]]) - y_hat) / rg->level[i];
-        } else {
-            e[i] = (f[rm->sensor[i]] - y_hat) / rg->level[i];
-        }
-    }
-    for (i = 0u; ok && (i < ns); ++i) {
-        fdi_real acc = (fdi_real)0;
-        for (j = 0u; j <= i; ++j) {
-            acc += l[j] * e[j];
-        }
-        l = &l[i + 1u];
-        u[i] = acc;
-        ok = fdi_bounded(acc, FDI_VALUE_LIMIT);
-    }
-    return ok;
-}
-
-/* Steps 4-6 of one snapshot in regime `regime`: u (step 4); once the window
- * would be full with it, per component the sum of u over the window (the
- * ring's w - 1 newest rows, oldest first, then the new u), its square over w
- * the contribution, their sum (in component order) the statistic (step 5),
- * read from the ring, not written; the alarm, statistic > threshold (step 6).
- * It is the phase's one variant. False: step 4 refused the snapshot. */
-static bool fdi_residual_vector_decide(const fdi_residual_vector *rm,
-                                       const fdi_residual_vector_state *rs, const fdi_real *f,
-                                       int regime, fdi_residual_vector_pending *p,
-                                       fdi_result *result)
-{
-    const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p->u, p->x);
-    const uint32_t w = rm->window;
-    if (ok && ((rs->count + 1u) >= w)) {
-        const uint32_t head = rs->head;
-        const uint32_t ns = rm->n_sensors;
-        const fdi_real wr = (fdi_real)w;
-        fdi_real total = (fdi_real)0;
-        uint32_t c;
-        for (c = 0u; c < ns; ++c) {
-            const fdi_real *ring = rs->ring[c];
-            fdi_real acc = (fdi_real)0;
-            fdi_real share;
-            uint32_t i;
-            /* after the slot the new u will take (head) to the end, then from
-             * the start to it */
-            for (i = head + 1u; i < w; ++i) {
-                acc += ring[i];
-            }
-            for (i = 0u; i < head; ++i) {
-                acc += ring[i];
-            }
-            acc += p->u[c];
-            share = (acc * acc) / wr;
-            result->contributions[c] = share;
-            total += share;
-        }
-        result->statistic[0] = total;
-        result->ready[0] = 1u;
-        if (total > rm->threshold) {
-            result->variant_alarm[0] = 1u;
-            result->alarm = 1u;
-        }
-    }
-    return ok;
-}
-
-/* Step 8, residual_vector's part: each component's ring takes its u_i at head. */
-static void fdi_residual_vector_commit(const fdi_residual_vector *rm,
-                                       fdi_residual_vector_state *rs,
-                                       const fdi_residual_vector_pending *p)
-{
-    const uint32_t ns = rm->n_sensors;
-    const uint16_t w = rm->window;
-    const uint16_t head = rs->head;
-    uint32_t c;
-    for (c = 0u; c < ns; ++c) {
-        rs->ring[c][head] = p->u[c];
-    }
-    rs->head = (uint16_t)(((rs->head + 1u) == w) ? 0u : (rs->head + 1u));
-    if (rs->count < w) {
-        rs->count = (uint16_t)(rs->count + 1u);
-    }
-}
-#endif /* FDI_USES_RESIDUAL_VECTOR */
-
 /* ---- the phase's detection method -------------------------------------------- */
-/* Only the blocks of the methods the model uses are compiled (the generated
- * header's FDI_USES_<METHOD>); a phase table names its method
- * (fdi_phase_model.detection), and these two call its block. */
+/* Only the files of the methods the model uses have code (the generated
+ * header's FDI_USES_<METHOD>); a phase table names its methods
+ * (fdi_phase_model.detection, .isolation), and the dispatch below calls
+ * their functions (fdi_method.h). */
 
 /* What steps 4-6 of the phase's detection method hand to the commit. */
 typedef struct {
@@ -490,380 +191,6 @@ static void fdi_detection_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
     }
 #endif
 }
-
-/* ---- isolation method "fault_tree": steps 7 and 9, and its part of step 8 ------- */
-#if FDI_USES_FAULT_TREE
-
-/* What step 7 hands to the commit: each node's residual R_i. */
-typedef struct {
-    fdi_real r[FDI_MAX_NODES];
-} fdi_fault_tree_pending;
-
-/* Step 7: every node's R_i = F_i - healthy mean. False: one beyond
- * FDI_VALUE_LIMIT times its node's threshold (or NaN). */
-static bool fdi_fault_tree_residuals(const fdi_fault_tree *tm, const fdi_real *f,
-                                     fdi_fault_tree_pending *p)
-{
-    bool ok = true;
-    fdi_real xn[FDI_N_FIELDS];
-    const fdi_real *in = f;
-    const uint8_t nn = tm->n_nodes;
-    uint8_t k;
-    if (tm->index_inputs != NULL) {
-        tm->index_inputs(f, xn);
-        in = xn;
-    }
-    for (k = 0u; k < nn; ++k) {
-        const fdi_node *nd = &tm->nodes[k];
-        p->r[k] = nd->index(in) - nd->healthy_mean;
-        if (!fdi_bounded(p->r[k], FDI_VALUE_LIMIT * nd->threshold)) {
-            ok = false;
-            break; /* the snapshot is refused: no further formula */
-        }
-    }
-    return ok;
-}
-
-/* Step 8, fault_tree's part: each node's sum takes its R_i. */
-static void fdi_fault_tree_commit(const fdi_fault_tree *tm, fdi_fault_tree_state *ts,
-                                  const fdi_fault_tree_pending *p)
-{
-    const uint8_t nn = tm->n_nodes;
-    uint8_t k;
-    for (k = 0u; k < nn; ++k) {
-        ts->sums[k] += p->r[k];
-    }
-}
-
-/* Step 9: the walk from the root over the window means, at most
- * FDI_MAX_DEPTH levels; the fault of the leaf it ends in. */
-static uint8_t fdi_fault_tree_walk(const fdi_fault_tree *tm, fdi_fault_tree_state *ts)
-{
-    const fdi_real w = (fdi_real)tm->window;
-    uint8_t fault = (uint8_t)FDI_FAULT_NONE;
-    int node = 0;
-    uint8_t level;
-    for (level = 0u; (level < (uint8_t)FDI_MAX_DEPTH) && (node >= 0); ++level) {
-        const fdi_node *nd = &tm->nodes[node];
-        const fdi_real mean = ts->sums[node] / w;
-        const uint8_t side = (FDI_ABS(mean) > nd->threshold) ? 0u : 1u;
-        ts->path[level] = (uint8_t)node;
-        ts->means[level] = mean;
-        if (nd->next[side] < 0) {
-            fault = nd->leaf[side];
-        }
-        node = (int)nd->next[side];
-    }
-    ts->path_len = level;
-    return fault;
-}
-
-/* The walk into the result: the visited nodes and their means. */
-static void fdi_fault_tree_report(const fdi_fault_tree_state *ts, fdi_result *result)
-{
-    const uint8_t n = ts->path_len; /* in a local: the stores below are bytes, may alias */
-    uint8_t k;
-    result->path_len = n;
-    for (k = 0u; k < n; ++k) {
-        result->path[k] = ts->path[k];
-        result->means[k] = ts->means[k];
-    }
-}
-
-#endif /* FDI_USES_FAULT_TREE */
-
-/* ---- isolation method "signatures": steps 7 and 9, and its part of step 8 ------- */
-#if FDI_USES_SIGNATURES
-
-/* What step 7 hands to the commit: u, then per regime [1, x_n] (0 but the
- * snapshot's own regime's block). */
-typedef struct {
-    fdi_real r[FDI_MAX_SIG_SUMS];
-} fdi_signatures_pending;
-
-/* Step 7 from the detector's step 4 (u, the references' inputs). */
-static void fdi_signatures_residuals(const fdi_signatures *sg, const fdi_residual_vector *rm,
-                                     uint8_t n_regimes, const fdi_residual_vector_pending *rv,
-                                     int regime, fdi_signatures_pending *p)
-{
-    const uint32_t ns = rm->n_sensors;
-    const uint32_t ni = sg->n_inputs;
-    const uint32_t nb = ni + 1u;
-    const uint32_t n = ns + ((uint32_t)n_regimes * nb);
-    const uint32_t at = ns + ((uint32_t)regime * nb);
-    uint32_t i;
-    for (i = 0u; i < n; ++i) {
-        p->r[i] = (fdi_real)0;
-    }
-    for (i = 0u; i < ns; ++i) {
-        p->r[i] = rv->u[i];
-    }
-    p->r[at] = (fdi_real)1;
-    for (i = 0u; i < ni; ++i) {
-        p->r[at + 1u + i] = (rv->x[i] - sg->lo[i]) / sg->span[i];
-    }
-}
-
-/* Step 8, signatures' part: the window's sums take the snapshot's. */
-static void fdi_signatures_commit(const fdi_residual_vector *rm, const fdi_signatures *sg,
-                                  uint8_t n_regimes, fdi_signatures_state *ss,
-                                  const fdi_signatures_pending *p)
-{
-    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
-    const uint32_t n = (uint32_t)rm->n_sensors + ((uint32_t)n_regimes * nb);
-    uint32_t i;
-    for (i = 0u; i < n; ++i) {
-        ss->sums[i] += p->r[i];
-    }
-}
-
-/* A table's whitened window signature g on the window means m (u first):
- * g = sum over the regimes seen (count not 0) of L_k (A m_k), A the table
- * (sensors x (1 + inputs)), every sum from 0 in index order. */
-static void fdi_signatures_window(const fdi_real *a, const fdi_residual_vector *rm,
-                                  uint8_t n_regimes, uint32_t nb, const fdi_real *m,
-                                  fdi_real *g)
-{
-    const uint32_t ns = rm->n_sensors;
-    fdi_real t[FDI_MAX_SENSORS];
-    uint32_t i;
-    uint32_t j;
-    uint32_t k;
-    for (i = 0u; i < ns; ++i) {
-        g[i] = (fdi_real)0;
-    }
-    for (k = 0u; k < (uint32_t)n_regimes; ++k) {
-        const fdi_real *blk = &m[ns + (k * nb)];
-        if (blk[0] != (fdi_real)0) {
-            const fdi_real *l = rm->regimes[k].whitening;
-            for (i = 0u; i < ns; ++i) {
-                fdi_real acc = (fdi_real)0;
-                for (j = 0u; j < nb; ++j) {
-                    acc += a[(i * nb) + j] * blk[j];
-                }
-                t[i] = acc;
-            }
-            for (i = 0u; i < ns; ++i) {
-                fdi_real acc = (fdi_real)0;
-                for (j = 0u; j <= i; ++j) {
-                    acc += l[j] * t[j];
-                }
-                l = &l[i + 1u];
-                g[i] = g[i] + acc;
-            }
-        }
-    }
-}
-
-/* |u - s b|^2 at s = b.u / b.b (0 when b.b is 0); s >= 0 when losses_only
- * (a fault), either sign otherwise (a bias). gg and gu are given back. */
-static fdi_real fdi_signatures_fit(const fdi_real *b, const fdi_real *u, uint32_t ns,
-                                   bool losses_only, fdi_real *severity, fdi_real *gg,
-                                   fdi_real *gu)
-{
-    fdi_real bb = (fdi_real)0;
-    fdi_real bu = (fdi_real)0;
-    fdi_real sf = (fdi_real)0;
-    fdi_real r = (fdi_real)0;
-    uint32_t i;
-    for (i = 0u; i < ns; ++i) {
-        bb += b[i] * b[i];
-        bu += b[i] * u[i];
-    }
-    if (bb > (fdi_real)0) {
-        sf = bu / bb;
-    }
-    if (losses_only && !(sf > (fdi_real)0)) {
-        sf = (fdi_real)0;
-    }
-    for (i = 0u; i < ns; ++i) {
-        const fdi_real d = u[i] - (sf * b[i]);
-        r += d * d;
-    }
-    *severity = sf;
-    *gg = bb;
-    *gu = bu;
-    return r;
-}
-
-/* The least residual of the alternatives and its kind (FDI_SENSOR_BIAS,
- * FDI_TWO_FAULTS; the first of equals): each watched sensor's bias (column
- * j of L_k, weighted by the regime's count), each input bias, each pair a < c
- * of signatures not in one ambiguity group whose 2 x 2 least squares gives
- * both severities > 0. g, gg, gu: the signatures' fits. */
-static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
-                                           const fdi_residual_vector *rm, uint8_t n_regimes,
-                                           const fdi_real *m,
-                                           fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS],
-                                           const fdi_real *gg, const fdi_real *gu,
-                                           uint8_t *kind)
-{
-    const uint32_t ns = rm->n_sensors;
-    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
-    const uint32_t nf = sg->n_signatures;
-    fdi_real b[FDI_MAX_SENSORS];
-    fdi_real best = (fdi_real)0;
-    fdi_real s;
-    fdi_real bb;
-    fdi_real bu;
-    uint32_t i;
-    uint32_t j;
-    uint32_t k;
-    uint32_t c;
-    *kind = (uint8_t)FDI_SENSOR_BIAS;
-    for (j = 0u; j < ns; ++j) {
-        fdi_real r;
-        for (i = 0u; i < ns; ++i) {
-            b[i] = (fdi_real)0;
-        }
-        for (k = 0u; k < (uint32_t)n_regimes; ++k) {
-            const fdi_real cnt = m[ns + (k * nb)];
-            if (cnt != (fdi_real)0) {
-                const fdi_real *l = rm->regimes[k].whitening;
-                for (i = j; i < ns; ++i) {
-                    b[i] = b[i] + (cnt * l[((i * (i + 1u)) / 2u) + j]);
-                }
-            }
-        }
-        r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
-        if ((j == 0u) || (r < best)) {
-            best = r;
-        }
-    }
-    for (j = 0u; j < (uint32_t)sg->n_input_biases; ++j) {
-        fdi_real r;
-        fdi_signatures_window(&sg->bias_coef[j * ns * nb], rm, n_regimes, nb, m, b);
-        r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
-        if (r < best) {
-            best = r;
-        }
-    }
-    for (j = 0u; j < nf; ++j) {
-        for (c = j + 1u; c < nf; ++c) {
-            const bool grouped = (sg->group[j] != 0u) && (sg->group[j] == sg->group[c]);
-            fdi_real ac = (fdi_real)0;
-            fdi_real det = (fdi_real)0;
-            if (!grouped) {
-                for (i = 0u; i < ns; ++i) {
-                    ac += g[j][i] * g[c][i];
-                }
-                det = (gg[j] * gg[c]) - (ac * ac);
-            }
-            if (det > (fdi_real)0) {
-                const fdi_real sa = ((gg[c] * gu[j]) - (ac * gu[c])) / det;
-                const fdi_real sc = ((gg[j] * gu[c]) - (ac * gu[j])) / det;
-                if ((sa > (fdi_real)0) && (sc > (fdi_real)0)) {
-                    fdi_real r = (fdi_real)0;
-                    for (i = 0u; i < ns; ++i) {
-                        const fdi_real d = (m[i] - (sa * g[j][i])) - (sc * g[c][i]);
-                        r += d * d;
-                    }
-                    if (r < best) {
-                        best = r;
-                        *kind = (uint8_t)FDI_TWO_FAULTS;
-                    }
-                }
-            }
-        }
-    }
-    return best;
-}
-
-/* Step 9: the window means, every signature's fit, the first of least
- * residual, the margin, the best alternative; "unknown" (fdi_unknown, in
- * this order): unconfirmed, a bias or two faults, unexplained; the fault
- * (FDI_FAULT_NONE when unknown). */
-static uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_vector *rm,
-                                   uint8_t n_regimes, fdi_signatures_state *ss)
-{
-    const uint32_t ns = rm->n_sensors;
-    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
-    const uint32_t n = ns + ((uint32_t)n_regimes * nb);
-    const fdi_real w = (fdi_real)sg->window;
-    fdi_real m[FDI_MAX_SIG_SUMS];
-    fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS];
-    fdi_real gg[FDI_N_FAULTS];
-    fdi_real gu[FDI_N_FAULTS];
-    fdi_real energy = (fdi_real)0;
-    fdi_real best_r = (fdi_real)0;
-    fdi_real second_r = (fdi_real)0;
-    fdi_real best_s = (fdi_real)0;
-    fdi_real alt_r;
-    uint8_t alt_kind;
-    bool second = false;
-    uint32_t best = 0u;
-    uint32_t i;
-    uint32_t f;
-    uint8_t fault;
-    for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
-        m[i] = (i < n) ? (ss->sums[i] / w) : (fdi_real)0;
-    }
-    for (i = 0u; i < ns; ++i) {
-        energy += m[i] * m[i];
-    }
-    for (f = 0u; f < (uint32_t)sg->n_signatures; ++f) {
-        fdi_real s;
-        fdi_real r;
-        fdi_signatures_window(&sg->coef[f * ns * nb], rm, n_regimes, nb, m, g[f]);
-        r = fdi_signatures_fit(g[f], m, ns, true, &s, &gg[f], &gu[f]);
-        if ((f == 0u) || (r < best_r)) {
-            if (f != 0u) {
-                second_r = best_r;
-                second = true;
-            }
-            best = f;
-            best_r = r;
-            best_s = s;
-        } else if (!second || (r < second_r)) {
-            second_r = r;
-            second = true;
-        } else {
-            /* neither the best nor the runner-up */
-        }
-    }
-    alt_r = fdi_signatures_alternative(sg, rm, n_regimes, m, g, gg, gu, &alt_kind);
-    ss->best = (uint8_t)best;
-    ss->severity = best_s;
-    ss->margin = (fdi_real)0;
-    ss->share = (fdi_real)1;
-    if (energy > (fdi_real)0) {
-        ss->share = best_r / energy;
-        if (second) {
-            ss->margin = (second_r - best_r) / energy;
-        }
-    }
-    ss->unknown = (uint8_t)FDI_NAMED;
-    if ((w * (energy - best_r)) < sg->confirm_floor) {
-        ss->unknown = (uint8_t)FDI_UNCONFIRMED;
-    } else if ((w * (best_r - alt_r)) >
-               (sg->confirm_floor + (sg->alternative_share[best] * (w * energy)))) {
-        ss->unknown = alt_kind;
-    } else if ((w * best_r) > (sg->unknown_floor + (sg->unknown_share[best] * (w * energy)))) {
-        ss->unknown = (uint8_t)FDI_UNEXPLAINED;
-    } else {
-        /* named */
-    }
-    ss->group = (ss->unknown != 0u) ? 0u : sg->group[best];
-    fault = (ss->unknown != 0u) ? (uint8_t)FDI_FAULT_NONE : sg->fault[best];
-    return fault;
-}
-
-/* The decision into the result: the signature chosen (path), the share it
- * leaves (means), its severity, the margin, unknown and its group. */
-static void fdi_signatures_report(const fdi_signatures_state *ss, uint8_t isolated,
-                                  fdi_result *result)
-{
-    if (isolated != 0u) {
-        result->path_len = 1u;
-        result->path[0] = ss->best;
-        result->means[0] = ss->share;
-        result->severity = ss->severity;
-        result->margin = ss->margin;
-        result->unknown = ss->unknown;
-        result->group = ss->group;
-    }
-}
-#endif /* FDI_USES_SIGNATURES */
 
 /* ---- the phase's isolation method ------------------------------------------------ */
 
@@ -923,8 +250,8 @@ static bool fdi_isolation_residuals(const fdi_phase_model *pm, const fdi_real *f
 }
 
 /* Step 8, the isolation method's part, and step 9 once the window is full:
- * the fault. True when that result is settled (latched); an unconfirmed one
- * (signatures) clears the window's sums for a new window. */
+ * the fault. True when that result is settled (latched); not an unconfirmed
+ * one (signatures: its walk has cleared the window's sums for a new one). */
 static bool fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
                                  const fdi_isolation_pending *p, bool full)
 {
@@ -946,10 +273,6 @@ static bool fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
             ps->fault = fdi_signatures_walk(pm->signatures, pm->residual_vector, pm->n_regimes,
                                             &ps->signatures);
             if (ps->signatures.unknown == (uint8_t)FDI_UNCONFIRMED) {
-                uint32_t i;
-                for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
-                    ps->signatures.sums[i] = (fdi_real)0;
-                }
                 settled = false;
             }
         }
@@ -958,10 +281,8 @@ static bool fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
     return settled;
 }
 
-/* The isolation window's sums finite (a corrupt state's may not be);
- * signatures: each within what a window of committed values can sum to,
- * FDI_VALUE_LIMIT x window (every committed u is bounded by it, every input
- * block by its plausible range), so the walk's products stay finite. */
+/* The isolation window's sums as committed values can make them (a corrupt
+ * state's may not be), by the phase's isolation method. */
 static bool fdi_isolation_finite(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
     bool ok = true;
@@ -969,16 +290,12 @@ static bool fdi_isolation_finite(const fdi_phase_model *pm, const fdi_phase_stat
     (void)ps;
 #if FDI_USES_FAULT_TREE
     if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
-        ok = fdi_all_finite(ps->fault_tree.sums, pm->fault_tree->n_nodes);
+        ok = fdi_fault_tree_finite(pm->fault_tree, &ps->fault_tree);
     }
 #endif
 #if FDI_USES_SIGNATURES
     if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
-        const fdi_real limit = FDI_VALUE_LIMIT * (fdi_real)pm->signatures->window;
-        uint32_t i;
-        for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
-            ok = ok && fdi_bounded(ps->signatures.sums[i], limit);
-        }
+        ok = fdi_signatures_finite(pm->signatures, &ps->signatures);
     }
 #endif
     return ok;
@@ -1026,9 +343,10 @@ static void fdi_isolation_report(const fdi_phase_model *pm, const fdi_phase_stat
  * it. Rings and window sums are not read here (that would cost a test per
  * slot on every step): a non-finite one, which no snapshot can make (every
  * committed value is bounded), shows as a non-finite statistic or window
- * sum where fdi_step uses them (fdi_detection_finite, fdi_isolation_finite)
- * and is refused there as FDI_BAD_STATE. Cost: a few comparisons per
- * variant and tree level. */
+ * sum where fdi_step uses them (the statistics' test in fdi_step,
+ * fdi_isolation_finite) and is refused there as FDI_BAD_STATE. The
+ * methods' parts are their fdi_<method>_bounded. Cost: a few comparisons
+ * per variant and tree level. */
 static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps,
                               uint16_t window)
 {
@@ -1040,48 +358,23 @@ static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *
                    fdi_flag((ps->isolated == 0u) && (ps->fault != (uint8_t)FDI_FAULT_NONE));
 #if FDI_USES_EGT_MODELS
     if ((pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) && (pm->egt_models != NULL)) {
-        const fdi_egt_models *dm = pm->egt_models;
-        const fdi_egt_models_state *ds = &ps->egt_models;
-        uint8_t v;
-        for (v = 0u; v < dm->n_variants; ++v) {
-            const uint16_t w = dm->window[v];
-            bad |= fdi_flag(ds->head[v] >= w) | fdi_flag(ds->count[v] > w);
-        }
+        bad |= fdi_flag(!fdi_egt_models_bounded(pm->egt_models, &ps->egt_models));
     }
 #endif
 #if FDI_USES_RESIDUAL_VECTOR
     if ((pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) &&
         (pm->residual_vector != NULL)) {
-        const fdi_residual_vector_state *rs = &ps->residual_vector;
-        const uint16_t w = pm->residual_vector->window;
-        bad |= fdi_flag(rs->head >= w) | fdi_flag(rs->count > w);
+        bad |= fdi_flag(!fdi_residual_vector_bounded(pm->residual_vector, &ps->residual_vector));
     }
 #endif
 #if FDI_USES_FAULT_TREE
     if ((pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) && (pm->fault_tree != NULL)) {
-        const fdi_fault_tree_state *ts = &ps->fault_tree;
-        const uint32_t n = (ts->path_len <= (uint8_t)FDI_MAX_DEPTH) ? ts->path_len : 0u;
-        uint32_t i;
-        bad |= fdi_flag(ts->path_len > (uint8_t)FDI_MAX_DEPTH) |
-               fdi_flag((ts->path_len != 0u) != (ps->isolated != 0u)) |
-               fdi_flag((ps->isolated != 0u) && (ps->fault == (uint8_t)FDI_FAULT_NONE)) |
-               fdi_flag(!fdi_all_finite(ts->means, n));
-        for (i = 0u; i < n; ++i) {
-            bad |= fdi_flag(ts->path[i] >= pm->fault_tree->n_nodes);
-        }
+        bad |= fdi_flag(!fdi_fault_tree_bounded(pm->fault_tree, ps));
     }
 #endif
 #if FDI_USES_SIGNATURES
     if ((pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) && (pm->signatures != NULL)) {
-        const fdi_signatures_state *ss = &ps->signatures;
-        bad |= fdi_flag(ss->best >= pm->signatures->n_signatures) |
-               fdi_flag(ss->unknown > (uint8_t)FDI_TWO_FAULTS) |
-               fdi_flag(ss->group > pm->signatures->n_signatures) |
-               fdi_flag((ps->isolated == 0u) && (ss->unknown != 0u)) |
-               fdi_flag((ps->isolated != 0u) &&
-                          ((ps->fault == (uint8_t)FDI_FAULT_NONE) != (ss->unknown != 0u))) |
-               fdi_flag(!fdi_finite(ss->severity)) | fdi_flag(!fdi_finite(ss->margin)) |
-               fdi_flag(!fdi_finite(ss->share));
+        bad |= fdi_flag(!fdi_signatures_bounded(pm->signatures, ps));
     }
 #endif
     (void)pm;

@@ -1,10 +1,13 @@
 """Size figures of the Cortex-M firmware for `make firmware`.
 
-    size_report.py --tool-prefix arm-none-eabi- --objects fdi.o fdi_model.o \
-        --image fdi_min.elf --map fdi_min.elf.map --state-symbol fdi_min_state --out size.txt
+    size_report.py --tool-prefix arm-none-eabi- --objects fdi.o fdi_egt_models.o ... \
+        --model-objects fdi_model.o --image fdi_min.elf --map fdi_min.elf.map \
+        --state-symbol fdi_min_state --out size.txt
 
-* objects: ``size`` (Berkeley) of the runtime and model objects: text is
-  code + read-only tables (flash), data + bss is RAM;
+* objects: ``size`` (Berkeley) of the runtime's objects (``--objects``: the
+  shared core and one per method, empty when the model does not use it) and
+  the model's (``--model-objects``): text is code + read-only tables (flash),
+  data + bss is RAM;
 * linked: the input sections of those objects that the image keeps
   (``--gc-sections``), from the linker map, and the whole image by origin
   (libm, libc, libgcc, the rest);
@@ -93,7 +96,8 @@ def symbol_size(tool: str, image: str, symbol: str) -> int:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--tool-prefix", default="arm-none-eabi-")
-    ap.add_argument("--objects", nargs="+", required=True)
+    ap.add_argument("--objects", nargs="+", required=True, help="the runtime's")
+    ap.add_argument("--model-objects", nargs="*", default=[], help="the generated model's")
     ap.add_argument("--image", required=True)
     ap.add_argument("--map", required=True)
     ap.add_argument("--state-symbol", required=True)
@@ -102,17 +106,23 @@ def main() -> int:
         "--report-only", action="store_true", help="exit 0 even when a limit is exceeded"
     )
     a = ap.parse_args()
-    objs = berkeley(a.tool_prefix + "size", a.objects)
+    all_objects = [*a.objects, *a.model_objects]
+    objs = berkeley(a.tool_prefix + "size", all_objects)
     o_text = sum(t for t, _, _ in objs.values())
     o_ram = sum(d + b for _, d, b in objs.values())
     kept = linked(a.map)
-    names = [Path(o).name for o in a.objects]
+    names = [Path(o).name for o in all_objects]
     l_text = sum(kept[n]["text"] for n in names)
     l_ram = sum(kept[n]["data"] + kept[n]["bss"] for n in names)
     image = berkeley(a.tool_prefix + "size", [a.image])[Path(a.image).name]
     state = symbol_size(a.tool_prefix + "nm", a.image, a.state_symbol)
     ok = o_text <= TEXT_LIMIT and o_ram <= RAM_LIMIT and l_text <= TEXT_LIMIT and l_ram <= RAM_LIMIT
-    parts = " + ".join(f"{n} {objs[n][0]}" for n in names)
+    runtime = [Path(o).name for o in a.objects]
+    rt_text = sum(objs[n][0] for n in runtime)
+    # the runtime's objects with code (a method the model does not use has none)
+    rt_parts = " + ".join(f"{n} {objs[n][0]}" for n in runtime if objs[n][0] > 0)
+    model = " + ".join(f"{Path(o).name} {objs[Path(o).name][0]}" for o in a.model_objects)
+    parts = f"runtime {rt_text}: {rt_parts}" + (f"; model {model}" if model else "")
     summary = (
         f"firmware (Cortex-M4F, -Os, float): runtime+models .text {o_text} B ({parts}; "
         f"limit {TEXT_LIMIT}, aim {TEXT_AIM}), .data+.bss {o_ram} B (limit {RAM_LIMIT}); "

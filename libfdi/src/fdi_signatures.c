@@ -1,0 +1,329 @@
+/*
+ * fdi_signatures.c - isolation method "signatures" (issue 16;
+ * jetfdi.detector.signatures, operation for operation): steps 7 and 9 and
+ * its part of step 8 (the step order: fdi_method.h), on the phase's
+ * residual_vector detector, whose step 4 hands it u and the references'
+ * inputs. Per snapshot of the isolation window u and, in the block of its
+ * regime k, [1, x_n] are summed; at the walk, per signature f the whitened
+ * window signature g = sum_k L_k A_f m_k (m_k the block's mean), its
+ * severity s = max(0, g.u / g.g) and residual r = |u - s g|^2; the first
+ * signature of least r is the fault, unless an alternative (a sensor or
+ * input bias, two faults) fits better or the window shows no fault beyond
+ * the noise ("unknown", fdi_unknown).
+ *
+ * Cost: while collecting one sum per window sum; the walk, once, fits each
+ * signature, each sensor and input bias and each pair of signatures once.
+ * No libm call. Compiled empty unless the model uses the method
+ * (FDI_USES_SIGNATURES, which needs FDI_USES_RESIDUAL_VECTOR).
+ */
+#include "fdi_method.h"
+
+#if FDI_USES_SIGNATURES
+
+void fdi_signatures_residuals(const fdi_signatures *sg, const fdi_residual_vector *rm,
+                              uint8_t n_regimes, const fdi_residual_vector_pending *rv,
+                              int regime, fdi_signatures_pending *p)
+{
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t ni = sg->n_inputs;
+    const uint32_t nb = ni + 1u;
+    const uint32_t n = ns + ((uint32_t)n_regimes * nb);
+    const uint32_t at = ns + ((uint32_t)regime * nb);
+    uint32_t i;
+    for (i = 0u; i < n; ++i) {
+        p->r[i] = (fdi_real)0;
+    }
+    for (i = 0u; i < ns; ++i) {
+        p->r[i] = rv->u[i];
+    }
+    p->r[at] = (fdi_real)1;
+    for (i = 0u; i < ni; ++i) {
+        p->r[at + 1u + i] = (rv->x[i] - sg->lo[i]) / sg->span[i];
+    }
+}
+
+void fdi_signatures_commit(const fdi_residual_vector *rm, const fdi_signatures *sg,
+                           uint8_t n_regimes, fdi_signatures_state *ss,
+                           const fdi_signatures_pending *p)
+{
+    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
+    const uint32_t n = (uint32_t)rm->n_sensors + ((uint32_t)n_regimes * nb);
+    uint32_t i;
+    for (i = 0u; i < n; ++i) {
+        ss->sums[i] += p->r[i];
+    }
+}
+
+/* A table's whitened window signature g on the window means m (u first):
+ * g = sum over the regimes seen (count not 0) of L_k (A m_k), A the table
+ * (sensors x (1 + inputs)), every sum from 0 in index order. */
+static void fdi_signatures_window(const fdi_real *a, const fdi_residual_vector *rm,
+                                  uint8_t n_regimes, uint32_t nb, const fdi_real *m,
+                                  fdi_real *g)
+{
+    const uint32_t ns = rm->n_sensors;
+    fdi_real t[FDI_MAX_SENSORS];
+    uint32_t i;
+    uint32_t j;
+    uint32_t k;
+    for (i = 0u; i < ns; ++i) {
+        g[i] = (fdi_real)0;
+    }
+    for (k = 0u; k < (uint32_t)n_regimes; ++k) {
+        const fdi_real *blk = &m[ns + (k * nb)];
+        if (blk[0] != (fdi_real)0) {
+            const fdi_real *l = rm->regimes[k].whitening;
+            for (i = 0u; i < ns; ++i) {
+                fdi_real acc = (fdi_real)0;
+                for (j = 0u; j < nb; ++j) {
+                    acc += a[(i * nb) + j] * blk[j];
+                }
+                t[i] = acc;
+            }
+            for (i = 0u; i < ns; ++i) {
+                fdi_real acc = (fdi_real)0;
+                for (j = 0u; j <= i; ++j) {
+                    acc += l[j] * t[j];
+                }
+                l = &l[i + 1u];
+                g[i] = g[i] + acc;
+            }
+        }
+    }
+}
+
+/* |u - s b|^2 at s = b.u / b.b (0 when b.b is 0); s >= 0 when losses_only
+ * (a fault), either sign otherwise (a bias). gg and gu are given back. */
+static fdi_real fdi_signatures_fit(const fdi_real *b, const fdi_real *u, uint32_t ns,
+                                   bool losses_only, fdi_real *severity, fdi_real *gg,
+                                   fdi_real *gu)
+{
+    fdi_real bb = (fdi_real)0;
+    fdi_real bu = (fdi_real)0;
+    fdi_real sf = (fdi_real)0;
+    fdi_real r = (fdi_real)0;
+    uint32_t i;
+    for (i = 0u; i < ns; ++i) {
+        bb += b[i] * b[i];
+        bu += b[i] * u[i];
+    }
+    if (bb > (fdi_real)0) {
+        sf = bu / bb;
+    }
+    if (losses_only && !(sf > (fdi_real)0)) {
+        sf = (fdi_real)0;
+    }
+    for (i = 0u; i < ns; ++i) {
+        const fdi_real d = u[i] - (sf * b[i]);
+        r += d * d;
+    }
+    *severity = sf;
+    *gg = bb;
+    *gu = bu;
+    return r;
+}
+
+/* The least residual of the alternatives and its kind (FDI_SENSOR_BIAS,
+ * FDI_TWO_FAULTS; the first of equals): each watched sensor's bias (column
+ * j of L_k, weighted by the regime's count), each input bias, each pair a < c
+ * of signatures not in one ambiguity group whose 2 x 2 least squares gives
+ * both severities > 0. g, gg, gu: the signatures' fits. */
+static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
+                                           const fdi_residual_vector *rm, uint8_t n_regimes,
+                                           const fdi_real *m,
+                                           fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS],
+                                           const fdi_real *gg, const fdi_real *gu,
+                                           uint8_t *kind)
+{
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
+    const uint32_t nf = sg->n_signatures;
+    fdi_real b[FDI_MAX_SENSORS];
+    fdi_real best = (fdi_real)0;
+    fdi_real s;
+    fdi_real bb;
+    fdi_real bu;
+    uint32_t i;
+    uint32_t j;
+    uint32_t k;
+    uint32_t c;
+    *kind = (uint8_t)FDI_SENSOR_BIAS;
+    for (j = 0u; j < ns; ++j) {
+        fdi_real r;
+        for (i = 0u; i < ns; ++i) {
+            b[i] = (fdi_real)0;
+        }
+        for (k = 0u; k < (uint32_t)n_regimes; ++k) {
+            const fdi_real cnt = m[ns + (k * nb)];
+            if (cnt != (fdi_real)0) {
+                const fdi_real *l = rm->regimes[k].whitening;
+                for (i = j; i < ns; ++i) {
+                    b[i] = b[i] + (cnt * l[((i * (i + 1u)) / 2u) + j]);
+                }
+            }
+        }
+        r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
+        if ((j == 0u) || (r < best)) {
+            best = r;
+        }
+    }
+    for (j = 0u; j < (uint32_t)sg->n_input_biases; ++j) {
+        fdi_real r;
+        fdi_signatures_window(&sg->bias_coef[j * ns * nb], rm, n_regimes, nb, m, b);
+        r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
+        if (r < best) {
+            best = r;
+        }
+    }
+    for (j = 0u; j < nf; ++j) {
+        for (c = j + 1u; c < nf; ++c) {
+            const bool grouped = (sg->group[j] != 0u) && (sg->group[j] == sg->group[c]);
+            fdi_real ac = (fdi_real)0;
+            fdi_real det = (fdi_real)0;
+            if (!grouped) {
+                for (i = 0u; i < ns; ++i) {
+                    ac += g[j][i] * g[c][i];
+                }
+                det = (gg[j] * gg[c]) - (ac * ac);
+            }
+            if (det > (fdi_real)0) {
+                const fdi_real sa = ((gg[c] * gu[j]) - (ac * gu[c])) / det;
+                const fdi_real sc = ((gg[j] * gu[c]) - (ac * gu[j])) / det;
+                if ((sa > (fdi_real)0) && (sc > (fdi_real)0)) {
+                    fdi_real r = (fdi_real)0;
+                    for (i = 0u; i < ns; ++i) {
+                        const fdi_real d = (m[i] - (sa * g[j][i])) - (sc * g[c][i]);
+                        r += d * d;
+                    }
+                    if (r < best) {
+                        best = r;
+                        *kind = (uint8_t)FDI_TWO_FAULTS;
+                    }
+                }
+            }
+        }
+    }
+    return best;
+}
+
+uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_vector *rm,
+                            uint8_t n_regimes, fdi_signatures_state *ss)
+{
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
+    const uint32_t n = ns + ((uint32_t)n_regimes * nb);
+    const fdi_real w = (fdi_real)sg->window;
+    fdi_real m[FDI_MAX_SIG_SUMS];
+    fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS];
+    fdi_real gg[FDI_N_FAULTS];
+    fdi_real gu[FDI_N_FAULTS];
+    fdi_real energy = (fdi_real)0;
+    fdi_real best_r = (fdi_real)0;
+    fdi_real second_r = (fdi_real)0;
+    fdi_real best_s = (fdi_real)0;
+    fdi_real alt_r;
+    uint8_t alt_kind;
+    bool second = false;
+    uint32_t best = 0u;
+    uint32_t i;
+    uint32_t f;
+    uint8_t fault;
+    for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+        m[i] = (i < n) ? (ss->sums[i] / w) : (fdi_real)0;
+    }
+    for (i = 0u; i < ns; ++i) {
+        energy += m[i] * m[i];
+    }
+    for (f = 0u; f < (uint32_t)sg->n_signatures; ++f) {
+        fdi_real s;
+        fdi_real r;
+        fdi_signatures_window(&sg->coef[f * ns * nb], rm, n_regimes, nb, m, g[f]);
+        r = fdi_signatures_fit(g[f], m, ns, true, &s, &gg[f], &gu[f]);
+        if ((f == 0u) || (r < best_r)) {
+            if (f != 0u) {
+                second_r = best_r;
+                second = true;
+            }
+            best = f;
+            best_r = r;
+            best_s = s;
+        } else if (!second || (r < second_r)) {
+            second_r = r;
+            second = true;
+        } else {
+            /* neither the best nor the runner-up */
+        }
+    }
+    alt_r = fdi_signatures_alternative(sg, rm, n_regimes, m, g, gg, gu, &alt_kind);
+    ss->best = (uint8_t)best;
+    ss->severity = best_s;
+    ss->margin = (fdi_real)0;
+    ss->share = (fdi_real)1;
+    if (energy > (fdi_real)0) {
+        ss->share = best_r / energy;
+        if (second) {
+            ss->margin = (second_r - best_r) / energy;
+        }
+    }
+    ss->unknown = (uint8_t)FDI_NAMED;
+    if ((w * (energy - best_r)) < sg->confirm_floor) {
+        ss->unknown = (uint8_t)FDI_UNCONFIRMED;
+    } else if ((w * (best_r - alt_r)) >
+               (sg->confirm_floor + (sg->alternative_share[best] * (w * energy)))) {
+        ss->unknown = alt_kind;
+    } else if ((w * best_r) > (sg->unknown_floor + (sg->unknown_share[best] * (w * energy)))) {
+        ss->unknown = (uint8_t)FDI_UNEXPLAINED;
+    } else {
+        /* named */
+    }
+    ss->group = (ss->unknown != 0u) ? 0u : sg->group[best];
+    fault = (ss->unknown != 0u) ? (uint8_t)FDI_FAULT_NONE : sg->fault[best];
+    if (ss->unknown == (uint8_t)FDI_UNCONFIRMED) { /* a new window from the next snapshot */
+        for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+            ss->sums[i] = (fdi_real)0;
+        }
+    }
+    return fault;
+}
+
+void fdi_signatures_report(const fdi_signatures_state *ss, uint8_t isolated,
+                           fdi_result *result)
+{
+    if (isolated != 0u) {
+        result->path_len = 1u;
+        result->path[0] = ss->best;
+        result->means[0] = ss->share;
+        result->severity = ss->severity;
+        result->margin = ss->margin;
+        result->unknown = ss->unknown;
+        result->group = ss->group;
+    }
+}
+
+bool fdi_signatures_finite(const fdi_signatures *sg, const fdi_signatures_state *ss)
+{
+    const fdi_real limit = FDI_VALUE_LIMIT * (fdi_real)sg->window;
+    bool ok = true;
+    uint32_t i;
+    for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+        ok = ok && fdi_bounded(ss->sums[i], limit);
+    }
+    return ok;
+}
+
+bool fdi_signatures_bounded(const fdi_signatures *sg, const fdi_phase_state *ps)
+{
+    const fdi_signatures_state *ss = &ps->signatures;
+    /* each term 1 when out of bounds; OR-ed, not branched: one test at the end */
+    const uint32_t bad =
+        fdi_flag(ss->best >= sg->n_signatures) | fdi_flag(ss->unknown > (uint8_t)FDI_TWO_FAULTS) |
+        fdi_flag(ss->group > sg->n_signatures) |
+        fdi_flag((ps->isolated == 0u) && (ss->unknown != 0u)) |
+        fdi_flag((ps->isolated != 0u) &&
+                 ((ps->fault == (uint8_t)FDI_FAULT_NONE) != (ss->unknown != 0u))) |
+        fdi_flag(!fdi_finite(ss->severity)) | fdi_flag(!fdi_finite(ss->margin)) |
+        fdi_flag(!fdi_finite(ss->share));
+    return bad == 0u;
+}
+
+#endif /* FDI_USES_SIGNATURES */

@@ -1,0 +1,59 @@
+/*
+ * fdi_window.h - inside libfdi: the detection window, a ring of the last w
+ * values (head: the slot the next value goes to; count: how many so far, up
+ * to w). The one implementation of it, for every method that windows
+ * (egt_models: a ring per variant; residual_vector: a ring per component,
+ * one head and count for all of them).
+ */
+#ifndef FDI_WINDOW_H
+#define FDI_WINDOW_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "fdi_types.h"
+
+/* The window's sum as it would be once `newest` takes slot head: the w - 1
+ * values after head to the end, then from the start up to head (oldest
+ * first, in two runs: no index wraps), then newest; from 0 in that order, as
+ * the specification sums. The ring is only read. head < w (the state's
+ * check, fdi_window_bad). Cost: w - 1 additions. */
+static inline fdi_real fdi_window_sum(const fdi_real *ring, uint32_t head, uint32_t w,
+                                      fdi_real newest)
+{
+    fdi_real acc = (fdi_real)0;
+    uint32_t i;
+    for (i = head + 1u; i < w; ++i) {
+        acc += ring[i];
+    }
+    for (i = 0u; i < head; ++i) {
+        acc += ring[i];
+    }
+    return acc + newest;
+}
+
+/* Once the ring (or every ring sharing them) has taken its value at head:
+ * head moves on, wrapping at w, and count grows up to w. */
+static inline void fdi_window_advance(uint16_t *head, uint16_t *count, uint16_t w)
+{
+    *head = (uint16_t)(((*head + 1u) == w) ? 0u : (*head + 1u));
+    if (*count < w) {
+        *count = (uint16_t)(*count + 1u);
+    }
+}
+
+/* Whether a window of w would hold this snapshot's value too: its
+ * statistic is ready. */
+static inline bool fdi_window_ready(uint16_t count, uint16_t w)
+{
+    return (count + 1u) >= w;
+}
+
+/* 1 when head or count is out of a window of w (a corrupt state), else 0:
+ * the methods' state checks OR it into theirs. */
+static inline uint32_t fdi_window_bad(uint16_t head, uint16_t count, uint16_t w)
+{
+    return ((head >= w) || (count > w)) ? 1u : 0u;
+}
+
+#endif /* FDI_WINDOW_H */
