@@ -270,14 +270,16 @@ def source_functions(path: Path) -> dict[int, str]:
     return out
 
 
-def runtime_split(d: Dump, fdi_src: Path) -> dict[str, int]:
-    """fdi_step's own Ir by the function of fdi.c the line belongs to (the
-    static helpers are inlined into fdi_step)."""
-    where = source_functions(fdi_src)
+def runtime_split(d: Dump, fdi_src: Sequence[Path]) -> dict[str, int]:
+    """fdi_step's own Ir by the function of the runtime's files (fdi.c and
+    one per method) the line belongs to (static helpers inlined where they
+    are called)."""
+    where = {p.name: source_functions(p) for p in fdi_src}
     out: dict[str, int] = defaultdict(int)
     for (fn, src, ln), v in d.line_ir.items():
         if fn.startswith("fdi_"):
-            key = where.get(ln, "?") if Path(src).name == fdi_src.name else Path(src).name
+            name = Path(src).name
+            key = where[name].get(ln, "?") if name in where else name
             out[key] += v
     return dict(out)
 
@@ -326,7 +328,7 @@ class Step:
     indices_powf: int  # powf from the fault indices
     runtime: int  # fdi_step itself and its static helpers
     libc: int  # memset and the like
-    runtime_by_function: dict[str, int]  # runtime by the fdi.c function of the line
+    runtime_by_function: dict[str, int]  # runtime by the libfdi function of the line
 
     @property
     def powf(self) -> int:
@@ -334,7 +336,7 @@ class Step:
 
 
 def fdi_steps(
-    binary: Path, csv: Path, work: Path, fdi_src: Path
+    binary: Path, csv: Path, work: Path, fdi_src: Sequence[Path]
 ) -> tuple[list[Step], dict[str, int]]:
     out, dumps = callgrind(binary, csv, "fdi_step", work)
     info: dict[str, int] = {}
@@ -453,7 +455,12 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     ap.add_argument("--bench-dir", default="build/bench")
     ap.add_argument("--sequences", nargs="+", required=True, help="snapshot CSVs, first: main")
     ap.add_argument("--out", default=None, help="markdown (default BENCH_DIR/fdi_step.md)")
-    ap.add_argument("--fdi-src", default="libfdi/src/fdi.c", help="for the runtime's split")
+    ap.add_argument(
+        "--fdi-src",
+        nargs="+",
+        default=sorted(str(p) for p in Path("libfdi/src").glob("*.c")),
+        help="the runtime's files, for its split by function",
+    )
     ap.add_argument("--cflags", default="", help="x86-64 flags, as the Makefile used them")
     ap.add_argument("--arm-cflags", default="", help="Cortex-M4 flags")
     return ap.parse_args(argv)
@@ -470,7 +477,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     main_steps: list[Step] = []
     for n_seq, csv in enumerate(args.sequences):
         path = Path(csv)
-        steps, info = run_fdi_step(bd, path, Path(args.fdi_src))
+        steps, info = run_fdi_step(bd, path, [Path(p) for p in args.fdi_src])
         data["sequences"][path.name] = [asdict(s) for s in steps]
         data["state"] = info
         if n_seq == 0:
@@ -496,7 +503,8 @@ def header(rep: Report, args: argparse.Namespace) -> None:
         "build/gen/fixture. Instructions (Ir) counted by callgrind, one dump per step "
         "(`--toggle-collect=fdi_step`: the step and everything it calls, libm included), "
         "x86-64, statically linked. Runtime measured: "
-        f"`{args.fdi_src}` (sha256 {file_hash(Path(args.fdi_src))[:12]}).",
+        f"`{' '.join(args.fdi_src)}` (sha256 of them in that order "
+        f"{files_hash([Path(p) for p in args.fdi_src])[:12]}).",
         "",
         f"- x86-64: `{tool_version(['gcc', '--version'])}`, `{args.cflags}`",
         f"- {tool_version(['valgrind', '--version'])}",
@@ -506,7 +514,7 @@ def header(rep: Report, args: argparse.Namespace) -> None:
 
 
 # ---- running the binaries --------------------------------------------------------------
-def run_fdi_step(bd: Path, csv: Path, fdi_src: Path) -> tuple[list[Step], dict[str, int]]:
+def run_fdi_step(bd: Path, csv: Path, fdi_src: Sequence[Path]) -> tuple[list[Step], dict[str, int]]:
     """fdi_bench on one sequence under callgrind: the steps and the state sizes it printed."""
     return fdi_steps(bd / "fdi_bench", csv, bd / "callgrind" / csv.stem, fdi_src)
 
@@ -550,7 +558,7 @@ def write(md_path: Path, rep: Report, data: dict[str, Any]) -> None:
 # ---- per sequence ----------------------------------------------------------------------
 def sequence_tables(rep: Report, path: Path, steps: Sequence[Step], pb: PhaseBound) -> None:
     """Ir per kind of step against the lower bound, the worst step, and the
-    runtime's share by the fdi.c function."""
+    runtime's share by the libfdi function."""
     ok = [s for s in steps if s.status == 0]
     rep(
         f"## Instructions per fdi_step: `{path.name}` ({pb.phase}, {len(steps)} steps)",
@@ -594,7 +602,7 @@ def sequence_tables(rep: Report, path: Path, steps: Sequence[Step], pb: PhaseBou
         f"detection formulas {worst.detection:,}, fault indices {worst.indices:,}, "
         f"runtime {worst.runtime:,}, libc {worst.libc:,}.",
         "",
-        "The runtime column by the function of fdi.c its instructions come from (the "
+        "The runtime column by the libfdi function its instructions come from (the "
         "static helpers are inlined; fdi_locate: finiteness of every field read, "
         "envelope, regime box), same steps:",
         "",
@@ -851,8 +859,11 @@ def notes(
     return out
 
 
-def file_hash(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+def files_hash(paths: Sequence[Path]) -> str:
+    h = hashlib.sha256()
+    for p in paths:
+        h.update(p.read_bytes())
+    return h.hexdigest()
 
 
 def b_hash(path: str) -> str:

@@ -27,7 +27,8 @@ FLAGS = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2", "-ffp-co
 def build(gen: Path, out: Path, double: bool) -> Path:
     cmd = ["gcc", *FLAGS, *(["-DFDI_DOUBLE"] if double else [])]
     cmd += [f"-I{ROOT / 'libfdi' / 'include'}", f"-I{ROOT / 'libfdi' / 'bench'}", f"-I{gen}"]
-    cmd += [str(ROOT / "libfdi" / "src" / "fdi.c"), str(gen / "fdi_model.c")]
+    cmd += [str(c) for c in sorted((ROOT / "libfdi" / "src").glob("*.c"))]  # the runtime's files
+    cmd += [str(gen / "fdi_model.c")]
     cmd += [str(ROOT / "tests" / "fdi" / "fdi_replay.c"), "-lm", "-o", str(out)]
     subprocess.run(cmd, check=True)
     return out

@@ -70,7 +70,7 @@ def _cc(
         f"-I{gen}",
         f"-I{ROOT / 'tests' / 'fdi'}",
         f"-I{ROOT / 'libfdi' / 'bench'}",
-        str(ROOT / "libfdi" / "src" / "fdi.c"),
+        *(str(c) for c in sorted((ROOT / "libfdi" / "src").glob("*.c"))),  # the runtime's files
         str(gen / "fdi_model.c"),
         *sources,
         *libs,
