@@ -115,10 +115,11 @@ typedef struct {
  * A phase has one detection method (steps 4-6 and its part of the commit) and
  * at most one isolation method (steps 7 and 9 and its part of the commit),
  * each named in the bundle. Each method is one identifier below, one table
- * type here, one block of static functions in fdi.c (fdi_<method>_*) and one
- * emitter in codegen (jetfdi_codegen.emit_<method>); fdi_phase_model names
- * the phase's methods and points at their tables. Another method is another
- * identifier, table, block and emitter, and one more case in fdi_step. */
+ * type here, one file in libfdi/src (fdi_<method>.c, its functions declared
+ * in the internal fdi_method.h) and one emitter in codegen
+ * (jetfdi_codegen.emit_<method>); fdi_phase_model names the phase's methods
+ * and points at their tables. Another method is another identifier, table,
+ * file and emitter, and one more case in fdi.c's dispatch. */
 
 /* A phase's detection method (fdi_phase_model.detection). */
 typedef enum {

@@ -134,7 +134,7 @@ def main() -> int:
     detail = [summary, "", f"linked into {Path(a.image).name} (--gc-sections), bytes by origin:"]
     for n in sorted(kept, key=lambda n: -kept[n]["text"]):
         k = kept[n]
-        detail.append(f"  {n:16s} .text {k['text']:6d}  .data {k['data']:5d}  .bss {k['bss']:5d}")
+        detail.append(f"  {n:22s} .text {k['text']:6d}  .data {k['data']:5d}  .bss {k['bss']:5d}")
     Path(a.out).write_text("\n".join(detail) + "\n")
     print(summary)
     return 0 if ok or a.report_only else 1
