@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 from typing import TypeVar
 
-from jetfdi.bundle import SCHEMA, Bundle, PhaseIsolation
+from jetfdi.bundle import SCHEMA, Bundle
 from jetfdi.detector import PhaseDetector
 from jetfdi.model import ExplicitModel
 from jetfdi.snapshots import PHASES
@@ -42,14 +42,14 @@ from jetfdi_codegen.c_expr import (
     uses_pow,
     wrap_text,
 )
-from jetfdi_codegen.method import DetectionEmitter, Emitter
+from jetfdi_codegen.method import DetectionEmitter, Emitter, IsolationEmitter
 
 # The methods this generator has an emitter for, by the name the bundle records.
 DETECTION: dict[str, DetectionEmitter] = {
     emit_egt_models.METHOD: emit_egt_models,
     emit_residual_vector.METHOD: emit_residual_vector,
 }
-ISOLATION: dict[str, Emitter] = {
+ISOLATION: dict[str, IsolationEmitter] = {
     emit_fault_tree.METHOD: emit_fault_tree,
     emit_signatures.METHOD: emit_signatures,
 }
@@ -95,9 +95,9 @@ def detection(d: PhaseDetector) -> DetectionEmitter:
     return _method(DETECTION, "detection", d.phase.method, d.phase.phase)
 
 
-def isolation(d: PhaseDetector) -> Emitter | None:
+def isolation(d: PhaseDetector) -> IsolationEmitter | None:
     """The emitter of the phase's isolation method; None: the phase has none."""
-    if d.tree is None or (isinstance(d.tree, PhaseIsolation) and not d.tree.nodes):
+    if d.tree is None or not d.tree.isolates():
         return None
     return _method(ISOLATION, "isolation", d.tree.method, d.phase.phase)
 

@@ -7,11 +7,16 @@ or leaf fault per side) in one ``fdi_fault_tree`` table. Satisfies
 
 from __future__ import annotations
 
-from jetfdi.bundle import PhaseIsolation
-from jetfdi.detector import PhaseDetector
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+from jetfdi.bundle import FAULT_NAMES, PhaseIsolation
+from jetfdi.detector import PhaseDetector, StepResult
 from jetfdi.model import ExplicitModel
 
 from jetfdi_codegen.c_expr import fault_enum, function, literal, normaliser, shared_normalisation
+from jetfdi_codegen.method import MARGIN, TOL, Expect
 
 METHOD = "fault_tree"
 ID = "FDI_ISOLATION_FAULT_TREE"  # fdi_phase_model.isolation
@@ -116,3 +121,45 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         "};",
     ]
     return out, name
+
+
+# ---- golden vectors (``jetfdi_codegen.golden``) ------------------------------------------
+def golden_sequences(
+    d: PhaseDetector,
+    nominal: Callable[[int, int], list[dict[str, float]]],
+    n: int,
+    onset: int,
+) -> list[list[dict[str, float]]]:
+    return []  # the nominal sequences already walk the tree
+
+
+class _Tracker:
+    """Each node's largest |F| + |healthy mean| while collecting: the scale of
+    its window mean's tolerance."""
+
+    def __init__(self, tree: PhaseIsolation) -> None:
+        self.tree = tree
+        self.f_max = [0.0] * len(tree.nodes)
+
+    def observe(self, res: StepResult, snap: Mapping[str, float]) -> None:
+        if res.detected and res.collected:
+            for i, nd in enumerate(self.tree.nodes):
+                X = np.array([[snap[c] for c in nd.index.inputs]])
+                fv = abs(float(nd.index.predict(X)[0])) + abs(nd.healthy_mean)
+                self.f_max[i] = max(self.f_max[i], fv)
+
+    def expect(self, iso: Any, e: Expect) -> None:
+        """The walk as libfdi reports it: the fault, the nodes and their means."""
+        e.fault = FAULT_NAMES.index(iso.fault) + 1
+        e.path_len = len(iso.path)
+        for lv, (node, mean) in enumerate(zip(iso.path, iso.means, strict=True)):
+            e.path[lv] = node
+            e.means[lv] = mean
+            e.means_tol[lv] = TOL * self.f_max[node]
+            thr = self.tree.nodes[node].threshold
+            if abs(abs(mean) - thr) <= MARGIN * thr:
+                e.near = 1
+
+
+def iso_tracker(d: PhaseDetector) -> _Tracker:
+    return _Tracker(_tree(d))

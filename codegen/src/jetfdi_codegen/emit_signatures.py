@@ -9,13 +9,19 @@ the alternatives' share, in one ``fdi_signatures`` table. Satisfies
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+from typing import Any
+
 import numpy as np
-from jetfdi.bundle import PhaseSignatures, ResidualVectorDetection
-from jetfdi.detector import PhaseDetector
+from jetfdi.bundle import FAULT_NAMES, PhaseSignatures, ResidualVectorDetection
+from jetfdi.detector import PhaseDetector, StepResult
+from jetfdi.methods.signatures.spec import UNKNOWN as UNKNOWN_FAULT
+from jetfdi.methods.signatures.spec import UNKNOWN_REASONS, SignaturesSpec
 from jetfdi.model import ExplicitModel
 from jetfdi.normalisation import span
 
 from jetfdi_codegen.c_expr import CodegenError, c_list, fault_enum, literal, real_table
+from jetfdi_codegen.method import TOL, Expect
 
 METHOD = "signatures"
 ID = "FDI_ISOLATION_SIGNATURES"  # fdi_phase_model.isolation
@@ -149,3 +155,84 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         "};",
     ]
     return out, name
+
+
+# ---- golden vectors (``jetfdi_codegen.golden``) ------------------------------------------
+def golden_sequences(
+    d: PhaseDetector,
+    nominal: Callable[[int, int], list[dict[str, float]]],
+    n: int,
+    onset: int,
+) -> list[list[dict[str, float]]]:
+    """A fault, two faults at once and a sensor bias: healthy rows moved, from
+    row ``onset`` on, as the part's own signatures say, so the walk names a
+    fault and answers each alternative."""
+    two = {0: 3.0, 1: 3.0} if len(_part(d).signatures) > 1 else {0: 6.0}
+    return [
+        _moved(d, nominal(n, n), onset, faults, bias)
+        for faults, bias in (({0: 3.0}, None), (two, None), ({}, (0, 2.0)))
+    ]
+
+
+def _moved(
+    d: PhaseDetector,
+    out: list[dict[str, float]],
+    onset: int,
+    faults: Mapping[int, float],
+    bias: tuple[int, float] | None,
+) -> list[dict[str, float]]:
+    """``out`` with, from row ``onset`` on, the watched sensors moved as the
+    signatures say for ``faults`` (signature index: severity %) and one sensor
+    biased (``bias``: its index, %)."""
+    part, det = _part(d), _det(d)
+    spec = SignaturesSpec(part, np.float64, det)
+    for x in out[onset:]:
+        if d.regime_of(x) < 0:
+            continue
+        z = np.concatenate([[1.0], spec.normalised_inputs(x)])
+        e = np.zeros(len(det.sensors))
+        for f, s_pct in faults.items():
+            e += s_pct * (np.asarray(part.signatures[f].coef) @ z)
+        if bias is not None:
+            e[bias[0]] += bias[1] / 100.0
+        for i, c in enumerate(det.sensors):
+            x[c] = float(np.float32(x[c] * (1.0 + float(e[i]))))
+    return out
+
+
+class _Tracker:
+    """Nothing to remember: a signatures result carries its own figures."""
+
+    def __init__(self, part: PhaseSignatures) -> None:
+        self.part = part
+
+    def observe(self, res: StepResult, snap: Mapping[str, float]) -> None:
+        pass
+
+    def expect(self, iso: Any, e: Expect) -> None:
+        _expect(self.part, iso, e)
+
+
+def iso_tracker(d: PhaseDetector) -> _Tracker:
+    return _Tracker(_part(d))
+
+
+def _expect(part: PhaseSignatures, iso: Any, e: Expect) -> None:
+    """A signatures decision as libfdi reports it: the signature chosen
+    (path), the share of |u|^2 it leaves (means), the fault (none when
+    unknown), its group, severity and margin. The walk uses no libm call:
+    the tolerances are for the order of operations alone."""
+    best = iso.path[0]
+    unknown = iso.fault == UNKNOWN_FAULT
+    e.fault = 0 if unknown else FAULT_NAMES.index(part.faults[best]) + 1
+    group = {f: k + 1 for k, g in enumerate(part.ambiguity) for f in g}
+    e.unknown = UNKNOWN_REASONS.index(iso.unknown) if unknown else 0
+    e.group = 0 if unknown else group.get(part.faults[best], 0)
+    e.path_len = 1
+    e.path[0] = best
+    e.means[0] = iso.means[0]
+    e.means_tol[0] = TOL * (1.0 + abs(iso.means[0]))
+    e.severity = float(iso.severity_pct)
+    e.severity_tol = TOL * (1.0 + abs(e.severity))
+    e.margin = float(iso.margin)
+    e.margin_tol = TOL * (1.0 + abs(e.margin))

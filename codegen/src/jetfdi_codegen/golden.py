@@ -36,21 +36,15 @@ from typing import Any
 
 import numpy as np
 from jetfdi.bundle import (
-    FAULT_NAMES,
     Bundle,
-    PhaseIsolation,
-    PhaseSignatures,
-    ResidualVectorDetection,
 )
 from jetfdi.detector import Detector, PhaseDetector, Status
-from jetfdi.methods.signatures.spec import UNKNOWN as UNKNOWN_FAULT
-from jetfdi.methods.signatures.spec import UNKNOWN_REASONS, SignaturesSpec
 from jetfdi.snapshots import PHASES, PLAUSIBLE
 
 from jetfdi_codegen import emit
 from jetfdi_codegen.c_expr import FIELD_MACRO
 from jetfdi_codegen.emit import Sizes
-from jetfdi_codegen.method import MARGIN, TOL, Tracker, Values
+from jetfdi_codegen.method import MARGIN, TOL, Expect, IsolationTracker, Tracker, Values
 
 FIELDS: tuple[str, ...] = tuple(FIELD_MACRO)
 __all__ = ["FIELDS", "MARGIN", "TOL", "Expect", "Row", "header", "reference", "sequences"]
@@ -76,8 +70,8 @@ class _Draw:
     def __init__(self, d: PhaseDetector, rng: np.random.Generator) -> None:
         self.d, self.rng = d, rng
         ranges: dict[str, tuple[float, float]] = {}
-        models = [m for per in d.models for m, _ in per]
-        models += [nd.index for nd in d.tree.nodes] if isinstance(d.tree, PhaseIsolation) else []
+        models = d.detection.fitted_models()
+        models += d.isolator.fitted_models() if d.isolator is not None else []
         for m in models:
             for c, lo, hi in zip(m.inputs, m.lo, m.hi, strict=True):
                 a0, b0 = ranges.get(c, (lo, hi))
@@ -105,30 +99,6 @@ class _Draw:
             if k >= 0:
                 em.nominal(d, x, k, self.rng, 3.0 if i >= shift_from else 0.0)
             out.append(x)
-        return out
-
-    def signature(
-        self, n: int, onset: int, faults: Mapping[int, float], bias: tuple[int, float] | None
-    ) -> list[dict[str, float]]:
-        """Signatures isolation: nominal rows with, from row ``onset`` on,
-        the watched sensors moved as the part's signatures say for
-        ``faults`` (signature index: severity %) and one sensor biased
-        (``bias``: its index, %), so the walk names a fault, a pair or a bias."""
-        d = self.d
-        assert isinstance(d.tree, PhaseSignatures) and isinstance(d.phase, ResidualVectorDetection)
-        spec = SignaturesSpec(d.tree, np.float64, d.phase)
-        out = self.nominal(n, n)
-        for x in out[onset:]:
-            if d.regime_of(x) < 0:
-                continue
-            z = np.concatenate([[1.0], spec.normalised_inputs(x)])
-            e = np.zeros(len(d.phase.sensors))
-            for f, s_pct in faults.items():
-                e += s_pct * (np.asarray(d.tree.signatures[f].coef) @ z)
-            if bias is not None:
-                e[bias[0]] += bias[1] / 100.0
-            for i, c in enumerate(d.phase.sensors):
-                x[c] = _f32(x[c] * (1.0 + float(e[i])))
         return out
 
     def random(self) -> dict[str, float]:
@@ -189,63 +159,16 @@ def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) 
                 gi += 1
         rows.extend(Row(seq, name, tuple(x[c] for c in FIELDS)) for x in good[gi:])
         seq += 1
-        if isinstance(d.tree, PhaseSignatures):  # a fault, two faults, a sensor bias
-            two = {0: 3.0, 1: 3.0} if len(d.tree.signatures) > 1 else {0: 6.0}
-            for faults, bias in (({0: 3.0}, None), (two, None), ({}, (0, 2.0))):
-                for x in draw.signature(n_nom, win + 5, faults, bias):
-                    rows.append(Row(seq, name, tuple(x[c] for c in FIELDS)))
-                seq += 1
+        iso_em = emit.isolation(d)
+        for xs in iso_em.golden_sequences(d, draw.nominal, n_nom, win + 5) if iso_em else []:
+            rows.extend(Row(seq, name, tuple(x[c] for c in FIELDS)) for x in xs)
+            seq += 1
         mine = [r for r in data if r.get("phase") == name]
         if mine:
             for r in mine:
                 rows.append(Row(seq, name, tuple(_f32(float(r.get(c, 1.0))) for c in FIELDS)))
             seq += 1
     return rows
-
-
-@dataclass
-class Expect:
-    status: int
-    regime: int
-    alarm: int
-    detected: int
-    isolated: int
-    fault: int
-    path_len: int
-    near: int  # 1: a decision of this row lies within MARGIN of its threshold
-    collected: int
-    detection: Values  # ready, variant_alarm, residual, statistic, contributions
-    path: list[int]
-    means: list[float]
-    means_tol: list[float]
-    # signatures, once isolated: unknown, 1 + group, severity (%), margin, with tolerances
-    unknown: int = 0
-    group: int = 0
-    severity: float = 0.0
-    severity_tol: float = 0.0
-    margin: float = 0.0
-    margin_tol: float = 0.0
-
-
-def _signatures_expect(part: PhaseSignatures, iso: Any, e: Expect) -> None:
-    """A signatures decision as libfdi reports it: the signature chosen
-    (path), the share of |u|^2 it leaves (means), the fault (none when
-    unknown), its group, severity and margin. The walk uses no libm call:
-    the tolerances are for the order of operations alone."""
-    best = iso.path[0]
-    unknown = iso.fault == UNKNOWN_FAULT
-    e.fault = 0 if unknown else FAULT_NAMES.index(part.faults[best]) + 1
-    group = {f: k + 1 for k, g in enumerate(part.ambiguity) for f in g}
-    e.unknown = UNKNOWN_REASONS.index(iso.unknown) if unknown else 0
-    e.group = 0 if unknown else group.get(part.faults[best], 0)
-    e.path_len = 1
-    e.path[0] = best
-    e.means[0] = iso.means[0]
-    e.means_tol[0] = TOL * (1.0 + abs(iso.means[0]))
-    e.severity = float(iso.severity_pct)
-    e.severity_tol = TOL * (1.0 + abs(e.severity))
-    e.margin = float(iso.margin)
-    e.margin_tol = TOL * (1.0 + abs(e.margin))
 
 
 def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Expect]:
@@ -257,12 +180,16 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
     states = det.new_states()
     seq = -1
     trackers: dict[str, Tracker] = {}
-    f_max: dict[str, list[float]] = {}
+    iso_trackers: dict[str, IsolationTracker] = {}
     for row in rows:
         if row.seq != seq:
             states, seq = det.new_states(), row.seq
             trackers = {p: emit.detection(d).tracker(d) for p, d in det.phases.items()}
-            f_max = {p: [0.0] * sz.max_nodes for p in det.phases}
+            iso_trackers = {
+                p: em.iso_tracker(d)
+                for p, d in det.phases.items()
+                if (em := emit.isolation(d)) is not None
+            }
         snap = dict(zip(FIELDS, row.field, strict=True))
         res = det.step(states, row.phase, snap)
         e = Expect(int(res.status), res.regime, int(res.alarm), int(res.detected),
@@ -270,28 +197,13 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
                    Values.zero(sz.max_variants, sz.max_sensors),
                    [0] * D, [0.0] * D, [0.0] * D)  # fmt: skip
         if res.status == Status.OK:
-            pd = det.phases[row.phase]
             trackers[row.phase].values(res, snap, e.detection)
             e.near = e.detection.near
-            if isinstance(pd.tree, PhaseIsolation) and res.detected and res.collected:
-                for i, nd in enumerate(pd.tree.nodes):
-                    X = np.array([[snap[c] for c in nd.index.inputs]])
-                    fv = abs(float(nd.index.predict(X)[0])) + abs(nd.healthy_mean)
-                    f_max[row.phase][i] = max(f_max[row.phase][i], fv)
-            if res.isolation is not None and isinstance(pd.tree, PhaseSignatures):
-                _signatures_expect(pd.tree, res.isolation, e)
-            elif res.isolation is not None:
-                iso = res.isolation
-                e.fault = FAULT_NAMES.index(iso.fault) + 1
-                e.path_len = len(iso.path)
-                for lv, (node, mean) in enumerate(zip(iso.path, iso.means, strict=True)):
-                    e.path[lv] = node
-                    e.means[lv] = mean
-                    e.means_tol[lv] = TOL * f_max[row.phase][node]
-                    assert isinstance(pd.tree, PhaseIsolation)
-                    thr = pd.tree.nodes[node].threshold
-                    if abs(abs(mean) - thr) <= MARGIN * thr:
-                        e.near = 1
+            it = iso_trackers.get(row.phase)
+            if it is not None:
+                it.observe(res, snap)
+                if res.isolation is not None:
+                    it.expect(res.isolation, e)
         out.append(e)
     return out
 

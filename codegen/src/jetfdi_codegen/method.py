@@ -15,9 +15,9 @@ method is a new module that satisfies ``Emitter`` (a detection method:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 from jetfdi.detector import PhaseDetector, StepResult
@@ -97,6 +97,63 @@ class Tracker(Protocol):
 
     def values(self, res: StepResult, snap: Mapping[str, float], out: Values) -> None:
         """Fill ``out`` from an OK step's result on snapshot ``snap``."""
+        ...
+
+
+@dataclass
+class Expect:
+    status: int
+    regime: int
+    alarm: int
+    detected: int
+    isolated: int
+    fault: int
+    path_len: int
+    near: int  # 1: a decision of this row lies within MARGIN of its threshold
+    collected: int
+    detection: Values  # ready, variant_alarm, residual, statistic, contributions
+    path: list[int]
+    means: list[float]
+    means_tol: list[float]
+    # signatures, once isolated: unknown, 1 + group, severity (%), margin, with tolerances
+    unknown: int = 0
+    group: int = 0
+    severity: float = 0.0
+    severity_tol: float = 0.0
+    margin: float = 0.0
+    margin_tol: float = 0.0
+
+
+class IsolationTracker(Protocol):
+    """What an isolation method's golden expectations need to remember over
+    a sequence (a fault index's largest magnitude, for its tolerance)."""
+
+    def observe(self, res: StepResult, snap: Mapping[str, float]) -> None:
+        """An OK step's result on snapshot ``snap``."""
+        ...
+
+    def expect(self, iso: Any, e: Expect) -> None:
+        """Fill ``e`` from the isolation result ``iso`` libfdi must report."""
+        ...
+
+
+class IsolationEmitter(Emitter, Protocol):
+    """An isolation method's emitter also makes the golden sequences it
+    needs beyond detection's, and says what libfdi reports of a result."""
+
+    def golden_sequences(
+        self,
+        d: PhaseDetector,
+        nominal: Callable[[int, int], list[dict[str, float]]],
+        n: int,
+        onset: int,
+    ) -> list[list[dict[str, float]]]:
+        """Extra sequences of ``n`` rows made from ``nominal(n, shift_from)``
+        (the detection method's healthy rows), moved from row ``onset`` on."""
+        ...
+
+    def iso_tracker(self, d: PhaseDetector) -> IsolationTracker:
+        """A fresh tracker for a new sequence of this phase."""
         ...
 
 

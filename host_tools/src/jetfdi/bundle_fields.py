@@ -71,6 +71,10 @@ class IsolationMethodPart(MethodPart):
         """Refuse a phase detector whose residuals it cannot read (its
         shapes); the pairing itself is checked by the bundle (``DETECTS_FROM``)."""
 
+    def isolates(self) -> bool:
+        """Whether it can name a fault at all (a tree without nodes cannot)."""
+        return True
+
     def index_nodes(self) -> tuple[Any, ...]:
         """Its fault-index nodes (``fault_tree``), in walk order. None by default."""
         return ()

@@ -266,6 +266,9 @@ class PhaseIsolation(IsolationMethodPart):
     def faults(self) -> tuple[str, ...]:
         return self.nodes[0].faults
 
+    def isolates(self) -> bool:
+        return bool(self.nodes)
+
     def index_nodes(self) -> tuple[IsolationNode, ...]:
         return self.nodes
 
