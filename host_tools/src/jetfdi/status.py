@@ -1,9 +1,11 @@
-"""What a step of the specification can report, and the bound beyond which
-a value counts as non-finite. libfdi's ``fdi_status`` and
-``FDI_VALUE_LIMIT`` are these."""
+"""What a step of the specification can report: its status (libfdi's
+``fdi_status``), the bound beyond which a value counts as non-finite
+(``FDI_VALUE_LIMIT``), and an isolation's result, whichever method made it
+(``fdi_result``'s isolation fields)."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from enum import IntEnum
 
 # A scaled residual beyond this many thresholds (or a fault-index residual
@@ -18,3 +20,25 @@ class Status(IntEnum):
     UNKNOWN_PHASE = 2  # the bundle has no detector for this phase
     OUT_OF_ENVELOPE = 3  # outside the validated envelope (or in no regime)
     MODEL_NONFINITE = 4  # a formula gave NaN, Inf or a value beyond VALUE_LIMIT
+
+
+UNCONFIRMED = "unconfirmed"  # Isolation.unknown of a window that shows no fault
+
+
+@dataclass(frozen=True)
+class Isolation:
+    """The result of the walk: the fault, the nodes visited (root first) and
+    the window mean of each visited node's residual."""
+
+    fault: str
+    path: tuple[int, ...]
+    means: tuple[float, ...]
+    severity_pct: float | None = None  # methods that estimate it (signatures)
+    margin: float | None = None  # to the runner-up (signatures: its share minus the best's)
+    unknown: str | None = None  # signatures: why the fault is "unknown" (UNKNOWN_REASONS)
+
+    @property
+    def settled(self) -> bool:
+        """Latched for good; else (no fault beyond the noise: what follows a
+        false alarm) the isolation window starts again at the next snapshot."""
+        return self.unknown != UNCONFIRMED

@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from jetfdi.bundle import Calibration, DetectionPart
+from jetfdi.bundle_fields import MAX_WINDOW
 from jetfdi.calibration import Budget
 from jetfdi.gp.settings import GPSettings
 from jetfdi.snapshots import PHASES
@@ -22,6 +23,19 @@ class TrainingError(ValueError):
 # which cross-fitting gives from the same 20.
 MIN_ROWS = 20
 DEFAULT_MIN_REGIME_ROWS = 60  # a default split is only made where each box gets this many
+
+
+def check_n_train(n: int) -> None:
+    """The rows a formula is fitted on: at least half of ``MIN_ROWS``."""
+    if not n >= MIN_ROWS // 2:
+        raise TrainingError(f"--n-train {n}: must be at least {MIN_ROWS // 2}")
+
+
+def check_window(flag: str, v: int | None) -> None:
+    """A window length option (detection's or isolation's), the one check of
+    it: 1 to MAX_WINDOW snapshots (what a bundle may hold)."""
+    if v is not None and not 1 <= v <= MAX_WINDOW:
+        raise TrainingError(f"{flag} {v}: must be 1 to {MAX_WINDOW} snapshots")
 
 
 @dataclass(frozen=True)
@@ -51,12 +65,10 @@ class TrainConfig:
 
     def validate(self) -> None:
         self.settings.validate()
-        if not self.n_train >= MIN_ROWS // 2:
-            raise TrainingError(f"--n-train {self.n_train}: must be at least {MIN_ROWS // 2}")
+        check_n_train(self.n_train)
         if self.restarts < 1:
             raise TrainingError(f"--restarts {self.restarts}: must be at least 1")
-        if self.window < 1:
-            raise TrainingError(f"--window {self.window}: must be at least 1")
+        check_window("--window", self.window)
         if self.train_select not in ("spread", "first"):
             raise TrainingError(f"--train-select {self.train_select!r}: spread or first")
         if self.calibration not in ("data", "simulator"):
@@ -114,10 +126,9 @@ class RetuneConfig:
 
     def validate(self, n_train: int) -> None:
         """The options, before any work (``n_train``: this or the bundle's)."""
-        if not self.keep_constants and n_train < MIN_ROWS // 2:
-            raise TrainingError(f"--n-train {n_train}: must be at least {MIN_ROWS // 2}")
-        if self.window is not None and self.window < 1:
-            raise TrainingError(f"--window {self.window}: must be at least 1")
+        if not self.keep_constants:
+            check_n_train(n_train)
+        check_window("--window", self.window)
 
 
 @dataclass(frozen=True)

@@ -65,13 +65,13 @@ from jetfdi.bundle import (
     PhaseSignatures,
 )
 from jetfdi.methods.egt_models.spec import EgtModelsSpec, window_decisions
-from jetfdi.methods.fault_tree.spec import FaultTreeSpec, Isolation, TreeState
+from jetfdi.methods.fault_tree.spec import FaultTreeSpec, TreeState
 from jetfdi.methods.residual_vector.part import ResidualVectorDetection
 from jetfdi.methods.residual_vector.spec import ResidualVectorSpec
 from jetfdi.methods.signatures.spec import SignaturesSpec, SignatureState
 from jetfdi.regimes import DERIVED, regime_index, regime_of
 from jetfdi.snapshots import EGT, PLAUSIBLE
-from jetfdi.status import VALUE_LIMIT, Status
+from jetfdi.status import VALUE_LIMIT, Isolation, Status
 
 Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -124,7 +124,7 @@ class PhaseState:
     """Caller-owned state of one phase: the detection method's part, the
     latch, and the isolation method's part."""
 
-    detection: Any  # the detection method's part (egt_models.Rings, residual_vector.Ring)
+    detection: Any  # the detection method's part (window rings, jetfdi.window)
     detected: bool = False  # latched at the first alarm
     isolation: TreeState | SignatureState = field(default_factory=TreeState)
 

@@ -31,9 +31,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.bundle import PhaseDetection
+from jetfdi.methods.egt_models.part import PhaseDetection
 from jetfdi.snapshots import EGT
 from jetfdi.status import VALUE_LIMIT
+from jetfdi.window import Ring
 
 Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -41,15 +42,13 @@ BoolArray = npt.NDArray[np.bool_]
 
 @dataclass
 class Rings:
-    """This method's part of a phase's state: per variant a ring of the last
-    ``window`` scaled residuals, its next slot and how many it holds."""
+    """This method's part of a phase's state: per variant the window ring
+    (``jetfdi.window``) of its last scaled residuals."""
 
-    rings: list[list[float]]
-    head: list[int]
-    count: list[int]
+    rings: list[Ring]
 
     def copy(self) -> Rings:
-        return Rings([list(r) for r in self.rings], list(self.head), list(self.count))
+        return Rings([r.copy() for r in self.rings])
 
 
 @dataclass(frozen=True)
@@ -115,9 +114,7 @@ class EgtModelsSpec:
         return f"an EGT {FAULT_EGT_K:g} K hot (its thresholds reach {top:.3g} K)"
 
     def new_state(self) -> Rings:
-        return Rings(
-            [[0.0] * w for w in self.windows], [0] * len(self.windows), [0] * len(self.windows)
-        )
+        return Rings([Ring.empty(w, 1) for w in self.windows])
 
     # ---- one snapshot ----------------------------------------------------------------
     def decide(self, rings: Rings, x: Mapping[str, float], k: int) -> Decision | None:
@@ -138,17 +135,12 @@ class EgtModelsSpec:
         alarms: list[bool] = []
         for j, z in enumerate(scaled):
             w = self.windows[j]
-            if rings.count[j] + 1 < w:  # step 5: not ready
+            ring = rings.rings[j]
+            if not ring.full_with_one_more():  # step 5: not ready
                 stats.append(None)
                 alarms.append(False)
                 continue
-            total = R(0.0)
-            at = rings.head[j]
-            for _ in range(1, w):  # oldest first, then the new value
-                at = (at + 1) % w
-                total += rings.rings[j][at]
-            total += z
-            s = total / R(w)
+            s = ring.sum_with(0, z, R) / R(w)
             stats.append(float(s))
             alarms.append(bool(abs(s) > R(self.thresholds[j])))  # step 6
         return Decision(tuple(residuals), tuple(scaled), tuple(stats), tuple(alarms), any(alarms))
@@ -156,10 +148,7 @@ class EgtModelsSpec:
     def commit(self, rings: Rings, d: Decision) -> None:
         """Step 8, this method's part: each z enters its ring."""
         for j, z in enumerate(d.scaled):
-            w = self.windows[j]
-            rings.rings[j][rings.head[j]] = z
-            rings.head[j] = (rings.head[j] + 1) % w
-            rings.count[j] = min(rings.count[j] + 1, w)
+            rings.rings[j].push((z,))
 
     # ---- a whole sequence --------------------------------------------------------------
     def residuals(

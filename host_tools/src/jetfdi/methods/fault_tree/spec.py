@@ -27,32 +27,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from jetfdi.bundle import PhaseIsolation
-from jetfdi.status import VALUE_LIMIT
+from jetfdi.methods.fault_tree.part import PhaseIsolation
+from jetfdi.status import VALUE_LIMIT, Isolation
 
 Array = npt.NDArray[np.float64]
-
-
-UNCONFIRMED = "unconfirmed"  # Isolation.unknown of a window that shows no fault
-
-
-@dataclass(frozen=True)
-class Isolation:
-    """The result of the walk: the fault, the nodes visited (root first) and
-    the window mean of each visited node's residual."""
-
-    fault: str
-    path: tuple[int, ...]
-    means: tuple[float, ...]
-    severity_pct: float | None = None  # methods that estimate it (signatures)
-    margin: float | None = None  # to the runner-up (signatures: its share minus the best's)
-    unknown: str | None = None  # signatures: why the fault is "unknown" (UNKNOWN_REASONS)
-
-    @property
-    def settled(self) -> bool:
-        """Latched for good; else (no fault beyond the noise: what follows a
-        false alarm) the isolation window starts again at the next snapshot."""
-        return self.unknown != UNCONFIRMED
 
 
 @dataclass

@@ -39,23 +39,11 @@ from jetfdi import corrected
 from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
 from jetfdi.normalisation import normalise, span
 from jetfdi.status import VALUE_LIMIT
+from jetfdi.window import Ring
 
 Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
 VARIANT = "residual_vector"  # its one statistic, named as a variant in reports
-
-
-@dataclass
-class Ring:
-    """This method's part of a phase's state: a ring of the last ``window``
-    whitened residual vectors, its next slot and how many it holds."""
-
-    rows: list[list[float]]
-    head: int = 0
-    count: int = 0
-
-    def copy(self) -> Ring:
-        return Ring([list(r) for r in self.rows], self.head, self.count)
 
 
 @dataclass(frozen=True)
@@ -101,7 +89,7 @@ class ResidualVectorSpec:
         return [*self.inputs, *self.sensors]
 
     def new_state(self) -> Ring:
-        return Ring([[0.0] * self.n for _ in range(self.phase.window)])
+        return Ring.empty(self.phase.window, self.n)  # the last whitened residual vectors
 
     # ---- step 4 on one row, in the detector's precision --------------------------------
     def whitened(self, x: Mapping[str, float], k: int) -> list[float] | None:
@@ -148,17 +136,12 @@ class ResidualVectorSpec:
         if u is None:
             return None
         w = self.phase.window
-        if ring.count + 1 < w:
+        if not ring.full_with_one_more():
             return Decision((), tuple(u), (None,), (False,), False, ())
         contrib = []
         total = R(0.0)
         for i in range(self.n):
-            acc = R(0.0)
-            at = ring.head
-            for _ in range(1, w):  # oldest first, then the new value
-                at = (at + 1) % w
-                acc += ring.rows[at][i]
-            acc += u[i]
+            acc = ring.sum_with(i, u[i], R)
             c = acc * acc / R(w)
             contrib.append(float(c))
             total += c
@@ -166,9 +149,7 @@ class ResidualVectorSpec:
         return Decision((), tuple(u), (float(total),), (alarm,), alarm, tuple(contrib))
 
     def commit(self, ring: Ring, d: Decision) -> None:
-        ring.rows[ring.head] = list(d.whitened)
-        ring.head = (ring.head + 1) % self.phase.window
-        ring.count = min(ring.count + 1, self.phase.window)
+        ring.push(d.whitened)
 
     # ---- a whole sequence (double) -----------------------------------------------------
     def basis_inputs(self, cols: Mapping[str, Array]) -> Array:

@@ -32,11 +32,11 @@ import numpy as np
 import numpy.typing as npt
 
 from jetfdi import corrected
-from jetfdi.methods.fault_tree.spec import UNCONFIRMED, Isolation
 from jetfdi.methods.residual_vector.part import ResidualVectorDetection
 from jetfdi.methods.residual_vector.spec import unpack
 from jetfdi.methods.signatures.part import PhaseSignatures
 from jetfdi.normalisation import span
+from jetfdi.status import UNCONFIRMED, Isolation
 
 Array = npt.NDArray[np.float64]
 UNKNOWN = "unknown"
