@@ -70,7 +70,7 @@ THESIS_MAX_ERROR = {  # thesis 3.2.1.3, take-off: the maximum modelling error
 }
 
 METHODS = (
-    ("gp_tree", "GP tree (ours)"),
+    ("isolator", "GP tree (ours)"),
     ("mlp", "MLP"),
     ("random_forest", "random forest"),
     ("signature_wls", "WLS gas path analysis"),
@@ -375,7 +375,7 @@ def _ranges(run: Run, phases: Sequence[str]) -> None:
 
 def _confusion(run: Run, phase: str, protocol: str = "isolable") -> None:
     assert run.iso is not None
-    conf = run.iso["phases"][phase][protocol]["confusion"]["gp_tree"]
+    conf = run.iso["phases"][phase][protocol]["confusion"]["isolator"]
     outs = conf["outcomes"]
     rows = []
     for f in FAULTS[1:]:
@@ -402,7 +402,7 @@ def losses(objectives: dict[str, Any] | None) -> None:
             res = objectives.get(key, {}).get("phases", {}).get(phase)
             if res is not None:
                 cells = [
-                    _rate(res[p]["confusion"]["gp_tree"]["correct_rate"]) if p in res else "-"
+                    _rate(res[p]["confusion"]["isolator"]["correct_rate"]) if p in res else "-"
                     for p, _ in PROTOCOLS
                 ]
             elif (key, phase) in failed:
@@ -559,7 +559,7 @@ def default_isolation(rv: Sequence[tuple[str, dict[str, Any]]], runs: Sequence[R
         "signatures bundle's isolation windows; the tree is the EGT bundle's, with its own "
         "detection.\n"
     )
-    cols = [("gp_tree", "signatures"), ("tree", "thesis tree")]
+    cols = [("isolator", "signatures"), ("tree", "thesis tree")]
     cols += [(m, n) for m, n in METHODS[1:]]
     rows = []
     for label, sim in rv:
@@ -579,7 +579,7 @@ def default_isolation(rv: Sequence[tuple[str, dict[str, Any]]], runs: Sequence[R
                 for m, _ in cols:
                     if m == "tree":
                         t = (other.iso or {}).get("phases", {}).get(phase, {}) if other else {}
-                        c = t.get(key, {}).get("confusion", {}).get("gp_tree")
+                        c = t.get(key, {}).get("confusion", {}).get("isolator")
                         cells.append(_rate(c["correct_rate"]) if c else "-")
                     else:
                         cells.append(_rate(conf[m]["correct_rate"]) if m in conf else "-")

@@ -445,7 +445,7 @@ PHASE_NAMES = ("takeoff", "cruise")
 OBJECTS = ("fdi", "fdi_model", "mlp_model", "rf_model")
 IMAGES = ("empty", "fdi", "mlp", "rf")
 BASELINES = (("mlp", "emlearn MLP (14-16-8, relu, softmax)"), ("rf", "emlearn RF (10 trees)"))
-ACCURACY_KEY = {"gp_tree": "gp_tree", "mlp": "mlp", "rf": "random_forest"}  # in baselines.json
+ACCURACY_KEY = {"isolator": "isolator", "mlp": "mlp", "rf": "random_forest"}  # in baselines.json
 ISOLATING = ("detection", "collecting", "walk")  # steps that evaluate the fault indices
 
 
@@ -766,7 +766,7 @@ def side_by_side(
             fmt_kb(code_bytes(arm, ours)),
             fmt_kb(linked_bytes(elf, "fdi.elf")),
             f"{data['state'].get('state_bytes', 0):,} B state (caller's)",
-            accuracy(acc, ACCURACY_KEY["gp_tree"]),
+            accuracy(acc, ACCURACY_KEY["isolator"]),
         ]
     ]
     for kind, label in BASELINES:

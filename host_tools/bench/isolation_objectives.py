@@ -78,7 +78,8 @@ def main() -> None:
         report[objective] = r
         for phase, pr in r["phases"].items():
             cells = [
-                pr[p]["confusion"]["gp_tree"]["correct_rate"] for p in ("thesis", "isolable", "all")
+                pr[p]["confusion"]["isolator"]["correct_rate"]
+                for p in ("thesis", "isolable", "all")
             ]
             consts = max(isolation.constants_of(nd.index) for nd in bo.isolation_of(phase).nodes)  # type: ignore[union-attr]
             rows.append((objective, phase, *cells, consts))

@@ -9,6 +9,9 @@ byte, except the differences a change states, given as options.
 --generated-c       generated C (fdi_model.[ch]) is listed, not compared: the
                     change re-formats it; golden vectors compare after the model
                     hash line (which follows from the bundle's hash)
+--isolator-label    an evaluation's shipped isolator is "isolator" after, where
+                    it was "gp_tree" before (whatever its method); text reports
+                    compare with runs of spaces as one (the label's width)
 
 Always: a content hash, and a report's digest of its bundle, follow from the
 rest and are not compared; each side's own directory in a recorded path reads
@@ -41,6 +44,10 @@ def _same(a: Path, b: Path, args: argparse.Namespace) -> str:
     ta, tb = a.read_bytes(), b.read_bytes()
     if ta == tb:
         return "same"
+    if args.isolator_label and a.name.startswith("eval"):
+        ra = re.sub(rb" +", b" ", ta.replace(b"gp_tree", b"isolator"))
+        if ra == re.sub(rb" +", b" ", tb):
+            return "same but the isolator's label"
     # a bundle records where its data came from: each side's own directory
     sa = ta.decode(errors="replace").replace(str(args.before.resolve()), "OUT")
     sb = tb.decode(errors="replace").replace(str(args.after.resolve()), "OUT")
@@ -69,6 +76,7 @@ def main() -> int:
     ap.add_argument("after", type=Path)
     ap.add_argument("--bundle-schema-4", action="store_true")
     ap.add_argument("--generated-c", action="store_true")
+    ap.add_argument("--isolator-label", action="store_true")
     args = ap.parse_args()
     names = sorted(
         {p.relative_to(args.before) for p in args.before.rglob("*") if p.is_file()}

@@ -170,7 +170,8 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
     for protocol in PROTOCOLS:
         n = 6 if protocol == "thesis" else cfg.sequences
         order = [f for f in FAULTS[1:] if f in iso.faults]
-        conf = {"gp_tree": Confusion.empty(order)}
+        # "isolator": the bundle's own, whatever its method (named "gp_tree" until 2026-12-24)
+        conf = {"isolator": Confusion.empty(order)}
         for nm in names:
             conf[nm] = Confusion.empty(order)
         latencies: list[int] = []
@@ -205,7 +206,7 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
                     rows = ok[-iso.window :]
                     windows.append({c: v[rows] for c, v in cols.items()})
                     truths.append(fault)
-                conf["gp_tree"].add(fault, outcome)
+                conf["isolator"].add(fault, outcome)
                 if outcome in ("missed", "incomplete"):
                     for nm in names:
                         conf[nm].add(fault, outcome)
@@ -225,7 +226,7 @@ def study_phase(bundle: Bundle, phase: str, cfg: IsoStudyConfig) -> dict[str, An
                 "isolations": len(sev_err),
             }
         if protocol == "thesis":
-            c = conf["gp_tree"]
+            c = conf["isolator"]
             tp = sum(c.counts[f][f] for f in iso.faults)
             total = sum(sum(v.values()) for v in c.counts.values())
             missed = sum(c.counts[f]["missed"] + c.counts[f]["incomplete"] for f in iso.faults)

@@ -74,7 +74,7 @@ def _isolation_report_text(iso: dict[str, Any]) -> list[str]:
                     f"  severity estimate error: median {se['median']:.2f}, 90 % "
                     f"{se['p90']:.2f} % points ({se['isolations']} right isolations)"
                 )
-            c = pr["confusion"]["gp_tree"]
+            c = pr["confusion"]["isolator"]
             outs = c["outcomes"]
             out.append("    true \\ isolated " + " ".join(o[:8].rjust(8) for o in outs))
             for f, row in c["counts"].items():
