@@ -3,8 +3,8 @@
 This package is the executable specification of the onboard monitor. Every
 evaluation, plot and benchmark runs the bundle through it, and libfdi
 implements exactly this (DESIGN.md "The detector specification"). Read it
-next to ``libfdi/src/fdi.c``: the steps are numbered alike and run in the
-same order. Per phase there is one state; per snapshot of that phase:
+next to ``libfdi/src/fdi_method.h``, which states the same steps in the same
+order and names the C function of each. Per phase there is one state; per snapshot of that phase:
 
 1. **Validate.** Every field the phase reads (model inputs, EGT, regime and
    envelope columns, fault-index inputs) must be finite and inside its
@@ -19,11 +19,11 @@ same order. Per phase there is one state; per snapshot of that phase:
    (``jetfdi.regimes.regime_index``). The boxes of a phase tile the space;
    a snapshot in none is out of envelope.
 4. - 6. **Detection**, by the phase's detection method: residuals, the
-   window statistic (read-only), the decision. ``egt_models``
-   (``jetfdi.methods.egt_models.spec``) is the only one so far.
+   window statistic (read-only), the decision: ``egt_models`` or
+   ``residual_vector`` (``jetfdi.methods.<method>.spec``).
 7. **Isolation residuals**, by the phase's isolation method, while the
    phase is detected (latched now or earlier) and not yet isolated:
-   ``fault_tree`` (``jetfdi.methods.fault_tree.spec``) or ``signatures``. A
+   ``fault_tree`` or ``signatures`` (``jetfdi.methods.<method>.spec``). A
    snapshot whose isolation residuals are refused (a fault index outside
    its domain) is left out of the isolation window; detection still takes
    it (neither part vetoes the other).
@@ -41,9 +41,9 @@ status and no statistic.
 
 ``PhaseDetector.step`` is that procedure for one snapshot; ``run`` is the
 same over a whole sequence at once (numpy), and a test proves they agree.
-A method is one module here with one class (``DETECTION_SPECS``,
-``ISOLATION_SPECS`` name them), one emitter in codegen and one block in
-libfdi.
+A method's steps are one class in its package's ``spec.py``
+(``DETECTION_SPECS``, ``ISOLATION_SPECS`` name them), with one emitter in
+codegen and one C file in libfdi.
 """
 
 from __future__ import annotations
