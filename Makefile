@@ -116,13 +116,13 @@ $(BUILD)/tests/%: tests/c/%.cpp tests/c/test_util.h $(ENGINE_A)
 # residual_vector, goes through the same tests (test_fdi_golden_rv_*), and
 # through the target and the checks in its own directories (RV_MAKE below).
 # The runtime: the shared core (fdi.c) and one file per method, each compiled
-# empty unless the generated header's FDI_USES_<METHOD> says the model uses it;
-# fdi_method.h and fdi_window.h are its internal headers (libfdi/README.md).
+# empty unless the generated header's FDI_USES_<METHOD> says the model uses it,
+# with its header in libfdi/include; fdi_method.h and fdi_window.h are its
+# internal headers (libfdi/README.md). Every file of the two directories: a new
+# method's files need no line here.
 FDI_INC     := -Ilibfdi/include
-FDI_SRC     := libfdi/src/fdi.c libfdi/src/fdi_egt_models.c libfdi/src/fdi_residual_vector.c \
-               libfdi/src/fdi_fault_tree.c libfdi/src/fdi_signatures.c
-FDI_HDR     := libfdi/include/fdi.h libfdi/include/fdi_types.h libfdi/src/fdi_method.h \
-               libfdi/src/fdi_window.h
+FDI_SRC     := $(sort $(wildcard libfdi/src/*.c))
+FDI_HDR     := $(sort $(wildcard libfdi/include/*.h libfdi/src/*.h))
 FIXTURE     ?= tests/data/bundle_small_w10.json
 GEN         := $(BUILD)/gen/fixture
 GEN_FILES   := $(GEN)/fdi_model.h $(GEN)/fdi_model.c $(GEN)/fdi_golden.h
