@@ -28,6 +28,37 @@
 #error "fdi_model.h names no detection method the model uses"
 #endif
 
+/* The methods, a header each (the stem of its code, libfdi/src/fdi_<method>.c):
+ * its table (fdi_phase_model below points at it), its part of a phase's state
+ * (fdi_phase_state below) and what its steps hand on. */
+#include "fdi_egt_models.h"
+#include "fdi_residual_vector.h"
+#include "fdi_fault_tree.h"
+#include "fdi_signatures.h"
+
+/* One phase's tables (fdi_types.h declares the name for the generated
+ * header): what every method shares (steps 1-3: the fields that must be
+ * finite, the widened envelope, the regime lookup), then its methods: which
+ * ones (uint8_t: an enum's size is implementation-defined) and their tables,
+ * the one of its detection method and, unless it has none, of its isolation
+ * method set, every other NULL. */
+struct fdi_phase_model {
+    const uint8_t *reads; /* fields that must be finite */
+    uint8_t n_reads;
+    const fdi_bound *envelope;
+    uint8_t n_envelope;
+    /* The first regime box (bundle order) holding the snapshot, -1: none;
+     * generated as an else-if chain over the boxes' bounds. */
+    int8_t (*regime_of)(const fdi_real *field);
+    uint8_t n_regimes;
+    uint8_t detection; /* fdi_detection_method */
+    uint8_t isolation; /* fdi_isolation_method */
+    const fdi_egt_models *egt_models;           /* FDI_DETECTION_EGT_MODELS */
+    const fdi_residual_vector *residual_vector; /* FDI_DETECTION_RESIDUAL_VECTOR */
+    const fdi_fault_tree *fault_tree;           /* FDI_ISOLATION_FAULT_TREE */
+    const fdi_signatures *signatures;           /* FDI_ISOLATION_SIGNATURES */
+};
+
 /* A scaled residual beyond this many thresholds, or a fault-index residual
  * beyond this many times its node threshold, is a formula outside its domain
  * (as NaN): window sums then never come near overflow (detector.VALUE_LIMIT). */
@@ -38,57 +69,10 @@ typedef struct {
     fdi_real field[FDI_N_FIELDS];
 } fdi_snapshot;
 
-#if FDI_USES_EGT_MODELS
-/* Detection method egt_models' state: per variant a ring of the last window
- * scaled residuals (head: where the next one goes; count: how many so far,
- * up to the window). */
-typedef struct {
-    fdi_real ring[FDI_MAX_VARIANTS][FDI_MAX_DETECTION_WINDOW];
-    uint16_t head[FDI_MAX_VARIANTS];
-    uint16_t count[FDI_MAX_VARIANTS];
-} fdi_egt_models_state;
-#endif
-
-#if FDI_USES_RESIDUAL_VECTOR
-/* Detection method residual_vector's state: a ring of the last window
- * whitened residual vectors u, per component (ring[i]: u_i over the window;
- * head: the slot the next u goes to; count: how many so far, up to the
- * window). */
-typedef struct {
-    fdi_real ring[FDI_MAX_SENSORS][FDI_MAX_RV_WINDOW];
-    uint16_t head;
-    uint16_t count;
-} fdi_residual_vector_state;
-#endif
-
-/* Isolation method fault_tree's state: per node the sum of its residual over
- * the isolation window; once walked, the path and each visited node's mean. */
-typedef struct {
-    fdi_real sums[FDI_MAX_NODES];
-    fdi_real means[FDI_MAX_DEPTH];
-    uint8_t path_len;
-    uint8_t path[FDI_MAX_DEPTH];
-} fdi_fault_tree_state;
-
-#if FDI_USES_SIGNATURES
-/* Isolation method signatures' state: the isolation window's sums (u, then
- * per regime [1, x_n]); once walked, the signature chosen, its severity (%),
- * the margin, the share of |u|^2 it leaves, and why it is "unknown" (0: not). */
-typedef struct {
-    fdi_real sums[FDI_MAX_SIG_SUMS];
-    fdi_real severity;
-    fdi_real margin;
-    fdi_real share;
-    uint8_t best;
-    uint8_t unknown;
-    uint8_t group;
-} fdi_signatures_state;
-#endif
-
 /* One phase's state: the snapshots in the isolation window so far, the
- * latched result, and the part of each detection method the model uses
- * (FDI_USES_<METHOD>) and of the fault tree (arrays of 1 when no phase
- * isolates: C has no empty ones). */
+ * latched result, and the part of each method the model uses
+ * (FDI_USES_<METHOD>; its type in its header) and of the fault tree (arrays
+ * of 1 when no phase isolates by it: C has no empty ones). */
 typedef struct {
     uint16_t collected;
     uint8_t detected;

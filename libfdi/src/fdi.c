@@ -143,16 +143,6 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
  * (fdi_phase_model.detection, .isolation), and the dispatch below calls
  * their functions (fdi_method.h). */
 
-/* What steps 4-6 of the phase's detection method hand to the commit. */
-typedef struct {
-#if FDI_USES_EGT_MODELS
-    fdi_egt_models_pending egt_models;
-#endif
-#if FDI_USES_RESIDUAL_VECTOR
-    fdi_residual_vector_pending residual_vector;
-#endif
-} fdi_detection_pending;
-
 /* Steps 4-6 by the phase's detection method; false: the snapshot is refused
  * (FDI_MODEL_NONFINITE). */
 static bool fdi_detection_decide(const fdi_phase_model *pm, const fdi_phase_state *ps,
@@ -193,19 +183,6 @@ static void fdi_detection_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
 }
 
 /* ---- the phase's isolation method ------------------------------------------------ */
-
-/* What step 7 of the phase's isolation method hands to the commit. */
-typedef struct {
-#if FDI_USES_FAULT_TREE
-    fdi_fault_tree_pending fault_tree;
-#endif
-#if FDI_USES_SIGNATURES
-    fdi_signatures_pending signatures;
-#endif
-#if !(FDI_USES_FAULT_TREE || FDI_USES_SIGNATURES)
-    uint8_t none; /* no isolation method: C has no empty struct */
-#endif
-} fdi_isolation_pending;
 
 /* The phase's isolation window, 0 when it has no isolation this build runs. */
 static uint16_t fdi_isolation_window(const fdi_phase_model *pm)

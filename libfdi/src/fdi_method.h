@@ -34,9 +34,11 @@
  *   -   the result   the latches (fdi.c), then fdi_<isolation>_report
  *
  * Each method's file is compiled empty unless the generated header says the
- * model uses it (FDI_USES_<METHOD>), and so is its part here. Every function
- * below is bounded by the table's counts and the generated sizes: no loop
- * depends on the data, none allocates or recurses.
+ * model uses it (FDI_USES_<METHOD>), and so is its part here; its table,
+ * state and what its steps hand to the commit (fdi_<method>_pending) are in
+ * its header (include/fdi_<method>.h). Every function below is bounded by
+ * the table's counts and the generated sizes: no loop depends on the data,
+ * none allocates or recurses.
  */
 #ifndef FDI_METHOD_H
 #define FDI_METHOD_H
@@ -95,13 +97,25 @@ static inline fdi_real fdi_sqrt(fdi_real x)
 #endif
 }
 
+/* ---- what the steps hand on ------------------------------------------------------ */
+/* On fdi_step's stack, filled by one step and read by a later one of the same
+ * call: a member per method (its fdi_<method>_pending, in its header), of
+ * which a phase uses its own method's. */
+
+/* What steps 4-6 of a detection method hand to its commit and to step 7. */
+typedef struct {
+    fdi_egt_models_pending egt_models;
+    fdi_residual_vector_pending residual_vector;
+} fdi_detection_pending;
+
+/* What step 7 of an isolation method hands to its commit. */
+typedef struct {
+    fdi_fault_tree_pending fault_tree;
+    fdi_signatures_pending signatures;
+} fdi_isolation_pending;
+
 /* ---- detection method "egt_models" (fdi_egt_models.c) ------------------------- */
 #if FDI_USES_EGT_MODELS
-
-/* What steps 4-6 hand to the commit: each variant's scaled residual z. */
-typedef struct {
-    fdi_real z[FDI_MAX_VARIANTS];
-} fdi_egt_models_pending;
 
 /* Steps 4-6 in regime `regime`: per variant r = EGT - its model, z = r /
  * scale (result->residual), then once its window would be full with z the
@@ -122,13 +136,6 @@ bool fdi_egt_models_bounded(const fdi_egt_models *dm, const fdi_egt_models_state
 
 /* ---- detection method "residual_vector" (fdi_residual_vector.c) --------------- */
 #if FDI_USES_RESIDUAL_VECTOR
-
-/* What steps 4-6 hand to the commit: the whitened residual vector u, and the
- * references' inputs before normalisation (isolation by signatures reads them). */
-typedef struct {
-    fdi_real u[FDI_MAX_SENSORS];
-    fdi_real x[FDI_MAX_RV_INPUTS];
-} fdi_residual_vector_pending;
 
 /* Steps 4-6 in regime `regime`: u = L e of every sensor's relative residual
  * e from its reference; once the window would be full with u, per component
@@ -151,11 +158,6 @@ bool fdi_residual_vector_bounded(const fdi_residual_vector *rm,
 
 /* ---- isolation method "fault_tree" (fdi_fault_tree.c) ------------------------- */
 #if FDI_USES_FAULT_TREE
-
-/* What step 7 hands to the commit: each node's residual R_i. */
-typedef struct {
-    fdi_real r[FDI_MAX_NODES];
-} fdi_fault_tree_pending;
 
 /* Step 7: every node's R_i = F_i - healthy mean. False: one beyond
  * FDI_VALUE_LIMIT times its node's threshold (or NaN). */
@@ -184,12 +186,6 @@ bool fdi_fault_tree_bounded(const fdi_fault_tree *tm, const fdi_phase_state *ps)
 
 /* ---- isolation method "signatures" (fdi_signatures.c) ------------------------- */
 #if FDI_USES_SIGNATURES
-
-/* What step 7 hands to the commit: u, then per regime [1, x_n] (0 but the
- * snapshot's own regime's block). */
-typedef struct {
-    fdi_real r[FDI_MAX_SIG_SUMS];
-} fdi_signatures_pending;
 
 /* Step 7, from the detector's step 4 (rv: u and the references' inputs);
  * nothing to refuse (u is bounded, the inputs plausible). */

@@ -1,0 +1,67 @@
+/*
+ * fdi_residual_vector.h - detection method "residual_vector" (issue 15; its
+ * code: libfdi/src/fdi_residual_vector.c): its table, what codegen's
+ * emit_residual_vector writes for a phase (fdi_phase_model.residual_vector),
+ * its part of a phase's state (fdi_phase_state.residual_vector), and what its
+ * steps hand to the commit and to isolation by signatures. fdi.h includes
+ * it; a firmware includes fdi.h.
+ */
+#ifndef FDI_RESIDUAL_VECTOR_H
+#define FDI_RESIDUAL_VECTOR_H
+
+#include "fdi_model.h"
+
+/* Per regime every watched sensor's healthy reference from the
+ * operating-condition inputs, x_n = (x - lo) / span; each term a product of
+ * at most FDI_RV_DEGREE (a size of the generated header) x_n; y_hat_s =
+ * sum_k weight[s][k] term_k; e_s = (y_s - y_hat_s) / level_s; u = L e with L
+ * the whitening factor (lower triangular, packed by rows). The statistic is
+ * the sum over components of (sum of u_i over the window)^2 / window, each
+ * component's share its contribution; the phase alarms above threshold. */
+typedef struct {
+    const fdi_real *lo;        /* per input: the normalisation's min */
+    const fdi_real *span;      /* per input: max - min (1 where they are equal) */
+    /* Per term its FDI_RV_DEGREE factors, [term * FDI_RV_DEGREE + j]: an input
+     * index, in input order, or n_inputs for the factor 1 (a lower degree). */
+    const uint8_t *factor;
+    const fdi_real *weight;    /* [sensor * n_terms + term] */
+    const fdi_real *level;     /* per sensor: e = (y - y_hat) / level */
+    const fdi_real *whitening; /* packed lower triangle, row by row */
+    uint8_t n_terms;
+} fdi_residual_vector_regime;
+
+typedef struct {
+    /* per input its field (fdi_field); NULL: standard-day corrected, the
+     * inputs are fdi_standard_day's (Mach, corrected fuel flow, theta) */
+    const uint8_t *input;
+    const uint8_t *sensor; /* per sensor (component) its field */
+    /* NULL, or per sensor the divisor of its reading before the reference:
+     * 0 none, 1 sqrt(theta), 2 theta, 3 delta (standard-day corrected) */
+    const uint8_t *divisor;
+    uint8_t n_inputs; /* of the references (3 when corrected) */
+    uint8_t n_sensors;
+    uint16_t window;     /* in snapshots */
+    fdi_real threshold;  /* on the statistic (strict) */
+    const fdi_residual_vector_regime *regimes; /* per regime box */
+} fdi_residual_vector;
+
+#if FDI_USES_RESIDUAL_VECTOR
+/* Its part of a phase's state: a ring of the last window whitened residual
+ * vectors u, per component (ring[i]: u_i over the window; head: the slot the
+ * next u goes to; count: how many so far, up to the window; fdi_window.h). */
+typedef struct {
+    fdi_real ring[FDI_MAX_SENSORS][FDI_MAX_RV_WINDOW];
+    uint16_t head;
+    uint16_t count;
+} fdi_residual_vector_state;
+#endif
+
+/* Inside libfdi: what steps 4-6 hand to the commit, the whitened residual
+ * vector u, and the references' inputs before normalisation (isolation by
+ * signatures reads both; a member of fdi_detection_pending, fdi_method.h). */
+typedef struct {
+    fdi_real u[FDI_MAX_SENSORS];
+    fdi_real x[FDI_MAX_RV_INPUTS];
+} fdi_residual_vector_pending;
+
+#endif /* FDI_RESIDUAL_VECTOR_H */
