@@ -33,6 +33,9 @@ typedef struct {
     uint16_t head[FDI_MAX_VARIANTS];
     uint16_t count[FDI_MAX_VARIANTS];
 } fdi_egt_models_state;
+
+/* Inside libfdi: its operations (fdi_method.h, fdi.c's registry). */
+extern const struct fdi_detection_ops fdi_egt_models_ops;
 #endif
 
 /* Inside libfdi: what steps 4-6 hand to the commit, each variant's scaled

@@ -42,6 +42,11 @@ typedef struct {
     uint8_t path[FDI_MAX_DEPTH];
 } fdi_fault_tree_state;
 
+#if FDI_USES_FAULT_TREE
+/* Inside libfdi: its operations (fdi_method.h, fdi.c's registry). */
+extern const struct fdi_isolation_ops fdi_fault_tree_ops;
+#endif
+
 /* Inside libfdi: what step 7 hands to the commit, each node's residual R_i
  * (a member of fdi_isolation_pending, fdi_method.h). */
 typedef struct {

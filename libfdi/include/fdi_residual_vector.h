@@ -54,6 +54,9 @@ typedef struct {
     uint16_t head;
     uint16_t count;
 } fdi_residual_vector_state;
+
+/* Inside libfdi: its operations (fdi_method.h, fdi.c's registry). */
+extern const struct fdi_detection_ops fdi_residual_vector_ops;
 #endif
 
 /* Inside libfdi: what steps 4-6 hand to the commit, the whitened residual

@@ -55,6 +55,9 @@ typedef struct {
     uint8_t unknown;
     uint8_t group;
 } fdi_signatures_state;
+
+/* Inside libfdi: its operations (fdi_method.h, fdi.c's registry). */
+extern const struct fdi_isolation_ops fdi_signatures_ops;
 #endif
 
 /* Inside libfdi: what step 7 hands to the commit, u, then per regime

@@ -120,20 +120,23 @@ typedef struct {
  * type, its part of the state and what its steps hand on are in its own
  * header (include/fdi_<method>.h, which fdi.h includes; fdi.h's
  * fdi_phase_model points at its table), its code in libfdi/src/fdi_<method>.c
- * (declared in fdi_method.h), its emitter in codegen
- * (jetfdi_codegen.emit_<method>), and one more case in fdi.c's dispatch. */
+ * (its operations, fdi_method.h, in fdi.c's registry), its emitter in codegen
+ * (jetfdi_codegen.emit_<method>). libfdi/README.md counts the lines another
+ * method edits. */
 
 /* A phase's detection method (fdi_phase_model.detection). */
 typedef enum {
     FDI_DETECTION_EGT_MODELS = 0,      /* table fdi_phase_model.egt_models */
-    FDI_DETECTION_RESIDUAL_VECTOR = 1 /* table fdi_phase_model.residual_vector */
+    FDI_DETECTION_RESIDUAL_VECTOR = 1, /* table fdi_phase_model.residual_vector */
+    FDI_N_DETECTION_METHODS            /* how many (fdi.c's registry) */
 } fdi_detection_method;
 
 /* A phase's isolation method (fdi_phase_model.isolation). */
 typedef enum {
     FDI_ISOLATION_NONE = 0,       /* the phase detects only */
     FDI_ISOLATION_FAULT_TREE = 1, /* table fdi_phase_model.fault_tree */
-    FDI_ISOLATION_SIGNATURES = 2  /* table fdi_phase_model.signatures */
+    FDI_ISOLATION_SIGNATURES = 2, /* table fdi_phase_model.signatures */
+    FDI_N_ISOLATION_METHODS       /* how many (fdi.c's registry) */
 } fdi_isolation_method;
 
 /* Why isolation by signatures names no fault (fdi_result.unknown; uint8_t):

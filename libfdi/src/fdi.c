@@ -2,9 +2,11 @@
  * fdi.c - the runtime's shared core: the API (fdi_init, fdi_step,
  * fdi_model_hash), the steps every phase shares (1-3: validate, envelope,
  * regime; the latches, the collected count and the result), the standard-day
- * correction, the state's checks, and the dispatch that calls the phase's
- * methods (fdi_detection_*, fdi_isolation_*) in their files. fdi_step runs
- * the detector specification's steps in the order fdi_method.h states.
+ * correction, the state's checks, and the registry of the methods'
+ * operations (fdi_detections, fdi_isolations: one line per method), through
+ * which it calls the phase's methods in their files; nothing here names a
+ * method otherwise. fdi_step runs the detector specification's steps in the
+ * order fdi_method.h states.
  *
  * Cost of the core per step: at most FDI_N_FIELDS plausibility tests, the
  * phase's envelope bounds and its regime lookup (each tested on every call),
@@ -137,177 +139,42 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
     return st;
 }
 
-/* ---- the phase's detection method -------------------------------------------- */
-/* Only the files of the methods the model uses have code (the generated
- * header's FDI_USES_<METHOD>); a phase table names its methods
- * (fdi_phase_model.detection, .isolation), and the dispatch below calls
- * their functions (fdi_method.h). */
+/* ---- the registry ------------------------------------------------------------------ */
+/* Each method's operations (fdi_method.h) by its identifier (fdi_types.h), one
+ * line per method, present when the model uses it (the generated header's
+ * FDI_USES_<METHOD>; its file is compiled empty otherwise). A phase whose
+ * method has none here (FDI_ISOLATION_NONE; a method the build does not
+ * compile) detects nothing (FDI_MODEL_NONFINITE) or isolates nothing. */
 
-/* Steps 4-6 by the phase's detection method; false: the snapshot is refused
- * (FDI_MODEL_NONFINITE). */
-static bool fdi_detection_decide(const fdi_phase_model *pm, const fdi_phase_state *ps,
-                                 const fdi_real *f, int regime, fdi_detection_pending *p,
-                                 fdi_result *result)
+/* The phase's detection method's operations; NULL: none in this build. */
+static const fdi_detection_ops *fdi_detection_of(const fdi_phase_model *pm)
 {
-    bool ok = false; /* a method this build has no block for (not generated) */
+    static const fdi_detection_ops *const fdi_detections[FDI_N_DETECTION_METHODS] = {
 #if FDI_USES_EGT_MODELS
-    if (pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) {
-        ok = fdi_egt_models_decide(pm->egt_models, pm->n_regimes, &ps->egt_models, f, regime,
-                                   &p->egt_models, result);
-    }
+        [FDI_DETECTION_EGT_MODELS] = &fdi_egt_models_ops,
 #endif
 #if FDI_USES_RESIDUAL_VECTOR
-    if (pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) {
-        ok = fdi_residual_vector_decide(pm->residual_vector, &ps->residual_vector, f, regime,
-                                        &p->residual_vector, result);
-    }
+        [FDI_DETECTION_RESIDUAL_VECTOR] = &fdi_residual_vector_ops,
 #endif
-    return ok;
+    };
+    return (pm->detection < (uint8_t)FDI_N_DETECTION_METHODS) ? fdi_detections[pm->detection]
+                                                              : NULL;
 }
 
-/* Step 8, the phase's detection method's part. */
-static void fdi_detection_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
-                                 const fdi_detection_pending *p)
+/* The phase's isolation method's operations; NULL: it does not isolate. */
+static const fdi_isolation_ops *fdi_isolation_of(const fdi_phase_model *pm)
 {
-#if FDI_USES_EGT_MODELS
-    if (pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) {
-        fdi_egt_models_commit(pm->egt_models, &ps->egt_models, &p->egt_models);
-    }
-#endif
-#if FDI_USES_RESIDUAL_VECTOR
-    if (pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) {
-        fdi_residual_vector_commit(pm->residual_vector, &ps->residual_vector,
-                                   &p->residual_vector);
-    }
-#endif
-}
-
-/* ---- the phase's isolation method ------------------------------------------------ */
-
-/* The phase's isolation window, 0 when it has no isolation this build runs. */
-static uint16_t fdi_isolation_window(const fdi_phase_model *pm)
-{
-    uint16_t w = 0u;
+    static const fdi_isolation_ops *const fdi_isolations[FDI_N_ISOLATION_METHODS] = {
+        [FDI_ISOLATION_NONE] = NULL, /* the phase detects only */
 #if FDI_USES_FAULT_TREE
-    if ((pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) && (pm->fault_tree != NULL)) {
-        w = pm->fault_tree->window;
-    }
+        [FDI_ISOLATION_FAULT_TREE] = &fdi_fault_tree_ops,
 #endif
 #if FDI_USES_SIGNATURES
-    if ((pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) && (pm->signatures != NULL) &&
-        (pm->residual_vector != NULL)) {
-        w = pm->signatures->window;
-    }
+        [FDI_ISOLATION_SIGNATURES] = &fdi_signatures_ops,
 #endif
-    return w;
-}
-
-/* Step 7 by the phase's isolation method; false: refused (the snapshot is
- * left out of the isolation window, not out of detection). */
-static bool fdi_isolation_residuals(const fdi_phase_model *pm, const fdi_real *f, int regime,
-                                    const fdi_detection_pending *d, fdi_isolation_pending *p)
-{
-    bool ok = true;
-    (void)f;
-    (void)regime;
-    (void)d;
-    (void)p;
-#if FDI_USES_FAULT_TREE
-    if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
-        ok = fdi_fault_tree_residuals(pm->fault_tree, f, &p->fault_tree);
-    }
-#endif
-#if FDI_USES_SIGNATURES
-    if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
-        fdi_signatures_residuals(pm->signatures, pm->residual_vector, pm->n_regimes,
-                                 &d->residual_vector, regime, &p->signatures);
-    }
-#endif
-    return ok;
-}
-
-/* Step 8, the isolation method's part, and step 9 once the window is full:
- * the fault. True when that result is settled (latched); not an unconfirmed
- * one (signatures: its walk has cleared the window's sums for a new one). */
-static bool fdi_isolation_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
-                                 const fdi_isolation_pending *p, bool full)
-{
-    bool settled = full;
-    (void)p;
-#if FDI_USES_FAULT_TREE
-    if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
-        fdi_fault_tree_commit(pm->fault_tree, &ps->fault_tree, &p->fault_tree);
-        if (full) {
-            ps->fault = fdi_fault_tree_walk(pm->fault_tree, &ps->fault_tree);
-        }
-    }
-#endif
-#if FDI_USES_SIGNATURES
-    if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
-        fdi_signatures_commit(pm->residual_vector, pm->signatures, pm->n_regimes,
-                              &ps->signatures, &p->signatures);
-        if (full) {
-            ps->fault = fdi_signatures_walk(pm->signatures, pm->residual_vector, pm->n_regimes,
-                                            &ps->signatures);
-            if (ps->signatures.unknown == (uint8_t)FDI_UNCONFIRMED) {
-                settled = false;
-            }
-        }
-    }
-#endif
-    return settled;
-}
-
-/* The isolation window's sums as committed values can make them (a corrupt
- * state's may not be), by the phase's isolation method. */
-static bool fdi_isolation_finite(const fdi_phase_model *pm, const fdi_phase_state *ps)
-{
-    bool ok = true;
-    (void)pm;
-    (void)ps;
-#if FDI_USES_FAULT_TREE
-    if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
-        ok = fdi_fault_tree_finite(pm->fault_tree, &ps->fault_tree);
-    }
-#endif
-#if FDI_USES_SIGNATURES
-    if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
-        ok = fdi_signatures_finite(pm->signatures, &ps->signatures);
-    }
-#endif
-    return ok;
-}
-
-/* Whether the phase's isolation is latched for good (no more collecting). */
-static bool fdi_isolation_settled(const fdi_phase_model *pm, const fdi_phase_state *ps)
-{
-    bool settled = ps->isolated != 0u;
-    (void)pm;
-#if FDI_USES_SIGNATURES
-    if ((pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) &&
-        (ps->signatures.unknown == (uint8_t)FDI_UNCONFIRMED)) {
-        settled = false;
-    }
-#endif
-    return settled;
-}
-
-/* The isolation method's latched result into the step's result. */
-static void fdi_isolation_report(const fdi_phase_model *pm, const fdi_phase_state *ps,
-                                 fdi_result *result)
-{
-    (void)ps;
-    (void)result;
-#if FDI_USES_FAULT_TREE
-    if (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) {
-        fdi_fault_tree_report(&ps->fault_tree, result);
-    }
-#endif
-#if FDI_USES_SIGNATURES
-    if (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
-        fdi_signatures_report(&ps->signatures, ps->isolated, result);
-    }
-#endif
+    };
+    return (pm->isolation < (uint8_t)FDI_N_ISOLATION_METHODS) ? fdi_isolations[pm->isolation]
+                                                              : NULL;
 }
 
 /* ---- the state's bounds ------------------------------------------------------------ */
@@ -320,11 +187,12 @@ static void fdi_isolation_report(const fdi_phase_model *pm, const fdi_phase_stat
  * it. Rings and window sums are not read here (that would cost a test per
  * slot on every step): a non-finite one, which no snapshot can make (every
  * committed value is bounded), shows as a non-finite statistic or window
- * sum where fdi_step uses them (the statistics' test in fdi_step,
- * fdi_isolation_finite) and is refused there as FDI_BAD_STATE. The
- * methods' parts are their fdi_<method>_bounded. Cost: a few comparisons
- * per variant and tree level. */
+ * sum where fdi_step uses them (the statistics' test in fdi_step, the
+ * isolation's finite) and is refused there as FDI_BAD_STATE. The methods'
+ * parts are their operations' bounded. Cost: a few comparisons per variant
+ * and tree level. */
 static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                              const fdi_detection_ops *det, const fdi_isolation_ops *iso,
                               uint16_t window)
 {
     /* each term 1 when out of bounds; OR-ed, not branched: one test at the end */
@@ -333,28 +201,12 @@ static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *
                    fdi_flag(ps->collected > window) |
                    fdi_flag((ps->collected == window) && (window != 0u) && (ps->isolated == 0u)) |
                    fdi_flag((ps->isolated == 0u) && (ps->fault != (uint8_t)FDI_FAULT_NONE));
-#if FDI_USES_EGT_MODELS
-    if ((pm->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) && (pm->egt_models != NULL)) {
-        bad |= fdi_flag(!fdi_egt_models_bounded(pm->egt_models, &ps->egt_models));
+    if (det != NULL) {
+        bad |= fdi_flag(!det->bounded(pm, ps));
     }
-#endif
-#if FDI_USES_RESIDUAL_VECTOR
-    if ((pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) &&
-        (pm->residual_vector != NULL)) {
-        bad |= fdi_flag(!fdi_residual_vector_bounded(pm->residual_vector, &ps->residual_vector));
+    if (iso != NULL) {
+        bad |= fdi_flag(!iso->bounded(pm, ps));
     }
-#endif
-#if FDI_USES_FAULT_TREE
-    if ((pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) && (pm->fault_tree != NULL)) {
-        bad |= fdi_flag(!fdi_fault_tree_bounded(pm->fault_tree, ps));
-    }
-#endif
-#if FDI_USES_SIGNATURES
-    if ((pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) && (pm->signatures != NULL)) {
-        bad |= fdi_flag(!fdi_signatures_bounded(pm->signatures, ps));
-    }
-#endif
-    (void)pm;
     return bad == 0u;
 }
 
@@ -383,6 +235,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     static const fdi_result fdi_no_result = {.status = FDI_OK, .regime = -1};
     fdi_status st = FDI_OK;
     const fdi_phase_model *pm = NULL;
+    const fdi_detection_ops *det = NULL; /* the phase's methods (the registry) */
+    const fdi_isolation_ops *iso = NULL;
     uint16_t window = 0u; /* the phase's isolation window; 0: it does not isolate */
     fdi_phase_state *ps = NULL;
     fdi_detection_pending detection;
@@ -405,14 +259,16 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         st = FDI_BAD_STATE; /* another model's, or never made by fdi_init */
     }
     if (st == FDI_OK) {
-        window = fdi_isolation_window(pm);
-        if (!fdi_state_bounded(pm, ps, window)) {
+        det = fdi_detection_of(pm);
+        iso = fdi_isolation_of(pm);
+        window = (iso != NULL) ? iso->window(pm) : 0u;
+        if (!fdi_state_bounded(pm, ps, det, iso, window)) {
             st = FDI_BAD_STATE;
         }
     }
     if (st == FDI_OK) {
         detected = ps->detected != 0u;
-        open = (window != 0u) && !fdi_isolation_settled(pm, ps);
+        open = (iso != NULL) && (window != 0u) && !((ps->isolated != 0u) && iso->settled(pm, ps));
     }
     if (result != NULL) {
         *result = fdi_no_result;
@@ -421,37 +277,37 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         st = fdi_locate(pm, snapshot->field, &regime);
     }
     if ((st == FDI_OK) && /* steps 4-6, by the phase's detection method */
-        !fdi_detection_decide(pm, ps, snapshot->field, regime, &detection, result)) {
+        ((det == NULL) || !det->decide(pm, ps, snapshot->field, regime, &detection, result))) {
         st = FDI_MODEL_NONFINITE;
     }
     if ((st == FDI_OK) && !fdi_all_finite(result->statistic, (uint32_t)FDI_MAX_VARIANTS)) {
         st = FDI_BAD_STATE; /* only a corrupt ring makes a statistic of bounded values so */
     }
     /* Step 7, by the phase's isolation method: once detected (or alarming
-     * now) and until isolated. */
+     * now) and until isolated (open: iso is not NULL). */
     if (st == FDI_OK) {
         collecting = open && (detected || (result->alarm != 0u));
     }
-    if (collecting &&
-        !fdi_isolation_residuals(pm, snapshot->field, regime, &detection, &isolation)) {
+    if (collecting && !iso->residuals(pm, snapshot->field, regime, &detection, &isolation)) {
         collecting = false; /* not the isolation window's; detection takes it still */
     }
-    if (collecting && (st == FDI_OK) && !fdi_isolation_finite(pm, ps)) {
+    if (collecting && (st == FDI_OK) && !iso->finite(pm, ps)) {
         st = FDI_BAD_STATE; /* likewise the isolation window's sums */
     }
     if (st == FDI_OK) {
         /* Step 8: commit; every check has passed. */
-        fdi_detection_commit(pm, ps, &detection);
+        det->commit(pm, ps, &detection);
         if (result->alarm != 0u) {
             ps->detected = 1u;
         }
         if (collecting) {
             const bool full = (uint16_t)(ps->collected + 1u) == window; /* then step 9 */
-            const bool settled = fdi_isolation_commit(pm, ps, &isolation, full);
+            iso->commit(pm, ps, &isolation);
             ps->collected = (uint16_t)(ps->collected + 1u);
             if (full) {
+                ps->fault = iso->walk(pm, ps);
                 ps->isolated = 1u;
-                if (!settled) { /* unconfirmed: a new window from the next snapshot */
+                if (!iso->settled(pm, ps)) { /* a new window from the next snapshot */
                     ps->collected = 0u;
                 }
             }
@@ -461,7 +317,9 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         result->collected = ps->collected;
         result->isolated = ps->isolated;
         result->fault = ps->fault;
-        fdi_isolation_report(pm, ps, result);
+        if (iso != NULL) {
+            iso->report(pm, ps, result);
+        }
     } else if (result != NULL) {
         *result = fdi_no_result;
     } else {

@@ -8,17 +8,22 @@
  *
  * Cost per step: per variant one EGT formula and one window sum (its
  * window's length). Compiled empty unless the model uses the method
- * (FDI_USES_EGT_MODELS).
+ * (FDI_USES_EGT_MODELS). Its table, state and pending: fdi_egt_models.h; its
+ * operations' contracts: fdi_method.h (fdi_detection_ops).
  */
 #include "fdi_method.h"
 #include "fdi_window.h"
 
 #if FDI_USES_EGT_MODELS
 
-bool fdi_egt_models_decide(const fdi_egt_models *dm, uint8_t n_regimes,
-                           const fdi_egt_models_state *ds, const fdi_real *f, int regime,
-                           fdi_egt_models_pending *p, fdi_result *result)
+static bool fdi_egt_models_decide(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                                  const fdi_real *f, int regime, fdi_detection_pending *d,
+                                  fdi_result *result)
 {
+    const fdi_egt_models *dm = pm->egt_models;
+    const fdi_egt_models_state *ds = &ps->egt_models;
+    fdi_egt_models_pending *p = &d->egt_models;
+    const uint8_t n_regimes = pm->n_regimes;
     bool ok = true;
     const uint8_t nv = dm->n_variants; /* in a local: stores through result would reload it */
     uint8_t v;
@@ -50,9 +55,12 @@ bool fdi_egt_models_decide(const fdi_egt_models *dm, uint8_t n_regimes,
     return ok;
 }
 
-void fdi_egt_models_commit(const fdi_egt_models *dm, fdi_egt_models_state *ds,
-                           const fdi_egt_models_pending *p)
+static void fdi_egt_models_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
+                                  const fdi_detection_pending *d)
 {
+    const fdi_egt_models *dm = pm->egt_models;
+    fdi_egt_models_state *ds = &ps->egt_models;
+    const fdi_egt_models_pending *p = &d->egt_models;
     const uint8_t nv = dm->n_variants;
     uint8_t v;
     for (v = 0u; v < nv; ++v) {
@@ -62,14 +70,25 @@ void fdi_egt_models_commit(const fdi_egt_models *dm, fdi_egt_models_state *ds,
     }
 }
 
-bool fdi_egt_models_bounded(const fdi_egt_models *dm, const fdi_egt_models_state *ds)
+/* Without its table (which codegen always writes) there is nothing to check. */
+static bool fdi_egt_models_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
+    const fdi_egt_models *dm = pm->egt_models;
+    const fdi_egt_models_state *ds = &ps->egt_models;
     uint32_t bad = 0u; /* OR-ed, not branched: one test at the end */
-    uint8_t v;
-    for (v = 0u; v < dm->n_variants; ++v) {
-        bad |= fdi_window_bad(ds->head[v], ds->count[v], dm->window[v]);
+    if (dm != NULL) {
+        uint8_t v;
+        for (v = 0u; v < dm->n_variants; ++v) {
+            bad |= fdi_window_bad(ds->head[v], ds->count[v], dm->window[v]);
+        }
     }
     return bad == 0u;
 }
+
+const fdi_detection_ops fdi_egt_models_ops = {
+    .decide = fdi_egt_models_decide,
+    .commit = fdi_egt_models_commit,
+    .bounded = fdi_egt_models_bounded,
+};
 
 #endif /* FDI_USES_EGT_MODELS */

@@ -12,7 +12,9 @@
  * weighted sum over the terms, the triangular whitening (n(n+1)/2
  * products), per component one window sum (fdi_window.h). No libm call but
  * the standard day's square roots. Compiled empty unless the model uses the
- * method (FDI_USES_RESIDUAL_VECTOR).
+ * method (FDI_USES_RESIDUAL_VECTOR). Its table, state and pending:
+ * fdi_residual_vector.h; its operations' contracts: fdi_method.h
+ * (fdi_detection_ops).
  */
 #include "fdi_method.h"
 #include "fdi_window.h"
@@ -97,10 +99,13 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
     return ok;
 }
 
-bool fdi_residual_vector_decide(const fdi_residual_vector *rm,
-                                const fdi_residual_vector_state *rs, const fdi_real *f,
-                                int regime, fdi_residual_vector_pending *p, fdi_result *result)
+static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                                       const fdi_real *f, int regime, fdi_detection_pending *d,
+                                       fdi_result *result)
 {
+    const fdi_residual_vector *rm = pm->residual_vector;
+    const fdi_residual_vector_state *rs = &ps->residual_vector;
+    fdi_residual_vector_pending *p = &d->residual_vector;
     const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p->u, p->x);
     const uint16_t w = rm->window;
     if (ok && fdi_window_ready(rs->count, w)) {
@@ -126,9 +131,12 @@ bool fdi_residual_vector_decide(const fdi_residual_vector *rm,
     return ok;
 }
 
-void fdi_residual_vector_commit(const fdi_residual_vector *rm, fdi_residual_vector_state *rs,
-                                const fdi_residual_vector_pending *p)
+static void fdi_residual_vector_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
+                                       const fdi_detection_pending *d)
 {
+    const fdi_residual_vector *rm = pm->residual_vector;
+    fdi_residual_vector_state *rs = &ps->residual_vector;
+    const fdi_residual_vector_pending *p = &d->residual_vector;
     const uint32_t ns = rm->n_sensors;
     const uint16_t head = rs->head;
     uint32_t c;
@@ -138,10 +146,18 @@ void fdi_residual_vector_commit(const fdi_residual_vector *rm, fdi_residual_vect
     fdi_window_advance(&rs->head, &rs->count, rm->window);
 }
 
-bool fdi_residual_vector_bounded(const fdi_residual_vector *rm,
-                                 const fdi_residual_vector_state *rs)
+/* Without its table (which codegen always writes) there is nothing to check. */
+static bool fdi_residual_vector_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
-    return fdi_window_bad(rs->head, rs->count, rm->window) == 0u;
+    const fdi_residual_vector *rm = pm->residual_vector;
+    const fdi_residual_vector_state *rs = &ps->residual_vector;
+    return (rm == NULL) || (fdi_window_bad(rs->head, rs->count, rm->window) == 0u);
 }
+
+const fdi_detection_ops fdi_residual_vector_ops = {
+    .decide = fdi_residual_vector_decide,
+    .commit = fdi_residual_vector_commit,
+    .bounded = fdi_residual_vector_bounded,
+};
 
 #endif /* FDI_USES_RESIDUAL_VECTOR */

@@ -14,16 +14,32 @@
  * Cost: while collecting one sum per window sum; the walk, once, fits each
  * signature, each sensor and input bias and each pair of signatures once.
  * No libm call. Compiled empty unless the model uses the method
- * (FDI_USES_SIGNATURES, which needs FDI_USES_RESIDUAL_VECTOR).
+ * (FDI_USES_SIGNATURES, which needs FDI_USES_RESIDUAL_VECTOR). Its table,
+ * state and pending: fdi_signatures.h; its operations' contracts:
+ * fdi_method.h (fdi_isolation_ops).
  */
 #include "fdi_method.h"
 
 #if FDI_USES_SIGNATURES
 
-void fdi_signatures_residuals(const fdi_signatures *sg, const fdi_residual_vector *rm,
-                              uint8_t n_regimes, const fdi_residual_vector_pending *rv,
-                              int regime, fdi_signatures_pending *p)
+/* 0 without its tables (which codegen always writes: its own and the phase's
+ * residual_vector detector's): the phase does not isolate. */
+static uint16_t fdi_signatures_window(const fdi_phase_model *pm)
 {
+    return ((pm->signatures != NULL) && (pm->residual_vector != NULL)) ? pm->signatures->window
+                                                                       : 0u;
+}
+
+/* From the detector's step 4 (residual_vector: u and the references'
+ * inputs); nothing to refuse (u is bounded, the inputs plausible). */
+static bool fdi_signatures_residuals(const fdi_phase_model *pm, const fdi_real *f, int regime,
+                                     const fdi_detection_pending *d, fdi_isolation_pending *ip)
+{
+    const fdi_signatures *sg = pm->signatures;
+    const fdi_residual_vector *rm = pm->residual_vector;
+    const uint8_t n_regimes = pm->n_regimes;
+    const fdi_residual_vector_pending *rv = &d->residual_vector;
+    fdi_signatures_pending *p = &ip->signatures;
     const uint32_t ns = rm->n_sensors;
     const uint32_t ni = sg->n_inputs;
     const uint32_t nb = ni + 1u;
@@ -40,12 +56,18 @@ void fdi_signatures_residuals(const fdi_signatures *sg, const fdi_residual_vecto
     for (i = 0u; i < ni; ++i) {
         p->r[at + 1u + i] = (rv->x[i] - sg->lo[i]) / sg->span[i];
     }
+    (void)f;
+    return true;
 }
 
-void fdi_signatures_commit(const fdi_residual_vector *rm, const fdi_signatures *sg,
-                           uint8_t n_regimes, fdi_signatures_state *ss,
-                           const fdi_signatures_pending *p)
+static void fdi_signatures_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
+                                  const fdi_isolation_pending *ip)
 {
+    const fdi_signatures *sg = pm->signatures;
+    const fdi_residual_vector *rm = pm->residual_vector;
+    const uint8_t n_regimes = pm->n_regimes;
+    fdi_signatures_state *ss = &ps->signatures;
+    const fdi_signatures_pending *p = &ip->signatures;
     const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
     const uint32_t n = (uint32_t)rm->n_sensors + ((uint32_t)n_regimes * nb);
     uint32_t i;
@@ -57,9 +79,9 @@ void fdi_signatures_commit(const fdi_residual_vector *rm, const fdi_signatures *
 /* A table's whitened window signature g on the window means m (u first):
  * g = sum over the regimes seen (count not 0) of L_k (A m_k), A the table
  * (sensors x (1 + inputs)), every sum from 0 in index order. */
-static void fdi_signatures_window(const fdi_real *a, const fdi_residual_vector *rm,
-                                  uint8_t n_regimes, uint32_t nb, const fdi_real *m,
-                                  fdi_real *g)
+static void fdi_signatures_whitened(const fdi_real *a, const fdi_residual_vector *rm,
+                                    uint8_t n_regimes, uint32_t nb, const fdi_real *m,
+                                    fdi_real *g)
 {
     const uint32_t ns = rm->n_sensors;
     fdi_real t[FDI_MAX_SENSORS];
@@ -169,7 +191,7 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
     }
     for (j = 0u; j < (uint32_t)sg->n_input_biases; ++j) {
         fdi_real r;
-        fdi_signatures_window(&sg->bias_coef[j * ns * nb], rm, n_regimes, nb, m, b);
+        fdi_signatures_whitened(&sg->bias_coef[j * ns * nb], rm, n_regimes, nb, m, b);
         r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
         if (r < best) {
             best = r;
@@ -206,9 +228,17 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
     return best;
 }
 
-uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_vector *rm,
-                            uint8_t n_regimes, fdi_signatures_state *ss)
+/* Every signature's fit to the window means, the first of least residual,
+ * its severity, the margin, the best alternative (a sensor or input bias, two
+ * faults) and "unknown" (ss->unknown, fdi_unknown); the fault, FDI_FAULT_NONE
+ * when unknown. An unconfirmed result (FDI_UNCONFIRMED) also clears the
+ * window's sums: a new window from the next snapshot (fdi_signatures_settled). */
+static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *ps)
 {
+    const fdi_signatures *sg = pm->signatures;
+    const fdi_residual_vector *rm = pm->residual_vector;
+    const uint8_t n_regimes = pm->n_regimes;
+    fdi_signatures_state *ss = &ps->signatures;
     const uint32_t ns = rm->n_sensors;
     const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
     const uint32_t n = ns + ((uint32_t)n_regimes * nb);
@@ -237,7 +267,7 @@ uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_vector 
     for (f = 0u; f < (uint32_t)sg->n_signatures; ++f) {
         fdi_real s;
         fdi_real r;
-        fdi_signatures_window(&sg->coef[f * ns * nb], rm, n_regimes, nb, m, g[f]);
+        fdi_signatures_whitened(&sg->coef[f * ns * nb], rm, n_regimes, nb, m, g[f]);
         r = fdi_signatures_fit(g[f], m, ns, true, &s, &gg[f], &gu[f]);
         if ((f == 0u) || (r < best_r)) {
             if (f != 0u) {
@@ -286,10 +316,26 @@ uint8_t fdi_signatures_walk(const fdi_signatures *sg, const fdi_residual_vector 
     return fault;
 }
 
-void fdi_signatures_report(const fdi_signatures_state *ss, uint8_t isolated,
-                           fdi_result *result)
+/* Unconfirmed (FDI_UNCONFIRMED): the window showed no fault beyond the
+ * noise, as after a false alarm; reported, then a new window. */
+static bool fdi_signatures_settled(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
-    if (isolated != 0u) {
+    bool settled = true;
+    (void)pm;
+    if (ps->signatures.unknown == (uint8_t)FDI_UNCONFIRMED) {
+        settled = false;
+    }
+    return settled;
+}
+
+/* Once isolated: the signature chosen (path, one long), the share of |u|^2
+ * it leaves (means), severity, margin, unknown and the ambiguity group. */
+static void fdi_signatures_report(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                                  fdi_result *result)
+{
+    const fdi_signatures_state *ss = &ps->signatures;
+    (void)pm;
+    if (ps->isolated != 0u) {
         result->path_len = 1u;
         result->path[0] = ss->best;
         result->means[0] = ss->share;
@@ -300,8 +346,13 @@ void fdi_signatures_report(const fdi_signatures_state *ss, uint8_t isolated,
     }
 }
 
-bool fdi_signatures_finite(const fdi_signatures *sg, const fdi_signatures_state *ss)
+/* The window's sums each within what a window of committed values can sum
+ * to, FDI_VALUE_LIMIT x window (every committed u is bounded by it, every
+ * input block by its plausible range), so the walk's products stay finite. */
+static bool fdi_signatures_finite(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
+    const fdi_signatures *sg = pm->signatures;
+    const fdi_signatures_state *ss = &ps->signatures;
     const fdi_real limit = FDI_VALUE_LIMIT * (fdi_real)sg->window;
     bool ok = true;
     uint32_t i;
@@ -311,19 +362,36 @@ bool fdi_signatures_finite(const fdi_signatures *sg, const fdi_signatures_state 
     return ok;
 }
 
-bool fdi_signatures_bounded(const fdi_signatures *sg, const fdi_phase_state *ps)
+/* The signature chosen and its codes within bounds and consistent with the
+ * latches, its reported values finite; without its table (which codegen
+ * always writes) nothing to check. */
+static bool fdi_signatures_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
+    const fdi_signatures *sg = pm->signatures;
     const fdi_signatures_state *ss = &ps->signatures;
-    /* each term 1 when out of bounds; OR-ed, not branched: one test at the end */
-    const uint32_t bad =
-        fdi_flag(ss->best >= sg->n_signatures) | fdi_flag(ss->unknown > (uint8_t)FDI_TWO_FAULTS) |
-        fdi_flag(ss->group > sg->n_signatures) |
-        fdi_flag((ps->isolated == 0u) && (ss->unknown != 0u)) |
-        fdi_flag((ps->isolated != 0u) &&
-                 ((ps->fault == (uint8_t)FDI_FAULT_NONE) != (ss->unknown != 0u))) |
-        fdi_flag(!fdi_finite(ss->severity)) | fdi_flag(!fdi_finite(ss->margin)) |
-        fdi_flag(!fdi_finite(ss->share));
+    uint32_t bad = 0u; /* each term 1 when out of bounds; OR-ed, not branched */
+    if (sg != NULL) {
+        bad = fdi_flag(ss->best >= sg->n_signatures) |
+              fdi_flag(ss->unknown > (uint8_t)FDI_TWO_FAULTS) |
+              fdi_flag(ss->group > sg->n_signatures) |
+              fdi_flag((ps->isolated == 0u) && (ss->unknown != 0u)) |
+              fdi_flag((ps->isolated != 0u) &&
+                       ((ps->fault == (uint8_t)FDI_FAULT_NONE) != (ss->unknown != 0u))) |
+              fdi_flag(!fdi_finite(ss->severity)) | fdi_flag(!fdi_finite(ss->margin)) |
+              fdi_flag(!fdi_finite(ss->share));
+    }
     return bad == 0u;
 }
+
+const fdi_isolation_ops fdi_signatures_ops = {
+    .window = fdi_signatures_window,
+    .bounded = fdi_signatures_bounded,
+    .settled = fdi_signatures_settled,
+    .residuals = fdi_signatures_residuals,
+    .finite = fdi_signatures_finite,
+    .commit = fdi_signatures_commit,
+    .walk = fdi_signatures_walk,
+    .report = fdi_signatures_report,
+};
 
 #endif /* FDI_USES_SIGNATURES */
