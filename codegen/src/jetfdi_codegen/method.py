@@ -3,9 +3,10 @@
 A phase has one detection method and at most one isolation method, each
 named in the bundle (``PhaseDetection.method``, ``PhaseIsolation.method``).
 Each method has one emitter module here (``emit_<method>``), one identifier
-and one table type in ``libfdi/include/fdi_types.h`` (``FDI_DETECTION_<M>`` or
-``FDI_ISOLATION_<M>``, ``fdi_<method>``) and one file of functions in
-``libfdi/src/fdi_<method>.c`` (``fdi_<method>_*``, declared in
+in ``libfdi/include/fdi_types.h`` (``FDI_DETECTION_<M>`` or
+``FDI_ISOLATION_<M>``), its table type ``fdi_<method>`` in
+``libfdi/include/fdi_<method>.h`` and its operations in
+``libfdi/src/fdi_<method>.c`` (registered in ``fdi.c``; the step order in
 ``libfdi/src/fdi_method.h``); ``emit`` keeps what every phase
 shares (identity, sizes, fields, envelope, regimes, the phase table, which
 names the phase's methods) and asks the phase's emitters for the rest. A new
