@@ -17,7 +17,10 @@
  * sum_k weight[s][k] term_k; e_s = (y_s - y_hat_s) / level_s; u = L e with L
  * the whitening factor (lower triangular, packed by rows). The statistic is
  * the sum over components of (sum of u_i over the window)^2 / window, each
- * component's share its contribution; the phase alarms above threshold. */
+ * component's share its contribution; the phase alarms above threshold.
+ * With scan set, the sum S(k) is taken over each of the last k = 1 ..
+ * window snapshots (fewer while the ring fills) and the statistic is the
+ * largest |S(k)|^2 / k, decided from the first snapshot on. */
 typedef struct {
     const fdi_real *lo;        /* per input: the normalisation's min */
     const fdi_real *span;      /* per input: max - min (1 where they are equal) */
@@ -41,6 +44,7 @@ typedef struct {
     uint8_t n_inputs; /* of the references (3 when corrected) */
     uint8_t n_sensors;
     uint16_t window;     /* in snapshots */
+    uint8_t scan;        /* 1: the scan over the last 1..window snapshots */
     fdi_real threshold;  /* on the statistic (strict) */
     const fdi_residual_vector_regime *regimes; /* per regime box */
 } fdi_residual_vector;

@@ -28,7 +28,7 @@
  * (fdi_signatures.bias_coef, .n_input_biases, .confirm_floor,
  * .alternative_share; fdi_result.unknown is a reason, FDI_UNEXPLAINED...). 8:
  * fdi_signatures.unknown_share and .alternative_share per signature (arrays). */
-#define FDI_INTERFACE_VERSION 8
+#define FDI_INTERFACE_VERSION 9
 
 /* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
 #ifdef FDI_DOUBLE

@@ -99,6 +99,63 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
     return ok;
 }
 
+/* Steps 5-6 of the scan (rm->scan): S(k) = the new u plus the ring's k - 1
+ * newest values, newest first, for k = 1 .. min(count + 1, window); the
+ * statistic is the largest |S(k)|^2 / k (the first of equal ones), each
+ * component's share S_i(k)^2 / k. A held value that is not finite (a corrupt
+ * ring: no commit writes one) makes the statistic NaN, as the window's sum
+ * does, and fdi_step refuses the state. At most window x n_sensors additions. */
+static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
+                                         const fdi_residual_vector_state *rs, const fdi_real *u,
+                                         fdi_real *contributions)
+{
+    fdi_real s[FDI_MAX_SENSORS];
+    fdi_real best_s[FDI_MAX_SENSORS];
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t w = rm->window;
+    const uint32_t n = (((uint32_t)rs->count + 1u) < w) ? ((uint32_t)rs->count + 1u) : w;
+    fdi_real best = (fdi_real)0;
+    uint32_t best_k = 1u;
+    uint32_t slot = rs->head; /* the newest held value is one slot before it */
+    uint32_t c;
+    uint32_t k;
+    for (c = 0u; c < ns; ++c) {
+        s[c] = u[c];
+        best_s[c] = u[c];
+    }
+    for (k = 1u; k <= n; ++k) {
+        fdi_real total = (fdi_real)0;
+        fdi_real stat;
+        if (k > 1u) { /* the (k - 1)-th newest held value joins the sum */
+            if (slot == 0u) {
+                slot = w;
+            }
+            slot = slot - 1u;
+            for (c = 0u; c < ns; ++c) {
+                s[c] = s[c] + rs->ring[c][slot];
+                total += s[c] * s[c];
+            }
+        } else {
+            for (c = 0u; c < ns; ++c) {
+                total += s[c] * s[c];
+            }
+        }
+        stat = total / (fdi_real)k;
+        if ((k == 1u) || (stat > best)) {
+            best = stat;
+            best_k = k;
+            for (c = 0u; c < ns; ++c) {
+                best_s[c] = s[c];
+            }
+        }
+    }
+    for (c = 0u; c < ns; ++c) {
+        contributions[c] = (best_s[c] * best_s[c]) / (fdi_real)best_k;
+        best = best + (s[c] - s[c]); /* + 0, or NaN when a held value is not finite */
+    }
+    return best;
+}
+
 static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phase_state *ps,
                                        const fdi_real *f, int regime, fdi_detection_pending *d,
                                        fdi_result *result)
@@ -108,7 +165,15 @@ static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phas
     fdi_residual_vector_pending *p = &d->residual_vector;
     const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p->u, p->x);
     const uint16_t w = rm->window;
-    if (ok && fdi_window_ready(rs->count, w)) {
+    if (ok && (rm->scan != 0u)) {
+        const fdi_real total = fdi_residual_vector_scan(rm, rs, p->u, result->contributions);
+        result->statistic[0] = total;
+        result->ready[0] = 1u;
+        if (total > rm->threshold) {
+            result->variant_alarm[0] = 1u;
+            result->alarm = 1u;
+        }
+    } else if (ok && fdi_window_ready(rs->count, w)) {
         const uint32_t head = rs->head;
         const uint32_t ns = rm->n_sensors;
         const fdi_real wr = (fdi_real)w;
@@ -127,6 +192,8 @@ static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phas
             result->variant_alarm[0] = 1u;
             result->alarm = 1u;
         }
+    } else {
+        /* refused (not ok), or the window not yet full: no statistic */
     }
     return ok;
 }

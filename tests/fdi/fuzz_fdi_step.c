@@ -34,6 +34,7 @@
  *     above the threshold, and are zero until it is ready;
  * and under ASan + UBSan no memory error and no undefined behaviour.
  */
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -184,7 +185,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     CHECK((v < rm->n_sensors && res.ready[0] != 0u) || res.contributions[v] == 0);
                     total += res.contributions[v];
                 }
-                CHECK(res.residual[0] == 0 && res.statistic[0] == total);
+                /* the scan's statistic is |S(k)|^2 / k, its contributions each
+                 * S_i(k)^2 / k: their sum is it to rounding; a window's, exactly */
+                CHECK(res.residual[0] == 0 &&
+                      (rm->scan != 0u ? fabs((double)res.statistic[0] - (double)total) <=
+                                            1e-5 * (double)res.statistic[0]
+                                      : res.statistic[0] == total));
                 CHECK(res.variant_alarm[0] == ((res.ready[0] != 0u && total > rm->threshold) ? 1u : 0u));
                 CHECK(res.alarm == res.variant_alarm[0]);
 #if FDI_USES_RESIDUAL_VECTOR

@@ -378,8 +378,10 @@ def test_a_freshly_trained_tree_normalises_once_and_matches_its_golden_vectors(
     src = (gen / "fdi_model.c").read_text()
     assert ".index_inputs = takeoff_index_inputs," in src
     assert max(len(line) for line in src.splitlines()) <= 120
+    # the default detector scans 15 snapshots: its ring is 15 x 10 values
+    # (issue 26's bound on the state: 1.5 KiB in float)
     for double in (False, True):
-        run = _golden(gen, tmp_path / f"golden_{double}", out, double)
+        run = _golden(gen, tmp_path / f"golden_{double}", out, double, ("FDI_STATE_LIMIT=1536u",))
         assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr
 
 
@@ -549,3 +551,24 @@ def test_codegen_writes_its_files_as_one_set(
     err = capsys.readouterr().err.strip()
     assert err == "jetfdi codegen: interrupted; nothing half-written"
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_the_scan_statistic_matches_its_golden_vectors(tmp_path: Path) -> None:
+    """residual_vector's scan (issue 26: the largest |S(k)|^2 / k over the
+    last 1..window snapshots, decided from the first snapshot) generated and
+    run in C: the golden vectors match bit for bit in float and double, and
+    the table says it scans."""
+    rv = bundle.load(FIXTURE_RV)
+    scan = replace(
+        rv,
+        phases=tuple(replace(p, statistic="scan", window=15) for p in rv.phases),  # type: ignore[arg-type]
+    )
+    src = tmp_path / "scan.json"
+    bundle.save(src, scan)
+    gen = tmp_path / "gen"
+    assert main(["codegen", "--bundle", str(src), "--out-dir", str(gen)]) == 0
+    assert ".scan = 1u," in (gen / "fdi_model.c").read_text()
+    for double in (False, True):
+        run = _golden(gen, tmp_path / f"golden_{double}", src, double, ("FDI_STATE_LIMIT=2048u",))
+        assert run.returncode == 0 and " 0 failures" in run.stdout, run.stdout + run.stderr
+        _all_exact(run.stdout)

@@ -23,4 +23,5 @@ __version__ = "0.1.0"
 # 7: signatures' alternatives and confirmation (fdi_signatures.bias_coef,
 #    n_input_biases, confirm_floor, alternative_share; fdi_result.unknown a reason).
 # 8: fdi_signatures.unknown_share and .alternative_share per signature (arrays).
-INTERFACE_VERSION = 8
+# 9: fdi_residual_vector.scan (the scan statistic over the last 1..window snapshots).
+INTERFACE_VERSION = 9

@@ -174,6 +174,7 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         f"    .n_inputs = {ni}u,",
         f"    .n_sensors = {len(p.sensors)}u,",
         f"    .window = {p.window}u,",
+        f"    .scan = {1 if p.statistic == 'scan' else 0}u,",
         f"    .threshold = {literal(p.threshold)},",
         f"    .regimes = {ph}_rv_regimes,",
         "};",

@@ -25,7 +25,13 @@ INDEX_COLUMNS = BOUND_COLUMNS  # a fault index may read EGT too (thesis 4.1.3)
 # A regime box may also bound a derived column (jetfdi.regimes.DERIVED).
 REGIME_COLUMNS: tuple[str, ...] = (*BOUND_COLUMNS, "Wf_corrected_kgps")
 FAULT_NAMES = FAULTS[1:]
-FIT_METHODS = ("order-statistic", "exponential-tail", "thesis-max", "unit")
+FIT_METHODS = (
+    "order-statistic",
+    "exponential-tail",
+    "thesis-max",
+    "unit",
+    "sequence-bootstrap",
+)
 
 
 class BundleError(ValueError):

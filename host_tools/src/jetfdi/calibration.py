@@ -231,6 +231,42 @@ def threshold_for_rate(samples: Array, per_flight: float, budget: Budget) -> Thr
     return ThresholdFit("exponential-tail", value, n, per_flight, expected, upper, largest)
 
 
+def sequence_threshold(
+    fit_maxima: Array, check_maxima: Array, budget: Budget, samples: int
+) -> ThresholdFit:
+    """A threshold on a sequential statistic from the largest statistic of
+    each of many healthy sequences of ``budget.sequence_flights`` flights
+    (``fit_maxima``): the order statistic that leaves at most the budget's
+    share of sequences alarming, with the confidence of ``order_rank``. The
+    rate it keeps is measured on a second, independent set (``check_maxima``)
+    with its upper bound; both are stated per flight, as every fit is
+    (``Budget.per_sequence_of`` turns them back). ``samples``: the healthy
+    rows the sequences were drawn from."""
+    a = np.sort(np.asarray(fit_maxima, dtype=np.float64))[::-1]
+    k = order_rank(len(a), budget.per_sequence)
+    if k < 1:
+        raise CalibrationError(
+            f"{len(a)} simulated sequences cannot place a {budget.per_sequence:g} threshold"
+        )
+    value = max(float(a[k - 1]), THRESHOLD_FLOOR_K)
+    events = int(np.sum(np.asarray(check_maxima) > value))
+    trials = len(check_maxima)
+    flights = budget.sequence_flights
+
+    def per_flight(rate: float) -> float:
+        return float(1.0 - (1.0 - rate) ** (1.0 / flights))
+
+    return ThresholdFit(
+        "sequence-bootstrap",
+        value,
+        samples,
+        budget.per_flight(1),
+        per_flight(events / trials),
+        per_flight(rate_upper(events, trials)),
+        float(a[0]),
+    )
+
+
 def windowed(z: Array, window: int) -> Array:
     """Means of ``window`` consecutive values (defined from the window-th on)."""
     if window <= 1:

@@ -31,6 +31,8 @@ ORACLE_FLIGHTS = 9  # the all-sensor oracle's healthy flights
 EGT_CALIBRATION_FLIGHTS = 77  # egt_models --calibration simulator: healthy residuals
 RV_CALIBRATION_FLIGHTS = 78  # residual_vector --calibration simulator: statistics
 RV_RETUNE_FLIGHTS = 79  # retune of residual_vector --calibration simulator
+SCAN_BOOTSTRAP = 80  # the scan statistic's threshold: healthy sequences resampled
+SCAN_CHECK = 81  # ... and a second, independent set that measures its rate
 
 # Not a table entry: each GP run of egt_models draws from SeedSequence(seed,
 # job, restart) (``jetfdi.methods.egt_models.train``), one stream per run.

@@ -62,6 +62,9 @@ class TrainConfig:
     # residual_vector: references on measured or standard-day corrected
     # inputs (jetfdi.corrected), or whichever fits better out of fold (auto)
     correction: str = "auto"
+    # residual_vector's statistic: auto (a scan over the last 1..15 snapshots
+    # unless a window other than 1 is asked for), scan, or window (fixed)
+    statistic: str = "auto"
 
     def validate(self) -> None:
         self.settings.validate()
@@ -75,6 +78,8 @@ class TrainConfig:
             raise TrainingError(f"--calibration {self.calibration!r}: data or simulator")
         if self.min_regime_rows < MIN_ROWS:
             raise TrainingError(f"--min-regime-rows {self.min_regime_rows}: at least {MIN_ROWS}")
+        if self.statistic not in ("auto", "scan", "window"):
+            raise TrainingError(f"statistic {self.statistic!r}: auto, scan or window")
         if self.correction not in ("auto", "none", "standard-day"):
             raise TrainingError(f"--correction {self.correction!r}: auto, none or standard-day")
 

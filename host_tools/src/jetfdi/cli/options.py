@@ -160,8 +160,9 @@ def calibration_args(p: argparse.ArgumentParser, defaults: bool) -> None:
     p.add_argument(
         "--window",
         type=int,
-        default=1 if defaults else None,
-        help="residual smoothing window (snapshots)",
+        default=None,
+        help="a fixed residual window (snapshots); train's default: egt_models 1, "
+        "residual_vector a scan over the last 1..15 snapshots",
     )
 
 

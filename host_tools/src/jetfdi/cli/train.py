@@ -148,7 +148,9 @@ def run(args: argparse.Namespace) -> int:
         train_select=args.train_select,
         restarts=args.restarts,
         seed=args.seed,
-        window=args.window,
+        window=args.window or 1,
+        # no --window: residual_vector scans the last 1..15 snapshots
+        statistic="auto" if args.window is None else "window",
         budget=budget,
         calibration=args.calibration,
         engine=args.engine,

@@ -44,6 +44,7 @@ MAX_DEGREE = 3  # of a term, in all inputs together
 # are, or standard-day corrected (``jetfdi.corrected``: the references are
 # functions of corrected.INPUTS and predict corrected readings).
 CORRECTIONS = ("none", "standard-day")
+STATISTICS = ("window", "scan")  # the window's statistic (ResidualVectorDetection)
 
 
 def _numbers(d: dict[str, Any], key: str, at: str, n: int | None = None) -> tuple[float, ...]:
@@ -156,7 +157,11 @@ class ResidualVectorDetection(DetectionMethodPart):
     sensor's residual from its healthy reference, whitened, summed over the
     window; the statistic is |sum|^2 / window (chi-square with as many
     degrees of freedom as sensors when healthy and the whitening exact),
-    alarming above ``threshold``."""
+    alarming above ``threshold``. With ``statistic`` "scan" the sum is taken
+    over each of the last 1..window snapshots and the largest |sum|^2 / k is
+    the statistic (a generalised likelihood ratio of a persistent shift that
+    began k snapshots ago: a large shift alarms at k = 1, a small one
+    accumulates), decided from the first snapshot on."""
 
     METHOD: ClassVar[str] = METHOD
     DEFAULT_ISOLATION: ClassVar[str] = "signatures"
@@ -170,6 +175,7 @@ class ResidualVectorDetection(DetectionMethodPart):
     threshold_fit: ThresholdFit
     regimes: tuple[RegimeReference, ...]
     correction: str = "none"
+    statistic: str = "window"  # or "scan" (above)
 
     @property
     def basis_inputs(self) -> tuple[str, ...]:
@@ -179,12 +185,17 @@ class ResidualVectorDetection(DetectionMethodPart):
     def regime_boxes(self) -> tuple[Regime, ...]:
         return tuple(r.regime for r in self.regimes)
 
+    def _statistic_text(self) -> str:
+        if self.statistic == "scan":
+            return f"scan over the last 1..{self.window} snapshots: max k |mean of k|^2"
+        return f"window {self.window}: W |mean whitened residual|^2"
+
     def summary(self) -> list[str]:
         f = self.threshold_fit
         out = [
-            f"{self.phase}.residual_vector (window {self.window}, threshold "
-            f"{self.threshold:.4g} on W |mean whitened residual|^2, {f.method}, "
-            f"{f.samples} healthy statistics; "
+            f"{self.phase}.residual_vector ({self._statistic_text()}, threshold "
+            f"{self.threshold:.4g}, {f.method}, "
+            f"{f.samples} healthy {'rows' if f.method == 'sequence-bootstrap' else 'statistics'}; "
             f"{len(self.sensors)} sensors; references on "
             f"{'standard-day corrected' if self.correction == 'standard-day' else 'measured'} "
             f"{', '.join(self.basis_inputs)}):"
@@ -207,6 +218,7 @@ class ResidualVectorDetection(DetectionMethodPart):
             "sensors": list(self.sensors),
             "correction": self.correction,
             "window": self.window,
+            **({"statistic": self.statistic} if self.statistic != "window" else {}),
             "threshold": self.threshold,
             "threshold_fit": self.threshold_fit.to_json(),
             "regimes": [r.to_json() for r in self.regimes],
@@ -220,6 +232,9 @@ class ResidualVectorDetection(DetectionMethodPart):
         correction = str(p.get("correction", "none"))
         if "correction" in p:
             one_of(p, "correction", at, CORRECTIONS)
+        statistic = str(p.get("statistic", "window"))
+        if "statistic" in p:
+            one_of(p, "statistic", at, STATISTICS)
         one_of(p, "phase", at, PHASES)
         cols = []
         for key in ("inputs", "sensors"):
@@ -260,6 +275,7 @@ class ResidualVectorDetection(DetectionMethodPart):
             fit_from_json(p["threshold_fit"], f"{at}.threshold_fit"),
             regs,
             correction,
+            statistic,
         )
 
     @staticmethod
@@ -274,9 +290,10 @@ class ResidualVectorDetection(DetectionMethodPart):
                 "sensors": columns,
                 "correction": {"enum": list(CORRECTIONS)},
                 "window": WINDOW_SCHEMA,
+                "statistic": {"enum": list(STATISTICS)},
                 "threshold": POS,
                 "threshold_fit": fit_schema(),
                 "regimes": {"type": "array", "minItems": 1, "items": RegimeReference.json_schema()},
             },
-            optional=("correction",),  # absent: "none", as before it existed
+            optional=("correction", "statistic"),  # absent: "none", "window", as before
         )

@@ -136,6 +136,8 @@ class ResidualVectorSpec:
         if u is None:
             return None
         w = self.phase.window
+        if self.phase.statistic == "scan":
+            return self._scan(ring, u)
         if not ring.full_with_one_more():
             return Decision((), tuple(u), (None,), (False,), False, ())
         contrib = []
@@ -147,6 +149,31 @@ class ResidualVectorSpec:
             total += c
         alarm = bool(total > R(self.phase.threshold))
         return Decision((), tuple(u), (float(total),), (alarm,), alarm, tuple(contrib))
+
+    def _scan(self, ring: Ring, u: list[Any]) -> Decision:
+        """Steps 5-6 of statistic "scan": S(k) the sum of the last k whitened
+        vectors (the new one first, then the held ones, newest first), for k
+        = 1 .. min(held + 1, window); the statistic is the largest
+        |S(k)|^2 / k (the first k of equal ones), each component's share of
+        it S_i(k)^2 / k. A held value that is not finite makes it NaN."""
+        R = self.real
+        S = list(u)
+        best, best_k, best_S = R(0.0), 1, list(S)
+        for k in range(1, min(ring.count + 1, ring.window) + 1):
+            if k > 1:
+                held = ring.slots[(ring.head - (k - 1)) % ring.window]
+                S = [S[i] + held[i] for i in range(self.n)]
+            total = R(0.0)
+            for i in range(self.n):
+                total += S[i] * S[i]
+            stat = total / R(k)
+            if k == 1 or stat > best:
+                best, best_k, best_S = stat, k, list(S)
+        contrib = tuple(float(best_S[i] * best_S[i] / R(best_k)) for i in range(self.n))
+        for i in range(self.n):  # + 0, or NaN when a held value is not finite (libfdi's check)
+            best = best + (S[i] - S[i])
+        alarm = bool(best > R(self.phase.threshold))
+        return Decision((), tuple(u), (float(best),), (alarm,), alarm, contrib)
 
     def commit(self, ring: Ring, d: Decision) -> None:
         ring.push(d.whitened)
@@ -226,7 +253,8 @@ class ResidualVectorSpec:
 
     def decisions(self, u: Array, ok: BoolArray) -> tuple[Array, BoolArray, BoolArray]:
         """Steps 5-6 over a sequence: the statistic and the alarm per row."""
-        stat, alarms = window_statistic(u, ok, self.phase.window, self.phase.threshold)
+        statistic = scan_statistic if self.phase.statistic == "scan" else window_statistic
+        stat, alarms = statistic(u, ok, self.phase.window, self.phase.threshold)
         return stat[None, :], alarms[None, :], alarms.copy()
 
 
@@ -246,6 +274,32 @@ def window_statistic(
         s = np.sum(sums * sums, axis=0) / window
         stat[rows[window - 1 :]] = s
         alarms[rows[window - 1 :]] = s > threshold
+    return stat, alarms
+
+
+def scan_statistic(
+    u: Array, ok: BoolArray, window: int, threshold: float
+) -> tuple[Array, BoolArray]:
+    """Steps 5-6 of statistic "scan" over a sequence (``ResidualVectorSpec._scan``,
+    in double): at each row where ``ok``, the largest |S(k)|^2 / k over the
+    sums S(k) of its last k such rows, k = 1 .. window (fewer at the start)."""
+    n = u.shape[1]
+    stat = np.full(n, np.nan)
+    alarms = np.zeros(n, dtype=bool)
+    rows = np.flatnonzero(ok)
+    if len(rows) == 0:
+        return stat, alarms
+    v = u[:, rows]
+    best = np.full(len(rows), -np.inf)
+    S = np.zeros_like(v)
+    for k in range(1, window + 1):  # S(k) at row r: rows r-k+1 .. r
+        if k > len(rows):
+            break
+        S[:, k - 1 :] += v[:, : len(rows) - k + 1]
+        s = np.sum(S[:, k - 1 :] ** 2, axis=0) / k
+        best[k - 1 :] = np.maximum(best[k - 1 :], s)
+    stat[rows] = best
+    alarms[rows] = best > threshold
     return stat, alarms
 
 

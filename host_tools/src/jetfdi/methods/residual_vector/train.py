@@ -58,6 +58,17 @@ MIN_RELATIVE_SD = 1e-5
 # default is one regime per phase, or two split on the corrected fuel flow
 # (_split_search); the user's --regimes still apply.
 DEFAULT_REGIMES: dict[str, str] = {"takeoff": "none", "cruise": "none"}
+# The default statistic (issue 26): a scan over the last 1..SCAN_WINDOW
+# snapshots. A single whitened snapshot cannot see a 1-3 % fault through the
+# default sensor noise, and no one fixed window suits every fault size; the
+# scan alarms on a large shift at once and lets a small persistent one
+# accumulate for up to SCAN_WINDOW snapshots, the slowest detection worth
+# having. Its threshold comes from SEQUENCES healthy sequences of the
+# budget's length, resampled from the rows' out-of-sample whitened
+# residuals (the noise the healthy rows show, and what estimating the
+# whitening from them costs), and its rate is measured on as many more.
+SCAN_WINDOW = 15
+SEQUENCES = 2000
 SPLIT_COLUMN = "Wf_corrected_kgps"
 SPLIT_GAIN = 0.25  # a second regime doubles the tables: it must cut the error by 25 %
 # Leaving the lowest corrected fuel flows unjudged (at most a tenth of the
@@ -262,7 +273,55 @@ def calibration_statistics(u: Array, window: int) -> Array:
     return out
 
 
-def _placeholder(pr: PhaseRows, refs: References, window: int) -> ResidualVectorDetection:
+def scan_maxima(U: Array, window: int, flights: int, n_seq: int, seed: tuple[int, ...]) -> Array:
+    """The largest scan statistic (``spec.scan_statistic``) of each of
+    ``n_seq`` healthy sequences of ``flights`` rows drawn with replacement
+    from the rows of U (rows, components)."""
+    rng = np.random.default_rng(list(seed))
+    V = U[rng.integers(0, len(U), size=(n_seq, flights))]  # (sequences, flights, components)
+    C = np.concatenate([np.zeros((n_seq, 1, V.shape[2])), np.cumsum(V, axis=1)], axis=1)
+    best = np.full((n_seq, flights), -np.inf)
+    for k in range(1, min(window, flights) + 1):
+        S = C[:, k:, :] - C[:, :-k, :]  # the sums of k rows ending at each row from the k-th
+        best[:, k - 1 :] = np.maximum(best[:, k - 1 :], np.sum(S * S, axis=2) / k)
+    out: Array = best.max(axis=1)
+    return out
+
+
+def scan_threshold(u: Array, window: int, budget: Budget, seed: int) -> ThresholdFit:
+    """The scan statistic's threshold for the budget from healthy whitened
+    rows u (rows, components; NaN rows not judged), by resampled sequences."""
+    U = u[np.all(np.isfinite(u), axis=1)]
+    if len(U) < calibration.MIN_SAMPLES:
+        raise CalibrationError(
+            f"{len(U)} healthy rows; a threshold needs at least {calibration.MIN_SAMPLES}"
+        )
+    L = budget.sequence_flights
+    fit = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_BOOTSTRAP))
+    check = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_CHECK))
+    return calibration.sequence_threshold(fit, check, budget, len(U))
+
+
+def _simulated_rows(det: ResidualVectorDetection, cfg: TrainConfig) -> Array:
+    """Healthy simulated flights' whitened residuals (rows, components)."""
+    from jetfdi.engine import Engine
+    from jetfdi.simulation import BATCH, batches, columns_of
+
+    noise = cfg.sensor_noise == "default"
+    parts = (cfg.seed, seeds.RV_CALIBRATION_FLIGHTS, PHASES.index(det.phase), int(noise))
+    spec = PhaseDetector(det)
+    out = []
+    for b in batches(Engine(cfg.engine), det.phase, noise, cfg.calibration_flights or BATCH, parts):
+        cols = columns_of(b)
+        run = spec.run(cols)
+        _, u = spec.detection.residuals(cols, np.where(run.status == Status.OK, run.regime, -1))
+        out.append(u.T)
+    return np.concatenate(out)
+
+
+def _placeholder(
+    pr: PhaseRows, refs: References, window: int, statistic: str = "window"
+) -> ResidualVectorDetection:
     unit = ThresholdFit("unit", 1.0, 0, 0.0, 0.0, 0.0, 0.0)
     return ResidualVectorDetection(
         pr.phase,
@@ -274,6 +333,7 @@ def _placeholder(pr: PhaseRows, refs: References, window: int) -> ResidualVector
         unit,
         tuple(refs.regimes),
         refs.correction,
+        statistic,
     )
 
 
@@ -297,28 +357,48 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
     notes: list[str] = []
     phases = []
     per_flight = cfg.budget.per_flight(1)
+    scan = cfg.statistic == "scan" or (
+        cfg.statistic == "auto" and cfg.window == 1 and cfg.budget.rule != "thesis-max"
+    )
+    window = SCAN_WINDOW if scan else cfg.window
     for pr in phase_rows(table, cfg, notes, DEFAULT_REGIMES):
         refs = _chosen(pr, cfg, notes)
-        det = _placeholder(pr, refs, cfg.window)
-        if cfg.calibration == "simulator":
-            stats = _simulated_statistics(det, cfg)
-        else:
-            stats = calibration_statistics(refs.u, cfg.window)
+        det = _placeholder(pr, refs, window, "scan" if scan else "window")
         try:
-            fit = calibration.threshold_for_rate(stats, per_flight, cfg.budget)
+            if scan:
+                rows = _simulated_rows(det, cfg) if cfg.calibration == "simulator" else refs.u
+                fit = scan_threshold(rows, window, cfg.budget, cfg.seed)
+            else:
+                if cfg.calibration == "simulator":
+                    stats = _simulated_statistics(det, cfg)
+                else:
+                    stats = calibration_statistics(refs.u, window)
+                fit = calibration.threshold_for_rate(stats, per_flight, cfg.budget)
         except CalibrationError as exc:
             raise TrainingError(f"{pr.phase}/residual_vector: {exc}") from None
+        if scan:
+            notes.append(
+                f"{pr.phase}/residual_vector: scan over the last 1..{window} snapshots (a large "
+                "shift alarms at once, a small persistent one accumulates; --window W for a "
+                f"fixed window); threshold {fit.value:.4g} from {SEQUENCES} healthy "
+                f"{cfg.budget.sequence_flights}-flight sequences resampled from {fit.samples} "
+                f"rows: {cfg.budget.per_sequence_of(fit.expected_per_flight):.2%} of "
+                f"{SEQUENCES} more alarm (bound "
+                f"{cfg.budget.per_sequence_of(fit.upper_per_flight):.2%}, budget "
+                f"{cfg.budget.per_sequence:.2%})"
+            )
         phases.append(
             ResidualVectorDetection(
                 pr.phase,
                 pr.envelope,
                 INPUTS,
                 SENSORS,
-                cfg.window,
+                window,
                 fit.value,
                 fit,
                 tuple(refs.regimes),
                 refs.correction,
+                "scan" if scan else "window",
             )
         )
         if fit.upper_per_flight > 2 * per_flight and cfg.budget.rule != "thesis-max":
@@ -417,14 +497,28 @@ def _retune(
         regimes.append(replace(r, whitening=reference_models.packed(white)))
     probe = replace(raw, regimes=tuple(regimes))
     det = PhaseDetector(probe)
-    if cfg.calibration == "simulator":  # fresh flights: their own whitening is out of sample
-        stats = np.concatenate([det.run(cols).statistic[0] for cols in sets])
-    else:  # the rows the whitening came from: each whitened as a new flight is (train's way)
-        stats = np.concatenate([calibration_statistics(u, window) for u in u_rows])
     try:
-        fit = calibration.threshold_for_rate(
-            stats[np.isfinite(stats)], budget.per_flight(1), budget
-        )
+        if ph.statistic == "scan":  # resampled sequences of whitened healthy rows
+            if cfg.calibration == "simulator":
+                sim_u = []
+                for cols in sets:
+                    run = det.run(cols)
+                    ok = np.where(run.status == Status.OK, run.regime, -1)
+                    sim_u.append(det.detection.residuals(cols, ok)[1].T)
+                u_all = np.concatenate(sim_u)
+            else:
+                u_all = np.concatenate(u_rows)
+            fit = scan_threshold(u_all, window, budget, cfg.seed)
+        else:
+            if (
+                cfg.calibration == "simulator"
+            ):  # fresh flights: their own whitening is out of sample
+                stats = np.concatenate([det.run(cols).statistic[0] for cols in sets])
+            else:  # the rows the whitening came from: each whitened as a new flight is
+                stats = np.concatenate([calibration_statistics(u, window) for u in u_rows])
+            fit = calibration.threshold_for_rate(
+                stats[np.isfinite(stats)], budget.per_flight(1), budget
+            )
     except CalibrationError as exc:
         raise TrainingError(f"{ph.phase}/residual_vector: {exc}") from None
     return replace(probe, threshold=fit.value, threshold_fit=fit)
