@@ -21,7 +21,14 @@ import numpy as np
 from jetfdi.bundle import Bundle
 from jetfdi.detector import COMBINED, PhaseDetector, Status, status_counts
 from jetfdi.isolation_evaluation import Confusion
-from jetfdi.metrics import Outcome, RegimeCounter, RegimeRate, expected_rate, run_verdicts
+from jetfdi.metrics import (
+    Outcome,
+    RegimeCounter,
+    RegimeRate,
+    delays,
+    expected_rate,
+    run_verdicts,
+)
 from jetfdi.snapshots import SnapshotTable
 
 
@@ -61,6 +68,7 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
         healthy_r: list[list[np.ndarray[Any, Any]]] = [[] for _ in det.variants]
         counter = RegimeCounter(len(det.variants), len(det.boxes))
         files = []
+        by_case: dict[str, dict[tuple[str, float], list[int | None]]] = {n: {} for n in names}
         unseen: dict[str, int] = {}  # faulty files of a fault the isolator was not trained on
         statuses = np.zeros(0, dtype=np.int8)
         for name, t in tables:
@@ -86,6 +94,9 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
             verdicts = run_verdicts(run, onset)
             for n, v in verdicts.items():
                 outcomes[n].count(onset is not None, v)
+                if onset is not None and v.judged:
+                    case = (str(t.fault[onset]), float(t.columns["severity_pct"][onset]))
+                    by_case[n].setdefault(case, []).append(v.latency if v.alarm else None)
             for j in range(len(det.variants)):
                 healthy_r[j].append(run.residual_K[j, healthy_rows & ok])
             counter.add(run, healthy_rows)
@@ -151,6 +162,9 @@ def evaluate_files(bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]]) 
                 **outcomes[COMBINED].metrics(),
                 "budget_per_sequence": budget.per_sequence,
             }
+        for n in dets:
+            if by_case.get(n):
+                dets[n]["delays"] = delays(by_case[n])
         out["phases"][phase.phase] = {
             "detectors": dets,
             "files": files,

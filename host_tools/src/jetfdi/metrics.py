@@ -108,8 +108,26 @@ class Outcome:
             "unjudged": self.unjudged,
             "latency_mean": float(np.mean(lat)) if lat else None,
             "latency_median": float(np.median(lat)) if lat else None,
+            "latency_p90": float(np.percentile(lat, 90)) if lat else None,
             "latency_max": int(max(lat)) if lat else None,
         }
+
+
+def delays(by_case: dict[tuple[str, float], list[int | None]]) -> dict[str, Any]:
+    """Detection delay per fault and severity: of each case's faulty
+    sequences (a latency in snapshots from onset to the first alarm, None
+    when none came), how many were detected and the median and 90th
+    percentile of the delay of those detected. Keys "FAULT" then "SEVERITY"."""
+    out: dict[str, Any] = {}
+    for (fault, sev), lats in sorted(by_case.items()):
+        got = [int(v) for v in lats if v is not None]
+        out.setdefault(fault, {})[f"{sev:g}"] = {
+            "sequences": len(lats),
+            "detected": len(got),
+            "delay_median": float(np.median(got)) if got else None,
+            "delay_p90": float(np.percentile(got, 90)) if got else None,
+        }
+    return out
 
 
 def ratio(a: int, b: int) -> float | None:

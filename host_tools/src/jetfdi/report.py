@@ -84,6 +84,23 @@ def _isolation_report_text(iso: dict[str, Any]) -> list[str]:
     return out
 
 
+def _delay_lines(delays: dict[str, Any]) -> list[str]:
+    """Per fault and severity: detected of the faulty files, and the delay
+    from onset to alarm in snapshots (median / 90th percentile)."""
+    out = []
+    for fault, per in delays.items():
+        cells = []
+        for sev, r in per.items():
+            when = (
+                f" in {r['delay_median']:g} / {r['delay_p90']:g}"
+                if r["delay_median"] is not None
+                else ""
+            )
+            cells.append(f"{sev} %: {r['detected']}/{r['sequences']}{when}")
+        out.append(f"    {fault} detected (delay median / p90, snapshots): " + "; ".join(cells))
+    return out
+
+
 def _file_line(f: dict[str, Any], detectors: Sequence[str]) -> str:
     """One sequence file: what it holds, when each detector alarmed, what
     was isolated (signatures: with the severity, or why unknown)."""
@@ -127,6 +144,7 @@ def evaluation_text(report: dict[str, Any]) -> list[str]:
                     f"  {name}: tp {c['tp']} fn {c['fn']} fp {c['fp']} tn {c['tn']}, accuracy "
                     f"{_rate(d['accuracy'])}{extra}"
                 )
+                out.extend(_delay_lines(d.get("delays", {})))
                 for reg, r in d.get("regimes", {}).items():
                     if r["statistics"]:
                         out.append(

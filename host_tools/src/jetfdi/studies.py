@@ -41,6 +41,7 @@ from jetfdi.metrics import (
     RegimeCounter,
     RegimeRate,
     Verdict,
+    delays,
     expected_rate,
     judge,
     run_verdicts,
@@ -415,6 +416,14 @@ def fault_stage(
                     "min_detectable_pct": cfg.grid[lo],
                     **outcome(name, lo, nf, nh).metrics(),
                 }
+        # the delay from onset to alarm at each severity the search judged
+        by_case = {
+            (fault, cfg.grid[i]): [
+                v.latency if v.alarm else None for v in cache[i][name][: cfg.sequences] if v.judged
+            ]
+            for i in sorted(cache)
+        }
+        result[name]["delays"] = delays(by_case).get(fault, {})
     return result
 
 
