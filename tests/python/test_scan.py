@@ -102,3 +102,13 @@ def test_the_threshold_keeps_the_budget_on_fresh_sequences() -> None:
     rate = float(np.mean(fresh > fit.value))
     assert rate < 2.0 * b.per_sequence, rate
     assert fit.method == "sequence-bootstrap" and fit.samples == 300
+
+
+def test_the_delay_figure_is_drawn(tmp_path: Path) -> None:
+    from jetfdi.plots import detection_delay
+
+    d = {"delay_median": 3.0, "delay_p90": 5.0, "detected": 10, "sequences": 10}
+    ph = {"faults": {"HT_eff": {"residual_vector": {"delays": {"1": d, "2": d}}, "oracle": {}}}}
+    path = detection_delay(ph, "takeoff", tmp_path)
+    assert path is not None and path.stat().st_size > 1000
+    assert detection_delay({"faults": {"HT_eff": {"oracle": {}}}}, "cruise", tmp_path) is None

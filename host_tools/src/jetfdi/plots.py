@@ -151,6 +151,48 @@ def training_count(report: dict[str, Any], out: Path) -> Path | None:
     return _write(fig, out / "training_count.png", 110)
 
 
+def detection_delay(ph: dict[str, Any], phase: str, out: Path) -> Path | None:
+    """Per fault, the median delay from onset to alarm (snapshots) against
+    severity, of each detector and beside the oracles (the simulated
+    study's ``delays``); a severity where some sequences went unnoticed is
+    drawn hollow."""
+    faults = {f: res for f, res in ph["faults"].items() if any("delays" in d for d in res.values())}
+    if not faults:
+        return None
+    plt = _plt()
+    from matplotlib import ticker
+
+    n = len(faults)
+    cols = min(4, n)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.6 * rows), squeeze=False)
+    for ax, (f, res) in zip(np.ravel(axes), faults.items(), strict=False):
+        for name, d in res.items():
+            pts = sorted((float(k), v) for k, v in d.get("delays", {}).items())
+            pts = [(k, v) for k, v in pts if v["delay_median"] is not None]
+            if not pts:
+                continue
+            x = [k for k, _ in pts]
+            y = [v["delay_median"] for _, v in pts]
+            line = ax.plot(x, y, "-", label=name, lw=1.2)[0]
+            full = [v["detected"] == v["sequences"] for _, v in pts]
+            ax.scatter(
+                x, y, s=14, color=line.get_color(),
+                facecolors=[line.get_color() if k else "none" for k in full],
+            )  # fmt: skip
+        ax.set_xscale("log")
+        ax.xaxis.set_major_formatter(ticker.FormatStrFormatter("%g"))
+        ax.xaxis.set_minor_formatter(ticker.NullFormatter())
+        ax.set_title(f, fontsize=9)
+        ax.set_xlabel("severity [%]", fontsize=8)
+        ax.set_ylabel("delay [snapshots]", fontsize=8)
+    for ax in np.ravel(axes)[n:]:
+        ax.set_visible(False)
+    return _save(
+        fig, axes, f"{phase}: detection delay (median) against severity", out / f"delay_{phase}.png"
+    )
+
+
 def file_statistics(
     bundle: Bundle, tables: Sequence[tuple[str, SnapshotTable]], out: Path
 ) -> list[Path]:
@@ -205,6 +247,9 @@ def all_figures(
             written.append(
                 residual_sequences(bundle, phase, sev, sim["noise"] == "default", out, engine)
             )
+            d = detection_delay(ph, phase, out)
+            if d:
+                written.append(d)
     return written
 
 
