@@ -101,7 +101,7 @@ def test_the_threshold_keeps_the_budget_on_fresh_sequences() -> None:
     fresh = scan_maxima(rng.normal(size=(400_000, 10)), SCAN_WINDOW, 100, 4000, (9,))
     rate = float(np.mean(fresh > fit.value))
     assert rate < 2.0 * b.per_sequence, rate
-    assert fit.method == "sequence-bootstrap" and fit.samples == 300
+    assert fit.method in ("sequence-bootstrap", "sequence-model") and fit.samples == 300
 
 
 def test_the_delay_figure_is_drawn(tmp_path: Path) -> None:

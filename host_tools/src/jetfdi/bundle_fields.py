@@ -31,6 +31,7 @@ FIT_METHODS = (
     "thesis-max",
     "unit",
     "sequence-bootstrap",
+    "sequence-model",
 )
 
 

@@ -232,7 +232,11 @@ def threshold_for_rate(samples: Array, per_flight: float, budget: Budget) -> Thr
 
 
 def sequence_threshold(
-    fit_maxima: Array, check_maxima: Array, budget: Budget, samples: int
+    fit_maxima: Array,
+    check_maxima: Array,
+    budget: Budget,
+    samples: int,
+    model_maxima: Array | None = None,
 ) -> ThresholdFit:
     """A threshold on a sequential statistic from the largest statistic of
     each of many healthy sequences of ``budget.sequence_flights`` flights
@@ -241,7 +245,9 @@ def sequence_threshold(
     rate it keeps is measured on a second, independent set (``check_maxima``)
     with its upper bound; both are stated per flight, as every fit is
     (``Budget.per_sequence_of`` turns them back). ``samples``: the healthy
-    rows the sequences were drawn from."""
+    rows the sequences were drawn from. ``model_maxima``: the same from
+    sequences of a fitted noise model; its threshold is taken where it is
+    higher (few rows cannot show the tail a budget of 1 % reaches)."""
     a = np.sort(np.asarray(fit_maxima, dtype=np.float64))[::-1]
     k = order_rank(len(a), budget.per_sequence)
     if k < 1:
@@ -249,6 +255,12 @@ def sequence_threshold(
             f"{len(a)} simulated sequences cannot place a {budget.per_sequence:g} threshold"
         )
     value = max(float(a[k - 1]), THRESHOLD_FLOOR_K)
+    method = "sequence-bootstrap"
+    if model_maxima is not None:  # the fitted noise model's tail, where it is the heavier
+        m = np.sort(np.asarray(model_maxima, dtype=np.float64))[::-1]
+        km = order_rank(len(m), budget.per_sequence)
+        if km >= 1 and float(m[km - 1]) > value:
+            value, method = float(m[km - 1]), "sequence-model"
     events = int(np.sum(np.asarray(check_maxima) > value))
     trials = len(check_maxima)
     flights = budget.sequence_flights
@@ -257,7 +269,7 @@ def sequence_threshold(
         return float(1.0 - (1.0 - rate) ** (1.0 / flights))
 
     return ThresholdFit(
-        "sequence-bootstrap",
+        method,
         value,
         samples,
         budget.per_flight(1),

@@ -33,6 +33,7 @@ RV_CALIBRATION_FLIGHTS = 78  # residual_vector --calibration simulator: statisti
 RV_RETUNE_FLIGHTS = 79  # retune of residual_vector --calibration simulator
 SCAN_BOOTSTRAP = 80  # the scan statistic's threshold: healthy sequences resampled
 SCAN_CHECK = 81  # ... and a second, independent set that measures its rate
+SCAN_MODEL = 82  # ... and sequences of the fitted heavy-tailed noise model (its tail)
 
 # Not a table entry: each GP run of egt_models draws from SeedSequence(seed,
 # job, restart) (``jetfdi.methods.egt_models.train``), one stream per run.

@@ -66,7 +66,9 @@ DEFAULT_REGIMES: dict[str, str] = {"takeoff": "none", "cruise": "none"}
 # having. Its threshold comes from SEQUENCES healthy sequences of the
 # budget's length, resampled from the rows' out-of-sample whitened
 # residuals (the noise the healthy rows show, and what estimating the
-# whitening from them costs), and its rate is measured on as many more.
+# whitening from them costs), or drawn from a multivariate t noise model
+# fitted to them where that tail is the heavier (``_t_rows``); its rate is
+# measured on as many more resampled sequences.
 SCAN_WINDOW = 15
 SEQUENCES = 2000
 SPLIT_COLUMN = "Wf_corrected_kgps"
@@ -299,7 +301,42 @@ def scan_threshold(u: Array, window: int, budget: Budget, seed: int) -> Threshol
     L = budget.sequence_flights
     fit = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_BOOTSTRAP))
     check = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_CHECK))
-    return calibration.sequence_threshold(fit, check, budget, len(U))
+    model = scan_maxima(_t_rows(U, SEQUENCES * L, (seed, seeds.SCAN_MODEL)), window, L,
+                        SEQUENCES, (seed, seeds.SCAN_MODEL))  # fmt: skip
+    return calibration.sequence_threshold(fit, check, budget, len(U), model)
+
+
+def _t_rows(U: Array, n: int, seed: tuple[int, ...]) -> Array:
+    """``n`` rows of a multivariate t noise model fitted to the rows U: the
+    covariance of U, and the degrees of freedom of largest likelihood of
+    the squared Mahalanobis distances (p F(p, nu) (nu - 2) / nu under the
+    model; sensor noise and model error have heavier tails than a normal
+    law, and a 1 % budget over 100 flights reaches beyond what a few hundred
+    rows show)."""
+    rng = np.random.default_rng(list(seed))
+    p = U.shape[1]
+    C = np.cov(U.T) + 1e-12 * np.eye(p)
+    M = np.maximum(np.einsum("ij,jk,ik->i", U, np.linalg.inv(C), U), 1e-300)
+    grid = np.exp(np.linspace(math.log(3.0), math.log(1000.0), 80))
+    nu = float(grid[int(np.argmax([_f_loglik(M, p, v) for v in grid]))])
+    A = np.linalg.cholesky(C)
+    x = rng.normal(size=(n, p)) @ A.T
+    scale = np.sqrt(rng.chisquare(nu, size=(n, 1)) / nu)
+    out: Array = x / scale * math.sqrt((nu - 2) / nu)
+    return out
+
+
+def _f_loglik(M: Array, p: int, nu: float) -> float:
+    """Log-likelihood of M = p F(p, nu) (nu - 2) / nu (the squared
+    Mahalanobis distance of a t_nu vector of unit covariance)."""
+    c = (nu - 2.0) / nu
+    x = M / (c * p)
+    const = (
+        math.lgamma((p + nu) / 2) - math.lgamma(p / 2) - math.lgamma(nu / 2)
+        + p / 2 * math.log(p / nu)
+    )  # fmt: skip
+    ll = const + (p / 2 - 1) * np.log(x) - (p + nu) / 2 * np.log1p(p * x / nu)
+    return float(np.sum(ll)) - len(M) * math.log(c * p)
 
 
 def _simulated_rows(det: ResidualVectorDetection, cfg: TrainConfig) -> Array:
@@ -380,9 +417,10 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
             notes.append(
                 f"{pr.phase}/residual_vector: scan over the last 1..{window} snapshots (a large "
                 "shift alarms at once, a small persistent one accumulates; --window W for a "
-                f"fixed window); threshold {fit.value:.4g} from {SEQUENCES} healthy "
-                f"{cfg.budget.sequence_flights}-flight sequences resampled from {fit.samples} "
-                f"rows: {cfg.budget.per_sequence_of(fit.expected_per_flight):.2%} of "
+                f"fixed window); threshold {fit.value:.4g} ({fit.method}: the higher of "
+                f"{SEQUENCES} healthy {cfg.budget.sequence_flights}-flight sequences resampled "
+                f"from {fit.samples} rows and of a t noise model fitted to them): "
+                f"{cfg.budget.per_sequence_of(fit.expected_per_flight):.2%} of "
                 f"{SEQUENCES} more alarm (bound "
                 f"{cfg.budget.per_sequence_of(fit.upper_per_flight):.2%}, budget "
                 f"{cfg.budget.per_sequence:.2%})"
