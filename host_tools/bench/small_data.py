@@ -76,20 +76,21 @@ def main() -> None:
     )
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for engine in args.engines:
+        stem = Path(engine).stem  # a built-in model's name, or an engine file's
         for n in args.rows:
             files = []
             for k, phase in enumerate(("takeoff", "cruise")):
-                f = d / f"{engine}_{n}_{phase}.csv"
+                f = d / f"{stem}_{n}_{phase}.csv"
                 run(SIM, "generate", "--engine", engine, "--phase", phase, "--n", n,
                     "--seed", 100 + k, "--noise", "none", out=f)  # fmt: skip
                 files.append(f)
-            b = d / f"{engine}_{n}.json"
+            b = d / f"{stem}_{n}.json"
             method = ["--detection-method", args.detection_method] if args.detection_method else []
             ok, why = attempt(JETFDI, "train", "--data", *files, *method, "--out", b)
             if not ok:
                 print(f"| {engine} | {n} | both | refused: {why.replace('|', '/')} | | | | | |")
                 continue
-            rep = d / f"{engine}_{n}_eval.json"
+            rep = d / f"{stem}_{n}_eval.json"
             run(JETFDI, "evaluate", "--bundle", b, "--simulate", "--engine", engine,
                 "--fault", "HT_eff", "--fault", "LT_eff", "--sequences", 100,
                 "--healthy-sequences", 2000,
