@@ -4,14 +4,15 @@ healthy rows plus each fault at 2, 4 and 6 %, evaluated on fresh files, at
 least 90 % of them isolated), through the command line a user runs.
 
     python host_tools/bench/files_isolation.py [--engine regional] [--noise none|default]
-        [--healthy 200] [--rows 30] [--fresh-rows 40] [--out DIR]
+        [--healthy 200] [--rows 30] [--fresh-rows 40] [--severities 2 4 6] [--out DIR]
 
 Per phase: ``engine_sim generate`` writes a healthy file and one file per
 fault and severity (every row labelled); ``jetfdi train --isolation data``
 trains with its defaults on them; fresh files (other seeds, healthy then
 the fault from row 10) are judged by ``jetfdi evaluate --data --json``.
 Prints per phase how many fresh files were isolated rightly, wrongly,
-"unknown", or not isolated, and writes the JSON to
+"unknown", or not isolated, how many of each severity were detected within
+15 snapshots of the onset, and writes the JSON to
 DIR/files_isolation_<noise>.json.
 """
 
@@ -32,6 +33,7 @@ JETFDI = ROOT / ".venv" / "bin" / "jetfdi"
 FAULTS = ("LC_eff", "LC_flow", "HC_eff", "HC_flow", "HT_eff", "HT_flow", "LT_eff", "LT_flow")
 SEVERITIES = ("2", "4", "6")
 ONSET = 10
+WITHIN = 15  # issue 26: detected within this many snapshots of the onset
 
 
 def _generate(path: Path, phase: str, n: int, seed: int, args: argparse.Namespace,
@@ -48,7 +50,7 @@ def study(args: argparse.Namespace, work: Path) -> dict[str, Any]:
     for p, phase in enumerate(("takeoff", "cruise")):
         train.append(_generate(work / f"{phase}_healthy.csv", phase, args.healthy, 100 + p, args))
         for k, f in enumerate(FAULTS):
-            for j, sev in enumerate(SEVERITIES):
+            for j, sev in enumerate(args.severities):
                 seed = 1000 + 100 * p + 10 * k + j
                 train.append(_generate(work / f"{phase}_{f}_{sev}.csv", phase, args.rows, seed,
                                        args, "--fault", f, "--severity", sev))  # fmt: skip
@@ -69,6 +71,15 @@ def study(args: argparse.Namespace, work: Path) -> dict[str, Any]:
         parts = name.split("_")
         phase, fault = parts[1], f"{parts[2]}_{parts[3]}"
         got = f.get("isolated")
+        alarm = f.get("combined_alarm", f.get("residual_vector_alarm"))
+        latency = f.get("combined_latency", f.get("residual_vector_latency"))
+        det = (
+            out.setdefault("detected_within", {})
+            .setdefault(phase, {})
+            .setdefault(parts[4], {"files": 0, "detected": 0})
+        )
+        det["files"] += 1
+        det["detected"] += int(bool(alarm) and latency is not None and latency <= WITHIN)
         if got == fault:
             outcome = "right"
         elif got is None:
@@ -97,6 +108,7 @@ def main() -> None:
     ap.add_argument("--healthy", type=int, default=200)
     ap.add_argument("--rows", type=int, default=30)
     ap.add_argument("--fresh-rows", type=int, default=40)
+    ap.add_argument("--severities", nargs="+", default=list(SEVERITIES), help="percent")
     ap.add_argument("--out", default=None, help="directory for the JSON (default: print only)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
