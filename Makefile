@@ -273,8 +273,8 @@ firmware: $(FW)/fdi_min.elf $(FW)/fdi_test.elf
 # The image under QEMU; its exit status is the verdict. QEMU writes the
 # semihosting output to stderr. The instruction counts go to icount.txt.
 # test-target runs it on FIXTURE, then on FIXTURE_RV (build/firmware-rv).
-.PHONY: test-target-one test-target-rv firmware-rv
-test-target: test-target-one test-target-rv
+.PHONY: test-target-one test-target-rv firmware-rv test-target-scan test-fdi-checks-scan
+test-target: test-target-one test-target-rv test-target-scan
 test-target-one: firmware
 	@set -o pipefail; $(QEMU_RUN) -kernel $(FW)/fdi_test.elf < /dev/null 2>&1 | tee $(FW)/qemu.log
 	@{ echo "# $(QEMU_RUN) -kernel $(FW)/fdi_test.elf"; sed -n 's/^icount: //p' $(FW)/qemu.log; } \
@@ -287,6 +287,16 @@ test-target-one: firmware
 # isolates by constant signatures (issue 16); its references' tables and
 # the signatures' code with the state's checks (issue 17) take it past make
 # firmware's 8 KiB (8.7 KB): sizes reported, not enforced.
+# FIXTURE_SCAN: the rv fixture's tables with the scan statistic (issue 26),
+# through the target run and the libfdi checks as the rv fixture is.
+FIXTURE_SCAN ?= tests/data/bundle_rv_scan.json
+SCAN_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_SCAN) GEN=$(BUILD)/gen/scan \
+          FW=$(BUILD)/firmware-scan FUZZ=$(BUILD)/fuzz-scan FDI_CHECK_OUT=$(BUILD)/checks-scan \
+          FLIGHT_REFERENCE=float32 FW_SIZE_FLAGS=--report-only
+test-target-scan:
+	@$(SCAN_MAKE) test-target-one
+test-fdi-checks-scan:
+	@$(SCAN_MAKE) test-fdi-checks-one
 RV_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_RV) GEN=$(GEN_RV) FW=$(BUILD)/firmware-rv \
           FUZZ=$(BUILD)/fuzz-rv FDI_CHECK_OUT=$(BUILD)/checks-rv FLIGHT_REFERENCE=float32 \
           FW_SIZE_FLAGS=--report-only
@@ -339,7 +349,7 @@ $(FDI_CHECK_STAMP):
 	@mkdir -p $(@D) && touch $@
 
 # On FIXTURE, then on FIXTURE_RV (RV_MAKE: build/fuzz-rv, build/checks-rv).
-test-fdi-checks: test-fdi-checks-one test-fdi-checks-rv
+test-fdi-checks: test-fdi-checks-one test-fdi-checks-rv test-fdi-checks-scan
 test-fdi-checks-one: fuzz-short misra cppcheck-fdi no-heap
 test-fdi-checks-rv:
 	@$(RV_MAKE) test-fdi-checks-one
