@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         iso.append(f"{s.max_sig_sums} signature sums")
     print(
         f"methods {', '.join(methods)}; {s.formulas} formulas; state arrays: "
-        f"{s.max_variants} variants x window {s.max_window}, "
+        f"{s.max_variants} variants x window {max(s.max_window, s.max_rv_window)}, "
         + (", ".join(iso) + ", " if iso else "")
         + f"isolation window {s.max_isolation_window}; "
         f"{gen.golden_rows} golden rows; libm: {'powf/pow' if s.pow_used else 'none'}"

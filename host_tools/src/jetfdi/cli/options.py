@@ -161,8 +161,9 @@ def calibration_args(p: argparse.ArgumentParser, defaults: bool) -> None:
         "--window",
         type=int,
         default=None,
-        help="a fixed residual window (snapshots); train's default: egt_models 1, "
-        "residual_vector a scan over the last 1..15 snapshots",
+        help="train: a fixed residual window (snapshots; default: egt_models 1, "
+        "residual_vector a scan over the last 1..15 snapshots); retune: the window's length, "
+        "the bundle's statistic kept (a scan's longest sum)",
     )
 
 

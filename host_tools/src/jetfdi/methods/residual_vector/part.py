@@ -187,7 +187,7 @@ class ResidualVectorDetection(DetectionMethodPart):
 
     def _statistic_text(self) -> str:
         if self.statistic == "scan":
-            return f"scan over the last 1..{self.window} snapshots: max k |mean of k|^2"
+            return f"scan over the last 1..{self.window} snapshots: max over k of |S(k)|^2 / k"
         return f"window {self.window}: W |mean whitened residual|^2"
 
     def summary(self) -> list[str]:
@@ -195,7 +195,7 @@ class ResidualVectorDetection(DetectionMethodPart):
         out = [
             f"{self.phase}.residual_vector ({self._statistic_text()}, threshold "
             f"{self.threshold:.4g}, {f.method}, "
-            f"{f.samples} healthy {'rows' if f.method == 'sequence-bootstrap' else 'statistics'}; "
+            f"{f.samples} healthy {'rows' if f.method.startswith('sequence-') else 'statistics'}; "
             f"{len(self.sensors)} sensors; references on "
             f"{'standard-day corrected' if self.correction == 'standard-day' else 'measured'} "
             f"{', '.join(self.basis_inputs)}):"

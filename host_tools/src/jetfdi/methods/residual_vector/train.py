@@ -294,9 +294,11 @@ def scan_threshold(u: Array, window: int, budget: Budget, seed: int) -> Threshol
     """The scan statistic's threshold for the budget from healthy whitened
     rows u (rows, components; NaN rows not judged), by resampled sequences."""
     U = u[np.all(np.isfinite(u), axis=1)]
-    if len(U) < calibration.MIN_SAMPLES:
+    need = max(calibration.MIN_SAMPLES, MIN_ROWS, 2 * u.shape[1])  # a covariance to fit the tail
+    if len(U) < need:
         raise CalibrationError(
-            f"{len(U)} healthy rows; a threshold needs at least {calibration.MIN_SAMPLES}"
+            f"{len(U)} judged healthy rows; the scan's threshold needs at least {need} "
+            f"(two per watched sensor, and the {MIN_ROWS} training needs)"
         )
     L = budget.sequence_flights
     fit = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_BOOTSTRAP))
@@ -337,6 +339,23 @@ def _f_loglik(M: Array, p: int, nu: float) -> float:
     )  # fmt: skip
     ll = const + (p / 2 - 1) * np.log(x) - (p + nu) / 2 * np.log1p(p * x / nu)
     return float(np.sum(ll)) - len(M) * math.log(c * p)
+
+
+def scan_note(phase: str, fit: ThresholdFit, window: int, budget: Budget) -> str:
+    """What the scan is and how its threshold keeps the budget, one line; a
+    WARNING when the rate measured on fresh resampled sequences is over it."""
+    rate = budget.per_sequence_of(fit.expected_per_flight)
+    upper = budget.per_sequence_of(fit.upper_per_flight)
+    over = rate > budget.per_sequence
+    return (
+        f"{'WARNING: ' if over else ''}{phase}/residual_vector: scan over the last 1..{window} "
+        f"snapshots (a large shift alarms at once, a small persistent one accumulates; "
+        f"--window W for a fixed window); threshold {fit.value:.4g} ({fit.method}: the higher "
+        f"of {SEQUENCES} healthy {budget.sequence_flights}-flight sequences resampled from "
+        f"{fit.samples} rows and of a t noise model fitted to them): {rate:.2%} of {SEQUENCES} "
+        f"more alarm (bound {upper:.2%}, budget {budget.per_sequence:.2%})"
+        + ("; more healthy rows would tighten it" if over else "")
+    )
 
 
 def _simulated_rows(det: ResidualVectorDetection, cfg: TrainConfig) -> Array:
@@ -414,17 +433,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
         except CalibrationError as exc:
             raise TrainingError(f"{pr.phase}/residual_vector: {exc}") from None
         if scan:
-            notes.append(
-                f"{pr.phase}/residual_vector: scan over the last 1..{window} snapshots (a large "
-                "shift alarms at once, a small persistent one accumulates; --window W for a "
-                f"fixed window); threshold {fit.value:.4g} ({fit.method}: the higher of "
-                f"{SEQUENCES} healthy {cfg.budget.sequence_flights}-flight sequences resampled "
-                f"from {fit.samples} rows and of a t noise model fitted to them): "
-                f"{cfg.budget.per_sequence_of(fit.expected_per_flight):.2%} of "
-                f"{SEQUENCES} more alarm (bound "
-                f"{cfg.budget.per_sequence_of(fit.upper_per_flight):.2%}, budget "
-                f"{cfg.budget.per_sequence:.2%})"
-            )
+            notes.append(scan_note(pr.phase, fit, window, cfg.budget))
         phases.append(
             ResidualVectorDetection(
                 pr.phase,
@@ -464,8 +473,14 @@ def retune(
     n_train: int,
 ) -> tuple[ResidualVectorDetection, list[ConstantMove], list[str]]:
     """The same references, a new whitening, window and threshold (below);
-    no constant moves and nothing to say."""
-    return _retune(ph, rows, cfg, budget), [], []
+    no constant moves; a scan says how its threshold keeps the budget."""
+    new = _retune(ph, rows, cfg, budget)
+    said = (
+        [scan_note(new.phase, new.threshold_fit, new.window, budget)]
+        if new.statistic == "scan"
+        else []
+    )
+    return new, [], said
 
 
 def _retune(
