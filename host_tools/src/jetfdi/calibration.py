@@ -94,7 +94,7 @@ class Budget:
 class ThresholdFit:
     """A threshold and how it was obtained."""
 
-    method: str  # order-statistic | normal-tail | thesis-max | unit
+    method: str  # bundle_fields.FIT_METHODS
     value: float
     samples: int
     target_per_flight: float

@@ -267,11 +267,6 @@ def _pick(
     return best[1], best[2]
 
 
-def set_seed(cfg: IsolationConfig, phase: str) -> int:
-    """The seed the simulated training sets of ``phase`` are drawn with."""
-    return seeds.isolation_sets(cfg.seed, phase)
-
-
 def train(
     table: SnapshotTable | None,
     phases: Sequence[str],
@@ -294,7 +289,9 @@ def train(
     for phase in phases:
         if source == "simulator":
             sig = fault_effects.simulated_signatures(phase, engine=engine)
-            sets = simulated_sets(phase, engine, seed=set_seed(cfg, phase), noise=noise)
+            sets = simulated_sets(
+                phase, engine, seed=seeds.isolation_sets(cfg.seed, phase), noise=noise
+            )
             responses = simulated_responses(
                 phase,
                 engine,

@@ -289,18 +289,23 @@ def scan_statistic(
     rows = np.flatnonzero(ok)
     if len(rows) == 0:
         return stat, alarms
-    v = u[:, rows]
-    best = np.full(len(rows), -np.inf)
-    S = np.zeros_like(v)
-    for k in range(1, window + 1):  # S(k) at row r: rows r-k+1 .. r
-        if k > len(rows):
-            break
-        S[:, k - 1 :] += v[:, : len(rows) - k + 1]
-        s = np.sum(S[:, k - 1 :] ** 2, axis=0) / k
-        best[k - 1 :] = np.maximum(best[k - 1 :], s)
+    best = scan_best(u[:, rows].T[None, :, :], window)[0]
     stat[rows] = best
     alarms[rows] = best > threshold
     return stat, alarms
+
+
+def scan_best(V: Array, window: int) -> Array:
+    """The scan statistic at every row of each of a batch of sequences V
+    (sequences, rows, components): the largest |S(k)|^2 / k over the sums
+    S(k) of the row's last k = 1 .. window rows (fewer at the start)."""
+    n_seq, n, p = V.shape
+    C = np.concatenate([np.zeros((n_seq, 1, p)), np.cumsum(V, axis=1)], axis=1)
+    best = np.full((n_seq, n), -np.inf)
+    for k in range(1, min(window, n) + 1):
+        S = C[:, k:, :] - C[:, :-k, :]  # the sums of k rows ending at each row from the k-th
+        best[:, k - 1 :] = np.maximum(best[:, k - 1 :], np.sum(S * S, axis=2) / k)
+    return best
 
 
 def _references(reg: RegimeReference, X: Array) -> Array:

@@ -29,7 +29,7 @@ from jetfdi.bundle import Calibration
 from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
-from jetfdi.methods.residual_vector.spec import window_statistic
+from jetfdi.methods.residual_vector.spec import scan_best, window_statistic
 from jetfdi.phase_rows import PhaseRows, phase_rows
 from jetfdi.regimes import Regime
 from jetfdi.snapshots import MEASURED_SENSORS, PHASES, SnapshotTable
@@ -281,12 +281,7 @@ def scan_maxima(U: Array, window: int, flights: int, n_seq: int, seed: tuple[int
     from the rows of U (rows, components)."""
     rng = np.random.default_rng(list(seed))
     V = U[rng.integers(0, len(U), size=(n_seq, flights))]  # (sequences, flights, components)
-    C = np.concatenate([np.zeros((n_seq, 1, V.shape[2])), np.cumsum(V, axis=1)], axis=1)
-    best = np.full((n_seq, flights), -np.inf)
-    for k in range(1, min(window, flights) + 1):
-        S = C[:, k:, :] - C[:, :-k, :]  # the sums of k rows ending at each row from the k-th
-        best[:, k - 1 :] = np.maximum(best[:, k - 1 :], np.sum(S * S, axis=2) / k)
-    out: Array = best.max(axis=1)
+    out: Array = scan_best(V, window).max(axis=1)
     return out
 
 
