@@ -122,14 +122,23 @@ def test_a_fault_left_out_of_training_is_unknown(trained: dict[str, Any]) -> Non
     ("sensor", "frac"),
     [("P_hpc_Pa", 0.01), ("N1_rpm", -0.01), ("T_lpt_K", 0.005), ("Wf_kgps", 0.01)],
 )
-def test_a_sensor_bias_is_unknown(trained: dict[str, Any], sensor: str, frac: float) -> None:
+def test_a_sensor_bias_is_named(trained: dict[str, Any], sensor: str, frac: float) -> None:
     """A watched sensor's bias, and a bias of the fuel flow the references
-    read (an input: every residual moves, along its fitted signature)."""
+    read (an input: every residual moves, along its fitted signature), is
+    named as that sensor with its size (issue 29); a glitch of one snapshot
+    (the same window mean) is "unknown: sensor bias" (not persistent)."""
     t = trained
     assert [s.fault for s in t["part"].input_biases] == ["Wf_kgps"]
-    cols = columns_of(t["engine"].generate(PHASE, 15, seed=78, noise=False))
+    clean = columns_of(t["engine"].generate(PHASE, 15, seed=78, noise=False))
+    cols = {c: v.copy() for c, v in clean.items()}
     cols[sensor] = cols[sensor] * (1.0 + frac)
     iso = _decide(t, cols)
+    assert (iso.fault, iso.unknown) == (sensor, None), (sensor, iso)
+    if sensor != "Wf_kgps":  # an input's size is in its signature's units
+        assert iso.severity_pct == pytest.approx(100 * frac, abs=0.1 * abs(100 * frac))
+    glitch = {c: v.copy() for c, v in clean.items()}
+    glitch[sensor][7] *= 1.0 + 15 * frac
+    iso = _decide(t, glitch)
     assert (iso.fault, iso.unknown) == (UNKNOWN, "sensor bias"), (sensor, iso)
 
 

@@ -143,6 +143,21 @@ class PhaseState:
     def copy(self) -> PhaseState:
         return PhaseState(self.detection.copy(), self.detected, self.isolation.copy())
 
+    def relearn(self, fresh: TreeState | SignatureState) -> None:
+        """libfdi's ``fdi_relearn`` for this phase (after a wash or a sensor
+        change): a tracked detector learns its baseline anew (its first
+        baseline kept), the latches and the isolation window are cleared
+        (``fresh``: a new isolation state). Untracked: as a new state."""
+        relearn = getattr(self.detection, "relearn", None)
+        if relearn is not None:
+            relearn()
+        else:
+            self.detection = type(self.detection).empty(
+                self.detection.window, len(self.detection.slots[0])
+            )
+        self.detected = False
+        self.isolation = fresh
+
 
 @dataclass(frozen=True)
 class StepResult:
@@ -299,9 +314,56 @@ class PhaseDetector:
         )
 
     # ---- a whole sequence ----------------------------------------------------------------
+    def relearn(self, state: PhaseState) -> None:
+        state.relearn(self.new_state().isolation)
+
+    @property
+    def tracked(self) -> bool:
+        return getattr(self.phase, "tracker", None) is not None
+
+    def run_steps(self, cols: Mapping[str, Array]) -> Run:
+        """``run`` by ``step`` on every row in turn (a tracked phase: its
+        baseline moves with what each snapshot decided)."""
+        n = len(cols[EGT])
+        names = [c for c in cols if c in self.columns]
+        state = self.new_state()
+        status = np.zeros(n, dtype=np.int8)
+        regime = np.full(n, -1, dtype=np.intp)
+        V = len(self.variants)
+        resid = np.full((V, n), np.nan)
+        stat = np.full((V, n), np.nan)
+        valarm = np.zeros((V, n), dtype=bool)
+        alarm = np.zeros(n, dtype=bool)
+        detected_at = isolated_at = first_at = None
+        last: Isolation | None = None
+        for i in range(n):
+            res = self.step(state, {c: float(cols[c][i]) for c in names})
+            status[i] = res.status
+            if res.status != Status.OK:
+                continue
+            regime[i] = res.regime
+            for v in range(V):
+                if res.residual_K:
+                    resid[v, i] = res.residual_K[v]
+                s_v = res.statistic[v] if res.statistic else None
+                if s_v is not None:
+                    stat[v, i] = s_v
+                valarm[v, i] = res.variant_alarm[v] if res.variant_alarm else False
+            alarm[i] = res.alarm
+            if res.alarm and detected_at is None:
+                detected_at = i
+            if res.isolation is not None and res.isolation is not last:
+                last, isolated_at = res.isolation, i
+                first_at = i if first_at is None else first_at
+        return Run(status, regime, resid, stat, valarm, alarm, self.variants, detected_at,
+                   isolated_at, last, first_at)  # fmt: skip
+
     @np.errstate(all="ignore")  # non-finite values become statuses, never warnings
     def run(self, cols: Mapping[str, Array]) -> Run:
-        """``step`` over every row from a fresh state, vectorised."""
+        """``step`` over every row from a fresh state, vectorised (a tracked
+        phase: ``run_steps``)."""
+        if self.tracked:
+            return self.run_steps(cols)
         n = len(cols[EGT])
         status = np.zeros(n, dtype=np.int8)
         for c in self.columns:  # step 1

@@ -23,6 +23,7 @@ from jetfdi.bundle_fields import (
     fit_from_json,
     fit_schema,
     fmt,
+    integer,
     known,
     names,
     need,
@@ -47,7 +48,47 @@ MAX_DEGREE = 3  # of a term, in all inputs together
 # functions of corrected.INPUTS and predict corrected readings).
 CORRECTIONS = ("none", "standard-day")
 STATISTICS = ("window", "scan")  # the window's statistic (ResidualVectorDetection)
-OPTIONAL = ("correction", "statistic")  # a phase's fields that may be absent
+OPTIONAL = ("correction", "statistic", "tracker")  # a phase's fields that may be absent
+MAX_LEARN = 1000  # snapshots a tracker may learn from (as a window: one a flight)
+
+
+@dataclass(frozen=True)
+class Tracker:
+    """The references re-based on the engine's own flights, and its slow
+    deterioration followed (issue 29). The first ``learn`` snapshots after a
+    new state (or ``relearn``: after a wash or a sensor change) are the
+    engine's own healthy baseline: their mean relative residual b, no
+    statistic, no alarm. After them the residual judged is e - b, and every
+    snapshot that does not alarm moves b by ``gain`` (e - b): an
+    exponentially weighted baseline with a memory of about 1 / gain
+    snapshots, which follows a deterioration of thousands of flights and
+    not a fault that alarms. The threshold beside it is calibrated with the
+    tracker in the loop (its baseline's own noise widens the statistic)."""
+
+    learn: int
+    gain: float
+
+    def to_json(self) -> dict[str, Any]:
+        return {"learn": self.learn, "gain": self.gain}
+
+    @classmethod
+    def from_json(cls, d: Any, at: str) -> Tracker:
+        t = obj(d, at, ("learn", "gain"))
+        known(t, at, ("learn", "gain"))
+        learn = integer(t, "learn", at)
+        need(learn <= MAX_LEARN, f"{at}.learn", f"at most {MAX_LEARN} snapshots (got {learn})")
+        gain = positive(t, "gain", at)
+        need(gain < 1.0, f"{at}.gain", f"must be below 1 (got {gain!r})")
+        return cls(learn, gain)
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        return schema_obj(
+            {
+                "learn": {"type": "integer", "minimum": 1, "maximum": MAX_LEARN},
+                "gain": {"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1},
+            }
+        )
 
 
 def _numbers(d: dict[str, Any], key: str, at: str, n: int | None = None) -> tuple[float, ...]:
@@ -181,6 +222,7 @@ class ResidualVectorDetection(DetectionMethodPart):
     regimes: tuple[RegimeReference, ...]
     correction: str = "none"
     statistic: str = "window"  # or "scan" (above)
+    tracker: Tracker | None = None  # re-based on the engine's own flights (Tracker)
 
     @property
     def basis_inputs(self) -> tuple[str, ...]:
@@ -205,6 +247,11 @@ class ResidualVectorDetection(DetectionMethodPart):
             f"{'standard-day corrected' if self.correction == 'standard-day' else 'measured'} "
             f"{', '.join(self.basis_inputs)}):"
         ]
+        if self.tracker is not None:
+            out.append(
+                f"  tracked: re-based on the engine's first {self.tracker.learn} snapshots, "
+                f"then a baseline of gain {self.tracker.gain:g} on every one that does not alarm"
+            )
         for r in self.regimes:
             fig = r.figures
             egt = fig.get("out_of_fold_max_abs", {}).get(EGT)
@@ -224,6 +271,7 @@ class ResidualVectorDetection(DetectionMethodPart):
             "correction": self.correction,
             "window": self.window,
             **({"statistic": self.statistic} if self.statistic != "window" else {}),
+            **({"tracker": self.tracker.to_json()} if self.tracker is not None else {}),
             "threshold": self.threshold,
             "threshold_fit": self.threshold_fit.to_json(),
             "regimes": [r.to_json() for r in self.regimes],
@@ -274,6 +322,7 @@ class ResidualVectorDetection(DetectionMethodPart):
         threshold = positive(p, "threshold", at)
         fit = fit_from_json(p["threshold_fit"], f"{at}.threshold_fit")
         agrees(threshold, fit, at, "threshold", "threshold_fit")
+        tracker = Tracker.from_json(p["tracker"], f"{at}.tracker") if "tracker" in p else None
         return cls(
             str(p["phase"]),
             envelope,
@@ -285,6 +334,7 @@ class ResidualVectorDetection(DetectionMethodPart):
             regs,
             correction,
             statistic,
+            tracker,
         )
 
     @staticmethod
@@ -300,9 +350,10 @@ class ResidualVectorDetection(DetectionMethodPart):
                 "correction": {"enum": list(CORRECTIONS)},
                 "window": WINDOW_SCHEMA,
                 "statistic": {"enum": list(STATISTICS)},
+                "tracker": Tracker.json_schema(),
                 "threshold": POS,
                 "threshold_fit": fit_schema(),
                 "regimes": {"type": "array", "minItems": 1, "items": RegimeReference.json_schema()},
             },
-            optional=OPTIONAL,  # absent: "none", "window", as before
+            optional=OPTIONAL,  # absent: "none", "window", no tracker, as before
         )

@@ -29,7 +29,7 @@ every check.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -57,6 +57,36 @@ class Decision:
     variant_alarm: tuple[bool, ...]
     alarm: bool
     contributions: tuple[float, ...]  # per component; () until ready
+    # a tracked phase (part.Tracker): e and the basis inputs, and whether learning
+    relative: tuple[Any, ...] = ()
+    basis: tuple[Any, ...] = ()
+    learning: bool = False
+
+
+@dataclass
+class TrackedState:
+    """A tracked phase's detection state: the ring of judged vectors, the
+    baseline b of the relative residuals and the mean of the references'
+    inputs (both learnt, then followed), the baseline as its first learning
+    ended (what deterioration is measured from) and the snapshots learnt."""
+
+    ring: Ring
+    base: list[Any]
+    inputs: list[Any]
+    start: list[Any] | None = None
+    learnt: int = 0
+
+    def copy(self) -> TrackedState:
+        return TrackedState(
+            self.ring.copy(), list(self.base), list(self.inputs),
+            None if self.start is None else list(self.start), self.learnt,
+        )  # fmt: skip
+
+    def relearn(self) -> None:
+        """A new baseline from the next snapshots (after a wash, a sensor
+        change): the ring emptied; ``start`` kept."""
+        self.ring = Ring.empty(self.ring.window, len(self.base))
+        self.learnt = 0
 
 
 FAULT_SHIFT = 0.05  # the self-test's gross fault: every watched sensor off by this share
@@ -72,6 +102,7 @@ class ResidualVectorSpec:
         self.windows: tuple[int, ...] = (phase.window,)
         self.thresholds: tuple[float, ...] = (phase.threshold,)
         self.models: Any = []  # no EGT formulas
+        self.tracker = phase.tracker
         self.inputs = phase.inputs
         self.sensors = phase.sensors
         self.n = len(phase.sensors)
@@ -89,11 +120,22 @@ class ResidualVectorSpec:
     def columns(self) -> list[str]:
         return [*self.inputs, *self.sensors]
 
-    def new_state(self) -> Ring:
-        return Ring.empty(self.phase.window, self.n)  # the last whitened residual vectors
+    def new_state(self) -> Ring | TrackedState:
+        ring = Ring.empty(self.phase.window, self.n)  # the last whitened residual vectors
+        if self.tracker is None:
+            return ring
+        R = self.real
+        nb = len(self.phase.basis_inputs)
+        return TrackedState(ring, [R(0.0)] * self.n, [R(0.0)] * nb)
 
     # ---- step 4 on one row, in the detector's precision --------------------------------
     def whitened(self, x: Mapping[str, float], k: int) -> list[float] | None:
+        e, _ = self.relative_one(x, k)
+        return self.whiten(e, k)
+
+    def relative_one(self, x: Mapping[str, float], k: int) -> tuple[list[Any], list[Any]]:
+        """Step 4 before the whitening on one row: e (sensors) and the
+        references' inputs (corrected, if the phase corrects), unnormalised."""
         R = self.real
         reg = self.phase.regimes[k]
         lo, sp = self.norm[k]
@@ -118,6 +160,13 @@ class ResidualVectorSpec:
                 yhat += R(w) * p
             y = R(x[c]) / div[self.factor[s]] if self.corrected else R(x[c])
             e_rel.append((y - yhat) / R(reg.level[s]))
+        return e_rel, raw
+
+    def whiten(self, e_rel: Sequence[Any], k: int) -> list[Any] | None:
+        """u = F_k e, packed by rows; None when a component is beyond
+        VALUE_LIMIT or NaN (MODEL_NONFINITE)."""
+        R = self.real
+        reg = self.phase.regimes[k]
         u = []
         at = 0
         for i in range(self.n):
@@ -130,12 +179,29 @@ class ResidualVectorSpec:
             u.append(acc)
         return u
 
-    def decide(self, ring: Ring, x: Mapping[str, float], k: int) -> Decision | None:
-        """Steps 4-6 for a snapshot in regime ``k``; None: MODEL_NONFINITE."""
-        R = self.real
+    def decide(self, state: Ring | TrackedState, x: Mapping[str, float], k: int) -> Decision | None:
+        """Steps 4-6 for a snapshot in regime ``k``; None: MODEL_NONFINITE.
+        A tracked phase judges u = F_k (e - b); while it learns, nothing."""
+        if isinstance(state, TrackedState):
+            return self._tracked(state, x, k)
         u = self.whitened(x, k)
         if u is None:
             return None
+        return self._judge(state, u)
+
+    def _tracked(self, st: TrackedState, x: Mapping[str, float], k: int) -> Decision | None:
+        e, z = self.relative_one(x, k)
+        u = self.whiten([a - b for a, b in zip(e, st.base, strict=True)], k)
+        if u is None:
+            return None
+        assert self.tracker is not None
+        if st.learnt < self.tracker.learn:
+            return Decision((), tuple(u), (None,), (False,), False, (), tuple(e), tuple(z), True)
+        d = self._judge(st.ring, u)
+        return replace(d, relative=tuple(e), basis=tuple(z))
+
+    def _judge(self, ring: Ring, u: list[Any]) -> Decision:
+        R = self.real
         w = self.phase.window
         if self.phase.statistic == "scan":
             return self._scan(ring, u)
@@ -176,8 +242,24 @@ class ResidualVectorSpec:
         alarm = bool(best > R(self.phase.threshold))
         return Decision((), tuple(u), (float(best),), (alarm,), alarm, contrib)
 
-    def commit(self, ring: Ring, d: Decision) -> None:
-        ring.push(d.whitened)
+    def commit(self, state: Ring | TrackedState, d: Decision) -> None:
+        if not isinstance(state, TrackedState):
+            state.push(d.whitened)
+            return
+        assert self.tracker is not None
+        R = self.real
+        if d.learning:  # the running mean of the engine's first snapshots
+            state.learnt += 1
+            g = R(1.0) / R(state.learnt)
+        else:
+            state.ring.push(d.whitened)
+            if d.alarm:
+                return  # an alarming snapshot never moves the baseline
+            g = R(self.tracker.gain)
+        state.base = [b + g * (e - b) for b, e in zip(state.base, d.relative, strict=True)]
+        state.inputs = [b + g * (z - b) for b, z in zip(state.inputs, d.basis, strict=True)]
+        if d.learning and state.learnt == self.tracker.learn and state.start is None:
+            state.start = list(state.base)
 
     # ---- a whole sequence (double) -----------------------------------------------------
     def basis_inputs(self, cols: Mapping[str, Array]) -> Array:

@@ -234,8 +234,9 @@ class PhaseSignatures(IsolationMethodPart):
             )
 
     def reported_fault(self, fault: str, path: tuple[int, ...]) -> str:
-        """A group's chosen member (``fdi_result.group`` names the group)."""
-        return self.faults[path[0]]
+        """A group's chosen member (``fdi_result.group`` names the group);
+        "none" for a named sensor (``fdi_result.sensor`` names it)."""
+        return self.faults[path[0]] if path[0] < len(self.faults) else "none"
 
     def summary(self) -> list[str]:
         out = [

@@ -42,6 +42,12 @@ Array = npt.NDArray[np.float64]
 UNKNOWN = "unknown"
 # Why a decision is "unknown", by libfdi's fdi_result.unknown code (0: named).
 UNKNOWN_REASONS = ("", "unexplained", UNCONFIRMED, "sensor bias", "two faults")
+# A sensor bias is named (its sensor, its size) only when it persists over the
+# window: W |u_bar|^2 at least this share of the window's sum of |u|^2. A bias
+# of b per snapshot keeps about |b|^2 / (|b|^2 + sensors) of it (3 sigma on
+# one of 10 sensors: 0.47); a one-snapshot glitch g keeps 1 / W of it (0.07 at
+# W = 15): "unknown: sensor bias", re-armed, as before issue 29.
+SENSOR_PERSISTENCE = 0.25
 
 
 @dataclass
@@ -116,7 +122,18 @@ class SignaturesSpec:
         return {c: np.asarray(cols[c]) + moved[:, s] for s, c in enumerate(det.sensors)}
 
     def new_state(self) -> SignatureState:
-        return SignatureState(sums=[0.0] * (self.n + self.n_regimes * self.block))
+        return SignatureState(sums=[0.0] * self.width)
+
+    @property
+    def width(self) -> int:
+        """Step 7's vector: u, a block per regime, |u|^2 (the persistence test)."""
+        return self.n + self.n_regimes * self.block + 1
+
+    @property
+    def named_sensors(self) -> tuple[str, ...]:
+        """What a persistent bias is named as, by the alternative's index:
+        each watched sensor, then each input bias's input."""
+        return (*self.det.sensors, *(b.fault for b in self.part.input_biases))
 
     def normalised_inputs(self, x: Mapping[str, float]) -> list[float]:
         """x_n: the references' inputs of snapshot x (corrected, if the
@@ -139,6 +156,10 @@ class SignaturesSpec:
         out[at] = R(1.0)
         for i, z in enumerate(self.normalised_inputs(x)):
             out[at + 1 + i] = z
+        energy = R(0.0)
+        for v in out[: self.n]:
+            energy += v * v
+        out.append(energy)
         return out
 
     def commit(self, st: SignatureState, r: Sequence[float]) -> None:
@@ -242,22 +263,25 @@ class SignaturesSpec:
     def alternative(
         self, m: Sequence[Any], u: Sequence[Any], G: Sequence[Sequence[Any]],
         ggs: Sequence[Any], gus: Sequence[Any],
-    ) -> tuple[Any, int]:  # fmt: skip
-        """The least residual of the alternatives and its kind (3 a bias, 4
-        two faults): each watched sensor's bias, each input bias, each pair
-        a < c of signatures not in one ambiguity group whose 2 x 2 least
-        squares gives both severities > 0; the first of equals."""
+    ) -> tuple[Any, int, int, Any]:  # fmt: skip
+        """The least residual of the alternatives, its kind (3 a bias, 4
+        two faults) and, for a bias, which (``named_sensors``) and its size:
+        each watched sensor's bias, each input bias, each pair a < c of
+        signatures not in one ambiguity group whose 2 x 2 least squares
+        gives both severities > 0; the first of equals."""
         R = self.real
         alt_r: Any = None
         alt_kind = 0
+        alt_at = 0
+        alt_s: Any = R(0.0)
         for j in range(self.n):
-            r = self._fit(self._sensor_bias(j, m), u, losses_only=False)[0]
+            r, sj = self._fit(self._sensor_bias(j, m), u, losses_only=False)[:2]
             if alt_r is None or r < alt_r:
-                alt_r, alt_kind = r, 3
-        for A in self.Br:
-            r = self._fit(self._window_signature(A, m), u, losses_only=False)[0]
+                alt_r, alt_kind, alt_at, alt_s = r, 3, j, sj
+        for i, A in enumerate(self.Br):
+            r, si = self._fit(self._window_signature(A, m), u, losses_only=False)[:2]
             if r < alt_r:
-                alt_r, alt_kind = r, 3
+                alt_r, alt_kind, alt_at, alt_s = r, 3, self.n + i, si
         F = len(G)
         for a in range(F):
             for c in range(a + 1, F):
@@ -279,7 +303,7 @@ class SignaturesSpec:
                     r += d * d
                 if r < alt_r:
                     alt_r, alt_kind = r, 4
-        return alt_r, alt_kind
+        return alt_r, alt_kind, alt_at, alt_s
 
     def walk(self, means: Sequence[float]) -> Isolation:
         """Step 9 in precision ``real``, every sum from 0 in index order, as
@@ -310,7 +334,7 @@ class SignaturesSpec:
         for f in range(len(rs)):
             if f != best and (second < 0 or rs[f] < rs[second]):
                 second = f
-        alt_r, alt_kind = self.alternative(m, u, G, ggs, gus)
+        alt_r, alt_kind, alt_at, alt_s = self.alternative(m, u, G, ggs, gus)
         w = R(rows or self.window)
         margin = (rs[second] - rs[best]) / energy if second >= 0 and energy > R(0.0) else R(0.0)
         share = rs[best] / energy if energy > R(0.0) else R(1.0)
@@ -321,6 +345,12 @@ class SignaturesSpec:
             reason = alt_kind
         elif w * rs[best] > self.floor + self.share[best] * (w * energy):
             reason = 1
+        if reason == 3 and energy >= R(SENSOR_PERSISTENCE) * m[self.width - 1]:
+            # a bias that persists over the window: named, with its size (% of level)
+            return Isolation(
+                self.named_sensors[alt_at], (len(rs) + alt_at,), (float(share),),
+                float(alt_s * R(100.0)), float(margin), None,
+            )  # fmt: skip
         fault = self.part.faults[best]
         fault = UNKNOWN if reason else self.group.get(fault, fault)
         # path: the signature chosen; means: the share of |u|^2 it leaves
@@ -339,9 +369,10 @@ class SignaturesSpec:
         z: Array,
     ) -> Array:
         """Step 7 on ``rows``: (n + regimes x block, n), NaN elsewhere."""
-        out = np.full((self.n + self.n_regimes * self.block, n), np.nan)
+        out = np.full((self.width, n), np.nan)
         out[:, rows] = 0.0
         out[: self.n, rows] = z[:, rows]
+        out[self.width - 1, rows] = np.sum(z[:, rows] ** 2, axis=0)
         X = np.column_stack([cols[c][rows] for c in self.det.inputs])
         if self.det.correction == "standard-day":
             X = corrected.inputs_of(X)[0]

@@ -390,10 +390,12 @@ def _window_means(
     spec: SignaturesSpec, part: PhaseSignatures, rows: npt.NDArray[np.intp], e: Array,
     k: npt.NDArray[np.intp], x: Array,
 ) -> list[float]:  # fmt: skip
-    """The window means step 7 hands on: u and, per regime, [1, x_n]."""
-    sums = np.zeros(spec.n + spec.n_regimes * spec.block)
+    """The window means step 7 hands on: u, per regime [1, x_n], |u|^2."""
+    sums = np.zeros(spec.width)
     for q in rows:
-        sums[: spec.n] += spec.L[int(k[q])] @ e[q]
+        u = spec.L[int(k[q])] @ e[q]
+        sums[: spec.n] += u
+        sums[spec.width - 1] += float(u @ u)
         at = spec.n + int(k[q]) * spec.block
         sums[at] += 1.0
         sums[at + 1 : at + spec.block] += (x[q] - np.asarray(part.lo)) / np.asarray(
@@ -434,7 +436,7 @@ def _calibrate(
             fits = spec.fits_of(means[: spec.n], G)
             u, energy, rs, _, Gf, ggs, gus = fits
             iso = spec.decide(means, fits, rows=len(rows))
-            alt_r, _ = spec.alternative(means, u, Gf, ggs, gus)
+            alt_r = spec.alternative(means, u, Gf, ggs, gus)[0]
             w = float(len(rows))
             if energy > 0:
                 above = max(0.0, w * rs[i] - part.unknown_floor)
