@@ -11,6 +11,7 @@
  *     fdi_result res;
  *     fdi_init(&st);
  *     for each snapshot: fdi_step(&st, &snap, &res);
+ *     after an engine wash or a sensor change: fdi_relearn(&st);
  *
  * Every call does bounded, constant work: no heap, no recursion, and no loop
  * longer than a size macro of the generated header.
@@ -104,7 +105,8 @@ typedef struct {
 /* What one step says. When status is not FDI_OK, regime is -1 and every other
  * field but status is zero. A variant is one of egt_models' EGT models; the
  * residual_vector method has one (its statistic, residual 0) and the
- * contributions. */
+ * contributions. While a tracked phase learns its baseline (learning 1) it
+ * has no statistic and no alarm (ready 0). */
 typedef struct {
     fdi_status status;
     int8_t regime;                           /* regime box; -1 when not OK */
@@ -129,7 +131,12 @@ typedef struct {
     uint8_t unknown;   /* why no fault is named (FDI_UNEXPLAINED...; fault is then
                           FDI_FAULT_NONE), 0: named */
     uint8_t group;     /* 1 + the ambiguity group of the fault, 0: none */
-    fdi_real severity; /* the fault's severity estimate, % */
+    uint8_t sensor;    /* a persistent sensor (or input) bias named: 1 + its snapshot
+                          field (fdi_field, FDI_N2_RPM...), fault FDI_FAULT_NONE,
+                          severity its size (%), path[0] past the signatures; 0: none */
+    uint8_t learning;  /* a tracked phase learning its baseline (residual_vector's
+                          tracker, fdi_relearn): no statistic, no alarm */
+    fdi_real severity; /* the fault's severity estimate, % (a sensor named: its bias) */
     fdi_real margin;   /* the runner-up's share of |u|^2 left minus the best's */
 } fdi_result;
 
@@ -142,7 +149,31 @@ fdi_status fdi_init(fdi_state *state);
  * commit, walk (when the isolation window is full). */
 fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *result);
 
+/* After an engine wash or a sensor change: every phase learns anew. A tracked
+ * phase (residual_vector's tracker) empties its window and learns its
+ * baseline from the next snapshots (the first baseline, fdi_baseline's
+ * start, is kept); an untracked one is as fdi_init makes it; both clear
+ * their latches (detected, isolated, the fault named) and their isolation
+ * window. FDI_BAD_ARGUMENT for NULL; FDI_BAD_STATE (nothing written) for a
+ * state fdi_step would refuse (not this model's, an index or a baseline out
+ * of bounds), else FDI_OK. */
+fdi_status fdi_relearn(fdi_state *state);
+
 /* The model's identity: the bundle's content hash (hex) it was generated from. */
 const char *fdi_model_hash(void);
+
+#if FDI_USES_TRACKER
+/* A tracked phase's baseline, for the deterioration estimate on the ground:
+ * into b (the phase's FDI_<PHASE>_SENSORS values, in its sensors' order) the
+ * baseline of the relative residuals the tracker follows, into start the
+ * baseline its first learning ended with (0 until then), into inputs the
+ * running mean of its references' inputs (FDI_MAX_RV_INPUTS: Mach, corrected
+ * fuel flow, theta when the phase corrects, else its measured inputs); a
+ * NULL pointer is not written. FDI_BAD_ARGUMENT for a NULL state;
+ * FDI_UNKNOWN_PHASE for a phase the model has no tracked detector for;
+ * FDI_BAD_STATE as fdi_step. Only when the model tracks (FDI_USES_TRACKER). */
+fdi_status fdi_baseline(const fdi_state *state, int32_t phase, fdi_real *b, fdi_real *start,
+                        fdi_real *inputs);
+#endif
 
 #endif /* FDI_H */

@@ -20,7 +20,12 @@
  * component's share its contribution; the phase alarms above threshold.
  * With scan set, the sum S(k) is taken over each of the last k = 1 ..
  * window snapshots (fewer while the ring fills) and the statistic is the
- * largest |S(k)|^2 / k, decided from the first snapshot on. */
+ * largest |S(k)|^2 / k, decided from the first snapshot on.
+ * Tracked (learn > 0, issue 29): u = L (e - b), b the baseline of e; the
+ * first learn snapshots (after fdi_init or fdi_relearn) are its running
+ * mean (b += (e - b) / n, no statistic, no alarm), and after them every
+ * snapshot that does not alarm moves it by gain (e - b), as it moves the
+ * running mean of the references' inputs. */
 typedef struct {
     const fdi_real *lo;        /* per input: the normalisation's min */
     const fdi_real *span;      /* per input: max - min (1 where they are equal) */
@@ -47,15 +52,37 @@ typedef struct {
     uint8_t scan;        /* 1: the scan over the last 1..window snapshots */
     fdi_real threshold;  /* on the statistic (strict) */
     const fdi_residual_vector_regime *regimes; /* per regime box */
+#if FDI_USES_TRACKER
+    uint16_t learn; /* tracked: the snapshots its baseline learns from; 0: untracked */
+    fdi_real gain;  /* tracked: the baseline's move per snapshot that does not alarm */
+#endif
 } fdi_residual_vector;
 
 #if FDI_USES_RESIDUAL_VECTOR
+#if FDI_USES_TRACKER
+/* A tracked phase's baseline (fdi_baseline): b of the relative residuals e,
+ * per sensor; start, b as the first learning ended (kept by fdi_relearn;
+ * started: set); the running mean of the references' inputs (before their
+ * normalisation; the corrected ones when the phase corrects); the snapshots
+ * learnt since fdi_init or fdi_relearn (up to learn). */
+typedef struct {
+    fdi_real base[FDI_MAX_SENSORS];
+    fdi_real start[FDI_MAX_SENSORS];
+    fdi_real inputs[FDI_MAX_RV_INPUTS];
+    uint16_t learnt;
+    uint8_t started;
+} fdi_residual_vector_baseline;
+#endif
+
 /* Its part of a phase's state: a ring of the last window whitened residual
  * vectors u, a slot per snapshot (ring[slot]: its u, the components in a row,
  * as the scan reads them; head: the slot the next u goes to; count: how many
- * so far, up to the window; fdi_window.h). */
+ * so far, up to the window; fdi_window.h); a tracked phase's baseline. */
 typedef struct {
     fdi_real ring[FDI_MAX_RV_WINDOW][FDI_MAX_SENSORS];
+#if FDI_USES_TRACKER
+    fdi_residual_vector_baseline tracked;
+#endif
     uint16_t head;
     uint16_t count;
 } fdi_residual_vector_state;
@@ -66,10 +93,17 @@ extern const struct fdi_detection_ops fdi_residual_vector_ops;
 
 /* Inside libfdi: what steps 4-6 hand to the commit, the whitened residual
  * vector u, and the references' inputs before normalisation (isolation by
- * signatures reads both; a member of fdi_detection_pending, fdi_method.h). */
+ * signatures reads both; a member of fdi_detection_pending, fdi_method.h);
+ * a tracked phase's e (before its baseline), whether it learns and whether
+ * the snapshot alarmed. */
 typedef struct {
     fdi_real u[FDI_MAX_SENSORS];
     fdi_real x[FDI_MAX_RV_INPUTS];
+#if FDI_USES_TRACKER
+    fdi_real e[FDI_MAX_SENSORS];
+    uint8_t learning;
+    uint8_t alarm;
+#endif
 } fdi_residual_vector_pending;
 
 #endif /* FDI_RESIDUAL_VECTOR_H */

@@ -13,7 +13,7 @@
 
 /* Per snapshot of the isolation window the whitened residual u and, in the
  * block of its regime k, [1, x_n] (x_n the references' inputs normalised by
- * lo and span) are summed; at the walk, per signature f the whitened window
+ * lo and span), and |u|^2, are summed; at the walk, per signature f the whitened window
  * signature g = sum_k L_k A_f m_k (m_k the block's mean), its severity s =
  * max(0, g.u / g.g) and residual r = |u - s g|^2; the first signature of
  * least r is the fault. Its alternatives: each watched sensor's bias (column
@@ -24,7 +24,9 @@
  * or two faults when the best alternative's window (r - r_alt) >
  * confirm_floor + the best signature's alternative_share window |u|^2;
  * unexplained when window r > floor + the best signature's unknown_share
- * window |u|^2. */
+ * window |u|^2. A bias that persists (|u_bar|^2 >= FDI_SIG_PERSISTENCE x the
+ * window's mean |u|^2, issue 29) is named instead: its sensor (or input
+ * bias's field, bias_field) and its size. */
 typedef struct {
     const fdi_real *lo;     /* per reference input: the normalisation's min; NULL: n_inputs 0 */
     const fdi_real *span;   /* per reference input: max - min (1 where equal) */
@@ -37,6 +39,7 @@ typedef struct {
     const fdi_real *unknown_share; /* per signature: of window |u|^2 */
     fdi_real unknown_floor; /* on window r */
     const fdi_real *bias_coef; /* per input bias as coef; NULL when none */
+    const uint8_t *bias_field; /* per input bias its input's field (fdi_field); NULL: none */
     uint8_t n_input_biases;
     fdi_real confirm_floor;     /* on window (|u|^2 - r), and on the alternatives' gain */
     const fdi_real *alternative_share; /* per signature: of window |u|^2 */
@@ -44,8 +47,10 @@ typedef struct {
 
 #if FDI_USES_SIGNATURES
 /* Its part of a phase's state: the isolation window's sums (u, then per
- * regime [1, x_n]); once walked, the signature chosen, its severity (%), the
- * margin, the share of |u|^2 it leaves, and why it is "unknown" (0: not). */
+ * regime [1, x_n], then |u|^2); once walked, the signature chosen (past them:
+ * n_signatures + the sensor, then the input bias, named), its severity (%),
+ * the margin, the share of |u|^2 it leaves, why it is "unknown" (0: not),
+ * its group and the sensor named (1 + its field, 0: none). */
 typedef struct {
     fdi_real sums[FDI_MAX_SIG_SUMS];
     fdi_real severity;
@@ -54,6 +59,7 @@ typedef struct {
     uint8_t best;
     uint8_t unknown;
     uint8_t group;
+    uint8_t sensor;
 } fdi_signatures_state;
 
 /* Inside libfdi: its operations (fdi_method.h, fdi.c's registry). */
@@ -61,7 +67,7 @@ extern const struct fdi_isolation_ops fdi_signatures_ops;
 #endif
 
 /* Inside libfdi: what step 7 hands to the commit, u, then per regime
- * [1, x_n] (0 but the snapshot's own regime's block; a member of
+ * [1, x_n] (0 but the snapshot's own regime's block), then |u|^2 (a member of
  * fdi_isolation_pending, fdi_method.h). */
 typedef struct {
     fdi_real r[FDI_MAX_SIG_SUMS];

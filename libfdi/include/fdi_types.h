@@ -30,8 +30,12 @@
  * fdi_signatures.unknown_share and .alternative_share per signature (arrays).
  * 9: fdi_residual_vector.scan (the scan over the last 1..window snapshots).
  * 10: FDI_USES_RV_SCAN, _RV_WINDOW_SUM, _RV_MEASURED, _RV_CORRECTED (which of
- * residual_vector's statistics and inputs the phases use). */
-#define FDI_INTERFACE_VERSION 10
+ * residual_vector's statistics and inputs the phases use). 11 (issue 29):
+ * residual_vector's tracker (fdi_residual_vector.learn, .gain,
+ * FDI_USES_TRACKER; fdi_relearn, fdi_baseline; fdi_result.learning) and a
+ * persistent sensor bias named (fdi_signatures.bias_field,
+ * FDI_SIG_PERSISTENCE, the window's |u|^2 sum; fdi_result.sensor). */
+#define FDI_INTERFACE_VERSION 11
 
 /* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
 #ifdef FDI_DOUBLE

@@ -1,6 +1,6 @@
 /*
  * fdi.c - the runtime's shared core: the API (fdi_init, fdi_step,
- * fdi_model_hash), the steps every phase shares (1-3: validate, envelope,
+ * fdi_relearn, fdi_model_hash; fdi_baseline when the model tracks), the steps every phase shares (1-3: validate, envelope,
  * regime; the latches, the collected count and the result), the standard-day
  * correction, the state's checks, and the registry of the methods'
  * operations (fdi_detections, fdi_isolations: one line per method), through
@@ -218,6 +218,19 @@ static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *
     return bad == 0u;
 }
 
+/* A phase's methods (the registry), its isolation window (0: it does not
+ * isolate) and whether its state is within bounds (fdi_state_bounded): what
+ * every call checks before it reads a phase's state. */
+static bool fdi_phase_checked(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                              const fdi_detection_ops **det, const fdi_isolation_ops **iso,
+                              uint16_t *window)
+{
+    *det = fdi_detection_of(pm);
+    *iso = fdi_isolation_of(pm);
+    *window = (*iso != NULL) ? (*iso)->window(pm) : 0u;
+    return fdi_state_bounded(pm, ps, *det, *iso, *window);
+}
+
 /* ---- the API -------------------------------------------------------------------- */
 
 fdi_status fdi_init(fdi_state *state)
@@ -264,13 +277,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     if ((st == FDI_OK) && (state->model != (uint32_t)FDI_MODEL_HASH32)) {
         st = FDI_BAD_STATE; /* another model's, or never made by fdi_init */
     }
-    if (st == FDI_OK) {
-        det = fdi_detection_of(pm);
-        iso = fdi_isolation_of(pm);
-        window = (iso != NULL) ? iso->window(pm) : 0u;
-        if (!fdi_state_bounded(pm, ps, det, iso, window)) {
-            st = FDI_BAD_STATE;
-        }
+    if ((st == FDI_OK) && !fdi_phase_checked(pm, ps, &det, &iso, &window)) {
+        st = FDI_BAD_STATE;
     }
     if (result != NULL) {
         *result = fdi_no_result;
@@ -342,3 +350,70 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     }
     return st;
 }
+
+fdi_status fdi_relearn(fdi_state *state)
+{
+    fdi_status st = FDI_BAD_ARGUMENT;
+    const fdi_detection_ops *det = NULL;
+    const fdi_isolation_ops *iso = NULL;
+    uint16_t window = 0u;
+    uint32_t p;
+    if (state != NULL) {
+        st = (state->model == (uint32_t)FDI_MODEL_HASH32) ? FDI_OK : FDI_BAD_STATE;
+    }
+    for (p = 0u; (st == FDI_OK) && (p < (uint32_t)FDI_N_PHASE_IDS); ++p) { /* all, or none */
+        const fdi_phase_model *pm = fdi_phases[p];
+        if ((pm != NULL) && !fdi_phase_checked(pm, &state->phase[p], &det, &iso, &window)) {
+            st = FDI_BAD_STATE;
+        }
+    }
+    for (p = 0u; (st == FDI_OK) && (p < (uint32_t)FDI_N_PHASE_IDS); ++p) {
+#if FDI_USES_TRACKER
+        /* as fdi_init makes it, but for what its detection method keeps */
+        const fdi_phase_model *pm = fdi_phases[p];
+        fdi_phase_state fresh;
+        (void)memset(&fresh, 0, sizeof(fresh));
+        det = (pm != NULL) ? fdi_detection_of(pm) : NULL;
+        if ((det != NULL) && (det->relearn != NULL)) {
+            det->relearn(pm, &fresh, &state->phase[p]);
+        }
+        state->phase[p] = fresh;
+#else
+        (void)memset(&state->phase[p], 0, sizeof(state->phase[p])); /* as fdi_init makes it */
+#endif
+    }
+    return st;
+}
+
+#if FDI_USES_TRACKER
+fdi_status fdi_baseline(const fdi_state *state, int32_t phase, fdi_real *b, fdi_real *start,
+                        fdi_real *inputs)
+{
+    fdi_status st = FDI_BAD_ARGUMENT;
+    const fdi_phase_model *pm = NULL;
+    const fdi_detection_ops *det = NULL;
+    const fdi_isolation_ops *iso = NULL;
+    uint16_t window = 0u;
+    if (state != NULL) {
+        st = ((phase < 0) || (phase >= (int32_t)FDI_N_PHASE_IDS)) ? FDI_UNKNOWN_PHASE : FDI_OK;
+    }
+    if (st == FDI_OK) {
+        pm = fdi_phases[phase];
+        if (pm == NULL) {
+            st = FDI_UNKNOWN_PHASE;
+        } else if (state->model != (uint32_t)FDI_MODEL_HASH32) {
+            st = FDI_BAD_STATE;
+        } else {
+            /* a phase of this model's state */
+        }
+    }
+    if ((st == FDI_OK) && !fdi_phase_checked(pm, &state->phase[phase], &det, &iso, &window)) {
+        st = FDI_BAD_STATE;
+    }
+    if ((st == FDI_OK) && ((det == NULL) || (det->baseline == NULL) ||
+                           !det->baseline(pm, &state->phase[phase], b, start, inputs))) {
+        st = FDI_UNKNOWN_PHASE; /* no tracked detector for the phase */
+    }
+    return st;
+}
+#endif

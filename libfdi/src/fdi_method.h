@@ -37,6 +37,10 @@
  *                    a new window at the next alarm (signatures: unknown)
  *   -   the result   the latches (fdi.c), then iso->report
  *
+ * fdi_relearn (fdi.c) checks every phase's state as the first step does,
+ * then makes each as fdi_init does but for what its detection method keeps
+ * (det->relearn: a tracked baseline; FDI_USES_TRACKER).
+ *
  * A method's file (fdi_<method>.c) defines its operations,
  * fdi_<method>_ops, and nothing else with external linkage; its header
  * (include/fdi_<method>.h) its table, its part of the state and its pending.
@@ -140,8 +144,21 @@ typedef struct fdi_detection_ops {
                    int regime, fdi_detection_pending *p, fdi_result *result);
     /* Step 8, its part: its state takes the snapshot's values. */
     void (*commit)(const fdi_phase_model *pm, fdi_phase_state *ps, const fdi_detection_pending *p);
-    /* Its part of the state within bounds (rings' heads and counts). */
+    /* Its part of the state within bounds (rings' heads and counts; a
+     * tracked baseline finite). */
     bool (*bounded)(const fdi_phase_model *pm, const fdi_phase_state *ps);
+#if FDI_USES_TRACKER
+    /* fdi_relearn, its part: into fresh (a phase state as fdi_init makes
+     * it) what it keeps of old (a tracked baseline, learning anew). NULL:
+     * nothing. */
+    void (*relearn)(const fdi_phase_model *pm, fdi_phase_state *fresh,
+                    const fdi_phase_state *old);
+    /* fdi_baseline: a tracked phase's baseline into b, start and inputs
+     * (each NULL: not written); false, nothing written: the phase is not
+     * tracked. NULL: the method tracks nothing. */
+    bool (*baseline)(const fdi_phase_model *pm, const fdi_phase_state *ps, fdi_real *b,
+                     fdi_real *start, fdi_real *inputs);
+#endif
 } fdi_detection_ops;
 
 /* An isolation method. */

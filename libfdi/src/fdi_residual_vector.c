@@ -7,6 +7,9 @@
  * sum over components of (window sum of u_i)^2 / window, each component's
  * share its contribution, or (the scan) the largest |S(k)|^2 / k over the
  * sums of the last k = 1 .. window; the phase alarms above the threshold.
+ * A tracked phase (issue 29) judges u = L (e - b), b its baseline: learnt
+ * as the running mean of its first snapshots (no statistic, no alarm), then
+ * moved by every snapshot that does not alarm (fdi_residual_vector.h).
  *
  * Cost per step: the inputs' normalisation (standard-day corrected: one
  * fdi_standard_day), per term FDI_RV_DEGREE - 1 products, per sensor one
@@ -17,7 +20,9 @@
  * instructions an operation at -Os on the M4). Compiled empty unless the
  * model uses the method (FDI_USES_RESIDUAL_VECTOR), and only the statistics
  * and inputs the model uses (FDI_USES_RV_SCAN, _RV_WINDOW_SUM,
- * _RV_MEASURED, _RV_CORRECTED). Its table, state and pending:
+ * _RV_MEASURED, _RV_CORRECTED; the tracker: FDI_USES_TRACKER, a baseline
+ * subtraction per sensor, and per committed snapshot a move of the
+ * baseline and the inputs' mean). Its table, state and pending:
  * fdi_residual_vector.h; its operations' contracts: fdi_method.h
  * (fdi_detection_ops).
  */
@@ -27,14 +32,16 @@
 #if FDI_USES_RESIDUAL_VECTOR
 
 /* Step 4 in regime table rg: normalise the inputs, the terms, each sensor's
- * reference and relative residual e, then u = L e. Each sum starts from 0 and
- * adds in index order, as jetfdi.detector.residual_vector does. A term is its
- * factors multiplied in order; the specification starts from 1 (1 * z is z,
+ * reference and relative residual e, then u = L e (into p, with the inputs
+ * before their normalisation). Each sum starts from 0 and adds in index
+ * order, as jetfdi.detector.residual_vector does. A term is its factors
+ * multiplied in order; the specification starts from 1 (1 * z is z,
  * exactly) and a lower degree's missing factors are 1 here (x * 1 is x,
- * exactly). False: a component of u beyond FDI_VALUE_LIMIT (or NaN). */
+ * exactly). A tracked phase (base not NULL, FDI_USES_TRACKER) keeps e and
+ * whitens e - base. False: a component of u beyond FDI_VALUE_LIMIT (or NaN). */
 static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
                                        const fdi_residual_vector_regime *rg, const fdi_real *f,
-                                       fdi_real *u, fdi_real *x)
+                                       fdi_residual_vector_pending *p, const fdi_real *base)
 {
     fdi_real z[FDI_MAX_RV_INPUTS + 1];
     fdi_real term[FDI_MAX_RV_TERMS];
@@ -46,6 +53,8 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
     const uint32_t nt = rg->n_terms;
     const fdi_real *w = rg->weight;
     const fdi_real *l = rg->whitening;
+    fdi_real *u = p->u;
+    fdi_real *x = p->x;
     uint32_t i;
     uint32_t j;
     uint32_t k;
@@ -103,7 +112,16 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
         }
 #endif
         e[i] = (y - y_hat) / rg->level[i];
+#if FDI_USES_TRACKER
+        if (base != NULL) { /* tracked: e kept for the commit, judged from the baseline */
+            p->e[i] = e[i];
+            e[i] = e[i] - base[i];
+        }
+#endif
     }
+#if !FDI_USES_TRACKER
+    (void)base;
+#endif
     for (i = 0u; ok && (i < ns); ++i) {
         fdi_real acc = (fdi_real)0;
         j = 0u;
@@ -233,17 +251,26 @@ static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phas
     const fdi_residual_vector *rm = pm->residual_vector;
     const fdi_residual_vector_state *rs = &ps->residual_vector;
     fdi_residual_vector_pending *p = &d->residual_vector;
-    const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p->u, p->x);
+#if FDI_USES_TRACKER
+    const bool tracked = rm->learn != 0u;
+    const bool learning = tracked && (rs->tracked.learnt < rm->learn); /* no statistic */
+    const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p,
+                                               tracked ? rs->tracked.base : NULL);
+    const bool judged = ok && !learning;
+#else
+    const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p, NULL);
+    const bool judged = ok;
+#endif
     bool ready = false;
     fdi_real total = (fdi_real)0;
 #if FDI_USES_RV_SCAN
-    if (ok && (rm->scan != 0u)) {
+    if (judged && (rm->scan != 0u)) {
         total = fdi_residual_vector_scan(rm, rs, p->u, result->contributions);
         ready = true;
     }
 #endif
 #if FDI_USES_RV_WINDOW_SUM
-    if (ok && (rm->scan == 0u) && fdi_window_ready(rs->count, rm->window)) {
+    if (judged && (rm->scan == 0u) && fdi_window_ready(rs->count, rm->window)) {
         total = fdi_residual_vector_window(rm, rs, p->u, result->contributions);
         ready = true;
     }
@@ -256,8 +283,63 @@ static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phas
             result->alarm = 1u;
         }
     }
+#if FDI_USES_TRACKER
+    p->learning = learning ? 1u : 0u;
+    p->alarm = result->alarm;
+    result->learning = p->learning;
+#endif
     return ok;
 }
+
+/* The ring takes u at its head. */
+static void fdi_residual_vector_push(const fdi_residual_vector *rm, fdi_residual_vector_state *rs,
+                                     const fdi_real *u)
+{
+    const uint32_t ns = rm->n_sensors;
+    fdi_real *slot = rs->ring[rs->head];
+    uint32_t c;
+    for (c = 0u; c < ns; ++c) {
+        slot[c] = u[c];
+    }
+    fdi_window_advance(&rs->head, &rs->count, rm->window);
+}
+
+#if FDI_USES_TRACKER
+/* Step 8 of a tracked phase (jetfdi.detector.residual_vector's commit, its
+ * operations in its order): while learning, learnt + 1 and g = 1 / learnt
+ * (the running mean); after, the ring takes u and, unless the snapshot
+ * alarmed, g = gain; then b + g (e - b) per sensor and likewise the inputs'
+ * mean; the first learning's end copies b into start. */
+static void fdi_residual_vector_track(const fdi_residual_vector *rm, fdi_residual_vector_state *rs,
+                                      const fdi_residual_vector_pending *p)
+{
+    fdi_residual_vector_baseline *t = &rs->tracked;
+    const uint32_t ns = rm->n_sensors;
+    const uint32_t ni = rm->n_inputs;
+    fdi_real g = rm->gain;
+    uint32_t i;
+    if (p->learning != 0u) {
+        t->learnt = (uint16_t)(t->learnt + 1u);
+        g = (fdi_real)1 / (fdi_real)t->learnt;
+    } else {
+        fdi_residual_vector_push(rm, rs, p->u);
+    }
+    if ((p->learning != 0u) || (p->alarm == 0u)) { /* an alarming snapshot never moves it */
+        for (i = 0u; i < ns; ++i) {
+            t->base[i] = t->base[i] + (g * (p->e[i] - t->base[i]));
+        }
+        for (i = 0u; i < ni; ++i) {
+            t->inputs[i] = t->inputs[i] + (g * (p->x[i] - t->inputs[i]));
+        }
+        if ((p->learning != 0u) && (t->learnt == rm->learn) && (t->started == 0u)) {
+            for (i = 0u; i < ns; ++i) {
+                t->start[i] = t->base[i];
+            }
+            t->started = 1u;
+        }
+    }
+}
+#endif
 
 static void fdi_residual_vector_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
                                        const fdi_detection_pending *d)
@@ -265,27 +347,78 @@ static void fdi_residual_vector_commit(const fdi_phase_model *pm, fdi_phase_stat
     const fdi_residual_vector *rm = pm->residual_vector;
     fdi_residual_vector_state *rs = &ps->residual_vector;
     const fdi_residual_vector_pending *p = &d->residual_vector;
-    const uint32_t ns = rm->n_sensors;
-    fdi_real *slot = rs->ring[rs->head];
-    uint32_t c;
-    for (c = 0u; c < ns; ++c) {
-        slot[c] = p->u[c];
+#if FDI_USES_TRACKER
+    if (rm->learn != 0u) {
+        fdi_residual_vector_track(rm, rs, p);
+    } else {
+        fdi_residual_vector_push(rm, rs, p->u);
     }
-    fdi_window_advance(&rs->head, &rs->count, rm->window);
+#else
+    fdi_residual_vector_push(rm, rs, p->u);
+#endif
 }
 
-/* Without its table (which codegen always writes) there is nothing to check. */
+/* Without its table (which codegen always writes) there is nothing to check.
+ * A tracked phase's baseline: finite, learnt within learn and the first
+ * learning's end recorded once reached (an untracked phase's all 0). */
 static bool fdi_residual_vector_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
     const fdi_residual_vector *rm = pm->residual_vector;
     const fdi_residual_vector_state *rs = &ps->residual_vector;
-    return (rm == NULL) || (fdi_window_bad(rs->head, rs->count, rm->window) == 0u);
+    bool ok = (rm == NULL) || (fdi_window_bad(rs->head, rs->count, rm->window) == 0u);
+#if FDI_USES_TRACKER
+    if (ok && (rm != NULL)) {
+        const fdi_residual_vector_baseline *t = &rs->tracked;
+        ok = (t->learnt <= rm->learn) && (t->started <= 1u) &&
+             ((t->learnt < rm->learn) || (t->started != 0u) || (rm->learn == 0u)) &&
+             fdi_all_finite(t->base, rm->n_sensors) && fdi_all_finite(t->start, rm->n_sensors) &&
+             fdi_all_finite(t->inputs, rm->n_inputs);
+    }
+#endif
+    return ok;
 }
+
+#if FDI_USES_TRACKER
+/* fdi_relearn: the baseline, its start and the inputs' mean kept, learning
+ * anew (the ring and everything else as fdi_init makes them). */
+static void fdi_residual_vector_relearn(const fdi_phase_model *pm, fdi_phase_state *fresh,
+                                        const fdi_phase_state *old)
+{
+    (void)pm;
+    fresh->residual_vector.tracked = old->residual_vector.tracked;
+    fresh->residual_vector.tracked.learnt = 0u;
+}
+
+static bool fdi_residual_vector_baseline_of(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                                            fdi_real *b, fdi_real *start, fdi_real *inputs)
+{
+    const fdi_residual_vector *rm = pm->residual_vector;
+    const fdi_residual_vector_baseline *t = &ps->residual_vector.tracked;
+    const bool tracked = (rm != NULL) && (rm->learn != 0u);
+    uint32_t i;
+    for (i = 0u; tracked && (i < (uint32_t)rm->n_sensors); ++i) {
+        if (b != NULL) {
+            b[i] = t->base[i];
+        }
+        if (start != NULL) {
+            start[i] = t->start[i];
+        }
+    }
+    for (i = 0u; tracked && (inputs != NULL) && (i < (uint32_t)rm->n_inputs); ++i) {
+        inputs[i] = t->inputs[i];
+    }
+    return tracked;
+}
+#endif
 
 const fdi_detection_ops fdi_residual_vector_ops = {
     .decide = fdi_residual_vector_decide,
     .commit = fdi_residual_vector_commit,
     .bounded = fdi_residual_vector_bounded,
+#if FDI_USES_TRACKER
+    .relearn = fdi_residual_vector_relearn,
+    .baseline = fdi_residual_vector_baseline_of,
+#endif
 };
 
 #endif /* FDI_USES_RESIDUAL_VECTOR */

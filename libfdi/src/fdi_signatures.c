@@ -3,13 +3,15 @@
  * jetfdi.detector.signatures, operation for operation): steps 7 and 9 and
  * its part of step 8 (the step order: fdi_method.h), on the phase's
  * residual_vector detector, whose step 4 hands it u and the references'
- * inputs. Per snapshot of the isolation window u and, in the block of its
- * regime k, [1, x_n] are summed; at the walk, per signature f the whitened
+ * inputs. Per snapshot of the isolation window u, in the block of its
+ * regime k [1, x_n], and |u|^2 are summed; at the walk, per signature f the whitened
  * window signature g = sum_k L_k A_f m_k (m_k the block's mean), its
  * severity s = max(0, g.u / g.g) and residual r = |u - s g|^2; the first
  * signature of least r is the fault, unless an alternative (a sensor or
  * input bias, two faults) fits better or the window shows no fault beyond
- * the noise ("unknown", fdi_unknown).
+ * the noise ("unknown", fdi_unknown). A sensor or input bias that fits
+ * better and persists over the window (|u_bar|^2 >= FDI_SIG_PERSISTENCE x the
+ * window's mean |u|^2, issue 29) is named: its field and its size.
  *
  * Cost: while collecting one sum per window sum; the walk, once, fits each
  * signature, each sensor and input bias and each pair of signatures once.
@@ -31,7 +33,8 @@ static uint16_t fdi_signatures_window(const fdi_phase_model *pm)
 }
 
 /* From the detector's step 4 (residual_vector: u and the references'
- * inputs); nothing to refuse (u is bounded, the inputs plausible). */
+ * inputs), and |u|^2 (from 0 in index order); nothing to refuse (u is
+ * bounded, the inputs plausible). */
 static bool fdi_signatures_residuals(const fdi_phase_model *pm, const fdi_real *f, int regime,
                                      const fdi_detection_pending *d, fdi_isolation_pending *ip)
 {
@@ -45,6 +48,7 @@ static bool fdi_signatures_residuals(const fdi_phase_model *pm, const fdi_real *
     const uint32_t nb = ni + 1u;
     const uint32_t n = ns + ((uint32_t)n_regimes * nb);
     const uint32_t at = ns + ((uint32_t)regime * nb);
+    fdi_real energy = (fdi_real)0;
     uint32_t i;
     for (i = 0u; i < n; ++i) {
         p->r[i] = (i < ns) ? rv->u[i] : (fdi_real)0;
@@ -53,6 +57,10 @@ static bool fdi_signatures_residuals(const fdi_phase_model *pm, const fdi_real *
     for (i = 0u; i < ni; ++i) {
         p->r[at + 1u + i] = (rv->x[i] - sg->lo[i]) / sg->span[i];
     }
+    for (i = 0u; i < ns; ++i) {
+        energy += rv->u[i] * rv->u[i];
+    }
+    p->r[n] = energy;
     (void)f;
     return true;
 }
@@ -68,7 +76,7 @@ static void fdi_signatures_commit(const fdi_phase_model *pm, fdi_phase_state *ps
     const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
     const uint32_t n = (uint32_t)rm->n_sensors + ((uint32_t)n_regimes * nb);
     uint32_t i;
-    for (i = 0u; i < n; ++i) {
+    for (i = 0u; i <= n; ++i) { /* and |u|^2 */
         ss->sums[i] += p->r[i];
     }
 }
@@ -146,13 +154,14 @@ static fdi_real fdi_signatures_fit(const fdi_real *b, const fdi_real *u, uint32_
  * FDI_TWO_FAULTS; the first of equals): each watched sensor's bias (column
  * j of L_k, weighted by the regime's count), each input bias, each pair a < c
  * of signatures not in one ambiguity group whose 2 x 2 least squares gives
- * both severities > 0. g, gg, gu: the signatures' fits. */
+ * both severities > 0. g, gg, gu: the signatures' fits. The best bias: its
+ * index (the sensors, then the input biases) into at, its size into size. */
 static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
                                            const fdi_residual_vector *rm, uint8_t n_regimes,
                                            const fdi_real *m,
                                            fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS],
                                            const fdi_real *gg, const fdi_real *gu,
-                                           uint8_t *kind)
+                                           uint8_t *kind, uint32_t *at, fdi_real *size)
 {
     const uint32_t ns = rm->n_sensors;
     const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
@@ -184,6 +193,8 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
         r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
         if ((j == 0u) || (r < best)) {
             best = r;
+            *at = j;
+            *size = s;
         }
     }
     for (j = 0u; j < (uint32_t)sg->n_input_biases; ++j) {
@@ -192,6 +203,8 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
         r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
         if (r < best) {
             best = r;
+            *at = ns + j;
+            *size = s;
         }
     }
     for (j = 0u; j < nf; ++j) {
@@ -227,9 +240,11 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
 
 /* Every signature's fit to the window means, the first of least residual,
  * its severity, the margin, the best alternative (a sensor or input bias, two
- * faults) and "unknown" (ss->unknown, fdi_unknown); the fault, FDI_FAULT_NONE
- * when unknown. An unknown result also clears the window's sums: re-armed, a
- * new window opens at the next alarm (fdi_signatures_settled). */
+ * faults) and "unknown" (ss->unknown, fdi_unknown); a bias that persists
+ * named instead (ss->sensor; best n_signatures + its index, severity its
+ * size in %); the fault, FDI_FAULT_NONE when unknown or a sensor is named.
+ * An unknown result also clears the window's sums: re-armed, a new window
+ * opens at the next alarm (fdi_signatures_settled). */
 static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *ps)
 {
     const fdi_signatures *sg = pm->signatures;
@@ -249,6 +264,8 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     fdi_real second_r = (fdi_real)0;
     fdi_real best_s = (fdi_real)0;
     fdi_real alt_r;
+    fdi_real alt_s = (fdi_real)0;
+    uint32_t alt_at = 0u;
     uint8_t alt_kind;
     bool second = false;
     uint32_t best = 0u;
@@ -256,7 +273,7 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     uint32_t f;
     uint8_t fault;
     for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
-        m[i] = (i < n) ? (ss->sums[i] / w) : (fdi_real)0;
+        m[i] = (i <= n) ? (ss->sums[i] / w) : (fdi_real)0; /* m[n]: the mean |u|^2 */
     }
     for (i = 0u; i < ns; ++i) {
         energy += m[i] * m[i];
@@ -281,7 +298,7 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
             /* neither the best nor the runner-up */
         }
     }
-    alt_r = fdi_signatures_alternative(sg, rm, n_regimes, m, g, gg, gu, &alt_kind);
+    alt_r = fdi_signatures_alternative(sg, rm, n_regimes, m, g, gg, gu, &alt_kind, &alt_at, &alt_s);
     ss->best = (uint8_t)best;
     ss->severity = best_s;
     ss->margin = (fdi_real)0;
@@ -305,6 +322,14 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     }
     ss->group = (ss->unknown != 0u) ? 0u : sg->group[best];
     fault = (ss->unknown != 0u) ? (uint8_t)FDI_FAULT_NONE : sg->fault[best];
+    ss->sensor = 0u;
+    if ((ss->unknown == (uint8_t)FDI_SENSOR_BIAS) && (energy >= (FDI_SIG_PERSISTENCE * m[n]))) {
+        /* a bias that persists over the window: named, with its size (% of level) */
+        ss->unknown = (uint8_t)FDI_NAMED;
+        ss->best = (uint8_t)(sg->n_signatures + alt_at);
+        ss->severity = alt_s * (fdi_real)100;
+        ss->sensor = (uint8_t)(1u + ((alt_at < ns) ? rm->sensor[alt_at] : sg->bias_field[alt_at - ns]));
+    }
     if (ss->unknown != 0u) { /* re-armed: a new window at the next alarm */
         for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
             ss->sums[i] = (fdi_real)0;
@@ -324,7 +349,8 @@ static bool fdi_signatures_settled(const fdi_phase_model *pm, const fdi_phase_st
 }
 
 /* Once isolated: the signature chosen (path, one long), the share of |u|^2
- * it leaves (means), severity, margin, unknown and the ambiguity group. */
+ * it leaves (means), severity, margin, unknown, the ambiguity group and the
+ * sensor named. */
 static void fdi_signatures_report(const fdi_phase_model *pm, const fdi_phase_state *ps,
                                   fdi_result *result)
 {
@@ -338,40 +364,51 @@ static void fdi_signatures_report(const fdi_phase_model *pm, const fdi_phase_sta
         result->margin = ss->margin;
         result->unknown = ss->unknown;
         result->group = ss->group;
+        result->sensor = ss->sensor;
     }
 }
 
 /* The window's sums each within what a window of committed values can sum
  * to, FDI_VALUE_LIMIT x window (every committed u is bounded by it, every
- * input block by its plausible range), so the walk's products stay finite. */
+ * input block by its plausible range; |u|^2 by that x FDI_VALUE_LIMIT x
+ * sensors), so the walk's products stay finite. */
 static bool fdi_signatures_finite(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
     const fdi_signatures *sg = pm->signatures;
+    const fdi_residual_vector *rm = pm->residual_vector;
     const fdi_signatures_state *ss = &ps->signatures;
     const fdi_real limit = FDI_VALUE_LIMIT * (fdi_real)sg->window;
+    const uint32_t n = (uint32_t)rm->n_sensors + ((uint32_t)pm->n_regimes * (sg->n_inputs + 1u));
     bool ok = true;
     uint32_t i;
     for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
-        ok = ok && fdi_bounded(ss->sums[i], limit);
+        const fdi_real at = (i == n) ? ((limit * FDI_VALUE_LIMIT) * (fdi_real)rm->n_sensors) : limit;
+        ok = ok && fdi_bounded(ss->sums[i], at);
     }
     return ok;
 }
 
-/* The signature chosen and its codes within bounds and consistent with the
- * latches, its reported values finite; without its table (which codegen
- * always writes) nothing to check. */
+/* The signature chosen (or the sensor named past them) and its codes within
+ * bounds and consistent with the latches and each other, its reported
+ * values finite; without its tables (which codegen always writes) nothing
+ * to check. */
 static bool fdi_signatures_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
     const fdi_signatures *sg = pm->signatures;
+    const fdi_residual_vector *rm = pm->residual_vector;
     const fdi_signatures_state *ss = &ps->signatures;
     uint32_t bad = 0u; /* each term 1 when out of bounds; OR-ed, not branched */
-    if (sg != NULL) {
-        bad = fdi_flag(ss->best >= sg->n_signatures) |
+    if ((sg != NULL) && (rm != NULL)) {
+        const bool named = ss->sensor != 0u; /* a persistent bias named */
+        const bool none = named || (ss->unknown != 0u); /* no fault reported */
+        bad = fdi_flag(ss->best >= (sg->n_signatures + rm->n_sensors + sg->n_input_biases)) |
+              fdi_flag(named != (ss->best >= sg->n_signatures)) |
+              fdi_flag(ss->sensor > (uint8_t)FDI_N_FIELDS) |
+              fdi_flag(named && (ss->unknown != 0u)) |
               fdi_flag(ss->unknown > (uint8_t)FDI_TWO_FAULTS) |
               fdi_flag(ss->group > sg->n_signatures) |
-              fdi_flag((ps->isolated == 0u) && (ss->unknown != 0u)) |
-              fdi_flag((ps->isolated != 0u) &&
-                       ((ps->fault == (uint8_t)FDI_FAULT_NONE) != (ss->unknown != 0u))) |
+              fdi_flag((ps->isolated == 0u) && none) |
+              fdi_flag((ps->isolated != 0u) && ((ps->fault == (uint8_t)FDI_FAULT_NONE) != none)) |
               fdi_flag(!fdi_finite(ss->severity)) | fdi_flag(!fdi_finite(ss->margin)) |
               fdi_flag(!fdi_finite(ss->share));
     }

@@ -48,7 +48,7 @@ static int decisions_differ(const fdi_result *r, const fdi_golden_expect *e)
     int d = (r->alarm != e->alarm) || (r->detected != e->detected) ||
             (r->isolated != e->isolated) || (r->fault != e->fault) ||
             (r->path_len != e->path_len) || (r->unknown != e->unknown) ||
-            (r->group != e->group);
+            (r->group != e->group) || (r->sensor != e->sensor) || (r->learning != e->learning);
     uint32_t j;
     for (j = 0u; j < FDI_MAX_VARIANTS; ++j) {
         d = d || (r->variant_alarm[j] != e->variant_alarm[j]);
@@ -86,6 +86,9 @@ void golden_check(golden_report *rep)
         snap.phase = in->phase;
         for (j = 0u; j < FDI_N_FIELDS; ++j) {
             snap.field[j] = (fdi_real)in->field[j];
+        }
+        if ((in->relearn != 0u) && (fdi_relearn(&st) != FDI_OK)) { /* a wash: every phase */
+            fail(rep, i, "fdi_relearn refused the state", 1, 0);
         }
         before = st;
         (void)fdi_step(&st, &snap, &res);

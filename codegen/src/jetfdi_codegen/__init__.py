@@ -27,4 +27,8 @@ __version__ = "0.1.0"
 # 10: FDI_USES_RV_SCAN, FDI_USES_RV_WINDOW_SUM, FDI_USES_RV_MEASURED, FDI_USES_RV_CORRECTED
 #    (which of residual_vector's statistics and inputs the phases use); the
 #    residual_vector ring a row per snapshot (not part of the generated code).
-INTERFACE_VERSION = 10
+# 11: residual_vector's tracker (fdi_residual_vector.learn, .gain, FDI_USES_TRACKER;
+#    fdi_relearn, fdi_baseline; fdi_result.learning) and a persistent sensor bias
+#    named (fdi_signatures.bias_field, FDI_SIG_PERSISTENCE, FDI_MAX_SIG_SUMS + 1
+#    for |u|^2; fdi_result.sensor): issue 29.
+INTERFACE_VERSION = 11

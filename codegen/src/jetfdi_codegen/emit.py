@@ -185,7 +185,7 @@ def header(b: Bundle, b_hash: str) -> str:
         f"#define FDI_MAX_RV_INPUTS {s.max_rv_inputs}",
         f"#define FDI_MAX_RV_TERMS {s.max_rv_terms}",
         f"#define FDI_RV_DEGREE {emit_residual_vector.DEGREE} /* factors per term in its tables */",
-        "/* signatures: the isolation window's sums (sensors + regimes x (1 + inputs)) */",
+        "/* signatures: the isolation window's sums (sensors + regimes x (1 + inputs) + 1) */",
         f"#define FDI_MAX_SIG_SUMS {s.max_sig_sums}",
         f"#define FDI_MAX_NODES {s.max_nodes}",
         f"#define FDI_MAX_DEPTH {s.max_depth}",
@@ -203,6 +203,7 @@ def header(b: Bundle, b_hash: str) -> str:
         *emit_residual_vector.uses(
             [d for d in detectors(b) if d.phase.method == emit_residual_vector.METHOD]
         ),
+        *emit_signatures.uses([d for d in detectors(b) if isolation(d) is emit_signatures]),
         "",
     ]
     for d in detectors(b):

@@ -4,8 +4,9 @@ steps 4-6, ``jetfdi.methods.residual_vector.spec``, libfdi's
 libfdi's block evaluates: per regime the inputs' normalisation, each term's
 factors, the weights (sensor x term), each sensor's level and the whitening
 factor (packed lower triangle); per phase the input and sensor fields, the
-window and the threshold, in one ``fdi_residual_vector`` table; and its
-golden inputs and values. Satisfies ``jetfdi_codegen.method.DetectionEmitter``.
+window, the threshold and a tracked phase's tracker (``learn``, ``gain``;
+issue 29), in one ``fdi_residual_vector`` table; and its golden inputs and
+values. Satisfies ``jetfdi_codegen.method.DetectionEmitter``.
 """
 
 from __future__ import annotations
@@ -60,7 +61,7 @@ def models(d: PhaseDetector) -> list[ExplicitModel]:
 
 def numbers(d: PhaseDetector) -> list[float]:
     p = _part(d)
-    out = [p.threshold]
+    out = [p.threshold, *([p.tracker.gain] if p.tracker is not None else [])]
     for reg in p.regimes:
         out += [*reg.lo, *_spans(reg), *reg.level, *reg.whitening]
         out += [w for row in reg.weights for w in row]
@@ -90,6 +91,7 @@ def limits(d: PhaseDetector) -> list[tuple[str, int, int]]:
         ("residual_vector terms", terms, 255),
         ("residual_vector weights per regime", terms * len(p.sensors), 65535),
         ("detection window", p.window, 65535),
+        ("residual_vector tracker's learning", p.tracker.learn if p.tracker else 0, 65535),
         ("residual_vector term degree", degree, DEGREE),
     ]
 
@@ -102,6 +104,7 @@ def uses(parts: list[PhaseDetector]) -> list[str]:
     window = any(p.statistic != "scan" for p in ps)
     corrected = any(p.correction == "standard-day" for p in ps)
     measured = any(p.correction != "standard-day" for p in ps)
+    tracked = any(p.tracker is not None for p in ps)
     return [
         "/* residual_vector's statistics the phases use (1) or not (0), the scan and the",
         " * window's sum, and its references' inputs, measured fields or standard-day",
@@ -110,6 +113,9 @@ def uses(parts: list[PhaseDetector]) -> list[str]:
         f"#define FDI_USES_RV_WINDOW_SUM {int(window)}",
         f"#define FDI_USES_RV_MEASURED {int(measured)}",
         f"#define FDI_USES_RV_CORRECTED {int(corrected)}",
+        "/* A phase tracks its baseline (1: residual_vector's tracker, issue 29): libfdi then",
+        " * compiles the tracker, its state and fdi_baseline. */",
+        f"#define FDI_USES_TRACKER {int(tracked)}",
     ]
 
 
@@ -196,6 +202,14 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         f"    .scan = {1 if p.statistic == 'scan' else 0}u,",
         f"    .threshold = {literal(p.threshold)},",
         f"    .regimes = {ph}_rv_regimes,",
+        *(
+            [
+                f"    .learn = {p.tracker.learn}u, /* tracked: the snapshots its baseline learns */",
+                f"    .gain = {literal(p.tracker.gain)},",
+            ]
+            if p.tracker is not None
+            else []  # untracked: learn 0 (and the members exist only under FDI_USES_TRACKER)
+        ),
         "};",
     ]
     return out, name
@@ -264,7 +278,8 @@ def scatter(d: PhaseDetector, x: dict[str, float], k: int, rng: np.random.Genera
 class _Tracker:
     """The statistic and the contributions, once ready; no residual in K.
     Tolerance: each component u_i has operands of magnitude m_i = sum_j
-    |L_ij| (|y_j| + sum_k |w_jk term_k|) / level_j; over the window its sum
+    |L_ij| (|y_j| + sum_k |w_jk term_k|) / level_j (twice that when the
+    phase is tracked: e - b, b of e's magnitude); over the window its sum
     acc_i has A_i = window x the largest m_i so far, so acc_i may move by
     TOL A_i and its contribution acc_i^2 / window by TOL A_i (2 |acc_i| +
     TOL A_i) / window; the statistic by the sum of those."""
@@ -280,7 +295,7 @@ class _Tracker:
         reg = p.regimes[res.regime]
         _, mag = _reference(reg, p, snap)
         y = np.abs([snap[c] for c in p.sensors]) / _divisors(p, snap)
-        a = (y + mag) / np.asarray(reg.level)
+        a = (y + mag) / np.asarray(reg.level) * (2.0 if p.tracker is not None else 1.0)
         m = np.abs(unpack(reg.whitening, n)) @ a
         self.m_max = np.maximum(self.m_max, m)
         st = res.statistic[0]

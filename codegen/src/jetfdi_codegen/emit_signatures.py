@@ -3,8 +3,10 @@ steps 7 and 9, ``jetfdi.methods.signatures.spec``, libfdi's
 ``fdi_signatures_*``): no functions, only tables: the references' inputs'
 normalisation, each signature's coefficients (fault x sensor x [1,
 inputs]), its fault and ambiguity group, the input biases' signatures
-(laid out alike), the window, the "unknown" bound, the confirm floor and
-the alternatives' share, in one ``fdi_signatures`` table. Satisfies
+(laid out alike) and their inputs' fields (what a persistent bias of one is
+named as, issue 29), the window, the "unknown" bound, the confirm floor and
+the alternatives' share, in one ``fdi_signatures`` table; in fdi_model.h
+the persistence share (``SENSOR_PERSISTENCE``). Satisfies
 ``jetfdi_codegen.method.Emitter``."""
 
 from __future__ import annotations
@@ -16,12 +18,19 @@ import numpy as np
 from jetfdi.bundle import FAULT_NAMES, PhaseSignatures, ResidualVectorDetection
 from jetfdi.detector import PhaseDetector, StepResult
 from jetfdi.methods.signatures.spec import UNKNOWN as UNKNOWN_FAULT
-from jetfdi.methods.signatures.spec import UNKNOWN_REASONS, SignaturesSpec
+from jetfdi.methods.signatures.spec import SENSOR_PERSISTENCE, UNKNOWN_REASONS, SignaturesSpec
 from jetfdi.model import ExplicitModel
 from jetfdi.normalisation import span
 from jetfdi.status import VALUE_LIMIT
 
-from jetfdi_codegen.c_expr import CodegenError, c_list, fault_enum, literal, real_table
+from jetfdi_codegen.c_expr import (
+    FIELD_MACRO,
+    CodegenError,
+    c_list,
+    fault_enum,
+    literal,
+    real_table,
+)
 from jetfdi_codegen.method import TOL, Expect
 
 METHOD = "signatures"
@@ -46,8 +55,22 @@ def _spans(p: PhaseSignatures) -> list[float]:
 
 
 def sums(d: PhaseDetector) -> int:
-    """The isolation window's sums: u, then per regime [1, inputs]."""
-    return len(_det(d).sensors) + len(_det(d).regimes) * (1 + len(_part(d).lo))
+    """The isolation window's sums: u, then per regime [1, inputs], then |u|^2
+    (``SignaturesSpec.width``)."""
+    return len(_det(d).sensors) + len(_det(d).regimes) * (1 + len(_part(d).lo)) + 1
+
+
+def uses(parts: list[PhaseDetector]) -> list[str]:
+    """fdi_model.h, when a phase isolates by signatures: the share of the
+    window's |u|^2 that a sensor bias's window mean must keep to be named
+    (``jetfdi.methods.signatures.spec.SENSOR_PERSISTENCE``)."""
+    if not parts:
+        return []
+    return [
+        "/* signatures: a bias is named (its sensor, its size) when W |u_bar|^2 >= this",
+        " * share of the window's sum of |u|^2 (it persists over the window). */",
+        f"#define FDI_SIG_PERSISTENCE {literal(SENSOR_PERSISTENCE)}",
+    ]
 
 
 def models(d: PhaseDetector) -> list[ExplicitModel]:
@@ -135,6 +158,12 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
     if bias:
         names = ", ".join(s.fault for s in p.input_biases)
         out += real_table(f"{at}_bias", bias, f"{ph}: input biases ({names}), laid out as coef")
+        out += [
+            f"/* {ph}: per input bias its input's field (what a persistent one is named as) */",
+            f"static const uint8_t {at}_bias_field[] = {{",
+            *c_list([FIELD_MACRO[s.fault] for s in p.input_biases]),
+            "};",
+        ]
     name = f"{ph}_signatures"
     out += [
         f"/* {ph}: isolation method signatures */",
@@ -150,6 +179,7 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         f"    .unknown_share = {at}_unknown_share,",
         f"    .unknown_floor = {literal(p.unknown_floor)},",
         f"    .bias_coef = {f'{at}_bias' if bias else 'NULL'},",
+        f"    .bias_field = {f'{at}_bias_field' if bias else 'NULL'},",
         f"    .n_input_biases = {len(p.input_biases)}u,",
         f"    .confirm_floor = {literal(p.confirm_floor)},",
         f"    .alternative_share = {at}_alternative_share,",
@@ -285,31 +315,41 @@ def _moved(
 class _Tracker:
     """Nothing to remember: a signatures result carries its own figures."""
 
-    def __init__(self, part: PhaseSignatures) -> None:
+    def __init__(self, part: PhaseSignatures, named: tuple[str, ...]) -> None:
         self.part = part
+        self.named = named
 
     def observe(self, res: StepResult, snap: Mapping[str, float]) -> None:
         pass
 
     def expect(self, iso: Any, e: Expect) -> None:
-        _expect(self.part, iso, e)
+        _expect(self.part, self.named, iso, e)
 
 
 def iso_tracker(d: PhaseDetector) -> _Tracker:
-    return _Tracker(_part(d))
+    part = _part(d)
+    return _Tracker(part, SignaturesSpec(part, np.float64, _det(d)).named_sensors)
 
 
-def _expect(part: PhaseSignatures, iso: Any, e: Expect) -> None:
+def _expect(part: PhaseSignatures, named: tuple[str, ...], iso: Any, e: Expect) -> None:
     """A signatures decision as libfdi reports it: the signature chosen
-    (path), the share of |u|^2 it leaves (means), the fault (none when
-    unknown), its group, severity and margin. The walk uses no libm call:
-    the tolerances are for the order of operations alone."""
+    (path: past the signatures, n_signatures + the index of the sensor
+    named, ``SignaturesSpec.named_sensors``), the share of |u|^2 it leaves
+    (means), the fault (none when unknown or a sensor is named), its group,
+    the sensor named (1 + its snapshot field, 0 none), severity and margin.
+    The walk uses no libm call: the tolerances are for the order of
+    operations alone."""
     best = iso.path[0]
+    n_sig = len(part.faults)
+    sensor = best >= n_sig  # a persistent bias named (issue 29)
     unknown = iso.fault == UNKNOWN_FAULT
-    e.fault = 0 if unknown else FAULT_NAMES.index(part.faults[best]) + 1
+    e.fault = 0 if unknown or sensor else FAULT_NAMES.index(part.faults[best]) + 1
     group = {f: k + 1 for k, g in enumerate(part.ambiguity) for f in g}
     e.unknown = UNKNOWN_REASONS.index(iso.unknown) if unknown else 0
-    e.group = 0 if unknown else group.get(part.faults[best], 0)
+    e.group = 0 if unknown or sensor else group.get(part.faults[best], 0)
+    if sensor:
+        assert iso.fault == named[best - n_sig], (iso, named)
+        e.sensor = 1 + list(FIELD_MACRO).index(iso.fault)
     e.path_len = 1
     e.path[0] = best
     e.means[0] = iso.means[0]

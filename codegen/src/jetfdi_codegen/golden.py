@@ -22,6 +22,12 @@ snapshot file): per phase,
   middle on, as the part's own signatures say for one fault, for two at
   once, and by a bias on one sensor (``_Draw.signature``), so the walk
   names a fault and answers each alternative;
+* *tracked* (a phase whose detection tracks its baseline, issue 29): every
+  sequence above starts with the tracker's ``learn`` healthy rows (its
+  baseline learnt, then judged), and one more (``_tracked``): an engine off
+  its references learnt and followed, a fault detected and isolated, a
+  relearn (``Row.relearn``: ``fdi_relearn`` before the row), then a
+  persistent sensor bias, named;
 * *data*: rows of ``--golden-data`` files, in file order per phase.
 
 Every input is a float32 value, so both builds read the same numbers. A
@@ -73,6 +79,7 @@ class Row:
     seq: int
     phase: str  # a PHASES name, or UNKNOWN (phase id FDI_N_PHASE_IDS)
     field: tuple[float, ...]  # float32 values, in FIELDS order
+    relearn: bool = False  # fdi_relearn (PhaseDetector.relearn, every phase) before this row
 
 
 def _f32(v: float) -> float:
@@ -131,6 +138,66 @@ class _Draw:
             emit.detection(self.d).scatter(self.d, x, k, self.rng)
         return x
 
+    def in_regimes(self, n: int) -> list[dict[str, float]]:
+        """``n`` healthy nominal rows, each in a regime box."""
+        rows: list[dict[str, float]] = []
+        for _ in range(20):  # rows out of every box are left out: a few draws suffice
+            rows += [x for x in self.nominal(n, n) if self.d.regime_of(x) >= 0]
+            if len(rows) >= n:
+                break
+        return rows[:n]
+
+
+def _tracker(d: PhaseDetector) -> Any:
+    """The phase's tracker (``part.Tracker``), None when it tracks nothing."""
+    return getattr(d.phase, "tracker", None)
+
+
+def _tracked(d: PhaseDetector, draw: _Draw) -> list[tuple[dict[str, float], bool]]:
+    """A tracked phase's life (issue 29), as (row, relearn before it): an
+    engine whose every sensor sits off its reference (a constant relative
+    offset, growing slowly: deterioration) learnt while the tracker learns
+    (``learn`` rows) and followed after; then the first signature's fault
+    at 3 % (the phase isolating by signatures; else every sensor 1 % off)
+    until detected and isolated; a relearn (a wash) and another offset
+    learnt; then a 2 % bias of the first watched sensor, which persists
+    until isolated (signatures: named, its size)."""
+    from jetfdi_codegen import emit_residual_vector as rv  # the whitening of its regimes
+    from jetfdi_codegen import emit_signatures as sig
+
+    learn = _tracker(d).learn
+    win = max(d.windows)
+    iso = d.tree.window if d.tree is not None and d.tree.isolates() else 0
+    det = d.phase
+    n_s = len(det.sensors)  # type: ignore[attr-defined]
+    # the offset's size: per regime at most a few thresholds' worth of whitened residual
+    a = float(np.sqrt(3.0 * d.thresholds[0] / win))
+    scale = max(float(np.abs(rv.unpack(r.whitening, n_s)).sum(axis=1).max())
+                for r in det.regimes)  # type: ignore[attr-defined]  # fmt: skip
+    off = a / scale
+
+    def healthy(n: int, size: float) -> list[dict[str, float]]:
+        rows = draw.in_regimes(n)
+        for q, x in enumerate(rows):
+            drift = size * (1.0 + q / (4.0 * learn))
+            for i, c in enumerate(det.sensors):  # type: ignore[attr-defined]
+                x[c] = _f32(x[c] * (1.0 + drift * (1.0 if i % 2 == 0 else -0.5)))
+        return rows
+
+    def event(faults: dict[int, float], bias: tuple[int, float] | None) -> list[dict[str, float]]:
+        rows = draw.in_regimes(win + iso + 10)
+        if iso and emit.isolation(d) is sig:
+            return sig._moved(d, rows, 0, faults, bias)
+        for x in rows:
+            for i, c in enumerate(det.sensors):  # type: ignore[attr-defined]
+                if bias is None or i == bias[0]:
+                    x[c] = _f32(x[c] * (1.01 if bias is None else 1.0 + bias[1] / 100.0))
+        return rows
+
+    first = [*healthy(learn + 2 * win, off), *event({0: 3.0}, None)]
+    second = [*healthy(learn + 2 * win, 1.5 * off), *event({}, (0, 2.0))]
+    return [(x, False) for x in first] + [(x, j == 0) for j, x in enumerate(second)]
+
 
 def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) -> list[Row]:
     """The golden inputs (see the module docstring)."""
@@ -143,6 +210,9 @@ def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) 
         win = max(d.windows)
         iso = d.tree.window if d.tree is not None else 0
         n_nom = 2 * win + iso + 20
+        tracker = _tracker(d)
+        learn = tracker.learn if tracker is not None else 0
+        first = len(rows)
         for x in draw.nominal(n_nom, win + 5):
             rows.append(Row(seq, name, tuple(x[c] for c in FIELDS)))
         seq += 1
@@ -185,12 +255,28 @@ def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) 
         for xs in iso_em.golden_sequences(d, draw.nominal, n_nom, win + 5) if iso_em else []:
             rows.extend(Row(seq, name, tuple(x[c] for c in FIELDS)) for x in xs)
             seq += 1
+        if tracker is not None:  # each sequence learns first; then the tracked life
+            rows[first:] = _learnt_first(rows[first:], name, draw, learn)
+            rows.extend(Row(seq, name, tuple(x[c] for c in FIELDS), again)
+                        for x, again in _tracked(d, draw))  # fmt: skip
+            seq += 1
         mine = [r for r in data if r.get("phase") == name]
         if mine:
             for r in mine:
                 rows.append(Row(seq, name, tuple(_f32(float(r.get(c, 1.0))) for c in FIELDS)))
             seq += 1
     return rows
+
+
+def _learnt_first(rows: list[Row], phase: str, draw: _Draw, learn: int) -> list[Row]:
+    """Each sequence of ``rows`` after ``learn`` healthy rows of ``phase``
+    (a tracked phase learns its baseline from them)."""
+    out: list[Row] = []
+    for s in dict.fromkeys(r.seq for r in rows):
+        lead = draw.in_regimes(learn)
+        out += [Row(s, phase, tuple(x[c] for c in FIELDS)) for x in lead]
+        out += [r for r in rows if r.seq == s]
+    return out
 
 
 def check_judged(rows: Sequence[Row], expects: Sequence[Expect], real: type) -> None:
@@ -233,6 +319,9 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
                 for p, d in det.phases.items()
                 if (em := emit.isolation(d)) is not None
             }
+        if row.relearn:  # fdi_relearn: every phase
+            for p, d in det.phases.items():
+                d.relearn(states[p])
         snap = dict(zip(FIELDS, row.field, strict=True))
         res = det.step(states, row.phase, snap)
         e = Expect(int(res.status), res.regime, int(res.alarm), int(res.detected),
@@ -240,6 +329,7 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
                    Values.zero(sz.max_variants, sz.max_sensors),
                    [0] * D, [0.0] * D, [0.0] * D)  # fmt: skip
         if res.status == Status.OK:
+            e.learning = int(res.learning)
             trackers[row.phase].values(res, snap, e.detection)
             e.near = e.detection.near
             it = iso_trackers.get(row.phase)
@@ -293,6 +383,7 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
         "",
         "typedef struct {",
         "    uint16_t seq; /* a new sequence starts from fdi_init */",
+        "    uint8_t relearn; /* 1: fdi_relearn before this row */",
         "    int32_t phase;",
         "    float field[FDI_N_FIELDS];",
         "} fdi_golden_input;",
@@ -307,7 +398,8 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
         "    fdi_real contributions[FDI_MAX_SENSORS], contributions_tol[FDI_MAX_SENSORS];",
         "    uint8_t path[FDI_MAX_DEPTH];",
         "    fdi_real means[FDI_MAX_DEPTH], means_tol[FDI_MAX_DEPTH];",
-        "    uint8_t unknown, group; /* signatures */",
+        "    uint8_t unknown, group, sensor; /* signatures */",
+        "    uint8_t learning; /* a tracked phase learning its baseline */",
         "    fdi_real severity, severity_tol, margin, margin_tol;",
         "} fdi_golden_expect;",
         "",
@@ -315,7 +407,7 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
     ]
     for r in rows:
         pid = ph_id.get(r.phase, len(PHASES))
-        out.append(f"    {{{r.seq}u, {pid}, {_arr(r.field, np.float32)}}},")
+        out.append(f"    {{{r.seq}u, {int(r.relearn)}u, {pid}, {_arr(r.field, np.float32)}}},")
     out.append("};")
     out.append("")
     for real, guard in ((np.float64, "#ifdef FDI_DOUBLE"), (np.float32, "#else")):
@@ -333,7 +425,8 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
                 f"{_arr(v.statistic, real)}, {_arr(v.statistic_tol, real)}, "
                 f"{_arr(v.contributions, real)}, {_arr(v.contributions_tol, real)}, "
                 f"{_iarr(e.path)}, {_arr(e.means, real)}, {_arr(e.means_tol, real)}, "
-                f"{e.unknown}u, {e.group}u, {_lit(e.severity, real)}, "
+                f"{e.unknown}u, {e.group}u, {e.sensor}u, {e.learning}u, "
+                f"{_lit(e.severity, real)}, "
                 f"{_lit(e.severity_tol, real)}, {_lit(e.margin, real)}, "
                 f"{_lit(e.margin_tol, real)}}},"
             )

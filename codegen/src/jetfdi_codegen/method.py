@@ -119,6 +119,8 @@ class Expect:
     # signatures, once isolated: unknown, 1 + group, severity (%), margin, with tolerances
     unknown: int = 0
     group: int = 0
+    sensor: int = 0  # 1 + the snapshot field of a persistent bias named (issue 29), 0 none
+    learning: int = 0  # a tracked phase learning its baseline (issue 29)
     severity: float = 0.0
     severity_tol: float = 0.0
     margin: float = 0.0

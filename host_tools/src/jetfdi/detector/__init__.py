@@ -143,20 +143,19 @@ class PhaseState:
     def copy(self) -> PhaseState:
         return PhaseState(self.detection.copy(), self.detected, self.isolation.copy())
 
-    def relearn(self, fresh: TreeState | SignatureState) -> None:
+    def relearn(self, fresh: PhaseState) -> None:
         """libfdi's ``fdi_relearn`` for this phase (after a wash or a sensor
         change): a tracked detector learns its baseline anew (its first
         baseline kept), the latches and the isolation window are cleared
-        (``fresh``: a new isolation state). Untracked: as a new state."""
+        (``fresh``: a new state of the phase, whose isolation part is taken).
+        Untracked: as a new state (``fresh``'s detection part: any method's)."""
         relearn = getattr(self.detection, "relearn", None)
         if relearn is not None:
             relearn()
         else:
-            self.detection = type(self.detection).empty(
-                self.detection.window, len(self.detection.slots[0])
-            )
+            self.detection = fresh.detection
         self.detected = False
-        self.isolation = fresh
+        self.isolation = fresh.isolation
 
 
 @dataclass(frozen=True)
@@ -171,6 +170,7 @@ class StepResult:
     collected: int = 0  # snapshots in the isolation window so far
     isolation: Isolation | None = None  # latched once the window is full
     contributions: tuple[float, ...] = ()  # residual_vector: each component's part of it
+    learning: bool = False  # a tracked phase learning its baseline (no statistic, no alarm)
 
 
 @dataclass(frozen=True)
@@ -311,11 +311,12 @@ class PhaseDetector:
             iso.collected,
             iso.isolation,
             d.contributions,
+            bool(getattr(d, "learning", False)),
         )
 
     # ---- a whole sequence ----------------------------------------------------------------
     def relearn(self, state: PhaseState) -> None:
-        state.relearn(self.new_state().isolation)
+        state.relearn(self.new_state())
 
     @property
     def tracked(self) -> bool:
