@@ -188,6 +188,8 @@ GOLDEN_NAMES := $(basename $(notdir $(GOLDEN_DATA)))
 GOLDEN_DATA_TESTS := $(foreach n,$(GOLDEN_NAMES),$(BUILD)/golden/$(n)/test_float \
                        $(BUILD)/golden/$(n)/test_double)
 GOLDEN_FLAGS_bundle_mixed := -DFDI_STATE_LIMIT=2048u
+# the tracked fixture keeps each phase's baseline, its start and the inputs' mean too
+GOLDEN_FLAGS_bundle_rv_tracked := -DFDI_STATE_LIMIT=2048u
 golden_flags = $(or $(GOLDEN_FLAGS_$(1)),-DFDI_STATE_LIMIT=1536u)
 
 # (a pattern rule's targets are made together: one codegen writes all three)
@@ -325,8 +327,9 @@ firmware: $(FW)/fdi_min.elf $(FW)/fdi_test.elf
 # The image under QEMU; its exit status is the verdict. QEMU writes the
 # semihosting output to stderr. The instruction counts go to icount.txt.
 # test-target runs it on FIXTURE, then on FIXTURE_RV (build/firmware-rv).
-.PHONY: test-target-one test-target-rv firmware-rv test-target-scan test-fdi-checks-scan firmware-scan
-test-target: test-target-one test-target-rv test-target-scan
+.PHONY: test-target-one test-target-rv firmware-rv test-target-scan test-fdi-checks-scan firmware-scan \
+        test-target-tracked test-fdi-checks-tracked firmware-tracked
+test-target: test-target-one test-target-rv test-target-scan test-target-tracked
 test-target-one: firmware
 	@set -o pipefail; $(QEMU_RUN) -kernel $(FW)/fdi_test.elf < /dev/null 2>&1 | tee $(FW)/qemu.log
 	@{ echo "# $(QEMU_RUN) -kernel $(FW)/fdi_test.elf"; sed -n 's/^icount: //p' $(FW)/qemu.log; } \
@@ -354,6 +357,23 @@ test-fdi-checks-scan:
 	@$(SCAN_MAKE) test-fdi-checks-one
 firmware-scan:
 	@$(SCAN_MAKE) firmware
+# FIXTURE_TRACKED: the scan fixture with a tracker on each phase (issue 29: its
+# baseline learnt from the first 20 snapshots, then followed at gain 0.05),
+# through the target run and the checks; the tracker's code, its part of the
+# state (a baseline, its start and the inputs' mean per phase: 1,628 B) and
+# fdi_baseline are compiled for it alone (FDI_USES_TRACKER), so it has its
+# own limits: FW_SIZE_TRACKED.
+FW_SIZE_TRACKED := --text-limit 11264 --state-limit 2048
+FIXTURE_TRACKED ?= tests/data/bundle_rv_tracked.json
+TRACKED_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_TRACKED) GEN=$(BUILD)/gen/tracked \
+          FW=$(BUILD)/firmware-tracked FUZZ=$(BUILD)/fuzz-tracked FDI_CHECK_OUT=$(BUILD)/checks-tracked \
+          FLIGHT_REFERENCE=float32 FW_SIZE_FLAGS="$(FW_SIZE_TRACKED)"
+test-target-tracked:
+	@$(TRACKED_MAKE) test-target-one
+test-fdi-checks-tracked:
+	@$(TRACKED_MAKE) test-fdi-checks-one
+firmware-tracked:
+	@$(TRACKED_MAKE) firmware
 RV_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_RV) GEN=$(GEN_RV) FW=$(BUILD)/firmware-rv \
           FUZZ=$(BUILD)/fuzz-rv FDI_CHECK_OUT=$(BUILD)/checks-rv FLIGHT_REFERENCE=float32 \
           FW_SIZE_FLAGS="$(FW_SIZE_RV)"
@@ -394,7 +414,8 @@ NOHEAP_DIR     := $(FDI_CHECK_OUT)/obj/fdi-noheap
 NOHEAP_OBJ     := $(foreach p,float double,$(patsubst libfdi/src/%.c,$(NOHEAP_DIR)/$(p)/%.o,$(FDI_SRC)) \
                     $(NOHEAP_DIR)/$(p)/fdi_model.o)
 
-.PHONY: test-fdi-checks test-fdi-checks-one test-fdi-checks-rv fuzz-short fuzz misra cppcheck-fdi no-heap
+.PHONY: test-fdi-checks test-fdi-checks-one test-fdi-checks-rv test-fdi-checks-tracked fuzz-short fuzz \
+        misra cppcheck-fdi no-heap
 
 $(FDI_CHECK_STAMP):
 	@missing=""; for p in $(FDI_CHECK_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
@@ -406,7 +427,7 @@ $(FDI_CHECK_STAMP):
 	@mkdir -p $(@D) && touch $@
 
 # On FIXTURE, then on FIXTURE_RV (RV_MAKE: build/fuzz-rv, build/checks-rv).
-test-fdi-checks: test-fdi-checks-one test-fdi-checks-rv test-fdi-checks-scan
+test-fdi-checks: test-fdi-checks-one test-fdi-checks-rv test-fdi-checks-scan test-fdi-checks-tracked
 test-fdi-checks-one: fuzz-short misra cppcheck-fdi no-heap
 test-fdi-checks-rv:
 	@$(RV_MAKE) test-fdi-checks-one

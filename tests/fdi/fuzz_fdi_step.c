@@ -1,4 +1,4 @@
-/* fuzz_fdi_step.c - libFuzzer target for fdi_step (clang -fsanitize=fuzzer,address,undefined;
+/* fuzz_fdi_step.c - libFuzzer target for fdi_step and fdi_relearn (clang -fsanitize=fuzzer,address,undefined;
  * built twice by make: float and -DFDI_DOUBLE).
  *
  * The input is a sequence of records, each one snapshot stepped through one
@@ -6,10 +6,12 @@
  *
  *   byte 0        XORed into the base row's phase id (sign-extended: 0x80..0xff
  *                 give negative ids, others unknown or the other phase)
- *   bytes 1-2     row skip s, 15 bits little endian: the base row is the golden
+ *   bytes 1-2     row skip s, 14 bits little endian: the base row is the golden
  *                 row (previous + 1 + s) mod FDI_GOLDEN_ROWS (the first: s mod
  *                 rows); when it starts another golden sequence than the
- *                 previous record's, fdi_init first, unless bit 15 is set
+ *                 previous record's, fdi_init first, unless bit 15 is set;
+ *                 fdi_relearn before the step when bit 14 differs from the
+ *                 base row's relearn (the golden test's)
  *   then per field sizeof(fdi_real) bytes XORed into the raw bits of the base
  *   row's value, so every bit pattern occurs (NaN, Inf, huge, denormal, -0)
  *
@@ -31,7 +33,11 @@
  *     means) is finite, the decision fields are in range, and only the snapshot's
  *     phase state changed and it holds only finite values; residual_vector: its
  *     contributions add up (in order) to its statistic, which alarms exactly
- *     above the threshold, and are zero until it is ready;
+ *     above the threshold, and are zero until it is ready; a learning phase
+ *     neither ready nor alarming; a sensor named only once isolated, with no
+ *     fault;
+ *   - fdi_relearn: FDI_OK (FDI_BAD_STATE only from state bytes, the state
+ *     then byte-identical), every phase's latches and isolation window clear;
  * and under ASan + UBSan no memory error and no undefined behaviour.
  */
 #include <math.h>
@@ -114,13 +120,27 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     for (rec = 0u; ((rec + 1u) * RECORD_BYTES) <= size; ++rec) {
         const uint8_t *r = data + (rec * RECORD_BYTES);
-        const uint32_t skip = (uint32_t)r[1] | ((uint32_t)(r[2] & 0x7fu) << 8);
+        const uint32_t skip = (uint32_t)r[1] | ((uint32_t)(r[2] & 0x3fu) << 8);
         fdi_status s;
         row = (row + 1u + skip) % FDI_GOLDEN_ROWS;
         if ((fdi_golden_in[row].seq != seq) && ((r[2] & 0x80u) == 0u) && !crafted) {
             CHECK(fdi_init(&st) == FDI_OK);
         }
         seq = fdi_golden_in[row].seq;
+        if (((r[2] & 0x40u) != 0u) != (fdi_golden_in[row].relearn != 0u)) {
+            before = st;
+            s = fdi_relearn(&st);
+            CHECK(s == FDI_OK || (s == FDI_BAD_STATE && crafted));
+            if (s != FDI_OK) {
+                CHECK(memcmp(&st, &before, sizeof st) == 0);
+            } else {
+                int32_t q;
+                for (q = 0; q < (int32_t)FDI_N_PHASE_IDS; ++q) {
+                    CHECK(st.phase[q].detected == 0u && st.phase[q].isolated == 0u &&
+                          st.phase[q].fault == 0u && st.phase[q].collected == 0u);
+                }
+            }
+        }
         memset(&snap, 0, sizeof snap);
         snapshot_of(r, row, &snap);
         before = st;
@@ -157,7 +177,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             /* isolated: a fault named, or (signatures) "unknown" with none */
             CHECK(res.isolated == 0u ||
                   (res.detected != 0u && res.path_len > 0u &&
-                   ((res.fault != FDI_FAULT_NONE) == (res.unknown == 0u))));
+                   ((res.fault != FDI_FAULT_NONE) == (res.unknown == 0u && res.sensor == 0u))));
+            CHECK(res.sensor <= FDI_N_FIELDS && (res.sensor == 0u || res.isolated != 0u));
+            CHECK(res.learning <= 1u &&
+                  (res.learning == 0u || (res.ready[0] == 0u && res.alarm == 0u)));
             CHECK(res.alarm == 0u || res.detected != 0u);
             CHECK(res.unknown == 0u || res.isolated != 0u);
             CHECK(isfinite(res.severity));
@@ -196,6 +219,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 #if FDI_USES_RESIDUAL_VECTOR
                 CHECK(crafted || finite_all(&ps->residual_vector.ring[0][0],
                                  sizeof ps->residual_vector.ring / sizeof ps->residual_vector.ring[0][0]));
+#if FDI_USES_TRACKER
+                CHECK(crafted || (finite_all(ps->residual_vector.tracked.base, FDI_MAX_SENSORS) &&
+                                  finite_all(ps->residual_vector.tracked.start, FDI_MAX_SENSORS) &&
+                                  finite_all(ps->residual_vector.tracked.inputs, FDI_MAX_RV_INPUTS)));
+#endif
                 CHECK(ps->residual_vector.head < rm->window && ps->residual_vector.count <= rm->window);
 #endif
             } else {

@@ -59,6 +59,31 @@ static int decisions_differ(const fdi_result *r, const fdi_golden_expect *e)
     return d;
 }
 
+#if FDI_USES_TRACKER && FDI_GOLDEN_BASELINE
+/* A tracked phase's baseline after the row (fdi_baseline), as the
+ * specification's TrackedState holds it: b, start and the inputs' mean. */
+static void check_baseline(golden_report *rep, uint32_t row, const fdi_state *st, int32_t phase,
+                           const fdi_golden_expect *e)
+{
+    fdi_real b[FDI_MAX_SENSORS] = {0};
+    fdi_real start[FDI_MAX_SENSORS] = {0};
+    fdi_real inputs[FDI_MAX_RV_INPUTS] = {0};
+    uint32_t j;
+    if (fdi_baseline(st, phase, b, start, inputs) != FDI_OK) {
+        return; /* not a tracked phase's row */
+    }
+    for (j = 0u; j < FDI_MAX_SENSORS; ++j) {
+        value(rep, row, "baseline", b[j], e->base[j], FDI_GOLDEN_TOL * (1 + fabs(e->base[j])));
+        value(rep, row, "baseline start", start[j], e->start[j],
+              FDI_GOLDEN_TOL * (1 + fabs(e->start[j])));
+    }
+    for (j = 0u; j < FDI_MAX_RV_INPUTS; ++j) {
+        value(rep, row, "baseline inputs", inputs[j], e->inputs[j],
+              FDI_GOLDEN_TOL * (1 + fabs(e->inputs[j])));
+    }
+}
+#endif
+
 void golden_check(golden_report *rep)
 {
     static fdi_state st;
@@ -97,6 +122,9 @@ void golden_check(golden_report *rep)
             fail(rep, i, "status", res.status, e->status);
             continue;
         }
+#if FDI_USES_TRACKER && FDI_GOLDEN_BASELINE
+        check_baseline(rep, i, &st, in->phase, e);
+#endif
         if (res.status != FDI_OK) {
             if (memcmp(&before, &st, sizeof st) != 0) {
                 fail(rep, i, "state changed by a refused snapshot", 1, 0);

@@ -282,9 +282,13 @@ static void test_an_unreachable_window_sum_is_refused(void **unused)
             seq = (int)fdi_golden_in[i].seq;
             (void)fdi_init(&st);
         }
+        if (fdi_golden_in[i].relearn != 0u) {
+            assert_int_equal(fdi_relearn(&st), FDI_OK);
+        }
         golden_snapshot(i, &snap);
         (void)fdi_step(&st, &snap, &res);
         if ((e->status != FDI_OK) || (e->collected == 0u) || (e->isolated != 0u) ||
+            (fdi_golden_in[i + 1u].relearn != 0u) ||
             (fdi_golden_in[i + 1u].seq != fdi_golden_in[i].seq) ||
             (fdi_golden_in[i + 1u].phase != fdi_golden_in[i].phase) ||
             (next->status != FDI_OK) || (next->collected == 0u)) {
@@ -395,9 +399,16 @@ static void test_an_alarm_is_strict_at_the_threshold(void **unused)
         pm = fdi_phases[in->phase];
         used++;
         for (shift = 0u; shift < SHIFTS; ++shift) {
-            const uint16_t w = (pm->detection == FDI_DETECTION_EGT_MODELS)
-                                   ? pm->egt_models->window[0]
-                                   : pm->residual_vector->window;
+            /* a tracked phase learns first: its window then fills */
+#if FDI_USES_TRACKER
+            const uint16_t learn =
+                (pm->detection == FDI_DETECTION_EGT_MODELS) ? 0u : pm->residual_vector->learn;
+#else
+            const uint16_t learn = 0u;
+#endif
+            const uint16_t w = (uint16_t)(learn + ((pm->detection == FDI_DETECTION_EGT_MODELS)
+                                                       ? pm->egt_models->window[0]
+                                                       : pm->residual_vector->window));
             fdi_real lo;
             fdi_real hi;
             uint32_t k;

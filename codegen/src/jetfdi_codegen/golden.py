@@ -51,6 +51,7 @@ from jetfdi.bundle import (
     Bundle,
 )
 from jetfdi.detector import Detector, PhaseDetector, Status
+from jetfdi.methods.residual_vector.spec import TrackedState
 from jetfdi.snapshots import PHASES, PLAUSIBLE
 
 from jetfdi_codegen import emit
@@ -328,6 +329,13 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
                    int(res.isolation is not None), 0, 0, 0, res.collected,
                    Values.zero(sz.max_variants, sz.max_sensors),
                    [0] * D, [0.0] * D, [0.0] * D)  # fmt: skip
+        tracked = states[row.phase].detection if row.phase in states else None
+        if isinstance(tracked, TrackedState):  # fdi_baseline after the row
+            pad = [0.0] * (sz.max_sensors - len(tracked.base))
+            e.base = [float(v) for v in tracked.base] + pad
+            e.start = [float(v) for v in tracked.start or [0.0] * len(tracked.base)] + pad
+            e.inputs = [float(v) for v in tracked.inputs]
+            e.inputs += [0.0] * (sz.max_rv_inputs - len(e.inputs))
         if res.status == Status.OK:
             e.learning = int(res.learning)
             trackers[row.phase].values(res, snap, e.detection)
@@ -365,8 +373,10 @@ def _iarr(vals: Sequence[int]) -> str:
 
 
 def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
-    """``fdi_golden.h``: the inputs once, the expected outputs per precision."""
+    """``fdi_golden.h``: the inputs once, the expected outputs per precision
+    (and, when a phase tracks, its baseline after each row: FDI_GOLDEN_BASELINE)."""
     ph_id = {p: i for i, p in enumerate(PHASES)}
+    tracks = any(getattr(p, "tracker", None) is not None for p in b.phases)
     out = [
         banner,
         "#ifndef FDI_GOLDEN_H",
@@ -380,6 +390,7 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
         f"#define FDI_GOLDEN_SEQUENCES {len({r.seq for r in rows})}",
         f"#define FDI_GOLDEN_TOL {TOL!r}  /* relative parity of values */",
         f"#define FDI_GOLDEN_MARGIN {MARGIN!r}  /* decisions this near a threshold may differ */",
+        f"#define FDI_GOLDEN_BASELINE {int(tracks)}  /* 1: each row's tracked baseline too */",
         "",
         "typedef struct {",
         "    uint16_t seq; /* a new sequence starts from fdi_init */",
@@ -401,6 +412,15 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
         "    uint8_t unknown, group, sensor; /* signatures */",
         "    uint8_t learning; /* a tracked phase learning its baseline */",
         "    fdi_real severity, severity_tol, margin, margin_tol;",
+        *(
+            [
+                "    /* the row's phase's baseline after it (fdi_baseline), when tracked */",
+                "    fdi_real base[FDI_MAX_SENSORS], start[FDI_MAX_SENSORS];",
+                "    fdi_real inputs[FDI_MAX_RV_INPUTS];",
+            ]
+            if tracks
+            else []
+        ),
         "} fdi_golden_expect;",
         "",
         "static const fdi_golden_input fdi_golden_in[FDI_GOLDEN_ROWS] = {",
@@ -428,7 +448,15 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
                 f"{e.unknown}u, {e.group}u, {e.sensor}u, {e.learning}u, "
                 f"{_lit(e.severity, real)}, "
                 f"{_lit(e.severity_tol, real)}, {_lit(e.margin, real)}, "
-                f"{_lit(e.margin_tol, real)}}},"
+                f"{_lit(e.margin_tol, real)}"
+                + (
+                    f", {_arr(e.base or [0.0] * sz.max_sensors, real)}, "
+                    f"{_arr(e.start or [0.0] * sz.max_sensors, real)}, "
+                    f"{_arr(e.inputs or [0.0] * sz.max_rv_inputs, real)}"
+                    if tracks
+                    else ""
+                )
+                + "},"
             )
         out.append("};")
     out += ["#endif", "", "#endif /* FDI_GOLDEN_H */", ""]

@@ -121,6 +121,10 @@ class Expect:
     group: int = 0
     sensor: int = 0  # 1 + the snapshot field of a persistent bias named (issue 29), 0 none
     learning: int = 0  # a tracked phase learning its baseline (issue 29)
+    # a tracked phase's baseline after the row (fdi_baseline): b, start, the inputs' mean
+    base: list[float] = field(default_factory=list)
+    start: list[float] = field(default_factory=list)
+    inputs: list[float] = field(default_factory=list)
     severity: float = 0.0
     severity_tol: float = 0.0
     margin: float = 0.0

@@ -21,7 +21,10 @@ phase was trained on (its isolation part's faults; a phase that only
 detects: the eight faults), at ``SEVERITY`` % (3 %, the severity the
 thesis's isolation sets train at) or, where the isolation part states the
 severities it isolates a fault at (the fault tree's isolable range), the
-middle of that range, from the first snapshot of a fresh state:
+middle of that range, from the first snapshot of a fresh state (a tracked
+phase, issue 29: after its tracker's ``learn`` healthy snapshots of the same
+case, from which it learns its baseline; the onset is then the first
+faulty one):
 
 * where a simulator applies (below), the fault is simulated through it at
   its own healthy operating points (the same conditions, the fault's
@@ -185,6 +188,19 @@ def _steps(d: PhaseDetector, cols: Mapping[str, Array], st: Any) -> list[Any]:
     return [d.step(st, {c: float(v[i]) for c, v in cols.items()}) for i in range(n)]
 
 
+def _learning(d: PhaseDetector) -> int:
+    """The snapshots a tracked phase learns its baseline from (0: untracked)."""
+    tracker = getattr(d.phase, "tracker", None)
+    return int(tracker.learn) if tracker is not None else 0
+
+
+def _at_least(cols: Mapping[str, Array], n: int) -> dict[str, Array]:
+    """The rows of ``cols`` again and again, in order, to at least ``n``."""
+    rows = len(next(iter(cols.values())))
+    idx = np.resize(np.arange(rows), max(rows, n))
+    return {c: v[idx] for c, v in cols.items()}
+
+
 def problems(b: Any) -> list[str]:
     """What keeps the bundle's detectors from working, one line each."""
     out: list[str] = []
@@ -221,9 +237,10 @@ def _own_points(d: PhaseDetector, name: str) -> list[str]:
         if any(r.variant_alarm[j] for r in res):
             out.append(f"{ph} ({name}): {d.variants[j]} alarms on its own healthy operating points")
             continue
-        # the fault after the healthy points, long enough for both windows
+        # the fault after the healthy points (a tracked phase's learning
+        # done), long enough for both windows
         st = d.new_state()
-        _steps(d, healthy, st)
+        _steps(d, _at_least(healthy, _learning(d)), st)
         need = d.windows[j] + (iso.window if iso is not None else 0) + 1
         reps = 1 + need // len(healthy[EGT])
         res = _steps(d, _fault(d, {c: np.tile(v, reps) for c, v in healthy.items()}), st)
@@ -340,15 +357,23 @@ def _named(iso_fault: str, fault: str) -> bool:
 
 
 def _first_alarm(
-    d: PhaseDetector, cols: Mapping[str, Array], length: int
-) -> tuple[int | None, Run]:
+    d: PhaseDetector, cols: Mapping[str, Array], length: int,
+    lead: Mapping[str, Array] | None = None,
+) -> tuple[int | None, Run, int]:  # fmt: skip
     """The sequence of ``length`` snapshots (the points again and again, in
-    order) through ``run``: the row of its first alarm, and the run."""
+    order) through ``run``, after a tracked phase's learning (``lead``'s
+    healthy rows again and again): the row of its first alarm from the
+    onset, the run and the rows before the onset."""
     n = len(next(iter(cols.values())))
     idx = np.resize(np.arange(n), length)
-    run = d.run({c: v[idx] for c, v in cols.items()})
-    alarms = np.flatnonzero(run.alarm)  # (run sets detected_at only where it isolates)
-    return (int(alarms[0]) if len(alarms) else None), run
+    seq = {c: v[idx] for c, v in cols.items()}
+    before = _learning(d) if lead is not None else 0
+    if before:
+        first = {c: v[: before] for c, v in _at_least(lead, before).items()}  # type: ignore[arg-type]
+        seq = {c: np.concatenate([first[c], v]) for c, v in seq.items()}
+    run = d.run(seq)
+    alarms = np.flatnonzero(run.alarm[before:])  # (run sets detected_at only where it isolates)
+    return (int(alarms[0]) if len(alarms) else None), run, before
 
 
 def _faults(d: PhaseDetector, engine: str) -> list[str]:
@@ -377,11 +402,12 @@ def _faults(d: PhaseDetector, engine: str) -> list[str]:
             cols = case(a.fault, sev)
             if cols is None:
                 break
-            at, run = _first_alarm(d, cols, length)
+            lead = case(a.fault, 0.0) if _learning(d) else None  # healthy: learnt first
+            at, run, before = _first_alarm(d, cols, length, lead)
             if at is not None and at < delay:
                 hit = (sev, run)
                 break
-            seen = run.statistic[0][:delay]
+            seen = run.statistic[0][before : before + delay]
             top = float(np.nanmax(seen)) if np.isfinite(seen).any() else 0.0
             if top > d.detection.beyond_noise():  # no noise hides it: it must alarm here
                 why = (
