@@ -32,7 +32,9 @@ typedef struct {
     const fdi_real *span;   /* per reference input: max - min (1 where equal) */
     const fdi_real *coef;   /* [(f * n_sensors + sensor) * (1 + n_inputs) + j] */
     const uint8_t *fault;   /* per signature its fdi_fault */
-    const uint8_t *group;   /* per signature 0, or 1 + its ambiguity group */
+#if FDI_USES_SIG_GROUPS
+    const uint8_t *group;   /* per signature 0, or 1 + its ambiguity group; NULL: none */
+#endif
     uint8_t n_signatures;
     uint8_t n_inputs;       /* 0: constant signatures, or the references' (3 corrected, 4 not) */
     uint16_t window;        /* the isolation window, in snapshots */

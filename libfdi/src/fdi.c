@@ -367,8 +367,8 @@ fdi_status fdi_relearn(fdi_state *state)
             st = FDI_BAD_STATE;
         }
     }
-    for (p = 0u; (st == FDI_OK) && (p < (uint32_t)FDI_N_PHASE_IDS); ++p) {
 #if FDI_USES_TRACKER
+    for (p = 0u; (st == FDI_OK) && (p < (uint32_t)FDI_N_PHASE_IDS); ++p) {
         /* as fdi_init makes it, but for what its detection method keeps */
         const fdi_phase_model *pm = fdi_phases[p];
         fdi_phase_state fresh;
@@ -378,10 +378,12 @@ fdi_status fdi_relearn(fdi_state *state)
             det->relearn(pm, &fresh, &state->phase[p]);
         }
         state->phase[p] = fresh;
-#else
-        (void)memset(&state->phase[p], 0, sizeof(state->phase[p])); /* as fdi_init makes it */
-#endif
     }
+#else
+    if (st == FDI_OK) {
+        st = fdi_init(state); /* nothing kept: every phase as fdi_init makes it */
+    }
+#endif
     return st;
 }
 

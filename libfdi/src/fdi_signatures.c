@@ -50,15 +50,16 @@ static bool fdi_signatures_residuals(const fdi_phase_model *pm, const fdi_real *
     const uint32_t at = ns + ((uint32_t)regime * nb);
     fdi_real energy = (fdi_real)0;
     uint32_t i;
-    for (i = 0u; i < n; ++i) {
-        p->r[i] = (i < ns) ? rv->u[i] : (fdi_real)0;
+    for (i = 0u; i < ns; ++i) {
+        p->r[i] = rv->u[i];
+        energy += rv->u[i] * rv->u[i];
+    }
+    for (i = ns; i < n; ++i) {
+        p->r[i] = (fdi_real)0;
     }
     p->r[at] = (fdi_real)1;
     for (i = 0u; i < ni; ++i) {
         p->r[at + 1u + i] = (rv->x[i] - sg->lo[i]) / sg->span[i];
-    }
-    for (i = 0u; i < ns; ++i) {
-        energy += rv->u[i] * rv->u[i];
     }
     p->r[n] = energy;
     (void)f;
@@ -176,19 +177,23 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
     uint32_t k;
     uint32_t c;
     *kind = (uint8_t)FDI_SENSOR_BIAS;
-    for (j = 0u; j < ns; ++j) {
+    for (j = 0u; j < (ns + (uint32_t)sg->n_input_biases); ++j) { /* the sensors, then the inputs */
         fdi_real r;
-        for (i = 0u; i < ns; ++i) {
-            b[i] = (fdi_real)0;
-        }
-        for (k = 0u; k < (uint32_t)n_regimes; ++k) {
-            const fdi_real cnt = m[ns + (k * nb)];
-            if (cnt != (fdi_real)0) {
-                const fdi_real *l = rm->regimes[k].whitening;
-                for (i = j; i < ns; ++i) {
-                    b[i] = b[i] + (cnt * l[((i * (i + 1u)) / 2u) + j]);
+        if (j < ns) { /* sum over the regimes seen of count_k x column j of L_k */
+            for (i = 0u; i < ns; ++i) {
+                b[i] = (fdi_real)0;
+            }
+            for (k = 0u; k < (uint32_t)n_regimes; ++k) {
+                const fdi_real cnt = m[ns + (k * nb)];
+                if (cnt != (fdi_real)0) {
+                    const fdi_real *l = rm->regimes[k].whitening;
+                    for (i = j; i < ns; ++i) {
+                        b[i] = b[i] + (cnt * l[((i * (i + 1u)) / 2u) + j]);
+                    }
                 }
             }
+        } else { /* an input bias's signature */
+            fdi_signatures_whitened(&sg->bias_coef[(j - ns) * ns * nb], rm, n_regimes, nb, m, b);
         }
         r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
         if ((j == 0u) || (r < best)) {
@@ -197,27 +202,19 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
             *size = s;
         }
     }
-    for (j = 0u; j < (uint32_t)sg->n_input_biases; ++j) {
-        fdi_real r;
-        fdi_signatures_whitened(&sg->bias_coef[j * ns * nb], rm, n_regimes, nb, m, b);
-        r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
-        if (r < best) {
-            best = r;
-            *at = ns + j;
-            *size = s;
-        }
-    }
     for (j = 0u; j < nf; ++j) {
         for (c = j + 1u; c < nf; ++c) {
-            const bool grouped = (sg->group[j] != 0u) && (sg->group[j] == sg->group[c]);
             fdi_real ac = (fdi_real)0;
-            fdi_real det = (fdi_real)0;
-            if (!grouped) {
-                for (i = 0u; i < ns; ++i) {
-                    ac += g[j][i] * g[c][i];
-                }
-                det = (gg[j] * gg[c]) - (ac * ac);
+            fdi_real det;
+            for (i = 0u; i < ns; ++i) {
+                ac += g[j][i] * g[c][i];
             }
+            det = (gg[j] * gg[c]) - (ac * ac);
+#if FDI_USES_SIG_GROUPS
+            if ((sg->group != NULL) && (sg->group[j] != 0u) && (sg->group[j] == sg->group[c])) {
+                det = (fdi_real)0; /* one ambiguity group: not an alternative */
+            }
+#endif
             if (det > (fdi_real)0) {
                 const fdi_real sa = ((gg[c] * gu[j]) - (ac * gu[c])) / det;
                 const fdi_real sc = ((gg[j] * gu[c]) - (ac * gu[j])) / det;
@@ -272,8 +269,8 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     uint32_t i;
     uint32_t f;
     uint8_t fault;
-    for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
-        m[i] = (i <= n) ? (ss->sums[i] / w) : (fdi_real)0; /* m[n]: the mean |u|^2 */
+    for (i = 0u; i <= n; ++i) { /* the window means; m[n]: the mean |u|^2 */
+        m[i] = ss->sums[i] / w;
     }
     for (i = 0u; i < ns; ++i) {
         energy += m[i] * m[i];
@@ -320,7 +317,9 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     } else {
         /* named */
     }
-    ss->group = (ss->unknown != 0u) ? 0u : sg->group[best];
+#if FDI_USES_SIG_GROUPS
+    ss->group = ((ss->unknown != 0u) || (sg->group == NULL)) ? 0u : sg->group[best];
+#endif
     fault = (ss->unknown != 0u) ? (uint8_t)FDI_FAULT_NONE : sg->fault[best];
     ss->sensor = 0u;
     if ((ss->unknown == (uint8_t)FDI_SENSOR_BIAS) && (energy >= (FDI_SIG_PERSISTENCE * m[n]))) {
@@ -379,13 +378,13 @@ static bool fdi_signatures_finite(const fdi_phase_model *pm, const fdi_phase_sta
     const fdi_signatures_state *ss = &ps->signatures;
     const fdi_real limit = FDI_VALUE_LIMIT * (fdi_real)sg->window;
     const uint32_t n = (uint32_t)rm->n_sensors + ((uint32_t)pm->n_regimes * (sg->n_inputs + 1u));
-    bool ok = true;
+    const fdi_real energy = limit * (FDI_VALUE_LIMIT * (fdi_real)FDI_MAX_SENSORS); /* |u|^2's */
+    uint32_t bad = 0u;
     uint32_t i;
-    for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
-        const fdi_real at = (i == n) ? ((limit * FDI_VALUE_LIMIT) * (fdi_real)rm->n_sensors) : limit;
-        ok = ok && fdi_bounded(ss->sums[i], at);
+    for (i = 0u; i <= n; ++i) { /* (the sums after |u|^2's are never read) */
+        bad |= fdi_flag(!fdi_bounded(ss->sums[i], (i < n) ? limit : energy));
     }
-    return ok;
+    return bad == 0u;
 }
 
 /* The signature chosen (or the sensor named past them) and its codes within
@@ -399,16 +398,15 @@ static bool fdi_signatures_bounded(const fdi_phase_model *pm, const fdi_phase_st
     const fdi_signatures_state *ss = &ps->signatures;
     uint32_t bad = 0u; /* each term 1 when out of bounds; OR-ed, not branched */
     if ((sg != NULL) && (rm != NULL)) {
-        const bool named = ss->sensor != 0u; /* a persistent bias named */
+        const bool named = ss->sensor != 0u; /* a persistent bias named: no reason */
         const bool none = named || (ss->unknown != 0u); /* no fault reported */
         bad = fdi_flag(ss->best >= (sg->n_signatures + rm->n_sensors + sg->n_input_biases)) |
               fdi_flag(named != (ss->best >= sg->n_signatures)) |
               fdi_flag(ss->sensor > (uint8_t)FDI_N_FIELDS) |
-              fdi_flag(named && (ss->unknown != 0u)) |
-              fdi_flag(ss->unknown > (uint8_t)FDI_TWO_FAULTS) |
+              fdi_flag(ss->unknown > (named ? (uint8_t)FDI_NAMED : (uint8_t)FDI_TWO_FAULTS)) |
               fdi_flag(ss->group > sg->n_signatures) |
-              fdi_flag((ps->isolated == 0u) && none) |
-              fdi_flag((ps->isolated != 0u) && ((ps->fault == (uint8_t)FDI_FAULT_NONE) != none)) |
+              /* isolated (the fault latch: fdi.c) with no fault exactly when none */
+              fdi_flag(none != ((ps->isolated != 0u) && (ps->fault == (uint8_t)FDI_FAULT_NONE))) |
               fdi_flag(!fdi_finite(ss->severity)) | fdi_flag(!fdi_finite(ss->margin)) |
               fdi_flag(!fdi_finite(ss->share));
     }

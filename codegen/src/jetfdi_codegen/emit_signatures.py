@@ -66,10 +66,13 @@ def uses(parts: list[PhaseDetector]) -> list[str]:
     (``jetfdi.methods.signatures.spec.SENSOR_PERSISTENCE``)."""
     if not parts:
         return []
+    groups = any(_part(d).ambiguity for d in parts)
     return [
         "/* signatures: a bias is named (its sensor, its size) when W |u_bar|^2 >= this",
         " * share of the window's sum of |u|^2 (it persists over the window). */",
         f"#define FDI_SIG_PERSISTENCE {literal(SENSOR_PERSISTENCE)}",
+        "/* A phase has ambiguity groups (1): libfdi compiles their tables and tests. */",
+        f"#define FDI_USES_SIG_GROUPS {int(groups)}",
     ]
 
 
@@ -138,13 +141,19 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         *real_table(
             f"{at}_coef", coef, f"{ph}: [(signature * sensors + sensor) * (1 + inputs) + j]"
         ),
-        f"/* {ph}: per signature its fault and 1 + its ambiguity group (0: none) */",
+        f"/* {ph}: per signature its fault (and 1 + its ambiguity group, 0: none) */",
         f"static const uint8_t {at}_fault[] = {{",
         *c_list([fault_enum(s.fault) for s in p.signatures]),
         "};",
-        f"static const uint8_t {at}_group[] = {{",
-        *c_list([f"{group.get(s.fault, 0)}u" for s in p.signatures]),
-        "};",
+        *(
+            [
+                f"static const uint8_t {at}_group[] = {{",
+                *c_list([f"{group.get(s.fault, 0)}u" for s in p.signatures]),
+                "};",
+            ]
+            if group
+            else []  # none: NULL (and no member unless a phase has some, FDI_USES_SIG_GROUPS)
+        ),
         *real_table(
             f"{at}_unknown_share", _shares(p, p.unknown_share),
             f"{ph}: per signature the share of window |u|^2 it may leave unexplained",
@@ -172,7 +181,7 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         f"    .span = {f'{at}_span' if p.lo else 'NULL'},",
         f"    .coef = {at}_coef,",
         f"    .fault = {at}_fault,",
-        f"    .group = {at}_group,",
+        *([f"    .group = {at}_group,"] if group else []),
         f"    .n_signatures = {len(p.signatures)}u,",
         f"    .n_inputs = {len(p.lo)}u,",
         f"    .window = {p.window}u,",
