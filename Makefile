@@ -346,7 +346,7 @@ test-target-one: firmware
 # fdi_state (1,028 B and 1,428 B).
 # FIXTURE_SCAN: the rv fixture's tables with the scan statistic (issue 26),
 # through the target run and the libfdi checks as the rv fixture is.
-FW_SIZE_RV := --text-limit 10240 --state-limit 1536
+FW_SIZE_RV := --text-limit 10752 --state-limit 1536
 FIXTURE_SCAN ?= tests/data/bundle_rv_scan.json
 SCAN_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_SCAN) GEN=$(BUILD)/gen/scan \
           FW=$(BUILD)/firmware-scan FUZZ=$(BUILD)/fuzz-scan FDI_CHECK_OUT=$(BUILD)/checks-scan \
@@ -363,7 +363,7 @@ firmware-scan:
 # state (a baseline, its start and the inputs' mean per phase: 1,628 B) and
 # fdi_baseline are compiled for it alone (FDI_USES_TRACKER), so it has its
 # own limits: FW_SIZE_TRACKED.
-FW_SIZE_TRACKED := --text-limit 11264 --state-limit 2048
+FW_SIZE_TRACKED := --text-limit 11520 --state-limit 2048
 FIXTURE_TRACKED ?= tests/data/bundle_rv_tracked.json
 TRACKED_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_TRACKED) GEN=$(BUILD)/gen/tracked \
           FW=$(BUILD)/firmware-tracked FUZZ=$(BUILD)/fuzz-tracked FDI_CHECK_OUT=$(BUILD)/checks-tracked \

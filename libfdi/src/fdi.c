@@ -371,17 +371,16 @@ fdi_status fdi_relearn(fdi_state *state)
     for (p = 0u; (st == FDI_OK) && (p < (uint32_t)FDI_N_PHASE_IDS); ++p) {
         /* as fdi_init makes it, but for what its detection method keeps */
         const fdi_phase_model *pm = fdi_phases[p];
-        fdi_phase_state fresh;
-        (void)memset(&fresh, 0, sizeof(fresh));
         det = (pm != NULL) ? fdi_detection_of(pm) : NULL;
         if ((det != NULL) && (det->relearn != NULL)) {
-            det->relearn(pm, &fresh, &state->phase[p]);
+            det->relearn(pm, &state->phase[p]);
+        } else {
+            (void)memset(&state->phase[p], 0, sizeof(state->phase[p]));
         }
-        state->phase[p] = fresh;
     }
 #else
-    if (st == FDI_OK) {
-        st = fdi_init(state); /* nothing kept: every phase as fdi_init makes it */
+    if (st == FDI_OK) { /* nothing kept: every phase as fdi_init makes it */
+        (void)memset(state->phase, 0, sizeof(state->phase));
     }
 #endif
     return st;

@@ -148,11 +148,10 @@ typedef struct fdi_detection_ops {
      * tracked baseline finite). */
     bool (*bounded)(const fdi_phase_model *pm, const fdi_phase_state *ps);
 #if FDI_USES_TRACKER
-    /* fdi_relearn, its part: into fresh (a phase state as fdi_init makes
-     * it) what it keeps of old (a tracked baseline, learning anew). NULL:
-     * nothing. */
-    void (*relearn)(const fdi_phase_model *pm, fdi_phase_state *fresh,
-                    const fdi_phase_state *old);
+    /* fdi_relearn: the phase's state as fdi_init makes it but for what the
+     * method keeps (a tracked baseline, learning anew). NULL: it keeps
+     * nothing (fdi.c clears the phase). */
+    void (*relearn)(const fdi_phase_model *pm, fdi_phase_state *ps);
     /* fdi_baseline: a tracked phase's baseline into b, start and inputs
      * (each NULL: not written); false, nothing written: the phase is not
      * tracked. NULL: the method tracks nothing. */

@@ -29,6 +29,8 @@
 #include "fdi_method.h"
 #include "fdi_window.h"
 
+#include <string.h>
+
 #if FDI_USES_RESIDUAL_VECTOR
 
 /* Step 4 in regime table rg: normalise the inputs, the terms, each sensor's
@@ -314,27 +316,28 @@ static void fdi_residual_vector_track(const fdi_residual_vector *rm, fdi_residua
                                       const fdi_residual_vector_pending *p)
 {
     fdi_residual_vector_baseline *t = &rs->tracked;
-    const uint32_t ns = rm->n_sensors;
-    const uint32_t ni = rm->n_inputs;
+    const bool learning = p->learning != 0u;
     fdi_real g = rm->gain;
-    uint32_t i;
-    if (p->learning != 0u) {
+    if (learning) {
         t->learnt = (uint16_t)(t->learnt + 1u);
         g = (fdi_real)1 / (fdi_real)t->learnt;
     } else {
         fdi_residual_vector_push(rm, rs, p->u);
     }
-    if ((p->learning != 0u) || (p->alarm == 0u)) { /* an alarming snapshot never moves it */
-        for (i = 0u; i < ns; ++i) {
+    if (learning || (p->alarm == 0u)) { /* an alarming snapshot never moves it */
+        /* the first learning's end: start takes b */
+        const bool ends = learning && (t->learnt == rm->learn) && (t->started == 0u);
+        uint32_t i;
+        for (i = 0u; i < (uint32_t)rm->n_sensors; ++i) {
             t->base[i] = t->base[i] + (g * (p->e[i] - t->base[i]));
-        }
-        for (i = 0u; i < ni; ++i) {
-            t->inputs[i] = t->inputs[i] + (g * (p->x[i] - t->inputs[i]));
-        }
-        if ((p->learning != 0u) && (t->learnt == rm->learn) && (t->started == 0u)) {
-            for (i = 0u; i < ns; ++i) {
+            if (ends) {
                 t->start[i] = t->base[i];
             }
+        }
+        for (i = 0u; i < (uint32_t)rm->n_inputs; ++i) {
+            t->inputs[i] = t->inputs[i] + (g * (p->x[i] - t->inputs[i]));
+        }
+        if (ends) {
             t->started = 1u;
         }
     }
@@ -379,14 +382,15 @@ static bool fdi_residual_vector_bounded(const fdi_phase_model *pm, const fdi_pha
 }
 
 #if FDI_USES_TRACKER
-/* fdi_relearn: the baseline, its start and the inputs' mean kept, learning
- * anew (the ring and everything else as fdi_init makes them). */
-static void fdi_residual_vector_relearn(const fdi_phase_model *pm, fdi_phase_state *fresh,
-                                        const fdi_phase_state *old)
+/* fdi_relearn: the phase as fdi_init makes it but for the baseline, its
+ * start and the inputs' mean, kept, learning anew. */
+static void fdi_residual_vector_relearn(const fdi_phase_model *pm, fdi_phase_state *ps)
 {
+    const fdi_residual_vector_baseline kept = ps->residual_vector.tracked;
     (void)pm;
-    fresh->residual_vector.tracked = old->residual_vector.tracked;
-    fresh->residual_vector.tracked.learnt = 0u;
+    (void)memset(ps, 0, sizeof(*ps));
+    ps->residual_vector.tracked = kept;
+    ps->residual_vector.tracked.learnt = 0u;
 }
 
 static bool fdi_residual_vector_baseline_of(const fdi_phase_model *pm, const fdi_phase_state *ps,
@@ -396,16 +400,20 @@ static bool fdi_residual_vector_baseline_of(const fdi_phase_model *pm, const fdi
     const fdi_residual_vector_baseline *t = &ps->residual_vector.tracked;
     const bool tracked = (rm != NULL) && (rm->learn != 0u);
     uint32_t i;
-    for (i = 0u; tracked && (i < (uint32_t)rm->n_sensors); ++i) {
-        if (b != NULL) {
-            b[i] = t->base[i];
+    if (tracked) {
+        for (i = 0u; i < (uint32_t)rm->n_sensors; ++i) {
+            if (b != NULL) {
+                b[i] = t->base[i];
+            }
+            if (start != NULL) {
+                start[i] = t->start[i];
+            }
         }
-        if (start != NULL) {
-            start[i] = t->start[i];
+        if (inputs != NULL) {
+            for (i = 0u; i < (uint32_t)rm->n_inputs; ++i) {
+                inputs[i] = t->inputs[i];
+            }
         }
-    }
-    for (i = 0u; tracked && (inputs != NULL) && (i < (uint32_t)rm->n_inputs); ++i) {
-        inputs[i] = t->inputs[i];
     }
     return tracked;
 }

@@ -327,7 +327,8 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
         ss->unknown = (uint8_t)FDI_NAMED;
         ss->best = (uint8_t)(sg->n_signatures + alt_at);
         ss->severity = alt_s * (fdi_real)100;
-        ss->sensor = (uint8_t)(1u + ((alt_at < ns) ? rm->sensor[alt_at] : sg->bias_field[alt_at - ns]));
+        const uint8_t field = (alt_at < ns) ? rm->sensor[alt_at] : sg->bias_field[alt_at - ns];
+        ss->sensor = (uint8_t)(field + 1u);
     }
     if (ss->unknown != 0u) { /* re-armed: a new window at the next alarm */
         for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
@@ -400,10 +401,10 @@ static bool fdi_signatures_bounded(const fdi_phase_model *pm, const fdi_phase_st
     if ((sg != NULL) && (rm != NULL)) {
         const bool named = ss->sensor != 0u; /* a persistent bias named: no reason */
         const bool none = named || (ss->unknown != 0u); /* no fault reported */
+        const uint8_t reasons = named ? (uint8_t)FDI_NAMED : (uint8_t)FDI_TWO_FAULTS;
         bad = fdi_flag(ss->best >= (sg->n_signatures + rm->n_sensors + sg->n_input_biases)) |
-              fdi_flag(named != (ss->best >= sg->n_signatures)) |
-              fdi_flag(ss->sensor > (uint8_t)FDI_N_FIELDS) |
-              fdi_flag(ss->unknown > (named ? (uint8_t)FDI_NAMED : (uint8_t)FDI_TWO_FAULTS)) |
+              (fdi_flag(named) ^ fdi_flag(ss->best >= sg->n_signatures)) |
+              fdi_flag(ss->sensor > (uint8_t)FDI_N_FIELDS) | fdi_flag(ss->unknown > reasons) |
               fdi_flag(ss->group > sg->n_signatures) |
               /* isolated (the fault latch: fdi.c) with no fault exactly when none */
               fdi_flag(none != ((ps->isolated != 0u) && (ps->fault == (uint8_t)FDI_FAULT_NONE))) |
