@@ -22,6 +22,12 @@ static fdi_state state;
 #define FDI_FAULT(e, name) name,
 static const char *const fault_names[FDI_N_FAULTS] = {FDI_FAULTS};
 
+/* The snapshot fields' column names (fdi_types.h's FDI_FIELDS): a persistent
+ * sensor bias named (fdi_result.sensor, 1 + its field). */
+#undef FDI_FIELD
+#define FDI_FIELD(e, name) name,
+static const char *const field_names[FDI_N_FIELDS] = {FDI_FIELDS};
+
 /* Why no fault was named (fdi_result.unknown, fdi_unknown). */
 static const char *const unknown_reasons[] = {"", "unexplained", "unconfirmed", "sensor bias",
                                               "two faults"};
@@ -113,6 +119,14 @@ static void report(const fdi_flight *f, const scenario_outcome *o, int agrees)
         board_print_i32(o->detected_at);
         if (o->isolated_at < 0) {
             board_print(", not isolated");
+        } else if ((o->decision.sensor != 0u) && (o->decision.sensor <= FDI_N_FIELDS)) {
+            board_print(", named ");
+            board_print(field_names[o->decision.sensor - 1u]);
+            board_print(" at snapshot ");
+            board_print_i32(o->isolated_at);
+            board_print(" (a sensor bias of ");
+            print_2dp((double)o->decision.severity);
+            board_print(" %)");
         } else if (o->decision.unknown != 0u) {
             board_print(", named unknown (");
             board_print(unknown_reasons[(o->decision.unknown < 5u) ? o->decision.unknown : 0u]);

@@ -363,7 +363,8 @@ static void fdi_residual_vector_commit(const fdi_phase_model *pm, fdi_phase_stat
 
 /* Without its table (which codegen always writes) there is nothing to check.
  * A tracked phase's baseline: finite, learnt within learn and the first
- * learning's end recorded once reached (an untracked phase's all 0). */
+ * learning's end recorded once reached (an untracked phase's all 0); its
+ * cost, 2 n_sensors + n_inputs additions. */
 static bool fdi_residual_vector_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
     const fdi_residual_vector *rm = pm->residual_vector;
@@ -372,10 +373,19 @@ static bool fdi_residual_vector_bounded(const fdi_phase_model *pm, const fdi_pha
 #if FDI_USES_TRACKER
     if (ok && (rm != NULL)) {
         const fdi_residual_vector_baseline *t = &rs->tracked;
+        /* their sum: finite exactly when every value is (a NaN or an infinity
+         * makes it so, and the values a tracker holds are far from overflow) */
+        fdi_real sum = (fdi_real)0;
+        uint32_t i;
+        for (i = 0u; i < (uint32_t)rm->n_sensors; ++i) {
+            sum += t->base[i] + t->start[i];
+        }
+        for (i = 0u; i < (uint32_t)rm->n_inputs; ++i) {
+            sum += t->inputs[i];
+        }
         ok = (t->learnt <= rm->learn) && (t->started <= 1u) &&
              ((t->learnt < rm->learn) || (t->started != 0u) || (rm->learn == 0u)) &&
-             fdi_all_finite(t->base, rm->n_sensors) && fdi_all_finite(t->start, rm->n_sensors) &&
-             fdi_all_finite(t->inputs, rm->n_inputs);
+             fdi_finite(sum);
     }
 #endif
     return ok;

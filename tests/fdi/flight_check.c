@@ -26,6 +26,8 @@ static flight_step_kind kind_of(const fdi_result *r, uint32_t n_variants, uint8_
     }
     if (r->status != FDI_OK) {
         k = STEP_REFUSED;
+    } else if (r->learning != 0u) {
+        k = STEP_LEARNING;
     } else if (was_isolated != 0u) {
         k = STEP_ISOLATED;
     } else if (r->isolated != 0u) {

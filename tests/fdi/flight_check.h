@@ -14,6 +14,7 @@
 
 /* What one step did, for its cost. */
 typedef enum {
+    STEP_LEARNING,  /* a tracked phase learning its baseline: no decision */
     STEP_FILLING,   /* a window not yet full: no decision */
     STEP_HEALTHY,   /* windows full, nothing detected */
     STEP_DETECT,    /* the first alarm: latches, and the first isolation snapshot */

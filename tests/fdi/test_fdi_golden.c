@@ -209,6 +209,43 @@ static void test_a_corrupt_state_is_refused(void **unused)
         }
     }
 #endif
+#if FDI_USES_TRACKER
+    if ((fdi_phases[snap.phase]->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) &&
+        (fdi_phases[snap.phase]->residual_vector->learn != 0u)) {
+        const uint16_t learn = fdi_phases[snap.phase]->residual_vector->learn;
+        st = good; /* a baseline no snapshot can commit */
+        ps->residual_vector.tracked.base[0] = NAN;
+        assert_refused(&st, &snap);
+        assert_int_equal(fdi_relearn(&st), FDI_BAD_STATE);
+        st = good;
+        ps->residual_vector.tracked.inputs[0] = INFINITY;
+        assert_refused(&st, &snap);
+        st = good;
+        ps->residual_vector.tracked.start[0] = -INFINITY;
+        assert_refused(&st, &snap);
+        st = good;
+        ps->residual_vector.tracked.learnt = (uint16_t)(learn + 1u);
+        assert_refused(&st, &snap);
+        st = good; /* learnt, but the first learning's end not recorded */
+        ps->residual_vector.tracked.learnt = learn;
+        ps->residual_vector.tracked.started = 0u;
+        assert_refused(&st, &snap);
+        st = good;
+        ps->residual_vector.tracked.started = 2u;
+        assert_refused(&st, &snap);
+    }
+#endif
+#if FDI_USES_SIGNATURES
+    if (fdi_phases[snap.phase]->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
+        st = good; /* a sensor named past what the phase can name */
+        ps->signatures.sensor = (uint8_t)(FDI_N_FIELDS + 1);
+        assert_refused(&st, &snap);
+        st = good; /* a sensor named beside a signature chosen */
+        ps->signatures.sensor = 1u;
+        ps->signatures.best = 0u;
+        assert_refused(&st, &snap);
+    }
+#endif
 #if FDI_USES_EGT_MODELS
     if (fdi_phases[snap.phase]->detection == (uint8_t)FDI_DETECTION_EGT_MODELS) {
         st = good;
@@ -257,6 +294,118 @@ static void test_a_corrupt_state_is_refused(void **unused)
     assert_int_equal(fdi_init(&st), FDI_OK);
     assert_int_equal(fdi_step(&st, &snap, &res), res.status);
     assert_true(res.status != FDI_BAD_STATE);
+}
+
+/* fdi_relearn (issue 29): refused as fdi_step refuses a state, nothing
+ * written; on a state the golden walk made (every phase detected, collected
+ * or isolated), every phase's latches and isolation window cleared, an
+ * untracked phase as fdi_init makes it, a tracked one learning anew with its
+ * baseline, start and inputs' mean kept (fdi_baseline: the same before and
+ * after); the next step learns. fdi_baseline's refusals. */
+static void test_relearn(void **unused)
+{
+    static fdi_state st;
+    static fdi_state before;
+    static fdi_state fresh;
+    fdi_snapshot snap;
+    fdi_result res;
+    uint32_t i;
+    int32_t p;
+    (void)unused;
+    assert_int_equal(fdi_relearn(NULL), FDI_BAD_ARGUMENT);
+    memset(&st, 0, sizeof st); /* zeroed, not fdi_init's */
+    assert_int_equal(fdi_relearn(&st), FDI_BAD_STATE);
+    fdi_init(&st);
+    st.model ^= 1u;
+    before = st;
+    assert_int_equal(fdi_relearn(&st), FDI_BAD_STATE);
+    assert_memory_equal(&st, &before, sizeof st);
+    fdi_init(&st);
+    fdi_init(&fresh);
+    assert_int_equal(fdi_relearn(&st), FDI_OK); /* a new state: unchanged */
+    assert_memory_equal(&st, &fresh, sizeof st);
+    for (i = 0u; i < FDI_GOLDEN_ROWS; ++i) { /* every row on one state */
+        golden_snapshot(i, &snap);
+        (void)fdi_step(&st, &snap, &res);
+    }
+    before = st;
+    for (p = 0; p < (int32_t)FDI_N_PHASE_IDS; ++p) { /* one phase out of bounds: none written */
+        if (fdi_phases[p] == NULL) {
+            continue;
+        }
+        st.phase[p].detected = 2u;
+        fresh = st;
+        assert_int_equal(fdi_relearn(&st), FDI_BAD_STATE);
+        assert_memory_equal(&st, &fresh, sizeof st);
+        st = before;
+    }
+    fdi_init(&fresh);
+    assert_int_equal(fdi_relearn(&st), FDI_OK);
+    for (p = 0; p < (int32_t)FDI_N_PHASE_IDS; ++p) {
+        const fdi_phase_state *ps = &st.phase[p];
+        const fdi_phase_model *pm = fdi_phases[p];
+        int tracked = 0;
+        assert_int_equal(ps->detected, 0);
+        assert_int_equal(ps->isolated, 0);
+        assert_int_equal(ps->fault, 0);
+        assert_int_equal(ps->collected, 0);
+#if FDI_USES_TRACKER
+        tracked = (pm != NULL) && (pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) &&
+                  (pm->residual_vector->learn != 0u);
+        if (tracked) {
+            fdi_real b0[FDI_MAX_SENSORS], s0[FDI_MAX_SENSORS], x0[FDI_MAX_RV_INPUTS];
+            fdi_real b1[FDI_MAX_SENSORS], s1[FDI_MAX_SENSORS], x1[FDI_MAX_RV_INPUTS];
+            memset(b0, 0, sizeof b0);
+            memset(s0, 0, sizeof s0);
+            memset(x0, 0, sizeof x0);
+            memcpy(b1, b0, sizeof b0);
+            memcpy(s1, s0, sizeof s0);
+            memcpy(x1, x0, sizeof x0);
+            assert_int_equal(fdi_baseline(&before, p, b0, s0, x0), FDI_OK);
+            assert_int_equal(fdi_baseline(&st, p, b1, s1, x1), FDI_OK);
+            assert_memory_equal(b0, b1, sizeof b0);
+            assert_memory_equal(s0, s1, sizeof s0);
+            assert_memory_equal(x0, x1, sizeof x0);
+            assert_int_equal(ps->residual_vector.tracked.learnt, 0);
+            assert_int_equal(ps->residual_vector.tracked.started, 1);
+            assert_int_equal(ps->residual_vector.head, 0);
+            assert_int_equal(ps->residual_vector.count, 0);
+            assert_int_equal(fdi_baseline(&st, p, NULL, NULL, NULL), FDI_OK);
+        } else {
+            assert_int_equal(fdi_baseline(&st, p, NULL, NULL, NULL), FDI_UNKNOWN_PHASE);
+        }
+#endif
+        if (!tracked) {
+            assert_memory_equal(ps, &fresh.phase[p], sizeof *ps);
+        }
+        (void)pm;
+    }
+    for (i = 0u; i < FDI_GOLDEN_ROWS; ++i) { /* the next judged step of a tracked phase learns */
+        if (fdi_golden_out[i].status == FDI_OK) {
+            golden_snapshot(i, &snap);
+            assert_int_equal(fdi_step(&st, &snap, &res), FDI_OK);
+#if FDI_USES_TRACKER
+            assert_int_equal(res.learning,
+                             (fdi_phases[snap.phase]->detection ==
+                              (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) &&
+                                 (fdi_phases[snap.phase]->residual_vector->learn != 0u));
+#else
+            assert_int_equal(res.learning, 0);
+#endif
+            break;
+        }
+    }
+#if FDI_USES_TRACKER
+    {
+        fdi_real b[FDI_MAX_SENSORS];
+        assert_int_equal(fdi_baseline(NULL, 0, b, NULL, NULL), FDI_BAD_ARGUMENT);
+        assert_int_equal(fdi_baseline(&st, -1, b, NULL, NULL), FDI_UNKNOWN_PHASE);
+        assert_int_equal(fdi_baseline(&st, FDI_N_PHASE_IDS, b, NULL, NULL), FDI_UNKNOWN_PHASE);
+        st.model ^= 1u;
+        assert_int_equal(fdi_baseline(&st, 0, b, NULL, NULL),
+                         (fdi_phases[0] == NULL) ? FDI_UNKNOWN_PHASE : FDI_BAD_STATE);
+    }
+#endif
 }
 
 /* The isolation window's sums as no window of committed values makes them
@@ -492,6 +641,7 @@ int main(void)
         cmocka_unit_test(test_model_hash_is_the_bundles),
         cmocka_unit_test(test_a_corrupt_state_is_refused),
         cmocka_unit_test(test_an_unreachable_window_sum_is_refused),
+        cmocka_unit_test(test_relearn),
         cmocka_unit_test(test_an_alarm_is_strict_at_the_threshold),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

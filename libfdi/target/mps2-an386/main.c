@@ -107,6 +107,7 @@ static uint32_t empty_interval(void)
 }
 
 static const char *const kind_names[STEP_KINDS] = {
+    "learning (a tracked phase's baseline: no statistic)",
     "filling (a window not yet full)",
     "healthy (windows full, no alarm)",
     "detection (first alarm; also the first isolation snapshot, every node)",
