@@ -396,8 +396,9 @@ static bool fdi_residual_vector_bounded(const fdi_phase_model *pm, const fdi_pha
  * start and the inputs' mean, kept, learning anew. */
 static void fdi_residual_vector_relearn(const fdi_phase_model *pm, fdi_phase_state *ps)
 {
-    const fdi_residual_vector_baseline kept = ps->residual_vector.tracked;
+    fdi_residual_vector_baseline kept;
     (void)pm;
+    kept = ps->residual_vector.tracked;
     (void)memset(ps, 0, sizeof(*ps));
     ps->residual_vector.tracked = kept;
     ps->residual_vector.tracked.learnt = 0u;
@@ -409,8 +410,8 @@ static bool fdi_residual_vector_baseline_of(const fdi_phase_model *pm, const fdi
     const fdi_residual_vector *rm = pm->residual_vector;
     const fdi_residual_vector_baseline *t = &ps->residual_vector.tracked;
     const bool tracked = (rm != NULL) && (rm->learn != 0u);
-    uint32_t i;
     if (tracked) {
+        uint32_t i;
         for (i = 0u; i < (uint32_t)rm->n_sensors; ++i) {
             if (b != NULL) {
                 b[i] = t->base[i];

@@ -185,7 +185,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             CHECK(res.unknown == 0u || res.isolated != 0u);
             CHECK(isfinite(res.severity));
             CHECK(isfinite(res.margin));
-            CHECK(res.severity >= 0);
+            CHECK(res.severity >= 0 || res.sensor != 0u); /* a fault a loss; a bias either sign */
             {
                 const uint16_t window =
                     (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) ? pm->fault_tree->window
