@@ -402,14 +402,12 @@ fdi_status fdi_baseline(const fdi_state *state, int32_t phase, fdi_real *b, fdi_
         pm = fdi_phases[phase];
         if (pm == NULL) {
             st = FDI_UNKNOWN_PHASE;
-        } else if (state->model != (uint32_t)FDI_MODEL_HASH32) {
-            st = FDI_BAD_STATE;
+        } else if (state->model == (uint32_t)FDI_MODEL_HASH32) {
+            st = fdi_phase_checked(pm, &state->phase[phase], &det, &iso, &window) ? FDI_OK
+                                                                                  : FDI_BAD_STATE;
         } else {
-            /* a phase of this model's state */
+            st = FDI_BAD_STATE; /* another model's, or never made by fdi_init */
         }
-    }
-    if ((st == FDI_OK) && !fdi_phase_checked(pm, &state->phase[phase], &det, &iso, &window)) {
-        st = FDI_BAD_STATE;
     }
     if ((st == FDI_OK) && ((det == NULL) || (det->baseline == NULL) ||
                            !det->baseline(pm, &state->phase[phase], b, start, inputs))) {

@@ -21,7 +21,8 @@ ISOLATION = ("fault_tree", "signatures")
 
 def _shapes() -> dict[str, set[str]]:
     """Per fixture its shapes: 'detect <method>' (a bundle that isolates
-    nothing), '<detection>+<isolation>', 'one phase', 'both phases'."""
+    nothing), '<detection>+<isolation>', 'one phase', 'both phases',
+    'tracked' (a phase whose detection tracks its baseline, issue 29)."""
     out: dict[str, set[str]] = {}
     for f in sorted(DATA.glob("*.json")):
         b = bundle.load(f)
@@ -34,13 +35,15 @@ def _shapes() -> dict[str, set[str]]:
                 isolates = True
         if not isolates:
             s |= {f"detect {p.method}" for p in b.phases}
+        if any(getattr(p, "tracker", None) is not None for p in b.phases):
+            s.add("tracked")
         out[f.name] = s
     return out
 
 
 def test_every_shape_has_a_fixture() -> None:
     have = set().union(*_shapes().values())
-    want = {f"detect {d}" for d in DETECTION} | {"one phase", "both phases"}
+    want = {f"detect {d}" for d in DETECTION} | {"one phase", "both phases", "tracked"}
     want |= {f"{d}+{i}" for d in DETECTION for i in ISOLATION if pairing_problem(d, i) is None}
     assert "egt_models+signatures" not in want  # signatures read residual_vector's residuals
     assert {isolation_for(d) for d in DETECTION} <= set(ISOLATION)

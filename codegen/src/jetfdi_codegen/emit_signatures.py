@@ -61,11 +61,10 @@ def sums(d: PhaseDetector) -> int:
 
 
 def uses(parts: list[PhaseDetector]) -> list[str]:
-    """fdi_model.h, when a phase isolates by signatures: the share of the
+    """fdi_model.h (every model: libfdi's #if reads them): the share of the
     window's |u|^2 that a sensor bias's window mean must keep to be named
-    (``jetfdi.methods.signatures.spec.SENSOR_PERSISTENCE``)."""
-    if not parts:
-        return []
+    (``jetfdi.methods.signatures.spec.SENSOR_PERSISTENCE``), and whether a
+    phase of this method has ambiguity groups."""
     groups = any(_part(d).ambiguity for d in parts)
     return [
         "/* signatures: a bias is named (its sensor, its size) when W |u_bar|^2 >= this",
