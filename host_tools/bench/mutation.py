@@ -52,9 +52,11 @@ GOLDEN_RV = golden("build/tests/test_fdi_golden_rv_float", "build/tests/test_fdi
 GOLDEN_SCAN = golden("build/golden/bundle_rv_scan/test_float",
                      "build/golden/bundle_rv_scan/test_double",
                      "build/golden/bundle_rv_detect/test_float")  # fmt: skip
-GOLDEN_TRACKED = golden("build/golden/bundle_rv_tracked/test_float",
-                        "build/golden/bundle_rv_tracked/test_double")
+GOLDEN_TRACKED = golden(
+    "build/golden/bundle_rv_tracked/test_float", "build/golden/bundle_rv_tracked/test_double"
+)
 RV_SPEC = "host_tools/src/jetfdi/methods/residual_vector/spec.py"
+EMIT_RV = "codegen/src/jetfdi_codegen/emit_residual_vector.py"
 MAP_SLOPES = (("make", "-s", "--no-print-directory", "build/tests/test_map_slopes"),
               ("build/tests/test_map_slopes",))  # fmt: skip
 RULES = pytest(T + "test_acceptance_rules.py", T + "test_calibration.py")
@@ -148,9 +150,7 @@ MUTATIONS = (
     Mutation("C: sensor-bias fits never compared", SIG_C,
              "if ((j == 0u) || (r < best)) {", "if (j == 0u) {", GOLDEN_RV),
     Mutation("C: the worse bias kept", SIG_C,
-             "fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);\n        if ((j == 0u) || (r < best)) {",
-             "fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);\n        if ((j == 0u) || (r > best)) {",
-             GOLDEN_RV),
+             "if ((j == 0u) || (r < best)) {", "if ((j == 0u) || (r > best)) {", GOLDEN_RV),
     Mutation("C: an alternative's gain without the confirm floor", SIG_C,
              "(sg->confirm_floor + (sg->alternative_share[best] * (w * energy)))",
              "(sg->alternative_share[best] * (w * energy))", GOLDEN_RV),
@@ -206,7 +206,8 @@ MUTATIONS = (
              GOLDEN_TRACKED),
     Mutation("C: a relearn forgets the first baseline", RV_C,
              "    ps->residual_vector.tracked.learnt = 0u;\n",
-             "    ps->residual_vector.tracked.learnt = 0u;\n    ps->residual_vector.tracked.started = 0u;\n",
+             "    ps->residual_vector.tracked.learnt = 0u;\n"
+             "    ps->residual_vector.tracked.started = 0u;\n",
              GOLDEN_TRACKED),
     Mutation("C: a glitch named as a sensor", SIG_C,
              "(energy >= (FDI_SIG_PERSISTENCE * m[n]))", "(energy >= ((fdi_real)0 * m[n]))",
@@ -214,12 +215,13 @@ MUTATIONS = (
     Mutation("C: the named bias's size not in %", SIG_C,
              "ss->severity = alt_s * (fdi_real)100;", "ss->severity = alt_s;", GOLDEN_RV),
     Mutation("spec: an alarming snapshot moves the baseline", RV_SPEC,
-             "            if d.alarm:\n                return", "            if False:\n                return",
+             "            if d.alarm:\n                return",
+             "            if False:\n                return",
              GOLDEN_TRACKED),
     Mutation("spec: any bias named", SIG_SPEC,
              "SENSOR_PERSISTENCE = 0.25", "SENSOR_PERSISTENCE = 0.0",
              (pytest(T + "test_signatures.py"),)),
-    Mutation("emitted tracker gain is 1 / learn", "codegen/src/jetfdi_codegen/emit_residual_vector.py",
+    Mutation("emitted tracker gain is 1 / learn", EMIT_RV,
              'f"    .gain = {literal(p.tracker.gain)},",',
              'f"    .gain = {literal(1.0 / p.tracker.learn)},",', GOLDEN_TRACKED),
     # ---- the calibration's tail and its window-1 cap

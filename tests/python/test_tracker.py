@@ -96,7 +96,7 @@ def test_the_tracked_golden_vectors_cover_every_path() -> None:
     for real in (np.float32, np.float64):
         seen: dict[str, set[str]] = {p.phase: set() for p in b.phases}
         for row, e in zip(rows, golden.reference(b, rows, real, sz), strict=True):
-            s = seen[row.phase] if row.phase in seen else set()
+            s = seen.get(row.phase, set())
             if row.relearn:
                 s.add("relearn")
             if e.status == Status.OK and e.learning:
@@ -122,8 +122,8 @@ def _golden_test(gen: Path, src: Path, double: bool, tmp: Path) -> str:
            f'-DFDI_EXPECTED_HASH="{b_hash}"', "-DFDI_STATE_LIMIT=2048u",
            f"-I{ROOT / 'libfdi' / 'include'}", f"-I{gen}", f"-I{ROOT / 'tests' / 'fdi'}",
            *map(str, sorted((ROOT / "libfdi" / "src").glob("*.c"))), str(gen / "fdi_model.c"),
-           str(ROOT / "tests" / "fdi" / "golden_check.c"),
-           str(ROOT / "tests" / "fdi" / "test_fdi_golden.c"), "-lcmocka", "-lm", "-o", str(exe)]  # fmt: skip
+           *(str(ROOT / "tests" / "fdi" / f) for f in ("golden_check.c", "test_fdi_golden.c")),
+           "-lcmocka", "-lm", "-o", str(exe)]  # fmt: skip
     c = subprocess.run(cmd, capture_output=True, text=True, check=False)
     assert c.returncode == 0, c.stderr
     r = subprocess.run([str(exe)], capture_output=True, text=True, check=False)

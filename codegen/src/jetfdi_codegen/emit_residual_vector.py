@@ -204,7 +204,7 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         f"    .regimes = {ph}_rv_regimes,",
         *(
             [
-                f"    .learn = {p.tracker.learn}u, /* tracked: the snapshots its baseline learns */",
+                f"    .learn = {p.tracker.learn}u, /* tracked: the baseline's snapshots */",
                 f"    .gain = {literal(p.tracker.gain)},",
             ]
             if p.tracker is not None

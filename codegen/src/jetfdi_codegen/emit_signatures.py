@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 from jetfdi.bundle import FAULT_NAMES, PhaseSignatures, ResidualVectorDetection
 from jetfdi.detector import PhaseDetector, StepResult
-from jetfdi.methods.signatures.spec import UNKNOWN as UNKNOWN_FAULT
 from jetfdi.methods.signatures.spec import SENSOR_PERSISTENCE, UNKNOWN_REASONS, SignaturesSpec
+from jetfdi.methods.signatures.spec import UNKNOWN as UNKNOWN_FAULT
 from jetfdi.model import ExplicitModel
 from jetfdi.normalisation import span
 from jetfdi.status import VALUE_LIMIT

@@ -51,7 +51,8 @@ from jetfdi.bundle import (
     Bundle,
 )
 from jetfdi.detector import Detector, PhaseDetector, Status
-from jetfdi.methods.residual_vector.spec import TrackedState
+from jetfdi.methods.residual_vector.part import ResidualVectorDetection
+from jetfdi.methods.residual_vector.spec import TrackedState, unpack
 from jetfdi.snapshots import PHASES, PLAUSIBLE
 
 from jetfdi_codegen import emit
@@ -163,25 +164,24 @@ def _tracked(d: PhaseDetector, draw: _Draw) -> list[tuple[dict[str, float], bool
     until detected and isolated; a relearn (a wash) and another offset
     learnt; then a 2 % bias of the first watched sensor, which persists
     until isolated (signatures: named, its size)."""
-    from jetfdi_codegen import emit_residual_vector as rv  # the whitening of its regimes
     from jetfdi_codegen import emit_signatures as sig
 
     learn = _tracker(d).learn
     win = max(d.windows)
     iso = d.tree.window if d.tree is not None and d.tree.isolates() else 0
     det = d.phase
-    n_s = len(det.sensors)  # type: ignore[attr-defined]
+    assert isinstance(det, ResidualVectorDetection)  # the method that tracks
+    n_s = len(det.sensors)
     # the offset's size: per regime at most a few thresholds' worth of whitened residual
     a = float(np.sqrt(3.0 * d.thresholds[0] / win))
-    scale = max(float(np.abs(rv.unpack(r.whitening, n_s)).sum(axis=1).max())
-                for r in det.regimes)  # type: ignore[attr-defined]  # fmt: skip
+    scale = max(float(np.abs(unpack(r.whitening, n_s)).sum(axis=1).max()) for r in det.regimes)
     off = a / scale
 
     def healthy(n: int, size: float) -> list[dict[str, float]]:
         rows = draw.in_regimes(n)
         for q, x in enumerate(rows):
             drift = size * (1.0 + q / (4.0 * learn))
-            for i, c in enumerate(det.sensors):  # type: ignore[attr-defined]
+            for i, c in enumerate(det.sensors):
                 x[c] = _f32(x[c] * (1.0 + drift * (1.0 if i % 2 == 0 else -0.5)))
         return rows
 
@@ -190,7 +190,7 @@ def _tracked(d: PhaseDetector, draw: _Draw) -> list[tuple[dict[str, float], bool
         if iso and emit.isolation(d) is sig:
             return sig._moved(d, rows, 0, faults, bias)
         for x in rows:
-            for i, c in enumerate(det.sensors):  # type: ignore[attr-defined]
+            for i, c in enumerate(det.sensors):
                 if bias is None or i == bias[0]:
                     x[c] = _f32(x[c] * (1.01 if bias is None else 1.0 + bias[1] / 100.0))
         return rows

@@ -369,7 +369,7 @@ def _first_alarm(
     seq = {c: v[idx] for c, v in cols.items()}
     before = _learning(d) if lead is not None else 0
     if before:
-        first = {c: v[: before] for c, v in _at_least(lead, before).items()}  # type: ignore[arg-type]
+        first = {c: v[:before] for c, v in _at_least(lead, before).items()}  # type: ignore[arg-type]
         seq = {c: np.concatenate([first[c], v]) for c, v in seq.items()}
     run = d.run(seq)
     alarms = np.flatnonzero(run.alarm[before:])  # (run sets detected_at only where it isolates)
