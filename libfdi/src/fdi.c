@@ -1,6 +1,7 @@
 /*
  * fdi.c - the runtime's shared core: the API (fdi_init, fdi_step,
- * fdi_relearn, fdi_model_hash; fdi_baseline when the model tracks), the steps every phase shares (1-3: validate, envelope,
+ * fdi_relearn, fdi_model_hash; fdi_baseline when the model tracks), the
+ * steps every phase shares (1-3: validate, envelope,
  * regime; the latches, the collected count and the result), the standard-day
  * correction, the state's checks, and the registry of the methods'
  * operations (fdi_detections, fdi_isolations: one line per method), through
