@@ -264,3 +264,37 @@ def calibration_args(p: argparse.ArgumentParser, defaults: bool) -> None:
 def print_lines(lines: Sequence[str]) -> None:
     for line in lines:
         print(line)
+
+
+DEFAULT_TRACKER = "50:0.02"  # a baseline of about 50 flights' memory (README, "Fleets")
+
+
+def tracker_of(text: str | None) -> Any:
+    """``--tracker LEARN:GAIN`` as the bundle's Tracker (a usage error names it)."""
+    from jetfdi.bundle_fields import BundleError
+    from jetfdi.methods.residual_vector.part import Tracker
+
+    if text is None:
+        return None
+    learn, sep, gain = text.partition(":")
+    try:
+        t = Tracker.from_json({"learn": int(learn), "gain": float(gain)}, "--tracker")
+    except (ValueError, BundleError) as exc:
+        why = str(exc) if isinstance(exc, BundleError) else "LEARN:GAIN, e.g. " + DEFAULT_TRACKER
+        raise ValueError(f"--tracker {text!r}: {why}") from None
+    if not sep:
+        raise ValueError(f"--tracker {text!r}: LEARN:GAIN, e.g. {DEFAULT_TRACKER}")
+    return t
+
+
+def tracker_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--tracker",
+        nargs="?",
+        const=DEFAULT_TRACKER,
+        metavar="LEARN:GAIN",
+        help="residual_vector for a fleet: each engine's references re-based on its own first "
+        "LEARN snapshots, then its deterioration followed by a baseline of gain GAIN on every "
+        f"snapshot that does not alarm (default {DEFAULT_TRACKER}; the threshold is calibrated "
+        "with the tracker; fdi_relearn after a wash)",
+    )

@@ -16,6 +16,8 @@ from jetfdi.cli.options import (
     check_common,
     print_lines,
     refuse_given,
+    tracker_arg,
+    tracker_of,
 )
 
 
@@ -35,6 +37,7 @@ def add_args(p: argparse.ArgumentParser) -> None:
         help="keep the constants; recalibrate the thresholds on all the healthy rows",
     )
     p.add_argument("--seed", type=int, default=0, help="simulator seed for --calibration simulator")
+    tracker_arg(p)
     calibration_args(p, defaults=False)
 
 
@@ -68,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
         sensor_noise=args.sensor_noise or "none",
         flights=args.calibration_flights,
         seed=args.seed,
+        tracker=tracker_of(args.tracker),
     )
     fit = _envelope_fit(b, table, args.data or []) if table is not None else None
     if fit is not None and fit.far:
@@ -100,6 +104,8 @@ def _check_options(args: argparse.Namespace, b: Any) -> None:
             ("engine", "sensor_noise", "calibration_flights"),
             "only with --calibration simulator (the thresholds come from the --data rows)",
         )
+    if not any(hasattr(p, "tracker") for p in b.phases):
+        refuse_given(args, ("tracker",), "residual_vector only; this bundle has none")
     if args.keep_constants:
         refuse_given(args, ("n_train",), "--keep-constants re-fits no constant")
     elif not any(p.egt_variants() for p in b.phases):

@@ -17,6 +17,8 @@ from jetfdi.cli.options import (
     print_lines,
     refuse_given,
     regimes_of,
+    tracker_arg,
+    tracker_of,
 )
 
 
@@ -97,6 +99,7 @@ def add_args(p: argparse.ArgumentParser) -> None:
         help="residual_vector's references on measured inputs (none) or standard-day "
         "corrected ones (jetfdi.corrected); auto: whichever fits better out of fold",
     )
+    tracker_arg(p)
     p.add_argument(
         "--isolation-method",
         choices=("auto", *ISOLATION_TRAINERS),
@@ -186,6 +189,7 @@ def run(args: argparse.Namespace) -> int:
         settings=settings,
         scheduler=args.scheduler,
         correction=args.correction,
+        tracker=tracker_of(args.tracker),
     )
     req = TrainRequest(cfg, iso_cfg, args.isolation, args.detection_method, args.isolation_method)
     trained = train_bundle(
@@ -224,7 +228,7 @@ def _check_method_options(args: argparse.Namespace) -> None:
             "none (add --detection-method egt_models for the thesis's EGT models)",
         )
     if det != "residual_vector":
-        refuse_given(args, ("correction",), f"residual_vector only, not {det}")
+        refuse_given(args, ("correction", "tracker"), f"residual_vector only, not {det}")
     if args.threshold_rule != "thesis-max":
         refuse_given(args, ("threshold_margin",), "only with --threshold-rule thesis-max")
     if args.calibration != "simulator":

@@ -71,6 +71,7 @@ and ``save`` below are ``jetfdi.bundle``'s with this check, and
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 from collections.abc import Callable, Mapping, Sequence
@@ -191,6 +192,11 @@ def problems(b: Any) -> list[str]:
     engine = engine_of(b)
     for ph in b.phases:
         iso = b.isolation_of(ph.phase)
+        if getattr(ph, "tracker", None) is not None:
+            # a tracked phase after learning the reference's own healthy points
+            # judges them as the untracked one does (their baseline is the
+            # references' 0); its threshold, widened for the tracker, is kept
+            ph = dataclasses.replace(ph, tracker=None)
         gross_ok = True
         for real, name in ((np.float64, "double"), (np.float32, "float")):
             found = _own_points(PhaseDetector(ph, iso, real), name)

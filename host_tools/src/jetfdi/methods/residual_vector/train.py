@@ -28,7 +28,7 @@ from jetfdi import regimes as regimes_mod
 from jetfdi.bundle import Calibration
 from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
 from jetfdi.detector import PhaseDetector, Status
-from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
+from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection, Tracker
 from jetfdi.methods.residual_vector.spec import scan_best, window_statistic
 from jetfdi.phase_rows import FAR_SHARE, SHOWN, PhaseRows, leave_out, phase_rows, robust_z
 from jetfdi.regimes import Regime
@@ -314,19 +314,47 @@ def calibration_statistics(u: Array, window: int) -> Array:
     return out
 
 
-def scan_maxima(U: Array, window: int, flights: int, n_seq: int, seed: tuple[int, ...]) -> Array:
+def scan_maxima(
+    U: Array, window: int, flights: int, n_seq: int, seed: tuple[int, ...],
+    tracker: Tracker | None = None,
+) -> Array:  # fmt: skip
     """The largest scan statistic (``spec.scan_statistic``) of each of
     ``n_seq`` healthy sequences of ``flights`` rows drawn with replacement
-    from the rows of U (rows, components)."""
+    from the rows of U (rows, components); with a tracker, each sequence
+    judged after its own ``learn`` rows, as a tracked phase judges them."""
     rng = np.random.default_rng(list(seed))
-    V = U[rng.integers(0, len(U), size=(n_seq, flights))]  # (sequences, flights, components)
+    learn = 0 if tracker is None else tracker.learn
+    V = U[rng.integers(0, len(U), size=(n_seq, learn + flights))]  # (sequences, rows, comps)
+    if tracker is not None:
+        V = tracked(V, tracker)
     out: Array = scan_best(V, window).max(axis=1)
     return out
 
 
-def scan_threshold(u: Array, window: int, budget: Budget, seed: int) -> ThresholdFit:
+def tracked(V: Array, tracker: Tracker) -> Array:
+    """Healthy sequences V (sequences, rows, components) as a tracked phase
+    judges them: the rows after the first ``learn``, each less the baseline
+    (the mean of the learnt rows, then moved by ``gain`` towards every row
+    judged). The baseline moves on every row here: the few a healthy
+    sequence would alarm on (its budget's share) hardly move it. Whitened
+    rows stand for the relative residuals: one whitening a phase (per
+    regime, the tracker's baseline is shared; two regimes' whitenings differ
+    by a few percent)."""
+    b = V[:, : tracker.learn].mean(axis=1)
+    out = np.empty((V.shape[0], V.shape[1] - tracker.learn, V.shape[2]))
+    for t in range(out.shape[1]):
+        v = V[:, tracker.learn + t] - b
+        out[:, t] = v
+        b = b + tracker.gain * v
+    return out
+
+
+def scan_threshold(
+    u: Array, window: int, budget: Budget, seed: int, tracker: Tracker | None = None
+) -> ThresholdFit:
     """The scan statistic's threshold for the budget from healthy whitened
-    rows u (rows, components; NaN rows not judged), by resampled sequences."""
+    rows u (rows, components; NaN rows not judged), by resampled sequences
+    (judged after a tracker's learning, with the tracker)."""
     U = u[np.all(np.isfinite(u), axis=1)]
     need = max(calibration.MIN_SAMPLES, MIN_ROWS, 2 * u.shape[1])  # a covariance to fit the tail
     if len(U) < need:
@@ -335,10 +363,10 @@ def scan_threshold(u: Array, window: int, budget: Budget, seed: int) -> Threshol
             f"(two per watched sensor, and the {MIN_ROWS} training needs)"
         )
     L = budget.sequence_flights
-    fit = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_BOOTSTRAP))
-    check = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_CHECK))
+    fit = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_BOOTSTRAP), tracker)
+    check = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_CHECK), tracker)
     model = scan_maxima(_t_rows(U, SEQUENCES * L, (seed, seeds.SCAN_MODEL)), window, L,
-                        SEQUENCES, (seed, seeds.SCAN_MODEL))  # fmt: skip
+                        SEQUENCES, (seed, seeds.SCAN_MODEL), tracker)  # fmt: skip
     return calibration.sequence_threshold(fit, check, budget, len(U), model)
 
 
@@ -450,6 +478,8 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
     scan = cfg.statistic == "scan" or (
         cfg.statistic == "auto" and cfg.window == 1 and cfg.budget.rule != "thesis-max"
     )
+    if cfg.tracker is not None and not scan:
+        raise TrainingError("--tracker: a tracked detector scans (no --window, no thesis-max)")
     window = SCAN_WINDOW if scan else cfg.window
     for pr in phase_rows(table, cfg, notes, DEFAULT_REGIMES):
         said: list[str] = []
@@ -465,7 +495,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
         try:
             if scan:
                 rows = _simulated_rows(det, cfg) if cfg.calibration == "simulator" else refs.u
-                fit = scan_threshold(rows, window, cfg.budget, cfg.seed)
+                fit = scan_threshold(rows, window, cfg.budget, cfg.seed, cfg.tracker)
             else:
                 if cfg.calibration == "simulator":
                     stats = _simulated_statistics(det, cfg)
@@ -488,6 +518,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
                 tuple(refs.regimes),
                 refs.correction,
                 "scan" if scan else "window",
+                cfg.tracker,
             )
         )
         if fit.upper_per_flight > 2 * per_flight and cfg.budget.rule != "thesis-max":
@@ -540,12 +571,16 @@ def _retune(
             "references re-fit by training again: jetfdi train --detection-method residual_vector)"
         )
     window = cfg.window or ph.window
+    tracker = cfg.tracker or ph.tracker
+    if tracker is not None and ph.statistic != "scan":
+        raise TrainingError(f"{ph.phase}: --tracker: a tracked detector scans (no --window)")
     n = len(ph.sensors)
     identity = reference_models.packed(np.eye(n))
     raw = replace(
         ph,
         window=window,
         threshold=math.inf,
+        tracker=None,  # the residuals as trained; the threshold below with the tracker
         regimes=tuple(replace(r, whitening=identity) for r in ph.regimes),
     )
     if cfg.calibration == "simulator":
@@ -603,7 +638,7 @@ def _retune(
                 u_all = np.concatenate(sim_u)
             else:
                 u_all = np.concatenate(u_rows)
-            fit = scan_threshold(u_all, window, budget, cfg.seed)
+            fit = scan_threshold(u_all, window, budget, cfg.seed, tracker)
         else:
             if (
                 cfg.calibration == "simulator"
@@ -616,4 +651,4 @@ def _retune(
             )
     except CalibrationError as exc:
         raise TrainingError(f"{ph.phase}/residual_vector: {exc}") from None
-    return replace(probe, threshold=fit.value, threshold_fit=fit)
+    return replace(probe, threshold=fit.value, threshold_fit=fit, tracker=tracker)
