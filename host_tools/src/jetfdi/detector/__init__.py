@@ -365,6 +365,22 @@ class PhaseDetector:
         if self.tracked:
             return self.run_steps(cols)
         n = len(cols[EGT])
+        status, regime = self.located(cols)
+        r, z = self.detection.residuals(cols, regime)  # step 4
+        status[(status == 0) & self.detection.refused(z)] = Status.MODEL_NONFINITE
+        ok = status == 0
+        regime[~ok] = -1
+        r[:, ~ok] = np.nan
+        stat, variant_alarm, alarm = self.detection.decisions(z, ok)  # steps 5-6
+        return self._isolated(cols, n, status, regime, r, z, ok, stat, variant_alarm, alarm)
+
+    @np.errstate(all="ignore")
+    def located(
+        self, cols: Mapping[str, Array]
+    ) -> tuple[npt.NDArray[np.int8], npt.NDArray[np.intp]]:
+        """Steps 1-3 on every row: the status so far and the regime (-1
+        where not OK)."""
+        n = len(cols[EGT])
         status = np.zeros(n, dtype=np.int8)
         for c in self.columns:  # step 1
             v = cols.get(c)
@@ -381,12 +397,15 @@ class PhaseDetector:
             located = regime_index(self.boxes, cols, np.float64, n)
             regime[status == 0] = located[status == 0]
         status[(status == 0) & (regime < 0)] = Status.OUT_OF_ENVELOPE
-        r, z = self.detection.residuals(cols, regime)  # step 4
-        status[(status == 0) & self.detection.refused(z)] = Status.MODEL_NONFINITE
-        ok = status == 0
-        regime[~ok] = -1
-        r[:, ~ok] = np.nan
-        stat, variant_alarm, alarm = self.detection.decisions(z, ok)  # steps 5-6
+        regime[status != 0] = -1
+        return status, regime
+
+    def _isolated(
+        self, cols: Mapping[str, Array], n: int, status: npt.NDArray[np.int8],
+        regime: npt.NDArray[np.intp], r: Array, z: Array, ok: BoolArray, stat: Array,
+        variant_alarm: BoolArray, alarm: BoolArray,
+    ) -> Run:  # fmt: skip
+        """Steps 7-9 of ``run`` over the detection's decisions."""
         if self.isolator is None or not alarm.any():
             return Run(status, regime, r, stat, variant_alarm, alarm, self.variants)
         # Step 7 on the rows from the first alarm on; a row the isolator

@@ -323,6 +323,7 @@ class ResidualVectorDetection(DetectionMethodPart):
         fit = fit_from_json(p["threshold_fit"], f"{at}.threshold_fit")
         agrees(threshold, fit, at, "threshold", "threshold_fit")
         tracker = Tracker.from_json(p["tracker"], f"{at}.tracker") if "tracker" in p else None
+        need(tracker is None or statistic == "scan", f"{at}.tracker", "a tracked phase scans")
         return cls(
             str(p["phase"]),
             envelope,

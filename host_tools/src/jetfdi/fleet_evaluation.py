@@ -1,0 +1,408 @@
+"""A fleet judged engine by engine and flight by flight (issue 29), as
+NASA's ProDiMES judges a method (Simon, NASA/TM-2010-215840: per engine and
+flight, true and false positive rates, detection latency, the confusion
+matrix, the correct classification rate, the Kappa coefficient).
+
+``judge`` runs a bundle's tracked detectors over many engines at once: the
+specification's steps (``jetfdi.detector``), vectorised across engines and
+in order over flights, so that a fleet of 10,000 engines is minutes, not
+hours; ``tests/python/test_fleet.py`` proves it decides as
+``PhaseDetector.step`` does, snapshot by snapshot. ``metrics`` turns the
+per-flight verdicts into ProDiMES's figures, and the tracked baseline into
+each engine's deterioration estimate beside its truth.
+
+The rows are ``engine_sim fleet``'s (libengine/README.md, "Fleet"): one a
+phase a flight, with ``engine``, ``flight``, ``wash`` and the truth
+(``fault``, ``fault_kind``, ``severity_pct``, ``sensor_sigmas``,
+``onset_flight``, ``deter_<fault>_pct``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from jetfdi.bundle import Bundle
+from jetfdi.detector import PhaseDetector
+from jetfdi.methods.residual_vector.spec import ResidualVectorSpec, unpack
+from jetfdi.methods.signatures.spec import SignaturesSpec
+from jetfdi.snapshots import FAULTS
+from jetfdi.status import VALUE_LIMIT, Isolation, Status
+
+Array = npt.NDArray[np.float64]
+COMPONENT_FAULTS = tuple(f for f in FAULTS if f != "none")
+NONE = "none"
+DETECT_WITHIN = 5  # flights: the issue's true positive window
+DETERIORATION_AT = 1000  # flights: where the deterioration estimate is judged
+
+
+@dataclass
+class PhaseVerdicts:
+    """One phase of a batch of engines (engines x flights): what the
+    monitor said at each flight. ``named``: the settled isolation standing
+    at that flight ("" none yet), ``judged``: a statistic was computed (past
+    learning, status OK)."""
+
+    engines: npt.NDArray[np.int64]
+    alarm: npt.NDArray[np.bool_]
+    judged: npt.NDArray[np.bool_]
+    statistic: Array
+    named: npt.NDArray[np.str_]
+    base: Array  # (engines, flights, sensors): the baseline after each flight
+    start: Array  # (engines, sensors): the first learning's baseline (NaN: none)
+    inputs: Array  # (engines, flights, basis inputs): their tracked mean
+    severity: Array  # the named fault's (or sensor's) size, NaN none
+    walks: list[list[tuple[int, Isolation]]] = field(default_factory=list)
+
+
+def _columns(rows: Mapping[str, Any], idx: npt.NDArray[np.intp]) -> dict[str, Array]:
+    return {c: np.asarray(v)[idx] for c, v in rows.items() if np.asarray(v).dtype.kind == "f"}
+
+
+def judge_phase(
+    d: PhaseDetector, rows: Mapping[str, Any], engines: Sequence[int], flights: int
+) -> PhaseVerdicts:
+    """The phase's tracked detector and isolator over ``engines`` x
+    ``flights`` (rows: one per engine and flight of this phase, any order;
+    ``engine``, ``flight``, ``wash`` and the snapshot's columns)."""
+    det = d.detection
+    assert isinstance(det, ResidualVectorSpec) and det.tracker is not None, "a tracked phase"
+    iso = d.isolator
+    E, T, n = len(engines), flights, det.n
+    eng_ix = {int(e): i for i, e in enumerate(engines)}
+    ei = np.array([eng_ix[int(e)] for e in np.asarray(rows["engine"])], dtype=np.intp)
+    fi = np.asarray(rows["flight"], dtype=np.intp)
+    order = np.lexsort((fi, ei))
+    cols = _columns(rows, order)
+    n_rows = len(order)
+    if n_rows != E * T or not (
+        np.array_equal(ei[order], np.repeat(np.arange(E), T))
+        and np.array_equal(fi[order], np.tile(np.arange(T), E))
+    ):
+        raise ValueError(f"{d.phase.phase}: the rows are not {E} engines x flights 0..{T - 1}")
+    wash = np.asarray(rows.get("wash", np.zeros(n_rows)))[order].reshape(E, T) > 0
+    # steps 1-4 on every row at once (the specification's vectorised run)
+    status_all, regime_all = d.located(cols)
+    status = status_all.reshape(E, T)
+    regime = regime_all.reshape(E, T)
+    e_rel = det.relative(cols, regime_all).T.reshape(E, T, n)
+    Z = det.basis_inputs(cols).reshape(E, T, -1)
+    Ls = np.stack([unpack(r.whitening, n) for r in det.phase.regimes])
+    W = det.phase.window
+    thr = det.phase.threshold
+    learn, gain = det.tracker.learn, det.tracker.gain
+    # the tracked state of every engine
+    base = np.zeros((E, n))
+    mean_x = np.zeros((E, Z.shape[2]))
+    start = np.full((E, n), np.nan)
+    learnt = np.zeros(E, dtype=np.int64)
+    ring = np.zeros((E, W, n))
+    head = np.zeros(E, dtype=np.intp)
+    count = np.zeros(E, dtype=np.intp)
+    detected = np.zeros(E, dtype=bool)
+    out_alarm = np.zeros((E, T), dtype=bool)
+    out_judged = np.zeros((E, T), dtype=bool)
+    out_stat = np.full((E, T), np.nan)
+    out_base = np.zeros((E, T, n))
+    out_x = np.zeros((E, T, Z.shape[2]))
+    named = np.full((E, T), "", dtype=object)
+    severity = np.full((E, T), np.nan)
+    rows_all = np.arange(E)
+    sigs = iso if isinstance(iso, SignaturesSpec) else None
+    width = sigs.width if sigs is not None else 0
+    sums = np.zeros((E, width))
+    collected = np.zeros(E, dtype=np.intp)
+    settled = np.full(E, "", dtype=object)
+    settled_sev = np.full(E, np.nan)
+    rearmed = np.zeros(E, dtype=bool)
+    walks: list[list[tuple[int, Isolation]]] = [[] for _ in range(E)]
+    for t in range(T):
+        w = wash[:, t]
+        if w.any():  # fdi_relearn: learn anew, latches and isolation cleared
+            learnt[w] = 0
+            count[w] = 0
+            head[w] = 0
+            detected[w] = False
+            collected[w] = 0
+            sums[w] = 0.0
+            settled[w] = ""
+            settled_sev[w] = np.nan
+            rearmed[w] = False
+        ok = status[:, t] == Status.OK
+        k = np.where(ok, regime[:, t], 0)
+        e = e_rel[:, t]
+        v = e - base
+        u = np.einsum("eij,ej->ei", Ls[k], v)
+        bad = ok & ~np.all(np.abs(u) <= VALUE_LIMIT, axis=1)
+        ok = ok & ~bad
+        learning = ok & (learnt < learn)
+        judged = ok & ~learning
+        # the scan over the ring (steps 5-6): S(k) = u + the k - 1 newest held
+        S = u.copy()
+        best = np.sum(S * S, axis=1)
+        for kk in range(2, W + 1):
+            has = count >= kk - 1
+            held = ring[rows_all, (head - (kk - 1)) % W]
+            S = S + np.where(has[:, None], held, 0.0)
+            stat = np.sum(S * S, axis=1) / kk
+            best = np.where(has & (stat > best), stat, best)
+        alarm = judged & (best > thr)
+        out_alarm[:, t] = alarm
+        out_judged[:, t] = judged
+        out_stat[:, t] = np.where(judged, best, np.nan)
+        # step 7: the isolation residuals of the engines collecting
+        if sigs is not None:
+            open_ = settled == ""
+            collecting = judged & open_ & (alarm | np.where(rearmed, collected > 0, detected))
+        # step 8: commit
+        g = np.where(learning, 1.0 / np.maximum(learnt + 1, 1), gain)
+        moves = learning | (judged & ~alarm)
+        base = np.where(moves[:, None], base + g[:, None] * (e - base), base)
+        mean_x = np.where(moves[:, None], mean_x + g[:, None] * (Z[:, t] - mean_x), mean_x)
+        learnt = learnt + learning
+        done = learning & (learnt == learn) & np.isnan(start[:, 0])
+        start[done] = base[done]
+        push = judged
+        ring[rows_all[push], head[push]] = u[push]
+        head = np.where(push, (head + 1) % W, head)
+        count = np.where(push, np.minimum(count + 1, W), count)
+        detected = detected | alarm
+        if sigs is not None:
+            c_rows = np.flatnonzero(collecting)
+            if len(c_rows):
+                r = sigs.run_residuals(
+                    {c: cols[c][c_rows * T + t] for c in sigs.det.inputs},
+                    np.arange(len(c_rows)), len(c_rows), k[c_rows], u[c_rows].T,
+                )  # fmt: skip
+                sums[c_rows] += r.T
+                collected[c_rows] += 1
+                for i in c_rows[collected[c_rows] == sigs.window]:
+                    res = sigs.walk(list(sums[i] / sigs.window))
+                    walks[i].append((t, res))
+                    if res.settled:
+                        settled[i] = res.fault
+                        settled_sev[i] = res.severity_pct
+                    else:
+                        collected[i] = 0
+                        sums[i] = 0.0
+                        rearmed[i] = True
+        out_base[:, t] = base
+        out_x[:, t] = mean_x
+        named[:, t] = settled
+        severity[:, t] = settled_sev
+    return PhaseVerdicts(
+        np.asarray(engines, dtype=np.int64), out_alarm, out_judged, out_stat,
+        named.astype(str), out_base, start, out_x, severity, walks,
+    )  # fmt: skip
+
+
+def judge(
+    b: Bundle, rows: Mapping[str, Any], engines: Sequence[int], flights: int
+) -> dict[str, PhaseVerdicts]:
+    """Every phase of the bundle the rows fly, over the rows of ``engines``."""
+    phase_col = np.asarray(rows["phase"]).astype(str)
+    out = {}
+    for p in b.phases:
+        if not (phase_col == p.phase).any():
+            continue
+        if getattr(p, "tracker", None) is None:
+            raise ValueError(
+                f"{p.phase}: the bundle is not tracked: a fleet needs each engine's own baseline "
+                "(jetfdi train/retune --tracker)"
+            )
+        m = np.flatnonzero(phase_col == p.phase)
+        sub = {c: np.asarray(v)[m] for c, v in rows.items()}
+        out[p.phase] = judge_phase(PhaseDetector(p, b.isolation_of(p.phase)), sub, engines, flights)
+    return out
+
+
+# ---- the figures ------------------------------------------------------------------------
+def deterioration(sigs: SignaturesSpec, delta: Array, inputs: Array, regime: int = 0) -> Array:
+    """Each component's deterioration (%) that explains the baseline's move
+    ``delta`` (relative residuals, sensors) at the tracked mean inputs: the
+    least-squares health parameters of the signatures at that point,
+    weighted by regime ``regime``'s whitening (losses and gains alike)."""
+    x = (inputs[: sigs.nb] - np.asarray(sigs.part.lo)) / np.asarray(sigs.sp, dtype=np.float64)
+    D = np.concatenate([[1.0], x])
+    G = np.column_stack([A @ D for A in sigs.A])  # sensors x faults, per %
+    L = sigs.L[regime]
+    h, *_ = np.linalg.lstsq(L @ G, L @ delta, rcond=None)
+    out: Array = h
+    return out
+
+
+def kappa(cm: npt.NDArray[np.int64]) -> float:
+    """Cohen's Kappa of a confusion matrix (rows truth, columns said)."""
+    n = cm.sum()
+    if n == 0:
+        return math.nan
+    po = np.trace(cm) / n
+    pe = float(np.sum(cm.sum(axis=0) * cm.sum(axis=1))) / (n * n)
+    return float((po - pe) / (1 - pe)) if pe < 1 else math.nan
+
+
+def _truth(rows: Mapping[str, Any], phase: str, engines: Sequence[int], T: int) -> dict[str, Any]:
+    """Per engine its fault (label, kind, size, onset) and per flight its
+    deterioration truth (engines x flights x faults)."""
+    ph = np.asarray(rows["phase"]).astype(str) == phase
+    eng = np.asarray(rows["engine"])[ph]
+    fl = np.asarray(rows["flight"])[ph]
+    ix = {int(e): i for i, e in enumerate(engines)}
+    ei = np.array([ix[int(e)] for e in eng])
+    E = len(engines)
+    label = np.full(E, NONE, dtype=object)
+    kind = np.full(E, NONE, dtype=object)
+    size = np.zeros(E)
+    onset = np.full(E, -1, dtype=np.int64)
+    on = np.asarray(rows["onset_flight"])[ph]
+    onset[ei] = on
+    faulty = np.asarray(rows["fault"]).astype(str)[ph] != NONE
+    for r in np.flatnonzero(faulty):
+        i = ei[r]
+        label[i] = str(np.asarray(rows["fault"])[ph][r])
+        kind[i] = str(np.asarray(rows["fault_kind"])[ph][r])
+        size[i] = float(
+            np.asarray(rows["severity_pct"])[ph][r]
+            if kind[i] == "component"
+            else max(size[i], float(np.asarray(rows["sensor_sigmas"])[ph][r]))
+        )
+    deter = np.zeros((E, T, len(COMPONENT_FAULTS)))
+    for j, f in enumerate(COMPONENT_FAULTS):
+        col = f"deter_{f}_pct"
+        if col in rows:
+            deter[ei, fl, j] = np.asarray(rows[col])[ph]
+    return {"label": label, "kind": kind, "size": size, "onset": onset, "deter": deter}
+
+
+def metrics(
+    b: Bundle, rows: Mapping[str, Any], verdicts: Mapping[str, PhaseVerdicts], flights: int
+) -> dict[str, Any]:
+    """ProDiMES's figures per phase (module docstring): the false positive
+    rate per judged fault-free engine-flight; the true positive rate of
+    faulty engines alarming within DETECT_WITHIN flights of the onset, by
+    kind and size; the detection latency; the confusion matrix of each
+    engine's first settled isolation after its onset (healthy engines: any
+    in their life; none settled: "none"), its correct classification rate
+    (right of detected faulty) and Kappa; the deterioration estimate at
+    DETERIORATION_AT flights (or the last) beside its truth."""
+    out: dict[str, Any] = {}
+    for phase, v in verdicts.items():
+        ph = b.phase(phase)
+        assert ph is not None
+        d = PhaseDetector(ph, b.isolation_of(phase))
+        tr = _truth(rows, phase, list(v.engines), flights)
+        E, T = v.alarm.shape
+        fl = np.arange(T)[None, :]
+        onset = tr["onset"][:, None]
+        faulty_now = (onset >= 0) & (fl >= onset)
+        clean = v.judged & ~faulty_now
+        fp = int((v.alarm & clean).sum())
+        fpr = fp / max(int(clean.sum()), 1)
+        classes = [NONE, *COMPONENT_FAULTS, *getattr(d.phase, "sensors", ())]
+        cm = np.zeros((len(classes), len(classes)), dtype=np.int64)
+        tp_rows: list[dict[str, Any]] = []
+        for i in range(E):
+            o = int(tr["onset"][i])
+            label = str(tr["label"][i])
+            judged_from = np.flatnonzero(v.judged[i])
+            if o >= 0 and (len(judged_from) == 0 or o < judged_from[0]):
+                continue  # the fault began while the engine was learning: not judged
+            if o < 0:
+                said = next((f for f in v.named[i] if f), NONE)
+            else:
+                said = next((f for t, f in enumerate(v.named[i]) if f and t >= o), NONE)
+                hit = np.flatnonzero(v.alarm[i, o:])
+                lat = int(hit[0]) if len(hit) else None
+                tp_rows.append({
+                    "label": label, "kind": str(tr["kind"][i]), "size": float(tr["size"][i]),
+                    "latency": lat, "said": said,
+                })  # fmt: skip
+            said_cls = _class_of(said, label, classes)
+            cm[classes.index(label) if label in classes else 0, said_cls] += 1
+        comp = [r for r in tp_rows if r["kind"] == "component" and 2.0 <= r["size"] <= 5.0]
+        sens = [r for r in tp_rows if r["kind"] in ("bias", "drift")]
+        within = [r for r in comp if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
+        detected = [r for r in tp_rows if r["latency"] is not None]
+        right = [r for r in detected if _class_of(r["said"], r["label"], classes)
+                 == classes.index(r["label"])]  # fmt: skip
+        s_det = [r for r in sens if r["latency"] is not None]
+        s_right = [r for r in s_det if r["said"] == r["label"]]
+        lats = [r["latency"] for r in detected]
+        out[phase] = {
+            "engines": E,
+            "flights": T,
+            "judged_fault_free_flights": int(clean.sum()),
+            "false_positives": fp,
+            "false_positive_rate": fpr,
+            "component_2_5pct_engines": len(comp),
+            "true_positive_rate_within_5": len(within) / max(len(comp), 1),
+            "true_positive_by_fault": {
+                f: _share([r for r in comp if r["label"] == f]) for f in COMPONENT_FAULTS
+            },
+            "latency_median_flights": float(np.median(lats)) if lats else None,
+            "latency_p90_flights": float(np.percentile(lats, 90)) if lats else None,
+            "faulty_engines_detected": len(detected),
+            "correct_classification_rate": len(right) / max(len(detected), 1),
+            "kappa": kappa(cm),
+            "classes": classes,
+            "confusion": cm.tolist(),
+            "sensor_faults": len(sens),
+            "sensor_faults_detected": len(s_det),
+            "sensor_named_right": len(s_right) / max(len(s_det), 1),
+            "deterioration": _deterioration_figures(d, v, tr),
+        }
+    return out
+
+
+def _share(rs: list[dict[str, Any]]) -> float | None:
+    if not rs:
+        return None
+    return sum(r["latency"] is not None and r["latency"] < DETECT_WITHIN for r in rs) / len(rs)
+
+
+def _class_of(said: str, truth: str, classes: list[str]) -> int:
+    """The confusion column of what was said: a group holding the truth
+    counts as the truth (the group is all the sensors can tell), another
+    group as its first member."""
+    if "|" in said:
+        members = said.split("|")
+        said = truth if truth in members else members[0]
+    return classes.index(said) if said in classes else 0
+
+
+def _deterioration_figures(d: PhaseDetector, v: PhaseVerdicts, tr: Mapping[str, Any]) -> Any:
+    """The tracked estimate of each component's deterioration since the
+    first learning, at DETERIORATION_AT flights (or the last), against the
+    truth's change over the same flights, on engines without a fault by
+    then: the largest and the median absolute error per component."""
+    sigs = d.isolator
+    if not isinstance(sigs, SignaturesSpec) or not sigs.part.faults:
+        return None
+    E, T = v.alarm.shape
+    at = min(DETERIORATION_AT, T - 1)
+    learn = d.detection.tracker.learn  # type: ignore[attr-defined]
+    errs = []
+    for i in range(E):
+        o = int(tr["onset"][i])
+        if (0 <= o <= at) or np.isnan(v.start[i, 0]):
+            continue
+        est = deterioration(sigs, v.base[i, at] - v.start[i], v.inputs[i, at])
+        truth_now = tr["deter"][i, at]
+        truth_then = tr["deter"][i, :learn].mean(axis=0)
+        idx = [COMPONENT_FAULTS.index(f) for f in sigs.part.faults]
+        errs.append(est - (truth_now - truth_then)[idx])
+    if not errs:
+        return None
+    A = np.abs(np.array(errs))
+    return {
+        "at_flight": at,
+        "engines": len(errs),
+        "components": list(sigs.part.faults),
+        "median_abs_error_pct": [float(x) for x in np.median(A, axis=0)],
+        "p95_abs_error_pct": [float(x) for x in np.percentile(A, 95, axis=0)],
+    }

@@ -1,0 +1,153 @@
+"""The fleet's judge (``jetfdi.fleet_evaluation``, issue 29) decides as the
+specification does, snapshot by snapshot: a tracked bundle's
+``PhaseDetector.step`` (with ``relearn`` at a wash) and the batched judge
+over several engines give the same alarms, statistics and isolations; and a
+tracked detector follows a slow deterioration the untracked one alarms on."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from jetfdi import bundle
+from jetfdi.detector import PhaseDetector
+from jetfdi.engine import Engine
+from jetfdi.fleet_evaluation import judge, kappa, metrics
+from jetfdi.methods.residual_vector.part import Tracker
+from jetfdi.snapshots import SENSOR_COLUMNS
+
+ROOT = Path(__file__).resolve().parents[2]
+RV = ROOT / "tests" / "data" / "bundle_rv_scan.json"  # residual_vector scan + signatures
+PHASE = "takeoff"
+FLIGHTS = 90
+AGEING = 1.0  # % of HT_eff lost over the FLIGHTS: the untracked detector alarms on it
+
+
+@pytest.fixture(scope="module")
+def noisy() -> bundle.Bundle:
+    """The fixture's references retuned for the default sensor noise, take-off
+    only, tracked (learn 15, gain 0.05), thresholds with the tracker."""
+    from jetfdi.retune import retune
+    from jetfdi.train_config import RetuneConfig
+
+    b = bundle.load(RV)
+    b = replace(b, phases=[p for p in b.phases if p.phase == PHASE],
+                isolation=[i for i in b.isolation if i.phase == PHASE])  # fmt: skip
+    cfg = RetuneConfig(keep_constants=True, calibration="simulator", sensor_noise="default",
+                       flights=3000, tracker=Tracker(15, 0.05))  # fmt: skip
+    return retune(b, None, cfg).bundle
+
+
+def _untracked(b: bundle.Bundle) -> bundle.Bundle:
+    return replace(b, phases=[replace(p, tracker=None) for p in b.phases])
+
+
+def _fleet(
+    faults: list[tuple[str, float, int]], wash_at: dict[int, int], ageing: float = 0.3
+) -> dict[str, Any]:
+    """Engines each flying FLIGHTS take-offs (the default noise: the simulator's
+    own draws), a slow HT_eff deterioration, the engine's fault from its
+    onset (a component label, or a sensor column biased by the share)."""
+    eng = Engine("reference")
+    cols: dict[str, list[Any]] = {}
+    for e, (fault, size, onset) in enumerate(faults):
+        g = eng.generate(PHASE, FLIGHTS, seed=40 + e, noise=True)
+        rel = g.measured / g.clean - 1.0
+        cond = np.column_stack([g.conditions, g.clean[:, 0]])
+        for f in range(FLIGHTS):
+            h = {"HT_eff": ageing * f / FLIGHTS}
+            if fault in bundle.FAULT_NAMES and f >= onset:
+                h[fault] = h.get(fault, 0.0) + size
+            Y, st = eng.solve_many(cond[f : f + 1], h)
+            assert st[0] == 0
+            y = Y[0] * (1.0 + rel[f])
+            row = {c: y[i] for i, c in enumerate(SENSOR_COLUMNS)}
+            if fault in SENSOR_COLUMNS and f >= onset:
+                row[fault] *= 1.0 + size
+            row.update(H_m=g.conditions[f, 0], Mach=g.conditions[f, 1], Tamb_K=g.conditions[f, 2])
+            now = f >= onset and fault != "none"
+            row.update(engine=e, flight=f, phase=PHASE, wash=int(wash_at.get(e) == f),
+                       fault=fault if now else "none", onset_flight=onset,
+                       fault_kind="none" if fault == "none" else
+                       ("bias" if fault in SENSOR_COLUMNS else "component"),
+                       severity_pct=size if now and fault in bundle.FAULT_NAMES else 0.0,
+                       sensor_sigmas=3.0 if now and fault in SENSOR_COLUMNS else 0.0)  # fmt: skip
+            for c, v in row.items():
+                cols.setdefault(c, []).append(v)
+    return {c: np.asarray(v) for c, v in cols.items()}
+
+
+CASES = [("none", 0.0, -1), ("HT_eff", 3.0, 50), ("HC_flow", 3.0, 40), ("T_lpt_K", 0.03, 45)]
+
+
+@pytest.fixture(scope="module")
+def fleet() -> dict[str, Any]:
+    return _fleet(CASES, {0: 60})
+
+
+def test_the_fleet_judge_decides_as_the_specification_steps(
+    fleet: dict[str, Any], noisy: bundle.Bundle
+) -> None:
+    b = noisy
+    v = judge(b, fleet, range(len(CASES)), FLIGHTS)[PHASE]
+    ph = b.phase(PHASE)
+    assert ph is not None
+    d = PhaseDetector(ph, b.isolation_of(PHASE))
+    for e in range(len(CASES)):
+        st = d.new_state()
+        m = np.flatnonzero(fleet["engine"] == e)
+        named = ""
+        for t, q in enumerate(m):
+            if fleet["wash"][q]:
+                d.relearn(st)
+                named = ""
+            x = {c: float(a[q]) for c, a in fleet.items() if np.asarray(a).dtype.kind == "f"}
+            r = d.step(st, x)
+            assert r.alarm == v.alarm[e, t], (e, t)
+            if r.statistic and r.statistic[0] is not None:
+                assert v.statistic[e, t] == pytest.approx(r.statistic[0], rel=1e-9)
+            else:
+                assert not v.judged[e, t], (e, t)
+            if r.isolation is not None and r.isolation.settled:
+                named = r.isolation.fault
+            assert v.named[e, t] == named, (e, t)
+    assert list(v.named[:, -1]) == ["", "HT_eff", "HC_flow", "T_lpt_K"]
+    assert v.alarm[0].sum() == 0  # the wash re-learnt, the deterioration followed
+
+
+def test_the_untracked_detector_alarms_on_the_deterioration_the_tracked_follows(
+    noisy: bundle.Bundle,
+) -> None:
+    fleet = _fleet([("none", 0.0, -1)], {}, ageing=AGEING)
+    fleet["extra"] = fleet["H_m"]  # an extra column is ignored
+    b = _untracked(noisy)
+    ph = b.phase(PHASE)
+    assert ph is not None
+    cols = {c: a for c, a in fleet.items() if np.asarray(a).dtype.kind == "f"}
+    assert PhaseDetector(ph, b.isolation_of(PHASE)).run(cols).alarm.any()
+    assert not judge(noisy, fleet, [0], FLIGHTS)[PHASE].alarm.any()
+
+
+def test_fleet_metrics_count_what_the_monitor_said(
+    fleet: dict[str, Any], noisy: bundle.Bundle
+) -> None:
+    b = noisy
+    v = judge(b, fleet, range(len(CASES)), FLIGHTS)
+    m = metrics(b, fleet, v, FLIGHTS)[PHASE]
+    assert m["false_positives"] == 0 and m["false_positive_rate"] == 0.0
+    assert m["component_2_5pct_engines"] == 2
+    assert m["true_positive_rate_within_5"] == 1.0
+    assert m["correct_classification_rate"] == 1.0
+    assert m["sensor_named_right"] == 1.0
+    assert m["kappa"] == pytest.approx(1.0)
+    cm = np.array(m["confusion"])
+    assert cm.sum() == len(CASES) and np.trace(cm) == len(CASES)
+
+
+def test_kappa() -> None:
+    assert kappa(np.array([[5, 0], [0, 5]])) == pytest.approx(1.0)
+    assert kappa(np.array([[5, 5], [5, 5]])) == pytest.approx(0.0)
+    assert kappa(np.array([[20, 5], [10, 15]])) == pytest.approx(0.4)
