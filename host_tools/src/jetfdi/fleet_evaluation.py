@@ -282,15 +282,16 @@ def _truth(rows: Mapping[str, Any], phase: str, engines: Sequence[int], T: int) 
 def metrics(
     b: Bundle, rows: Mapping[str, Any], verdicts: Mapping[str, PhaseVerdicts], flights: int
 ) -> dict[str, Any]:
-    """ProDiMES's figures per phase (module docstring): the false positive
-    rate per judged fault-free engine-flight; the true positive rate of
-    faulty engines alarming within DETECT_WITHIN flights of the onset, by
-    kind and size; the detection latency; the confusion matrix of each
-    engine's first settled isolation after its onset (healthy engines: any
-    in their life; none settled: "none"), its correct classification rate
-    (right of detected faulty) and Kappa; the deterioration estimate at
-    DETERIORATION_AT flights (or the last) beside its truth."""
-    out: dict[str, Any] = {}
+    """ProDiMES's figures per phase of one batch (``records`` then ``summarise``)."""
+    return summarise(b, records(b, rows, verdicts, flights))
+
+
+def records(
+    b: Bundle, rows: Mapping[str, Any], verdicts: Mapping[str, PhaseVerdicts], flights: int
+) -> dict[str, list[dict[str, Any]]]:
+    """Per phase one small record an engine (what ``summarise`` counts), so
+    that a fleet's partitions are judged apart and only these travel."""
+    out: dict[str, list[dict[str, Any]]] = {}
     for phase, v in verdicts.items():
         ph = b.phase(phase)
         assert ph is not None
@@ -301,44 +302,72 @@ def metrics(
         onset = tr["onset"][:, None]
         faulty_now = (onset >= 0) & (fl >= onset)
         clean = v.judged & ~faulty_now
-        fp = int((v.alarm & clean).sum())
-        fpr = fp / max(int(clean.sum()), 1)
-        classes = [NONE, *COMPONENT_FAULTS, *getattr(d.phase, "sensors", ())]
-        cm = np.zeros((len(classes), len(classes)), dtype=np.int64)
-        tp_rows: list[dict[str, Any]] = []
+        det_err = _deterioration_errors(d, v, tr)
+        recs = []
         for i in range(E):
             o = int(tr["onset"][i])
-            label = str(tr["label"][i])
-            judged_from = np.flatnonzero(v.judged[i])
-            if o >= 0 and (len(judged_from) == 0 or o < judged_from[0]):
-                continue  # the fault began while the engine was learning: not judged
+            judged_at = np.flatnonzero(v.judged[i])
+            learning = o >= 0 and (len(judged_at) == 0 or o < judged_at[0])
             if o < 0:
                 said = next((f for f in v.named[i] if f), NONE)
+                lat = None
             else:
                 said = next((f for t, f in enumerate(v.named[i]) if f and t >= o), NONE)
                 hit = np.flatnonzero(v.alarm[i, o:])
                 lat = int(hit[0]) if len(hit) else None
-                tp_rows.append({
-                    "label": label, "kind": str(tr["kind"][i]), "size": float(tr["size"][i]),
-                    "latency": lat, "said": said,
-                })  # fmt: skip
-            said_cls = _class_of(said, label, classes)
-            cm[classes.index(label) if label in classes else 0, said_cls] += 1
-        comp = [r for r in tp_rows if r["kind"] == "component" and 2.0 <= r["size"] <= 5.0]
-        sens = [r for r in tp_rows if r["kind"] in ("bias", "drift")]
+            recs.append({
+                "engine": int(v.engines[i]), "label": str(tr["label"][i]),
+                "kind": str(tr["kind"][i]), "size": float(tr["size"][i]), "onset": o,
+                "learning": bool(learning), "latency": lat, "said": said,
+                "false_positives": int((v.alarm[i] & clean[i]).sum()),
+                "clean_flights": int(clean[i].sum()),
+                "deterioration_error": det_err.get(i),
+            })  # fmt: skip
+        out[phase] = recs
+    return out
+
+
+def summarise(b: Bundle, per_phase: Mapping[str, list[dict[str, Any]]]) -> dict[str, Any]:
+    """ProDiMES's figures per phase from the engines' records: the false
+    positive rate per judged fault-free engine-flight; the true positive
+    rate of component faults of 2-5 % alarming within DETECT_WITHIN flights
+    of the onset (overall and per fault); the detection latency; the
+    confusion matrix of each engine's first settled isolation after its
+    onset (a healthy engine: any in its life; none settled: "none"), the
+    correct classification rate (right of detected faulty engines) and
+    Kappa; sensor faults named right; the deterioration estimate's error at
+    DETERIORATION_AT flights (or the last). A fault that began while its
+    engine was still learning is left out (not judged)."""
+    out: dict[str, Any] = {}
+    for phase, recs in per_phase.items():
+        ph = b.phase(phase)
+        classes = [NONE, *COMPONENT_FAULTS, *getattr(ph, "sensors", ())]
+        cm = np.zeros((len(classes), len(classes)), dtype=np.int64)
+        judged = [r for r in recs if not r["learning"]]
+        for r in judged:
+            truth = classes.index(r["label"]) if r["label"] in classes else 0
+            cm[truth, _class_of(r["said"], r["label"], classes)] += 1
+        faulty = [r for r in judged if r["onset"] >= 0]
+        comp = [r for r in faulty if r["kind"] == "component" and 2.0 <= r["size"] <= 5.0]
+        sens = [r for r in faulty if r["kind"] in ("bias", "drift")]
         within = [r for r in comp if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
-        detected = [r for r in tp_rows if r["latency"] is not None]
+        detected = [r for r in faulty if r["latency"] is not None]
         right = [r for r in detected if _class_of(r["said"], r["label"], classes)
                  == classes.index(r["label"])]  # fmt: skip
         s_det = [r for r in sens if r["latency"] is not None]
         s_right = [r for r in s_det if r["said"] == r["label"]]
         lats = [r["latency"] for r in detected]
+        fp = sum(r["false_positives"] for r in recs)
+        clean = sum(r["clean_flights"] for r in recs)
+        errs = [r["deterioration_error"] for r in recs if r["deterioration_error"] is not None]
+        iso = b.isolation_of(phase)
+        comps = list(getattr(iso, "faults", ()))
+        A = np.abs(np.array(errs)) if errs else np.zeros((0, len(comps)))
         out[phase] = {
-            "engines": E,
-            "flights": T,
-            "judged_fault_free_flights": int(clean.sum()),
+            "engines": len(recs),
+            "judged_fault_free_flights": clean,
             "false_positives": fp,
-            "false_positive_rate": fpr,
+            "false_positive_rate": fp / max(clean, 1),
             "component_2_5pct_engines": len(comp),
             "true_positive_rate_within_5": len(within) / max(len(comp), 1),
             "true_positive_by_fault": {
@@ -346,6 +375,7 @@ def metrics(
             },
             "latency_median_flights": float(np.median(lats)) if lats else None,
             "latency_p90_flights": float(np.percentile(lats, 90)) if lats else None,
+            "faulty_engines": len(faulty),
             "faulty_engines_detected": len(detected),
             "correct_classification_rate": len(right) / max(len(detected), 1),
             "kappa": kappa(cm),
@@ -354,7 +384,14 @@ def metrics(
             "sensor_faults": len(sens),
             "sensor_faults_detected": len(s_det),
             "sensor_named_right": len(s_right) / max(len(s_det), 1),
-            "deterioration": _deterioration_figures(d, v, tr),
+            "deterioration": {
+                "engines": len(errs),
+                "components": comps,
+                "median_abs_error_pct": [float(x) for x in np.median(A, axis=0)] if errs else [],
+                "p95_abs_error_pct": [float(x) for x in np.percentile(A, 95, axis=0)]
+                if errs
+                else [],
+            },
         }
     return out
 
@@ -375,34 +412,24 @@ def _class_of(said: str, truth: str, classes: list[str]) -> int:
     return classes.index(said) if said in classes else 0
 
 
-def _deterioration_figures(d: PhaseDetector, v: PhaseVerdicts, tr: Mapping[str, Any]) -> Any:
-    """The tracked estimate of each component's deterioration since the
-    first learning, at DETERIORATION_AT flights (or the last), against the
-    truth's change over the same flights, on engines without a fault by
-    then: the largest and the median absolute error per component."""
+def _deterioration_errors(d: PhaseDetector, v: PhaseVerdicts, tr: Mapping[str, Any]) -> Any:
+    """Per engine without a fault by DETERIORATION_AT flights (or the last)
+    the tracked estimate of each component's deterioration since its first
+    learning less the truth's change over the same flights (the truth then:
+    its mean over the learnt flights, as the baseline is)."""
     sigs = d.isolator
     if not isinstance(sigs, SignaturesSpec) or not sigs.part.faults:
-        return None
+        return {}
     E, T = v.alarm.shape
     at = min(DETERIORATION_AT, T - 1)
     learn = d.detection.tracker.learn  # type: ignore[attr-defined]
-    errs = []
+    idx = [COMPONENT_FAULTS.index(f) for f in sigs.part.faults]
+    out = {}
     for i in range(E):
         o = int(tr["onset"][i])
         if (0 <= o <= at) or np.isnan(v.start[i, 0]):
             continue
         est = deterioration(sigs, v.base[i, at] - v.start[i], v.inputs[i, at])
-        truth_now = tr["deter"][i, at]
-        truth_then = tr["deter"][i, :learn].mean(axis=0)
-        idx = [COMPONENT_FAULTS.index(f) for f in sigs.part.faults]
-        errs.append(est - (truth_now - truth_then)[idx])
-    if not errs:
-        return None
-    A = np.abs(np.array(errs))
-    return {
-        "at_flight": at,
-        "engines": len(errs),
-        "components": list(sigs.part.faults),
-        "median_abs_error_pct": [float(x) for x in np.median(A, axis=0)],
-        "p95_abs_error_pct": [float(x) for x in np.percentile(A, 95, axis=0)],
-    }
+        truth = tr["deter"][i, at] - tr["deter"][i, :learn].mean(axis=0)
+        out[i] = [float(x) for x in est - truth[idx]]
+    return out

@@ -1,0 +1,137 @@
+"""A fleet judged at scale (issue 29, item 5): the fleet is cut into
+partitions of whole engines (a Parquet or CSV file each, or engines [a, b)
+of a simulated fleet, flown by libengine inside the task), each partition is
+judged apart on a Dask worker (``jetfdi.parallel``: a local cluster by
+default, ``--scheduler tcp://...`` for a distributed one), and only each
+engine's small record (``fleet_evaluation.records``) comes back, so a
+worker's memory is that of one partition whatever the fleet's size."""
+
+from __future__ import annotations
+
+import csv
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from jetfdi import bundle
+from jetfdi.fleet_evaluation import judge, records, summarise
+from jetfdi.parallel import run_all
+
+TEXT_COLUMNS = ("phase", "fault", "fault_kind")  # every other column is a number
+NEEDED = ("engine", "flight", "phase", "fault", "fault_kind", "severity_pct",
+          "sensor_sigmas", "onset_flight")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Simulated:
+    """Engines [first, stop) of a simulated fleet (libengine's engine_fleet_*)."""
+
+    engine: str
+    first: int
+    stop: int
+    flights: int
+    seed: int
+    noise: bool = True
+
+
+Source = Simulated | str  # a partition: simulated engines, or a file of whole engines
+
+
+def read_fleet_file(path: str | os.PathLike[str]) -> dict[str, np.ndarray[Any, Any]]:
+    """A fleet partition's rows (``engine_sim fleet``'s columns): a CSV file,
+    or a Parquet file (pyarrow). A missing column, a cell that is not a
+    number: one line naming the file (and line)."""
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"{p}: not a regular file")
+    if p.suffix == ".parquet":
+        try:
+            import pyarrow.parquet as pq
+        except ImportError:
+            raise ValueError(f"{p}: reading Parquet needs pyarrow (pip install pyarrow)") from None
+        t = pq.read_table(p)
+        cols = {c: t.column(c).to_numpy() for c in t.column_names}
+    else:
+        with p.open(newline="", encoding="utf-8") as fh:
+            r = csv.reader(fh)
+            header = next(r, None)
+            if not header:
+                raise ValueError(f"{p}: empty (a header row is needed)")
+            data: list[list[str]] = [[] for _ in header]
+            for line, row in enumerate(r, start=2):
+                if len(row) != len(header):
+                    raise ValueError(f"{p}:{line}: {len(row)} cells, the header has {len(header)}")
+                for j, v in enumerate(row):
+                    data[j].append(v)
+        cols = {}
+        for name, vals in zip(header, data, strict=True):
+            if name in TEXT_COLUMNS:
+                cols[name] = np.asarray(vals, dtype=str)
+                continue
+            try:
+                cols[name] = np.asarray(vals, dtype=np.float64)
+            except ValueError:
+                bad = next(i for i, v in enumerate(vals) if not _is_number(v))
+                raise ValueError(f"{p}:{bad + 2}: {name} {vals[bad]!r} is not a number") from None
+    missing = [c for c in NEEDED if c not in cols]
+    if missing:
+        raise ValueError(f"{p}: not a fleet file (no {', '.join(missing)}: engine_sim fleet)")
+    return cols
+
+
+def _is_number(v: str) -> bool:
+    try:
+        float(v)
+    except ValueError:
+        return False
+    return True
+
+
+def _rows(src: Source) -> dict[str, Any]:
+    if isinstance(src, Simulated):
+        from jetfdi.engine import Engine
+
+        return dict(Engine(src.engine).fleet(src.first, src.stop, src.flights, src.seed, src.noise))
+    return read_fleet_file(src)
+
+
+def judge_source(bundle_text: str, src: Source) -> dict[str, list[dict[str, Any]]]:
+    """One partition on a worker: its rows, judged, as each engine's record."""
+    b = bundle.loads(bundle_text, "bundle")
+    rows = _rows(src)
+    engines = np.unique(np.asarray(rows["engine"]).astype(np.int64))
+    flights = int(np.max(rows["flight"])) + 1
+    verdicts = judge(b, rows, [int(e) for e in engines], flights)
+    return records(b, rows, verdicts, flights)
+
+
+def evaluate_fleet(
+    b: bundle.Bundle,
+    sources: Sequence[Source],
+    scheduler: str | None = None,
+    workers: int | None = None,
+) -> dict[str, Any]:
+    """ProDiMES's figures of the whole fleet, its partitions judged in
+    parallel (results in submission order: the same figures whatever the
+    workers)."""
+    text = bundle.dumps(b)
+    parts = run_all(judge_source, [(text, s) for s in sources], scheduler, workers, "fleet")
+    per_phase: dict[str, list[dict[str, Any]]] = {}
+    for part in parts:
+        for phase, recs in part.items():
+            per_phase.setdefault(phase, []).extend(recs)
+    return summarise(b, per_phase)
+
+
+def simulated_sources(
+    engine: str, engines: int, flights: int, seed: int, per_partition: int = 50
+) -> list[Source]:
+    """A simulated fleet in partitions of ``per_partition`` engines."""
+    return [
+        Simulated(engine, a, min(a + per_partition, engines), flights, seed)
+        for a in range(0, engines, per_partition)
+    ]
