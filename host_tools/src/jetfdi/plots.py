@@ -432,3 +432,54 @@ def isolation_figures(
     return isolation_scenarios(bundle, out_dir, noise, engine) + isolation_responses(
         bundle, out_dir, noise=noise, engine=engine
     )
+
+
+def fleet_figures(fleet: dict[str, Any], out: Path) -> list[Path]:
+    """A fleet's figures per phase (``jetfdi.fleet_evaluation.summarise``):
+    the true positive rate within 5 flights per fault beside the false
+    positive rate, the confusion matrix of the engines' classifications, and
+    the deterioration estimate's error per component."""
+    plt = _plt()
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for phase, m in fleet.items():
+        fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+        tp = m["true_positive_by_fault"]
+        names = [f for f, v in tp.items() if v is not None]
+        axes[0].bar(names, [tp[f] for f in names], color="tab:blue")
+        axes[0].axhline(0.95, color="k", ls="--", lw=0.8, label="target 0.95")
+        axes[0].set_ylim(0, 1.05)
+        axes[0].set_ylabel("detected within 5 flights")
+        axes[0].set_title(
+            f"2-5 % component faults (FPR {m['false_positive_rate']:.2g} per engine-flight)",
+            fontsize=9,
+        )
+        axes[0].tick_params(axis="x", rotation=60, labelsize=7)
+        axes[0].legend(fontsize=7)
+        cm = np.asarray(m["confusion"], dtype=float)
+        keep = (cm.sum(axis=0) + cm.sum(axis=1)) > 0
+        cls = [c for c, k in zip(m["classes"], keep, strict=True) if k]
+        sub = cm[np.ix_(keep, keep)]
+        share = sub / np.maximum(sub.sum(axis=1, keepdims=True), 1)
+        axes[1].imshow(share, cmap="Blues", vmin=0, vmax=1)
+        axes[1].set_xticks(range(len(cls)), cls, rotation=70, fontsize=6)
+        axes[1].set_yticks(range(len(cls)), cls, fontsize=6)
+        axes[1].set_xlabel("said")
+        axes[1].set_ylabel("truth")
+        axes[1].set_title(
+            f"CCR {m['correct_classification_rate']:.1%}, Kappa {m['kappa']:.3f}", fontsize=9
+        )
+        det = m["deterioration"]
+        if det["engines"]:
+            x = np.arange(len(det["components"]))
+            axes[2].bar(x - 0.2, det["median_abs_error_pct"], 0.4, label="median")
+            axes[2].bar(x + 0.2, det["p95_abs_error_pct"], 0.4, label="95th percentile")
+            axes[2].axhline(0.3, color="k", ls="--", lw=0.8, label="target 0.3 % points")
+            axes[2].set_xticks(x, det["components"], rotation=60, fontsize=7)
+            axes[2].legend(fontsize=7)
+        axes[2].set_ylabel("|estimate - truth| (% points)")
+        axes[2].set_title(f"deterioration over {det['engines']} engines", fontsize=9)
+        fig.suptitle(f"{phase}: {m['engines']} engines", fontsize=10)
+        fig.tight_layout()
+        written.append(_write(fig, out / f"fleet_{phase}.png", 100))
+    return written

@@ -227,3 +227,37 @@ def evaluation_text(report: dict[str, Any]) -> list[str]:
                 "    " + f.ljust(9) + "".join(r.rjust(w) for r, w in zip(row, width, strict=True))
             )
     return out
+
+
+def fleet_text(fleet: dict[str, Any]) -> list[str]:
+    """A fleet's figures per phase, ProDiMES's metrics first."""
+    out = []
+    for phase, m in fleet.items():
+        lat = m["latency_median_flights"]
+        out += [
+            f"{phase}: {m['engines']} engines, {m['faulty_engines']} with a fault judged",
+            f"  false positive rate {m['false_positive_rate']:.2e} per engine-flight "
+            f"({m['false_positives']} of {m['judged_fault_free_flights']} fault-free flights)",
+            f"  component faults 2-5 %: {m['true_positive_rate_within_5']:.1%} detected within 5 "
+            f"flights ({m['component_2_5pct_engines']} engines); latency median "
+            f"{'n/a' if lat is None else f'{lat:g}'} flights, 90th percentile "
+            f"{m['latency_p90_flights'] if m['latency_p90_flights'] is not None else 'n/a'}",
+            "  per fault: "
+            + ", ".join(
+                f"{f} {_rate(v)}" for f, v in m["true_positive_by_fault"].items()
+            ),
+            f"  classification: {m['correct_classification_rate']:.1%} of "
+            f"{m['faulty_engines_detected']} detected right, Kappa {m['kappa']:.3f}",
+            f"  sensor faults: {m['sensor_faults_detected']} of {m['sensor_faults']} detected, "
+            f"{m['sensor_named_right']:.1%} of them named right",
+        ]
+        det = m["deterioration"]
+        if det["engines"]:
+            worst = max(det["p95_abs_error_pct"])
+            out.append(
+                f"  deterioration on {det['engines']} engines: median error "
+                + ", ".join(f"{c} {e:.3f}" for c, e in
+                            zip(det["components"], det["median_abs_error_pct"], strict=True))
+                + f" % points (95th percentile at most {worst:.3f})"
+            )  # fmt: skip
+    return out

@@ -108,6 +108,23 @@ def add_args(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--seed", type=int, default=1000, help="--simulate: the simulator's seed")
     p.add_argument("--scheduler", help="--simulate: Dask scheduler address, or 'serial'")
+    p.add_argument(
+        "--fleet",
+        nargs="+",
+        metavar="PATH",
+        help="a fleet's rows (engine_sim fleet): Parquet or CSV files of whole engines, or "
+        "directories of them, each a partition; judged engine by engine and flight by flight "
+        "(ProDiMES's figures) on Dask workers; repeated, each adds its paths",
+    )
+    p.add_argument(
+        "--fleet-simulate",
+        nargs=2,
+        type=int,
+        metavar=("ENGINES", "FLIGHTS"),
+        help="a simulated fleet (libengine's defaults, --engine, --seed) judged as --fleet, "
+        "flown inside the workers",
+    )
+    p.add_argument("--workers", type=int, help="--fleet: local Dask workers (default: the cores)")
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--out", help="also write the JSON report here")
     p.add_argument("--plots", metavar="DIR", help="write PNG figures here")
@@ -122,8 +139,11 @@ def run(args: argparse.Namespace) -> int:
     from jetfdi.report import evaluation_text
     from jetfdi.snapshots import FAULTS, PHASES, read_csv
 
+    if args.fleet or args.fleet_simulate:
+        return _fleet(args)
+    refuse_given(args, ("workers",), "only with --fleet or --fleet-simulate")
     if not (args.data or args.simulate):
-        raise ValueError("give --data CSV... and/or --simulate")
+        raise ValueError("give --data CSV... and/or --simulate, or --fleet")
     check_common(args)
     for f in args.fault or []:
         if f not in FAULTS[1:]:
@@ -209,4 +229,71 @@ def run(args: argparse.Namespace) -> int:
             noisy = report.get("isolation", {}).get("noise") == "default"
             for p in plots.isolation_figures(b, Path(args.plots), noise=noisy):
                 print(f"plot: {p}", file=sys.stderr)
+    return 0
+
+
+FLEET_REFUSED = ("data", "simulate", "phase", "fault", "noise", "no_oracle",
+                 "isolation_only", "no_baselines")  # fmt: skip
+
+
+def _fleet_paths(paths: list[str]) -> list[str]:
+    """Files as given; a directory: its .parquet and .csv files, sorted."""
+    from pathlib import Path
+
+    out: list[str] = []
+    for p in paths:
+        d = Path(p)
+        if d.is_dir():
+            found = sorted(str(f) for f in d.iterdir() if f.suffix in (".parquet", ".csv"))
+            if not found:
+                raise ValueError(f"--fleet {p}: a directory with no .parquet or .csv file")
+            out.extend(found)
+        else:
+            out.append(p)
+    return out
+
+
+def _fleet(args: argparse.Namespace) -> int:
+    """``--fleet`` / ``--fleet-simulate``: ProDiMES's figures of a fleet."""
+    from pathlib import Path
+
+    from jetfdi.detector import selftest
+    from jetfdi.fleet_scale import evaluate_fleet, simulated_sources
+    from jetfdi.outputs import atomic_write_text, check_output_path, file_digest
+    from jetfdi.report import fleet_text
+
+    refuse_given(args, FLEET_REFUSED, "not with --fleet (a fleet's rows are judged as they are)")
+    if args.fleet and args.fleet_simulate:
+        raise ValueError("--fleet and --fleet-simulate: one fleet at a time")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers {args.workers}: at least 1")
+    check_common(args)
+    check_scheduler(args)
+    sources: list[Any]
+    if args.fleet:
+        sources = _fleet_paths(args.fleet)
+        if args.out:
+            check_output_path(args.out, [args.bundle, *sources])
+    else:
+        engines, flights = args.fleet_simulate
+        if engines < 1 or flights < 2:
+            raise ValueError(f"--fleet-simulate {engines} {flights}: engines >= 1, flights >= 2")
+        sources = simulated_sources(args.engine or "reference", engines, flights, args.seed)
+        if args.out:
+            check_output_path(args.out, [args.bundle])
+    b = selftest.load(args.bundle)
+    report: dict[str, Any] = {"bundle": file_digest(args.bundle)}
+    report["fleet"] = evaluate_fleet(b, sources, args.scheduler, args.workers)
+    text = json.dumps(report, indent=1, sort_keys=True) + "\n"
+    if args.out:
+        atomic_write_text(args.out, text)
+    if args.json:
+        sys.stdout.write(text)
+    else:
+        print_lines(fleet_text(report["fleet"]))
+    if args.plots:
+        from jetfdi.plots import fleet_figures
+
+        for p in fleet_figures(report["fleet"], Path(args.plots)):
+            print(f"plot: {p}", file=sys.stderr)
     return 0
