@@ -12,6 +12,14 @@
  *   engine_sim point --alt M --mach M (--tamb K | --isa-dev K) --wf KGPS
  *                    [--fault F --severity PCT]
  *       one matched operating point, key,value CSV.
+ *   engine_sim fleet --engines N --flights F [--first-engine A] [--seed S]
+ *                    [--noise default|none] [--fault-share P] [--sensor-fault-share Q]
+ *                    [--wash-every K] [--scatter-scale X] [--deterioration-scale X]
+ *                    [--first-onset K]
+ *       engines [A, A + N) of a fleet flown for F flights each (scatter,
+ *       deterioration, washes, single component and sensor faults;
+ *       libengine/README.md, "Fleet"): one row per engine, flight and phase,
+ *       the snapshot contract's columns and the truth, CSV.
  *   engine_sim design
  *       the design point, key,value CSV.
  *   engine_sim map FILE [--speed S --beta B]
@@ -55,6 +63,10 @@ static void usage(FILE *f) {
             "  engine_sim signatures --phase takeoff|cruise --severity PCT [--n N] [--seed S]\n"
             "  engine_sim point --alt M --mach M (--tamb K | --isa-dev K) --wf KGPS\n"
             "                   [--fault F --severity PCT]\n"
+            "  engine_sim fleet --engines N --flights F [--first-engine A] [--seed S]\n"
+            "                   [--noise default|none] [--fault-share P] [--sensor-fault-share Q]\n"
+            "                   [--wash-every K] [--scatter-scale X] [--deterioration-scale X]\n"
+            "                   [--first-onset K]   (engines [A, A+N) flown for F flights each)\n"
             "  engine_sim design\n"
             "  engine_sim map FILE [--speed S --beta B]   (check a component map file; B is the\n"
             "      table's beta: a turbine's runs over its min..max pressure ratio, not the ratio)\n"
@@ -115,6 +127,11 @@ typedef struct options {
     double alt, mach, tamb, isa_dev, wf;
     int have_phase, have_severity, have_n, have_seed;
     int have_alt, have_mach, have_tamb, have_isa_dev, have_wf;
+    /* fleet */
+    long long engines, flights, first_engine, wash_every, first_onset;
+    double fault_share, sensor_fault_share, scatter_scale, deterioration_scale;
+    int have_engines, have_flights, have_wash_every, have_first_onset;
+    int have_fault_share, have_sensor_fault_share, have_scatter_scale, have_deterioration_scale;
 } options;
 
 /* 1 if opt is one of the space-separated words of allowed. */
@@ -196,6 +213,33 @@ static int parse_options(int argc, char **argv, const char *allowed, options *o)
             else if (strcmp(opt, "--tamb") == 0) o->tamb = v, o->have_tamb = 1;
             else if (strcmp(opt, "--isa-dev") == 0) o->isa_dev = v, o->have_isa_dev = 1;
             else o->wf = v, o->have_wf = 1;
+        } else if (strcmp(opt, "--engines") == 0) {
+            if (!parse_count(val, 1000000000000LL, &o->engines) || o->engines < 1)
+                return fail_arg("must be an integer in [1, 10^12]", opt, val);
+            o->have_engines = 1;
+        } else if (strcmp(opt, "--first-engine") == 0) {
+            if (!parse_count(val, 1000000000000000LL, &o->first_engine))
+                return fail_arg("must be an integer in [0, 10^15]", opt, val);
+        } else if (strcmp(opt, "--flights") == 0 || strcmp(opt, "--wash-every") == 0 ||
+                   strcmp(opt, "--first-onset") == 0) {
+            long long v;
+            if (!parse_count(val, 1000000000000LL, &v))
+                return fail_arg("must be a non-negative integer", opt, val);
+            /* ranges are the fleet's to check (engine_fleet_config_check) */
+            if (strcmp(opt, "--flights") == 0) o->flights = v, o->have_flights = 1;
+            else if (strcmp(opt, "--wash-every") == 0) o->wash_every = v, o->have_wash_every = 1;
+            else o->first_onset = v, o->have_first_onset = 1;
+        } else if (strcmp(opt, "--fault-share") == 0 || strcmp(opt, "--sensor-fault-share") == 0 ||
+                   strcmp(opt, "--scatter-scale") == 0 ||
+                   strcmp(opt, "--deterioration-scale") == 0) {
+            double v;
+            if (!parse_double(val, &v)) return fail_arg("must be a finite number", opt, val);
+            if (strcmp(opt, "--fault-share") == 0) o->fault_share = v, o->have_fault_share = 1;
+            else if (strcmp(opt, "--sensor-fault-share") == 0)
+                o->sensor_fault_share = v, o->have_sensor_fault_share = 1;
+            else if (strcmp(opt, "--scatter-scale") == 0)
+                o->scatter_scale = v, o->have_scatter_scale = 1;
+            else o->deterioration_scale = v, o->have_deterioration_scale = 1;
         } else if (strcmp(opt, "--noise") == 0) {
             if (strcmp(val, "default") == 0)
                 o->noise = 1;
@@ -338,6 +382,94 @@ static int cmd_generate(int argc, char **argv) {
     if (sampler.redraws)
         fprintf(stderr, "engine_sim: note: %lld operating point%s redrawn after failed solves\n",
                 sampler.redraws, sampler.redraws == 1 ? "" : "s");
+    return finish_output();
+}
+
+/* A fleet setting engine_fleet_config_check refused, "FIELD: why": named as
+ * its option where it has one (flights -> --flights). */
+static int fail_fleet_config(const char *err) {
+    static const char *const fields[] = {"flights",     "fault_share",         "sensor_fault_share",
+                                         "wash_every",  "scatter_scale",       "deterioration_scale",
+                                         "first_onset", NULL};
+    const size_t n = strcspn(err, ":");
+    for (int i = 0; fields[i]; ++i)
+        if (strlen(fields[i]) == n && strncmp(err, fields[i], n) == 0) {
+            fputs("engine_sim: --", stderr);
+            for (size_t k = 0; k < n; ++k) fputc(err[k] == '_' ? '-' : err[k], stderr);
+            fprintf(stderr, "%s\n", err + n);
+            return 2;
+        }
+    fprintf(stderr, "engine_sim: fleet: %s\n", err);
+    return 2;
+}
+
+static int cmd_fleet(int argc, char **argv) {
+    options o;
+    int rc = parse_options(argc, argv,
+                           "--engine --engines --flights --first-engine --seed --noise "
+                           "--fault-share --sensor-fault-share --wash-every --scatter-scale "
+                           "--deterioration-scale --first-onset",
+                           &o);
+    if (rc) return rc;
+    if (!o.have_engines) return fail_arg("is required", "--engines", NULL);
+    if (!o.have_flights) return fail_arg("is required", "--flights", NULL);
+    engine_fleet_config cfg;
+    engine_fleet_config_default(&cfg);
+    cfg.flights = o.flights;
+    cfg.noise = o.noise;
+    if (o.have_seed) cfg.seed = (uint64_t)o.seed;
+    if (o.have_fault_share) cfg.fault_share = o.fault_share;
+    if (o.have_sensor_fault_share) cfg.sensor_fault_share = o.sensor_fault_share;
+    if (o.have_wash_every) cfg.wash_every = o.wash_every;
+    if (o.have_scatter_scale) cfg.scatter_scale = o.scatter_scale;
+    if (o.have_deterioration_scale) cfg.deterioration_scale = o.deterioration_scale;
+    if (o.have_first_onset) cfg.first_onset = o.first_onset;
+    char err[320];
+    if (engine_fleet_config_check(&cfg, err, sizeof err) != ENGINE_OK) return fail_fleet_config(err);
+
+    engine eng;
+    rc = init_engine(&eng, o.model);
+    if (rc) return rc;
+    printf("engine,flight,phase" ENGINE_CONDITION_COLUMNS(CSV_CELL));
+    for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%s", kSensorColumns[i]);
+    printf(",fault,severity_pct,fault_kind,sensor_sigmas,onset_flight,wash");
+    for (int f = 1; f < ENGINE_FAULT_COUNT; ++f) printf(",scatter_%s_pct", engine_fault_name((engine_fault)f));
+    for (int f = 1; f < ENGINE_FAULT_COUNT; ++f) printf(",deter_%s_pct", engine_fault_name((engine_fault)f));
+    printf("\n");
+    long long redraws = 0;
+    for (long long e = o.first_engine; e < o.first_engine + o.engines && !ferror(stdout); ++e) {
+        engine_fleet_life life;
+        engine_status s = engine_fleet_engine_draw(&cfg, e, &life);
+        for (long long f = 0; s == ENGINE_OK && f < cfg.flights && !ferror(stdout); ++f)
+            for (int ph = 0; ph < ENGINE_PHASE_COUNT; ++ph) {
+                engine_fleet_sample r;
+                s = engine_fleet_row(&eng, &cfg, &life, f, (engine_phase)ph, &r);
+                if (s != ENGINE_OK) {
+                    fprintf(stderr, "engine_sim: engine %lld flight %lld %s: %s after %d draws\n",
+                            e, f, engine_phase_name((engine_phase)ph), engine_status_str(s),
+                            ENGINE_SAMPLER_MAX_REDRAWS);
+                    return 1;
+                }
+                redraws += r.redraws;
+                printf("%lld,%lld,%s" ENGINE_CONDITION_COLUMNS(ROW_FORMAT), r.engine, r.flight,
+                       engine_phase_name((engine_phase)r.phase) ENGINE_CONDITION_COLUMNS(ROW_VALUE));
+                const double *v = &r.measured.wf_kgps;
+                for (int i = 0; i < ENGINE_SENSOR_COUNT; ++i) printf(",%.10g", v[i]);
+                printf(",%s,%.10g,%s,%.10g,%lld,%d", engine_fleet_fault_label(&r), r.severity_pct,
+                       engine_fleet_fault_kind_name((engine_fleet_fault_kind)r.fault_kind),
+                       r.sensor_sigmas, r.onset_flight, r.wash);
+                for (int k = 1; k < ENGINE_FAULT_COUNT; ++k) printf(",%.10g", r.scatter_pct[k]);
+                for (int k = 1; k < ENGINE_FAULT_COUNT; ++k) printf(",%.10g", r.deterioration_pct[k]);
+                printf("\n");
+            }
+        if (s != ENGINE_OK) {
+            fprintf(stderr, "engine_sim: engine %lld: %s\n", e, engine_status_str(s));
+            return 1;
+        }
+    }
+    if (redraws)
+        fprintf(stderr, "engine_sim: note: %lld operating point%s redrawn after failed solves\n",
+                redraws, redraws == 1 ? "" : "s");
     return finish_output();
 }
 
@@ -542,6 +674,7 @@ int main(int argc, char **argv) {
     const char *cmd = argv[1];
     if (strcmp(cmd, "generate") == 0) return cmd_generate(argc - 2, argv + 2);
     if (strcmp(cmd, "signatures") == 0) return cmd_signatures(argc - 2, argv + 2);
+    if (strcmp(cmd, "fleet") == 0) return cmd_fleet(argc - 2, argv + 2);
     if (strcmp(cmd, "design") == 0) return cmd_design(argc - 2, argv + 2);
     if (strcmp(cmd, "point") == 0) return cmd_point(argc - 2, argv + 2);
     if (strcmp(cmd, "map") == 0) return cmd_map(argc - 2, argv + 2);

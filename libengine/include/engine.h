@@ -31,8 +31,10 @@ extern "C" {
  * written for. 2: engine models (engine_init_model, engine_envelope_of, the
  * `model` field of struct engine). 3: engine_solver_options.start_table. 4:
  * the LPC as a booster (station ENGINE_ST_24, eight unknowns, the lpc fields
- * of engine_design and engine_point), map tables (engine_map_*). */
-#define ENGINE_API_VERSION 4
+ * of engine_design and engine_point), map tables (engine_map_*). 5: health
+ * values from ENGINE_MIN_SEVERITY_PCT (a gain: manufacturing scatter), the
+ * fleet (engine_fleet_*), engine_sensor_name. */
+#define ENGINE_API_VERSION 5
 
 /* ENGINE_API_VERSION of the library as built (not of the header included). */
 int engine_api_version(void);
@@ -104,7 +106,13 @@ typedef enum engine_fault {
     ENGINE_FAULT_COUNT
 } engine_fault;
 
+/* The range of each health value engine_solve accepts (percent; else
+ * ENGINE_ERR_INVALID_INPUT): a loss up to ENGINE_MAX_SEVERITY_PCT, a gain
+ * (a negative value, as an engine better than the nominal one) down to
+ * ENGINE_MIN_SEVERITY_PCT. A fault's severity (engine_sampler_init,
+ * engine_signatures, engine_sim's --severity) is a loss: 0 .. MAX. */
 #define ENGINE_MAX_SEVERITY_PCT 10.0
+#define ENGINE_MIN_SEVERITY_PCT -5.0
 
 /* The operating conditions engine_solve accepts (else ENGINE_ERR_INVALID_INPUT):
  * altitude, flight Mach, ambient temperature, and fuel flow above 0 up to the max. */
@@ -116,8 +124,10 @@ typedef enum engine_fault {
 #define ENGINE_TAMB_MAX_K 340.0
 #define ENGINE_WF_MAX_KGPS 5.0
 
-/* Health state: severity (percent, [0, 10]) of each fault; index
- * ENGINE_FAULT_NONE is ignored. Several faults may be set at once. */
+/* Health state: per health parameter (the faults' quantities) its loss in
+ * percent, [ENGINE_MIN_SEVERITY_PCT, ENGINE_MAX_SEVERITY_PCT] = [-5, 10]
+ * (negative: a gain); index ENGINE_FAULT_NONE is ignored. Several may be set
+ * at once (a fleet's engine: scatter + deterioration + fault). */
 typedef struct engine_health {
     double severity_pct[ENGINE_FAULT_COUNT];
 } engine_health;
@@ -154,6 +164,10 @@ typedef struct engine_snapshot {
 
 /* The members of ENGINE_SENSORS, in order (also engine_noise's). */
 #define ENGINE_SENSOR_COUNT 11
+
+/* Contract column name of sensor i of ENGINE_SENSORS ("Wf_kgps" ..
+ * "P_lpt_Pa"); NULL if out of range. */
+const char *engine_sensor_name(int i);
 
 /* Gas-path stations (total conditions). */
 typedef enum engine_station_id {
@@ -435,6 +449,162 @@ engine_status engine_sampler_fill(engine *eng, engine_sampler *s, engine_sample 
 engine_status engine_signatures(engine *eng, engine_phase phase, double severity_pct, long long n,
                                 uint64_t seed,
                                 double out[ENGINE_FAULT_COUNT - 1][ENGINE_SENSOR_COUNT]);
+
+/* ---- a fleet over its life (libengine/README.md, "Fleet") ---------------
+ * N engines flown for their lives, after the structure of NASA's ProDiMES
+ * (Simon, NASA/TM-2010-215840): engine-to-engine scatter of the eight health
+ * parameters, deterioration over flights with optional compressor washes,
+ * one snapshot per phase per flight at that flight's conditions, and for a
+ * share of the engines one fault from a random flight on: a component fault
+ * or a sensor bias or drift. Every number below is a default of
+ * engine_fleet_config_default; the README says which are our choices.
+ *
+ * Deterministic and order-free: engine e's draws come from streams keyed by
+ * (seed, e) alone, and its row (flight f, phase) from streams keyed by (seed,
+ * e, f, phase) and its life; each row's solve starts afresh (the warm start
+ * is reset), so engines, flights and phases may be generated in any order or
+ * partition and give the same bytes. Nothing is kept between rows: a fleet
+ * streams in constant memory.
+ *
+ *     engine_fleet_config cfg;
+ *     engine_fleet_config_default(&cfg);
+ *     cfg.flights = 3000;
+ *     for (long long e = 0; e < 1000; ++e) {
+ *         engine_fleet_life life;
+ *         engine_fleet_engine_draw(&cfg, e, &life);
+ *         for (long long f = 0; f < cfg.flights; ++f)
+ *             for (int ph = 0; ph < ENGINE_PHASE_COUNT; ++ph) {
+ *                 engine_fleet_sample row;
+ *                 if (engine_fleet_row(&eng, &cfg, &life, f, (engine_phase)ph, &row) == ENGINE_OK) use(&row);
+ *             }
+ *     }
+ */
+
+/* What fault an engine carries (engine_fleet_life) or a row shows, each
+ * X(enumerator, the fleet CSV's fault_kind label). */
+#define ENGINE_FLEET_FAULT_KINDS(X)            \
+    X(ENGINE_FLEET_NO_FAULT, "none")           \
+    X(ENGINE_FLEET_COMPONENT, "component")     \
+    X(ENGINE_FLEET_SENSOR_BIAS, "bias")        \
+    X(ENGINE_FLEET_SENSOR_DRIFT, "drift")
+
+typedef enum engine_fleet_fault_kind {
+    ENGINE_FLEET_FAULT_KINDS(ENGINE_ENUMERATOR_)
+    ENGINE_FLEET_FAULT_KIND_COUNT
+} engine_fleet_fault_kind;
+
+/* Label of a fault kind ("none", "component", "bias", "drift"); NULL if out
+ * of range. */
+const char *engine_fleet_fault_kind_name(engine_fleet_fault_kind k);
+
+/* A fleet's settings. Every field is checked (engine_fleet_config_check);
+ * arrays over health parameters are indexed by engine_fault ([0] unused). */
+typedef struct engine_fleet_config {
+    uint64_t seed;
+    long long flights;            /* flights per engine, [1, 10^7] (default 3000) */
+    int noise;                    /* 1: engine_noise_default on every reading, 0: none (1) */
+    /* engine-to-engine scatter, each parameter N(0, sd) redrawn beyond clip sd */
+    double scatter_sd_pct;        /* [0, 2] (0.25) */
+    double scatter_clip_sd;       /* (0, 10] (3) */
+    double scatter_scale;         /* multiplies scatter_sd_pct, [0, 10] (1) */
+    /* deterioration: per engine and parameter a rate, mean * U(1 - spread, 1 + spread) */
+    double deterioration_pct_per_1000[ENGINE_FAULT_COUNT]; /* mean loss per 1000 flights, [0, 100]
+                                     (LC 0.25 0.35, HC 0.35 0.45, HT 0.6 0.25, LT 0.2 0.1; eff, flow) */
+    double deterioration_spread;  /* [0, 1] (0.5) */
+    double deterioration_scale;   /* multiplies every rate, [0, 100] (1) */
+    double fouling_share;         /* share of a compressor's (LPC, HPC) rate that a wash
+                                     can recover, [0, 1] (0.5) */
+    long long wash_every;         /* a wash after every K flights, [0, flights]; 0: none (0) */
+    double wash_recovery;         /* share of the fouling a wash removes, [0, 1] (0.8) */
+    /* single faults */
+    double fault_share;           /* share of engines with a fault, [0, 1] (0.5) */
+    double sensor_fault_share;    /* share of those faults on a sensor, [0, 1] (1/3) */
+    long long first_onset;        /* onset uniform over flights [first_onset, flights),
+                                     [0, flights - 1] when fault_share > 0 (100) */
+    double severity_min_pct, severity_max_pct; /* component fault, uniform, 0 < min <= max
+                                     <= ENGINE_MAX_SEVERITY_PCT (1, 5) */
+    double sensor_sigmas_min, sensor_sigmas_max; /* |sensor fault| in its noise sigmas,
+                                     uniform, either sign, 0 < min <= max <= 100 (3, 5) */
+    double drift_share;           /* share of sensor faults that drift (else bias), [0, 1] (0.5) */
+    long long drift_flights;      /* flights a drift takes to reach its size, [1, 10^7] (50) */
+} engine_fleet_config;
+
+/* The defaults above (seed 0). */
+void engine_fleet_config_default(engine_fleet_config *cfg);
+
+/* ENGINE_OK, or ENGINE_ERR_INVALID_INPUT with err (when err_len > 0) one line
+ * "FIELD: what is wrong" naming the first bad field; also refused: a
+ * parameter whose worst case (clipped scatter + fastest deterioration at the
+ * last flight + the largest fault) would leave the health range of
+ * engine_solve. ENGINE_ERR_NULL if cfg is NULL. */
+engine_status engine_fleet_config_check(const engine_fleet_config *cfg, char *err,
+                                        unsigned long err_len);
+
+/* One engine's life: what is drawn once per engine. */
+typedef struct engine_fleet_life {
+    long long index;              /* the engine's number in the fleet */
+    uint64_t key;                 /* its streams' key, from (seed, index) */
+    double scatter_pct[ENGINE_FAULT_COUNT];          /* its scatter (negative: a gain) */
+    double erosion_pct_per_flight[ENGINE_FAULT_COUNT]; /* deterioration no wash recovers */
+    double fouling_pct_per_flight[ENGINE_FAULT_COUNT]; /* the washable part (LPC, HPC) */
+    int fault_kind;               /* engine_fleet_fault_kind */
+    int fault;                    /* ENGINE_FLEET_COMPONENT: its engine_fault, else NONE */
+    int sensor;                   /* bias or drift: its ENGINE_SENSORS index (1 .. 10), else -1 */
+    double severity_pct;          /* a component fault's severity, else 0 */
+    double sensor_sigmas;         /* a sensor fault's (final) size in sigmas, signed, else 0 */
+    long long onset_flight;       /* first faulty flight; -1 without a fault */
+} engine_fleet_life;
+
+/* Draw engine `index` (>= 0) of the fleet cfg describes. ENGINE_ERR_NULL,
+ * or ENGINE_ERR_INVALID_INPUT for a bad cfg or index (*life zeroed). */
+engine_status engine_fleet_engine_draw(const engine_fleet_config *cfg, long long index,
+                                       engine_fleet_life *life);
+
+/* Deterioration of `life` at the start of flight f (0 at flight 0, after
+ * the washes before it), percent per parameter (out[0] = 0). */
+engine_status engine_fleet_deterioration(const engine_fleet_config *cfg,
+                                         const engine_fleet_life *life, long long flight,
+                                         double out[ENGINE_FAULT_COUNT]);
+
+/* One fleet row: a snapshot of one engine at one flight and phase, and its truth. */
+typedef struct engine_fleet_sample {
+    long long engine, flight;
+    int phase;                    /* engine_phase */
+    engine_conditions cond;       /* drawn over the engine model's envelope of the phase */
+    engine_snapshot measured;     /* noise, then the sensor fault: reading (1 + size sigma) */
+    engine_snapshot clean;        /* the engine's sensors: no noise, no sensor fault */
+    int fault_kind;               /* at this flight: ENGINE_FLEET_NO_FAULT before the onset */
+    int fault;                    /* engine_fault present (component faults), else NONE */
+    int sensor;                   /* faulty sensor (ENGINE_SENSORS index), else -1 */
+    double severity_pct;          /* the component fault's severity, else 0 */
+    double sensor_sigmas;         /* the sensor fault's size now (a drift's grows), else 0 */
+    long long onset_flight;       /* the engine's onset, -1 without a fault (every row) */
+    int wash;                     /* 1 on the first flight after a wash */
+    double scatter_pct[ENGINE_FAULT_COUNT];       /* truth: the engine's scatter */
+    double deterioration_pct[ENGINE_FAULT_COUNT]; /* truth: at this flight, after washes */
+    int redraws;                  /* operating points redrawn after a failed solve */
+} engine_fleet_sample;
+
+/* The row of `life` (from engine_fleet_engine_draw with this cfg) at flight
+ * [0, flights) and phase, solved on eng (its model's envelope; the health
+ * scatter + deterioration + component fault). A point that does not solve is
+ * redrawn from the row's own stream (at most ENGINE_SAMPLER_MAX_REDRAWS
+ * times, then its status is returned). Resets eng's warm start. */
+engine_status engine_fleet_row(engine *eng, const engine_fleet_config *cfg,
+                               const engine_fleet_life *life, long long flight, engine_phase phase,
+                               engine_fleet_sample *row);
+
+/* The rows of engines [first_engine, first_engine + n_engines), engine-major,
+ * then flight, take-off before cruise: n_engines * flights * 2 rows into out.
+ * Stops at the first failure and returns its status; *done (may be NULL)
+ * receives the number of rows written. */
+engine_status engine_fleet_fill(engine *eng, const engine_fleet_config *cfg,
+                                long long first_engine, long long n_engines,
+                                engine_fleet_sample *out, long long *done);
+
+/* The fleet CSV's fault label of a row: "none", the component fault's label
+ * or the faulty sensor's column name. */
+const char *engine_fleet_fault_label(const engine_fleet_sample *row);
 
 /* An engine model from text (libengine/README.md, "Engine files"): a user's
  * design point and envelopes, one "key = value" per line ('#' comments):

@@ -40,7 +40,8 @@ bool valid_inputs(const engine_conditions& c, const engine_health& h) {
         !(c.wf_kgps > 0.0))
         return false;
     for (int i = 1; i < ENGINE_FAULT_COUNT; ++i)
-        if (!finite_in(h.severity_pct[i], 0.0, ENGINE_MAX_SEVERITY_PCT)) return false;
+        if (!finite_in(h.severity_pct[i], ENGINE_MIN_SEVERITY_PCT, ENGINE_MAX_SEVERITY_PCT))
+            return false;
     return true;
 }
 

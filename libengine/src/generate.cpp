@@ -145,6 +145,9 @@ unsigned long engine_abi_sizeof(const char* name) {
         {"engine_envelope", sizeof(engine_envelope)},
         {"engine_sample", sizeof(engine_sample)},
         {"engine_sampler", sizeof(engine_sampler)},
+        {"engine_fleet_config", sizeof(engine_fleet_config)},
+        {"engine_fleet_life", sizeof(engine_fleet_life)},
+        {"engine_fleet_sample", sizeof(engine_fleet_sample)},
     };
     for (const Entry& e : kSizes)
         if (std::strcmp(e.name, name) == 0) return e.size;

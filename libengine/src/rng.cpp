@@ -23,6 +23,8 @@ inline uint64_t splitmix64(uint64_t& x) {
 }  // namespace
 
 namespace eng {
+uint64_t mix64(uint64_t x) { return splitmix64(x); }
+
 // ln(x) for x > 0 with only exact IEEE operations: x = m * 2^e with m in
 // [sqrt(1/2), sqrt(2)), ln m = 2 atanh(s), s = (m-1)/(m+1), |s| < 0.1716;
 // the series to s^31 is below 1e-17 relative.

@@ -8,7 +8,17 @@
 // 0.5 %, temperatures 0.75 %; fuel flow 0.5 %. See libengine/README.md.
 #include "engine.h"
 
+namespace {
+#define ENGINE_SENSOR_COLUMN_(member, column) column,
+const char* const kSensorNames[ENGINE_SENSOR_COUNT] = {ENGINE_SENSORS(ENGINE_SENSOR_COLUMN_)};
+#undef ENGINE_SENSOR_COLUMN_
+}  // namespace
+
 extern "C" {
+
+const char* engine_sensor_name(int i) {
+    return (i >= 0 && i < ENGINE_SENSOR_COUNT) ? kSensorNames[i] : nullptr;
+}
 
 void engine_noise_default(engine_noise* n) {
     if (!n) return;

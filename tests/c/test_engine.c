@@ -329,7 +329,7 @@ static void bad_input_gives_status(void **state) {
     assert_int_equal(engine_solve(&g_eng, &c, &k_healthy, &p), ENGINE_ERR_INVALID_INPUT);
     engine_health h = one_fault(ENGINE_FAULT_HT_EFF, 50.0);
     assert_int_equal(engine_solve(&g_eng, &good, &h, &p), ENGINE_ERR_INVALID_INPUT);
-    h = one_fault(ENGINE_FAULT_LC_FLOW, -1.0);
+    h = one_fault(ENGINE_FAULT_LC_FLOW, ENGINE_MIN_SEVERITY_PCT - 1.0); /* a gain beyond -5 % */
     assert_int_equal(engine_solve(&g_eng, &good, &h, &p), ENGINE_ERR_INVALID_INPUT);
     h = one_fault(ENGINE_FAULT_LC_FLOW, NAN);
     assert_int_equal(engine_solve(&g_eng, &good, &h, &p), ENGINE_ERR_INVALID_INPUT);
@@ -510,7 +510,7 @@ static void signatures_match_individual_solves(void **state) {
 static void engine_models_by_name(void **state) {
     (void)state;
     assert_int_equal(engine_api_version(), ENGINE_API_VERSION);
-    assert_int_equal(ENGINE_API_VERSION, 4);
+    assert_int_equal(ENGINE_API_VERSION, 5);
     assert_int_equal(engine_model_count(), 2);
     assert_string_equal(engine_model_at(0), "reference");
     assert_string_equal(engine_model_at(1), "regional");
