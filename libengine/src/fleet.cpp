@@ -137,20 +137,22 @@ bool check(const engine_fleet_config& c, char* err, unsigned long len) {
                    -ENGINE_MIN_SEVERITY_PCT);
     const bool component = c.fault_share > 0.0 && c.sensor_fault_share < 1.0;
     const double fault = component ? c.severity_max_pct : 0.0;
+    int worst_f = 1;  // the parameter that goes furthest
+    double worst = -1.0, worst_det = 0.0;
     for (int f = 1; f <= kParams; ++f) {
         const double det = c.deterioration_scale * c.deterioration_pct_per_1000[f] *
                            (1.0 + c.deterioration_spread) * static_cast<double>(c.flights - 1) /
                            1000.0;
-        const double worst = scatter + det + fault;
-        if (worst > ENGINE_MAX_SEVERITY_PCT)
-            return say(err, len,
-                       "deterioration_scale: %g over %lld flights could take %s to %.3g %% "
-                       "(scatter %.3g + deterioration %.3g + fault %.3g), above the %g %% "
-                       "engine_solve accepts: lower it or the flights",
-                       c.deterioration_scale, c.flights,
-                       engine_fault_name(static_cast<engine_fault>(f)), worst, scatter, det,
-                       fault, ENGINE_MAX_SEVERITY_PCT);
+        if (scatter + det + fault > worst) worst = scatter + det + fault, worst_det = det, worst_f = f;
     }
+    if (worst > ENGINE_MAX_SEVERITY_PCT)
+        return say(err, len,
+                   "deterioration_scale: %g over %lld flights could take %s to %.3g %% "
+                   "(scatter %.3g + deterioration %.3g + fault %.3g), above the %g %% "
+                   "engine_solve accepts: lower it or the flights",
+                   c.deterioration_scale, c.flights,
+                   engine_fault_name(static_cast<engine_fault>(worst_f)), worst, scatter,
+                   worst_det, fault, ENGINE_MAX_SEVERITY_PCT);
     return true;
 }
 

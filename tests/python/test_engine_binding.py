@@ -142,7 +142,7 @@ def test_models_are_the_librarys() -> None:
     native = tuple(lib.engine_model_at(i).decode() for i in range(lib.engine_model_count()))
     assert native == engine_mod.MODELS
     assert engine_mod.MODELS[0] == "reference" and "regional" in engine_mod.MODELS
-    assert lib.engine_api_version() == engine_mod.API_VERSION == 4
+    assert lib.engine_api_version() == engine_mod.API_VERSION == 5
     assert Engine().model == "reference"
     assert [Engine(m).model for m in engine_mod.MODELS] == list(engine_mod.MODELS)
 
@@ -156,10 +156,10 @@ def test_unknown_model_raises_value_error() -> None:
 
 def test_mismatching_library_is_refused(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(engine_mod, "_lib", None)
-    monkeypatch.setattr(engine_mod, "API_VERSION", 5)
-    with pytest.raises(ImportError, match="version 4, but this binding was written for version 5"):
+    monkeypatch.setattr(engine_mod, "API_VERSION", 6)
+    with pytest.raises(ImportError, match="version 5, but this binding was written for version 6"):
         engine_mod.library()
-    monkeypatch.setattr(engine_mod, "API_VERSION", 4)
+    monkeypatch.setattr(engine_mod, "API_VERSION", 5)
     monkeypatch.setattr(engine_mod, "MODELS", ("reference",))
     with pytest.raises(ImportError, match="engine models reference, regional"):
         engine_mod.library()
@@ -344,3 +344,74 @@ def test_an_engine_file_with_map_tables_flies_them() -> None:
     assert np.allclose(batch.column("T_lpt_K"), [float(r["T_lpt_K"]) for r in rows], rtol=1e-9)
     assert eng.design["n1_rpm"] == 4666.0
     assert eng.design["thrust_N"] != Engine().design["thrust_N"]
+
+
+# ---- the fleet -----------------------------------------------------------------
+
+FLEET_ARGS = {"wash_every": 3, "fault_share": 1.0, "first_onset": 2, "sensor_fault_share": 0.5}
+
+
+def test_fleet_equals_engine_sim_rows(eng: Engine, engine_sim: Run) -> None:
+    """Engine.fleet gives engine_sim fleet's rows: every column, value for value
+    (numbers as the CSV prints them, %.10g), the same names in the same order."""
+    eng.solve(0.0, 0.5, 298.15, 1.9)  # history must not matter
+    cols = eng.fleet(3, 7, 8, seed=5, **FLEET_ARGS)  # type: ignore[arg-type]
+    assert list(cols) == list(engine_mod.FLEET_COLUMNS)
+    out = engine_sim(
+        "fleet", "--first-engine", "3", "--engines", "4", "--flights", "8", "--seed", "5",
+        "--wash-every", "3", "--fault-share", "1", "--first-onset", "2",
+        "--sensor-fault-share", "0.5",
+    )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    rows = list(csv.DictReader(io.StringIO(out.stdout)))
+    assert list(rows[0]) == list(cols)
+    assert len(rows) == 4 * 8 * 2 == len(cols["engine"])
+    for name, values in cols.items():
+        if values.dtype.kind == "U":
+            assert [r[name] for r in rows] == list(values), name
+        elif values.dtype.kind == "i":
+            assert [int(r[name]) for r in rows] == list(values), name
+        else:
+            assert [float(r[name]) for r in rows] == [float(f"{v:.10g}") for v in values], name
+    # every kind of truth is there: sensor faults named by their column
+    assert set(cols["fault_kind"]) >= {"none", "component"}
+    sensor_rows = np.isin(cols["fault_kind"], ("bias", "drift"))
+    assert set(cols["fault"][sensor_rows]) <= set(SENSOR_COLUMNS[1:])
+    assert cols["wash"].sum() == 4 * 2 * 2  # after flights 2 and 5 of each engine, both phases
+
+
+def test_fleet_partitions_are_the_fleet(eng: Engine, regional: Engine) -> None:
+    """Engines [0, 4) are [0, 1) + [1, 4), in any order of calls; another
+    seed or model is another fleet; noise off keeps the flights."""
+    whole = eng.fleet(0, 4, 5, seed=9, first_onset=1)
+    late = eng.fleet(1, 4, 5, seed=9, first_onset=1)
+    early = eng.fleet(0, 1, 5, seed=9, first_onset=1)
+    for name, values in whole.items():
+        assert np.array_equal(values, np.concatenate([early[name], late[name]])), name
+    quiet = eng.fleet(0, 4, 5, seed=9, noise=False, first_onset=1)
+    assert np.array_equal(quiet["H_m"], whole["H_m"])
+    assert not np.array_equal(quiet["T_lpt_K"], whole["T_lpt_K"])
+    assert not np.array_equal(eng.fleet(0, 4, 5, seed=10, first_onset=1)["H_m"], whole["H_m"])
+    other = regional.fleet(0, 1, 5, seed=9, first_onset=1)
+    assert np.array_equal(other["scatter_HT_eff_pct"], early["scatter_HT_eff_pct"])
+    assert not np.any(np.isclose(other["N1_rpm"], early["N1_rpm"], rtol=1e-3))
+    assert len(eng.fleet(2, 2, 5, fault_share=0.0)["engine"]) == 0
+
+
+def test_fleet_settings_are_checked(eng: Engine) -> None:
+    with pytest.raises(ValueError, match="unknown fleet setting 'fault_rate'"):
+        eng.fleet(0, 1, 5, fault_rate=0.5)
+    with pytest.raises(ValueError, match=r"fleet: fault_share: 1.5 is outside \[0, 1\]"):
+        eng.fleet(0, 1, 5, fault_share=1.5)
+    with pytest.raises(ValueError, match="fleet: first_onset: 100 must be in"):
+        eng.fleet(0, 1, 5)  # the default onset is after a 5-flight life
+    with pytest.raises(ValueError, match="need 0 <= first <= stop"):
+        eng.fleet(3, 1, 5, fault_share=0.0)
+    with pytest.raises(ValueError, match="unknown fault 'XX'"):
+        eng.fleet(0, 1, 5, fault_share=0.0, deterioration_pct_per_1000={"XX": 1.0})
+    defaults = engine_mod.fleet_defaults()
+    assert defaults["flights"] == 3000 and defaults["fault_share"] == 0.5
+    rates = defaults["deterioration_pct_per_1000"]
+    assert isinstance(rates, dict) and max(rates, key=rates.get) == "HT_eff"
+    fast = eng.fleet(0, 1, 3, fault_share=0.0, deterioration_pct_per_1000={"LT_flow": 50.0})
+    assert fast["deter_LT_flow_pct"][-1] > 10 * fast["deter_HT_eff_pct"][-1] > 0.0

@@ -6,6 +6,7 @@ import csv
 import io
 import subprocess
 from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 
@@ -415,7 +416,8 @@ def test_help_lists_the_models(engine_sim: Run) -> None:
     out = engine_sim("--help")
     assert out.returncode == 0
     assert "--engine NAME" in out.stdout
-    listed = [line.split()[0] for line in out.stdout.split("engines")[1].splitlines()[1:]]
+    models = out.stdout.split("\nengines (")[1]
+    listed = [line.split()[0] for line in models.splitlines()[1:]]
     assert listed == ["reference", "regional"]
 
 
@@ -475,3 +477,89 @@ def test_a_tiny_severity_is_a_number(engine_sim: Run) -> None:
                      "HC_eff", "--severity", "1e-320", "--noise", "none")  # fmt: skip
     assert out.returncode == 0, out.stderr
     assert ",HC_eff," in out.stdout.splitlines()[-1]
+
+
+# ---- fleet ---------------------------------------------------------------------
+
+FLEET = ("fleet", "--engines", "3", "--flights", "6", "--seed", "4", "--first-onset", "1")
+
+
+def test_fleet_writes_rows_in_order_with_their_truth(engine_sim: Run) -> None:
+    out = engine_sim(*FLEET, "--fault-share", "1", "--wash-every", "2")
+    assert out.returncode == 0, out.stderr
+    data = rows(out.stdout)
+    assert set(CONTRACT) <= set(data[0])
+    assert [(int(r["engine"]), int(r["flight"]), r["phase"]) for r in data] == [
+        (e, f, p) for e in range(3) for f in range(6) for p in ("takeoff", "cruise")
+    ]
+    for e in range(3):
+        mine = [r for r in data if int(r["engine"]) == e]
+        onset = int(mine[0]["onset_flight"])
+        assert 1 <= onset <= 5 and {int(r["onset_flight"]) for r in mine} == {onset}
+        for r in mine:
+            faulty = int(r["flight"]) >= onset
+            assert (r["fault"] != "none") == faulty == (r["fault_kind"] != "none")
+            assert int(r["wash"]) == (int(r["flight"]) in (2, 4))
+            scatter = [float(r[f"scatter_{f}_pct"]) for f in ("LC_eff", "HT_eff", "LT_flow")]
+            assert scatter == [
+                float(mine[0][f"scatter_{f}_pct"]) for f in ("LC_eff", "HT_eff", "LT_flow")
+            ]
+    # a partition is the fleet's rows, byte for byte
+    part = engine_sim(*FLEET, "--fault-share", "1", "--wash-every", "2", "--first-engine", "1")
+    lines = out.stdout.splitlines()
+    assert part.stdout.splitlines()[1:13] == lines[13:25]
+
+
+def test_fleet_of_component_faults_reads_as_snapshots(engine_sim: Run, tmp_path: Path) -> None:
+    """Without sensor faults a fleet file is a snapshot CSV jetfdi reads (its
+    extra columns ignored)."""
+    from jetfdi.snapshots import read_csv
+
+    out = engine_sim(*FLEET, "--fault-share", "1", "--sensor-fault-share", "0")
+    assert out.returncode == 0, out.stderr
+    f = tmp_path / "fleet.csv"
+    f.write_text(out.stdout)
+    table = read_csv([f])
+    assert len(table) == 36
+    assert set(table.fault) - {"none"} and set(table.phase) == {"takeoff", "cruise"}
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("fleet", "--flights", "5"), "--engines is required"),
+        (("fleet", "--engines", "5"), "--flights is required"),
+        (
+            ("fleet", "--engines", "0", "--flights", "5"),
+            "--engines must be an integer in [1, 10^12]",
+        ),
+        ((*FLEET, "--flights", "0"), "--flights: 0 is outside [1, 10000000]"),
+        ((*FLEET, "--fault-share", "1.5"), "--fault-share: 1.5 is outside [0, 1]"),
+        ((*FLEET, "--sensor-fault-share", "x"), "--sensor-fault-share must be a finite number"),
+        ((*FLEET, "--wash-every", "7"), "--wash-every: 7 is outside [0, 6]"),
+        ((*FLEET, "--first-onset", "6"), "--first-onset: 6 must be in [0, 5]"),
+        ((*FLEET, "--scatter-scale", "-1"), "--scatter-scale: -1 is outside [0, 10]"),
+        ((*FLEET, "--deterioration-scale", "-2"), "--deterioration-scale: -2 is outside [0, 100]"),
+        (
+            ("fleet", "--engines", "1", "--flights", "9000"),
+            "--deterioration-scale: 1 over 9000 flights could take HT_eff to",
+        ),
+        ((*FLEET, "--noise", "loud"), "--noise must be default or none"),
+        ((*FLEET, "--first-engine", "-1"), "--first-engine must be an integer in [0, 10^15]"),
+        ((*FLEET, "--phase", "takeoff"), "--phase is not an option of this command"),
+        ((*FLEET, "--engine", "nope"), "--engine must be an engine file"),
+    ],
+)
+def test_fleet_bad_arguments_are_one_line(
+    engine_sim: Run, args: tuple[str, ...], message: str
+) -> None:
+    out = engine_sim(*args)
+    assert out.returncode == 2
+    assert out.stdout == ""
+    assert len(out.stderr.splitlines()) == 1, out.stderr
+    assert out.stderr.startswith("engine_sim: ") and message in out.stderr
+
+
+def test_help_lists_fleet(engine_sim: Run) -> None:
+    out = engine_sim("--help")
+    assert "engine_sim fleet --engines N --flights F" in out.stdout

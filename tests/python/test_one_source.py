@@ -119,9 +119,33 @@ def test_engine_h_types_as_compiled() -> None:
     assert count is not None and int(count.group(1)) == len(SENSOR_COLUMNS)
 
 
+def struct_members(expanded: str, name: str) -> list[str]:
+    """The member names of ``typedef struct name {...} name;`` as compiled."""
+    m = re.search(r"typedef struct " + name + r" \{([^}]*)\} " + name + ";", expanded)
+    assert m is not None, f"no struct {name}"
+    decls = [d.strip() for d in m.group(1).split(";") if d.strip()]
+    out = []
+    for d in decls:
+        out += [re.sub(r"\[.*", "", v).strip().split()[-1] for v in d.split(",")]
+    return out
+
+
 def test_the_ctypes_mirrors_are_engine_h() -> None:
     assert [f for f, _ in engine_binding.Snapshot._fields_] == [
         m for m, _ in x_list(ENGINE_H, "ENGINE_SENSORS")
+    ]
+    expanded = preprocess(ENGINE_H)
+    for struct, mirror in (
+        ("engine_fleet_config", [f for f, _ in engine_binding.FleetConfig._fields_]),
+        ("engine_fleet_life", [f for f, _ in engine_binding.FleetLife._fields_]),
+        ("engine_fleet_sample", list(engine_binding.FLEET_SAMPLE_DTYPE.names or ())),
+    ):
+        assert struct_members(expanded, struct) == mirror, struct
+    kinds = x_list(ENGINE_H, "ENGINE_FLEET_FAULT_KINDS")
+    assert [label for _, label in kinds] == list(engine_binding.FLEET_FAULT_KINDS)
+    assert enum_of(expanded, "engine_fleet_fault_kind") == [
+        *(e for e, _ in kinds),
+        "ENGINE_FLEET_FAULT_KIND_COUNT",
     ]
     assert [f for f, _ in engine_binding.Noise._fields_] == [
         c.rsplit("_", 1)[0].lower() for c in SENSOR_COLUMNS
@@ -151,6 +175,15 @@ def test_engine_sim_writes_and_names_the_contract(engine_sim: Run) -> None:
     assert point.returncode == 0, point.stderr
     keys = [line.split(",")[0] for line in point.stdout.splitlines()[1:]]
     assert keys[: len(FIELDS)] == list(FIELDS)
+    fleet = engine_sim("fleet", "--engines", "1", "--flights", "1", "--fault-share", "0")
+    assert fleet.returncode == 0, fleet.stderr
+    fleet_head = fleet.stdout.splitlines()[0].split(",")
+    assert fleet_head == list(engine_binding.FLEET_COLUMNS) == [
+        "engine", "flight", "phase", *FIELDS, "fault", "severity_pct", "fault_kind",
+        "sensor_sigmas", "onset_flight", "wash", *(f"scatter_{f}_pct" for f in FAULTS[1:]),
+        *(f"deter_{f}_pct" for f in FAULTS[1:]),
+    ]  # fmt: skip
+    assert list(engine_binding.Engine().fleet(0, 1, 1, fault_share=0.0)) == fleet_head
     usage = engine_sim("--help")
     faults = [ln for ln in (usage.stdout + usage.stderr).splitlines() if ln.startswith("faults:")]
     assert faults == ["faults: " + " ".join(FAULTS)]

@@ -24,7 +24,7 @@ import numpy.typing as npt
 from jetfdi.snapshots import CONDITION_COLUMNS, FAULTS, PHASES, SENSOR_COLUMNS
 
 # ENGINE_API_VERSION of engine.h that this binding mirrors.
-API_VERSION = 4
+API_VERSION = 5
 # The library's engine models (engine_model_at order; checked on load); the
 # first is the default.
 MODELS: tuple[str, ...] = ("reference", "regional")
@@ -216,6 +216,94 @@ class Sampler(C.Structure):
     ]
 
 
+FLEET_FIELDS: tuple[tuple[str, type], ...] = (
+    ("seed", C.c_uint64),
+    ("flights", C.c_longlong),
+    ("noise", C.c_int),
+    ("scatter_sd_pct", C.c_double),
+    ("scatter_clip_sd", C.c_double),
+    ("scatter_scale", C.c_double),
+    ("deterioration_pct_per_1000", C.c_double * N_FAULTS),
+    ("deterioration_spread", C.c_double),
+    ("deterioration_scale", C.c_double),
+    ("fouling_share", C.c_double),
+    ("wash_every", C.c_longlong),
+    ("wash_recovery", C.c_double),
+    ("fault_share", C.c_double),
+    ("sensor_fault_share", C.c_double),
+    ("first_onset", C.c_longlong),
+    ("severity_min_pct", C.c_double),
+    ("severity_max_pct", C.c_double),
+    ("sensor_sigmas_min", C.c_double),
+    ("sensor_sigmas_max", C.c_double),
+    ("drift_share", C.c_double),
+    ("drift_flights", C.c_longlong),
+)
+
+
+class FleetConfig(C.Structure):
+    """engine_fleet_config: a fleet's settings (libengine/README.md, "Fleet")."""
+
+    _fields_ = list(FLEET_FIELDS)
+
+
+class FleetLife(C.Structure):
+    _fields_ = [
+        ("index", C.c_longlong),
+        ("key", C.c_uint64),
+        ("scatter_pct", C.c_double * N_FAULTS),
+        ("erosion_pct_per_flight", C.c_double * N_FAULTS),
+        ("fouling_pct_per_flight", C.c_double * N_FAULTS),
+        ("fault_kind", C.c_int),
+        ("fault", C.c_int),
+        ("sensor", C.c_int),
+        ("severity_pct", C.c_double),
+        ("sensor_sigmas", C.c_double),
+        ("onset_flight", C.c_longlong),
+    ]
+
+
+# engine_fleet_fault_kind's labels (ENGINE_FLEET_FAULT_KINDS, in order).
+FLEET_FAULT_KINDS: tuple[str, ...] = ("none", "component", "bias", "drift")
+# The fleet CSV's columns (engine_sim fleet), in order; Engine.fleet's keys.
+FLEET_COLUMNS: tuple[str, ...] = (
+    "engine",
+    "flight",
+    "phase",
+    *CONDITION_COLUMNS,
+    *SENSOR_COLUMNS,
+    "fault",
+    "severity_pct",
+    "fault_kind",
+    "sensor_sigmas",
+    "onset_flight",
+    "wash",
+    *(f"scatter_{f}_pct" for f in FAULTS[1:]),
+    *(f"deter_{f}_pct" for f in FAULTS[1:]),
+)
+# numpy mirror of engine_fleet_sample, filled in place by engine_fleet_fill.
+FLEET_SAMPLE_DTYPE = np.dtype(
+    [
+        ("engine", np.int64),
+        ("flight", np.int64),
+        ("phase", np.int32),
+        ("cond", np.float64, 4),
+        ("measured", np.float64, N_SENSORS),
+        ("clean", np.float64, N_SENSORS),
+        ("fault_kind", np.int32),
+        ("fault", np.int32),
+        ("sensor", np.int32),
+        ("severity_pct", np.float64),
+        ("sensor_sigmas", np.float64),
+        ("onset_flight", np.int64),
+        ("wash", np.int32),
+        ("scatter_pct", np.float64, N_FAULTS),
+        ("deterioration_pct", np.float64, N_FAULTS),
+        ("redraws", np.int32),
+    ],
+    align=True,
+)
+
 # numpy mirror of engine_sample, so a batch is filled in place by C.
 SAMPLE_DTYPE = np.dtype(
     [
@@ -242,6 +330,9 @@ _MIRRORS: dict[str, int] = {
     "engine_envelope": C.sizeof(Envelope),
     "engine_sampler": C.sizeof(Sampler),
     "engine_sample": SAMPLE_DTYPE.itemsize,
+    "engine_fleet_config": C.sizeof(FleetConfig),
+    "engine_fleet_life": C.sizeof(FleetLife),
+    "engine_fleet_sample": FLEET_SAMPLE_DTYPE.itemsize,
 }
 
 
@@ -331,6 +422,19 @@ def library() -> C.CDLL:
             C.c_int,
             [C.c_double, C.c_double, C.c_double, C.c_double, p(Conditions)],
         ),
+        "engine_fleet_config_default": (None, [p(FleetConfig)]),
+        "engine_fleet_config_check": (C.c_int, [p(FleetConfig), C.c_char_p, C.c_ulong]),
+        "engine_fleet_fill": (
+            C.c_int,
+            [
+                p(EngineStruct),
+                p(FleetConfig),
+                C.c_longlong,
+                C.c_longlong,
+                C.c_void_p,
+                p(C.c_longlong),
+            ],
+        ),
         "engine_gas_h": (C.c_double, [C.c_double, C.c_double]),
         "engine_gas_cp": (C.c_double, [C.c_double, C.c_double]),
         "engine_gas_phi": (C.c_double, [C.c_double, C.c_double]),
@@ -410,6 +514,91 @@ class Snapshots:
             return self.conditions[:, CONDITION_COLUMNS.index(name)]
         data = self.clean if clean else self.measured
         return data[:, _index(name, SENSOR_COLUMNS, "column")]
+
+
+def fleet_defaults() -> dict[str, object]:
+    """The fleet settings engine_fleet_config_default gives (every field of
+    engine_fleet_config; deterioration_pct_per_1000 as {fault: rate})."""
+    cfg = FleetConfig()
+    library().engine_fleet_config_default(C.byref(cfg))
+    out: dict[str, object] = {}
+    for name, _ in FLEET_FIELDS:
+        v = getattr(cfg, name)
+        if name == "deterioration_pct_per_1000":
+            out[name] = {f: float(v[i]) for i, f in enumerate(FAULTS) if i > 0}
+        else:
+            out[name] = v
+    return out
+
+
+def fleet_config(
+    flights: int, seed: int = 0, noise: bool = True, **settings: object
+) -> FleetConfig:
+    """engine_fleet_config: the defaults, then the given fields (names as in
+    engine.h; deterioration_pct_per_1000 as {fault: rate} or 8 rates), checked
+    by the library: ValueError naming the field otherwise."""
+    cfg = FleetConfig()
+    lib = library()
+    lib.engine_fleet_config_default(C.byref(cfg))
+    cfg.flights = flights
+    cfg.seed = seed
+    cfg.noise = 1 if noise else 0
+    names = {n for n, _ in FLEET_FIELDS} - {"seed", "flights", "noise"}
+    for name, value in settings.items():
+        if name not in names:
+            raise ValueError(
+                f"unknown fleet setting {name!r}; expected one of {', '.join(sorted(names))}"
+            )
+        if name == "deterioration_pct_per_1000":
+            rates = cfg.deterioration_pct_per_1000
+            if isinstance(value, Mapping):
+                for fault, rate in value.items():
+                    i = _index(str(fault), FAULTS, "fault")
+                    if i == 0:
+                        raise ValueError("fault 'none' has no deterioration rate")
+                    rates[i] = float(rate)
+            else:
+                seq = list(value)  # type: ignore[call-overload]
+                if len(seq) != N_FAULTS - 1:
+                    raise ValueError(f"{name}: give {N_FAULTS - 1} rates (got {len(seq)})")
+                for i, rate in enumerate(seq, start=1):
+                    rates[i] = float(rate)
+        else:
+            setattr(cfg, name, value)
+    err = C.create_string_buffer(320)
+    if lib.engine_fleet_config_check(C.byref(cfg), err, 320) != STATUS_OK:
+        raise ValueError(f"fleet: {err.value.decode()}")
+    return cfg
+
+
+def _fleet_columns(rows: npt.NDArray[np.void]) -> dict[str, npt.NDArray[np.generic]]:
+    """The fleet CSV's columns of filled engine_fleet_sample rows."""
+    sensor = rows["sensor"]
+    fault = np.where(
+        sensor >= 0,
+        np.asarray(SENSOR_COLUMNS)[np.maximum(sensor, 0)],
+        np.asarray(FAULTS)[rows["fault"]],
+    )
+    out: dict[str, npt.NDArray[np.generic]] = {
+        "engine": rows["engine"].astype(np.int64),
+        "flight": rows["flight"].astype(np.int64),
+        "phase": np.asarray(PHASES)[rows["phase"]],
+    }
+    for i, col in enumerate(CONDITION_COLUMNS):
+        out[col] = rows["cond"][:, i].copy()
+    for i, col in enumerate(SENSOR_COLUMNS):
+        out[col] = rows["measured"][:, i].copy()
+    out["fault"] = fault
+    out["severity_pct"] = rows["severity_pct"].copy()
+    out["fault_kind"] = np.asarray(FLEET_FAULT_KINDS)[rows["fault_kind"]]
+    out["sensor_sigmas"] = rows["sensor_sigmas"].copy()
+    out["onset_flight"] = rows["onset_flight"].astype(np.int64)
+    out["wash"] = rows["wash"].astype(np.int64)
+    for i, f in enumerate(FAULTS[1:], start=1):
+        out[f"scatter_{f}_pct"] = rows["scatter_pct"][:, i].copy()
+    for i, f in enumerate(FAULTS[1:], start=1):
+        out[f"deter_{f}_pct"] = rows["deterioration_pct"][:, i].copy()
+    return out
 
 
 class Engine:
@@ -571,6 +760,37 @@ class Engine:
             redraws=int(sampler.redraws),
             model=self.model,
         )
+
+    def fleet(
+        self,
+        first: int,
+        stop: int,
+        flights: int,
+        seed: int = 0,
+        noise: bool = True,
+        **settings: object,
+    ) -> dict[str, npt.NDArray[np.generic]]:
+        """The rows of engines [first, stop) of a fleet flown for ``flights``
+        flights each, as ``engine_sim fleet --first-engine FIRST --engines
+        STOP-FIRST --flights F --seed S --engine MODEL`` writes them: {column:
+        array} in FLEET_COLUMNS order, the same names and values (strings as
+        arrays of str), engine-major, then flight, take-off before cruise.
+        ``settings`` are engine_fleet_config's other fields (``fleet_config``).
+        An engine's rows depend on (seed, engine) alone: partitions of a fleet
+        may be generated in any order and concatenated."""
+        cfg = fleet_config(flights, seed, noise, **settings)
+        if not 0 <= first <= stop:
+            raise ValueError(f"engines [{first}, {stop}): need 0 <= first <= stop")
+        per = flights * len(PHASES)
+        rows = np.zeros((stop - first) * per, dtype=FLEET_SAMPLE_DTYPE)
+        done = C.c_longlong(0)
+        for e in range(first, stop):  # one engine a call: a failure names its engine
+            at = (e - first) * per
+            status = self._lib.engine_fleet_fill(
+                C.byref(self._eng), C.byref(cfg), e, 1, rows[at:].ctypes.data, C.byref(done)
+            )
+            _check(status, f"fleet engine {e}, row {done.value + 1}")
+        return _fleet_columns(rows)
 
     def signatures(
         self, phase: str, severity_pct: float, n: int = 100, seed: int = 1
