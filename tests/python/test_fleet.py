@@ -151,3 +151,47 @@ def test_kappa() -> None:
     assert kappa(np.array([[5, 0], [0, 5]])) == pytest.approx(1.0)
     assert kappa(np.array([[5, 5], [5, 5]])) == pytest.approx(0.0)
     assert kappa(np.array([[20, 5], [10, 15]])) == pytest.approx(0.4)
+
+
+def test_evaluate_fleet_on_engine_sims_rows(
+    noisy: bundle.Bundle, engine_sim: Any, tmp_path: Path
+) -> None:
+    """engine_sim fleet's CSV through jetfdi evaluate --fleet (in process),
+    as a Parquet partition too: the same figures; bad input one line."""
+    import json
+    import subprocess
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    from jetfdi.fleet_scale import read_fleet_file
+
+    r = engine_sim("fleet", "--engines", "6", "--flights", "130", "--seed", "3",
+                   "--first-onset", "40", "--fault-share", "0.7")  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    csv = tmp_path / "part0.csv"
+    csv.write_text(r.stdout)
+    bfile = tmp_path / "tracked.json"
+    bundle.save(bfile, noisy)
+    jet = str(ROOT / ".venv" / "bin" / "jetfdi")
+    base = [jet, "evaluate", "--bundle", str(bfile), "--scheduler", "serial", "--json"]
+    got = subprocess.run([*base, "--fleet", str(csv)], capture_output=True, text=True)
+    assert got.returncode == 0, got.stderr
+    fleet = json.loads(got.stdout)["fleet"][PHASE]
+    assert fleet["engines"] == 6 and fleet["judged_fault_free_flights"] > 0
+    assert 0.0 <= fleet["false_positive_rate"] <= 1.0
+    rows = read_fleet_file(csv)
+    pq.write_table(pa.table(dict(rows)), tmp_path / "part0.parquet")
+    got2 = subprocess.run([*base, "--fleet", str(tmp_path / "part0.parquet")],
+                          capture_output=True, text=True)  # fmt: skip
+    assert json.loads(got2.stdout)["fleet"] == json.loads(got.stdout)["fleet"]
+    # bad input: a snapshot file that is not a fleet's, an untracked bundle
+    plain = tmp_path / "plain.csv"
+    plain.write_text(engine_sim("generate", "--phase", PHASE, "--n", "5", "--seed", "1").stdout)
+    bad = subprocess.run([*base, "--fleet", str(plain)], capture_output=True, text=True)
+    assert bad.returncode != 0 and "not a fleet file" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1, bad.stderr
+    untracked = tmp_path / "untracked.json"
+    bundle.save(untracked, _untracked(noisy))
+    bad = subprocess.run([jet, "evaluate", "--bundle", str(untracked), "--scheduler", "serial",
+                          "--fleet", str(csv)], capture_output=True, text=True)  # fmt: skip
+    assert bad.returncode != 0 and "--tracker" in bad.stderr, bad.stderr

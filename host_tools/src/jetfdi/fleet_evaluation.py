@@ -251,7 +251,7 @@ def _truth(rows: Mapping[str, Any], phase: str, engines: Sequence[int], T: int) 
     deterioration truth (engines x flights x faults)."""
     ph = np.asarray(rows["phase"]).astype(str) == phase
     eng = np.asarray(rows["engine"])[ph]
-    fl = np.asarray(rows["flight"])[ph]
+    fl = np.asarray(rows["flight"])[ph].astype(np.intp)
     ix = {int(e): i for i, e in enumerate(engines)}
     ei = np.array([ix[int(e)] for e in eng])
     E = len(engines)
