@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from jetfdi.methods.residual_vector.part import Tracker
 from jetfdi import bundle
 from jetfdi.bundle import BundleError, PhaseSignatures
 from jetfdi.detector import PhaseDetector
@@ -132,6 +133,9 @@ def test_a_sensor_bias_is_named(trained: dict[str, Any], sensor: str, frac: floa
     clean = columns_of(t["engine"].generate(PHASE, 15, seed=78, noise=False))
     cols = {c: v.copy() for c, v in clean.items()}
     cols[sensor] = cols[sensor] * (1.0 + frac)
+    iso = _decide(t, cols)  # untracked: as libfdi answers today
+    assert (iso.fault, iso.unknown) == (UNKNOWN, "sensor bias"), (sensor, iso)
+    t = {**t, "det": replace(t["det"], tracker=Tracker(20, 0.02))}  # a fleet's monitor
     iso = _decide(t, cols)
     assert (iso.fault, iso.unknown) == (sensor, None), (sensor, iso)
     if sensor != "Wf_kgps":  # an input's size is in its signature's units

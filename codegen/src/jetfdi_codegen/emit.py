@@ -427,6 +427,12 @@ def check(b: Bundle) -> None:
     index types. The message names the phase, the table and the limit."""
     for p in b.phases:  # before the specification reads the phase by its methods
         _method(DETECTION, "detection", p.method, p.phase)
+        if getattr(p, "tracker", None) is not None:
+            raise CodegenError(
+                f"{p.phase}: a tracked phase (--tracker) is not generated yet: libfdi's "
+                "tracker and named sensors are the next step of issue 29; judge the fleet on "
+                "the host (jetfdi evaluate --fleet)"
+            )
         iso = b.isolation_of(p.phase)
         if iso is not None:
             _method(ISOLATION, "isolation", iso.method, p.phase)

@@ -243,9 +243,7 @@ def fleet_text(fleet: dict[str, Any]) -> list[str]:
             f"{'n/a' if lat is None else f'{lat:g}'} flights, 90th percentile "
             f"{m['latency_p90_flights'] if m['latency_p90_flights'] is not None else 'n/a'}",
             "  per fault: "
-            + ", ".join(
-                f"{f} {_rate(v)}" for f, v in m["true_positive_by_fault"].items()
-            ),
+            + ", ".join(f"{f} {_rate(v)}" for f, v in m["true_positive_by_fault"].items()),
             f"  classification: {m['correct_classification_rate']:.1%} of "
             f"{m['faulty_engines_detected']} detected right, Kappa {m['kappa']:.3f}",
             f"  sensor faults: {m['sensor_faults_detected']} of {m['sensor_faults']} detected, "

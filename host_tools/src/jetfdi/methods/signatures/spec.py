@@ -95,6 +95,9 @@ class SignaturesSpec:
         self.Br = [[[real(v) for v in row] for row in s.coef] for s in part.input_biases]
         self.confirm = real(part.confirm_floor)
         self.alt_share = [real(v) for v in (part.alternative_share or (1.0,) * n_sig)]
+        # a fleet's monitor (a tracked detection) names a persistent bias's sensor;
+        # an untracked one answers "unknown: sensor bias", as libfdi does today
+        self.names_sensors = getattr(detection, "tracker", None) is not None
 
     def columns(self) -> list[str]:
         return list(self.det.inputs)
@@ -345,7 +348,7 @@ class SignaturesSpec:
             reason = alt_kind
         elif w * rs[best] > self.floor + self.share[best] * (w * energy):
             reason = 1
-        if reason == 3 and energy >= R(SENSOR_PERSISTENCE) * m[self.width - 1]:
+        if reason == 3 and self.names_sensors and energy >= R(SENSOR_PERSISTENCE) * m[-1]:
             # a bias that persists over the window: named, with its size (% of level)
             return Isolation(
                 self.named_sensors[alt_at], (len(rs) + alt_at,), (float(share),),
