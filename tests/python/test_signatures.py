@@ -14,12 +14,12 @@ from typing import Any
 
 import numpy as np
 import pytest
-from jetfdi.methods.residual_vector.part import Tracker
 from jetfdi import bundle
 from jetfdi.bundle import BundleError, PhaseSignatures
 from jetfdi.detector import PhaseDetector
 from jetfdi.engine import Engine
 from jetfdi.isolation_sets import TrainingSets, simulated_responses
+from jetfdi.methods.residual_vector.part import Tracker
 from jetfdi.methods.residual_vector.train import train as train_rv
 from jetfdi.methods.signatures.spec import UNKNOWN, SignaturesSpec
 from jetfdi.methods.signatures.train import train_phase
