@@ -147,7 +147,7 @@ bool check(const engine_fleet_config& c, char* err, unsigned long len) {
     }
     if (worst > ENGINE_MAX_SEVERITY_PCT)
         return say(err, len,
-                   "deterioration_scale: %g over %lld flights could take %s to %.3g %% "
+                   "deterioration_scale: %g over %lld flights could take %s to %.6g %% "
                    "(scatter %.3g + deterioration %.3g + fault %.3g), above the %g %% "
                    "engine_solve accepts: lower it or the flights",
                    c.deterioration_scale, c.flights,
