@@ -16,7 +16,6 @@ from jetfdi import bundle
 from jetfdi.detector import PhaseDetector
 from jetfdi.engine import Engine
 from jetfdi.fleet_evaluation import judge, kappa, metrics
-from jetfdi.methods.residual_vector.part import Tracker
 from jetfdi.snapshots import SENSOR_COLUMNS
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -37,7 +36,7 @@ def noisy() -> bundle.Bundle:
     b = replace(b, phases=[p for p in b.phases if p.phase == PHASE],
                 isolation=[i for i in b.isolation if i.phase == PHASE])  # fmt: skip
     cfg = RetuneConfig(keep_constants=True, calibration="simulator", sensor_noise="default",
-                       flights=3000, tracker=Tracker(15, 0.05))  # fmt: skip
+                       flights=3000, tracker=(15, 0.05))  # fmt: skip
     return retune(b, None, cfg).bundle
 
 
@@ -195,3 +194,13 @@ def test_evaluate_fleet_on_engine_sims_rows(
     bad = subprocess.run([jet, "evaluate", "--bundle", str(untracked), "--scheduler", "serial",
                           "--fleet", str(csv)], capture_output=True, text=True)  # fmt: skip
     assert bad.returncode != 0 and "--tracker" in bad.stderr, bad.stderr
+
+
+@pytest.mark.parametrize("bad", ["50", "0:0.5", "10:1.5", "x:0.1", "20:-1"])
+def test_tracker_option_is_checked(bad: str) -> None:
+    from jetfdi.cli.options import tracker_of
+
+    with pytest.raises(ValueError, match="--tracker"):
+        tracker_of(bad)
+    assert tracker_of("50:0.02") == (50, 0.02)
+    assert tracker_of(None) is None

@@ -11,7 +11,6 @@ from jetfdi.bundle import Calibration, DetectionPart
 from jetfdi.bundle_fields import MAX_WINDOW
 from jetfdi.calibration import Budget
 from jetfdi.gp.settings import GPSettings
-from jetfdi.methods.residual_vector.part import Tracker
 from jetfdi.snapshots import PHASES
 
 
@@ -67,8 +66,9 @@ class TrainConfig:
     # unless a window other than 1 is asked for), scan, or window (fixed)
     statistic: str = "auto"
     # residual_vector: re-based on each engine's own first snapshots and its
-    # deterioration followed (a fleet's monitor, issue 29); None: not tracked
-    tracker: Tracker | None = None
+    # deterioration followed (a fleet's monitor, issue 29): (learn, gain) of
+    # residual_vector's Tracker; None: not tracked
+    tracker: tuple[int, float] | None = None
 
     def validate(self) -> None:
         self.settings.validate()
@@ -132,7 +132,7 @@ class RetuneConfig:
     sensor_noise: str = "none"
     flights: int | None = None
     seed: int = 0
-    tracker: Tracker | None = None  # None: the bundle's phases keep theirs
+    tracker: tuple[int, float] | None = None  # (learn, gain); None: the phases keep theirs
 
     def validate(self, n_train: int) -> None:
         """The options, before any work (``n_train``: this or the bundle's)."""

@@ -284,7 +284,7 @@ def tracker_of(text: str | None) -> Any:
         raise ValueError(f"--tracker {text!r}: {why}") from None
     if not sep:
         raise ValueError(f"--tracker {text!r}: LEARN:GAIN, e.g. {DEFAULT_TRACKER}")
-    return t
+    return (t.learn, t.gain)
 
 
 def tracker_arg(p: argparse.ArgumentParser) -> None:

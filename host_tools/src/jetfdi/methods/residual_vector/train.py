@@ -478,7 +478,8 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
     scan = cfg.statistic == "scan" or (
         cfg.statistic == "auto" and cfg.window == 1 and cfg.budget.rule != "thesis-max"
     )
-    if cfg.tracker is not None and not scan:
+    tracker = Tracker(*cfg.tracker) if cfg.tracker is not None else None
+    if tracker is not None and not scan:
         raise TrainingError("--tracker: a tracked detector scans (no --window, no thesis-max)")
     window = SCAN_WINDOW if scan else cfg.window
     for pr in phase_rows(table, cfg, notes, DEFAULT_REGIMES):
@@ -495,7 +496,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
         try:
             if scan:
                 rows = _simulated_rows(det, cfg) if cfg.calibration == "simulator" else refs.u
-                fit = scan_threshold(rows, window, cfg.budget, cfg.seed, cfg.tracker)
+                fit = scan_threshold(rows, window, cfg.budget, cfg.seed, tracker)
             else:
                 if cfg.calibration == "simulator":
                     stats = _simulated_statistics(det, cfg)
@@ -518,7 +519,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
                 tuple(refs.regimes),
                 refs.correction,
                 "scan" if scan else "window",
-                cfg.tracker,
+                tracker,
             )
         )
         if fit.upper_per_flight > 2 * per_flight and cfg.budget.rule != "thesis-max":
@@ -571,7 +572,7 @@ def _retune(
             "references re-fit by training again: jetfdi train --detection-method residual_vector)"
         )
     window = cfg.window or ph.window
-    tracker = cfg.tracker or ph.tracker
+    tracker = Tracker(*cfg.tracker) if cfg.tracker is not None else ph.tracker
     if tracker is not None and ph.statistic != "scan":
         raise TrainingError(f"{ph.phase}: --tracker: a tracked detector scans (no --window)")
     n = len(ph.sensors)
