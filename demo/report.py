@@ -485,6 +485,40 @@ def build(demo: Path, out: Path) -> None:
     )
     pg.figure(fig_signatures(b, out), "the fault signatures (constant term)")
 
+    fl = (load(demo, "fleet.json") or {}).get("fleet")
+    if fl:
+        pg.heading("A fleet that ages")
+        first = next(iter(fl.values()))
+        pg.para(
+            f"{first['engines']} engines of libengine's fleet (engine-to-engine scatter, "
+            "deterioration over their lives, one component or sensor fault at a random flight "
+            'for about half of them; libengine/README.md, "Fleet"), judged flight by flight '
+            "by the same references retuned as a fleet's monitor (--tracker: each engine's own "
+            "baseline from its first 50 snapshots, then followed), as NASA's ProDiMES judges."
+        )
+        rows = []
+        for ph, m in fl.items():
+            det = m["deterioration"]
+            worst = max(det["median_abs_error_pct"]) if det["median_abs_error_pct"] else None
+            rows.append([ph, f"{m['false_positive_rate']:.2e}",
+                         f"{100 * m['true_positive_rate_within_5']:.1f} %",
+                         f"{100 * m['true_positive_rate_within_5_oracle_detectable']:.1f} %",
+                         f"{100 * m['correct_classification_rate']:.1f} %", f"{m['kappa']:.3f}",
+                         f"{100 * m['sensor_named_right']:.1f} %",
+                         "-" if worst is None else f"{worst:.2f}"])  # fmt: skip
+        pg.table(["phase", "false positives per engine-flight (target <= 0.001)",
+                  "2-5 % faults found within 5 flights (target 95 %)",
+                  "... of those an oracle finds", "correct classification (90 %)",
+                  "Kappa (0.85)", "sensor named right (85 %)",
+                  "worst median deterioration error, % points (0.3)"], rows)  # fmt: skip
+        for ph in fl:
+            name = f"fleet_{ph}.png"
+            if (plots / name).is_file():
+                shutil.copyfile(plots / name, out / name)
+                pg.figure(name, f"{ph}: faults found within 5 flights per fault, the "
+                          "classification's confusion matrix, the deterioration estimate's "
+                          "error per component")  # fmt: skip
+
     pg.heading("Onboard")
     m4 = _flown(demo / "fly_m4.txt")
     rows = []

@@ -54,10 +54,11 @@ class Settings:
     isolation_sequences: int  # evaluate --simulate: per fault and protocol
     oracle: bool  # evaluate beside the all-sensor oracle (its calibration flies 10^5 flights)
     baselines: bool
+    fleet: tuple[int, int] = (200, 500)  # the ageing fleet: engines, flights each
 
 
 FULL = Settings({"takeoff": 1520, "cruise": 2400}, 100, 5000, 40, 80, 50, True, True)
-QUICK = Settings({"takeoff": 400, "cruise": 600}, 6, 400, 6, 60, 8, False, False)
+QUICK = Settings({"takeoff": 400, "cruise": 600}, 6, 400, 6, 60, 8, False, False, (12, 160))
 
 # The firmware's scenarios: per phase, a healthy flight and faults at 2-3 %,
 # from snapshot ONSET on, with the default sensor noise.
@@ -72,9 +73,10 @@ SCENARIOS: dict[str, list[tuple[str, float]]] = {
 EXPECTED = {
     "simulate": 1, "train": 20, "retune": 12, "codegen": 3, "scenarios": 10,
     "firmware": 25, "fly-host": 1, "fly-m4": 10, "evaluate": 180, "unknown": 60,
-    "report": 10, "browser": 10,
+    "fleet": 180, "report": 10, "browser": 10,
 }  # fmt: skip
-EXPECTED_QUICK = {**EXPECTED, "train": 15, "retune": 8, "evaluate": 35, "unknown": 5}
+EXPECTED_QUICK = {**EXPECTED, "train": 15, "retune": 8, "evaluate": 35, "unknown": 5,
+                  "fleet": 20}  # fmt: skip
 
 
 class StageError(Exception):
@@ -373,6 +375,25 @@ def unknown(r: Run) -> dict[str, Any]:
     return {"json": "unknown_rates.json"}
 
 
+def fleet(r: Run) -> dict[str, Any]:
+    """The ageing fleet (issue 29): the trained references retuned as a
+    fleet's monitor (--tracker), judged over libengine's simulated fleet
+    (scatter, deterioration, component and sensor faults) flight by flight."""
+    if r.args.data:
+        r.notes.append("no fleet was judged: the data is the user's (jetfdi evaluate --fleet)")
+        return {"skipped": True}
+    fb = r.work / "fleet_bundle.json"
+    r.cmd("fleet", [BIN / "jetfdi", "retune", "--bundle", r.work / "bundle.json",
+                    "--keep-constants", "--calibration", "simulator", "--sensor-noise",
+                    "default", "--tracker", "--seed", r.args.seed, "--out", fb])  # fmt: skip
+    engines, flights = r.settings.fleet
+    argv = [BIN / "jetfdi", "evaluate", "--bundle", fb, "--out", r.work / "fleet.json",
+            "--plots", r.work / "plots", "--seed", r.args.seed,
+            "--fleet-simulate", engines, flights]  # fmt: skip
+    r.cmd("fleet", argv, r.work / "fleet.txt")
+    return {"json": "fleet.json", "engines": engines, "flights": flights}
+
+
 def report(r: Run) -> dict[str, Any]:
     (r.work / "run.json").write_text(json.dumps(_run_record(r), indent=1) + "\n", "utf-8")
     r.cmd("report", [BIN / "python", ROOT / "demo" / "report.py", "--demo", r.work,
@@ -390,7 +411,8 @@ def browser(r: Run) -> dict[str, Any]:
 STAGES: list[tuple[str, Callable[[Run], dict[str, Any]]]] = [
     ("simulate", simulate), ("train", train), ("retune", retune), ("codegen", codegen),
     ("scenarios", scenarios), ("firmware", firmware), ("fly-host", fly_host),
-    ("fly-m4", fly_m4), ("evaluate", evaluate), ("unknown", unknown), ("report", report),
+    ("fly-m4", fly_m4), ("evaluate", evaluate), ("unknown", unknown), ("fleet", fleet),
+    ("report", report),
     ("browser", browser),
 ]  # fmt: skip
 

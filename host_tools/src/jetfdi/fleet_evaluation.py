@@ -351,6 +351,9 @@ def summarise(b: Bundle, per_phase: Mapping[str, list[dict[str, Any]]]) -> dict[
         comp = [r for r in faulty if r["kind"] == "component" and 2.0 <= r["size"] <= 5.0]
         sens = [r for r in faulty if r["kind"] in ("bias", "drift")]
         within = [r for r in comp if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
+        oracle = oracle_severities(b, phase)
+        seen = [r for r in comp if r["size"] >= oracle.get(r["label"], math.inf)]
+        seen_within = [r for r in seen if r in within]
         detected = [r for r in faulty if r["latency"] is not None]
         right = [r for r in detected if _class_of(r["said"], r["label"], classes)
                  == classes.index(r["label"])]  # fmt: skip
@@ -370,6 +373,9 @@ def summarise(b: Bundle, per_phase: Mapping[str, list[dict[str, Any]]]) -> dict[
             "false_positive_rate": fp / max(clean, 1),
             "component_2_5pct_engines": len(comp),
             "true_positive_rate_within_5": len(within) / max(len(comp), 1),
+            "oracle_severity_pct": oracle,
+            "oracle_detectable_engines": len(seen),
+            "true_positive_rate_within_5_oracle_detectable": len(seen_within) / max(len(seen), 1),
             "true_positive_by_fault": {
                 f: _share([r for r in comp if r["label"] == f]) for f in COMPONENT_FAULTS
             },
@@ -393,6 +399,36 @@ def summarise(b: Bundle, per_phase: Mapping[str, list[dict[str, Any]]]) -> dict[
                 else [],
             },
         }
+    return out
+
+
+FPR_TARGET = 0.001  # per engine-flight (issue 29)
+TPR_TARGET = 0.95
+
+
+def oracle_severities(b: Bundle, phase: str) -> dict[str, float]:
+    """Per fault the least severity (%) that any detector of these sensors
+    and this noise finds with probability TPR_TARGET within DETECT_WITHIN
+    flights at FPR_TARGET, even one told the fault's direction and its
+    onset: the matched test of the window's mean along the whitened
+    signature g (at the middle of the envelope, the weaker regime) is
+    normal with mean s |g| sqrt(DETECT_WITHIN) and unit variance, so s >=
+    (z(1 - FPR) + z(TPR)) / (|g| sqrt(DETECT_WITHIN)). A fault below it is
+    beyond the sensors, not beyond the method."""
+    from jetfdi.calibration import _norm_quantile
+
+    ph = b.phase(phase)
+    if ph is None:
+        return {}
+    sigs = PhaseDetector(ph, b.isolation_of(phase)).isolator
+    if not isinstance(sigs, SignaturesSpec):
+        return {}
+    z = _norm_quantile(1.0 - FPR_TARGET) + _norm_quantile(TPR_TARGET)
+    D = np.concatenate([[1.0], 0.5 * np.ones(sigs.nb)])
+    out = {}
+    for f, A in zip(sigs.part.faults, sigs.A, strict=True):
+        g = min(float(np.linalg.norm(L @ (A @ D))) for L in sigs.L)
+        out[f] = z / (g * math.sqrt(DETECT_WITHIN)) if g > 0 else math.inf
     return out
 
 

@@ -244,6 +244,10 @@ def fleet_text(fleet: dict[str, Any]) -> list[str]:
             f"{m['latency_p90_flights'] if m['latency_p90_flights'] is not None else 'n/a'}",
             "  per fault: "
             + ", ".join(f"{f} {_rate(v)}" for f, v in m["true_positive_by_fault"].items()),
+            f"  of the {m['oracle_detectable_engines']} whose fault a detector told its direction "
+            f"finds at 95 % within 5 flights at FPR 0.001 (the oracle): "
+            f"{m['true_positive_rate_within_5_oracle_detectable']:.1%}; the oracle's least: "
+            + ", ".join(f"{f} {v:.2g} %" for f, v in m["oracle_severity_pct"].items()),
             f"  classification: {m['correct_classification_rate']:.1%} of "
             f"{m['faulty_engines_detected']} detected right, Kappa {m['kappa']:.3f}",
             f"  sensor faults: {m['sensor_faults_detected']} of {m['sensor_faults']} detected, "
