@@ -236,6 +236,28 @@ def deterioration(sigs: SignaturesSpec, delta: Array, inputs: Array, regime: int
     return out
 
 
+TREND_FLIGHTS = 400  # the baseline's recent flights a deterioration estimate reads
+
+
+def trend(base: Array, at: int, learn: int, gain: float) -> Array:
+    """The baseline at flight ``at`` as the ground reads it from the flights'
+    reported baselines (flights x sensors): the least-squares line through
+    its last TREND_FLIGHTS values after the learning, at ``at``, plus the lag
+    an exponentially weighted baseline of gain g keeps on a steady drift of
+    slope r, r (1 - g) / g. The baseline's noise averages out over those
+    flights (a single flight's baseline keeps gain / (2 - gain) of the
+    noise variance: enough to hide the LPC's efficiency)."""
+    lo = max(learn, at - TREND_FLIGHTS + 1)
+    if at - lo < 10:
+        out: Array = base[at]
+        return out
+    t = np.arange(lo, at + 1, dtype=np.float64)
+    X = np.column_stack([np.ones_like(t), t - at])
+    coef, *_ = np.linalg.lstsq(X, base[lo : at + 1], rcond=None)
+    fitted: Array = coef[0] + coef[1] * (1.0 - gain) / gain
+    return fitted
+
+
 def kappa(cm: npt.NDArray[np.int64]) -> float:
     """Cohen's Kappa of a confusion matrix (rows truth, columns said)."""
     n = cm.sum()
@@ -459,13 +481,14 @@ def _deterioration_errors(d: PhaseDetector, v: PhaseVerdicts, tr: Mapping[str, A
     E, T = v.alarm.shape
     at = min(DETERIORATION_AT, T - 1)
     learn = d.detection.tracker.learn  # type: ignore[attr-defined]
+    gain = d.detection.tracker.gain  # type: ignore[attr-defined]
     idx = [COMPONENT_FAULTS.index(f) for f in sigs.part.faults]
     out = {}
     for i in range(E):
         o = int(tr["onset"][i])
         if (0 <= o <= at) or np.isnan(v.start[i, 0]):
             continue
-        est = deterioration(sigs, v.base[i, at] - v.start[i], v.inputs[i, at])
+        est = deterioration(sigs, trend(v.base[i], at, learn, gain) - v.start[i], v.inputs[i, at])
         truth = tr["deter"][i, at] - tr["deter"][i, :learn].mean(axis=0)
         out[i] = [float(x) for x in est - truth[idx]]
     return out
