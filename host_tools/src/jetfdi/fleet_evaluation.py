@@ -222,21 +222,29 @@ def judge(
 
 
 # ---- the figures ------------------------------------------------------------------------
-def deterioration(sigs: SignaturesSpec, delta: Array, inputs: Array, regime: int = 0) -> Array:
+def deterioration(
+    sigs: SignaturesSpec, delta: Array, inputs: Array, regime: int = 0,
+    influence: Sequence[Sequence[float]] = (),
+) -> Array:  # fmt: skip
     """Each component's deterioration (%) that explains the baseline's move
     ``delta`` (relative residuals, sensors) at the tracked mean inputs: the
     least-squares health parameters of the signatures at that point,
     weighted by regime ``regime``'s whitening (losses and gains alike)."""
     x = (inputs[: sigs.nb] - np.asarray(sigs.part.lo)) / np.asarray(sigs.sp, dtype=np.float64)
     D = np.concatenate([[1.0], x])
-    G = np.column_stack([A @ D for A in sigs.A])  # sensors x faults, per %
+    if influence:  # the tracker's small-loss coefficients, per component fault
+        at = [COMPONENT_FAULTS.index(f) for f in sigs.part.faults]
+        G = np.asarray(influence, dtype=np.float64).T[:, at]
+    else:
+        G = np.column_stack([A @ D for A in sigs.A])  # sensors x faults, per %
     L = sigs.L[regime]
-    h, *_ = np.linalg.lstsq(L @ G, L @ delta, rcond=None)
-    out: Array = h
+    h = np.linalg.lstsq(L @ G, L @ delta, rcond=None)[0]
+    out: Array = np.asarray(h, dtype=np.float64)
+
     return out
 
 
-TREND_FLIGHTS = 400  # the baseline's recent flights a deterioration estimate reads
+TREND_FLIGHTS = 1000  # the baseline's recent flights a deterioration estimate reads
 
 
 def trend(base: Array, at: int, learn: int, gain: float) -> Array:
@@ -314,17 +322,26 @@ def records(
     """Per phase one small record an engine (what ``summarise`` counts), so
     that a fleet's partitions are judged apart and only these travel."""
     out: dict[str, list[dict[str, Any]]] = {}
+    seen = []
     for phase, v in verdicts.items():
         ph = b.phase(phase)
         assert ph is not None
-        d = PhaseDetector(ph, b.isolation_of(phase))
-        tr = _truth(rows, phase, list(v.engines), flights)
+        seen.append(
+            (
+                PhaseDetector(ph, b.isolation_of(phase)),
+                v,
+                _truth(rows, phase, list(v.engines), flights),
+            )
+        )
+    joint = _joint_errors(seen)
+    for d, v, tr in seen:
+        phase = d.phase.phase
         E, T = v.alarm.shape
         fl = np.arange(T)[None, :]
         onset = tr["onset"][:, None]
         faulty_now = (onset >= 0) & (fl >= onset)
         clean = v.judged & ~faulty_now
-        det_err = _deterioration_errors(d, v, tr)
+        det_err = joint if joint is not None else _deterioration_errors(d, v, tr)
         recs = []
         for i in range(E):
             o = int(tr["onset"][i])
@@ -387,6 +404,8 @@ def summarise(b: Bundle, per_phase: Mapping[str, list[dict[str, Any]]]) -> dict[
         errs = [r["deterioration_error"] for r in recs if r["deterioration_error"] is not None]
         iso = b.isolation_of(phase)
         comps = list(getattr(iso, "faults", ()))
+        if errs and len(errs[0]) == len(COMPONENT_FAULTS):  # the joint estimate: all eight
+            comps = list(COMPONENT_FAULTS)
         A = np.abs(np.array(errs)) if errs else np.zeros((0, len(comps)))
         out[phase] = {
             "engines": len(recs),
@@ -470,6 +489,41 @@ def _class_of(said: str, truth: str, classes: list[str]) -> int:
     return classes.index(said) if said in classes else 0
 
 
+def _joint_errors(seen: Sequence[tuple[PhaseDetector, PhaseVerdicts, Any]]) -> Any:
+    """Per engine without a fault by DETERIORATION_AT flights (or the last)
+    the deterioration of all eight components estimated from every phase's
+    baseline at once (the least squares of each phase's move, weighted by its
+    whitening, on the trackers' influence coefficients: two phases see the
+    engine at two operating points, which tells the LPC's efficiency from its
+    flow better than either alone), less the truth's change since the
+    learning; None unless every phase carries influence coefficients."""
+    if not seen or not all(
+        getattr(d.detection, "tracker", None) is not None and d.detection.tracker.influence  # type: ignore[attr-defined]
+        for d, _, _ in seen
+    ):
+        return None
+    d0, v0, tr0 = seen[0]
+    E, T = v0.alarm.shape
+    at = min(DETERIORATION_AT, T - 1)
+    out = {}
+    for i in range(E):
+        o = int(tr0["onset"][i])
+        if 0 <= o <= at or any(np.isnan(v.start[i, 0]) for _, v, _ in seen):
+            continue
+        A, y = [], []
+        for d, v, _ in seen:
+            t = d.detection.tracker  # type: ignore[attr-defined]
+            L = unpack(d.phase.regimes[0].whitening, d.detection.n)  # type: ignore[attr-defined,union-attr]
+            G = np.asarray(t.influence, dtype=np.float64).T  # sensors x the 8 faults
+            A.append(L @ G)
+            y.append(L @ (trend(v.base[i], at, t.learn, t.gain) - v.start[i]))
+        est = np.linalg.lstsq(np.vstack(A), np.concatenate(y), rcond=None)[0]
+        learn = d0.detection.tracker.learn  # type: ignore[attr-defined]
+        truth = tr0["deter"][i, at] - tr0["deter"][i, :learn].mean(axis=0)
+        out[i] = [float(x) for x in est - truth]
+    return out
+
+
 def _deterioration_errors(d: PhaseDetector, v: PhaseVerdicts, tr: Mapping[str, Any]) -> Any:
     """Per engine without a fault by DETERIORATION_AT flights (or the last)
     the tracked estimate of each component's deterioration since its first
@@ -482,13 +536,15 @@ def _deterioration_errors(d: PhaseDetector, v: PhaseVerdicts, tr: Mapping[str, A
     at = min(DETERIORATION_AT, T - 1)
     learn = d.detection.tracker.learn  # type: ignore[attr-defined]
     gain = d.detection.tracker.gain  # type: ignore[attr-defined]
+    influence = d.detection.tracker.influence  # type: ignore[attr-defined]
     idx = [COMPONENT_FAULTS.index(f) for f in sigs.part.faults]
     out = {}
     for i in range(E):
         o = int(tr["onset"][i])
         if (0 <= o <= at) or np.isnan(v.start[i, 0]):
             continue
-        est = deterioration(sigs, trend(v.base[i], at, learn, gain) - v.start[i], v.inputs[i, at])
+        delta = trend(v.base[i], at, learn, gain) - v.start[i]
+        est = deterioration(sigs, delta, v.inputs[i, at], influence=influence)
         truth = tr["deter"][i, at] - tr["deter"][i, :learn].mean(axis=0)
         out[i] = [float(x) for x in est - truth[idx]]
     return out

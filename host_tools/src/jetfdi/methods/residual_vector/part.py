@@ -67,19 +67,33 @@ class Tracker:
 
     learn: int
     gain: float
+    # per component fault (FAULT_NAMES order) the relative residuals' change
+    # per % of a small loss (0.5 %) at the middle of the envelope, as the
+    # simulator says: what a deterioration estimate reads the baseline's move
+    # by (the isolation signatures are fitted over 0.5-10 %, where the response
+    # bends: they under-read a few tenths of a percent by up to a fifth).
+    # Empty: no simulator knew the engine; the estimate uses the signatures.
+    influence: tuple[tuple[float, ...], ...] = ()
 
     def to_json(self) -> dict[str, Any]:
-        return {"learn": self.learn, "gain": self.gain}
+        out: dict[str, Any] = {"learn": self.learn, "gain": self.gain}
+        if self.influence:
+            out["influence"] = [list(r) for r in self.influence]
+        return out
 
     @classmethod
     def from_json(cls, d: Any, at: str) -> Tracker:
         t = obj(d, at, ("learn", "gain"))
-        known(t, at, ("learn", "gain"))
+        known(t, at, ("learn", "gain", "influence"))
         learn = integer(t, "learn", at)
         need(learn <= MAX_LEARN, f"{at}.learn", f"at most {MAX_LEARN} snapshots (got {learn})")
         gain = positive(t, "gain", at)
         need(gain < 1.0, f"{at}.gain", f"must be below 1 (got {gain!r})")
-        return cls(learn, gain)
+        rows = t.get("influence", [])
+        need(isinstance(rows, list) and len(rows) in (0, 8), f"{at}.influence",
+             "a row per component fault (8) or none")  # fmt: skip
+        infl = tuple(_numbers({"r": r}, "r", f"{at}.influence[{k}]") for k, r in enumerate(rows))
+        return cls(learn, gain, infl)
 
     @staticmethod
     def json_schema() -> dict[str, Any]:
@@ -87,7 +101,9 @@ class Tracker:
             {
                 "learn": {"type": "integer", "minimum": 1, "maximum": MAX_LEARN},
                 "gain": {"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1},
-            }
+                "influence": {"type": "array", "items": {"type": "array", "items": NUM}},
+            },
+            optional=("influence",),
         )
 
 
@@ -324,6 +340,11 @@ class ResidualVectorDetection(DetectionMethodPart):
         agrees(threshold, fit, at, "threshold", "threshold_fit")
         tracker = Tracker.from_json(p["tracker"], f"{at}.tracker") if "tracker" in p else None
         need(tracker is None or statistic == "scan", f"{at}.tracker", "a tracked phase scans")
+        need(
+            tracker is None or all(len(r) == len(sensors) for r in tracker.influence),
+            f"{at}.tracker.influence",
+            f"a value per watched sensor ({len(sensors)}) in every row",
+        )
         return cls(
             str(p["phase"]),
             envelope,

@@ -29,7 +29,7 @@ from jetfdi.bundle import Calibration
 from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection, Tracker
-from jetfdi.methods.residual_vector.spec import scan_best, window_statistic
+from jetfdi.methods.residual_vector.spec import ResidualVectorSpec, scan_best, window_statistic
 from jetfdi.phase_rows import FAR_SHARE, SHOWN, PhaseRows, leave_out, phase_rows, robust_z
 from jetfdi.regimes import Regime
 from jetfdi.snapshots import MEASURED_SENSORS, PHASES, SnapshotTable
@@ -420,6 +420,47 @@ def scan_note(phase: str, fit: ThresholdFit, window: int, budget: Budget) -> str
     )
 
 
+INFLUENCE_PCT = 0.5  # the small loss the tracker's influence coefficients are taken at
+INFLUENCE_POINTS = 200
+
+
+def influence(
+    det: ResidualVectorDetection, engine: str, seed: int
+) -> tuple[tuple[float, ...], ...]:
+    """Per component fault the mean change of the relative residuals per %
+    of a INFLUENCE_PCT % loss, at INFLUENCE_POINTS of the simulator's judged
+    healthy operating points (noise-free): the tracker's influence
+    coefficients (``Tracker.influence``). Empty where the simulator does not
+    apply (no libengine, or too few of its points judged)."""
+    from jetfdi.bundle import FAULT_NAMES
+    from jetfdi.engine import Engine
+    from jetfdi.simulation import columns_of
+    from jetfdi.snapshots import CONDITION_COLUMNS, SENSOR_COLUMNS
+
+    try:
+        eng = Engine(engine)
+        cols = columns_of(eng.generate(det.phase, INFLUENCE_POINTS, seed=seed, noise=False))
+    except (OSError, RuntimeError, ValueError):
+        return ()
+    spec = PhaseDetector(replace(det, tracker=None))
+    status, regime = spec.located(cols)
+    ok = status == Status.OK
+    if ok.sum() < INFLUENCE_POINTS // 4:
+        return ()
+    keep = {c: v[ok] for c, v in cols.items()}
+    cond = np.column_stack([keep[c] for c in (*CONDITION_COLUMNS, "Wf_kgps")])
+    assert isinstance(spec.detection, ResidualVectorSpec)
+    e0 = spec.detection.relative(keep, regime[ok])
+    rows = []
+    for f in FAULT_NAMES:
+        Y, st = eng.solve_many(cond, {f: INFLUENCE_PCT})
+        moved = dict(keep)
+        moved.update({c: Y[:, i] for i, c in enumerate(SENSOR_COLUMNS)})
+        de = (spec.detection.relative(moved, regime[ok]) - e0)[:, st == 0] / INFLUENCE_PCT
+        rows.append(tuple(float(x) for x in np.mean(de, axis=1)))
+    return tuple(rows)
+
+
 def _simulated_rows(det: ResidualVectorDetection, cfg: TrainConfig) -> Array:
     """Healthy simulated flights' whitened residuals (rows, components)."""
     from jetfdi.engine import Engine
@@ -507,6 +548,11 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
             raise TrainingError(f"{pr.phase}/residual_vector: {exc}") from None
         if scan:
             notes.append(scan_note(pr.phase, fit, window, cfg.budget))
+        if tracker is not None and cfg.calibration == "simulator":
+            tracker = replace(
+                tracker,
+                influence=influence(replace(det, threshold=fit.value), cfg.engine, cfg.seed),
+            )
         phases.append(
             ResidualVectorDetection(
                 pr.phase,
@@ -652,4 +698,6 @@ def _retune(
             )
     except CalibrationError as exc:
         raise TrainingError(f"{ph.phase}/residual_vector: {exc}") from None
+    if tracker is not None and cfg.calibration == "simulator":
+        tracker = replace(tracker, influence=influence(probe, cfg.engine, cfg.seed))
     return replace(probe, threshold=fit.value, threshold_fit=fit, tracker=tracker)
