@@ -341,13 +341,12 @@ test-target-one: firmware
 # and double disagree at take-off (libfdi/README.md, "float or double"). It
 # isolates by signatures (issue 16); its references' tables (5.9 KB of
 # model) and the signatures' walk take it past make firmware's 8 KiB, so the
-# rv fixtures have their own limits instead, enforced: 10.5 KiB of runtime +
-# models (issue 26's 10 KiB until issue 29's bias named and fdi_relearn, which
-# every signatures build has: rv fixture 10,429 B, scan fixture 10,541 B) and
-# 1.5 KiB of fdi_state (1,036 B and 1,436 B).
+# rv fixtures have issue 26's limits instead, enforced: 10 KiB of runtime +
+# models (rv fixture 10,112 B, scan fixture 10,232 B) and 1.5 KiB of
+# fdi_state (1,028 B and 1,428 B).
 # FIXTURE_SCAN: the rv fixture's tables with the scan statistic (issue 26),
 # through the target run and the libfdi checks as the rv fixture is.
-FW_SIZE_RV := --text-limit 10752 --state-limit 1536
+FW_SIZE_RV := --text-limit 10240 --state-limit 1536
 FIXTURE_SCAN ?= tests/data/bundle_rv_scan.json
 SCAN_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_SCAN) GEN=$(BUILD)/gen/scan \
           FW=$(BUILD)/firmware-scan FUZZ=$(BUILD)/fuzz-scan FDI_CHECK_OUT=$(BUILD)/checks-scan \
@@ -505,6 +504,7 @@ bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine bench-fdi
 	$(VENV)/bin/python host_tools/bench/compare_sr.py --seeds 5 --json $(BUILD)/compare_sr.json
 	$(VENV)/bin/python host_tools/bench/small_data.py --out $(BUILD)/small_data
 	$(VENV)/bin/python host_tools/bench/startup.py --json $(BUILD)/startup.json
+	$(VENV)/bin/python host_tools/bench/fleet_scale.py --out $(BUILD)/bench
 
 # fdi_step under callgrind (issue 9): instructions per step of the fixture
 # model, statically linked, beside the arithmetic lower bound and the emlearn

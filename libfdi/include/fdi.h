@@ -131,9 +131,10 @@ typedef struct {
     uint8_t unknown;   /* why no fault is named (FDI_UNEXPLAINED...; fault is then
                           FDI_FAULT_NONE), 0: named */
     uint8_t group;     /* 1 + the ambiguity group of the fault, 0: none */
-    uint8_t sensor;    /* a persistent sensor (or input) bias named: 1 + its snapshot
-                          field (fdi_field, FDI_N2_RPM...), fault FDI_FAULT_NONE,
-                          severity its size (%), path[0] past the signatures; 0: none */
+    uint8_t sensor;    /* a tracked phase's persistent sensor (or input) bias named:
+                          1 + its snapshot field (fdi_field, FDI_N2_RPM...), fault
+                          FDI_FAULT_NONE, severity its size (%), path[0] past the
+                          signatures; 0: none */
     uint8_t learning;  /* a tracked phase learning its baseline (residual_vector's
                           tracker, fdi_relearn): no statistic, no alarm */
     fdi_real severity; /* the fault's severity estimate, % (a sensor named: its bias) */

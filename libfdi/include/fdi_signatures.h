@@ -24,9 +24,10 @@
  * or two faults when the best alternative's window (r - r_alt) >
  * confirm_floor + the best signature's alternative_share window |u|^2;
  * unexplained when window r > floor + the best signature's unknown_share
- * window |u|^2. A bias that persists (|u_bar|^2 >= FDI_SIG_PERSISTENCE x the
- * window's mean |u|^2, issue 29) is named instead: its sensor (or input
- * bias's field, bias_field) and its size. */
+ * window |u|^2. On a tracked phase (issue 29) the window also sums |u|^2, and
+ * a bias that persists (|u_bar|^2 >= FDI_SIG_PERSISTENCE x the window's mean
+ * |u|^2) is named instead: its sensor (or input bias's field, bias_field) and
+ * its size. */
 typedef struct {
     const fdi_real *lo;     /* per reference input: the normalisation's min; NULL: n_inputs 0 */
     const fdi_real *span;   /* per reference input: max - min (1 where equal) */
@@ -41,7 +42,9 @@ typedef struct {
     const fdi_real *unknown_share; /* per signature: of window |u|^2 */
     fdi_real unknown_floor; /* on window r */
     const fdi_real *bias_coef; /* per input bias as coef; NULL when none */
-    const uint8_t *bias_field; /* per input bias its input's field (fdi_field); NULL: none */
+#if FDI_USES_TRACKER
+    const uint8_t *bias_field; /* a tracked phase's: per input bias its input's field (fdi_field) */
+#endif
     uint8_t n_input_biases;
     fdi_real confirm_floor;     /* on window (|u|^2 - r), and on the alternatives' gain */
     const fdi_real *alternative_share; /* per signature: of window |u|^2 */
@@ -49,10 +52,11 @@ typedef struct {
 
 #if FDI_USES_SIGNATURES
 /* Its part of a phase's state: the isolation window's sums (u, then per
- * regime [1, x_n], then |u|^2); once walked, the signature chosen (past them:
- * n_signatures + the sensor, then the input bias, named), its severity (%),
- * the margin, the share of |u|^2 it leaves, why it is "unknown" (0: not),
- * its group and the sensor named (1 + its field, 0: none). */
+ * regime [1, x_n], then a tracked phase's |u|^2); once walked, the signature
+ * chosen (past them: n_signatures + the sensor, then the input bias, named),
+ * its severity (%), the margin, the share of |u|^2 it leaves, why it is
+ * "unknown" (0: not), its group and (FDI_USES_TRACKER) the sensor named (1 +
+ * its field, 0: none). */
 typedef struct {
     fdi_real sums[FDI_MAX_SIG_SUMS];
     fdi_real severity;
@@ -61,7 +65,9 @@ typedef struct {
     uint8_t best;
     uint8_t unknown;
     uint8_t group;
+#if FDI_USES_TRACKER
     uint8_t sensor;
+#endif
 } fdi_signatures_state;
 
 /* Inside libfdi: its operations (fdi_method.h, fdi.c's registry). */
@@ -69,8 +75,8 @@ extern const struct fdi_isolation_ops fdi_signatures_ops;
 #endif
 
 /* Inside libfdi: what step 7 hands to the commit, u, then per regime
- * [1, x_n] (0 but the snapshot's own regime's block), then |u|^2 (a member of
- * fdi_isolation_pending, fdi_method.h). */
+ * [1, x_n] (0 but the snapshot's own regime's block), then a tracked phase's
+ * |u|^2 (a member of fdi_isolation_pending, fdi_method.h). */
 typedef struct {
     fdi_real r[FDI_MAX_SIG_SUMS];
 } fdi_signatures_pending;

@@ -220,16 +220,23 @@ static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *
 }
 
 /* A phase's methods (the registry), its isolation window (0: it does not
- * isolate) and whether its state is within bounds (fdi_state_bounded): what
- * every call checks before it reads a phase's state. */
-static bool fdi_phase_checked(const fdi_phase_model *pm, const fdi_phase_state *ps,
+ * isolate) and whether the state is this model's and phase p's part of it
+ * within bounds (fdi_state_bounded): what every call checks before it reads
+ * a phase's state. */
+static bool fdi_phase_checked(const fdi_state *state, uint32_t p, const fdi_phase_model *pm,
                               const fdi_detection_ops **det, const fdi_isolation_ops **iso,
                               uint16_t *window)
 {
+    bool ok = false;
     *det = fdi_detection_of(pm);
     *iso = fdi_isolation_of(pm);
     *window = (*iso != NULL) ? (*iso)->window(pm) : 0u;
-    return fdi_state_bounded(pm, ps, *det, *iso, *window);
+    if (state->model != (uint32_t)FDI_MODEL_HASH32) {
+        /* another model's, or never made by fdi_init */
+    } else {
+        ok = fdi_state_bounded(pm, &state->phase[p], *det, *iso, *window);
+    }
+    return ok;
 }
 
 /* ---- the API -------------------------------------------------------------------- */
@@ -275,10 +282,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         ps = &state->phase[snapshot->phase];
         st = (pm == NULL) ? FDI_UNKNOWN_PHASE : FDI_OK;
     }
-    if ((st == FDI_OK) && (state->model != (uint32_t)FDI_MODEL_HASH32)) {
-        st = FDI_BAD_STATE; /* another model's, or never made by fdi_init */
-    }
-    if ((st == FDI_OK) && !fdi_phase_checked(pm, ps, &det, &iso, &window)) {
+    if ((st == FDI_OK) &&
+        !fdi_phase_checked(state, (uint32_t)snapshot->phase, pm, &det, &iso, &window)) {
         st = FDI_BAD_STATE;
     }
     if (result != NULL) {
@@ -360,11 +365,11 @@ fdi_status fdi_relearn(fdi_state *state)
     uint16_t window = 0u;
     uint32_t p;
     if (state != NULL) {
-        st = (state->model == (uint32_t)FDI_MODEL_HASH32) ? FDI_OK : FDI_BAD_STATE;
+        st = FDI_OK;
     }
     for (p = 0u; (st == FDI_OK) && (p < (uint32_t)FDI_N_PHASE_IDS); ++p) { /* all, or none */
         const fdi_phase_model *pm = fdi_phases[p];
-        if ((pm != NULL) && !fdi_phase_checked(pm, &state->phase[p], &det, &iso, &window)) {
+        if ((pm != NULL) && !fdi_phase_checked(state, p, pm, &det, &iso, &window)) {
             st = FDI_BAD_STATE;
         }
     }
@@ -403,11 +408,10 @@ fdi_status fdi_baseline(const fdi_state *state, int32_t phase, fdi_real *b, fdi_
         pm = fdi_phases[phase];
         if (pm == NULL) {
             st = FDI_UNKNOWN_PHASE;
-        } else if (state->model == (uint32_t)FDI_MODEL_HASH32) {
-            st = fdi_phase_checked(pm, &state->phase[phase], &det, &iso, &window) ? FDI_OK
-                                                                                  : FDI_BAD_STATE;
+        } else if (!fdi_phase_checked(state, (uint32_t)phase, pm, &det, &iso, &window)) {
+            st = FDI_BAD_STATE;
         } else {
-            st = FDI_BAD_STATE; /* another model's, or never made by fdi_init */
+            /* a phase of this model's state, within bounds */
         }
     }
     if ((st == FDI_OK) && ((det == NULL) || (det->baseline == NULL) ||

@@ -9,9 +9,10 @@
  * severity s = max(0, g.u / g.g) and residual r = |u - s g|^2; the first
  * signature of least r is the fault, unless an alternative (a sensor or
  * input bias, two faults) fits better or the window shows no fault beyond
- * the noise ("unknown", fdi_unknown). A sensor or input bias that fits
- * better and persists over the window (|u_bar|^2 >= FDI_SIG_PERSISTENCE x the
- * window's mean |u|^2, issue 29) is named: its field and its size.
+ * the noise ("unknown", fdi_unknown). On a tracked phase (issue 29,
+ * FDI_USES_TRACKER) the window also sums |u|^2, and a sensor or input bias
+ * that fits better and persists over the window (|u_bar|^2 >=
+ * FDI_SIG_PERSISTENCE x the window's mean |u|^2) is named: its field, its size.
  *
  * Cost: while collecting one sum per window sum; the walk, once, fits each
  * signature, each sensor and input bias and each pair of signatures once.
@@ -33,8 +34,8 @@ static uint16_t fdi_signatures_window(const fdi_phase_model *pm)
 }
 
 /* From the detector's step 4 (residual_vector: u and the references'
- * inputs), and |u|^2 (from 0 in index order); nothing to refuse (u is
- * bounded, the inputs plausible). */
+ * inputs), and on a tracked phase |u|^2 (from 0 in index order); nothing to
+ * refuse (u is bounded, the inputs plausible). */
 static bool fdi_signatures_residuals(const fdi_phase_model *pm, const fdi_real *f, int regime,
                                      const fdi_detection_pending *d, fdi_isolation_pending *ip)
 {
@@ -48,36 +49,48 @@ static bool fdi_signatures_residuals(const fdi_phase_model *pm, const fdi_real *
     const uint32_t nb = ni + 1u;
     const uint32_t n = ns + ((uint32_t)n_regimes * nb);
     const uint32_t at = ns + ((uint32_t)regime * nb);
-    fdi_real energy = (fdi_real)0;
     uint32_t i;
-    for (i = 0u; i < ns; ++i) {
-        p->r[i] = rv->u[i];
-        energy += rv->u[i] * rv->u[i];
-    }
-    for (i = ns; i < n; ++i) {
-        p->r[i] = (fdi_real)0;
+    for (i = 0u; i < n; ++i) {
+        p->r[i] = (i < ns) ? rv->u[i] : (fdi_real)0;
     }
     p->r[at] = (fdi_real)1;
     for (i = 0u; i < ni; ++i) {
         p->r[at + 1u + i] = (rv->x[i] - sg->lo[i]) / sg->span[i];
     }
-    p->r[n] = energy;
+#if FDI_USES_TRACKER
+    if (rm->learn != 0u) { /* a tracked phase's |u|^2, after them */
+        fdi_real energy = (fdi_real)0;
+        for (i = 0u; i < ns; ++i) {
+            energy += rv->u[i] * rv->u[i];
+        }
+        p->r[n] = energy;
+    }
+#endif
     (void)f;
     return true;
+}
+
+/* The window's sums (u, the regimes' blocks; a tracked phase's |u|^2 after
+ * them, FDI_USES_TRACKER). */
+static uint32_t fdi_signatures_sums(const fdi_phase_model *pm)
+{
+    const uint32_t nb = (uint32_t)pm->signatures->n_inputs + 1u;
+    const uint32_t n = (uint32_t)pm->residual_vector->n_sensors + ((uint32_t)pm->n_regimes * nb);
+#if FDI_USES_TRACKER
+    return (pm->residual_vector->learn != 0u) ? (n + 1u) : n;
+#else
+    return n;
+#endif
 }
 
 static void fdi_signatures_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
                                   const fdi_isolation_pending *ip)
 {
-    const fdi_signatures *sg = pm->signatures;
-    const fdi_residual_vector *rm = pm->residual_vector;
-    const uint8_t n_regimes = pm->n_regimes;
     fdi_signatures_state *ss = &ps->signatures;
     const fdi_signatures_pending *p = &ip->signatures;
-    const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
-    const uint32_t n = (uint32_t)rm->n_sensors + ((uint32_t)n_regimes * nb);
+    const uint32_t n = fdi_signatures_sums(pm);
     uint32_t i;
-    for (i = 0u; i <= n; ++i) { /* and |u|^2 */
+    for (i = 0u; i < n; ++i) {
         ss->sums[i] += p->r[i];
     }
 }
@@ -237,9 +250,10 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
 
 /* Every signature's fit to the window means, the first of least residual,
  * its severity, the margin, the best alternative (a sensor or input bias, two
- * faults) and "unknown" (ss->unknown, fdi_unknown); a bias that persists
- * named instead (ss->sensor; best n_signatures + its index, severity its
- * size in %); the fault, FDI_FAULT_NONE when unknown or a sensor is named.
+ * faults) and "unknown" (ss->unknown, fdi_unknown); on a tracked phase a bias
+ * that persists named instead (ss->sensor; best n_signatures + its index,
+ * severity its size in %); the fault, FDI_FAULT_NONE when unknown or a sensor
+ * is named.
  * An unknown result also clears the window's sums: re-armed, a new window
  * opens at the next alarm (fdi_signatures_settled). */
 static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *ps)
@@ -250,7 +264,7 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     fdi_signatures_state *ss = &ps->signatures;
     const uint32_t ns = rm->n_sensors;
     const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
-    const uint32_t n = ns + ((uint32_t)n_regimes * nb);
+    const uint32_t sums = fdi_signatures_sums(pm);
     const fdi_real w = (fdi_real)sg->window;
     fdi_real m[FDI_MAX_SIG_SUMS];
     fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS];
@@ -269,7 +283,7 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     uint32_t i;
     uint32_t f;
     uint8_t fault;
-    for (i = 0u; i <= n; ++i) { /* the window means; m[n]: the mean |u|^2 */
+    for (i = 0u; i < sums; ++i) { /* the window means (a tracked phase's last: |u|^2's) */
         m[i] = ss->sums[i] / w;
     }
     for (i = 0u; i < ns; ++i) {
@@ -321,15 +335,21 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     ss->group = ((ss->unknown != 0u) || (sg->group == NULL)) ? 0u : sg->group[best];
 #endif
     fault = (ss->unknown != 0u) ? (uint8_t)FDI_FAULT_NONE : sg->fault[best];
+#if FDI_USES_TRACKER
     ss->sensor = 0u;
-    if ((ss->unknown == (uint8_t)FDI_SENSOR_BIAS) && (energy >= (FDI_SIG_PERSISTENCE * m[n]))) {
-        /* a bias that persists over the window: named, with its size (% of level) */
+    if ((rm->learn != 0u) && (ss->unknown == (uint8_t)FDI_SENSOR_BIAS) &&
+        (energy >= (FDI_SIG_PERSISTENCE * m[sums - 1u]))) {
+        /* a tracked phase's bias that persists over the window: named, with its size (%) */
+        const uint8_t field = (alt_at < ns) ? rm->sensor[alt_at] : sg->bias_field[alt_at - ns];
         ss->unknown = (uint8_t)FDI_NAMED;
         ss->best = (uint8_t)(sg->n_signatures + alt_at);
         ss->severity = alt_s * (fdi_real)100;
-        const uint8_t field = (alt_at < ns) ? rm->sensor[alt_at] : sg->bias_field[alt_at - ns];
         ss->sensor = (uint8_t)(field + 1u);
     }
+#else
+    (void)alt_at;
+    (void)alt_s;
+#endif
     if (ss->unknown != 0u) { /* re-armed: a new window at the next alarm */
         for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
             ss->sums[i] = (fdi_real)0;
@@ -364,45 +384,56 @@ static void fdi_signatures_report(const fdi_phase_model *pm, const fdi_phase_sta
         result->margin = ss->margin;
         result->unknown = ss->unknown;
         result->group = ss->group;
+#if FDI_USES_TRACKER
         result->sensor = ss->sensor;
+#endif
     }
 }
 
 /* The window's sums each within what a window of committed values can sum
  * to, FDI_VALUE_LIMIT x window (every committed u is bounded by it, every
- * input block by its plausible range; |u|^2 by that x FDI_VALUE_LIMIT x
- * sensors), so the walk's products stay finite. */
+ * input block by its plausible range; a tracked phase's |u|^2 by that x
+ * FDI_VALUE_LIMIT x FDI_MAX_SENSORS), so the walk's products stay finite. */
 static bool fdi_signatures_finite(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
     const fdi_signatures *sg = pm->signatures;
-    const fdi_residual_vector *rm = pm->residual_vector;
     const fdi_signatures_state *ss = &ps->signatures;
     const fdi_real limit = FDI_VALUE_LIMIT * (fdi_real)sg->window;
-    const uint32_t n = (uint32_t)rm->n_sensors + ((uint32_t)pm->n_regimes * (sg->n_inputs + 1u));
-    const fdi_real energy = limit * (FDI_VALUE_LIMIT * (fdi_real)FDI_MAX_SENSORS); /* |u|^2's */
-    uint32_t bad = 0u;
+    bool ok = true;
     uint32_t i;
-    for (i = 0u; i <= n; ++i) { /* (the sums after |u|^2's are never read) */
-        bad |= fdi_flag(!fdi_bounded(ss->sums[i], (i < n) ? limit : energy));
+#if FDI_USES_TRACKER
+    const uint32_t energy = (pm->residual_vector->learn != 0u) ? (fdi_signatures_sums(pm) - 1u)
+                                                               : (uint32_t)FDI_MAX_SIG_SUMS;
+    for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+        const fdi_real at =
+            (i == energy) ? (limit * (FDI_VALUE_LIMIT * (fdi_real)FDI_MAX_SENSORS)) : limit;
+        ok = ok && fdi_bounded(ss->sums[i], at);
     }
-    return bad == 0u;
+#else
+    for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+        ok = ok && fdi_bounded(ss->sums[i], limit);
+    }
+#endif
+    return ok;
 }
 
-/* The signature chosen (or the sensor named past them) and its codes within
- * bounds and consistent with the latches and each other, its reported
- * values finite; without its tables (which codegen always writes) nothing
- * to check. */
+/* The signature chosen (a tracked phase: or the sensor named past them) and
+ * its codes within bounds and consistent with the latches and each other,
+ * its reported values finite; without its tables (which codegen always
+ * writes) nothing to check. */
 static bool fdi_signatures_bounded(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
     const fdi_signatures *sg = pm->signatures;
-    const fdi_residual_vector *rm = pm->residual_vector;
     const fdi_signatures_state *ss = &ps->signatures;
     uint32_t bad = 0u; /* each term 1 when out of bounds; OR-ed, not branched */
+#if FDI_USES_TRACKER
+    const fdi_residual_vector *rm = pm->residual_vector;
     if ((sg != NULL) && (rm != NULL)) {
         const bool named = ss->sensor != 0u; /* a persistent bias named: no reason */
         const bool none = named || (ss->unknown != 0u); /* no fault reported */
         const uint8_t reasons = named ? (uint8_t)FDI_NAMED : (uint8_t)FDI_TWO_FAULTS;
-        bad = fdi_flag(ss->best >= (sg->n_signatures + rm->n_sensors + sg->n_input_biases)) |
+        const uint32_t names = (rm->learn != 0u) ? (rm->n_sensors + sg->n_input_biases) : 0u;
+        bad = fdi_flag(ss->best >= (sg->n_signatures + names)) |
               (fdi_flag(named) ^ fdi_flag(ss->best >= sg->n_signatures)) |
               fdi_flag(ss->sensor > (uint8_t)FDI_N_FIELDS) | fdi_flag(ss->unknown > reasons) |
               fdi_flag(ss->group > sg->n_signatures) |
@@ -411,6 +442,18 @@ static bool fdi_signatures_bounded(const fdi_phase_model *pm, const fdi_phase_st
               fdi_flag(!fdi_finite(ss->severity)) | fdi_flag(!fdi_finite(ss->margin)) |
               fdi_flag(!fdi_finite(ss->share));
     }
+#else
+    if (sg != NULL) {
+        bad = fdi_flag(ss->best >= sg->n_signatures) |
+              fdi_flag(ss->unknown > (uint8_t)FDI_TWO_FAULTS) |
+              fdi_flag(ss->group > sg->n_signatures) |
+              fdi_flag((ps->isolated == 0u) && (ss->unknown != 0u)) |
+              fdi_flag((ps->isolated != 0u) &&
+                       ((ps->fault == (uint8_t)FDI_FAULT_NONE) != (ss->unknown != 0u))) |
+              fdi_flag(!fdi_finite(ss->severity)) | fdi_flag(!fdi_finite(ss->margin)) |
+              fdi_flag(!fdi_finite(ss->share));
+    }
+#endif
     return bad == 0u;
 }
 

@@ -235,8 +235,9 @@ static void test_a_corrupt_state_is_refused(void **unused)
         assert_refused(&st, &snap);
     }
 #endif
-#if FDI_USES_SIGNATURES
-    if (fdi_phases[snap.phase]->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
+#if FDI_USES_SIGNATURES && FDI_USES_TRACKER
+    if ((fdi_phases[snap.phase]->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) &&
+        (fdi_phases[snap.phase]->residual_vector->learn != 0u)) {
         st = good; /* a sensor named past what the phase can name */
         ps->signatures.sensor = (uint8_t)(FDI_N_FIELDS + 1);
         assert_refused(&st, &snap);

@@ -3,7 +3,8 @@ and libfdi: the baseline learnt as a running mean and followed after, the
 relearn, the golden vectors that hold libfdi to it (tests/data's
 bundle_rv_tracked.json: learning, tracked healthy, a fault isolated, a
 relearn, a persistent sensor bias named, in both precisions), and another
-shape generated and run in C: the window's sum with one phase tracked."""
+shape generated and run in C: one phase tracked, the other not (which
+names no sensor: "unknown: sensor bias", as before issue 29)."""
 
 from __future__ import annotations
 
@@ -26,7 +27,8 @@ from jetfdi_codegen import emit, golden
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data"
 TRACKED = DATA / "bundle_rv_tracked.json"  # bundle_rv_scan.json, each phase Tracker(20, 0.05)
-RV = DATA / "bundle_rv_small.json"  # the window's sum
+RV = DATA / "bundle_rv_small.json"  # the window's sum (untracked)
+SCAN = DATA / "bundle_rv_scan.json"  # the scan: what a tracked phase judges with
 EGT = DATA / "bundle_small_w10.json"
 
 
@@ -132,23 +134,31 @@ def _golden_test(gen: Path, src: Path, double: bool, tmp: Path) -> str:
 
 
 @pytest.mark.skipif(shutil.which("gcc") is None, reason="gcc missing")
-def test_the_window_sum_tracked_at_take_off_matches_its_golden_vectors(tmp_path: Path) -> None:
-    """The rv fixture (the window's sum) with a tracker at take-off only:
-    codegen compiles the tracker, an untracked phase beside it keeps its
-    behaviour, and libfdi matches every golden value bit for bit in float
-    and double (baselines, relearns and named sensors among them)."""
-    rv = bundle.load(RV)
+def test_one_phase_tracked_beside_an_untracked_one_matches_its_golden_vectors(
+    tmp_path: Path,
+) -> None:
+    """The scan fixture with a tracker at take-off only: codegen compiles
+    the tracker, the untracked cruise beside it keeps its behaviour (no
+    sensor named, no |u|^2 sum), and libfdi matches every golden value bit
+    for bit in float and double (baselines, relearns and named sensors
+    among them)."""
+    scan = bundle.load(SCAN)
     phases = tuple(
         replace(p, tracker=Tracker(learn=8, gain=0.1)) if p.phase == "takeoff" else p
-        for p in rv.phases
+        for p in scan.phases
     )
-    src = tmp_path / "tracked_window.json"
-    bundle.save(src, replace(rv, phases=phases))
+    b = replace(scan, phases=phases)
+    src = tmp_path / "tracked_takeoff.json"
+    bundle.save(src, b)
     gen = tmp_path / "gen"
     assert main(["codegen", "--bundle", str(src), "--out-dir", str(gen)]) == 0
     h, c = (gen / "fdi_model.h").read_text(), (gen / "fdi_model.c").read_text()
-    assert "#define FDI_USES_TRACKER 1" in h and "#define FDI_USES_RV_WINDOW_SUM 1" in h
-    assert c.count(".learn = 8u") == 1
+    assert "#define FDI_USES_TRACKER 1" in h
+    assert c.count(".learn = 8u") == 1 and c.count(".bias_field = ") == 1
+    rows = golden.sequences(b)
+    named = {r.phase for r, e in zip(rows, golden.reference(b, rows, np.float64, emit.sizes(b)),
+                                     strict=True) if e.sensor}  # fmt: skip
+    assert named == {"takeoff"}, named
     for double in (False, True):
         out = _golden_test(gen, src, double, tmp_path)
         m = re.search(r"(\d+) of (\d+) values exact.* 0 failures", out)

@@ -3,8 +3,8 @@ steps 7 and 9, ``jetfdi.methods.signatures.spec``, libfdi's
 ``fdi_signatures_*``): no functions, only tables: the references' inputs'
 normalisation, each signature's coefficients (fault x sensor x [1,
 inputs]), its fault and ambiguity group, the input biases' signatures
-(laid out alike) and their inputs' fields (what a persistent bias of one is
-named as, issue 29), the window, the "unknown" bound, the confirm floor and
+(laid out alike) and, on a tracked phase, their inputs' fields (what a
+persistent bias of one is named as, issue 29), the window, the "unknown" bound, the confirm floor and
 the alternatives' share, in one ``fdi_signatures`` table; in fdi_model.h
 the persistence share (``SENSOR_PERSISTENCE``). Satisfies
 ``jetfdi_codegen.method.Emitter``."""
@@ -54,10 +54,18 @@ def _spans(p: PhaseSignatures) -> list[float]:
     return [float(v) for v in span(np.asarray(p.lo), np.asarray(p.hi))]
 
 
+def _tracked(d: PhaseDetector) -> bool:
+    """The phase's detection tracks its baseline: its isolation names a
+    persistent bias (``SignaturesSpec.names_sensors``)."""
+    return getattr(_det(d), "tracker", None) is not None
+
+
 def sums(d: PhaseDetector) -> int:
-    """The isolation window's sums: u, then per regime [1, inputs], then |u|^2
-    (``SignaturesSpec.width``)."""
-    return len(_det(d).sensors) + len(_det(d).regimes) * (1 + len(_part(d).lo)) + 1
+    """The isolation window's sums: u, then per regime [1, inputs], then a
+    tracked phase's |u|^2 (``SignaturesSpec.width``: the persistence test;
+    an untracked phase never reads it, libfdi does not keep it)."""
+    n = len(_det(d).sensors) + len(_det(d).regimes) * (1 + len(_part(d).lo))
+    return n + 1 if _tracked(d) else n
 
 
 def uses(parts: list[PhaseDetector]) -> list[str]:
@@ -166,6 +174,8 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
     if bias:
         names = ", ".join(s.fault for s in p.input_biases)
         out += real_table(f"{at}_bias", bias, f"{ph}: input biases ({names}), laid out as coef")
+    fields = bool(bias) and _tracked(d)  # what a tracked phase's persistent input bias is named
+    if fields:
         out += [
             f"/* {ph}: per input bias its input's field (what a persistent one is named as) */",
             f"static const uint8_t {at}_bias_field[] = {{",
@@ -187,7 +197,7 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
         f"    .unknown_share = {at}_unknown_share,",
         f"    .unknown_floor = {literal(p.unknown_floor)},",
         f"    .bias_coef = {f'{at}_bias' if bias else 'NULL'},",
-        f"    .bias_field = {f'{at}_bias_field' if bias else 'NULL'},",
+        *([f"    .bias_field = {at}_bias_field,"] if fields else []),
         f"    .n_input_biases = {len(p.input_biases)}u,",
         f"    .confirm_floor = {literal(p.confirm_floor)},",
         f"    .alternative_share = {at}_alternative_share,",

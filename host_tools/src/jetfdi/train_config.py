@@ -65,6 +65,10 @@ class TrainConfig:
     # residual_vector's statistic: auto (a scan over the last 1..15 snapshots
     # unless a window other than 1 is asked for), scan, or window (fixed)
     statistic: str = "auto"
+    # residual_vector: re-based on each engine's own first snapshots and its
+    # deterioration followed (a fleet's monitor, issue 29): (learn, gain) of
+    # residual_vector's Tracker; None: not tracked
+    tracker: tuple[int, float] | None = None
 
     def validate(self) -> None:
         self.settings.validate()
@@ -128,6 +132,7 @@ class RetuneConfig:
     sensor_noise: str = "none"
     flights: int | None = None
     seed: int = 0
+    tracker: tuple[int, float] | None = None  # (learn, gain); None: the phases keep theirs
 
     def validate(self, n_train: int) -> None:
         """The options, before any work (``n_train``: this or the bundle's)."""

@@ -28,8 +28,8 @@ from jetfdi import regimes as regimes_mod
 from jetfdi.bundle import Calibration
 from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
 from jetfdi.detector import PhaseDetector, Status
-from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
-from jetfdi.methods.residual_vector.spec import scan_best, window_statistic
+from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection, Tracker
+from jetfdi.methods.residual_vector.spec import ResidualVectorSpec, scan_best, window_statistic
 from jetfdi.phase_rows import FAR_SHARE, SHOWN, PhaseRows, leave_out, phase_rows, robust_z
 from jetfdi.regimes import Regime
 from jetfdi.snapshots import MEASURED_SENSORS, PHASES, SnapshotTable
@@ -314,19 +314,47 @@ def calibration_statistics(u: Array, window: int) -> Array:
     return out
 
 
-def scan_maxima(U: Array, window: int, flights: int, n_seq: int, seed: tuple[int, ...]) -> Array:
+def scan_maxima(
+    U: Array, window: int, flights: int, n_seq: int, seed: tuple[int, ...],
+    tracker: Tracker | None = None,
+) -> Array:  # fmt: skip
     """The largest scan statistic (``spec.scan_statistic``) of each of
     ``n_seq`` healthy sequences of ``flights`` rows drawn with replacement
-    from the rows of U (rows, components)."""
+    from the rows of U (rows, components); with a tracker, each sequence
+    judged after its own ``learn`` rows, as a tracked phase judges them."""
     rng = np.random.default_rng(list(seed))
-    V = U[rng.integers(0, len(U), size=(n_seq, flights))]  # (sequences, flights, components)
+    learn = 0 if tracker is None else tracker.learn
+    V = U[rng.integers(0, len(U), size=(n_seq, learn + flights))]  # (sequences, rows, comps)
+    if tracker is not None:
+        V = tracked(V, tracker)
     out: Array = scan_best(V, window).max(axis=1)
     return out
 
 
-def scan_threshold(u: Array, window: int, budget: Budget, seed: int) -> ThresholdFit:
+def tracked(V: Array, tracker: Tracker) -> Array:
+    """Healthy sequences V (sequences, rows, components) as a tracked phase
+    judges them: the rows after the first ``learn``, each less the baseline
+    (the mean of the learnt rows, then moved by ``gain`` towards every row
+    judged). The baseline moves on every row here: the few a healthy
+    sequence would alarm on (its budget's share) hardly move it. Whitened
+    rows stand for the relative residuals: one whitening a phase (per
+    regime, the tracker's baseline is shared; two regimes' whitenings differ
+    by a few percent)."""
+    b = V[:, : tracker.learn].mean(axis=1)
+    out = np.empty((V.shape[0], V.shape[1] - tracker.learn, V.shape[2]))
+    for t in range(out.shape[1]):
+        v = V[:, tracker.learn + t] - b
+        out[:, t] = v
+        b = b + tracker.gain * v
+    return out
+
+
+def scan_threshold(
+    u: Array, window: int, budget: Budget, seed: int, tracker: Tracker | None = None
+) -> ThresholdFit:
     """The scan statistic's threshold for the budget from healthy whitened
-    rows u (rows, components; NaN rows not judged), by resampled sequences."""
+    rows u (rows, components; NaN rows not judged), by resampled sequences
+    (judged after a tracker's learning, with the tracker)."""
     U = u[np.all(np.isfinite(u), axis=1)]
     need = max(calibration.MIN_SAMPLES, MIN_ROWS, 2 * u.shape[1])  # a covariance to fit the tail
     if len(U) < need:
@@ -335,10 +363,10 @@ def scan_threshold(u: Array, window: int, budget: Budget, seed: int) -> Threshol
             f"(two per watched sensor, and the {MIN_ROWS} training needs)"
         )
     L = budget.sequence_flights
-    fit = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_BOOTSTRAP))
-    check = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_CHECK))
+    fit = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_BOOTSTRAP), tracker)
+    check = scan_maxima(U, window, L, SEQUENCES, (seed, seeds.SCAN_CHECK), tracker)
     model = scan_maxima(_t_rows(U, SEQUENCES * L, (seed, seeds.SCAN_MODEL)), window, L,
-                        SEQUENCES, (seed, seeds.SCAN_MODEL))  # fmt: skip
+                        SEQUENCES, (seed, seeds.SCAN_MODEL), tracker)  # fmt: skip
     return calibration.sequence_threshold(fit, check, budget, len(U), model)
 
 
@@ -390,6 +418,47 @@ def scan_note(phase: str, fit: ThresholdFit, window: int, budget: Budget) -> str
         f"more alarm (bound {upper:.2%}, budget {budget.per_sequence:.2%})"
         + ("; more healthy rows would tighten it" if over else "")
     )
+
+
+INFLUENCE_PCT = 0.5  # the small loss the tracker's influence coefficients are taken at
+INFLUENCE_POINTS = 200
+
+
+def influence(
+    det: ResidualVectorDetection, engine: str, seed: int
+) -> tuple[tuple[float, ...], ...]:
+    """Per component fault the mean change of the relative residuals per %
+    of a INFLUENCE_PCT % loss, at INFLUENCE_POINTS of the simulator's judged
+    healthy operating points (noise-free): the tracker's influence
+    coefficients (``Tracker.influence``). Empty where the simulator does not
+    apply (no libengine, or too few of its points judged)."""
+    from jetfdi.bundle import FAULT_NAMES
+    from jetfdi.engine import Engine
+    from jetfdi.simulation import columns_of
+    from jetfdi.snapshots import CONDITION_COLUMNS, SENSOR_COLUMNS
+
+    try:
+        eng = Engine(engine)
+        cols = columns_of(eng.generate(det.phase, INFLUENCE_POINTS, seed=seed, noise=False))
+    except (OSError, RuntimeError, ValueError):
+        return ()
+    spec = PhaseDetector(replace(det, tracker=None))
+    status, regime = spec.located(cols)
+    ok = status == Status.OK
+    if ok.sum() < INFLUENCE_POINTS // 4:
+        return ()
+    keep = {c: v[ok] for c, v in cols.items()}
+    cond = np.column_stack([keep[c] for c in (*CONDITION_COLUMNS, "Wf_kgps")])
+    assert isinstance(spec.detection, ResidualVectorSpec)
+    e0 = spec.detection.relative(keep, regime[ok])
+    rows = []
+    for f in FAULT_NAMES:
+        Y, st = eng.solve_many(cond, {f: INFLUENCE_PCT})
+        moved = dict(keep)
+        moved.update({c: Y[:, i] for i, c in enumerate(SENSOR_COLUMNS)})
+        de = (spec.detection.relative(moved, regime[ok]) - e0)[:, st == 0] / INFLUENCE_PCT
+        rows.append(tuple(float(x) for x in np.mean(de, axis=1)))
+    return tuple(rows)
 
 
 def _simulated_rows(det: ResidualVectorDetection, cfg: TrainConfig) -> Array:
@@ -450,6 +519,9 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
     scan = cfg.statistic == "scan" or (
         cfg.statistic == "auto" and cfg.window == 1 and cfg.budget.rule != "thesis-max"
     )
+    tracker = Tracker(*cfg.tracker) if cfg.tracker is not None else None
+    if tracker is not None and not scan:
+        raise TrainingError("--tracker: a tracked detector scans (no --window, no thesis-max)")
     window = SCAN_WINDOW if scan else cfg.window
     for pr in phase_rows(table, cfg, notes, DEFAULT_REGIMES):
         said: list[str] = []
@@ -465,7 +537,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
         try:
             if scan:
                 rows = _simulated_rows(det, cfg) if cfg.calibration == "simulator" else refs.u
-                fit = scan_threshold(rows, window, cfg.budget, cfg.seed)
+                fit = scan_threshold(rows, window, cfg.budget, cfg.seed, tracker)
             else:
                 if cfg.calibration == "simulator":
                     stats = _simulated_statistics(det, cfg)
@@ -476,6 +548,11 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
             raise TrainingError(f"{pr.phase}/residual_vector: {exc}") from None
         if scan:
             notes.append(scan_note(pr.phase, fit, window, cfg.budget))
+        if tracker is not None and cfg.calibration == "simulator":
+            tracker = replace(
+                tracker,
+                influence=influence(replace(det, threshold=fit.value), cfg.engine, cfg.seed),
+            )
         phases.append(
             ResidualVectorDetection(
                 pr.phase,
@@ -488,6 +565,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
                 tuple(refs.regimes),
                 refs.correction,
                 "scan" if scan else "window",
+                tracker,
             )
         )
         if fit.upper_per_flight > 2 * per_flight and cfg.budget.rule != "thesis-max":
@@ -540,12 +618,16 @@ def _retune(
             "references re-fit by training again: jetfdi train --detection-method residual_vector)"
         )
     window = cfg.window or ph.window
+    tracker = Tracker(*cfg.tracker) if cfg.tracker is not None else ph.tracker
+    if tracker is not None and ph.statistic != "scan":
+        raise TrainingError(f"{ph.phase}: --tracker: a tracked detector scans (no --window)")
     n = len(ph.sensors)
     identity = reference_models.packed(np.eye(n))
     raw = replace(
         ph,
         window=window,
         threshold=math.inf,
+        tracker=None,  # the residuals as trained; the threshold below with the tracker
         regimes=tuple(replace(r, whitening=identity) for r in ph.regimes),
     )
     if cfg.calibration == "simulator":
@@ -603,7 +685,7 @@ def _retune(
                 u_all = np.concatenate(sim_u)
             else:
                 u_all = np.concatenate(u_rows)
-            fit = scan_threshold(u_all, window, budget, cfg.seed)
+            fit = scan_threshold(u_all, window, budget, cfg.seed, tracker)
         else:
             if (
                 cfg.calibration == "simulator"
@@ -616,4 +698,6 @@ def _retune(
             )
     except CalibrationError as exc:
         raise TrainingError(f"{ph.phase}/residual_vector: {exc}") from None
-    return replace(probe, threshold=fit.value, threshold_fit=fit)
+    if tracker is not None and cfg.calibration == "simulator":
+        tracker = replace(tracker, influence=influence(probe, cfg.engine, cfg.seed))
+    return replace(probe, threshold=fit.value, threshold_fit=fit, tracker=tracker)
