@@ -4,8 +4,9 @@ steps 7 and 9, ``jetfdi.methods.signatures.spec``, libfdi's
 normalisation, each signature's coefficients (fault x sensor x [1,
 inputs]), its fault and ambiguity group, the input biases' signatures
 (laid out alike) and, on a tracked phase, their inputs' fields (what a
-persistent bias of one is named as, issue 29), the window, the "unknown" bound, the confirm floor and
-the alternatives' share, in one ``fdi_signatures`` table; in fdi_model.h
+persistent bias of one is named as, issue 29), the window, the "unknown"
+bound, the confirm floor and the alternatives' share, in one
+``fdi_signatures`` table; in fdi_model.h
 the persistence share (``SENSOR_PERSISTENCE``). Satisfies
 ``jetfdi_codegen.method.Emitter``."""
 
