@@ -285,9 +285,9 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     uint8_t fault;
     for (i = 0u; i < sums; ++i) { /* the window means (a tracked phase's last: |u|^2's) */
         m[i] = ss->sums[i] / w;
-    }
-    for (i = 0u; i < ns; ++i) {
-        energy += m[i] * m[i];
+        if (i < ns) { /* |u_bar|^2, from 0 in index order */
+            energy += m[i] * m[i];
+        }
     }
     for (f = 0u; f < (uint32_t)sg->n_signatures; ++f) {
         fdi_real s;
