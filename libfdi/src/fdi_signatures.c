@@ -75,12 +75,13 @@ static bool fdi_signatures_residuals(const fdi_phase_model *pm, const fdi_real *
 static uint32_t fdi_signatures_sums(const fdi_phase_model *pm)
 {
     const uint32_t nb = (uint32_t)pm->signatures->n_inputs + 1u;
-    const uint32_t n = (uint32_t)pm->residual_vector->n_sensors + ((uint32_t)pm->n_regimes * nb);
+    uint32_t n = (uint32_t)pm->residual_vector->n_sensors + ((uint32_t)pm->n_regimes * nb);
 #if FDI_USES_TRACKER
-    return (pm->residual_vector->learn != 0u) ? (n + 1u) : n;
-#else
-    return n;
+    if (pm->residual_vector->learn != 0u) {
+        n += 1u; /* |u|^2 */
+    }
 #endif
+    return n;
 }
 
 static void fdi_signatures_commit(const fdi_phase_model *pm, fdi_phase_state *ps,
