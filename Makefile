@@ -342,7 +342,7 @@ test-target-one: firmware
 # isolates by signatures (issue 16); its references' tables (5.9 KB of
 # model) and the signatures' walk take it past make firmware's 8 KiB, so the
 # rv fixtures have issue 26's limits instead, enforced: 10 KiB of runtime +
-# models (rv fixture 10,112 B, scan fixture 10,232 B) and 1.5 KiB of
+# models (rv fixture 10,096 B, scan fixture 10,224 B) and 1.5 KiB of
 # fdi_state (1,028 B and 1,428 B).
 # FIXTURE_SCAN: the rv fixture's tables with the scan statistic (issue 26),
 # through the target run and the libfdi checks as the rv fixture is.
@@ -362,7 +362,7 @@ firmware-scan:
 # through the target run and the checks; the tracker's code, its part of the
 # state (a baseline, its start and the inputs' mean per phase: 1,628 B) and
 # fdi_baseline are compiled for it alone (FDI_USES_TRACKER), so it has its
-# own limits: FW_SIZE_TRACKED (11,311 B of runtime + models).
+# own limits: FW_SIZE_TRACKED (11,303 B of runtime + models).
 FW_SIZE_TRACKED := --text-limit 11520 --state-limit 2048
 FIXTURE_TRACKED ?= tests/data/bundle_rv_tracked.json
 TRACKED_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_TRACKED) GEN=$(BUILD)/gen/tracked \
