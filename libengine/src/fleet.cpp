@@ -156,8 +156,23 @@ bool check(const engine_fleet_config& c, char* err, unsigned long len) {
     return true;
 }
 
+// A life engine_fleet_engine_draw could have drawn (its indices usable).
 bool valid_life(const engine_fleet_life& l) {
-    return l.index >= 0 && l.fault_kind >= 0 && l.fault_kind < ENGINE_FLEET_FAULT_KIND_COUNT;
+    if (l.index < 0 || l.fault_kind < 0 || l.fault_kind >= ENGINE_FLEET_FAULT_KIND_COUNT)
+        return false;
+    for (int f = 1; f <= kParams; ++f)
+        if (!std::isfinite(l.scatter_pct[f]) || !std::isfinite(l.erosion_pct_per_flight[f]) ||
+            !std::isfinite(l.fouling_pct_per_flight[f]))
+            return false;
+    switch (l.fault_kind) {
+        case ENGINE_FLEET_NO_FAULT: return true;
+        case ENGINE_FLEET_COMPONENT:
+            return l.onset_flight >= 0 && l.fault >= 1 && l.fault <= kParams &&
+                   in_range(l.severity_pct, 0.0, ENGINE_MAX_SEVERITY_PCT);
+        default:
+            return l.onset_flight >= 0 && l.sensor >= 0 && l.sensor < ENGINE_SENSOR_COUNT &&
+                   std::isfinite(l.sensor_sigmas);
+    }
 }
 
 void deterioration_at(const engine_fleet_config& c, const engine_fleet_life& l, long long flight,

@@ -297,6 +297,21 @@ static void every_setting_is_checked(void **state) {
     broken.fault_kind = ENGINE_FLEET_FAULT_KIND_COUNT;
     assert_int_equal(engine_fleet_row(&g_eng, &good, &broken, 0, ENGINE_PHASE_TAKEOFF, &r),
                      ENGINE_ERR_INVALID_INPUT);
+    engine_fleet_config cf = good;
+    cf.fault_share = 1.0;
+    cf.sensor_fault_share = 0.0;
+    broken = draw(&cf, 0);
+    broken.fault = ENGINE_FAULT_COUNT; /* an index past the health vector */
+    assert_int_equal(engine_fleet_row(&g_eng, &good, &broken, 0, ENGINE_PHASE_TAKEOFF, &r),
+                     ENGINE_ERR_INVALID_INPUT);
+    cf.sensor_fault_share = 1.0;
+    broken = draw(&cf, 0);
+    broken.sensor = ENGINE_SENSOR_COUNT;
+    assert_int_equal(engine_fleet_row(&g_eng, &good, &broken, 0, ENGINE_PHASE_TAKEOFF, &r),
+                     ENGINE_ERR_INVALID_INPUT);
+    broken = draw(&cf, 0);
+    broken.scatter_pct[3] = NAN;
+    assert_int_equal(engine_fleet_deterioration(&good, &broken, 0, det), ENGINE_ERR_INVALID_INPUT);
     engine raw;
     memset(&raw, 0, sizeof raw);
     assert_int_equal(engine_fleet_row(&raw, &good, &l, 0, ENGINE_PHASE_TAKEOFF, &r),
