@@ -112,7 +112,7 @@ typedef enum engine_fault {
  * ENGINE_MIN_SEVERITY_PCT. A fault's severity (engine_sampler_init,
  * engine_signatures, engine_sim's --severity) is a loss: 0 .. MAX. */
 #define ENGINE_MAX_SEVERITY_PCT 10.0
-#define ENGINE_MIN_SEVERITY_PCT -5.0
+#define ENGINE_MIN_SEVERITY_PCT (-5.0)
 
 /* The operating conditions engine_solve accepts (else ENGINE_ERR_INVALID_INPUT):
  * altitude, flight Mach, ambient temperature, and fuel flow above 0 up to the max. */
