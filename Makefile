@@ -504,6 +504,7 @@ bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine bench-fdi
 	$(VENV)/bin/python host_tools/bench/compare_sr.py --seeds 5 --json $(BUILD)/compare_sr.json
 	$(VENV)/bin/python host_tools/bench/small_data.py --out $(BUILD)/small_data
 	$(VENV)/bin/python host_tools/bench/startup.py --json $(BUILD)/startup.json
+	test -f $(BUILD)/demo/bundle.json || $(MAKE) demo  # the fleet's bundle is make demo's, tracked
 	$(VENV)/bin/python host_tools/bench/fleet_scale.py --out $(BUILD)/bench
 
 # fdi_step under callgrind (issue 9): instructions per step of the fixture
