@@ -135,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from jetfdi.detector import selftest
-    from jetfdi.outputs import atomic_write_text, check_output_path, file_digest
+    from jetfdi.outputs import check_output_path, file_digest
     from jetfdi.report import evaluation_text
     from jetfdi.snapshots import FAULTS, PHASES, read_csv
 
@@ -212,13 +212,7 @@ def run(args: argparse.Namespace) -> int:
         for part in ("simulated", "isolation"):
             if part in report:
                 report[part]["noise_chosen_by"] = why
-    text = json.dumps(report, indent=1, sort_keys=True) + "\n"
-    if args.out:
-        atomic_write_text(args.out, text)
-    if args.json:
-        sys.stdout.write(text)
-    else:
-        print_lines(evaluation_text(report))
+    _report(args, report, evaluation_text(report))
     if args.plots:
         from jetfdi import plots
 
@@ -259,7 +253,7 @@ def _fleet(args: argparse.Namespace) -> int:
 
     from jetfdi.detector import selftest
     from jetfdi.fleet_scale import evaluate_fleet, simulated_sources
-    from jetfdi.outputs import atomic_write_text, check_output_path, file_digest
+    from jetfdi.outputs import check_output_path, file_digest
     from jetfdi.report import fleet_text
 
     refuse_given(args, FLEET_REFUSED, "not with --fleet (a fleet's rows are judged as they are)")
@@ -284,16 +278,24 @@ def _fleet(args: argparse.Namespace) -> int:
     b = selftest.load(args.bundle)
     report: dict[str, Any] = {"bundle": file_digest(args.bundle)}
     report["fleet"] = evaluate_fleet(b, sources, args.scheduler, args.workers)
-    text = json.dumps(report, indent=1, sort_keys=True) + "\n"
-    if args.out:
-        atomic_write_text(args.out, text)
-    if args.json:
-        sys.stdout.write(text)
-    else:
-        print_lines(fleet_text(report["fleet"]))
+    _report(args, report, fleet_text(report["fleet"]))
     if args.plots:
         from jetfdi.plots import fleet_figures
 
         for p in fleet_figures(report["fleet"], Path(args.plots)):
             print(f"plot: {p}", file=sys.stderr)
     return 0
+
+
+def _report(args: argparse.Namespace, report: dict[str, Any], lines: list[str]) -> None:
+    """The report as JSON to --out (atomically) and, with --json, to stdout;
+    else its printout ``lines``."""
+    from jetfdi.outputs import atomic_write_text
+
+    text = json.dumps(report, indent=1, sort_keys=True) + "\n"
+    if args.out:
+        atomic_write_text(args.out, text)
+    if args.json:
+        sys.stdout.write(text)
+    else:
+        print_lines(lines)
