@@ -204,3 +204,50 @@ def test_tracker_option_is_checked(bad: str) -> None:
         tracker_of(bad)
     assert tracker_of("50:0.02") == (50, 0.02)
     assert tracker_of(None) is None
+
+
+FAILED = "P_hpc_Pa"  # the sensor declared failed below
+
+
+def test_a_failed_sensor_is_not_read_and_the_rest_still_detect_and_isolate(
+    noisy: bundle.Bundle,
+) -> None:
+    """With one sensor declared failed from the first flight (fdi_sensor_out)
+    its column may read anything, NaN or 20 % off: it is neither validated nor
+    judged; the batched judge decides as ``step`` with ``sensor_out``; a
+    healthy engine stays silent and a 3 % fault is still found and named."""
+    cases = [("none", 0.0, -1), ("HT_eff", 3.0, 50), ("HC_flow", 3.0, 40)]
+    rows = _fleet(cases, {})
+    rows[FAILED] = np.where(rows["flight"] % 2 == 0, np.nan, rows[FAILED] * 1.2)
+    b = noisy
+    ph = b.phase(PHASE)
+    assert ph is not None
+    full = PhaseDetector(ph, b.isolation_of(PHASE))
+    v = judge(b, rows, range(len(cases)), FLIGHTS, failed=FAILED)[PHASE]
+    for e in range(len(cases)):
+        d = full.sensor_out(FAILED)
+        st = d.new_state()
+        for t, q in enumerate(np.flatnonzero(rows["engine"] == e)):
+            r = d.step(st, {c: float(a[q]) for c, a in rows.items() if a.dtype.kind == "f"})
+            assert r.alarm == v.alarm[e, t], (e, t)
+            if r.statistic and r.statistic[0] is not None:
+                assert v.statistic[e, t] == pytest.approx(r.statistic[0], rel=1e-9)
+    assert not v.alarm[0].any()
+    assert list(v.named[1:, -1]) == ["HT_eff", "HC_flow"]
+    assert v.judged[0, 20:].all()
+    # the same engines with every sensor: the rows of a NaN reading are refused
+    w = judge(b, rows, range(len(cases)), FLIGHTS)[PHASE]
+    assert not w.judged[0, ::2].any()
+
+
+def test_a_sensor_is_declared_failed_only_where_the_bundle_can(noisy: bundle.Bundle) -> None:
+    ph, un = noisy.phase(PHASE), _untracked(noisy).phase(PHASE)
+    assert ph is not None and un is not None
+    with pytest.raises(ValueError, match="not a sensor this phase watches"):
+        PhaseDetector(ph, noisy.isolation_of(PHASE)).sensor_out("Mach")
+    with pytest.raises(ValueError, match="no sensor can be declared failed"):
+        PhaseDetector(un, noisy.isolation_of(PHASE)).sensor_out(FAILED)
+    d = PhaseDetector(ph, noisy.isolation_of(PHASE))
+    assert FAILED in d.columns and FAILED not in d.sensor_out(FAILED).columns
+    lower = ph.tracker.out_thresholds  # type: ignore[attr-defined]
+    assert len(lower) == len(ph.sensors) and max(lower) < ph.threshold  # a degree less

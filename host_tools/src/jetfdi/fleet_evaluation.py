@@ -94,7 +94,8 @@ def judge_phase(
     Z = det.basis_inputs(cols).reshape(E, T, -1)
     Ls = np.stack([unpack(r.whitening, n) for r in det.phase.regimes])
     W = det.phase.window
-    thr = det.phase.threshold
+    thr = det.thresholds[0]  # (a sensor declared failed: its own)
+    j_out = det.out
     learn, gain = det.tracker.learn, det.tracker.gain
     # the tracked state of every engine
     base = np.zeros((E, n))
@@ -136,8 +137,14 @@ def judge_phase(
         ok = status[:, t] == Status.OK
         k = np.where(ok, regime[:, t], 0)
         e = e_rel[:, t]
+        if j_out >= 0:  # a failed sensor: e - b is 0 there, u off its whitening column
+            e = e.copy()
+            e[:, j_out] = base[:, j_out]
         v = e - base
         u = np.einsum("eij,ej->ei", Ls[k], v)
+        if j_out >= 0:
+            a = Ls[k][:, :, j_out]
+            u = u - a * (np.sum(a * u, axis=1) / np.sum(a * a, axis=1))[:, None]
         bad = ok & ~np.all(np.abs(u) <= VALUE_LIMIT, axis=1)
         ok = ok & ~bad
         learning = ok & (learnt < learn)
@@ -202,9 +209,11 @@ def judge_phase(
 
 
 def judge(
-    b: Bundle, rows: Mapping[str, Any], engines: Sequence[int], flights: int
-) -> dict[str, PhaseVerdicts]:
-    """Every phase of the bundle the rows fly, over the rows of ``engines``."""
+    b: Bundle, rows: Mapping[str, Any], engines: Sequence[int], flights: int,
+    failed: str | None = None,
+) -> dict[str, PhaseVerdicts]:  # fmt: skip
+    """Every phase of the bundle the rows fly, over the rows of ``engines``;
+    ``failed``: a sensor declared failed from the first flight (``fdi_sensor_out``)."""
     phase_col = np.asarray(rows["phase"]).astype(str)
     out = {}
     for p in b.phases:
@@ -217,7 +226,8 @@ def judge(
             )
         m = np.flatnonzero(phase_col == p.phase)
         sub = {c: np.asarray(v)[m] for c, v in rows.items()}
-        out[p.phase] = judge_phase(PhaseDetector(p, b.isolation_of(p.phase)), sub, engines, flights)
+        d = PhaseDetector(p, b.isolation_of(p.phase))
+        out[p.phase] = judge_phase(d if failed is None else d.sensor_out(failed), sub, engines, flights)
     return out
 
 

@@ -78,6 +78,7 @@ from jetfdi.methods.signatures.spec import SignaturesSpec, SignatureState
 from jetfdi.regimes import DERIVED, regime_index, regime_of
 from jetfdi.snapshots import EGT, PLAUSIBLE
 from jetfdi.status import VALUE_LIMIT, Isolation, Status
+from jetfdi.window import Ring
 
 Array = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
@@ -157,6 +158,15 @@ class PhaseState:
         self.detected = False
         self.isolation = fresh.isolation
 
+    def sensor_out(self, fresh: PhaseState) -> None:
+        """libfdi's ``fdi_sensor_out`` for this phase (a tracked one): the
+        window emptied (its vectors held the failed sensor), the latches and
+        the isolation window cleared; the baseline kept (the sensors left
+        have theirs) and no new learning."""
+        self.detection.ring = Ring.empty(self.detection.ring.window, len(self.detection.base))
+        self.detected = False
+        self.isolation = fresh.isolation
+
 
 @dataclass(frozen=True)
 class StepResult:
@@ -210,12 +220,22 @@ class PhaseDetector:
         phase: DetectionPart,
         isolation: IsolationPart | None = None,
         real: type = np.float64,
+        out: str | None = None,
     ) -> None:
         self.phase = phase
         self.real = real
+        self.out = out  # a watched sensor declared failed (sensor_out), None: none
+        if out is not None and not (
+            isinstance(phase, ResidualVectorDetection) and out in phase.sensors
+        ):
+            raise ValueError(f"{phase.phase}: {out} is not a sensor this phase watches")
+        if out is not None and isolation is not None and isolation.method != "signatures":
+            raise ValueError(f"{phase.phase}: a failed sensor needs isolation by signatures")
+        more = {} if out is None else {"out": out}
         self.detection: DetectionSpec = DETECTION_SPECS[phase.method](
             phase,  # type: ignore[arg-type]  # the registry pairs each spec with its part
             real,
+            **more,
         )
         self.isolator = (
             None
@@ -224,6 +244,7 @@ class PhaseDetector:
                 isolation,  # type: ignore[arg-type]  # the registry pairs spec and part
                 real,
                 phase,  # type: ignore[arg-type]
+                **more,
             )
         )
         self.tree = isolation
@@ -237,6 +258,8 @@ class PhaseDetector:
         if self.isolator is not None:
             cols.extend(self.isolator.columns())
         self.columns = tuple(dict.fromkeys(cols))  # what a snapshot must carry, finite
+        if out is not None and out in self.columns:
+            raise ValueError(f"{phase.phase}: {out} bounds a regime: it cannot be declared failed")
         # the detection method's tables, as codegen and the reports read them
         self.variants = self.detection.variants
         self.windows = self.detection.windows
@@ -246,6 +269,22 @@ class PhaseDetector:
     def new_state(self) -> PhaseState:
         tree = self.isolator.new_state() if self.isolator is not None else TreeState(sums=[])
         return PhaseState(self.detection.new_state(), isolation=tree)
+
+    def sensor_out(self, sensor: str, state: PhaseState | None = None) -> PhaseDetector:
+        """This phase with ``sensor`` declared failed (libfdi's
+        ``fdi_sensor_out``): the detector that judges the sensors left, and
+        ``state`` (if given) made ready for it (``PhaseState.sensor_out``).
+        Only a tracked phase with ``out_thresholds``; ``relearn`` with this
+        detector's ``full`` one after the sensor is replaced."""
+        d = PhaseDetector(self.phase, self.tree, self.real, sensor)
+        if state is not None:
+            state.sensor_out(d.new_state())
+        return d
+
+    @property
+    def full(self) -> PhaseDetector:
+        """The phase with every sensor (what ``fdi_relearn`` restores)."""
+        return self if self.out is None else PhaseDetector(self.phase, self.tree, self.real)
 
     def regime_of(self, x: Mapping[str, float]) -> int:
         """Step 3 on one snapshot, in the detector's precision; -1 if none."""

@@ -74,17 +74,24 @@ class Tracker:
     # bends: they under-read a few tenths of a percent by up to a fifth).
     # Empty: no simulator knew the engine; the estimate uses the signatures.
     influence: tuple[tuple[float, ...], ...] = ()
+    # per watched sensor the threshold with that sensor declared failed
+    # (``fdi_sensor_out``): the statistic of the sensors left has a degree of
+    # freedom less, so its own threshold keeps the budget and no more.
+    # Empty: no sensor can be declared failed.
+    out_thresholds: tuple[float, ...] = ()
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"learn": self.learn, "gain": self.gain}
         if self.influence:
             out["influence"] = [list(r) for r in self.influence]
+        if self.out_thresholds:
+            out["out_thresholds"] = list(self.out_thresholds)
         return out
 
     @classmethod
     def from_json(cls, d: Any, at: str) -> Tracker:
         t = obj(d, at, ("learn", "gain"))
-        known(t, at, ("learn", "gain", "influence"))
+        known(t, at, ("learn", "gain", "influence", "out_thresholds"))
         learn = integer(t, "learn", at)
         need(learn <= MAX_LEARN, f"{at}.learn", f"at most {MAX_LEARN} snapshots (got {learn})")
         gain = positive(t, "gain", at)
@@ -93,7 +100,9 @@ class Tracker:
         need(isinstance(rows, list) and len(rows) in (0, 8), f"{at}.influence",
              "a row per component fault (8) or none")  # fmt: skip
         infl = tuple(_numbers({"r": r}, "r", f"{at}.influence[{k}]") for k, r in enumerate(rows))
-        return cls(learn, gain, infl)
+        outs = _numbers(t, "out_thresholds", at) if "out_thresholds" in t else ()
+        need(all(v > 0 for v in outs), f"{at}.out_thresholds", "every threshold must be > 0")
+        return cls(learn, gain, infl, outs)
 
     @staticmethod
     def json_schema() -> dict[str, Any]:
@@ -102,8 +111,9 @@ class Tracker:
                 "learn": {"type": "integer", "minimum": 1, "maximum": MAX_LEARN},
                 "gain": {"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1},
                 "influence": {"type": "array", "items": {"type": "array", "items": NUM}},
+                "out_thresholds": {"type": "array", "items": POS},
             },
-            optional=("influence",),
+            optional=("influence", "out_thresholds"),
         )
 
 
@@ -344,6 +354,11 @@ class ResidualVectorDetection(DetectionMethodPart):
             tracker is None or all(len(r) == len(sensors) for r in tracker.influence),
             f"{at}.tracker.influence",
             f"a value per watched sensor ({len(sensors)}) in every row",
+        )
+        need(
+            tracker is None or len(tracker.out_thresholds) in (0, len(sensors)),
+            f"{at}.tracker.out_thresholds",
+            f"a threshold per watched sensor ({len(sensors)}) or none",
         )
         return cls(
             str(p["phase"]),

@@ -24,6 +24,15 @@
 
 Step 8 (commit) writes u into the ring, only for a snapshot that passed
 every check.
+
+**A sensor declared failed** (a tracked phase, ``fdi_sensor_out``, issue 29):
+its reading is not read (nor validated), its component of e - b is 0 (its
+baseline stays), and u, whitened as ever, is projected off the regime's
+column a of the whitening for that sensor, u - (a.u / a.a) a: the least
+|u|^2 over whatever the failed sensor might read, which is exactly the
+whitened residual of the sensors left (their innovations without it). The
+statistic is then chi-square with a degree less, judged against the
+tracker's threshold for that sensor out (``Tracker.out_thresholds``).
 """
 
 from __future__ import annotations
@@ -95,12 +104,25 @@ FAULT_SHIFT = 0.05  # the self-test's gross fault: every watched sensor off by t
 class ResidualVectorSpec:
     """The ``residual_vector`` detector of one phase, in precision ``real``."""
 
-    def __init__(self, phase: ResidualVectorDetection, real: type = np.float64) -> None:
+    def __init__(
+        self, phase: ResidualVectorDetection, real: type = np.float64, out: str | None = None
+    ) -> None:
         self.phase = phase
         self.real = real
         self.variants: tuple[str, ...] = (VARIANT,)
         self.windows: tuple[int, ...] = (phase.window,)
-        self.thresholds: tuple[float, ...] = (phase.threshold,)
+        # the sensor declared failed (its index in ``sensors``), -1 none
+        self.out = -1 if out is None else phase.sensors.index(out)
+        threshold = phase.threshold
+        if out is not None:
+            t = phase.tracker
+            if t is None or not t.out_thresholds:
+                raise ValueError(
+                    f"{phase.phase}: no sensor can be declared failed (an untracked phase, or "
+                    "no out_thresholds: jetfdi retune --tracker)"
+                )
+            threshold = t.out_thresholds[self.out]
+        self.thresholds: tuple[float, ...] = (threshold,)
         self.models: Any = []  # no EGT formulas
         self.tracker = phase.tracker
         self.inputs = phase.inputs
@@ -118,7 +140,8 @@ class ResidualVectorSpec:
         ]
 
     def columns(self) -> list[str]:
-        return [*self.inputs, *self.sensors]
+        """What a snapshot must carry (finite): not a sensor declared failed."""
+        return [*self.inputs, *(c for i, c in enumerate(self.sensors) if i != self.out)]
 
     def new_state(self) -> Ring | TrackedState:
         ring = Ring.empty(self.phase.window, self.n)  # the last whitened residual vectors
@@ -155,6 +178,9 @@ class ResidualVectorSpec:
             phi.append(v)
         e_rel = []
         for s, c in enumerate(self.sensors):
+            if s == self.out:  # not read: whiten() sets its component
+                e_rel.append(R(0.0))
+                continue
             yhat = R(0.0)
             for w, p in zip(reg.weights[s], phi, strict=True):
                 yhat += R(w) * p
@@ -177,7 +203,24 @@ class ResidualVectorSpec:
             if not abs(acc) <= R(VALUE_LIMIT):  # also NaN
                 return None
             u.append(acc)
-        return u
+        return self.projected(u, k)
+
+    def projected(self, u: list[Any], k: int) -> list[Any]:
+        """u off regime k's whitening column a of the sensor declared failed:
+        u - (a.u / a.a) a, a's entries from the sensor's row down (the
+        others are 0); u as it is when none is."""
+        j = self.out
+        if j < 0:
+            return u
+        R = self.real
+        col = [R(self.phase.regimes[k].whitening[(i * (i + 1)) // 2 + j]) for i in range(j, self.n)]
+        aa = R(0.0)
+        au = R(0.0)
+        for i, a in enumerate(col):
+            aa += a * a
+            au += a * u[j + i]
+        s = au / aa
+        return [*u[:j], *(u[j + i] - s * a for i, a in enumerate(col))]
 
     def decide(self, state: Ring | TrackedState, x: Mapping[str, float], k: int) -> Decision | None:
         """Steps 4-6 for a snapshot in regime ``k``; None: MODEL_NONFINITE.
@@ -191,6 +234,8 @@ class ResidualVectorSpec:
 
     def _tracked(self, st: TrackedState, x: Mapping[str, float], k: int) -> Decision | None:
         e, z = self.relative_one(x, k)
+        if self.out >= 0:  # a failed sensor's e is its baseline: e - b is 0, b stays
+            e[self.out] = st.base[self.out]
         u = self.whiten([a - b for a, b in zip(e, st.base, strict=True)], k)
         if u is None:
             return None
@@ -214,7 +259,7 @@ class ResidualVectorSpec:
             c = acc * acc / R(w)
             contrib.append(float(c))
             total += c
-        alarm = bool(total > R(self.phase.threshold))
+        alarm = bool(total > R(self.thresholds[0]))
         return Decision((), tuple(u), (float(total),), (alarm,), alarm, tuple(contrib))
 
     def _scan(self, ring: Ring, u: list[Any]) -> Decision:
@@ -239,7 +284,7 @@ class ResidualVectorSpec:
         contrib = tuple(float(best_S[i] * best_S[i] / R(best_k)) for i in range(self.n))
         for i in range(self.n):  # + 0, or NaN when a held value is not finite (libfdi's check)
             best = best + (S[i] - S[i])
-        alarm = bool(best > R(self.phase.threshold))
+        alarm = bool(best > R(self.thresholds[0]))
         return Decision((), tuple(u), (float(best),), (alarm,), alarm, contrib)
 
     def commit(self, state: Ring | TrackedState, d: Decision) -> None:
@@ -291,11 +336,25 @@ class ResidualVectorSpec:
             if not m.any():
                 continue
             X = np.column_stack([cols[c][m] for c in self.inputs])
-            Y = np.column_stack([cols[c][m] for c in self.sensors])
+            Y = np.column_stack(
+                [cols[c][m] if i != self.out else X[:, 0] for i, c in enumerate(self.sensors)]
+            )  # a failed sensor's column is not read (its e is 0 below)
             X, Y = corrected.basis_rows(self.phase.correction, self.sensors, X, Y)
             e_rel = (Y - _references(reg, X)) / np.asarray(reg.level)
-            u[:, m] = unpack(reg.whitening, self.n) @ e_rel.T if whiten else e_rel.T
+            if self.out >= 0:
+                e_rel[:, self.out] = 0.0
+            Lk = unpack(reg.whitening, self.n)
+            u[:, m] = self.project_rows(Lk @ e_rel.T, Lk) if whiten else e_rel.T
         return u
+
+    def project_rows(self, U: Array, L: Array) -> Array:
+        """``projected`` on every column of U (components, rows), in double,
+        by the whitening L of their regime."""
+        if self.out < 0:
+            return U
+        a = L[:, self.out]
+        out: Array = U - np.outer(a, a @ U) / float(a @ a)
+        return out
 
     # ---- the self-test's probes (jetfdi.detector.selftest) --------------------------
     sees_every_fault = True  # every sensor watched: any fault at 3 % must alarm
@@ -346,7 +405,7 @@ class ResidualVectorSpec:
     def decisions(self, u: Array, ok: BoolArray) -> tuple[Array, BoolArray, BoolArray]:
         """Steps 5-6 over a sequence: the statistic and the alarm per row."""
         statistic = scan_statistic if self.phase.statistic == "scan" else window_statistic
-        stat, alarms = statistic(u, ok, self.phase.window, self.phase.threshold)
+        stat, alarms = statistic(u, ok, self.phase.window, self.thresholds[0])
         return stat[None, :], alarms[None, :], alarms.copy()
 
 

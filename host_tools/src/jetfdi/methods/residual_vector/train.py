@@ -29,7 +29,12 @@ from jetfdi.bundle import Calibration
 from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
 from jetfdi.detector import PhaseDetector, Status
 from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection, Tracker
-from jetfdi.methods.residual_vector.spec import ResidualVectorSpec, scan_best, window_statistic
+from jetfdi.methods.residual_vector.spec import (
+    ResidualVectorSpec,
+    scan_best,
+    unpack,
+    window_statistic,
+)
 from jetfdi.phase_rows import FAR_SHARE, SHOWN, PhaseRows, leave_out, phase_rows, robust_z
 from jetfdi.regimes import Regime
 from jetfdi.snapshots import MEASURED_SENSORS, PHASES, SnapshotTable
@@ -95,6 +100,7 @@ class References:
     u: Array
     score: float
     oof: Array | None = None  # every row's relative out-of-fold residual (rows x sensors)
+    regime: npt.NDArray[np.intp] | None = None  # every row's regime (-1: none)
 
 
 def _references(pr: PhaseRows, correction: str, regimes: Sequence[Regime]) -> References:
@@ -158,7 +164,7 @@ def _references(pr: PhaseRows, correction: str, regimes: Sequence[Regime]) -> Re
         )
     rms = np.sqrt(np.nanmean(oof_all**2, axis=0))
     score = float(np.exp(np.mean(np.log(np.maximum(rms, 1e-300)))))
-    return References(correction, refs, u, score, oof_all)
+    return References(correction, refs, u, score, oof_all, regime)
 
 
 def _split_search(pr: PhaseRows, cfg: TrainConfig) -> References:
@@ -370,6 +376,38 @@ def scan_threshold(
     return calibration.sequence_threshold(fit, check, budget, len(U), model)
 
 
+def out_thresholds(
+    det: ResidualVectorDetection, u: Array, regime: npt.NDArray[np.intp], window: int,
+    budget: Budget, seed: int, tracker: Tracker,
+) -> tuple[float, ...]:  # fmt: skip
+    """Per watched sensor the scan's threshold with that sensor declared
+    failed (``Tracker.out_thresholds``): the same healthy rows u (rows,
+    components) and regimes, each row taken off its regime's whitening
+    column of the sensor (what the detector then judges: ``spec.projected``),
+    calibrated as ``scan_threshold`` calibrates the phase's own. The rows
+    are then taken in coordinates off the regimes' mean column (an
+    orthonormal basis of the rest; what is left along it, the few percent
+    by which two regimes' columns differ, is dropped), so that the noise
+    model fitted to their tails sees the degrees of freedom they have, not
+    one more that is 0."""
+    n = len(det.sensors)
+    out = []
+    Ls = [unpack(r.whitening, n) for r in det.regimes]
+    for j, name in enumerate(det.sensors):
+        print(f"[residual_vector {det.phase}] threshold with {name} declared failed",
+              file=sys.stderr)  # fmt: skip
+        V = np.full_like(u, np.nan)
+        cols = [L[:, j] / np.linalg.norm(L[:, j]) for L in Ls]
+        for k, a in enumerate(cols):
+            m = regime == k
+            V[m] = u[m] - np.outer(u[m] @ a, a)
+        a = np.mean(cols, axis=0)
+        a /= np.linalg.norm(a)
+        Q = np.linalg.svd(np.eye(n) - np.outer(a, a))[0][:, : n - 1]  # the rest, orthonormal
+        out.append(scan_threshold(V @ Q, window, budget, seed, tracker).value)
+    return tuple(out)
+
+
 def _t_rows(U: Array, n: int, seed: tuple[int, ...]) -> Array:
     """``n`` rows of a multivariate t noise model fitted to the rows U: the
     covariance of U, and the degrees of freedom of largest likelihood of
@@ -461,21 +499,25 @@ def influence(
     return tuple(rows)
 
 
-def _simulated_rows(det: ResidualVectorDetection, cfg: TrainConfig) -> Array:
-    """Healthy simulated flights' whitened residuals (rows, components)."""
+def _simulated_rows(
+    det: ResidualVectorDetection, cfg: TrainConfig
+) -> tuple[Array, npt.NDArray[np.intp]]:
+    """Healthy simulated flights' whitened residuals (rows, components) and
+    each row's regime (-1: not judged)."""
     from jetfdi.engine import Engine
     from jetfdi.simulation import BATCH, batches, columns_of
 
     noise = cfg.sensor_noise == "default"
     parts = (cfg.seed, seeds.RV_CALIBRATION_FLIGHTS, PHASES.index(det.phase), int(noise))
     spec = PhaseDetector(det)
-    out = []
+    out, regimes = [], []
     for b in batches(Engine(cfg.engine), det.phase, noise, cfg.calibration_flights or BATCH, parts):
         cols = columns_of(b)
         run = spec.run(cols)
-        _, u = spec.detection.residuals(cols, np.where(run.status == Status.OK, run.regime, -1))
-        out.append(u.T)
-    return np.concatenate(out)
+        k = np.where(run.status == Status.OK, run.regime, -1)
+        out.append(spec.detection.residuals(cols, k)[1].T)
+        regimes.append(k)
+    return np.concatenate(out), np.concatenate(regimes)
 
 
 def _placeholder(
@@ -536,8 +578,17 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
         det = _placeholder(pr, refs, window, "scan" if scan else "window")
         try:
             if scan:
-                rows = _simulated_rows(det, cfg) if cfg.calibration == "simulator" else refs.u
+                if cfg.calibration == "simulator":
+                    rows, row_regime = _simulated_rows(det, cfg)
+                else:
+                    rows = refs.u
+                    assert refs.regime is not None
+                    row_regime = refs.regime
                 fit = scan_threshold(rows, window, cfg.budget, cfg.seed, tracker)
+                if tracker is not None:
+                    outs = out_thresholds(det, rows, row_regime, window, cfg.budget, cfg.seed,
+                                          tracker)  # fmt: skip
+                    tracker = replace(tracker, out_thresholds=outs)
             else:
                 if cfg.calibration == "simulator":
                     stats = _simulated_statistics(det, cfg)
@@ -653,9 +704,11 @@ def _retune(
     det = PhaseDetector(raw)
     per_regime: list[list[npt.NDArray[np.float64]]] = [[] for _ in ph.regimes]
     u_rows: list[npt.NDArray[np.float64]] = []  # the data's rows whitened out of sample
+    row_regimes: list[npt.NDArray[np.intp]] = []
     for cols in sets:
         run = det.run(cols)
         ok = run.status == Status.OK
+        row_regimes.append(np.where(ok, run.regime, -1))
         _, e = det.detection.residuals(cols, np.where(ok, run.regime, -1))
         u = np.full((e.shape[1], n), np.nan)
         for k in range(len(ph.regimes)):
@@ -686,6 +739,10 @@ def _retune(
             else:
                 u_all = np.concatenate(u_rows)
             fit = scan_threshold(u_all, window, budget, cfg.seed, tracker)
+            if tracker is not None:
+                outs = out_thresholds(probe, u_all, np.concatenate(row_regimes), window, budget,
+                                      cfg.seed, tracker)  # fmt: skip
+                tracker = replace(tracker, out_thresholds=outs)
         else:
             if (
                 cfg.calibration == "simulator"

@@ -68,9 +68,11 @@ class SignaturesSpec:
     """The ``signatures`` isolator of one phase, in precision ``real``."""
 
     def __init__(
-        self, part: PhaseSignatures, real: type, detection: ResidualVectorDetection
-    ) -> None:
+        self, part: PhaseSignatures, real: type, detection: ResidualVectorDetection,
+        out: str | None = None,
+    ) -> None:  # fmt: skip
         self.part = part
+        self.out = -1 if out is None else detection.sensors.index(out)
         self.real = real
         self.det = detection
         self.window = part.window
@@ -193,13 +195,34 @@ class SignaturesSpec:
                 t.append(acc)
             lk = self.Lp[k]
             at = 0
+            v = []
             for i in range(n):
                 acc = R(0.0)
                 for j in range(i + 1):
                     acc += lk[at] * t[j]
                     at += 1
-                g[i] = g[i] + acc
+                v.append(acc)
+            v = self._projected(v, k)
+            for i in range(n):
+                g[i] = g[i] + v[i]
         return g
+
+    def _projected(self, v: list[Any], k: int) -> list[Any]:
+        """v off regime k's whitening column of the sensor declared failed
+        (``ResidualVectorSpec.projected``, the same sums)."""
+        j = self.out
+        if j < 0:
+            return v
+        R = self.real
+        lk = self.Lp[k]
+        col = [lk[(i * (i + 1)) // 2 + j] for i in range(j, self.n)]
+        aa = R(0.0)
+        av = R(0.0)
+        for i, a in enumerate(col):
+            aa += a * a
+            av += a * v[j + i]
+        s = av / aa
+        return [*v[:j], *(v[j + i] - s * a for i, a in enumerate(col))]
 
     def _sensor_bias(self, j: int, m: Sequence[Any]) -> list[Any]:
         """A unit bias of sensor j's relative residual, whitened over the
@@ -212,8 +235,12 @@ class SignaturesSpec:
             if c == R(0.0):
                 continue
             lk = self.Lp[k]
+            v = [R(0.0)] * n
             for i in range(j, n):
-                b[i] = b[i] + c * lk[(i * (i + 1)) // 2 + j]
+                v[i] = c * lk[(i * (i + 1)) // 2 + j]
+            v = self._projected(v, k)  # nonzero from j down, or from the failed sensor's row
+            for i in range(j if self.out < 0 else min(j, self.out), n):
+                b[i] = b[i] + v[i]
         return b
 
     def _fit(self, b: Sequence[Any], u: Sequence[Any], losses_only: bool) -> tuple[Any, ...]:
@@ -278,6 +305,8 @@ class SignaturesSpec:
         alt_at = 0
         alt_s: Any = R(0.0)
         for j in range(self.n):
+            if j == self.out:  # no alternative: its reading is not read
+                continue
             r, sj = self._fit(self._sensor_bias(j, m), u, losses_only=False)[:2]
             if alt_r is None or r < alt_r:
                 alt_r, alt_kind, alt_at, alt_s = r, 3, j, sj
