@@ -12,6 +12,7 @@
  *     fdi_init(&st);
  *     for each snapshot: fdi_step(&st, &snap, &res);
  *     after an engine wash or a sensor change: fdi_relearn(&st);
+ *     a sensor failed (tracked models): fdi_sensor_out(&st, FDI_P_HPC_PA);
  *
  * Every call does bounded, constant work: no heap, no recursion, and no loop
  * longer than a size macro of the generated header.
@@ -175,6 +176,19 @@ const char *fdi_model_hash(void);
  * FDI_BAD_STATE as fdi_step. Only when the model tracks (FDI_USES_TRACKER). */
 fdi_status fdi_baseline(const fdi_state *state, int32_t phase, fdi_real *b, fdi_real *start,
                         fdi_real *inputs);
+
+/* A sensor declared failed (by the maintainer, or after the monitor named
+ * it: fdi_result.sensor - 1): every tracked phase that watches the field
+ * (fdi_field) no longer reads it, and judges the sensors left (their
+ * whitened residual, its own threshold, the signatures without it); its
+ * window and isolation window are emptied, its latches cleared, its
+ * baseline kept. One sensor at a time; fdi_relearn (after the sensor is
+ * replaced) reads every sensor again. FDI_BAD_ARGUMENT (nothing written)
+ * for a NULL state, a field out of range or one no phase watches, or a
+ * phase that watches it but cannot declare it (no out thresholds in its
+ * model, or another sensor already failed); FDI_BAD_STATE as fdi_step;
+ * else FDI_OK. Only when the model tracks (FDI_USES_TRACKER). */
+fdi_status fdi_sensor_out(fdi_state *state, int32_t field);
 #endif
 
 #endif /* FDI_H */

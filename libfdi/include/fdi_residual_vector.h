@@ -25,7 +25,12 @@
  * first learn snapshots (after fdi_init or fdi_relearn) are its running
  * mean (b += (e - b) / n, no statistic, no alarm), and after them every
  * snapshot that does not alarm moves it by gain (e - b), as it moves the
- * running mean of the references' inputs. */
+ * running mean of the references' inputs.
+ * A sensor declared failed (fdi_sensor_out, a tracked phase with
+ * out_threshold): its reading is not read, its component of e - b is 0 (its
+ * baseline stays) and u is taken off the regime's whitening column a of it,
+ * u - (a.u / a.a) a: the whitened residual of the sensors left, judged
+ * against out_threshold of that sensor (a degree of freedom less). */
 typedef struct {
     const fdi_real *lo;        /* per input: the normalisation's min */
     const fdi_real *span;      /* per input: max - min (1 where they are equal) */
@@ -55,6 +60,8 @@ typedef struct {
 #if FDI_USES_TRACKER
     uint16_t learn; /* tracked: the snapshots its baseline learns from; 0: untracked */
     fdi_real gain;  /* tracked: the baseline's move per snapshot that does not alarm */
+    /* tracked: per sensor the threshold with it declared failed; NULL: none can be */
+    const fdi_real *out_threshold;
 #endif
 } fdi_residual_vector;
 
@@ -71,6 +78,7 @@ typedef struct {
     fdi_real inputs[FDI_MAX_RV_INPUTS];
     uint16_t learnt;
     uint8_t started;
+    uint8_t out; /* 1 + the sensor (component) declared failed; 0: none */
 } fdi_residual_vector_baseline;
 #endif
 

@@ -34,8 +34,9 @@
  * residual_vector's tracker (fdi_residual_vector.learn, .gain,
  * FDI_USES_TRACKER; fdi_relearn, fdi_baseline; fdi_result.learning) and a
  * persistent sensor bias named (fdi_signatures.bias_field,
- * FDI_SIG_PERSISTENCE, the window's |u|^2 sum; fdi_result.sensor). */
-#define FDI_INTERFACE_VERSION 11
+ * FDI_SIG_PERSISTENCE, the window's |u|^2 sum; fdi_result.sensor). 12: a
+ * sensor declared failed (fdi_sensor_out; fdi_residual_vector.out_threshold). */
+#define FDI_INTERFACE_VERSION 12
 
 /* float by default (single-precision FPU targets); -DFDI_DOUBLE for double. */
 #ifdef FDI_DOUBLE

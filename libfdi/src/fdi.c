@@ -96,7 +96,8 @@ fdi_real fdi_corrected_fuel_flow(const fdi_real *field)
  * The first two are accumulated without early exits: every field and bound
  * is tested on every call (the same work for good and bad snapshots, and
  * fewer branches than stopping at the first failure). */
-static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *regime)
+static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *regime,
+                             uint8_t unread)
 {
     /* Per field (fdi_field order) its plausible range, SI units: outside is a
      * dead sensor or a unit mix-up (an EGT of 0 K), refused as FDI_INVALID_INPUT
@@ -128,7 +129,8 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
     for (i = 0u; i < n_reads; ++i) { /* false for NaN too, and +-Inf is outside */
         const uint8_t k = pm->reads[i];
         const fdi_real x = f[k];
-        implausible |= ((x >= fdi_plausible[k][0]) && (x <= fdi_plausible[k][1])) ? 0u : 1u;
+        const bool plausible = (x >= fdi_plausible[k][0]) && (x <= fdi_plausible[k][1]);
+        implausible |= (plausible || (k == unread)) ? 0u : 1u; /* a failed sensor: not read */
     }
     for (i = 0u; i < n_envelope; ++i) {
         const fdi_bound *b = &pm->envelope[i];
@@ -290,7 +292,13 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         *result = fdi_no_result;
     }
     if (st == FDI_OK) { /* steps 1-3 */
-        st = fdi_locate(pm, snapshot->field, &regime);
+        uint8_t unread = (uint8_t)FDI_N_FIELDS; /* a sensor declared failed (fdi_sensor_out) */
+#if FDI_USES_TRACKER
+        if ((det != NULL) && (det->unread != NULL)) {
+            unread = det->unread(pm, ps);
+        }
+#endif
+        st = fdi_locate(pm, snapshot->field, &regime, unread);
     }
     if ((st == FDI_OK) && /* steps 4-6, by the phase's detection method */
         ((det == NULL) || !det->decide(pm, ps, snapshot->field, regime, &detection, result))) {
@@ -393,6 +401,60 @@ fdi_status fdi_relearn(fdi_state *state)
 }
 
 #if FDI_USES_TRACKER
+fdi_status fdi_sensor_out(fdi_state *state, int32_t field)
+{
+    fdi_status st = FDI_BAD_ARGUMENT;
+    const fdi_detection_ops *det = NULL;
+    const fdi_isolation_ops *iso = NULL;
+    uint16_t window = 0u;
+    uint32_t watched = 0u; /* phases that watch the field and may declare it */
+    uint32_t p;
+    if ((state != NULL) && (field >= 0) && (field < (int32_t)FDI_N_FIELDS)) {
+        st = FDI_OK;
+    }
+    for (p = 0u; (st == FDI_OK) && (p < (uint32_t)FDI_N_PHASE_IDS); ++p) { /* all, or none */
+        const fdi_phase_model *pm = fdi_phases[p];
+        if (pm == NULL) {
+            /* no detector for the phase */
+        } else if (!fdi_phase_checked(state, p, pm, &det, &iso, &window)) {
+            st = FDI_BAD_STATE;
+        } else if ((det != NULL) && (det->can_fail != NULL)) {
+            const int at = det->can_fail(pm, &state->phase[p], (uint8_t)field);
+            if (at < 0) {
+                st = FDI_BAD_ARGUMENT; /* watched, but it cannot be declared failed */
+            } else if (at > 0) {
+                ++watched;
+            } else {
+                /* the phase does not watch it */
+            }
+        } else {
+            /* its method declares nothing failed */
+        }
+    }
+    if ((st == FDI_OK) && (watched == 0u)) {
+        st = FDI_BAD_ARGUMENT; /* no phase watches it */
+    }
+    for (p = 0u; (st == FDI_OK) && (p < (uint32_t)FDI_N_PHASE_IDS); ++p) {
+        const fdi_phase_model *pm = fdi_phases[p];
+        det = (pm != NULL) ? fdi_detection_of(pm) : NULL;
+        if ((det != NULL) && (det->can_fail != NULL)) {
+            const int at = det->can_fail(pm, &state->phase[p], (uint8_t)field);
+            if (at > 0) { /* its latches and isolation window cleared, then its own part */
+                fdi_phase_state *ps = &state->phase[p];
+                ps->collected = 0u;
+                ps->detected = 0u;
+                ps->isolated = 0u;
+                ps->fault = (uint8_t)FDI_FAULT_NONE;
+#if FDI_USES_SIGNATURES
+                (void)memset(&ps->signatures, 0, sizeof(ps->signatures));
+#endif
+                det->fail(pm, ps, at);
+            }
+        }
+    }
+    return st;
+}
+
 fdi_status fdi_baseline(const fdi_state *state, int32_t phase, fdi_real *b, fdi_real *start,
                         fdi_real *inputs)
 {

@@ -111,6 +111,30 @@ static inline fdi_real fdi_sqrt(fdi_real x)
 #endif
 }
 
+#if FDI_USES_TRACKER
+/* v (components j .. ns - 1; those before j are untouched) off column j of
+ * the packed lower triangle l: v - (a.v / a.a) a, a = l's column j (from
+ * row j down), every sum from 0 in row order: a sensor declared failed
+ * (residual_vector's step 4, the signatures' walk). ns - j products twice,
+ * one division. */
+static inline void fdi_off_column(const fdi_real *l, uint32_t ns, uint32_t j, fdi_real *v)
+{
+    fdi_real aa = (fdi_real)0;
+    fdi_real av = (fdi_real)0;
+    fdi_real s;
+    uint32_t i;
+    for (i = j; i < ns; ++i) {
+        const fdi_real a = l[((i * (i + 1u)) / 2u) + j];
+        aa += a * a;
+        av += a * v[i];
+    }
+    s = av / aa;
+    for (i = j; i < ns; ++i) {
+        v[i] = v[i] - (s * l[((i * (i + 1u)) / 2u) + j]);
+    }
+}
+#endif
+
 /* ---- what the steps hand on ------------------------------------------------------ */
 /* On fdi_step's stack, filled by one step and read by a later one of the same
  * call: a member per method (its fdi_<method>_pending, in its header), of
@@ -157,6 +181,17 @@ typedef struct fdi_detection_ops {
      * tracked. NULL: the method tracks nothing. */
     bool (*baseline)(const fdi_phase_model *pm, const fdi_phase_state *ps, fdi_real *b,
                      fdi_real *start, fdi_real *inputs);
+    /* fdi_sensor_out: 1 + the component of field among what the phase
+     * watches and may be declared failed, 0: it does not watch it, -1: it
+     * does but cannot (no out thresholds, or another is out already). */
+    int (*can_fail)(const fdi_phase_model *pm, const fdi_phase_state *ps, uint8_t field);
+    /* Declare it failed (1 + its component, as can_fail said): the window
+     * emptied, the latches and the isolation window cleared (fdi.c clears
+     * the phase's own), the baseline kept. */
+    void (*fail)(const fdi_phase_model *pm, fdi_phase_state *ps, int component);
+    /* Step 1: the field the phase does not read (a sensor declared failed);
+     * FDI_N_FIELDS: none. */
+    uint8_t (*unread)(const fdi_phase_model *pm, const fdi_phase_state *ps);
 #endif
 } fdi_detection_ops;
 

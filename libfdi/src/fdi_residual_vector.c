@@ -40,10 +40,14 @@
  * multiplied in order; the specification starts from 1 (1 * z is z,
  * exactly) and a lower degree's missing factors are 1 here (x * 1 is x,
  * exactly). A tracked phase (base not NULL, FDI_USES_TRACKER) keeps e and
- * whitens e - base. False: a component of u beyond FDI_VALUE_LIMIT (or NaN). */
+ * whitens e - base; its sensor declared failed (out: 1 + its component, 0
+ * none) is not read, its e is its baseline, and u is taken off its whitening
+ * column (fdi_off_column). False: a component of u beyond FDI_VALUE_LIMIT
+ * (or NaN), before or after. */
 static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
                                        const fdi_residual_vector_regime *rg, const fdi_real *f,
-                                       fdi_residual_vector_pending *p, const fdi_real *base)
+                                       fdi_residual_vector_pending *p, const fdi_real *base,
+                                       uint32_t out)
 {
     fdi_real z[FDI_MAX_RV_INPUTS + 1];
     fdi_real term[FDI_MAX_RV_TERMS];
@@ -99,7 +103,16 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
     }
     for (i = 0u; i < ns; ++i) {
         fdi_real y_hat = (fdi_real)0;
-        fdi_real y = f[rm->sensor[i]];
+        fdi_real y;
+#if FDI_USES_TRACKER
+        if ((i + 1u) == out) { /* failed: not read; e - b is 0, b stays */
+            p->e[i] = base[i];
+            e[i] = (fdi_real)0;
+            w = &w[nt];
+            continue;
+        }
+#endif
+        y = f[rm->sensor[i]];
         k = 0u;
         if (nt > 0u) { /* a bottom-tested loop: 5 instructions a product on the M4 */
             do {
@@ -123,6 +136,7 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
     }
 #if !FDI_USES_TRACKER
     (void)base;
+    (void)out;
 #endif
     for (i = 0u; ok && (i < ns); ++i) {
         fdi_real acc = (fdi_real)0;
@@ -135,6 +149,14 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
         u[i] = acc;
         ok = fdi_bounded(acc, FDI_VALUE_LIMIT);
     }
+#if FDI_USES_TRACKER
+    if (ok && (out != 0u)) {
+        fdi_off_column(rg->whitening, ns, out - 1u, u);
+        for (i = out - 1u; i < ns; ++i) {
+            ok = ok && fdi_bounded(u[i], FDI_VALUE_LIMIT);
+        }
+    }
+#endif
     return ok;
 }
 
@@ -256,12 +278,16 @@ static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phas
 #if FDI_USES_TRACKER
     const bool tracked = rm->learn != 0u;
     const bool learning = tracked && (rs->tracked.learnt < rm->learn); /* no statistic */
+    const uint32_t out = tracked ? rs->tracked.out : 0u;
     const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p,
-                                               tracked ? rs->tracked.base : NULL);
+                                               tracked ? rs->tracked.base : NULL, out);
     const bool judged = ok && !learning;
+    /* a sensor declared failed: its own threshold (fdi_residual_vector_bounded: then set) */
+    const fdi_real threshold = (out != 0u) ? rm->out_threshold[out - 1u] : rm->threshold;
 #else
-    const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p, NULL);
+    const bool ok = fdi_residual_vector_whiten(rm, &rm->regimes[regime], f, p, NULL, 0u);
     const bool judged = ok;
+    const fdi_real threshold = rm->threshold;
 #endif
     bool ready = false;
     fdi_real total = (fdi_real)0;
@@ -280,7 +306,7 @@ static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phas
     if (ready) { /* else refused (not ok), or the window not yet full: no statistic */
         result->statistic[0] = total;
         result->ready[0] = 1u;
-        if (total > rm->threshold) {
+        if (total > threshold) {
             result->variant_alarm[0] = 1u;
             result->alarm = 1u;
         }
@@ -385,6 +411,7 @@ static bool fdi_residual_vector_bounded(const fdi_phase_model *pm, const fdi_pha
         }
         ok = (t->learnt <= rm->learn) && (t->started <= 1u) &&
              ((t->learnt < rm->learn) || (t->started != 0u) || (rm->learn == 0u)) &&
+             (t->out <= rm->n_sensors) && ((t->out == 0u) || (rm->out_threshold != NULL)) &&
              fdi_finite(sum);
     }
 #endif
@@ -393,7 +420,8 @@ static bool fdi_residual_vector_bounded(const fdi_phase_model *pm, const fdi_pha
 
 #if FDI_USES_TRACKER
 /* fdi_relearn: the phase as fdi_init makes it but for the baseline, its
- * start and the inputs' mean, kept, learning anew. */
+ * start and the inputs' mean, kept, learning anew; every sensor read again
+ * (a failed one replaced). */
 static void fdi_residual_vector_relearn(const fdi_phase_model *pm, fdi_phase_state *ps)
 {
     fdi_residual_vector_baseline kept;
@@ -402,6 +430,46 @@ static void fdi_residual_vector_relearn(const fdi_phase_model *pm, fdi_phase_sta
     (void)memset(ps, 0, sizeof(*ps));
     ps->residual_vector.tracked = kept;
     ps->residual_vector.tracked.learnt = 0u;
+    ps->residual_vector.tracked.out = 0u;
+}
+
+static int fdi_residual_vector_can_fail(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                                        uint8_t field)
+{
+    const fdi_residual_vector *rm = pm->residual_vector;
+    int at = 0;
+    uint32_t i;
+    if (rm != NULL) {
+        for (i = 0u; i < (uint32_t)rm->n_sensors; ++i) {
+            if (rm->sensor[i] == field) {
+                at = (int)i + 1;
+            }
+        }
+    }
+    if ((at != 0) && ((rm->learn == 0u) || (rm->out_threshold == NULL) ||
+                      ((ps->residual_vector.tracked.out != 0u) &&
+                       ((int)ps->residual_vector.tracked.out != at)))) {
+        at = -1; /* watched, but it cannot be declared failed (now) */
+    }
+    return at;
+}
+
+/* The ring emptied (its vectors held the failed sensor), the baseline kept. */
+static void fdi_residual_vector_fail(const fdi_phase_model *pm, fdi_phase_state *ps,
+                                     int component)
+{
+    (void)pm;
+    ps->residual_vector.head = 0u;
+    ps->residual_vector.count = 0u;
+    ps->residual_vector.tracked.out = (uint8_t)component;
+}
+
+static uint8_t fdi_residual_vector_unread(const fdi_phase_model *pm, const fdi_phase_state *ps)
+{
+    const uint32_t out = ps->residual_vector.tracked.out;
+    return ((pm->residual_vector != NULL) && (out != 0u))
+               ? pm->residual_vector->sensor[out - 1u]
+               : (uint8_t)FDI_N_FIELDS;
 }
 
 static bool fdi_residual_vector_baseline_of(const fdi_phase_model *pm, const fdi_phase_state *ps,
@@ -437,6 +505,9 @@ const fdi_detection_ops fdi_residual_vector_ops = {
 #if FDI_USES_TRACKER
     .relearn = fdi_residual_vector_relearn,
     .baseline = fdi_residual_vector_baseline_of,
+    .can_fail = fdi_residual_vector_can_fail,
+    .fail = fdi_residual_vector_fail,
+    .unread = fdi_residual_vector_unread,
 #endif
 };
 

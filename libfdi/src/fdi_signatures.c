@@ -96,15 +96,29 @@ static void fdi_signatures_commit(const fdi_phase_model *pm, fdi_phase_state *ps
     }
 }
 
+/* The sensor declared failed on a tracked phase: 1 + its component, 0 none. */
+static uint32_t fdi_signatures_out(const fdi_phase_state *ps)
+{
+#if FDI_USES_TRACKER
+    return ps->residual_vector.tracked.out;
+#else
+    (void)ps;
+    return 0u;
+#endif
+}
+
 /* A table's whitened window signature g on the window means m (u first):
  * g = sum over the regimes seen (count not 0) of L_k (A m_k), A the table
- * (sensors x (1 + inputs)), every sum from 0 in index order. */
+ * (sensors x (1 + inputs)), every sum from 0 in index order; with a sensor
+ * declared failed (out: 1 + its component) each regime's L_k (A m_k) off
+ * its whitening column before it is added. */
 static void fdi_signatures_whitened(const fdi_real *a, const fdi_residual_vector *rm,
                                     uint8_t n_regimes, uint32_t nb, const fdi_real *m,
-                                    fdi_real *g)
+                                    fdi_real *g, uint32_t out)
 {
     const uint32_t ns = rm->n_sensors;
     fdi_real t[FDI_MAX_SENSORS];
+    fdi_real v[FDI_MAX_SENSORS];
     uint32_t i;
     uint32_t j;
     uint32_t k;
@@ -128,10 +142,21 @@ static void fdi_signatures_whitened(const fdi_real *a, const fdi_residual_vector
                     acc += l[j] * t[j];
                 }
                 l = &l[i + 1u];
-                g[i] = g[i] + acc;
+                v[i] = acc;
+            }
+#if FDI_USES_TRACKER
+            if (out != 0u) {
+                fdi_off_column(rm->regimes[k].whitening, ns, out - 1u, v);
+            }
+#endif
+            for (i = 0u; i < ns; ++i) {
+                g[i] = g[i] + v[i];
             }
         }
     }
+#if !FDI_USES_TRACKER
+    (void)out;
+#endif
 }
 
 /* |u - s b|^2 at s = b.u / b.b (0 when b.b is 0); s >= 0 when losses_only
@@ -176,8 +201,10 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
                                            const fdi_real *m,
                                            fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS],
                                            const fdi_real *gg, const fdi_real *gu,
-                                           uint8_t *kind, uint32_t *at, fdi_real *size)
+                                           uint8_t *kind, uint32_t *at, fdi_real *size,
+                                           uint32_t out)
 {
+    bool any = false; /* a bias fitted yet (a failed sensor's is none) */
     const uint32_t ns = rm->n_sensors;
     const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
     const uint32_t nf = sg->n_signatures;
@@ -193,6 +220,9 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
     *kind = (uint8_t)FDI_SENSOR_BIAS;
     for (j = 0u; j < (ns + (uint32_t)sg->n_input_biases); ++j) { /* the sensors, then the inputs */
         fdi_real r;
+        if ((j + 1u) == out) {
+            continue; /* its reading is not read: no alternative */
+        }
         if (j < ns) { /* sum over the regimes seen of count_k x column j of L_k */
             for (i = 0u; i < ns; ++i) {
                 b[i] = (fdi_real)0;
@@ -201,19 +231,35 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
                 const fdi_real cnt = m[ns + (k * nb)];
                 if (cnt != (fdi_real)0) {
                     const fdi_real *l = rm->regimes[k].whitening;
+#if FDI_USES_TRACKER
+                    if (out != 0u) { /* off the failed sensor's column, then added */
+                        fdi_real v[FDI_MAX_SENSORS];
+                        const uint32_t lo = (j < (out - 1u)) ? j : (out - 1u);
+                        for (i = 0u; i < ns; ++i) {
+                            v[i] = (i >= j) ? (cnt * l[((i * (i + 1u)) / 2u) + j]) : (fdi_real)0;
+                        }
+                        fdi_off_column(l, ns, out - 1u, v);
+                        for (i = lo; i < ns; ++i) {
+                            b[i] = b[i] + v[i];
+                        }
+                        continue;
+                    }
+#endif
                     for (i = j; i < ns; ++i) {
                         b[i] = b[i] + (cnt * l[((i * (i + 1u)) / 2u) + j]);
                     }
                 }
             }
         } else { /* an input bias's signature */
-            fdi_signatures_whitened(&sg->bias_coef[(j - ns) * ns * nb], rm, n_regimes, nb, m, b);
+            fdi_signatures_whitened(&sg->bias_coef[(j - ns) * ns * nb], rm, n_regimes, nb, m, b,
+                                    out);
         }
         r = fdi_signatures_fit(b, m, ns, false, &s, &bb, &bu);
-        if ((j == 0u) || (r < best)) {
+        if (!any || (r < best)) {
             best = r;
             *at = j;
             *size = s;
+            any = true;
         }
     }
     for (j = 0u; j < nf; ++j) {
@@ -266,6 +312,7 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     const uint32_t ns = rm->n_sensors;
     const uint32_t nb = (uint32_t)sg->n_inputs + 1u;
     const uint32_t sums = fdi_signatures_sums(pm);
+    const uint32_t out = fdi_signatures_out(ps);
     const fdi_real w = (fdi_real)sg->window;
     fdi_real m[FDI_MAX_SIG_SUMS];
     fdi_real g[FDI_N_FAULTS][FDI_MAX_SENSORS];
@@ -293,7 +340,7 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
     for (f = 0u; f < (uint32_t)sg->n_signatures; ++f) {
         fdi_real s;
         fdi_real r;
-        fdi_signatures_whitened(&sg->coef[f * ns * nb], rm, n_regimes, nb, m, g[f]);
+        fdi_signatures_whitened(&sg->coef[f * ns * nb], rm, n_regimes, nb, m, g[f], out);
         r = fdi_signatures_fit(g[f], m, ns, true, &s, &gg[f], &gu[f]);
         if ((f == 0u) || (r < best_r)) {
             if (f != 0u) {
@@ -310,7 +357,8 @@ static uint8_t fdi_signatures_walk(const fdi_phase_model *pm, fdi_phase_state *p
             /* neither the best nor the runner-up */
         }
     }
-    alt_r = fdi_signatures_alternative(sg, rm, n_regimes, m, g, gg, gu, &alt_kind, &alt_at, &alt_s);
+    alt_r = fdi_signatures_alternative(sg, rm, n_regimes, m, g, gg, gu, &alt_kind, &alt_at, &alt_s,
+                                       out);
     ss->best = (uint8_t)best;
     ss->severity = best_s;
     ss->margin = (fdi_real)0;

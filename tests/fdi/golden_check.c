@@ -115,6 +115,15 @@ void golden_check(golden_report *rep)
         if ((in->relearn != 0u) && (fdi_relearn(&st) != FDI_OK)) { /* a wash: every phase */
             fail(rep, i, "fdi_relearn refused the state", 1, 0);
         }
+#if FDI_USES_TRACKER
+        if ((in->failed != 0u) && (fdi_sensor_out(&st, (int32_t)in->failed - 1) != FDI_OK)) {
+            fail(rep, i, "fdi_sensor_out refused the sensor", 1, 0);
+        }
+#else
+        if (in->failed != 0u) {
+            fail(rep, i, "a sensor declared failed in a model that tracks nothing", 1, 0);
+        }
+#endif
         before = st;
         (void)fdi_step(&st, &snap, &res);
         rep->compared++;

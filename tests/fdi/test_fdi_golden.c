@@ -435,10 +435,15 @@ static void test_an_unreachable_window_sum_is_refused(void **unused)
         if (fdi_golden_in[i].relearn != 0u) {
             assert_int_equal(fdi_relearn(&st), FDI_OK);
         }
+#if FDI_USES_TRACKER
+        if (fdi_golden_in[i].failed != 0u) {
+            assert_int_equal(fdi_sensor_out(&st, (int32_t)fdi_golden_in[i].failed - 1), FDI_OK);
+        }
+#endif
         golden_snapshot(i, &snap);
         (void)fdi_step(&st, &snap, &res);
         if ((e->status != FDI_OK) || (e->collected == 0u) || (e->isolated != 0u) ||
-            (fdi_golden_in[i + 1u].relearn != 0u) ||
+            (fdi_golden_in[i + 1u].relearn != 0u) || (fdi_golden_in[i + 1u].failed != 0u) ||
             (fdi_golden_in[i + 1u].seq != fdi_golden_in[i].seq) ||
             (fdi_golden_in[i + 1u].phase != fdi_golden_in[i].phase) ||
             (next->status != FDI_OK) || (next->collected == 0u)) {

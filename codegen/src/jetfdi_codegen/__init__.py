@@ -31,4 +31,6 @@ __version__ = "0.1.0"
 #    fdi_relearn, fdi_baseline; fdi_result.learning) and a persistent sensor bias
 #    named (fdi_signatures.bias_field, FDI_SIG_PERSISTENCE, FDI_MAX_SIG_SUMS + 1
 #    for |u|^2; fdi_result.sensor): issue 29.
-INTERFACE_VERSION = 11
+# 12: a sensor declared failed (fdi_sensor_out; fdi_residual_vector.out_threshold,
+#    fdi_residual_vector_baseline.out)
+INTERFACE_VERSION = 12

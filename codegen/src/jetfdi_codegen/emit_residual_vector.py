@@ -61,7 +61,8 @@ def models(d: PhaseDetector) -> list[ExplicitModel]:
 
 def numbers(d: PhaseDetector) -> list[float]:
     p = _part(d)
-    out = [p.threshold, *([p.tracker.gain] if p.tracker is not None else [])]
+    t = p.tracker
+    out = [p.threshold, *([t.gain, *t.out_thresholds] if t is not None else [])]
     for reg in p.regimes:
         out += [*reg.lo, *_spans(reg), *reg.level, *reg.whitening]
         out += [w for row in reg.weights for w in row]
@@ -186,6 +187,12 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
             f".n_terms = {len(reg.terms)}u}},"
         )
     name = f"{ph}_residual_vector"
+    outs = p.tracker.out_thresholds if p.tracker is not None else ()
+    if outs:
+        out += real_table(
+            f"{ph}_rv_out_threshold", list(outs),
+            "per sensor the threshold with it declared failed (fdi_sensor_out)",
+        )  # fmt: skip
     out += [
         f"/* {ph}: per regime box its references and whitening */",
         f"static const fdi_residual_vector_regime {ph}_rv_regimes[] = {{",
@@ -206,6 +213,7 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
             [
                 f"    .learn = {p.tracker.learn}u, /* tracked: the baseline's snapshots */",
                 f"    .gain = {literal(p.tracker.gain)},",
+                f"    .out_threshold = {f'{ph}_rv_out_threshold' if outs else 'NULL'},",
             ]
             if p.tracker is not None
             else []  # untracked: learn 0 (and the members exist only under FDI_USES_TRACKER)
@@ -295,8 +303,10 @@ class _Tracker:
         reg = p.regimes[res.regime]
         _, mag = _reference(reg, p, snap)
         y = np.abs([snap[c] for c in p.sensors]) / _divisors(p, snap)
+        failed = not np.all(np.isfinite(y))  # a sensor declared failed: its reading not read
+        y = np.where(np.isfinite(y), y, mag)  # its e is its baseline, of e's magnitude
         a = (y + mag) / np.asarray(reg.level) * (2.0 if p.tracker is not None else 1.0)
-        m = np.abs(unpack(reg.whitening, n)) @ a
+        m = np.abs(unpack(reg.whitening, n)) @ a * (2.0 if failed else 1.0)  # and projected
         self.m_max = np.maximum(self.m_max, m)
         st = res.statistic[0]
         if st is None:
@@ -313,7 +323,8 @@ class _Tracker:
             out.contributions_tol[i] = tol
             total += tol
         out.statistic_tol[0] = total
-        if abs(st - p.threshold) <= MARGIN * p.threshold:
+        outs = p.tracker.out_thresholds if p.tracker is not None else ()
+        if any(abs(st - t) <= MARGIN * t for t in (p.threshold, *outs)):
             out.near = 1
 
 

@@ -82,6 +82,7 @@ class Row:
     phase: str  # a PHASES name, or UNKNOWN (phase id FDI_N_PHASE_IDS)
     field: tuple[float, ...]  # float32 values, in FIELDS order
     relearn: bool = False  # fdi_relearn (PhaseDetector.relearn, every phase) before this row
+    failed: str = ""  # a sensor declared failed before this row (fdi_sensor_out), "" none
 
 
 def _f32(v: float) -> float:
@@ -163,7 +164,10 @@ def _tracked(d: PhaseDetector, draw: _Draw) -> list[tuple[dict[str, float], bool
     at 3 % (the phase isolating by signatures; else every sensor 1 % off)
     until detected and isolated; a relearn (a wash) and another offset
     learnt; then a 2 % bias of the first watched sensor, which persists
-    until isolated (signatures: named, its size)."""
+    until isolated (signatures: named, its size); when the tracker can, that
+    sensor declared failed (``Row.failed``: ``fdi_sensor_out``), its reading
+    NaN from then on, and the first signature's fault again, found by the
+    sensors left."""
     from jetfdi_codegen import emit_signatures as sig
 
     learn = _tracker(d).learn
@@ -197,7 +201,16 @@ def _tracked(d: PhaseDetector, draw: _Draw) -> list[tuple[dict[str, float], bool
 
     first = [*healthy(learn + 2 * win, off), *event({0: 3.0}, None)]
     second = [*healthy(learn + 2 * win, 1.5 * off), *event({}, (0, 2.0))]
-    return [(x, False) for x in first] + [(x, j == 0) for j, x in enumerate(second)]
+    out = [(x, "") for x in first] + [(x, RELEARN if j == 0 else "") for j, x in enumerate(second)]
+    if _tracker(d).out_thresholds:
+        third = [*healthy(2 * win, 1.5 * off), *event({0: 3.0}, None)]
+        for x in third:
+            x[det.sensors[0]] = math.nan  # not read once declared failed
+        out += [(x, det.sensors[0] if j == 0 else "") for j, x in enumerate(third)]
+    return out
+
+
+RELEARN = "relearn"  # _tracked's mark of a row fdi_relearn comes before
 
 
 def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) -> list[Row]:
@@ -258,8 +271,9 @@ def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) 
             seq += 1
         if tracker is not None:  # each sequence learns first; then the tracked life
             rows[first:] = _learnt_first(rows[first:], name, draw, learn)
-            rows.extend(Row(seq, name, tuple(x[c] for c in FIELDS), again)
-                        for x, again in _tracked(d, draw))  # fmt: skip
+            rows.extend(Row(seq, name, tuple(x[c] for c in FIELDS), mark == RELEARN,
+                            mark if mark not in ("", RELEARN) else "")
+                        for x, mark in _tracked(d, draw))  # fmt: skip
             seq += 1
         mine = [r for r in data if r.get("phase") == name]
         if mine:
@@ -311,20 +325,28 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
     seq = -1
     trackers: dict[str, Tracker] = {}
     iso_trackers: dict[str, IsolationTracker] = {}
+    phases = dict(det.phases)  # each phase's detector now (a sensor declared failed: its own)
     for row in rows:
         if row.seq != seq:
             states, seq = det.new_states(), row.seq
+            phases = dict(det.phases)
             trackers = {p: emit.detection(d).tracker(d) for p, d in det.phases.items()}
             iso_trackers = {
                 p: em.iso_tracker(d)
                 for p, d in det.phases.items()
                 if (em := emit.isolation(d)) is not None
             }
-        if row.relearn:  # fdi_relearn: every phase
-            for p, d in det.phases.items():
+        if row.relearn:  # fdi_relearn: every phase, every sensor read again
+            phases = dict(det.phases)
+            for p, d in phases.items():
                 d.relearn(states[p])
+        if row.failed:  # fdi_sensor_out: every phase that watches it
+            for p, d in phases.items():
+                if row.failed in getattr(d.phase, "sensors", ()):
+                    phases[p] = d.sensor_out(row.failed, states[p])
         snap = dict(zip(FIELDS, row.field, strict=True))
-        res = det.step(states, row.phase, snap)
+        d_now = phases.get(row.phase)
+        res = d_now.step(states[row.phase], snap) if d_now else det.step(states, row.phase, snap)
         e = Expect(int(res.status), res.regime, int(res.alarm), int(res.detected),
                    int(res.isolation is not None), 0, 0, 0, res.collected,
                    Values.zero(sz.max_variants, sz.max_sensors),
@@ -395,6 +417,7 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
         "typedef struct {",
         "    uint16_t seq; /* a new sequence starts from fdi_init */",
         "    uint8_t relearn; /* 1: fdi_relearn before this row */",
+        "    uint8_t failed; /* 1 + the fdi_field declared failed before it (fdi_sensor_out) */",
         "    int32_t phase;",
         "    float field[FDI_N_FIELDS];",
         "} fdi_golden_input;",
@@ -427,7 +450,10 @@ def header(b: Bundle, rows: Sequence[Row], sz: Sizes, banner: str) -> str:
     ]
     for r in rows:
         pid = ph_id.get(r.phase, len(PHASES))
-        out.append(f"    {{{r.seq}u, {int(r.relearn)}u, {pid}, {_arr(r.field, np.float32)}}},")
+        failed = 1 + FIELDS.index(r.failed) if r.failed else 0
+        out.append(
+            f"    {{{r.seq}u, {int(r.relearn)}u, {failed}u, {pid}, {_arr(r.field, np.float32)}}},"
+        )
     out.append("};")
     out.append("")
     for real, guard in ((np.float64, "#ifdef FDI_DOUBLE"), (np.float32, "#else")):
