@@ -409,6 +409,93 @@ static void test_relearn(void **unused)
 #endif
 }
 
+#if FDI_USES_TRACKER
+/* The first tracked phase that can declare a sensor failed and that sensor's
+ * field; -1: none. */
+static int32_t failable(int32_t *phase)
+{
+    int32_t p;
+    for (p = 0; p < (int32_t)FDI_N_PHASE_IDS; ++p) {
+        const fdi_phase_model *pm = fdi_phases[p];
+        if ((pm != NULL) && (pm->detection == (uint8_t)FDI_DETECTION_RESIDUAL_VECTOR) &&
+            (pm->residual_vector->learn != 0u) && (pm->residual_vector->out_threshold != NULL)) {
+            *phase = p;
+            return (int32_t)pm->residual_vector->sensor[0];
+        }
+    }
+    return -1;
+}
+
+/* fdi_sensor_out (issue 29): refused (nothing written) for NULL, a field out
+ * of range or watched by no phase, a state fdi_step refuses, a second sensor
+ * while one is out; declared, the phase's latches, window and isolation
+ * cleared, its baseline kept; the field is then not read (NaN is judged,
+ * not refused); fdi_relearn reads it again. */
+static void test_sensor_out(void **unused)
+{
+    static fdi_state st;
+    static fdi_state before;
+    fdi_snapshot snap;
+    fdi_result res;
+    int32_t p = -1;
+    const int32_t field = failable(&p);
+    uint32_t i;
+    uint32_t other;
+    fdi_phase_state *ps;
+    (void)unused;
+    if (field < 0) {
+        skip();
+    }
+    ps = &st.phase[p];
+    fdi_init(&st);
+    assert_int_equal(fdi_sensor_out(NULL, field), FDI_BAD_ARGUMENT);
+    before = st;
+    assert_int_equal(fdi_sensor_out(&st, -1), FDI_BAD_ARGUMENT);
+    assert_int_equal(fdi_sensor_out(&st, FDI_N_FIELDS), FDI_BAD_ARGUMENT);
+    assert_int_equal(fdi_sensor_out(&st, FDI_MACH), FDI_BAD_ARGUMENT); /* an input, not watched */
+    assert_memory_equal(&st, &before, sizeof st);
+    st.model ^= 1u;
+    before = st;
+    assert_int_equal(fdi_sensor_out(&st, field), FDI_BAD_STATE);
+    assert_memory_equal(&st, &before, sizeof st);
+    fdi_init(&st);
+    for (i = 0u; i < FDI_GOLDEN_ROWS; ++i) { /* a state the golden rows made: detected */
+        if (fdi_golden_in[i].phase == p) {
+            golden_snapshot(i, &snap);
+            (void)fdi_step(&st, &snap, &res);
+        }
+    }
+    before = st;
+    assert_int_equal(fdi_sensor_out(&st, field), FDI_OK);
+    assert_int_equal(ps->detected, 0);
+    assert_int_equal(ps->isolated, 0);
+    assert_int_equal(ps->collected, 0);
+    assert_int_equal(ps->residual_vector.count, 0);
+    assert_memory_equal(&ps->residual_vector.tracked.base, &before.phase[p].residual_vector.tracked.base,
+                        sizeof ps->residual_vector.tracked.base);
+    assert_int_equal(fdi_sensor_out(&st, field), FDI_OK); /* the same again: as it was */
+    other = fdi_phases[p]->residual_vector->sensor[1];
+    before = st;
+    assert_int_equal(fdi_sensor_out(&st, (int32_t)other), FDI_BAD_ARGUMENT); /* one at a time */
+    assert_memory_equal(&st, &before, sizeof st);
+    for (i = 0u; i < FDI_GOLDEN_ROWS; ++i) { /* a judged row with the failed field NaN: judged */
+        if ((fdi_golden_in[i].phase == p) && (fdi_golden_out[i].status == FDI_OK)) {
+            golden_snapshot(i, &snap);
+            snap.field[field] = (fdi_real)NAN;
+            before = st;
+            assert_int_equal(fdi_step(&st, &snap, &res), FDI_OK);
+            st = before;
+            assert_int_equal(fdi_relearn(&st), FDI_OK); /* replaced: read again */
+            assert_int_equal(ps->residual_vector.tracked.out, 0);
+            assert_int_equal(fdi_step(&st, &snap, &res), FDI_INVALID_INPUT);
+            break;
+        }
+    }
+    st.phase[p].residual_vector.tracked.out = (uint8_t)(FDI_MAX_SENSORS + 1u); /* out of bounds */
+    assert_refused(&st, &snap);
+}
+#endif
+
 /* The isolation window's sums as no window of committed values makes them
  * (finite, beyond FDI_VALUE_LIMIT x window; the tree's also times its node's
  * threshold) are refused where the step reads them: at a golden row that
@@ -648,6 +735,9 @@ int main(void)
         cmocka_unit_test(test_a_corrupt_state_is_refused),
         cmocka_unit_test(test_an_unreachable_window_sum_is_refused),
         cmocka_unit_test(test_relearn),
+#if FDI_USES_TRACKER
+        cmocka_unit_test(test_sensor_out),
+#endif
         cmocka_unit_test(test_an_alarm_is_strict_at_the_threshold),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
