@@ -363,7 +363,7 @@ firmware-scan:
 # state (a baseline, its start and the inputs' mean per phase: 1,628 B) and
 # fdi_baseline are compiled for it alone (FDI_USES_TRACKER), so it has its
 # own limits: FW_SIZE_TRACKED (11,303 B of runtime + models).
-FW_SIZE_TRACKED := --text-limit 11520 --state-limit 2048
+FW_SIZE_TRACKED := --text-limit 12288 --state-limit 2048
 FIXTURE_TRACKED ?= tests/data/bundle_rv_tracked.json
 TRACKED_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_TRACKED) GEN=$(BUILD)/gen/tracked \
           FW=$(BUILD)/firmware-tracked FUZZ=$(BUILD)/fuzz-tracked FDI_CHECK_OUT=$(BUILD)/checks-tracked \

@@ -92,6 +92,25 @@ fdi_real fdi_corrected_fuel_flow(const fdi_real *field)
 #endif /* FDI_USES_STANDARD_DAY */
 
 
+#if FDI_USES_TRACKER
+void fdi_off_column(const fdi_real *l, uint32_t ns, uint32_t j, fdi_real *v)
+{
+    fdi_real aa = (fdi_real)0;
+    fdi_real av = (fdi_real)0;
+    fdi_real s;
+    uint32_t i;
+    for (i = j; i < ns; ++i) {
+        const fdi_real a = l[((i * (i + 1u)) / 2u) + j];
+        aa += a * a;
+        av += a * v[i];
+    }
+    s = av / aa;
+    for (i = j; i < ns; ++i) {
+        v[i] = v[i] - (s * l[((i * (i + 1u)) / 2u) + j]);
+    }
+}
+#endif
+
 /* Steps 1-3: validate (finite fields), envelope, regime; the box index or -1.
  * The first two are accumulated without early exits: every field and bound
  * is tested on every call (the same work for good and bad snapshots, and

@@ -115,24 +115,9 @@ static inline fdi_real fdi_sqrt(fdi_real x)
 /* v (components j .. ns - 1; those before j are untouched) off column j of
  * the packed lower triangle l: v - (a.v / a.a) a, a = l's column j (from
  * row j down), every sum from 0 in row order: a sensor declared failed
- * (residual_vector's step 4, the signatures' walk). ns - j products twice,
- * one division. */
-static inline void fdi_off_column(const fdi_real *l, uint32_t ns, uint32_t j, fdi_real *v)
-{
-    fdi_real aa = (fdi_real)0;
-    fdi_real av = (fdi_real)0;
-    fdi_real s;
-    uint32_t i;
-    for (i = j; i < ns; ++i) {
-        const fdi_real a = l[((i * (i + 1u)) / 2u) + j];
-        aa += a * a;
-        av += a * v[i];
-    }
-    s = av / aa;
-    for (i = j; i < ns; ++i) {
-        v[i] = v[i] - (s * l[((i * (i + 1u)) / 2u) + j]);
-    }
-}
+ * (residual_vector's step 4, the signatures' walk; fdi.c). ns - j products
+ * twice, one division. */
+void fdi_off_column(const fdi_real *l, uint32_t ns, uint32_t j, fdi_real *v);
 #endif
 
 /* ---- what the steps hand on ------------------------------------------------------ */

@@ -438,8 +438,8 @@ static int fdi_residual_vector_can_fail(const fdi_phase_model *pm, const fdi_pha
 {
     const fdi_residual_vector *rm = pm->residual_vector;
     int at = 0;
-    uint32_t i;
     if (rm != NULL) {
+        uint32_t i;
         for (i = 0u; i < (uint32_t)rm->n_sensors; ++i) {
             if (rm->sensor[i] == field) {
                 at = (int)i + 1;

@@ -232,22 +232,21 @@ static fdi_real fdi_signatures_alternative(const fdi_signatures *sg,
                 if (cnt != (fdi_real)0) {
                     const fdi_real *l = rm->regimes[k].whitening;
 #if FDI_USES_TRACKER
-                    if (out != 0u) { /* off the failed sensor's column, then added */
-                        fdi_real v[FDI_MAX_SENSORS];
-                        const uint32_t lo = (j < (out - 1u)) ? j : (out - 1u);
-                        for (i = 0u; i < ns; ++i) {
-                            v[i] = (i >= j) ? (cnt * l[((i * (i + 1u)) / 2u) + j]) : (fdi_real)0;
-                        }
-                        fdi_off_column(l, ns, out - 1u, v);
-                        for (i = lo; i < ns; ++i) {
-                            b[i] = b[i] + v[i];
-                        }
-                        continue;
+                    fdi_real v[FDI_MAX_SENSORS]; /* count_k x column j, 0 above row j */
+                    for (i = 0u; i < ns; ++i) {
+                        v[i] = (i >= j) ? (cnt * l[((i * (i + 1u)) / 2u) + j]) : (fdi_real)0;
                     }
-#endif
+                    if (out != 0u) { /* off the failed sensor's column */
+                        fdi_off_column(l, ns, out - 1u, v);
+                    }
+                    for (i = 0u; i < ns; ++i) { /* (the zeros added change nothing) */
+                        b[i] = b[i] + v[i];
+                    }
+#else
                     for (i = j; i < ns; ++i) {
                         b[i] = b[i] + (cnt * l[((i * (i + 1u)) / 2u) + j]);
                     }
+#endif
                 }
             }
         } else { /* an input bias's signature */

@@ -38,6 +38,9 @@
  *     fault;
  *   - fdi_relearn: FDI_OK (FDI_BAD_STATE only from state bytes, the state
  *     then byte-identical), every phase's latches and isolation window clear;
+ *   - fdi_sensor_out (a golden row's declared sensor): refused only as
+ *     FDI_BAD_ARGUMENT (another sensor out) or, from state bytes,
+ *     FDI_BAD_STATE, the state then byte-identical;
  * and under ASan + UBSan no memory error and no undefined behaviour.
  */
 #include <math.h>
@@ -141,6 +144,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 }
             }
         }
+#if FDI_USES_TRACKER
+        if (fdi_golden_in[row].failed != 0u) { /* a sensor declared failed, as the golden row */
+            before = st;
+            s = fdi_sensor_out(&st, (int32_t)fdi_golden_in[row].failed - 1);
+            if (s != FDI_OK) { /* refused (another sensor out, a crafted state): nothing written */
+                CHECK(s == FDI_BAD_ARGUMENT || (s == FDI_BAD_STATE && crafted));
+                CHECK(memcmp(&st, &before, sizeof st) == 0);
+            }
+        }
+#endif
         memset(&snap, 0, sizeof snap);
         snapshot_of(r, row, &snap);
         before = st;
@@ -214,7 +227,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                       (rm->scan != 0u ? fabs((double)res.statistic[0] - (double)total) <=
                                             1e-5 * (double)res.statistic[0]
                                       : res.statistic[0] == total));
-                CHECK(res.variant_alarm[0] == ((res.ready[0] != 0u && total > rm->threshold) ? 1u : 0u));
+                fdi_real thr = rm->threshold;
+#if FDI_USES_TRACKER
+                {
+                    const uint32_t out = st.phase[snap.phase].residual_vector.tracked.out;
+                    if (out != 0u) { /* a sensor declared failed: its own threshold */
+                        thr = rm->out_threshold[out - 1u];
+                    }
+                }
+#endif
+                CHECK(res.variant_alarm[0] == ((res.ready[0] != 0u && total > thr) ? 1u : 0u));
                 CHECK(res.alarm == res.variant_alarm[0]);
 #if FDI_USES_RESIDUAL_VECTOR
                 CHECK(crafted || finite_all(&ps->residual_vector.ring[0][0],

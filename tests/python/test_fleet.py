@@ -194,6 +194,33 @@ def test_evaluate_fleet_on_engine_sims_rows(
     bad = subprocess.run([jet, "evaluate", "--bundle", str(untracked), "--scheduler", "serial",
                           "--fleet", str(csv)], capture_output=True, text=True)  # fmt: skip
     assert bad.returncode != 0 and "--tracker" in bad.stderr, bad.stderr
+    # a sensor declared failed: its column wiped, the same engines judged by the rest
+    wiped = tmp_path / "wiped.csv"
+    head, *lines = r.stdout.splitlines()
+    at = head.split(",").index("P_hpc_Pa")
+    wiped.write_text(
+        "\n".join(
+            [
+                head,
+                *(
+                    ",".join("nan" if j == at else v for j, v in enumerate(ln.split(",")))
+                    for ln in lines
+                ),
+            ]
+        )
+        + "\n"
+    )
+    out = subprocess.run([*base, "--fleet", str(wiped), "--sensor-out", "P_hpc_Pa"],
+                         capture_output=True, text=True)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    rep = json.loads(out.stdout)
+    assert rep["sensor_out"] == "P_hpc_Pa" and rep["fleet"][PHASE]["engines"] == 6
+    assert rep["fleet"][PHASE]["judged_fault_free_flights"] > 0
+    for arg, said in (("Mach", "not a sensor this phase watches"), ("X", "not a sensor")):
+        bad = subprocess.run([*base, "--fleet", str(csv), "--sensor-out", arg],
+                             capture_output=True, text=True)  # fmt: skip
+        assert bad.returncode != 0 and said in bad.stderr, bad.stderr
+        assert len(bad.stderr.strip().splitlines()) == 1, bad.stderr
 
 
 @pytest.mark.parametrize("bad", ["50", "0:0.5", "10:1.5", "x:0.1", "20:-1"])
@@ -251,3 +278,21 @@ def test_a_sensor_is_declared_failed_only_where_the_bundle_can(noisy: bundle.Bun
     assert FAILED in d.columns and FAILED not in d.sensor_out(FAILED).columns
     lower = ph.tracker.out_thresholds  # type: ignore[attr-defined]
     assert len(lower) == len(ph.sensors) and max(lower) < ph.threshold  # a degree less
+
+
+def test_the_least_fault_found_with_a_sensor_failed_is_near_the_oracles(
+    noisy: bundle.Bundle,
+) -> None:
+    """``jetfdi.detectability``: through the judge, with a sensor declared
+    failed, the least HT_eff fault found in 95 % of the engines within 5
+    flights is no better than the oracle's (told the fault's direction and
+    onset, the same sensors and false positive rate) and within 1.5x of it;
+    with every sensor it is no worse than with one failed."""
+    from jetfdi.detectability import study, text
+
+    r = study(noisy, PHASE, "reference", engines=60, failed=[None, FAILED], faults=["HT_eff"])
+    full, out = r["cases"]["none"]["HT_eff"], r["cases"][FAILED]["HT_eff"]
+    assert out["oracle_pct"] is not None and out["ours_pct"] is not None
+    assert 1.0 <= out["ratio"] <= 1.5, text(r)
+    assert full["ours_pct"] <= out["ours_pct"] * 1.05 and full["oracle_pct"] <= out["oracle_pct"]
+    assert "worst ratio" in text(r)

@@ -156,8 +156,9 @@ def _tracker(d: PhaseDetector) -> Any:
     return getattr(d.phase, "tracker", None)
 
 
-def _tracked(d: PhaseDetector, draw: _Draw) -> list[tuple[dict[str, float], bool]]:
-    """A tracked phase's life (issue 29), as (row, relearn before it): an
+def _tracked(d: PhaseDetector, draw: _Draw) -> list[tuple[dict[str, float], str]]:
+    """A tracked phase's life (issue 29), as (row, what comes before it:
+    RELEARN, a sensor declared failed, or ""): an
     engine whose every sensor sits off its reference (a constant relative
     offset, growing slowly: deterioration) learnt while the tracker learns
     (``learn`` rows) and followed after; then the first signature's fault

@@ -227,7 +227,9 @@ def judge(
         m = np.flatnonzero(phase_col == p.phase)
         sub = {c: np.asarray(v)[m] for c, v in rows.items()}
         d = PhaseDetector(p, b.isolation_of(p.phase))
-        out[p.phase] = judge_phase(d if failed is None else d.sensor_out(failed), sub, engines, flights)
+        out[p.phase] = judge_phase(
+            d if failed is None else d.sensor_out(failed), sub, engines, flights
+        )
     return out
 
 
@@ -376,7 +378,9 @@ def records(
     return out
 
 
-def summarise(b: Bundle, per_phase: Mapping[str, list[dict[str, Any]]]) -> dict[str, Any]:
+def summarise(
+    b: Bundle, per_phase: Mapping[str, list[dict[str, Any]]], failed: str | None = None
+) -> dict[str, Any]:
     """ProDiMES's figures per phase from the engines' records: the false
     positive rate per judged fault-free engine-flight; the true positive
     rate of component faults of 2-5 % alarming within DETECT_WITHIN flights
@@ -400,7 +404,7 @@ def summarise(b: Bundle, per_phase: Mapping[str, list[dict[str, Any]]]) -> dict[
         comp = [r for r in faulty if r["kind"] == "component" and 2.0 <= r["size"] <= 5.0]
         sens = [r for r in faulty if r["kind"] in ("bias", "drift")]
         within = [r for r in comp if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
-        oracle = oracle_severities(b, phase)
+        oracle = oracle_severities(b, phase, failed)  # of the sensors judged
         seen = [r for r in comp if r["size"] >= oracle.get(r["label"], math.inf)]
         seen_within = [r for r in seen if r in within]
         detected = [r for r in faulty if r["latency"] is not None]
@@ -457,7 +461,7 @@ FPR_TARGET = 0.001  # per engine-flight (issue 29)
 TPR_TARGET = 0.95
 
 
-def oracle_severities(b: Bundle, phase: str) -> dict[str, float]:
+def oracle_severities(b: Bundle, phase: str, failed: str | None = None) -> dict[str, float]:
     """Per fault the least severity (%) that any detector of these sensors
     and this noise finds with probability TPR_TARGET within DETECT_WITHIN
     flights at FPR_TARGET, even one told the fault's direction and its
@@ -465,7 +469,9 @@ def oracle_severities(b: Bundle, phase: str) -> dict[str, float]:
     signature g (at the middle of the envelope, the weaker regime) is
     normal with mean s |g| sqrt(DETECT_WITHIN) and unit variance, so s >=
     (z(1 - FPR) + z(TPR)) / (|g| sqrt(DETECT_WITHIN)). A fault below it is
-    beyond the sensors, not beyond the method."""
+    beyond the sensors, not beyond the method. ``failed``: the oracle of
+    the sensors left when that one is declared failed (g off the
+    whitening's column of it: what the others see of the fault)."""
     from jetfdi.calibration import _norm_quantile
 
     ph = b.phase(phase)
@@ -477,8 +483,17 @@ def oracle_severities(b: Bundle, phase: str) -> dict[str, float]:
     z = _norm_quantile(1.0 - FPR_TARGET) + _norm_quantile(TPR_TARGET)
     D = np.concatenate([[1.0], 0.5 * np.ones(sigs.nb)])
     out = {}
+    j = None if failed is None else list(sigs.det.sensors).index(failed)
+
+    def seen(L: Array, v: Array) -> float:
+        g = L @ v
+        if j is not None:
+            a = L[:, j]
+            g = g - a * float(a @ g) / float(a @ a)
+        return float(np.linalg.norm(g))
+
     for f, A in zip(sigs.part.faults, sigs.A, strict=True):
-        g = min(float(np.linalg.norm(L @ (A @ D))) for L in sigs.L)
+        g = min(seen(L, A @ D) for L in sigs.L)
         out[f] = z / (g * math.sqrt(DETECT_WITHIN)) if g > 0 else math.inf
     return out
 

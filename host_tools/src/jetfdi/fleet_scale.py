@@ -99,13 +99,16 @@ def _rows(src: Source) -> dict[str, Any]:
     return read_fleet_file(src)
 
 
-def judge_source(bundle_text: str, src: Source) -> dict[str, list[dict[str, Any]]]:
-    """One partition on a worker: its rows, judged, as each engine's record."""
+def judge_source(
+    bundle_text: str, src: Source, failed: str | None = None
+) -> dict[str, list[dict[str, Any]]]:
+    """One partition on a worker: its rows, judged (``failed``: that sensor
+    declared failed from the first flight), as each engine's record."""
     b = bundle.loads(bundle_text, "bundle")
     rows = _rows(src)
     engines = np.unique(np.asarray(rows["engine"]).astype(np.int64))
     flights = int(np.max(rows["flight"])) + 1
-    verdicts = judge(b, rows, [int(e) for e in engines], flights)
+    verdicts = judge(b, rows, [int(e) for e in engines], flights, failed)
     return records(b, rows, verdicts, flights)
 
 
@@ -114,17 +117,19 @@ def evaluate_fleet(
     sources: Sequence[Source],
     scheduler: str | None = None,
     workers: int | None = None,
+    failed: str | None = None,
 ) -> dict[str, Any]:
     """ProDiMES's figures of the whole fleet, its partitions judged in
     parallel (results in submission order: the same figures whatever the
-    workers)."""
+    workers); ``failed``: a sensor declared failed from the first flight."""
     text = bundle.dumps(b)
-    parts = run_all(judge_source, [(text, s) for s in sources], scheduler, workers, "fleet")
+    parts = run_all(judge_source, [(text, s, failed) for s in sources], scheduler, workers,
+                    "fleet")  # fmt: skip
     per_phase: dict[str, list[dict[str, Any]]] = {}
     for part in parts:
         for phase, recs in part.items():
             per_phase.setdefault(phase, []).extend(recs)
-    return summarise(b, per_phase)
+    return summarise(b, per_phase, failed)
 
 
 def simulated_sources(

@@ -125,6 +125,12 @@ def add_args(p: argparse.ArgumentParser) -> None:
         "flown inside the workers",
     )
     p.add_argument("--workers", type=int, help="--fleet: local Dask workers (default: the cores)")
+    p.add_argument(
+        "--sensor-out",
+        metavar="SENSOR",
+        help="--fleet: judge with this watched sensor declared failed from the first flight "
+        "(libfdi's fdi_sensor_out: its column is not read; the bundle must be tracked)",
+    )
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--out", help="also write the JSON report here")
     p.add_argument("--plots", metavar="DIR", help="write PNG figures here")
@@ -141,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
 
     if args.fleet or args.fleet_simulate:
         return _fleet(args)
-    refuse_given(args, ("workers",), "only with --fleet or --fleet-simulate")
+    refuse_given(args, ("workers", "sensor_out"), "only with --fleet or --fleet-simulate")
     if not (args.data or args.simulate):
         raise ValueError("give --data CSV... and/or --simulate, or --fleet")
     check_common(args)
@@ -276,8 +282,12 @@ def _fleet(args: argparse.Namespace) -> int:
         if args.out:
             check_output_path(args.out, [args.bundle])
     b = selftest.load(args.bundle)
+    if args.sensor_out is not None:
+        _check_sensor_out(b, args.sensor_out)
     report: dict[str, Any] = {"bundle": file_digest(args.bundle)}
-    report["fleet"] = evaluate_fleet(b, sources, args.scheduler, args.workers)
+    report["fleet"] = evaluate_fleet(b, sources, args.scheduler, args.workers, args.sensor_out)
+    if args.sensor_out is not None:
+        report["sensor_out"] = args.sensor_out
     _report(args, report, fleet_text(report["fleet"]))
     if args.plots:
         from jetfdi.plots import fleet_figures
@@ -285,6 +295,18 @@ def _fleet(args: argparse.Namespace) -> int:
         for p in fleet_figures(report["fleet"], Path(args.plots)):
             print(f"plot: {p}", file=sys.stderr)
     return 0
+
+
+def _check_sensor_out(b: Any, sensor: str) -> None:
+    """--sensor-out: a sensor every phase of the bundle can declare failed
+    (one line naming why not)."""
+    from jetfdi.detector import PhaseDetector
+
+    for p in b.phases:
+        try:
+            PhaseDetector(p, b.isolation_of(p.phase)).sensor_out(sensor)
+        except ValueError as exc:
+            raise ValueError(f"--sensor-out {sensor}: {exc}") from None
 
 
 def _report(args: argparse.Namespace, report: dict[str, Any], lines: list[str]) -> None:
