@@ -95,18 +95,21 @@ fdi_real fdi_corrected_fuel_flow(const fdi_real *field)
 #if FDI_USES_TRACKER
 void fdi_off_column(const fdi_real *l, uint32_t ns, uint32_t j, fdi_real *v)
 {
+    fdi_real a[FDI_MAX_SENSORS]; /* the column, from row j down */
     fdi_real aa = (fdi_real)0;
     fdi_real av = (fdi_real)0;
     fdi_real s;
+    uint32_t at = ((j * (j + 1u)) / 2u) + j; /* row i's entry j; row i + 1's is i + 1 later */
     uint32_t i;
     for (i = j; i < ns; ++i) {
-        const fdi_real a = l[((i * (i + 1u)) / 2u) + j];
-        aa += a * a;
-        av += a * v[i];
+        a[i] = l[at];
+        aa += a[i] * a[i];
+        av += a[i] * v[i];
+        at += i + 1u;
     }
     s = av / aa;
     for (i = j; i < ns; ++i) {
-        v[i] = v[i] - (s * l[((i * (i + 1u)) / 2u) + j]);
+        v[i] = v[i] - (s * a[i]);
     }
 }
 #endif
@@ -148,9 +151,15 @@ static fdi_status fdi_locate(const fdi_phase_model *pm, const fdi_real *f, int *
     for (i = 0u; i < n_reads; ++i) { /* false for NaN too, and +-Inf is outside */
         const uint8_t k = pm->reads[i];
         const fdi_real x = f[k];
-        const bool plausible = (x >= fdi_plausible[k][0]) && (x <= fdi_plausible[k][1]);
-        implausible |= (plausible || (k == unread)) ? 0u : 1u; /* a failed sensor: not read */
+        bool plausible = (x >= fdi_plausible[k][0]) && (x <= fdi_plausible[k][1]);
+#if FDI_USES_TRACKER
+        plausible = plausible || (k == unread); /* a sensor declared failed: not read */
+#endif
+        implausible |= plausible ? 0u : 1u;
     }
+#if !FDI_USES_TRACKER
+    (void)unread;
+#endif
     for (i = 0u; i < n_envelope; ++i) {
         const fdi_bound *b = &pm->envelope[i];
         outside |= fdi_inside(f[b->field], b) ? 0u : 1u;

@@ -118,7 +118,9 @@ static void fdi_signatures_whitened(const fdi_real *a, const fdi_residual_vector
 {
     const uint32_t ns = rm->n_sensors;
     fdi_real t[FDI_MAX_SENSORS];
-    fdi_real v[FDI_MAX_SENSORS];
+#if FDI_USES_TRACKER
+    fdi_real v[FDI_MAX_SENSORS]; /* a regime's part, before it is added */
+#endif
     uint32_t i;
     uint32_t j;
     uint32_t k;
@@ -142,16 +144,20 @@ static void fdi_signatures_whitened(const fdi_real *a, const fdi_residual_vector
                     acc += l[j] * t[j];
                 }
                 l = &l[i + 1u];
+#if FDI_USES_TRACKER
                 v[i] = acc;
+#else
+                g[i] = g[i] + acc;
+#endif
             }
 #if FDI_USES_TRACKER
-            if (out != 0u) {
+            if (out != 0u) { /* off the failed sensor's column, then added */
                 fdi_off_column(rm->regimes[k].whitening, ns, out - 1u, v);
             }
-#endif
             for (i = 0u; i < ns; ++i) {
                 g[i] = g[i] + v[i];
             }
+#endif
         }
     }
 #if !FDI_USES_TRACKER

@@ -56,6 +56,44 @@ static void add_cost(flight_cost *c, uint32_t t)
     c->sum += t;
 }
 
+#if FDI_USES_TRACKER
+/* The flights again, the phase's first watched sensor declared failed: each
+ * step's cost into rep->cost_out (a phase that cannot declare it: none). */
+static void flight_costs_sensor_out(flight_report *rep, const flight_clock *clock)
+{
+    static fdi_state st;
+    fdi_snapshot snap;
+    fdi_result res;
+    uint32_t f;
+    uint32_t i;
+    uint32_t j;
+    for (f = 0u; f < FDI_FLIGHTS; ++f) {
+        const fdi_flight *fl = &fdi_flights[f];
+        const fdi_phase_model *pm = fdi_phases[fl->phase];
+        (void)fdi_init(&st);
+        if ((pm == NULL) || (pm->residual_vector == NULL) ||
+            (fdi_sensor_out(&st, (int32_t)pm->residual_vector->sensor[0]) != FDI_OK)) {
+            continue;
+        }
+        snap.phase = fl->phase;
+        for (i = 0u; i < fl->rows; ++i) {
+            const uint8_t was_detected = st.phase[fl->phase].detected;
+            const uint8_t was_isolated = st.phase[fl->phase].isolated;
+            uint32_t t0;
+            uint32_t t1;
+            for (j = 0u; j < FDI_N_FIELDS; ++j) {
+                snap.field[j] = (fdi_real)fdi_flight_field[fl->first + i][j];
+            }
+            t0 = clock->now();
+            (void)fdi_step(&st, &snap, &res);
+            t1 = clock->now();
+            add_cost(&rep->cost_out[fl->phase][kind_of(&res, 1u, was_detected, was_isolated)],
+                     clock->span(t0, t1));
+        }
+    }
+}
+#endif
+
 void flight_check(flight_report *rep, const flight_clock *clock)
 {
     static fdi_state st;
@@ -118,4 +156,9 @@ void flight_check(flight_report *rep, const flight_clock *clock)
             rep->failures++;
         }
     }
+#if FDI_USES_TRACKER
+    if (clock != NULL) {
+        flight_costs_sensor_out(rep, clock);
+    }
+#endif
 }

@@ -42,6 +42,10 @@ typedef struct {
     uint32_t flights, failures;
     flight_outcome flight[FLIGHT_MAX];
     flight_cost cost[FDI_N_PHASE_IDS][STEP_KINDS]; /* per phase: other formulas, other costs */
+    /* the same flights again with the phase's first watched sensor declared
+     * failed (fdi_sensor_out, a tracked model; the costliest to take off):
+     * timed only, their verdicts not compared */
+    flight_cost cost_out[FDI_N_PHASE_IDS][STEP_KINDS];
 } flight_report;
 
 /* How a step's cost is taken: now() before and after fdi_step, and

@@ -117,19 +117,20 @@ static const char *const kind_names[STEP_KINDS] = {
     "refused (status not OK)",
 };
 
-static void print_costs(const flight_report *rep)
+static void print_costs(flight_cost cost[FDI_N_PHASE_IDS][STEP_KINDS], const char *what)
 {
     static const char *const phase_names[FDI_N_PHASE_IDS] = {"takeoff", "cruise"};
     uint32_t p;
     uint32_t k;
     for (p = 0u; p < (uint32_t)FDI_N_PHASE_IDS; ++p) {
         for (k = 0u; k < (uint32_t)STEP_KINDS; ++k) {
-            const flight_cost *c = &rep->cost[p][k];
+            const flight_cost *c = &cost[p][k];
             if (c->n == 0u) {
                 continue;
             }
             print_str("icount: ");
             print_str(phase_names[p]);
+            print_str(what);
             print_str(" ");
             print_str(kind_names[k]);
             print_str(": min ");
@@ -186,7 +187,8 @@ int main(void)
     print_u32(known);
     print_str((known == TIMER_CHECK_INSNS) ? " (exact)\n"
                                            : " (NOT instruction counts: run QEMU with -icount)\n");
-    print_costs(&frep);
+    print_costs(frep.cost, "");
+    print_costs(frep.cost_out, ", a sensor failed,");
 
     print_str(pass ? "PASS\n" : "FAIL\n");
     return pass ? 0 : 1;
