@@ -507,6 +507,7 @@ bench: $(ENGINE_BENCH) $(BENCH_STAMP) engine bench-fdi
 	test -f $(BUILD)/demo/bundle.json || $(MAKE) demo  # the fleet's bundle is make demo's, tracked
 	$(VENV)/bin/python host_tools/bench/fleet_scale.py --out $(BUILD)/bench
 	$(VENV)/bin/python host_tools/bench/sensor_out.py --out $(BUILD)/bench
+	$(VENV)/bin/python host_tools/bench/fleet_baselines.py --out $(BUILD)/bench
 
 # fdi_step under callgrind (issue 9): instructions per step of the fixture
 # model, statically linked, beside the arithmetic lower bound and the emlearn

@@ -296,3 +296,22 @@ def test_the_least_fault_found_with_a_sensor_failed_is_near_the_oracles(
     assert 1.0 <= out["ratio"] <= 1.5, text(r)
     assert full["ours_pct"] <= out["ours_pct"] * 1.05 and full["oracle_pct"] <= out["oracle_pct"]
     assert "worst ratio" in text(r)
+
+
+def test_the_baselines_isolate_the_same_detected_fleet_faults(noisy: bundle.Bundle) -> None:
+    """``jetfdi.fleet_baselines``: the monitor and each baseline over the same
+    detected component faults of a small fleet; every rate a share, the
+    monitor's no worse than the random forest's."""
+    from jetfdi.fleet_baselines import OUR, compare, text
+
+    rows = Engine("reference").fleet(0, 24, 110, 5, True, fault_share=1.0,
+                                     sensor_fault_share=0.0, first_onset=50,
+                                     severity_min_pct=3.0, severity_max_pct=5.0)  # fmt: skip
+    r = compare(noisy, rows, 110)[PHASE]
+    if "error" in r:  # the fixture's isolation was trained on the simulator: it must fit
+        pytest.fail(r["error"])
+    rates = r["correct_classification_rate"]
+    assert r["cases"] >= 10 and set(rates) == {OUR, "mlp", "random_forest", "signature_wls"}
+    assert all(0.0 <= v <= 1.0 for v in rates.values())
+    assert rates[OUR] >= rates["random_forest"]
+    assert "detected component faults" in text({PHASE: r})

@@ -133,14 +133,15 @@ def evaluate_fleet(
 
 
 def simulated_sources(
-    engine: str, engines: int, flights: int, seed: int, per_partition: int | None = None
-) -> list[Source]:
+    engine: str, engines: int, flights: int, seed: int, per_partition: int | None = None,
+    noise: bool = True,
+) -> list[Source]:  # fmt: skip
     """A simulated fleet in partitions of ``per_partition`` engines (default:
     an eighth of the fleet, at most 50 engines: enough partitions to keep
     every worker busy to the end, each small enough to hold in memory)."""
     if per_partition is None:
         per_partition = max(1, min(50, engines // 8))
     return [
-        Simulated(engine, a, min(a + per_partition, engines), flights, seed)
+        Simulated(engine, a, min(a + per_partition, engines), flights, seed, noise)
         for a in range(0, engines, per_partition)
     ]

@@ -76,7 +76,8 @@ def add_args(p: argparse.ArgumentParser) -> None:
         choices=("none", "default"),
         help="--simulate: the simulated sensor noise (default: the noise the bundle's "
         "thresholds were calibrated for when it records one, else the simulator's default "
-        "noise, as engine_sim generate adds; the printout says which)",
+        "noise, as engine_sim generate adds; the printout says which); --fleet-simulate: "
+        "none flies a noise-free fleet (default: the simulator's default noise)",
     )
     engine_arg(p, default=None)
     p.add_argument(
@@ -232,7 +233,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-FLEET_REFUSED = ("data", "simulate", "phase", "fault", "noise", "no_oracle",
+FLEET_REFUSED = ("data", "simulate", "phase", "fault", "no_oracle",
                  "isolation_only", "no_baselines")  # fmt: skip
 
 
@@ -271,6 +272,7 @@ def _fleet(args: argparse.Namespace) -> int:
     check_scheduler(args)
     sources: list[Any]
     if args.fleet:
+        refuse_given(args, ("noise",), "not with --fleet (the files' noise is theirs)")
         sources = _fleet_paths(args.fleet)
         if args.out:
             check_output_path(args.out, [args.bundle, *sources])
@@ -278,7 +280,8 @@ def _fleet(args: argparse.Namespace) -> int:
         engines, flights = args.fleet_simulate
         if engines < 1 or flights < 2:
             raise ValueError(f"--fleet-simulate {engines} {flights}: engines >= 1, flights >= 2")
-        sources = simulated_sources(args.engine or "reference", engines, flights, args.seed)
+        sources = simulated_sources(args.engine or "reference", engines, flights, args.seed,
+                                    noise=args.noise != "none")  # fmt: skip
         if args.out:
             check_output_path(args.out, [args.bundle])
     b = selftest.load(args.bundle)
