@@ -72,11 +72,8 @@ def compare(b: Bundle, rows: Mapping[str, Any], flights: int) -> dict[str, Any]:
             right[OUR] += int(said == fault or fault in said.split("|"))
             for mm in models:
                 right[mm.name] += int(mm.classify(win) == fault)
-        out[phase] = {
-            "cases": cases,
-            "correct_classification_rate": {k: (n / cases if cases else None)
-                                            for k, n in right.items()},  # fmt: skip
-        }
+        rates = {k: (n / cases if cases else None) for k, n in right.items()}
+        out[phase] = {"cases": cases, "correct_classification_rate": rates}
     return out
 
 
