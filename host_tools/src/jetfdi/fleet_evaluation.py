@@ -372,7 +372,7 @@ def records(
                 "learning": bool(learning), "latency": lat, "said": said,
                 "false_positives": int((v.alarm[i] & clean[i]).sum()),
                 "clean_flights": int(clean[i].sum()),
-                "deterioration_error": det_err.get(i),
+                "deterioration": det_err.get(i),
             })  # fmt: skip
         out[phase] = recs
     return out
@@ -415,11 +415,17 @@ def summarise(
         lats = [r["latency"] for r in detected]
         fp = sum(r["false_positives"] for r in recs)
         clean = sum(r["clean_flights"] for r in recs)
-        errs = [r["deterioration_error"] for r in recs if r["deterioration_error"] is not None]
+        dets = [r["deterioration"] for r in recs if r["deterioration"] is not None]
         iso = b.isolation_of(phase)
         comps = list(getattr(iso, "faults", ()))
-        if errs and len(errs[0]) == len(COMPONENT_FAULTS):  # the joint estimate: all eight
+        raw = None
+        if dets and isinstance(dets[0], dict):  # the joint estimate: all eight, the fleet's prior
             comps = list(COMPONENT_FAULTS)
+            changed = np.array([d["truth"] for d in dets])
+            errs = list(fleet_shrunk(dets) - changed)
+            raw = np.abs(np.array([d["estimate"] for d in dets]) - changed)
+        else:
+            errs = dets
         A = np.abs(np.array(errs)) if errs else np.zeros((0, len(comps)))
         out[phase] = {
             "engines": len(recs),
@@ -452,6 +458,9 @@ def summarise(
                 "p95_abs_error_pct": [float(x) for x in np.percentile(A, 95, axis=0)]
                 if errs
                 else [],
+                # each engine's own least squares, before the fleet's prior
+                "per_engine_median_abs_error_pct": [] if raw is None or not len(raw)
+                else [float(x) for x in np.median(raw, axis=0)],
             },
         }
     return out
@@ -520,8 +529,10 @@ def _joint_errors(seen: Sequence[tuple[PhaseDetector, PhaseVerdicts, Any]]) -> A
     baseline at once (the least squares of each phase's move, weighted by its
     whitening, on the trackers' influence coefficients: two phases see the
     engine at two operating points, which tells the LPC's efficiency from its
-    flow better than either alone), less the truth's change since the
-    learning; None unless every phase carries influence coefficients."""
+    flow better than either alone), with the truth's change since the
+    learning and what ``fleet_shrunk`` needs (the fit's residual, its degrees
+    of freedom, its normal matrix); None unless every phase carries influence
+    coefficients."""
     if not seen or not all(
         getattr(d.detection, "tracker", None) is not None and d.detection.tracker.influence  # type: ignore[attr-defined]
         for d, _, _ in seen
@@ -542,10 +553,39 @@ def _joint_errors(seen: Sequence[tuple[PhaseDetector, PhaseVerdicts, Any]]) -> A
             G = np.asarray(t.influence, dtype=np.float64).T  # sensors x the 8 faults
             A.append(L @ G)
             y.append(L @ (trend(v.base[i], at, t.learn, t.gain) - v.start[i]))
-        est = np.linalg.lstsq(np.vstack(A), np.concatenate(y), rcond=None)[0]
+        M, Y = np.vstack(A), np.concatenate(y)
+        est = np.linalg.lstsq(M, Y, rcond=None)[0]
         learn = d0.detection.tracker.learn  # type: ignore[attr-defined]
         truth = tr0["deter"][i, at] - tr0["deter"][i, :learn].mean(axis=0)
-        out[i] = [float(x) for x in est - truth]
+        out[i] = {
+            "estimate": [float(x) for x in est],
+            "truth": [float(x) for x in truth],
+            "rss": float(np.sum((Y - M @ est) ** 2)),  # its noise, for the fleet's prior
+            "dof": int(M.shape[0] - M.shape[1]),
+            "normal": (M.T @ M).tolist(),
+        }
+    return out
+
+
+def fleet_shrunk(dets: Sequence[Mapping[str, Any]]) -> Array:
+    """Every engine's deterioration estimate shrunk towards the fleet's
+    (empirical Bayes, on the ground): each engine's least-squares estimate
+    has noise sigma^2 (M'M)^-1 (sigma^2 pooled from the fits' residuals);
+    the engines' own spread is what the estimates' covariance holds beyond
+    that noise (T, clipped to positive semidefinite); the posterior mean
+    mu + T (T + sigma^2 (M'M)^-1)^-1 (estimate - mu) keeps what an engine's
+    sensors tell of it and takes the fleet's mean for what they cannot (the
+    LPC's efficiency: its signature is 0.6 noise sigma per %). Fewer than
+    three engines: the estimates as they are."""
+    E = np.array([d["estimate"] for d in dets], dtype=np.float64)
+    if len(E) < 3:
+        return E
+    sigma2 = sum(d["rss"] for d in dets) / max(sum(d["dof"] for d in dets), 1)
+    C = np.mean([sigma2 * np.linalg.pinv(np.asarray(d["normal"])) for d in dets], axis=0)
+    mu = E.mean(axis=0)
+    w, V = np.linalg.eigh(np.cov(E.T) - C)
+    T = (V * np.maximum(w, 0.0)) @ V.T
+    out: Array = mu + (E - mu) @ (T @ np.linalg.pinv(T + C)).T
     return out
 
 
