@@ -56,52 +56,66 @@ static void add_cost(flight_cost *c, uint32_t t)
     c->sum += t;
 }
 
-#if FDI_USES_TRACKER
-/* The flights again, the phase's first watched sensor declared failed: each
- * step's cost into rep->cost_out (a phase that cannot declare it: none). */
-static void flight_costs_sensor_out(flight_report *rep, const flight_clock *clock)
+/* One flight from fdi_init (then, failed not negative, that field declared
+ * failed): each step timed into cost (clock not NULL), what it said into o
+ * (not NULL). False: the field could not be declared failed. */
+static int fly(const fdi_flight *fl, int32_t failed, const flight_clock *clock,
+               flight_cost cost[STEP_KINDS], flight_outcome *o)
 {
     static fdi_state st;
     fdi_snapshot snap;
     fdi_result res;
-    uint32_t f;
     uint32_t i;
     uint32_t j;
-    for (f = 0u; f < FDI_FLIGHTS; ++f) {
-        const fdi_flight *fl = &fdi_flights[f];
-        const fdi_phase_model *pm = fdi_phases[fl->phase];
-        (void)fdi_init(&st);
-        if ((pm == NULL) || (pm->residual_vector == NULL) ||
-            (fdi_sensor_out(&st, (int32_t)pm->residual_vector->sensor[0]) != FDI_OK)) {
+    (void)fdi_init(&st);
+#if FDI_USES_TRACKER
+    if ((failed >= 0) && (fdi_sensor_out(&st, failed) != FDI_OK)) {
+        return 0;
+    }
+#else
+    if (failed >= 0) {
+        return 0;
+    }
+#endif
+    snap.phase = fl->phase;
+    for (i = 0u; i < fl->rows; ++i) {
+        const uint8_t was_detected = st.phase[fl->phase].detected;
+        const uint8_t was_isolated = st.phase[fl->phase].isolated;
+        uint32_t t0 = 0u;
+        for (j = 0u; j < FDI_N_FIELDS; ++j) {
+            snap.field[j] = (fdi_real)fdi_flight_field[fl->first + i][j];
+        }
+        if (clock != NULL) {
+            t0 = clock->now();
+        }
+        (void)fdi_step(&st, &snap, &res);
+        if (clock != NULL) {
+            const uint32_t t1 = clock->now();
+            const uint32_t nv = variants_of(fdi_phases[fl->phase]);
+            add_cost(&cost[kind_of(&res, nv, was_detected, was_isolated)], clock->span(t0, t1));
+        }
+        if (o == NULL) {
             continue;
         }
-        snap.phase = fl->phase;
-        for (i = 0u; i < fl->rows; ++i) {
-            const uint8_t was_detected = st.phase[fl->phase].detected;
-            const uint8_t was_isolated = st.phase[fl->phase].isolated;
-            uint32_t t0;
-            uint32_t t1;
-            for (j = 0u; j < FDI_N_FIELDS; ++j) {
-                snap.field[j] = (fdi_real)fdi_flight_field[fl->first + i][j];
-            }
-            t0 = clock->now();
-            (void)fdi_step(&st, &snap, &res);
-            t1 = clock->now();
-            add_cost(&rep->cost_out[fl->phase][kind_of(&res, 1u, was_detected, was_isolated)],
-                     clock->span(t0, t1));
+        if (res.status != FDI_OK) {
+            o->refused++;
+        } else {
+            o->final_fault = res.fault;
+        }
+        if ((res.detected != 0u) && (o->detected_at < 0)) {
+            o->detected_at = (int32_t)i;
+        }
+        if ((res.isolated != 0u) && (o->isolated_at < 0)) {
+            o->isolated_at = (int32_t)i;
+            o->fault = res.fault;
         }
     }
+    return 1;
 }
-#endif
 
 void flight_check(flight_report *rep, const flight_clock *clock)
 {
-    static fdi_state st;
-    fdi_snapshot snap;
-    fdi_result res;
     uint32_t f;
-    uint32_t i;
-    uint32_t j;
     (void)memset(rep, 0, sizeof(*rep));
     for (f = 0u; f < FDI_FLIGHTS; ++f) {
         const fdi_flight *fl = &fdi_flights[f];
@@ -116,38 +130,7 @@ void flight_check(flight_report *rep, const flight_clock *clock)
         o->want_refused = fl->refused;
         o->final_fault = FDI_FAULT_NONE;
         o->want_final_fault = fl->final_fault;
-        (void)fdi_init(&st);
-        snap.phase = fl->phase;
-        for (i = 0u; i < fl->rows; ++i) {
-            const uint8_t was_detected = st.phase[fl->phase].detected;
-            const uint8_t was_isolated = st.phase[fl->phase].isolated;
-            uint32_t t0 = 0u;
-            for (j = 0u; j < FDI_N_FIELDS; ++j) {
-                snap.field[j] = (fdi_real)fdi_flight_field[fl->first + i][j];
-            }
-            if (clock != NULL) {
-                t0 = clock->now();
-            }
-            (void)fdi_step(&st, &snap, &res);
-            if (clock != NULL) {
-                const uint32_t t1 = clock->now();
-                const uint32_t nv = variants_of(fdi_phases[fl->phase]);
-                const flight_step_kind k = kind_of(&res, nv, was_detected, was_isolated);
-                add_cost(&rep->cost[fl->phase][k], clock->span(t0, t1));
-            }
-            if (res.status != FDI_OK) {
-                o->refused++;
-            } else {
-                o->final_fault = res.fault;
-            }
-            if ((res.detected != 0u) && (o->detected_at < 0)) {
-                o->detected_at = (int32_t)i;
-            }
-            if ((res.isolated != 0u) && (o->isolated_at < 0)) {
-                o->isolated_at = (int32_t)i;
-                o->fault = res.fault;
-            }
-        }
+        (void)fly(fl, -1, clock, rep->cost[fl->phase], o);
         o->pass = (o->detected_at == o->want_detected_at) &&
                   (o->isolated_at == o->want_isolated_at) && (o->fault == o->want_fault) &&
                   (o->refused == o->want_refused) && (o->final_fault == o->want_final_fault);
@@ -157,8 +140,14 @@ void flight_check(flight_report *rep, const flight_clock *clock)
         }
     }
 #if FDI_USES_TRACKER
-    if (clock != NULL) {
-        flight_costs_sensor_out(rep, clock);
+    /* again, each phase's first watched sensor declared failed: timed only */
+    for (f = 0u; (clock != NULL) && (f < FDI_FLIGHTS); ++f) {
+        const fdi_flight *fl = &fdi_flights[f];
+        const fdi_phase_model *pm = fdi_phases[fl->phase];
+        if ((pm != NULL) && (pm->residual_vector != NULL)) {
+            (void)fly(fl, (int32_t)pm->residual_vector->sensor[0], clock,
+                      rep->cost_out[fl->phase], NULL);
+        }
     }
 #endif
 }

@@ -206,21 +206,12 @@ class ResidualVectorSpec:
         return self.projected(u, k)
 
     def projected(self, u: list[Any], k: int) -> list[Any]:
-        """u off regime k's whitening column a of the sensor declared failed:
-        u - (a.u / a.a) a, a's entries from the sensor's row down (the
-        others are 0); u as it is when none is."""
-        j = self.out
-        if j < 0:
+        """u off regime k's whitening column of the sensor declared failed
+        (``off_column``); u as it is when none is."""
+        if self.out < 0:
             return u
         R = self.real
-        col = [R(self.phase.regimes[k].whitening[(i * (i + 1)) // 2 + j]) for i in range(j, self.n)]
-        aa = R(0.0)
-        au = R(0.0)
-        for i, a in enumerate(col):
-            aa += a * a
-            au += a * u[j + i]
-        s = au / aa
-        return [*u[:j], *(u[j + i] - s * a for i, a in enumerate(col))]
+        return off_column(u, [R(v) for v in self.phase.regimes[k].whitening], self.out, R)
 
     def decide(self, state: Ring | TrackedState, x: Mapping[str, float], k: int) -> Decision | None:
         """Steps 4-6 for a snapshot in regime ``k``; None: MODEL_NONFINITE.
@@ -471,6 +462,21 @@ def _references(reg: RegimeReference, X: Array) -> Array:
                 phi[:, j] *= Z[:, i]
     out: Array = phi @ np.asarray(reg.weights).T
     return out
+
+
+def off_column(v: Sequence[Any], packed: Sequence[Any], j: int, real: type) -> list[Any]:
+    """v off column j of the packed lower triangle (libfdi's
+    ``fdi_off_column``, its sums in its order): v - (a.v / a.a) a, a the
+    column from row j down (above it 0: the components before j stay)."""
+    R = real
+    col = [packed[(i * (i + 1)) // 2 + j] for i in range(j, len(v))]
+    aa = R(0.0)
+    av = R(0.0)
+    for i, a in enumerate(col):
+        aa += a * a
+        av += a * v[j + i]
+    s = av / aa
+    return [*v[:j], *(v[j + i] - s * a for i, a in enumerate(col))]
 
 
 def unpack(p: Sequence[float], n: int) -> Array:

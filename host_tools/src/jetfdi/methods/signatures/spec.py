@@ -33,7 +33,7 @@ import numpy.typing as npt
 
 from jetfdi import corrected
 from jetfdi.methods.residual_vector.part import ResidualVectorDetection
-from jetfdi.methods.residual_vector.spec import unpack
+from jetfdi.methods.residual_vector.spec import off_column, unpack
 from jetfdi.methods.signatures.part import PhaseSignatures
 from jetfdi.normalisation import span
 from jetfdi.status import UNCONFIRMED, Isolation
@@ -209,20 +209,8 @@ class SignaturesSpec:
 
     def _projected(self, v: list[Any], k: int) -> list[Any]:
         """v off regime k's whitening column of the sensor declared failed
-        (``ResidualVectorSpec.projected``, the same sums)."""
-        j = self.out
-        if j < 0:
-            return v
-        R = self.real
-        lk = self.Lp[k]
-        col = [lk[(i * (i + 1)) // 2 + j] for i in range(j, self.n)]
-        aa = R(0.0)
-        av = R(0.0)
-        for i, a in enumerate(col):
-            aa += a * a
-            av += a * v[j + i]
-        s = av / aa
-        return [*v[:j], *(v[j + i] - s * a for i, a in enumerate(col))]
+        (``off_column``, as the detector's u)."""
+        return v if self.out < 0 else off_column(v, self.Lp[k], self.out, self.real)
 
     def _sensor_bias(self, j: int, m: Sequence[Any]) -> list[Any]:
         """A unit bias of sensor j's relative residual, whitened over the
