@@ -315,3 +315,19 @@ def test_the_baselines_isolate_the_same_detected_fleet_faults(noisy: bundle.Bund
     assert all(0.0 <= v <= 1.0 for v in rates.values())
     assert rates[OUR] >= rates["random_forest"]
     assert "detected component faults" in text({PHASE: r})
+
+
+def test_a_noise_free_fleet_monitor_is_said_to_alarm_on_the_fleet() -> None:
+    """retune --tracker --sensor-noise none: the note that a fleet's monitor
+    calibrated noise-free alarms on almost every flight (measured: 99.7-100 %
+    of 200 engines' fault-free flights) and what to do instead."""
+    from jetfdi.retune import retune
+    from jetfdi.train_config import RetuneConfig
+
+    b = bundle.load(RV)
+    b = replace(b, phases=[p for p in b.phases if p.phase == PHASE],
+                isolation=[i for i in b.isolation if i.phase == PHASE])  # fmt: skip
+    cfg = RetuneConfig(keep_constants=True, calibration="simulator", sensor_noise="none",
+                       flights=2000, tracker=(15, 0.05))  # fmt: skip
+    notes = retune(b, None, cfg).notes
+    assert any("calibrated noise-free" in n and "--sensor-noise default" in n for n in notes)

@@ -459,7 +459,8 @@ def summarise(
                 if errs
                 else [],
                 # each engine's own least squares, before the fleet's prior
-                "per_engine_median_abs_error_pct": [] if raw is None or not len(raw)
+                "per_engine_median_abs_error_pct": []
+                if raw is None or not len(raw)
                 else [float(x) for x in np.median(raw, axis=0)],
             },
         }

@@ -599,6 +599,8 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
             raise TrainingError(f"{pr.phase}/residual_vector: {exc}") from None
         if scan:
             notes.append(scan_note(pr.phase, fit, window, cfg.budget))
+        if tracker is not None and cfg.calibration == "simulator" and cfg.sensor_noise == "none":
+            notes.append(NOISE_FREE_FLEET.format(phase=pr.phase))
         if tracker is not None and cfg.calibration == "simulator":
             tracker = replace(
                 tracker,
@@ -651,7 +653,19 @@ def retune(
         if new.statistic == "scan"
         else []
     )
+    if new.tracker is not None and cfg.calibration == "simulator" and cfg.sensor_noise == "none":
+        said.append(NOISE_FREE_FLEET.format(phase=new.phase))
     return new, [], said
+
+
+# Measured (issue 29): make demo's references retuned --tracker --sensor-noise none judged
+# 200 noise-free engines of libengine's fleet alarming on 99.7-100 % of their fault-free flights.
+NOISE_FREE_FLEET = (
+    "{phase}/residual_vector: tracked and calibrated noise-free: its threshold is the references' "
+    "own error, far below what two engines differ by across the envelope (the baseline removes "
+    "an engine's offset, not how it varies with the operating point): a fleet's monitor alarms "
+    "on almost every flight; calibrate it for the sensors' noise (--sensor-noise default)"
+)
 
 
 def _retune(
