@@ -58,10 +58,15 @@ def main() -> None:
         fleet = evaluate_fleet(b, src, None, workers)
         dt = time.perf_counter() - t0
         rate = engines * a.flights / dt
+        # the largest worker so far (a maximum over every run until now): flat in fleet
+        # size when the largest fleet's run leaves it where the small ones did
+        peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         runs.append({"engines": engines, "flights": a.flights, "workers": workers,
-                     "seconds": dt, "engine_flights_per_s": rate})  # fmt: skip
+                     "seconds": dt, "engine_flights_per_s": rate,
+                     "peak_worker_rss_kib_so_far": peak})  # fmt: skip
         print(f"[fleet bench] {engines} engines x {a.flights} flights, {workers} worker(s): "
-              f"{dt:.1f} s, {rate:.0f} engine-flights/s", file=sys.stderr)  # fmt: skip
+              f"{dt:.1f} s, {rate:.0f} engine-flights/s, largest worker so far "
+              f"{peak / 1024:.0f} MiB", file=sys.stderr)  # fmt: skip
     speedup = runs[1]["engine_flights_per_s"] / runs[0]["engine_flights_per_s"]
     peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     report = {"runs": runs, "speedup_1_to_2": speedup, "peak_worker_rss_kib": peak_kib,
