@@ -142,10 +142,11 @@ def judge_phase(
             e[:, j_out] = base[:, j_out]
         v = e - base
         u = np.einsum("eij,ej->ei", Ls[k], v)
-        if j_out >= 0:
+        bad = ok & ~np.all(np.abs(u) <= VALUE_LIMIT, axis=1)
+        if j_out >= 0:  # bounded before and after, as the step tests it
             a = Ls[k][:, :, j_out]
             u = u - a * (np.sum(a * u, axis=1) / np.sum(a * a, axis=1))[:, None]
-        bad = ok & ~np.all(np.abs(u) <= VALUE_LIMIT, axis=1)
+            bad = bad | (ok & ~np.all(np.abs(u) <= VALUE_LIMIT, axis=1))
         ok = ok & ~bad
         learning = ok & (learnt < learn)
         judged = ok & ~learning

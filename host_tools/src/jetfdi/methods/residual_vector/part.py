@@ -258,6 +258,12 @@ class ResidualVectorDetection(DetectionMethodPart):
     def regime_boxes(self) -> tuple[Regime, ...]:
         return tuple(r.regime for r in self.regimes)
 
+    @property
+    def sensors_can_fail(self) -> bool:
+        """Whether a watched sensor may be declared failed: no regime is
+        bounded on one (the regime is then read without it)."""
+        return not {b.column for r in self.regimes for b in r.regime.bounds} & set(self.sensors)
+
     def _statistic_text(self) -> str:
         if self.statistic == "scan":
             return f"scan over the last 1..{self.window} snapshots: max over k of |S(k)|^2 / k"
@@ -359,6 +365,13 @@ class ResidualVectorDetection(DetectionMethodPart):
             tracker is None or len(tracker.out_thresholds) in (0, len(sensors)),
             f"{at}.tracker.out_thresholds",
             f"a threshold per watched sensor ({len(sensors)}) or none",
+        )
+        bounding = sorted({b.column for r in regs for b in r.regime.bounds} & set(sensors))
+        need(
+            tracker is None or not tracker.out_thresholds or not bounding,
+            f"{at}.tracker.out_thresholds",
+            f"a regime is bounded on a watched sensor ({', '.join(bounding)}): none can be "
+            "declared failed (the regime would be read from it)",
         )
         return cls(
             str(p["phase"]),

@@ -203,7 +203,10 @@ class ResidualVectorSpec:
             if not abs(acc) <= R(VALUE_LIMIT):  # also NaN
                 return None
             u.append(acc)
-        return self.projected(u, k)
+        if self.out < 0:
+            return u
+        u = self.projected(u, k)  # bounded again, as libfdi tests it
+        return u if all(abs(v) <= R(VALUE_LIMIT) for v in u[self.out :]) else None
 
     def projected(self, u: list[Any], k: int) -> list[Any]:
         """u off regime k's whitening column of the sensor declared failed

@@ -587,7 +587,7 @@ def train(table: SnapshotTable, cfg: TrainConfig) -> TrainResult:
                 fit = scan_threshold(rows, window, cfg.budget, cfg.seed, tracker)
                 if tracker is not None:
                     outs = out_thresholds(det, rows, row_regime, window, cfg.budget, cfg.seed,
-                                          tracker)  # fmt: skip
+                                          tracker) if det.sensors_can_fail else ()  # fmt: skip
                     tracker = replace(tracker, out_thresholds=outs)
             else:
                 if cfg.calibration == "simulator":
@@ -754,8 +754,10 @@ def _retune(
                 u_all = np.concatenate(u_rows)
             fit = scan_threshold(u_all, window, budget, cfg.seed, tracker)
             if tracker is not None:
-                outs = out_thresholds(probe, u_all, np.concatenate(row_regimes), window, budget,
-                                      cfg.seed, tracker)  # fmt: skip
+                outs: tuple[float, ...] = ()
+                if probe.sensors_can_fail:
+                    outs = out_thresholds(probe, u_all, np.concatenate(row_regimes), window,
+                                          budget, cfg.seed, tracker)  # fmt: skip
                 tracker = replace(tracker, out_thresholds=outs)
         else:
             if (
