@@ -331,3 +331,29 @@ def test_a_noise_free_fleet_monitor_is_said_to_alarm_on_the_fleet() -> None:
                        flights=2000, tracker=(15, 0.05))  # fmt: skip
     notes = retune(b, None, cfg).notes
     assert any("calibrated noise-free" in n and "--sensor-noise default" in n for n in notes)
+
+
+def test_a_written_fleet_is_judged_as_the_simulated_one(
+    noisy: bundle.Bundle, tmp_path: Path
+) -> None:
+    """``jetfdi fleet`` (``write_fleet``): partitioned Parquet and CSV files of
+    whole engines, each the rows --fleet-simulate flies; judged from the
+    files, the same figures; an output directory that is not new or empty
+    is refused before anything is written."""
+    from jetfdi.fleet_scale import evaluate_fleet, simulated_sources, write_fleet
+
+    def rounded(x: Any) -> Any:  # other partitions batch the estimate's sums otherwise
+        if isinstance(x, dict):
+            return {k: rounded(v) for k, v in x.items()}
+        if isinstance(x, list):
+            return [rounded(v) for v in x]
+        return float(f"{x:.9g}") if isinstance(x, float) else x
+
+    want = rounded(evaluate_fleet(noisy, simulated_sources("reference", 5, 110, 7), "serial"))
+    for fmt in ("parquet", "csv"):
+        d = tmp_path / fmt
+        paths = write_fleet(d, "reference", 5, 110, 7, per_partition=2, fmt=fmt)
+        assert [p.name for p in paths] == [f"part-0000{i}.{fmt}" for i in range(3)]
+        assert rounded(evaluate_fleet(noisy, [str(p) for p in paths], "serial")) == want
+    with pytest.raises(ValueError, match="new or an empty directory"):
+        write_fleet(tmp_path / "csv", "reference", 5, 110, 7)

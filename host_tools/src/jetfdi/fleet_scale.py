@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import csv
 import os
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -145,3 +146,52 @@ def simulated_sources(
         Simulated(engine, a, min(a + per_partition, engines), flights, seed, noise)
         for a in range(0, engines, per_partition)
     ]
+
+
+def write_fleet(
+    out_dir: str | os.PathLike[str], engine: str, engines: int, flights: int, seed: int,
+    noise: bool = True, per_partition: int | None = None, fmt: str = "parquet",
+) -> list[Path]:  # fmt: skip
+    """A simulated fleet as partitioned files in ``out_dir`` (new, or an
+    empty directory): ``part-00000.parquet`` (or ``.csv``, as engine_sim
+    fleet writes it) and on, each the rows of whole engines (the partitions
+    of ``simulated_sources``: the same rows ``--fleet-simulate`` judges),
+    each written atomically (a temporary beside it, then renamed), with
+    progress; what ``evaluate --fleet DIR`` reads."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from jetfdi.engine import Engine
+
+    if fmt not in ("parquet", "csv"):
+        raise ValueError(f"--format {fmt}: parquet or csv")
+    d = Path(out_dir)
+    if d.is_symlink() or (d.exists() and (not d.is_dir() or any(d.iterdir()))):
+        raise ValueError(f"--out {d}: must be a new or an empty directory")
+    d.mkdir(parents=True, exist_ok=True)
+    eng = Engine(engine)
+    sources = simulated_sources(engine, engines, flights, seed, per_partition, noise)
+    written = []
+    for n, src in enumerate(sources):
+        assert isinstance(src, Simulated)
+        rows = eng.fleet(src.first, src.stop, src.flights, src.seed, src.noise)
+        path = d / f"part-{n:05d}.{fmt}"
+        tmp = d / f".{path.name}.tmp"
+        if fmt == "parquet":
+            pq.write_table(pa.table(dict(rows)), tmp)
+        else:
+            _write_csv(tmp, rows)
+        os.replace(tmp, path)
+        written.append(path)
+        print(f"[fleet] {n + 1}/{len(sources)} partitions written", file=sys.stderr)
+    return written
+
+
+def _write_csv(path: Path, rows: dict[str, Any]) -> None:
+    names = list(rows)
+    cols = [np.asarray(rows[c]) for c in names]
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(names)
+        for i in range(len(cols[0])):
+            w.writerow([repr(float(c[i])) if c.dtype.kind == "f" else str(c[i]) for c in cols])

@@ -41,6 +41,7 @@ COMMANDS: list[Command] = [
     ("fault-tree", helpers.fault_tree_args, helpers.run_fault_tree),
     ("keygen", helpers.key_args, helpers.run_keygen),
     ("sign", helpers.sign_args, helpers.run_sign),
+    ("fleet", helpers.fleet_args, helpers.run_fleet),
 ]
 
 

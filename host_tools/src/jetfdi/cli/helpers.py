@@ -173,3 +173,33 @@ def run_sign(args: argparse.Namespace) -> int:
     atomic_write_text(out, signing.signature_text(text.encode("utf-8"), key))
     print(f"wrote {out} (key id {signing.key_id(key)})")
     return 0
+
+
+def fleet_args(p: argparse.ArgumentParser) -> None:
+    from jetfdi.cli.options import engine_arg
+
+    p.add_argument("--engines", type=int, required=True, help="engines in the fleet")
+    p.add_argument("--flights", type=int, required=True, help="flights of each engine")
+    p.add_argument("--out", required=True, help="a new (or empty) directory for the partitions")
+    engine_arg(p)
+    p.add_argument("--seed", type=int, default=0, help="the fleet's seed (default 0)")
+    p.add_argument("--noise", choices=("none", "default"), default="default",
+                   help="sensor noise (default: the simulator's)")  # fmt: skip
+    p.add_argument("--per-partition", type=int,
+                   help="engines a file (default: an eighth of the fleet, at most 50)")  # fmt: skip
+    p.add_argument("--format", choices=("parquet", "csv"), default="parquet")
+
+
+def run_fleet(args: argparse.Namespace) -> int:
+    """Write libengine's simulated fleet as partitioned Parquet (or CSV)
+    files of whole engines, as jetfdi evaluate --fleet DIR reads them."""
+    from jetfdi.fleet_scale import write_fleet
+
+    if args.engines < 1 or args.flights < 2:
+        raise ValueError(f"--engines {args.engines} --flights {args.flights}: >= 1 and >= 2")
+    if args.per_partition is not None and args.per_partition < 1:
+        raise ValueError(f"--per-partition {args.per_partition}: at least 1")
+    paths = write_fleet(args.out, args.engine, args.engines, args.flights, args.seed,
+                        args.noise == "default", args.per_partition, args.format)  # fmt: skip
+    print(f"wrote {len(paths)} partitions to {args.out}")
+    return 0
