@@ -95,21 +95,22 @@ fdi_real fdi_corrected_fuel_flow(const fdi_real *field)
 #if FDI_USES_TRACKER
 void fdi_off_column(const fdi_real *l, uint32_t ns, uint32_t j, fdi_real *v)
 {
-    fdi_real a[FDI_MAX_SENSORS]; /* the column, from row j down */
+    const uint32_t first = ((j * (j + 1u)) / 2u) + j; /* row j's entry j */
     fdi_real aa = (fdi_real)0;
     fdi_real av = (fdi_real)0;
     fdi_real s;
-    uint32_t at = ((j * (j + 1u)) / 2u) + j; /* row i's entry j; row i + 1's is i + 1 later */
+    uint32_t at = first; /* row i's entry j; row i + 1's is i + 1 later */
     uint32_t i;
     for (i = j; i < ns; ++i) {
-        a[i] = l[at];
-        aa += a[i] * a[i];
-        av += a[i] * v[i];
+        aa += l[at] * l[at];
+        av += l[at] * v[i];
         at += i + 1u;
     }
     s = av / aa;
+    at = first;
     for (i = j; i < ns; ++i) {
-        v[i] = v[i] - (s * a[i]);
+        v[i] = v[i] - (s * l[at]);
+        at += i + 1u;
     }
 }
 #endif
