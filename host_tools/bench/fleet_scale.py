@@ -18,7 +18,9 @@ import resource
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -34,23 +36,42 @@ def _tracked(out: Path) -> Path:
     return dst
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def tracked_bench(
+    doc: str, engines: int, flights: int | None, more: Callable[[argparse.ArgumentParser], None]
+) -> tuple[argparse.Namespace, Path, Any]:
+    """A fleet bench's command line (--bundle, --engines, --flights when it
+    has them, --seed, --out, then its own ``more``), its output directory
+    made, and the tracked bundle loaded (without --bundle: make demo's,
+    retuned there by ``_tracked``): what every fleet bench starts with."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
     ap.add_argument("--bundle")
-    ap.add_argument("--engines", type=int, default=10000)
-    ap.add_argument("--flights", type=int, default=500)
-    ap.add_argument("--scaling-engines", type=int, default=200,
-                    help="the fleet timed with 1 and with 2 workers")  # fmt: skip
+    ap.add_argument("--engines", type=int, default=engines)
+    if flights is not None:
+        ap.add_argument("--flights", type=int, default=flights)
+    more(ap)
     ap.add_argument("--seed", type=int, default=29)
     ap.add_argument("--out", default=str(ROOT / "build" / "bench"))
     a = ap.parse_args()
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     from jetfdi.detector import selftest
+
+    return a, out, selftest.load(a.bundle or _tracked(out))
+
+
+def engine_arg(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("--engine", default="reference", help="libengine's model the fleet flies")
+
+
+def main() -> None:
+    a, out, b = tracked_bench(
+        __doc__, 10000, 500,
+        lambda ap: ap.add_argument("--scaling-engines", type=int, default=200,
+                                   help="the fleet timed with 1 and with 2 workers"),
+    )  # fmt: skip
     from jetfdi.fleet_scale import evaluate_fleet, simulated_sources
     from jetfdi.report import fleet_text
 
-    b = selftest.load(a.bundle or _tracked(out))
     runs = []
     for engines, workers in ((a.scaling_engines, 1), (a.scaling_engines, 2), (a.engines, 2)):
         t0 = time.perf_counter()

@@ -12,30 +12,19 @@ into the output directory first (as fleet_scale.py does)."""
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from fleet_scale import ROOT, _tracked  # the same tracked bundle
+from fleet_scale import engine_arg, tracked_bench  # the same tracked bundle
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--bundle")
-    ap.add_argument("--engine", default="reference", help="libengine's model the fleet flies")
-    ap.add_argument("--engines", type=int, default=200)
-    ap.add_argument("--seed", type=int, default=29)
-    ap.add_argument("--out", default=str(ROOT / "build" / "bench"))
-    a = ap.parse_args()
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
+    a, out, b = tracked_bench(__doc__, 200, None, engine_arg)
     from jetfdi.detectability import study, text
-    from jetfdi.detector import selftest
 
-    b = selftest.load(a.bundle or _tracked(out))
     t0 = time.perf_counter()
     runs = [study(b, p.phase, a.engine, a.engines, a.seed) for p in b.phases]
     for r in runs:
