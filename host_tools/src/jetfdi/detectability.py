@@ -89,43 +89,41 @@ def _faulty(
 
 def found_share(
     d: PhaseDetector, healthy: Mapping[str, Any], engine: str, onset: int, flights: int,
-    severities: Mapping[str, float], fpr: float,
-) -> tuple[dict[str, float], dict[str, float]]:  # fmt: skip
+    severities: Mapping[str, float], fpr: float, oracle: bool = False,
+) -> dict[str, float]:  # fmt: skip
     """Per fault the share of the fleet's engines found within DETECT_WITHIN
     flights of ``onset`` (the fault at its severity from then): by the
-    monitor (its phase alarms), and by the oracle told the fault's
-    direction and onset at false positive rate ``fpr``: its matched test
-    over those flights is normal with unit variance and mean the length of
-    the whitened shift the fault makes there (the sensors left, when one is
-    declared failed), found with probability Phi(mean - z(1 - fpr))."""
+    monitor (its phase alarms), or (``oracle``) by the oracle told the
+    fault's direction and onset at false positive rate ``fpr``: its matched
+    test over those flights is normal with unit variance and mean the
+    length of the whitened shift the fault makes there (the sensors left,
+    when one is declared failed), found with probability Phi(mean - z(1 - fpr))."""
     from jetfdi.calibration import _norm_quantile
 
     E = int(np.max(healthy["engine"])) + 1
     F = len(severities)
     rows = _faulty(healthy, engine, onset, severities)
-    v = judge_phase(d, rows, range(E * F), flights)
-    ours = v.alarm[:, onset : onset + DETECT_WITHIN].any(axis=1).reshape(F, E).mean(axis=1)
-    # the oracle: the whitened shift (e faulty - e healthy) over the window's rows
-    det = d.detection
-    assert isinstance(det, ResidualVectorSpec)
-    base = {c: np.tile(np.asarray(a), F) if np.asarray(a).dtype.kind == "f" else a
-            for c, a in healthy.items()}  # fmt: skip
-    win = (np.asarray(rows["flight"]) >= onset) & (np.asarray(rows["flight"]) < flights)
-    fcols = {c: np.asarray(a)[win] for c, a in rows.items() if np.asarray(a).dtype.kind == "f"}
-    hcols = {c: np.asarray(a)[win] for c, a in base.items() if np.asarray(a).dtype.kind == "f"}
-    status, regime = d.located(fcols)
-    ok = status == 0
-    k = np.where(ok, regime, -1)
-    du = det.residuals(fcols, k)[1] - det.residuals(hcols, k)[1]  # (sensors, rows), projected
-    energy = np.where(ok, np.sum(np.nan_to_num(du) ** 2, axis=0), 0.0)
-    eng = np.asarray(rows["engine"])[win].astype(np.int64)
-    mean = np.sqrt(np.bincount(eng, weights=energy, minlength=E * F)).reshape(F, E)
-    z = _norm_quantile(1.0 - fpr)
-    phi = 0.5 * (1.0 + np.vectorize(math.erf)((mean - z) / math.sqrt(2.0)))
-    oracle = phi.mean(axis=1)
-    names = list(severities)
-    return ({f: float(ours[i]) for i, f in enumerate(names)},
-            {f: float(oracle[i]) for i, f in enumerate(names)})  # fmt: skip
+    if not oracle:
+        v = judge_phase(d, rows, range(E * F), flights)
+        share = v.alarm[:, onset : onset + DETECT_WITHIN].any(axis=1).reshape(F, E).mean(axis=1)
+    else:  # the whitened shift (e faulty - e healthy) over the window's rows
+        det = d.detection
+        assert isinstance(det, ResidualVectorSpec)
+        base = {c: np.tile(np.asarray(a), F) if np.asarray(a).dtype.kind == "f" else a
+                for c, a in healthy.items()}  # fmt: skip
+        win = (np.asarray(rows["flight"]) >= onset) & (np.asarray(rows["flight"]) < flights)
+        fcols = {c: np.asarray(a)[win] for c, a in rows.items() if np.asarray(a).dtype.kind == "f"}
+        hcols = {c: np.asarray(a)[win] for c, a in base.items() if np.asarray(a).dtype.kind == "f"}
+        status, regime = d.located(fcols)
+        ok = status == 0
+        k = np.where(ok, regime, -1)
+        du = det.residuals(fcols, k)[1] - det.residuals(hcols, k)[1]  # (sensors, rows), projected
+        energy = np.where(ok, np.sum(np.nan_to_num(du) ** 2, axis=0), 0.0)
+        eng = np.asarray(rows["engine"])[win].astype(np.int64)
+        mean = np.sqrt(np.bincount(eng, weights=energy, minlength=E * F)).reshape(F, E)
+        z = _norm_quantile(1.0 - fpr)
+        share = (0.5 * (1.0 + np.vectorize(math.erf)((mean - z) / math.sqrt(2.0)))).mean(axis=1)
+    return {f: float(share[i]) for i, f in enumerate(severities)}
 
 
 def least_found(
@@ -140,14 +138,15 @@ def least_found(
         lo = {f: math.log(MIN_PCT) for f in faults}
         hi = {f: math.log(MAX_PCT) for f in faults}
         top = found_share(d, healthy, engine, onset, flights, dict.fromkeys(faults, MAX_PCT),
-                          fpr)[who]  # fmt: skip
+                          fpr, oracle=who == 1)  # fmt: skip
         live = [f for f in faults if top[f] >= TPR_TARGET]
         for _ in range(STEPS):
             if not live:
                 break
             mid = {f: 0.5 * (lo[f] + hi[f]) for f in live}
             share = found_share(d, healthy, engine, onset, flights,
-                                {f: math.exp(m) for f, m in mid.items()}, fpr)[who]  # fmt: skip
+                                {f: math.exp(m) for f, m in mid.items()}, fpr,
+                                oracle=who == 1)  # fmt: skip
             for f in live:
                 if share[f] >= TPR_TARGET:
                     hi[f] = mid[f]

@@ -130,6 +130,8 @@ class ResidualVectorSpec:
         self.n = len(phase.sensors)
         self.corrected = phase.correction == "standard-day"
         self.factor = [corrected.sensor_factor(c) if self.corrected else 0 for c in self.sensors]
+        # per regime the whitening in ``real`` (a failed sensor's projection reads it)
+        self.whitening = [[real(v) for v in r.whitening] for r in phase.regimes]
         # per regime the normalisation as the C holds it: min and span in ``real``
         self.norm = [
             (
@@ -213,8 +215,7 @@ class ResidualVectorSpec:
         (``off_column``); u as it is when none is."""
         if self.out < 0:
             return u
-        R = self.real
-        return off_column(u, [R(v) for v in self.phase.regimes[k].whitening], self.out, R)
+        return off_column(u, self.whitening[k], self.out, self.real)
 
     def decide(self, state: Ring | TrackedState, x: Mapping[str, float], k: int) -> Decision | None:
         """Steps 4-6 for a snapshot in regime ``k``; None: MODEL_NONFINITE.
