@@ -342,15 +342,17 @@ test-target-one: firmware
 # isolates by signatures (issue 16); its references' tables (5.9 KB of
 # model) and the signatures' walk take it past make firmware's 8 KiB, so the
 # rv fixtures have issue 26's limits instead, enforced: 10 KiB of runtime +
-# models (rv fixture 10,096 B, scan fixture 10,224 B) and 1.5 KiB of
-# fdi_state (1,028 B and 1,428 B).
+# models (rv fixture 10,108 B) and 1.5 KiB of fdi_state (1,028 B and 1,428 B);
+# the scan fixture 10.25 KiB (10,288 B: issue 29's two-stage ring test, +64 B,
+# took 560 instructions off every scan step; it had 4 B left).
 # FIXTURE_SCAN: the rv fixture's tables with the scan statistic (issue 26),
 # through the target run and the libfdi checks as the rv fixture is.
 FW_SIZE_RV := --text-limit 10240 --state-limit 1536
+FW_SIZE_SCAN := --text-limit 10496 --state-limit 1536
 FIXTURE_SCAN ?= tests/data/bundle_rv_scan.json
 SCAN_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_SCAN) GEN=$(BUILD)/gen/scan \
           FW=$(BUILD)/firmware-scan FUZZ=$(BUILD)/fuzz-scan FDI_CHECK_OUT=$(BUILD)/checks-scan \
-          FLIGHT_REFERENCE=float32 FW_SIZE_FLAGS="$(FW_SIZE_RV)"
+          FLIGHT_REFERENCE=float32 FW_SIZE_FLAGS="$(FW_SIZE_SCAN)"
 test-target-scan:
 	@$(SCAN_MAKE) test-target-one
 test-fdi-checks-scan:

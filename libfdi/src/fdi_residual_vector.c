@@ -169,8 +169,31 @@ static bool fdi_residual_vector_whiten(const fdi_residual_vector *rm,
  * where the scan left them: no copy on a new best, the same work for every
  * sequence. A held value beyond FDI_VALUE_LIMIT or NaN (a corrupt ring: no
  * commit writes one) makes the statistic FDI_UNREACHABLE, as the window's sum
- * does, and fdi_step refuses the state. At most window x n_sensors additions
- * and bound tests. */
+ * does, and fdi_step refuses the state. The test is in two stages, exact
+ * together: the held values' sum of squares within FDI_VALUE_LIMIT^2 bounds
+ * every one of them (one product each; NaN or an overflow fails it), and
+ * only when it does not hold is each value tested (fdi_residual_vector_held,
+ * the old test on every value: 5 of the inner loop's 12 instructions, a
+ * state's rows far from the limit never need it). At most window x
+ * n_sensors additions and products, and as many bound tests when the first
+ * stage fails. */
+/* Every held value of the ring's first w rows, whether the scan reads it
+ * or not, within FDI_VALUE_LIMIT: the scan's second stage. w x n_sensors
+ * bound tests. */
+static bool fdi_residual_vector_held(const fdi_residual_vector_state *rs, uint32_t ns,
+                                     uint32_t w)
+{
+    bool ok = true;
+    uint32_t r;
+    uint32_t c;
+    for (r = 0u; r < w; ++r) {
+        for (c = 0u; c < ns; ++c) {
+            ok = ok && fdi_bounded(rs->ring[r][c], FDI_VALUE_LIMIT);
+        }
+    }
+    return ok;
+}
+
 static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
                                          const fdi_residual_vector_state *rs, const fdi_real *u,
                                          fdi_real *contributions)
@@ -183,8 +206,8 @@ static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
     const fdi_real *best_s = u;
     fdi_real best = (fdi_real)0;
     uint32_t best_k = 1u;
-    uint32_t slot = rs->head; /* the newest held value is one slot before it */
-    uint32_t bad = 0u;        /* 1: a held value no commit writes */
+    uint32_t slot = rs->head;     /* the newest held value is one slot before it */
+    fdi_real held_sq = (fdi_real)0; /* the held values' sum of squares */
     uint32_t c;
     uint32_t k;
     if (n > 0u) { /* k = 1: S(1) = u */
@@ -206,7 +229,7 @@ static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
             const fdi_real h = held[c];
             cur[c] = prev[c] + h;
             total += cur[c] * cur[c];
-            bad |= fdi_flag(!fdi_bounded(h, FDI_VALUE_LIMIT));
+            held_sq += h * h;
             ++c;
         } while (c < ns);
         stat = total / (fdi_real)k;
@@ -220,7 +243,9 @@ static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
     for (c = 0u; c < ns; ++c) {
         contributions[c] = (best_s[c] * best_s[c]) / (fdi_real)best_k;
     }
-    if (bad != 0u) {
+    /* all within the limit when their squares' sum is (else each is tested) */
+    if (!(held_sq <= (FDI_VALUE_LIMIT * FDI_VALUE_LIMIT)) &&
+        !fdi_residual_vector_held(rs, ns, w)) {
         best = FDI_UNREACHABLE;
     }
     return best;

@@ -426,6 +426,58 @@ static int32_t failable(int32_t *phase)
     return -1;
 }
 
+/* With `field` (the phase's first sensor) declared failed in *st: a
+ * statistic between that sensor's own threshold and the phase's alarms.
+ * From the first judged golden row of phase p whose statistic is below the
+ * out threshold, the reading of `moved` is scaled up, bisected (60 halvings)
+ * to just past the out threshold; the state is as it was after. */
+static void between_thresholds(fdi_state *st, int32_t p, int32_t field, uint32_t moved)
+{
+    static fdi_state declared;
+    const fdi_residual_vector *rm = fdi_phases[p]->residual_vector;
+    const fdi_real low = rm->out_threshold[0]; /* field is sensor[0]: out 1 */
+    fdi_snapshot snap;
+    fdi_result res;
+    uint32_t i;
+    uint32_t k;
+    int found = 0;
+    declared = *st;
+    assert_true(low < rm->threshold);
+    for (i = 0u; (i < FDI_GOLDEN_ROWS) && (found == 0); ++i) {
+        fdi_real base;
+        fdi_real lo = (fdi_real)0;
+        fdi_real hi = (fdi_real)1;
+        if ((fdi_golden_in[i].phase != p) || (fdi_golden_out[i].status != FDI_OK)) {
+            continue;
+        }
+        golden_snapshot(i, &snap);
+        snap.field[field] = (fdi_real)NAN;
+        base = snap.field[moved];
+        *st = declared;
+        if ((fdi_step(st, &snap, &res) != FDI_OK) || !(res.statistic[0] < low)) {
+            continue;
+        }
+        for (k = 0u; (k < 60u) && (found == 0); ++k) { /* halvings: bounded */
+            const fdi_real mid = lo + ((hi - lo) / (fdi_real)2);
+            fdi_status s;
+            snap.field[moved] = base * ((fdi_real)1 + mid);
+            *st = declared;
+            s = fdi_step(st, &snap, &res);
+            if ((s == FDI_OK) && (res.statistic[0] > low) && (res.statistic[0] < rm->threshold)) {
+                assert_int_equal(res.alarm, 1); /* judged at its own threshold */
+                found = 1;
+            } else if ((s != FDI_OK) || (res.statistic[0] > low)) {
+                hi = mid;
+            } else {
+                assert_int_equal(res.alarm, 0);
+                lo = mid;
+            }
+        }
+    }
+    assert_true(found);
+    *st = declared;
+}
+
 /* fdi_sensor_out (issue 29): refused (nothing written) for NULL, a field out
  * of range or watched by no phase, a state fdi_step refuses, a second sensor
  * while one is out; declared, the phase's latches, window and isolation
@@ -475,6 +527,7 @@ static void test_sensor_out(void **unused)
                         sizeof ps->residual_vector.tracked.base);
     assert_int_equal(fdi_sensor_out(&st, field), FDI_OK); /* the same again: as it was */
     other = fdi_phases[p]->residual_vector->sensor[1];
+    between_thresholds(&st, p, field, other);
     before = st;
     assert_int_equal(fdi_sensor_out(&st, (int32_t)other), FDI_BAD_ARGUMENT); /* one at a time */
     assert_memory_equal(&st, &before, sizeof st);
