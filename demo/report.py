@@ -485,8 +485,11 @@ def build(demo: Path, out: Path) -> None:
     )
     pg.figure(fig_signatures(b, out), "the fault signatures (constant term)")
 
-    fl = (load(demo, "fleet.json") or {}).get("fleet")
-    if fl:
+    fleet = (load(demo, "fleet.json") or {}).get("fleet")
+    if fleet:
+        from jetfdi.fleet_evaluation import EITHER, phases_of
+
+        fl = phases_of(fleet)
         pg.heading("A fleet that ages")
         first = next(iter(fl.values()))
         pg.para(
@@ -506,6 +509,11 @@ def build(demo: Path, out: Path) -> None:
                          f"{100 * m['correct_classification_rate']:.1f} %", f"{m['kappa']:.3f}",
                          f"{100 * m['sensor_named_right']:.1f} %",
                          "-" if worst is None else f"{worst:.2f}"])  # fmt: skip
+        e = fleet.get(EITHER)
+        if e is not None:  # a flight alarms when either snapshot does (ProDiMES's count)
+            rows.append([EITHER, f"{e['false_positive_rate']:.2e}",
+                         f"{100 * e['true_positive_rate_within_5']:.1f} %",
+                         "-", "-", "-", "-", "-"])  # fmt: skip
         pg.table(["phase", "false positives per engine-flight (target <= 0.001)",
                   "2-5 % faults found within 5 flights (target 95 %)",
                   "... of those an oracle finds", "correct classification (90 %)",

@@ -357,3 +357,38 @@ def test_a_written_fleet_is_judged_as_the_simulated_one(
         assert rounded(evaluate_fleet(noisy, [str(p) for p in paths], "serial")) == want
     with pytest.raises(ValueError, match="new or an empty directory"):
         write_fleet(tmp_path / "csv", "reference", 5, 110, 7)
+
+
+def test_either_phase_counts_a_flight_once_and_its_first_alarm() -> None:
+    """ProDiMES's engine-flight: a flight alarms when either phase's snapshot
+    does (counted once when both do), is judged when either is; the latency
+    is the first flight from the onset that either phase alarms."""
+    from jetfdi.fleet_evaluation import EITHER, PhaseVerdicts, _either_records, summarise_either
+
+    E, T = 2, 12
+
+    def verdicts(alarm_at: list[tuple[int, int]]) -> PhaseVerdicts:
+        a = np.zeros((E, T), dtype=bool)
+        for e, t in alarm_at:
+            a[e, t] = True
+        z = np.zeros((E, T))
+        return PhaseVerdicts(np.arange(E), a, np.ones((E, T), dtype=bool), z,
+                             np.full((E, T), "", dtype=str), np.zeros((E, T, 1)),
+                             np.zeros((E, 1)), np.zeros((E, T, 1)), z)  # fmt: skip
+
+    tr = {"onset": np.array([-1, 6]), "label": np.array(["none", "HT_eff"]),
+          "kind": np.array(["none", "component"]), "size": np.array([0.0, 3.0])}  # fmt: skip
+    takeoff = verdicts([(0, 2), (0, 3), (1, 1), (1, 8)])
+    cruise = verdicts([(0, 2), (1, 7)])
+    recs = _either_records([(None, takeoff, tr), (None, cruise, tr)])  # type: ignore[list-item]
+    assert [r["false_positives"] for r in recs] == [2, 1]  # flight 2 once; engine 1: flight 1
+    assert [r["clean_flights"] for r in recs] == [T, 6]
+    assert recs[1]["latency"] == 1  # cruise at 7, take-off at 8
+    s = summarise_either(recs)
+    assert s["false_positive_rate"] == pytest.approx(3 / (T + 6))
+    assert s["true_positive_rate_within_5"] == 1.0 and s["true_positive_by_fault"]["HT_eff"] == 1.0
+    assert EITHER not in ("takeoff", "cruise")
+    other = verdicts([])
+    other.engines = np.array([0, 5])
+    with pytest.raises(ValueError, match="different engines"):
+        _either_records([(None, takeoff, tr), (None, other, tr)])  # type: ignore[list-item]

@@ -39,6 +39,9 @@ COMPONENT_FAULTS = tuple(f for f in FAULTS if f != "none")
 NONE = "none"
 DETECT_WITHIN = 5  # flights: the issue's true positive window
 DETERIORATION_AT = 1000  # flights: where the deterioration estimate is judged
+# The engine-flight as ProDiMES counts it: an alarm of either phase at a flight
+# (both snapshots of the flight judged together; ``summarise``'s key beside the phases).
+EITHER = "either phase"
 
 
 @dataclass
@@ -376,7 +379,73 @@ def records(
                 "deterioration": det_err.get(i),
             })  # fmt: skip
         out[phase] = recs
+    if len(seen) > 1:
+        out[EITHER] = _either_records(seen)
     return out
+
+
+def _either_records(
+    seen: Sequence[tuple[PhaseDetector, PhaseVerdicts, Any]],
+) -> list[dict[str, Any]]:
+    """Per engine a record of its flights as ProDiMES counts them: a flight
+    alarms when either phase's snapshot does, is judged when either is, and
+    is fault-free when judged before the onset; the latency is the first
+    flight from the onset on that alarms."""
+    _, v0, tr = seen[0]
+    for _, v, _ in seen[1:]:
+        if v.alarm.shape != v0.alarm.shape or not np.array_equal(v.engines, v0.engines):
+            raise ValueError("the phases' verdicts are of different engines or flights")
+    alarm = np.logical_or.reduce([v.alarm for _, v, _ in seen])
+    judged = np.logical_or.reduce([v.judged for _, v, _ in seen])
+    T = alarm.shape[1]
+    onset = np.asarray(tr["onset"])
+    clean = judged & ~((onset[:, None] >= 0) & (np.arange(T)[None, :] >= onset[:, None]))
+    recs = []
+    for i in range(alarm.shape[0]):
+        o = int(onset[i])
+        judged_at = np.flatnonzero(judged[i])
+        hit = np.flatnonzero(alarm[i, o:]) if o >= 0 else np.zeros(0, dtype=np.int64)
+        recs.append({
+            "engine": int(v0.engines[i]), "label": str(tr["label"][i]),
+            "kind": str(tr["kind"][i]), "size": float(tr["size"][i]), "onset": o,
+            "learning": bool(o >= 0 and (len(judged_at) == 0 or o < judged_at[0])),
+            "latency": int(hit[0]) if len(hit) else None,
+            "false_positives": int((alarm[i] & clean[i]).sum()),
+            "clean_flights": int(clean[i].sum()),
+        })  # fmt: skip
+    return recs
+
+
+def summarise_either(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The detection figures of ``EITHER``'s records: the false positive
+    rate per fault-free engine-flight (either snapshot alarming), the true
+    positive rate of 2-5 % component faults within DETECT_WITHIN flights
+    (overall and per fault), the latency."""
+    judged = [r for r in recs if not r["learning"]]
+    comp = [r for r in judged if r["onset"] >= 0 and r["kind"] == "component"
+            and 2.0 <= r["size"] <= 5.0]  # fmt: skip
+    within = [r for r in comp if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
+    lats = [r["latency"] for r in judged if r["onset"] >= 0 and r["latency"] is not None]
+    fp = sum(r["false_positives"] for r in recs)
+    clean = sum(r["clean_flights"] for r in recs)
+    return {
+        "engines": len(recs),
+        "judged_fault_free_flights": clean,
+        "false_positives": fp,
+        "false_positive_rate": fp / max(clean, 1),
+        "component_2_5pct_engines": len(comp),
+        "true_positive_rate_within_5": len(within) / max(len(comp), 1),
+        "true_positive_by_fault": {
+            f: _share([r for r in comp if r["label"] == f]) for f in COMPONENT_FAULTS
+        },
+        "latency_median_flights": float(np.median(lats)) if lats else None,
+        "latency_p90_flights": float(np.percentile(lats, 90)) if lats else None,
+    }
+
+
+def phases_of(fleet: Mapping[str, Any]) -> dict[str, Any]:
+    """``summarise``'s figures of each phase (without ``EITHER``'s)."""
+    return {k: v for k, v in fleet.items() if k != EITHER}
 
 
 def summarise(
@@ -394,6 +463,8 @@ def summarise(
     engine was still learning is left out (not judged)."""
     out: dict[str, Any] = {}
     for phase, recs in per_phase.items():
+        if phase == EITHER:
+            continue
         ph = b.phase(phase)
         classes = [NONE, *COMPONENT_FAULTS, *getattr(ph, "sensors", ())]
         cm = np.zeros((len(classes), len(classes)), dtype=np.int64)
@@ -465,6 +536,8 @@ def summarise(
                 else [float(x) for x in np.median(raw, axis=0)],
             },
         }
+    if EITHER in per_phase:
+        out[EITHER] = summarise_either(per_phase[EITHER])
     return out
 
 
@@ -509,7 +582,7 @@ def oracle_severities(b: Bundle, phase: str, failed: str | None = None) -> dict[
     return out
 
 
-def _share(rs: list[dict[str, Any]]) -> float | None:
+def _share(rs: Sequence[Mapping[str, Any]]) -> float | None:
     if not rs:
         return None
     return sum(r["latency"] is not None and r["latency"] < DETECT_WITHIN for r in rs) / len(rs)

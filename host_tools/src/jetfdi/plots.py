@@ -441,8 +441,10 @@ def fleet_figures(fleet: dict[str, Any], out: Path) -> list[Path]:
     the deterioration estimate's error per component."""
     plt = _plt()
     out.mkdir(parents=True, exist_ok=True)
+    from jetfdi.fleet_evaluation import phases_of
+
     written = []
-    for phase, m in fleet.items():
+    for phase, m in phases_of(fleet).items():
         fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
         tp = m["true_positive_by_fault"]
         names = [f for f, v in tp.items() if v is not None]

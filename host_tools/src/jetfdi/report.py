@@ -231,8 +231,10 @@ def evaluation_text(report: dict[str, Any]) -> list[str]:
 
 def fleet_text(fleet: dict[str, Any]) -> list[str]:
     """A fleet's figures per phase, ProDiMES's metrics first."""
+    from jetfdi.fleet_evaluation import EITHER, phases_of
+
     out = []
-    for phase, m in fleet.items():
+    for phase, m in phases_of(fleet).items():
         lat = m["latency_median_flights"]
         out += [
             f"{phase}: {m['engines']} engines, {m['faulty_engines']} with a fault judged",
@@ -262,4 +264,17 @@ def fleet_text(fleet: dict[str, Any]) -> list[str]:
                             zip(det["components"], det["median_abs_error_pct"], strict=True))
                 + f" % points (95th percentile at most {worst:.3f})"
             )  # fmt: skip
+    e = fleet.get(EITHER)
+    if e is not None:  # the engine-flight as ProDiMES counts it
+        lat = e["latency_median_flights"]
+        out += [
+            f"either phase (a flight alarms when either snapshot does): {e['engines']} engines",
+            f"  false positive rate {e['false_positive_rate']:.2e} per engine-flight "
+            f"({e['false_positives']} of {e['judged_fault_free_flights']} fault-free flights)",
+            f"  component faults 2-5 %: {e['true_positive_rate_within_5']:.1%} detected within 5 "
+            f"flights ({e['component_2_5pct_engines']} engines); latency median "
+            f"{'n/a' if lat is None else f'{lat:g}'} flights",
+            "  per fault: "
+            + ", ".join(f"{f} {_rate(v)}" for f, v in e["true_positive_by_fault"].items()),
+        ]
     return out
