@@ -341,18 +341,18 @@ test-target-one: firmware
 # and double disagree at take-off (libfdi/README.md, "float or double"). It
 # isolates by signatures (issue 16); its references' tables (5.9 KB of
 # model) and the signatures' walk take it past make firmware's 8 KiB, so the
-# rv fixtures have issue 26's limits instead, enforced: 10 KiB of runtime +
-# models (rv fixture 10,108 B) and 1.5 KiB of fdi_state (1,028 B and 1,428 B);
-# the scan fixture 10.25 KiB (10,288 B: issue 29's two-stage ring test, +64 B,
-# took 560 instructions off every scan step; it had 4 B left).
+# rv fixtures have their own limits instead, enforced: 10.5 KiB of runtime +
+# models (rv fixture 10,332 B, scan fixture 10,512 B) and 1.5 KiB of fdi_state
+# (1,028 B and 1,428 B). Issue 26 set 10 KiB; issue 29 took the walk out of
+# fdi_step into fdi_isolate (+224 B: every step within its bound) and the scan's
+# ring test into two stages (+64 B: 560 instructions off every scan step).
 # FIXTURE_SCAN: the rv fixture's tables with the scan statistic (issue 26),
 # through the target run and the libfdi checks as the rv fixture is.
-FW_SIZE_RV := --text-limit 10240 --state-limit 1536
-FW_SIZE_SCAN := --text-limit 10496 --state-limit 1536
+FW_SIZE_RV := --text-limit 10752 --state-limit 1536
 FIXTURE_SCAN ?= tests/data/bundle_rv_scan.json
 SCAN_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_SCAN) GEN=$(BUILD)/gen/scan \
           FW=$(BUILD)/firmware-scan FUZZ=$(BUILD)/fuzz-scan FDI_CHECK_OUT=$(BUILD)/checks-scan \
-          FLIGHT_REFERENCE=float32 FW_SIZE_FLAGS="$(FW_SIZE_SCAN)"
+          FLIGHT_REFERENCE=float32 FW_SIZE_FLAGS="$(FW_SIZE_RV)"
 test-target-scan:
 	@$(SCAN_MAKE) test-target-one
 test-fdi-checks-scan:
@@ -364,8 +364,9 @@ firmware-scan:
 # through the target run and the checks; the tracker's code, its part of the
 # state (a baseline, its start and the inputs' mean per phase: 1,628 B) and
 # fdi_baseline are compiled for it alone (FDI_USES_TRACKER), so it has its
-# own limits: FW_SIZE_TRACKED (11,303 B of runtime + models).
-FW_SIZE_TRACKED := --text-limit 12288 --state-limit 2048
+# own limits: FW_SIZE_TRACKED (12.5 KiB: 12,489 B of runtime + models with
+# fdi_sensor_out and fdi_isolate; 2 KiB of state, 1,628 B).
+FW_SIZE_TRACKED := --text-limit 12800 --state-limit 2048
 FIXTURE_TRACKED ?= tests/data/bundle_rv_tracked.json
 TRACKED_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_TRACKED) GEN=$(BUILD)/gen/tracked \
           FW=$(BUILD)/firmware-tracked FUZZ=$(BUILD)/fuzz-tracked FDI_CHECK_OUT=$(BUILD)/checks-tracked \

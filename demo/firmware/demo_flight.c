@@ -3,7 +3,8 @@
  * The generated model (fdi_model.h/.c, `jetfdi codegen`) is linked with
  * libfdi; the caller owns the state (a static object here: no heap); each
  * snapshot goes in as an fdi_snapshot (the phase and the fields in
- * FDI_FIELDS order) and fdi_step says what it found. The scenarios are
+ * FDI_FIELDS order) and fdi_step says what it found; when the isolation
+ * window is full (fdi_result.due) fdi_isolate walks it. The scenarios are
  * engine_sim flights embedded as fdi_flights.h (tests/fdi/flight_vectors.py),
  * each with the detector specification's verdict, which the firmware must
  * share. Per scenario it prints when it detected, what it named (fault,
@@ -53,7 +54,7 @@ typedef struct {
     uint32_t steps, refused;
     uint32_t insns_min, insns_max, insns_sum;
     uint32_t insns_healthy_max; /* the worst step before any alarm */
-    uint32_t insns_decision;    /* the step that decided the isolation */
+    uint32_t insns_decision;    /* fdi_isolate: the walk that decided the isolation */
 } scenario_outcome;
 
 static void fly(const fdi_flight *f, scenario_outcome *o)
@@ -76,6 +77,7 @@ static void fly(const fdi_flight *f, scenario_outcome *o)
         uint32_t t0;
         uint32_t t1;
         uint32_t n;
+        uint32_t walk = 0u; /* fdi_isolate's instructions, when it walked */
         /* the sensor drivers' readings, in FDI_FIELDS order */
         snap.phase = f->phase;
         for (j = 0u; j < (uint32_t)FDI_N_FIELDS; ++j) {
@@ -85,6 +87,14 @@ static void fly(const fdi_flight *f, scenario_outcome *o)
         (void)fdi_step(&state, &snap, &res);
         t1 = board_now();
         n = board_insns(t0, t1);
+        if ((res.status == FDI_OK) && (res.due != 0u)) {
+            /* the isolation window is full: its walk, once, where the firmware has
+             * the time (here at once; a lower-priority task would do) */
+            t0 = board_now();
+            (void)fdi_isolate(&state, snap.phase, &res);
+            t1 = board_now();
+            walk = board_insns(t0, t1);
+        }
         o->steps++;
         o->insns_sum += n;
         o->insns_min = (n < o->insns_min) ? n : o->insns_min;
@@ -102,7 +112,7 @@ static void fly(const fdi_flight *f, scenario_outcome *o)
         if ((res.isolated != 0u) && (o->isolated_at < 0)) {
             o->isolated_at = (int32_t)i;
             o->decision = res;
-            o->insns_decision = n;
+            o->insns_decision = walk;
         }
     }
 }

@@ -80,7 +80,9 @@ int main(int argc, char **argv)
         } else {
             (void)memset(&before, 0, sizeof before);
         }
-        (void)fdi_step(&st, &snap, &res);
+        if ((fdi_step(&st, &snap, &res) == FDI_OK) && (res.due != 0u)) {
+            (void)fdi_isolate(&st, snap.phase, &res); /* the walk: counted with its step */
+        }
         kind = kind_of(&before, &res);
         (void)sprintf(label, "step %d %s", k, kind);
         CALLGRIND_DUMP_STATS_AT(label);

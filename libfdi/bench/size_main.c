@@ -20,7 +20,8 @@ int main(void)
         snap.field[i] = (fdi_real)in;
     }
     (void)fdi_init(&st);
-    return (int)fdi_step(&st, &snap, &res);
+    (void)fdi_step(&st, &snap, &res);
+    return (int)fdi_isolate(&st, 0, &res);
 }
 #elif defined(SIZE_BASELINE)
 #include "baseline.h"

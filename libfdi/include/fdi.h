@@ -138,6 +138,7 @@ typedef struct {
                           signatures; 0: none */
     uint8_t learning;  /* a tracked phase learning its baseline (residual_vector's
                           tracker, fdi_relearn): no statistic, no alarm */
+    uint8_t due;       /* the isolation window is full: fdi_isolate walks it (then 0) */
     fdi_real severity; /* the fault's severity estimate, % (a sensor named: its bias) */
     fdi_real margin;   /* the runner-up's share of |u|^2 left minus the best's */
 } fdi_result;
@@ -146,10 +147,28 @@ typedef struct {
  * flight or a reset does). A state must be made by it before fdi_step. */
 fdi_status fdi_init(fdi_state *state);
 
-/* One snapshot, the specification's steps 1-9: validate, envelope, regime,
+/* One snapshot, the specification's steps 1-8: validate, envelope, regime,
  * residuals, statistic, decision, isolation residuals (once detected),
- * commit, walk (when the isolation window is full). */
+ * commit. When the snapshot fills the isolation window, result->due is 1:
+ * step 9, the walk, is fdi_isolate's. Its cost is bounded per snapshot
+ * (libfdi/README.md, "Instructions per fdi_step"). */
 fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *result);
+
+/* Step 9 of the phase whose isolation window is full (result->due of its
+ * last fdi_step): the walk (the fault tree's nodes, or every signature, bias
+ * and pair fitted), its outcome latched and written into result's isolation
+ * fields (detected, collected, isolated, fault, path, means and signatures'
+ * fields; due 0), the rest of result as the step left it: called with that
+ * step's result, result is what the specification's step reports. Once
+ * per isolation window, and its cost is the walk's alone, so that firmware
+ * runs it where it has the time (a lower-priority task) and fdi_step stays
+ * within its bound. Called before the phase's next snapshot, the isolation
+ * is the specification's; a snapshot of the phase while it is due is judged
+ * (detection goes on) but not collected. FDI_BAD_ARGUMENT for NULL;
+ * FDI_UNKNOWN_PHASE for a phase the model has none for; FDI_BAD_STATE as
+ * fdi_step (nothing written); FDI_OK, and nothing walked (due 0), when the
+ * phase's window is not full. */
+fdi_status fdi_isolate(fdi_state *state, int32_t phase, fdi_result *result);
 
 /* After an engine wash or a sensor change: every phase learns anew. A tracked
  * phase (residual_vector's tracker) empties its window and learns its

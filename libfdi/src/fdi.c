@@ -239,7 +239,6 @@ static bool fdi_state_bounded(const fdi_phase_model *pm, const fdi_phase_state *
     uint32_t bad = fdi_flag(ps->detected > 1u) | fdi_flag(ps->isolated > ps->detected) |
                    fdi_flag(ps->fault >= (uint8_t)FDI_N_FAULTS) |
                    fdi_flag(ps->collected > window) |
-                   fdi_flag((ps->collected == window) && (window != 0u) && (ps->isolated == 0u)) |
                    fdi_flag((ps->isolated == 0u) && (ps->fault != (uint8_t)FDI_FAULT_NONE));
     if (det != NULL) {
         bad |= fdi_flag(!det->bounded(pm, ps));
@@ -268,6 +267,30 @@ static bool fdi_phase_checked(const fdi_state *state, uint32_t p, const fdi_phas
         ok = fdi_state_bounded(pm, &state->phase[p], *det, *iso, *window);
     }
     return ok;
+}
+
+/* The phase's isolation window full and not yet walked (fdi_isolate's to
+ * do): the first window (not isolated), or a re-armed one (isolated, its
+ * last walk unsettled: a settled walk leaves its window full). */
+static bool fdi_due(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                    const fdi_isolation_ops *iso, uint16_t window)
+{
+    return (iso != NULL) && (window != 0u) && (ps->collected == window) &&
+           ((ps->isolated == 0u) || !iso->settled(pm, ps));
+}
+
+/* The phase's latches and isolation into result (fdi_step, fdi_isolate). */
+static void fdi_report(const fdi_phase_model *pm, const fdi_phase_state *ps,
+                       const fdi_isolation_ops *iso, uint16_t window, fdi_result *result)
+{
+    result->detected = ps->detected;
+    result->collected = ps->collected;
+    result->isolated = ps->isolated;
+    result->fault = ps->fault;
+    result->due = fdi_due(pm, ps, iso, window) ? 1u : 0u;
+    if (iso != NULL) {
+        iso->report(pm, ps, result);
+    }
 }
 
 /* ---- the API -------------------------------------------------------------------- */
@@ -341,7 +364,8 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
      * unsettled one (re-armed: isolated, not settled) a window opens at a
      * snapshot that alarms and collects until full. The latches as they
      * were: nothing has written the state yet. */
-    if ((st == FDI_OK) && (iso != NULL) && (window != 0u)) { /* the phase isolates */
+    if ((st == FDI_OK) && (iso != NULL) && (window != 0u) && (ps->collected < window)) {
+        /* the phase isolates, its window not full (full: fdi_isolate walks it) */
         const bool alarm = result->alarm != 0u;
         if (ps->isolated == 0u) { /* the first window: from the first alarm on */
             collecting = alarm || (ps->detected != 0u);
@@ -363,26 +387,12 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         if (result->alarm != 0u) {
             ps->detected = 1u;
         }
-        if (collecting) {
-            const bool full = (uint16_t)(ps->collected + 1u) == window; /* then step 9 */
+        if (collecting) { /* full: step 9 is fdi_isolate's (result->due) */
             iso->commit(pm, ps, &isolation);
             ps->collected = (uint16_t)(ps->collected + 1u);
-            if (full) {
-                ps->fault = iso->walk(pm, ps);
-                ps->isolated = 1u;
-                if (!iso->settled(pm, ps)) { /* re-armed: a new window at the next alarm */
-                    ps->collected = 0u;
-                }
-            }
         }
         result->regime = (int8_t)regime;
-        result->detected = ps->detected;
-        result->collected = ps->collected;
-        result->isolated = ps->isolated;
-        result->fault = ps->fault;
-        if (iso != NULL) {
-            iso->report(pm, ps, result);
-        }
+        fdi_report(pm, ps, iso, window, result);
     } else if (result != NULL) {
         *result = fdi_no_result;
     } else {
@@ -390,6 +400,40 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     }
     if (result != NULL) {
         result->status = st;
+    }
+    return st;
+}
+
+fdi_status fdi_isolate(fdi_state *state, int32_t phase, fdi_result *result)
+{
+    fdi_status st = FDI_BAD_ARGUMENT;
+    const fdi_phase_model *pm = NULL;
+    const fdi_detection_ops *det = NULL;
+    const fdi_isolation_ops *iso = NULL;
+    uint16_t window = 0u;
+    if ((state != NULL) && (result != NULL)) {
+        st = FDI_UNKNOWN_PHASE;
+        if ((phase >= 0) && (phase < (int32_t)FDI_N_PHASE_IDS)) {
+            pm = fdi_phases[phase];
+        }
+    }
+    if (pm != NULL) {
+        fdi_phase_state *ps = &state->phase[phase];
+        st = FDI_BAD_STATE; /* or the window's sums as no committed values make them */
+        if (fdi_phase_checked(state, (uint32_t)phase, pm, &det, &iso, &window)) {
+            const bool due = fdi_due(pm, ps, iso, window);
+            if (!due || iso->finite(pm, ps)) {
+                st = FDI_OK;
+                if (due) { /* step 9: the walk */
+                    ps->fault = iso->walk(pm, ps);
+                    ps->isolated = 1u;
+                    if (!iso->settled(pm, ps)) { /* re-armed: a new window at the next alarm */
+                        ps->collected = 0u;
+                    }
+                }
+                fdi_report(pm, ps, iso, window, result);
+            }
+        }
     }
     return st;
 }

@@ -32,10 +32,14 @@
  *   8   commit       det->commit, the detected latch (fdi.c), iso->commit,
  *                    the collected count (fdi.c): only here does the state
  *                    change, every check passed
- *   9   walk         iso->walk, once the isolation window is full; the
- *                    isolated latch (fdi.c); unless iso->settled, re-armed:
- *                    a new window at the next alarm (signatures: unknown)
- *   -   the result   the latches (fdi.c), then iso->report
+ *   -   the result   the latches, due when the window is full (fdi.c
+ *                    fdi_report), then iso->report
+ *   9   walk         fdi_isolate (fdi.c), its own call: once the isolation
+ *                    window is full (due), iso->finite on its sums, iso->walk;
+ *                    the isolated latch; unless iso->settled, re-armed: a new
+ *                    window at the next alarm (signatures: unknown); then
+ *                    fdi_report. A window full and not walked takes no more
+ *                    snapshots (step 7 skips it).
  *
  * fdi_relearn (fdi.c) checks every phase's state as the first step does,
  * then makes each as fdi_init does but for what its detection method keeps

@@ -453,18 +453,20 @@ static bool fdi_signatures_finite(const fdi_phase_model *pm, const fdi_phase_sta
     const fdi_signatures *sg = pm->signatures;
     const fdi_signatures_state *ss = &ps->signatures;
     const fdi_real limit = FDI_VALUE_LIMIT * (fdi_real)sg->window;
+#if FDI_USES_TRACKER
     const fdi_real wide = limit * (FDI_VALUE_LIMIT * (fdi_real)FDI_MAX_SENSORS); /* |u|^2's */
     /* a tracked phase's |u|^2 (the last of its sums), else none (past them all) */
-#if FDI_USES_TRACKER
     const uint32_t energy = (pm->residual_vector->learn != 0u) ? (fdi_signatures_sums(pm) - 1u)
                                                                : (uint32_t)FDI_MAX_SIG_SUMS;
-#else
-    const uint32_t energy = (uint32_t)FDI_MAX_SIG_SUMS;
 #endif
     uint32_t bad = 0u; /* OR-ed, not branched */
     uint32_t i;
     for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+#if FDI_USES_TRACKER
         bad |= fdi_flag(!fdi_bounded(ss->sums[i], (i == energy) ? wide : limit));
+#else
+        bad |= fdi_flag(!fdi_bounded(ss->sums[i], limit));
+#endif
     }
     return bad == 0u;
 }

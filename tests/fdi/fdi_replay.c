@@ -28,7 +28,9 @@ int main(void)
         for (i = 0; i < FDI_N_FIELDS; ++i) {
             snap.field[i] = (fdi_real)rows[k].field[i];
         }
-        (void)fdi_step(&st, &snap, &res);
+        if ((fdi_step(&st, &snap, &res) == FDI_OK) && (res.due != 0u)) {
+            (void)fdi_isolate(&st, snap.phase, &res); /* step 9: the walk */
+        }
         printf("%d %d %d %d %d %d\n", (int)res.status, (int)res.regime, res.alarm, res.detected,
                res.isolated, res.fault);
     }

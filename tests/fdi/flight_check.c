@@ -28,10 +28,8 @@ static flight_step_kind kind_of(const fdi_result *r, uint32_t n_variants, uint8_
         k = STEP_REFUSED;
     } else if (r->learning != 0u) {
         k = STEP_LEARNING;
-    } else if (was_isolated != 0u) {
+    } else if (was_isolated != 0u) { /* (only fdi_isolate isolates) */
         k = STEP_ISOLATED;
-    } else if (r->isolated != 0u) {
-        k = STEP_WALK;
     } else if (was_detected != 0u) {
         k = STEP_COLLECT;
     } else if (r->detected != 0u) {
@@ -93,6 +91,15 @@ static int fly(const fdi_flight *fl, int32_t failed, const flight_clock *clock,
             const uint32_t t1 = clock->now();
             const uint32_t nv = variants_of(fdi_phases[fl->phase]);
             add_cost(&cost[kind_of(&res, nv, was_detected, was_isolated)], clock->span(t0, t1));
+        }
+        if ((res.status == FDI_OK) && (res.due != 0u)) { /* step 9, the walk: its own call */
+            if (clock != NULL) {
+                t0 = clock->now();
+            }
+            (void)fdi_isolate(&st, snap.phase, &res);
+            if (clock != NULL) {
+                add_cost(&cost[STEP_WALK], clock->span(t0, clock->now()));
+            }
         }
         if (o == NULL) {
             continue;

@@ -19,7 +19,7 @@ typedef enum {
     STEP_HEALTHY,   /* windows full, nothing detected */
     STEP_DETECT,    /* the first alarm: latches, and the first isolation snapshot */
     STEP_COLLECT,   /* detected, filling the isolation window (every node's index) */
-    STEP_WALK,      /* the isolation window's last snapshot, then the tree walk */
+    STEP_WALK,      /* fdi_isolate: the walk, once the isolation window is full */
     STEP_ISOLATED,  /* after the walk: detection only, the result latched */
     STEP_REFUSED,   /* a status other than FDI_OK */
     STEP_KINDS

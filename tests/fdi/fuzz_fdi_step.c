@@ -1,4 +1,4 @@
-/* fuzz_fdi_step.c - libFuzzer target for fdi_step and fdi_relearn (clang -fsanitize=fuzzer,address,undefined;
+/* fuzz_fdi_step.c - libFuzzer target for fdi_step, fdi_isolate and fdi_relearn (clang -fsanitize=fuzzer,address,undefined;
  * built twice by make: float and -DFDI_DOUBLE).
  *
  * The input is a sequence of records, each one snapshot stepped through one
@@ -36,6 +36,10 @@
  *     above the threshold, and are zero until it is ready; a learning phase
  *     neither ready nor alarming; a sensor named only once isolated, with no
  *     fault;
+ *   - fdi_isolate (after a step that fills the isolation window, but for
+ *     every seventh golden row: a due phase's snapshots are judged, not
+ *     collected): FDI_OK, isolated, nothing more due (FDI_BAD_STATE only
+ *     from state bytes, the state then byte-identical);
  *   - fdi_relearn: FDI_OK (FDI_BAD_STATE only from state bytes, the state
  *     then byte-identical), every phase's latches and isolation window clear;
  *   - fdi_sensor_out (a golden row's declared sensor): refused only as
@@ -162,6 +166,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         s = fdi_step(&st, &snap, &res);
 
         CHECK(s == res.status);
+        CHECK(res.due <= 1u && (res.due == 0u || s == FDI_OK));
+        if ((s == FDI_OK) && (res.due != 0u) && ((row % 7u) != 3u)) {
+            /* step 9, fdi_isolate's (not always: a due phase's next snapshots are judged,
+             * not collected) */
+            static fdi_state walked_from;
+            fdi_status w;
+            walked_from = st;
+            w = fdi_isolate(&st, snap.phase, &res);
+            CHECK(w == FDI_OK || (w == FDI_BAD_STATE && crafted));
+            if (w != FDI_OK) {
+                CHECK(memcmp(&st, &walked_from, sizeof st) == 0);
+            } else {
+                CHECK(res.due == 0u && res.isolated == 1u && res.status == FDI_OK);
+            }
+        }
         CHECK(s == FDI_OK || s == FDI_INVALID_INPUT || s == FDI_UNKNOWN_PHASE ||
               s == FDI_OUT_OF_ENVELOPE || s == FDI_MODEL_NONFINITE ||
               (s == FDI_BAD_STATE && crafted));
@@ -252,6 +271,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 for (v = 0u; v < FDI_MAX_SENSORS; ++v) {
                     CHECK(res.contributions[v] == 0);
                 }
+            }
+            /* a window full before the step (not walked: due) takes no snapshot */
+            if ((before.phase[snap.phase].isolated == 0u) && (res.collected != 0u)) {
+                const uint16_t window =
+                    (pm->isolation == (uint8_t)FDI_ISOLATION_FAULT_TREE) ? pm->fault_tree->window
+                    : (pm->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) ? pm->signatures->window
+                                                                            : 0u;
+                CHECK(before.phase[snap.phase].collected < window || crafted ||
+                      res.collected == window);
             }
             /* latched flags never clear */
             CHECK(res.detected >= before.phase[snap.phase].detected);

@@ -126,6 +126,10 @@ void golden_check(golden_report *rep)
 #endif
         before = st;
         (void)fdi_step(&st, &snap, &res);
+        if ((res.status == FDI_OK) && (res.due != 0u) &&
+            (fdi_isolate(&st, snap.phase, &res) != FDI_OK)) { /* step 9: the specification's */
+            fail(rep, i, "fdi_isolate refused the state", 1, 0);
+        }
         rep->compared++;
         if ((uint8_t)res.status != e->status) {
             fail(rep, i, "status", res.status, e->status);

@@ -119,6 +119,18 @@ static void golden_snapshot(uint32_t i, fdi_snapshot *snap)
     }
 }
 
+/* A golden row's step as the specification's: fdi_step, then fdi_isolate
+ * when it fills the isolation window (step 9). */
+static fdi_status golden_step(fdi_state *st, const fdi_snapshot *snap, fdi_result *res)
+{
+    const fdi_status s = fdi_step(st, snap, res);
+    if ((s == FDI_OK) && (res->due != 0u)) {
+        assert_int_equal(fdi_isolate(st, snap->phase, res), FDI_OK);
+        assert_int_equal(res->due, 0);
+    }
+    return s;
+}
+
 /* A corrupt state is refused (FDI_BAD_STATE), left as it was, and the
  * result is the documented refusal: never a write out of bounds. */
 static void assert_refused(fdi_state *st, const fdi_snapshot *snap)
@@ -160,7 +172,7 @@ static void test_a_corrupt_state_is_refused(void **unused)
     fdi_init(&st);
     for (i = 0u; (i < FDI_GOLDEN_ROWS) && (fdi_golden_in[i].seq == fdi_golden_in[0].seq); ++i) {
         golden_snapshot(i, &snap);
-        (void)fdi_step(&st, &snap, &res);
+        (void)golden_step(&st, &snap, &res);
         at = i;
     }
     good = st;
@@ -297,6 +309,105 @@ static void test_a_corrupt_state_is_refused(void **unused)
     assert_true(res.status != FDI_BAD_STATE);
 }
 
+/* fdi_isolate: refused (nothing written) for NULL, a phase out of range
+ * or without a model, a state fdi_step refuses, unreachable window sums;
+ * on a phase whose window is not full it walks nothing (FDI_OK, the state
+ * unchanged); the first golden step that fills a window says due, the walk
+ * latches the isolation (once: again, nothing walked), and a snapshot of
+ * the phase while due is judged but not collected, the walk after it the
+ * same. */
+static void test_isolate(void **unused)
+{
+    static fdi_state st;
+    static fdi_state due;
+    static fdi_state before;
+    static fdi_state walked;
+    fdi_snapshot snap;
+    fdi_result res;
+    uint32_t i;
+    uint32_t at = FDI_GOLDEN_ROWS;
+    int32_t p;
+    (void)unused;
+    fdi_init(&st);
+    assert_int_equal(fdi_isolate(NULL, 0, &res), FDI_BAD_ARGUMENT);
+    assert_int_equal(fdi_isolate(&st, 0, NULL), FDI_BAD_ARGUMENT);
+    assert_int_equal(fdi_isolate(&st, -1, &res), FDI_UNKNOWN_PHASE);
+    assert_int_equal(fdi_isolate(&st, (int32_t)FDI_N_PHASE_IDS, &res), FDI_UNKNOWN_PHASE);
+    for (p = 0; p < (int32_t)FDI_N_PHASE_IDS; ++p) {
+        if (fdi_phases[p] == NULL) {
+            assert_int_equal(fdi_isolate(&st, p, &res), FDI_UNKNOWN_PHASE);
+        } else { /* nothing due: nothing walked */
+            before = st;
+            assert_int_equal(fdi_isolate(&st, p, &res), FDI_OK);
+            assert_int_equal(res.due, 0);
+            assert_int_equal(res.isolated, 0);
+            assert_memory_equal(&st, &before, sizeof st);
+        }
+    }
+    for (i = 0u; i < FDI_GOLDEN_ROWS; ++i) { /* the golden rows, fdi_step alone, to a full window */
+        if ((i > 0u) && (fdi_golden_in[i].seq != fdi_golden_in[i - 1u].seq)) {
+            fdi_init(&st);
+        }
+        golden_snapshot(i, &snap);
+        if ((fdi_golden_in[i].relearn != 0u) || (fdi_golden_in[i].failed != 0u)) {
+            break; /* (the rows before a wash or a failed sensor suffice) */
+        }
+        if ((fdi_step(&st, &snap, &res) == FDI_OK) && (res.due != 0u)) {
+            at = i;
+            break;
+        }
+    }
+    if (at == FDI_GOLDEN_ROWS) {
+        skip(); /* no isolation window fills */
+    }
+    p = snap.phase;
+    assert_int_equal(res.isolated, 0);
+    assert_int_equal(res.fault, FDI_FAULT_NONE);
+    due = st;
+    st.model ^= 1u; /* refused: not this model's */
+    before = st;
+    assert_int_equal(fdi_isolate(&st, p, &res), FDI_BAD_STATE);
+    assert_memory_equal(&st, &before, sizeof st);
+    st = due;
+#if FDI_USES_SIGNATURES
+    if (fdi_phases[p]->isolation == (uint8_t)FDI_ISOLATION_SIGNATURES) {
+        st.phase[p].signatures.sums[0] =
+            next_beyond(FDI_VALUE_LIMIT * (fdi_real)fdi_phases[p]->signatures->window);
+        before = st;
+        assert_int_equal(fdi_isolate(&st, p, &res), FDI_BAD_STATE);
+        assert_memory_equal(&st, &before, sizeof st);
+        st = due;
+    }
+#endif
+    assert_int_equal(fdi_isolate(&st, p, &res), FDI_OK);
+    assert_int_equal(res.due, 0);
+    assert_int_equal(res.isolated, 1);
+    if (fdi_golden_out[at].near == 0u) { /* (near a threshold, float may decide otherwise) */
+        assert_int_equal(res.fault, fdi_golden_out[at].fault);
+    }
+    walked = st;
+    assert_int_equal(fdi_isolate(&st, p, &res), FDI_OK); /* once */
+    assert_int_equal(res.due, 0);
+    assert_memory_equal(&st, &walked, sizeof st);
+    st = due; /* the phase's next snapshot while due: judged, not collected */
+    for (i = at + 1u; i < FDI_GOLDEN_ROWS; ++i) {
+        if ((fdi_golden_in[i].phase == p) && (fdi_golden_in[i].seq == fdi_golden_in[at].seq) &&
+            (fdi_golden_out[i].status == FDI_OK)) {
+            break;
+        }
+    }
+    if (i < FDI_GOLDEN_ROWS) {
+        golden_snapshot(i, &snap);
+        assert_int_equal(fdi_step(&st, &snap, &res), FDI_OK);
+        assert_int_equal(res.due, 1);
+        assert_int_equal(res.isolated, 0);
+        assert_int_equal(res.collected, due.phase[p].collected);
+        assert_int_equal(fdi_isolate(&st, p, &res), FDI_OK);
+        assert_int_equal(st.phase[p].fault, walked.phase[p].fault);
+        assert_int_equal(st.phase[p].isolated, 1);
+    }
+}
+
 /* fdi_relearn (issue 29): refused as fdi_step refuses a state, nothing
  * written; on a state the golden walk made (every phase detected, collected
  * or isolated), every phase's latches and isolation window cleared, an
@@ -327,7 +438,7 @@ static void test_relearn(void **unused)
     assert_memory_equal(&st, &fresh, sizeof st);
     for (i = 0u; i < FDI_GOLDEN_ROWS; ++i) { /* every row on one state */
         golden_snapshot(i, &snap);
-        (void)fdi_step(&st, &snap, &res);
+        (void)golden_step(&st, &snap, &res);
     }
     before = st;
     for (p = 0; p < (int32_t)FDI_N_PHASE_IDS; ++p) { /* one phase out of bounds: none written */
@@ -514,7 +625,7 @@ static void test_sensor_out(void **unused)
     for (i = 0u; i < FDI_GOLDEN_ROWS; ++i) { /* a state the golden rows made: detected */
         if (fdi_golden_in[i].phase == p) {
             golden_snapshot(i, &snap);
-            (void)fdi_step(&st, &snap, &res);
+            (void)golden_step(&st, &snap, &res);
         }
     }
     before = st;
@@ -581,7 +692,7 @@ static void test_an_unreachable_window_sum_is_refused(void **unused)
         }
 #endif
         golden_snapshot(i, &snap);
-        (void)fdi_step(&st, &snap, &res);
+        (void)golden_step(&st, &snap, &res);
         if ((e->status != FDI_OK) || (e->collected == 0u) || (e->isolated != 0u) ||
             (fdi_golden_in[i + 1u].relearn != 0u) || (fdi_golden_in[i + 1u].failed != 0u) ||
             (fdi_golden_in[i + 1u].seq != fdi_golden_in[i].seq) ||
@@ -787,6 +898,7 @@ int main(void)
         cmocka_unit_test(test_model_hash_is_the_bundles),
         cmocka_unit_test(test_a_corrupt_state_is_refused),
         cmocka_unit_test(test_an_unreachable_window_sum_is_refused),
+        cmocka_unit_test(test_isolate),
         cmocka_unit_test(test_relearn),
 #if FDI_USES_TRACKER
         cmocka_unit_test(test_sensor_out),

@@ -112,7 +112,7 @@ static const char *const kind_names[STEP_KINDS] = {
     "healthy (windows full, no alarm)",
     "detection (first alarm; also the first isolation snapshot, every node)",
     "collecting (detected; every tree node's fault index)",
-    "walk (last isolation snapshot, then the tree walk)",
+    "walk (fdi_isolate, once the isolation window is full; not a step)",
     "isolated (after the walk: detection only)",
     "refused (status not OK)",
 };

@@ -13,5 +13,6 @@ int main(void)
 {
     (void)fdi_init(&fdi_min_state);
     (void)fdi_step(&fdi_min_state, &fdi_min_snapshot, &fdi_min_result);
+    (void)fdi_isolate(&fdi_min_state, fdi_min_snapshot.phase, &fdi_min_result);
     return 0;
 }
