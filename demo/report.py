@@ -412,7 +412,8 @@ def build(demo: Path, out: Path) -> None:
             ]
         )
     if "m4_decision_step_insns" in nums:
-        rows.append(["onboard: worst isolation decision, fdi_isolate (once per fault; instructions)",
+        rows.append(["onboard: worst isolation decision, fdi_isolate (once per fault; "
+                     "instructions)",
                      (nums["m4_decision_step_insns"], "m4_decision_step_insns"),
                      "(not onboard)"])  # fmt: skip
     if "flash_bytes" in nums:
@@ -549,7 +550,8 @@ def build(demo: Path, out: Path) -> None:
         "float build, -Os)" + (f"; each fault starts at snapshot {onset}" if onset else "") + "."
     )
     pg.table(["scenario", "detected at", "named", "severity %", "margin", "as specified",
-              "instructions per step min/mean/max", "healthy step at most", "decision (fdi_isolate)"],
+              "instructions per step min/mean/max", "healthy step at most",
+              "decision (fdi_isolate)"],
              rows)  # fmt: skip
     for st in run.get("stages", []):
         if st["stage"] == "firmware":
