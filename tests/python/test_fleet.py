@@ -392,3 +392,71 @@ def test_either_phase_counts_a_flight_once_and_its_first_alarm() -> None:
     other.engines = np.array([0, 5])
     with pytest.raises(ValueError, match="different engines"):
         _either_records([(None, takeoff, tr), (None, other, tr)])  # type: ignore[list-item]
+
+
+def test_retune_fleet_places_thresholds_on_the_fleets_healthy_sequences(
+    noisy: bundle.Bundle, engine_sim: Any, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """retune --fleet: a tracked bundle's threshold and out thresholds from
+    the fleet's own healthy sequences (judged with no threshold), the budget's
+    order statistic of their maxima; the same whether the engines come in one
+    partition or two; the flights after a fault's onset left out; refusals in
+    one line."""
+    from jetfdi.cli import main
+
+    src = tmp_path / "tracked.json"
+    bundle.save(src, noisy)
+    whole = engine_sim("fleet", "--engines", "12", "--flights", "215", "--seed", "4",
+                       "--fault-share", "0.5", "--first-onset", "100")  # fmt: skip
+    assert whole.returncode == 0, whole.stderr
+    (tmp_path / "all.csv").write_text(whole.stdout)
+    lines = whole.stdout.splitlines()
+    head, body = lines[0], lines[1:]
+    eng = head.split(",").index("engine")
+    (tmp_path / "parts").mkdir()
+    for k, keep in enumerate((range(0, 6), range(6, 12))):
+        rows = [r for r in body if int(r.split(",")[eng]) in keep]
+        (tmp_path / "parts" / f"p{k}.csv").write_text("\n".join([head, *rows]) + "\n")
+    args = ["retune", "--bundle", str(src), "--keep-constants", "--false-alarm-rate", "0.3",
+            "--sequence-flights", "20", "--scheduler", "serial"]  # fmt: skip
+    assert (
+        main([*args, "--fleet", str(tmp_path / "all.csv"), "--out", str(tmp_path / "a.json")]) == 0
+    )
+    assert main([*args, "--fleet", str(tmp_path / "parts"), "--out", str(tmp_path / "b.json")]) == 0
+    assert (tmp_path / "a.json").read_bytes() == (tmp_path / "b.json").read_bytes()
+    new = bundle.load(tmp_path / "a.json")
+    old_ph, new_ph = noisy.phase(PHASE), new.phase(PHASE)
+    assert new.calibration.source == "fleet" and new.training.retuned[-1].calibration == "fleet"
+    assert new_ph.threshold != old_ph.threshold and new_ph.threshold_fit.method.startswith("seq")
+    assert len(new_ph.tracker.out_thresholds) == len(new_ph.sensors)
+    assert new_ph.tracker.out_thresholds != old_ph.tracker.out_thresholds
+    # in sample: the healthy 20-flight sequences that alarm, about the budget (the check half)
+    from jetfdi.fleet_calibration import _onsets, sequence_maxima
+    from jetfdi.fleet_scale import read_fleet_file
+
+    rows = read_fleet_file(tmp_path / "all.csv")
+    v = judge(new, rows, list(range(12)), 215)[PHASE]
+    onset = _onsets({c: a[np.asarray(rows["phase"]) == PHASE] for c, a in rows.items()},
+                    list(range(12)))  # fmt: skip
+    healthy = v.judged & ((onset[:, None] < 0) | (np.arange(215)[None, :] < onset[:, None]))
+    assert healthy.sum() == new_ph.threshold_fit.samples
+    m = np.asarray(sequence_maxima(v.statistic, healthy, 20))
+    assert 0.05 < float(np.mean(m > new_ph.threshold)) < 0.45
+    # refusals: an untracked bundle, too few sequences, options that do not apply
+    plain = tmp_path / "plain.json"
+    bundle.save(plain, _untracked(noisy))
+    capsys.readouterr()
+    assert main(["retune", "--bundle", str(plain), "--keep-constants", "--fleet",
+                 str(tmp_path / "all.csv"), "--out", str(tmp_path / "c.json")]) == 1  # fmt: skip
+    assert "retune --tracker first" in capsys.readouterr().err
+    few = ["retune", "--bundle", str(src), "--keep-constants", "--scheduler", "serial"]
+    assert (
+        main([*few, "--fleet", str(tmp_path / "all.csv"), "--out", str(tmp_path / "c.json")]) == 1
+    )
+    err = capsys.readouterr().err
+    last = err.strip().splitlines()[-1]
+    assert "more engines or flights" in last and last.startswith("jetfdi retune: error:")
+    assert main([*args, "--fleet", str(tmp_path / "all.csv"), "--data", str(tmp_path / "all.csv"),
+                 "--out", str(tmp_path / "c.json")]) == 1  # fmt: skip
+    assert "not with --fleet" in capsys.readouterr().err
+    assert not (tmp_path / "c.json").exists()

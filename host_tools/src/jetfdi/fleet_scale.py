@@ -92,7 +92,23 @@ def _is_number(v: str) -> bool:
     return True
 
 
-def _rows(src: Source) -> dict[str, Any]:
+def fleet_paths(paths: Sequence[str]) -> list[str]:
+    """``--fleet``'s partitions: files as given; a directory, its .parquet
+    and .csv files, sorted."""
+    out: list[str] = []
+    for p in paths:
+        d = Path(p)
+        if d.is_dir():
+            found = sorted(str(f) for f in d.iterdir() if f.suffix in (".parquet", ".csv"))
+            if not found:
+                raise ValueError(f"--fleet {p}: a directory with no .parquet or .csv file")
+            out.extend(found)
+        else:
+            out.append(p)
+    return out
+
+
+def rows_of(src: Source) -> dict[str, Any]:
     if isinstance(src, Simulated):
         from jetfdi.engine import Engine
 
@@ -106,7 +122,7 @@ def judge_source(
     """One partition on a worker: its rows, judged (``failed``: that sensor
     declared failed from the first flight), as each engine's record."""
     b = bundle.loads(bundle_text, "bundle")
-    rows = _rows(src)
+    rows = rows_of(src)
     engines = np.unique(np.asarray(rows["engine"]).astype(np.int64))
     flights = int(np.max(rows["flight"])) + 1
     verdicts = judge(b, rows, [int(e) for e in engines], flights, failed)

@@ -71,7 +71,7 @@ TOP_LEVEL = (
     "content_sha256",
 )
 SENSOR_NOISE = ("none", "default", "unknown")
-CALIBRATION_SOURCES = ("data", "simulator")
+CALIBRATION_SOURCES = ("data", "simulator", "fleet")
 
 # The methods: name -> the bundle type of a phase's part (with from_json,
 # to_json, json_schema). A new method is a module and an entry here.
@@ -93,7 +93,7 @@ class Calibration:
     came from, and the sensor noise they carried."""
 
     budget: Budget
-    source: str  # data | simulator
+    source: str  # data | simulator | fleet (retune --fleet: a fleet's own flights)
     sensor_noise: str  # none | default (simulator) | unknown (the user's data)
     engine: str | None = None  # the simulator's engine model when source is simulator
 

@@ -237,29 +237,12 @@ FLEET_REFUSED = ("data", "simulate", "phase", "fault", "no_oracle",
                  "isolation_only", "no_baselines")  # fmt: skip
 
 
-def _fleet_paths(paths: list[str]) -> list[str]:
-    """Files as given; a directory: its .parquet and .csv files, sorted."""
-    from pathlib import Path
-
-    out: list[str] = []
-    for p in paths:
-        d = Path(p)
-        if d.is_dir():
-            found = sorted(str(f) for f in d.iterdir() if f.suffix in (".parquet", ".csv"))
-            if not found:
-                raise ValueError(f"--fleet {p}: a directory with no .parquet or .csv file")
-            out.extend(found)
-        else:
-            out.append(p)
-    return out
-
-
 def _fleet(args: argparse.Namespace) -> int:
     """``--fleet`` / ``--fleet-simulate``: ProDiMES's figures of a fleet."""
     from pathlib import Path
 
     from jetfdi.detector import selftest
-    from jetfdi.fleet_scale import evaluate_fleet, simulated_sources
+    from jetfdi.fleet_scale import evaluate_fleet, fleet_paths, simulated_sources
     from jetfdi.outputs import check_output_path, file_digest
     from jetfdi.report import fleet_text
 
@@ -273,7 +256,7 @@ def _fleet(args: argparse.Namespace) -> int:
     sources: list[Any]
     if args.fleet:
         refuse_given(args, ("noise",), "not with --fleet (the files' noise is theirs)")
-        sources = _fleet_paths(args.fleet)
+        sources = fleet_paths(args.fleet)
         if args.out:
             check_output_path(args.out, [args.bundle, *sources])
     else:

@@ -39,6 +39,18 @@ def add_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="simulator seed for --calibration simulator")
     tracker_arg(p)
     calibration_args(p, defaults=False)
+    p.add_argument(
+        "--fleet",
+        nargs="+",
+        metavar="PATH",
+        help="a tracked bundle's thresholds placed on a fleet's own healthy flights "
+        "(engine_sim fleet's columns: Parquet or CSV files of whole engines, or directories "
+        "of them, each a partition judged on a Dask worker; a flight is healthy before its "
+        "onset_flight: your own records say fault none, onset_flight -1); repeated, each "
+        "adds its paths",
+    )
+    p.add_argument("--workers", type=int, help="--fleet: local Dask workers (default: the cores)")
+    p.add_argument("--scheduler", help="--fleet: Dask scheduler address, or 'serial'")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -51,6 +63,9 @@ def run(args: argparse.Namespace) -> int:
     from jetfdi.train_config import RetuneConfig
 
     check_common(args)
+    if args.fleet:
+        return _fleet(args)
+    refuse_given(args, ("workers", "scheduler"), "only with --fleet")
     out = args.out or args.bundle
     if args.out:  # replacing the bundle itself is what no --out does; any other input is not
         same = os.path.exists(out) and os.path.samefile(out, args.bundle)
@@ -90,6 +105,40 @@ def run(args: argparse.Namespace) -> int:
             print(f"    p{k}: {a:.9g} -> {c:.9g}{rel}")
     print_lines(report.phases_text(res.bundle.phases, res.bundle.calibration.budget))
     for n in res.notes:
+        if not said_before(n):
+            print(report.note(n), file=sys.stderr)
+    print(f"wrote {out}")
+    return 0
+
+
+FLEET_REFUSED = ("data", "n_train", "tracker", "calibration", "engine", "sensor_noise",
+                 "calibration_flights", "window", "threshold_margin")  # fmt: skip
+
+
+def _fleet(args: argparse.Namespace) -> int:
+    """``--fleet``: a tracked bundle's thresholds on a fleet's own healthy flights."""
+    from jetfdi import report
+    from jetfdi.cli.inputs import said_before
+    from jetfdi.cli.options import check_scheduler
+    from jetfdi.detector import selftest
+    from jetfdi.fleet_calibration import calibrate
+    from jetfdi.fleet_scale import fleet_paths
+    from jetfdi.outputs import check_output_path
+
+    refuse_given(args, FLEET_REFUSED, "not with --fleet (it places the thresholds alone)")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers {args.workers}: at least 1")
+    check_scheduler(args)
+    sources = fleet_paths(args.fleet)
+    out = args.out or args.bundle
+    same = os.path.exists(out) and os.path.samefile(out, args.bundle)
+    check_output_path(out, sources if same else [args.bundle, *sources])
+    b = selftest.load(args.bundle)
+    budget = budget_of(args, b.calibration.budget)
+    new, notes = calibrate(b, sources, budget, args.scheduler, args.workers)
+    selftest.save(out, new, sources)
+    print_lines(report.phases_text(new.phases, new.calibration.budget))
+    for n in notes:
         if not said_before(n):
             print(report.note(n), file=sys.stderr)
     print(f"wrote {out}")
