@@ -363,7 +363,7 @@ def test_either_phase_counts_a_flight_once_and_its_first_alarm() -> None:
     """ProDiMES's engine-flight: a flight alarms when either phase's snapshot
     does (counted once when both do), is judged when either is; the latency
     is the first flight from the onset that either phase alarms."""
-    from jetfdi.fleet_evaluation import EITHER, PhaseVerdicts, _either_records, summarise_either
+    from jetfdi.fleet_evaluation import EITHER, PhaseVerdicts, _either_records, detection_figures
 
     E, T = 2, 12
 
@@ -384,7 +384,7 @@ def test_either_phase_counts_a_flight_once_and_its_first_alarm() -> None:
     assert [r["false_positives"] for r in recs] == [2, 1]  # flight 2 once; engine 1: flight 1
     assert [r["clean_flights"] for r in recs] == [T, 6]
     assert recs[1]["latency"] == 1  # cruise at 7, take-off at 8
-    s = summarise_either(recs)
+    s = detection_figures(recs)
     assert s["false_positive_rate"] == pytest.approx(3 / (T + 6))
     assert s["true_positive_rate_within_5"] == 1.0 and s["true_positive_by_fault"]["HT_eff"] == 1.0
     assert EITHER not in ("takeoff", "cruise")

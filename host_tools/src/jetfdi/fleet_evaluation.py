@@ -416,11 +416,11 @@ def _either_records(
     return recs
 
 
-def summarise_either(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
-    """The detection figures of ``EITHER``'s records: the false positive
-    rate per fault-free engine-flight (either snapshot alarming), the true
+def detection_figures(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The detection figures of a phase's records or ``EITHER``'s: the
+    false positive rate per judged fault-free engine-flight, the true
     positive rate of 2-5 % component faults within DETECT_WITHIN flights
-    (overall and per fault), the latency."""
+    (overall and per fault), the detection latency of every judged fault."""
     judged = [r for r in recs if not r["learning"]]
     comp = [r for r in judged if r["onset"] >= 0 and r["kind"] == "component"
             and 2.0 <= r["size"] <= 5.0]  # fmt: skip
@@ -484,9 +484,6 @@ def summarise(
                  == classes.index(r["label"])]  # fmt: skip
         s_det = [r for r in sens if r["latency"] is not None]
         s_right = [r for r in s_det if r["said"] == r["label"]]
-        lats = [r["latency"] for r in detected]
-        fp = sum(r["false_positives"] for r in recs)
-        clean = sum(r["clean_flights"] for r in recs)
         dets = [r["deterioration"] for r in recs if r["deterioration"] is not None]
         iso = b.isolation_of(phase)
         comps = list(getattr(iso, "faults", ()))
@@ -500,20 +497,10 @@ def summarise(
             errs = dets
         A = np.abs(np.array(errs)) if errs else np.zeros((0, len(comps)))
         out[phase] = {
-            "engines": len(recs),
-            "judged_fault_free_flights": clean,
-            "false_positives": fp,
-            "false_positive_rate": fp / max(clean, 1),
-            "component_2_5pct_engines": len(comp),
-            "true_positive_rate_within_5": len(within) / max(len(comp), 1),
+            **detection_figures(recs),
             "oracle_severity_pct": oracle,
             "oracle_detectable_engines": len(seen),
             "true_positive_rate_within_5_oracle_detectable": len(seen_within) / max(len(seen), 1),
-            "true_positive_by_fault": {
-                f: _share([r for r in comp if r["label"] == f]) for f in COMPONENT_FAULTS
-            },
-            "latency_median_flights": float(np.median(lats)) if lats else None,
-            "latency_p90_flights": float(np.percentile(lats, 90)) if lats else None,
             "faulty_engines": len(faulty),
             "faulty_engines_detected": len(detected),
             "correct_classification_rate": len(right) / max(len(detected), 1),
@@ -537,7 +524,7 @@ def summarise(
             },
         }
     if EITHER in per_phase:
-        out[EITHER] = summarise_either(per_phase[EITHER])
+        out[EITHER] = detection_figures(per_phase[EITHER])
     return out
 
 
