@@ -284,8 +284,11 @@ def runtime_split(d: Dump, fdi_src: Sequence[Path]) -> dict[str, int]:
     return dict(out)
 
 
-def callgrind(binary: Path, csv: Path, toggle: str, work: Path) -> tuple[str, dict[int, Dump]]:
-    """Run binary on csv under callgrind, one dump per step; (stdout, dumps by step)."""
+def callgrind(
+    binary: Path, csv: Path, toggle: Sequence[str], work: Path
+) -> tuple[str, dict[int, Dump]]:
+    """Run binary on csv under callgrind, one dump per step, collecting inside
+    the ``toggle`` functions (and what they call); (stdout, dumps by step)."""
     if work.exists():
         shutil.rmtree(work)
     work.mkdir(parents=True)
@@ -293,7 +296,7 @@ def callgrind(binary: Path, csv: Path, toggle: str, work: Path) -> tuple[str, di
         "valgrind",
         "--tool=callgrind",
         "--collect-atstart=no",
-        f"--toggle-collect={toggle}",
+        *(f"--toggle-collect={t}" for t in toggle),
         f"--callgrind-out-file={work / 'callgrind.out'}",
         str(binary),
         str(csv),
@@ -338,7 +341,7 @@ class Step:
 def fdi_steps(
     binary: Path, csv: Path, work: Path, fdi_src: Sequence[Path]
 ) -> tuple[list[Step], dict[str, int]]:
-    out, dumps = callgrind(binary, csv, "fdi_step", work)
+    out, dumps = callgrind(binary, csv, ("fdi_step", "fdi_isolate"), work)  # the walk too
     info: dict[str, int] = {}
     steps = []
     for line in out.splitlines():
@@ -382,7 +385,7 @@ def fdi_steps(
 
 def baseline_steps(binary: Path, csv: Path, work: Path) -> tuple[list[int], list[int], list[str]]:
     """Per snapshot: Ir of bench_infer, Ir of expf in it; and the printed rows."""
-    out, dumps = callgrind(binary, csv, "bench_infer", work)
+    out, dumps = callgrind(binary, csv, ("bench_infer",), work)
     rows = [ln for ln in out.splitlines() if ln and ln[0].isdigit()]
     irs, exps = [], []
     for ln in rows:
@@ -501,7 +504,8 @@ def header(rep: Report, args: argparse.Namespace) -> None:
         "",
         f"Model: `{args.bundle}` (content {b_hash(args.bundle)[:12]}), generated C in "
         "build/gen/fixture. Instructions (Ir) counted by callgrind, one dump per step "
-        "(`--toggle-collect=fdi_step`: the step and everything it calls, libm included), "
+        "(`--toggle-collect=fdi_step` and `fdi_isolate`: the step, the walk when the step fills "
+        "the isolation window, and everything they call, libm included), "
         "x86-64, statically linked. Runtime measured: "
         f"`{' '.join(args.fdi_src)}` (sha256 of them in that order "
         f"{files_hash([Path(p) for p in args.fdi_src])[:12]}).",

@@ -2,12 +2,14 @@
  * fdi_bench.c - instructions per fdi_step under callgrind.
  *
  *     valgrind --tool=callgrind --collect-atstart=no --toggle-collect=fdi_step \
+ *         --toggle-collect=fdi_isolate \
  *         --callgrind-out-file=OUT fdi_bench SNAPSHOTS.csv
  *
  * Reads the snapshot CSV (engine_sim generate's output) into memory, then
  * steps one fdi_state through it; after each step a callgrind dump
  * (CALLGRIND_DUMP_STATS_AT, "step K KIND"), so each dump holds exactly one
- * fdi_step with what it calls (--toggle-collect=fdi_step). Outside valgrind
+ * fdi_step with what it calls, and fdi_isolate when the step filled the
+ * isolation window (--toggle-collect of both). Outside valgrind
  * the client requests do nothing and it only prints the table.
  *
  * stdout, per step: step kind status regime alarm detected collected isolated fault
@@ -15,7 +17,7 @@
  *   healthy     no alarm yet: detection only
  *   detection   the first alarm: detection, and the first isolation snapshot
  *   collecting  detection and every tree node's index (the isolation window)
- *   walk        the last window snapshot and the tree walk
+ *   walk        the last window snapshot, then fdi_isolate: the walk
  *   after       isolated (latched): detection only
  *   rejected    status not FDI_OK
  */
