@@ -512,9 +512,11 @@ def build(demo: Path, out: Path) -> None:
                          "-" if worst is None else f"{worst:.2f}"])  # fmt: skip
         e = fleet.get(EITHER)
         if e is not None:  # a flight alarms when either snapshot does (ProDiMES's count)
+            share = e.get("true_positive_rate_within_5_oracle_detectable")
             rows.append([EITHER, f"{e['false_positive_rate']:.2e}",
                          f"{100 * e['true_positive_rate_within_5']:.1f} %",
-                         "-", "-", "-", "-", "-"])  # fmt: skip
+                         "-" if share is None else f"{100 * share:.1f} %",
+                         "-", "-", "-", "-"])  # fmt: skip
         pg.table(["phase", "false positives per engine-flight (target <= 0.001)",
                   "2-5 % faults found within 5 flights (target 95 %)",
                   "... of those an oracle finds", "correct classification (90 %)",

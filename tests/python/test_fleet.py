@@ -460,3 +460,14 @@ def test_retune_fleet_places_thresholds_on_the_fleets_healthy_sequences(
                  "--out", str(tmp_path / "c.json")]) == 1  # fmt: skip
     assert "not with --fleet" in capsys.readouterr().err
     assert not (tmp_path / "c.json").exists()
+
+
+def test_the_joint_oracle_adds_both_phases_squared_shifts() -> None:
+    """Both snapshots of a flight told the direction: 1 / s^2 adds."""
+    import math
+
+    from jetfdi.fleet_evaluation import joint_oracle
+
+    j = joint_oracle([{"LC_eff": 3.0, "HT_eff": math.inf}, {"LC_eff": 4.0, "HT_eff": 0.5}])
+    assert j["LC_eff"] == pytest.approx(2.4) and j["HT_eff"] == pytest.approx(0.5)
+    assert joint_oracle([{"LC_eff": math.inf}])["LC_eff"] == math.inf

@@ -462,6 +462,7 @@ def summarise(
     DETERIORATION_AT flights (or the last). A fault that began while its
     engine was still learning is left out (not judged)."""
     out: dict[str, Any] = {}
+    oracles: list[dict[str, float]] = []  # each phase's, for the flight's (EITHER)
     for phase, recs in per_phase.items():
         if phase == EITHER:
             continue
@@ -477,6 +478,7 @@ def summarise(
         sens = [r for r in faulty if r["kind"] in ("bias", "drift")]
         within = [r for r in comp if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
         oracle = oracle_severities(b, phase, failed)  # of the sensors judged
+        oracles.append(oracle)
         seen = [r for r in comp if r["size"] >= oracle.get(r["label"], math.inf)]
         seen_within = [r for r in seen if r in within]
         detected = [r for r in faulty if r["latency"] is not None]
@@ -524,7 +526,34 @@ def summarise(
             },
         }
     if EITHER in per_phase:
-        out[EITHER] = detection_figures(per_phase[EITHER])
+        recs = per_phase[EITHER]
+        joint = joint_oracle(oracles)
+        comp = [r for r in recs if not r["learning"] and r["onset"] >= 0
+                and r["kind"] == "component" and 2.0 <= r["size"] <= 5.0]  # fmt: skip
+        seen = [r for r in comp if r["size"] >= joint.get(r["label"], math.inf)]
+        found = [r for r in seen if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
+        out[EITHER] = {
+            **detection_figures(recs),
+            "oracle_severity_pct": joint,
+            "oracle_detectable_engines": len(seen),
+            "true_positive_rate_within_5_oracle_detectable": len(found) / max(len(seen), 1),
+        }
+    return out
+
+
+def joint_oracle(per_phase: Sequence[Mapping[str, float]]) -> dict[str, float]:
+    """The oracle of a flight's snapshots together (``EITHER``): told the
+    fault's direction and onset, its matched test sums both phases' (their
+    noise independent), so its squared whitened shift is the sum of theirs
+    and the least severity it finds s = 1 / sqrt(sum 1 / s_phase^2) of each
+    phase's (``oracle_severities``)."""
+    faults = {f for o in per_phase for f in o}
+    out = {}
+    for f in sorted(
+        faults, key=lambda f: COMPONENT_FAULTS.index(f) if f in COMPONENT_FAULTS else 99
+    ):
+        inv = sum(1.0 / o[f] ** 2 for o in per_phase if f in o and 0 < o[f] < math.inf)
+        out[f] = 1.0 / math.sqrt(inv) if inv > 0 else math.inf
     return out
 
 

@@ -277,4 +277,11 @@ def fleet_text(fleet: dict[str, Any]) -> list[str]:
             "  per fault: "
             + ", ".join(f"{f} {_rate(v)}" for f, v in e["true_positive_by_fault"].items()),
         ]
+        if "oracle_severity_pct" in e:
+            out.append(
+                f"  of the {e['oracle_detectable_engines']} whose fault an oracle told its "
+                "direction finds at 95 % within 5 flights at FPR 0.001 from both snapshots: "
+                f"{e['true_positive_rate_within_5_oracle_detectable']:.1%}; its least: "
+                + ", ".join(f"{f} {v:.2g} %" for f, v in e["oracle_severity_pct"].items())
+            )
     return out
