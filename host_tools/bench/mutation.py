@@ -221,6 +221,16 @@ MUTATIONS = (
     Mutation("spec: any bias named", SIG_SPEC,
              "SENSOR_PERSISTENCE = 0.25", "SENSOR_PERSISTENCE = 0.0",
              (pytest(T + "test_signatures.py"),)),
+    # ---- issue 29: the fleet's flights (either phase) and its calibration
+    Mutation("either phase: a flight alarms when both snapshots do",
+             "host_tools/src/jetfdi/fleet_evaluation.py",
+             "alarm = np.logical_or.reduce([v.alarm for _, v, _ in seen])",
+             "alarm = np.logical_and.reduce([v.alarm for _, v, _ in seen])",
+             (pytest(T + "test_fleet.py", "-k", "either_phase"),)),
+    Mutation("fleet calibration: a fault's flights taken as healthy",
+             "host_tools/src/jetfdi/fleet_calibration.py",
+             "healthy = v.judged & ((onset_at[:, None] < 0) | (fl < onset_at[:, None]))",
+             "healthy = v.judged", (pytest(T + "test_fleet.py", "-k", "retune_fleet"),)),
     # ---- issue 29: a sensor declared failed (spec, codegen, C)
     Mutation("C: a failed sensor's column not taken off", RV_C,
              "        fdi_off_column(rg->whitening, ns, out - 1u, u);\n",
