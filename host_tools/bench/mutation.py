@@ -307,7 +307,7 @@ MUTATIONS = (
     Mutation("C: a due window takes another snapshot", "libfdi/src/fdi.c",
              "(window != 0u) && (ps->collected < window)) {", "(window != 0u)) {", GOLDEN_RV),
     Mutation("C: fdi_isolate walks unreachable sums", "libfdi/src/fdi.c",
-             "if (!due || iso->finite(pm, ps)) {", "if (true) {", GOLDEN_RV),
+             "if (due && !iso->finite(pm, ps)) {", "if (false) {", GOLDEN_RV),
     Mutation("C: a settled window due again, a re-armed one never", "libfdi/src/fdi.c",
              "((ps->isolated == 0u) || !iso->settled(pm, ps));",
              "((ps->isolated == 0u) || iso->settled(pm, ps));", GOLDEN_RV),

@@ -269,6 +269,23 @@ static bool fdi_phase_checked(const fdi_state *state, uint32_t p, const fdi_phas
     return ok;
 }
 
+/* The calls that name a phase (fdi_isolate, fdi_baseline): FDI_UNKNOWN_PHASE
+ * for one out of range or without a model, FDI_BAD_STATE where
+ * fdi_phase_checked refuses the state, else FDI_OK with the phase's model,
+ * methods and isolation window. */
+static fdi_status fdi_phase_at(const fdi_state *state, int32_t phase, const fdi_phase_model **pm,
+                               const fdi_detection_ops **det, const fdi_isolation_ops **iso,
+                               uint16_t *window)
+{
+    fdi_status st = FDI_UNKNOWN_PHASE;
+    *pm = ((phase >= 0) && (phase < (int32_t)FDI_N_PHASE_IDS)) ? fdi_phases[phase] : NULL;
+    if (*pm != NULL) {
+        st = fdi_phase_checked(state, (uint32_t)phase, *pm, det, iso, window) ? FDI_OK
+                                                                             : FDI_BAD_STATE;
+    }
+    return st;
+}
+
 /* The phase's isolation window full and not yet walked (fdi_isolate's to
  * do): the first window (not isolated), or a re-armed one (isolated, its
  * last walk unsettled: a settled walk leaves its window full). */
@@ -412,27 +429,22 @@ fdi_status fdi_isolate(fdi_state *state, int32_t phase, fdi_result *result)
     const fdi_isolation_ops *iso = NULL;
     uint16_t window = 0u;
     if ((state != NULL) && (result != NULL)) {
-        st = FDI_UNKNOWN_PHASE;
-        if ((phase >= 0) && (phase < (int32_t)FDI_N_PHASE_IDS)) {
-            pm = fdi_phases[phase];
-        }
+        st = fdi_phase_at(state, phase, &pm, &det, &iso, &window);
     }
-    if (pm != NULL) {
+    if (st == FDI_OK) {
         fdi_phase_state *ps = &state->phase[phase];
-        st = FDI_BAD_STATE; /* or the window's sums as no committed values make them */
-        if (fdi_phase_checked(state, (uint32_t)phase, pm, &det, &iso, &window)) {
-            const bool due = fdi_due(pm, ps, iso, window);
-            if (!due || iso->finite(pm, ps)) {
-                st = FDI_OK;
-                if (due) { /* step 9: the walk */
-                    ps->fault = iso->walk(pm, ps);
-                    ps->isolated = 1u;
-                    if (!iso->settled(pm, ps)) { /* re-armed: a new window at the next alarm */
-                        ps->collected = 0u;
-                    }
+        const bool due = fdi_due(pm, ps, iso, window);
+        if (due && !iso->finite(pm, ps)) {
+            st = FDI_BAD_STATE; /* the window's sums as no committed values make them */
+        } else {
+            if (due) { /* step 9: the walk */
+                ps->fault = iso->walk(pm, ps);
+                ps->isolated = 1u;
+                if (!iso->settled(pm, ps)) { /* re-armed: a new window at the next alarm */
+                    ps->collected = 0u;
                 }
-                fdi_report(pm, ps, iso, window, result);
             }
+            fdi_report(pm, ps, iso, window, result);
         }
     }
     return st;
@@ -537,17 +549,7 @@ fdi_status fdi_baseline(const fdi_state *state, int32_t phase, fdi_real *b, fdi_
     const fdi_isolation_ops *iso = NULL;
     uint16_t window = 0u;
     if (state != NULL) {
-        st = ((phase < 0) || (phase >= (int32_t)FDI_N_PHASE_IDS)) ? FDI_UNKNOWN_PHASE : FDI_OK;
-    }
-    if (st == FDI_OK) {
-        pm = fdi_phases[phase];
-        if (pm == NULL) {
-            st = FDI_UNKNOWN_PHASE;
-        } else if (!fdi_phase_checked(state, (uint32_t)phase, pm, &det, &iso, &window)) {
-            st = FDI_BAD_STATE;
-        } else {
-            /* a phase of this model's state, within bounds */
-        }
+        st = fdi_phase_at(state, phase, &pm, &det, &iso, &window);
     }
     if ((st == FDI_OK) && ((det == NULL) || (det->baseline == NULL) ||
                            !det->baseline(pm, &state->phase[phase], b, start, inputs))) {

@@ -431,13 +431,13 @@ def test_retune_fleet_places_thresholds_on_the_fleets_healthy_sequences(
     assert len(new_ph.tracker.out_thresholds) == len(new_ph.sensors)
     assert new_ph.tracker.out_thresholds != old_ph.tracker.out_thresholds
     # in sample: the healthy 20-flight sequences that alarm, about the budget (the check half)
-    from jetfdi.fleet_calibration import _onsets, sequence_maxima
+    from jetfdi.fleet_calibration import sequence_maxima
+    from jetfdi.fleet_evaluation import engine_truth
     from jetfdi.fleet_scale import read_fleet_file
 
     rows = read_fleet_file(tmp_path / "all.csv")
     v = judge(new, rows, list(range(12)), 215)[PHASE]
-    onset = _onsets({c: a[np.asarray(rows["phase"]) == PHASE] for c, a in rows.items()},
-                    list(range(12)))  # fmt: skip
+    onset = engine_truth(rows, PHASE, list(range(12)), 215)["onset"]
     healthy = v.judged & ((onset[:, None] < 0) | (np.arange(215)[None, :] < onset[:, None]))
     assert healthy.sum() == new_ph.threshold_fit.samples
     m = np.asarray(sequence_maxima(v.statistic, healthy, 20))

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
 
@@ -84,17 +84,17 @@ def sequence_maxima(
 def maxima_of_source(bundle_text: str, src: Any, flights: int) -> dict[str, dict[str, Any]]:
     """One partition on a worker: per phase and case its sequences' maxima
     and the healthy judged rows they come from."""
-    from jetfdi.fleet_evaluation import judge
+    from jetfdi.fleet_evaluation import engine_truth, judge
     from jetfdi.fleet_scale import rows_of
 
     b = _silenced(bundle.loads(bundle_text, "bundle"))
     rows = rows_of(src)
     engines = [int(e) for e in np.unique(np.asarray(rows["engine"]).astype(np.int64))]
     T = int(np.max(rows["flight"])) + 1
-    onset_at = _onsets(rows, engines)
     out: dict[str, dict[str, Any]] = {}
     for p in _tracked(b):
         alone = replace(b, phases=(p,))  # a sensor the other phase may not watch
+        onset_at = engine_truth(rows, p.phase, engines, T)["onset"]  # -1: no fault
         for case in _cases(p):
             v = judge(alone, rows, engines, T, case or None).get(p.phase)
             if v is None:  # the partition flies no snapshot of the phase
@@ -107,18 +107,6 @@ def maxima_of_source(bundle_text: str, src: Any, flights: int) -> dict[str, dict
                 "rows": int(healthy.sum()),
             }
     return out
-
-
-def _onsets(rows: Mapping[str, Any], engines: Sequence[int]) -> np.ndarray[Any, Any]:
-    """Per engine the flight its fault began (-1: none, or no truth in the rows)."""
-    onset = np.full(len(engines), -1, dtype=np.int64)
-    if "onset_flight" in rows:
-        ix = {e: i for i, e in enumerate(engines)}
-        eng = np.asarray(rows["engine"]).astype(np.int64)
-        on = np.asarray(rows["onset_flight"]).astype(np.int64)
-        for e, o in zip(eng, on, strict=True):
-            onset[ix[int(e)]] = max(onset[ix[int(e)]], o)
-    return onset
 
 
 def calibrate(

@@ -292,7 +292,9 @@ def kappa(cm: npt.NDArray[np.int64]) -> float:
     return float((po - pe) / (1 - pe)) if pe < 1 else math.nan
 
 
-def _truth(rows: Mapping[str, Any], phase: str, engines: Sequence[int], T: int) -> dict[str, Any]:
+def engine_truth(
+    rows: Mapping[str, Any], phase: str, engines: Sequence[int], T: int
+) -> dict[str, Any]:
     """Per engine its fault (label, kind, size, onset) and per flight its
     deterioration truth (engines x flights x faults)."""
     ph = np.asarray(rows["phase"]).astype(str) == phase
@@ -346,57 +348,31 @@ def records(
             (
                 PhaseDetector(ph, b.isolation_of(phase)),
                 v,
-                _truth(rows, phase, list(v.engines), flights),
+                engine_truth(rows, phase, list(v.engines), flights),
             )
         )
     joint = _joint_errors(seen)
     for d, v, tr in seen:
-        phase = d.phase.phase
-        E, T = v.alarm.shape
-        fl = np.arange(T)[None, :]
-        onset = tr["onset"][:, None]
-        faulty_now = (onset >= 0) & (fl >= onset)
-        clean = v.judged & ~faulty_now
         det_err = joint if joint is not None else _deterioration_errors(d, v, tr)
-        recs = []
-        for i in range(E):
-            o = int(tr["onset"][i])
-            judged_at = np.flatnonzero(v.judged[i])
-            learning = o >= 0 and (len(judged_at) == 0 or o < judged_at[0])
-            if o < 0:
-                said = next((f for f in v.named[i] if f), NONE)
-                lat = None
-            else:
-                said = next((f for t, f in enumerate(v.named[i]) if f and t >= o), NONE)
-                hit = np.flatnonzero(v.alarm[i, o:])
-                lat = int(hit[0]) if len(hit) else None
-            recs.append({
-                "engine": int(v.engines[i]), "label": str(tr["label"][i]),
-                "kind": str(tr["kind"][i]), "size": float(tr["size"][i]), "onset": o,
-                "learning": bool(learning), "latency": lat, "said": said,
-                "false_positives": int((v.alarm[i] & clean[i]).sum()),
-                "clean_flights": int(clean[i].sum()),
-                "deterioration": det_err.get(i),
-            })  # fmt: skip
-        out[phase] = recs
+        recs = _detection_records(v.engines, v.alarm, v.judged, tr)
+        for i, r in enumerate(recs):  # what it named (from the onset on), the estimate's error
+            o = r["onset"]
+            r["said"] = next((f for t, f in enumerate(v.named[i]) if f and t >= max(o, 0)), NONE)
+            r["deterioration"] = det_err.get(i)
+        out[d.phase.phase] = recs
     if len(seen) > 1:
         out[EITHER] = _either_records(seen)
     return out
 
 
-def _either_records(
-    seen: Sequence[tuple[PhaseDetector, PhaseVerdicts, Any]],
-) -> list[dict[str, Any]]:
-    """Per engine a record of its flights as ProDiMES counts them: a flight
-    alarms when either phase's snapshot does, is judged when either is, and
-    is fault-free when judged before the onset; the latency is the first
-    flight from the onset on that alarms."""
-    _, v0, tr = seen[0]
-    for _, v, _ in seen[1:]:
-        if v.alarm.shape != v0.alarm.shape or not np.array_equal(v.engines, v0.engines):
-            raise ValueError("the phases' verdicts are of different engines or flights")
-    alarm = np.logical_or.reduce([v.alarm for _, v, _ in seen])
-    judged = np.logical_or.reduce([v.judged for _, v, _ in seen])
+def _detection_records(
+    engines: npt.NDArray[np.int64], alarm: npt.NDArray[np.bool_], judged: npt.NDArray[np.bool_],
+    tr: Mapping[str, Any],
+) -> list[dict[str, Any]]:  # fmt: skip
+    """Per engine (a row of ``alarm`` and ``judged``, engines x flights) what
+    detection counts: its truth, whether its fault began while it learnt,
+    the latency (the first flight from the onset on that alarms), its false
+    positives over its fault-free judged flights."""
     T = alarm.shape[1]
     onset = np.asarray(tr["onset"])
     clean = judged & ~((onset[:, None] >= 0) & (np.arange(T)[None, :] >= onset[:, None]))
@@ -406,7 +382,7 @@ def _either_records(
         judged_at = np.flatnonzero(judged[i])
         hit = np.flatnonzero(alarm[i, o:]) if o >= 0 else np.zeros(0, dtype=np.int64)
         recs.append({
-            "engine": int(v0.engines[i]), "label": str(tr["label"][i]),
+            "engine": int(engines[i]), "label": str(tr["label"][i]),
             "kind": str(tr["kind"][i]), "size": float(tr["size"][i]), "onset": o,
             "learning": bool(o >= 0 and (len(judged_at) == 0 or o < judged_at[0])),
             "latency": int(hit[0]) if len(hit) else None,
@@ -416,15 +392,27 @@ def _either_records(
     return recs
 
 
+def _either_records(
+    seen: Sequence[tuple[PhaseDetector, PhaseVerdicts, Any]],
+) -> list[dict[str, Any]]:
+    """Per engine a record of its flights as ProDiMES counts them: a flight
+    alarms when either phase's snapshot does and is judged when either is."""
+    _, v0, tr = seen[0]
+    for _, v, _ in seen[1:]:
+        if v.alarm.shape != v0.alarm.shape or not np.array_equal(v.engines, v0.engines):
+            raise ValueError("the phases' verdicts are of different engines or flights")
+    alarm = np.logical_or.reduce([v.alarm for _, v, _ in seen])
+    judged = np.logical_or.reduce([v.judged for _, v, _ in seen])
+    return _detection_records(v0.engines, alarm, judged, tr)
+
+
 def detection_figures(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """The detection figures of a phase's records or ``EITHER``'s: the
     false positive rate per judged fault-free engine-flight, the true
     positive rate of 2-5 % component faults within DETECT_WITHIN flights
     (overall and per fault), the detection latency of every judged fault."""
     judged = [r for r in recs if not r["learning"]]
-    comp = [r for r in judged if r["onset"] >= 0 and r["kind"] == "component"
-            and 2.0 <= r["size"] <= 5.0]  # fmt: skip
-    within = [r for r in comp if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
+    comp = _components(recs)
     lats = [r["latency"] for r in judged if r["onset"] >= 0 and r["latency"] is not None]
     fp = sum(r["false_positives"] for r in recs)
     clean = sum(r["clean_flights"] for r in recs)
@@ -434,12 +422,32 @@ def detection_figures(recs: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "false_positives": fp,
         "false_positive_rate": fp / max(clean, 1),
         "component_2_5pct_engines": len(comp),
-        "true_positive_rate_within_5": len(within) / max(len(comp), 1),
+        "true_positive_rate_within_5": _share(comp) or 0.0,
         "true_positive_by_fault": {
             f: _share([r for r in comp if r["label"] == f]) for f in COMPONENT_FAULTS
         },
         "latency_median_flights": float(np.median(lats)) if lats else None,
         "latency_p90_flights": float(np.percentile(lats, 90)) if lats else None,
+    }
+
+
+def _components(recs: Sequence[Mapping[str, Any]]) -> list[Mapping[str, Any]]:
+    """The judged engines with a component fault of 2-5 % (the issue's true positives)."""
+    return [r for r in recs if not r["learning"] and r["onset"] >= 0
+            and r["kind"] == "component" and 2.0 <= r["size"] <= 5.0]  # fmt: skip
+
+
+def oracle_figures(
+    recs: Sequence[Mapping[str, Any]], oracle: Mapping[str, float]
+) -> dict[str, Any]:
+    """The oracle's least severities, the 2-5 % component faults it finds
+    (at least its least) and the share of them found within DETECT_WITHIN
+    flights."""
+    seen = [r for r in _components(recs) if r["size"] >= oracle.get(r["label"], math.inf)]
+    return {
+        "oracle_severity_pct": dict(oracle),
+        "oracle_detectable_engines": len(seen),
+        "true_positive_rate_within_5_oracle_detectable": _share(seen) or 0.0,
     }
 
 
@@ -474,13 +482,9 @@ def summarise(
             truth = classes.index(r["label"]) if r["label"] in classes else 0
             cm[truth, _class_of(r["said"], r["label"], classes)] += 1
         faulty = [r for r in judged if r["onset"] >= 0]
-        comp = [r for r in faulty if r["kind"] == "component" and 2.0 <= r["size"] <= 5.0]
         sens = [r for r in faulty if r["kind"] in ("bias", "drift")]
-        within = [r for r in comp if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
         oracle = oracle_severities(b, phase, failed)  # of the sensors judged
         oracles.append(oracle)
-        seen = [r for r in comp if r["size"] >= oracle.get(r["label"], math.inf)]
-        seen_within = [r for r in seen if r in within]
         detected = [r for r in faulty if r["latency"] is not None]
         right = [r for r in detected if _class_of(r["said"], r["label"], classes)
                  == classes.index(r["label"])]  # fmt: skip
@@ -500,9 +504,7 @@ def summarise(
         A = np.abs(np.array(errs)) if errs else np.zeros((0, len(comps)))
         out[phase] = {
             **detection_figures(recs),
-            "oracle_severity_pct": oracle,
-            "oracle_detectable_engines": len(seen),
-            "true_positive_rate_within_5_oracle_detectable": len(seen_within) / max(len(seen), 1),
+            **oracle_figures(recs, oracle),
             "faulty_engines": len(faulty),
             "faulty_engines_detected": len(detected),
             "correct_classification_rate": len(right) / max(len(detected), 1),
@@ -525,19 +527,9 @@ def summarise(
                 else [float(x) for x in np.median(raw, axis=0)],
             },
         }
-    if EITHER in per_phase:
+    if EITHER in per_phase:  # a flight: both snapshots, the oracle of both
         recs = per_phase[EITHER]
-        joint = joint_oracle(oracles)
-        comp = [r for r in recs if not r["learning"] and r["onset"] >= 0
-                and r["kind"] == "component" and 2.0 <= r["size"] <= 5.0]  # fmt: skip
-        seen = [r for r in comp if r["size"] >= joint.get(r["label"], math.inf)]
-        found = [r for r in seen if r["latency"] is not None and r["latency"] < DETECT_WITHIN]
-        out[EITHER] = {
-            **detection_figures(recs),
-            "oracle_severity_pct": joint,
-            "oracle_detectable_engines": len(seen),
-            "true_positive_rate_within_5_oracle_detectable": len(found) / max(len(seen), 1),
-        }
+        out[EITHER] = {**detection_figures(recs), **oracle_figures(recs, joint_oracle(oracles))}
     return out
 
 
@@ -547,11 +539,8 @@ def joint_oracle(per_phase: Sequence[Mapping[str, float]]) -> dict[str, float]:
     noise independent), so its squared whitened shift is the sum of theirs
     and the least severity it finds s = 1 / sqrt(sum 1 / s_phase^2) of each
     phase's (``oracle_severities``)."""
-    faults = {f for o in per_phase for f in o}
     out = {}
-    for f in sorted(
-        faults, key=lambda f: COMPONENT_FAULTS.index(f) if f in COMPONENT_FAULTS else 99
-    ):
+    for f in dict.fromkeys(f for o in per_phase for f in o):  # in the phases' order
         inv = sum(1.0 / o[f] ** 2 for o in per_phase if f in o and 0 < o[f] < math.inf)
         out[f] = 1.0 / math.sqrt(inv) if inv > 0 else math.inf
     return out

@@ -249,8 +249,6 @@ def _fleet(args: argparse.Namespace) -> int:
     refuse_given(args, FLEET_REFUSED, "not with --fleet (a fleet's rows are judged as they are)")
     if args.fleet and args.fleet_simulate:
         raise ValueError("--fleet and --fleet-simulate: one fleet at a time")
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers {args.workers}: at least 1")
     check_common(args)
     check_scheduler(args)
     sources: list[Any]

@@ -64,7 +64,10 @@ def check_inputs(args: argparse.Namespace) -> None:
 def check_scheduler(args: argparse.Namespace) -> None:
     """--scheduler: 'serial' or the address of a Dask scheduler that answers
     (tried now: a wrong address is one line naming the option, not a
-    traceback after the work has started)."""
+    traceback after the work has started); --workers, where given, at least 1."""
+    workers = getattr(args, "workers", None)
+    if workers is not None and workers < 1:
+        raise ValueError(f"--workers {workers}: at least 1")
     addr = getattr(args, "scheduler", None)
     if addr is None or addr == "serial":
         return

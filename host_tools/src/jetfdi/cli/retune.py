@@ -126,8 +126,6 @@ def _fleet(args: argparse.Namespace) -> int:
     from jetfdi.outputs import check_output_path
 
     refuse_given(args, FLEET_REFUSED, "not with --fleet (it places the thresholds alone)")
-    if args.workers is not None and args.workers < 1:
-        raise ValueError(f"--workers {args.workers}: at least 1")
     check_scheduler(args)
     sources = fleet_paths(args.fleet)
     out = args.out or args.bundle
