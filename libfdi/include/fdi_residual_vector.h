@@ -30,7 +30,14 @@
  * out_threshold): its reading is not read, its component of e - b is 0 (its
  * baseline stays) and u is taken off the regime's whitening column a of it,
  * u - (a.u / a.a) a: the whitened residual of the sensors left, judged
- * against out_threshold of that sensor (a degree of freedom less). */
+ * against out_threshold of that sensor (a degree of freedom less).
+ * The matched test (tracked, n_matched > 0, no sensor declared failed;
+ * jetfdi.methods.residual_vector.matched): once the ring holds
+ * matched_window - 1, S(matched_window) of the scan projected on each of
+ * the regime's directions d_f, each from 0 in index order; the statistic
+ * is the square of the largest projection (0 when none is positive: faults
+ * are losses), fdi_result.matched; the phase alarms when it is above
+ * matched_threshold or the scan's statistic above its threshold. */
 typedef struct {
     const fdi_real *lo;        /* per input: the normalisation's min */
     const fdi_real *span;      /* per input: max - min (1 where they are equal) */
@@ -40,6 +47,11 @@ typedef struct {
     const fdi_real *weight;    /* [sensor * n_terms + term] */
     const fdi_real *level;     /* per sensor: e = (y - y_hat) / level */
     const fdi_real *whitening; /* packed lower triangle, row by row */
+#if FDI_USES_TRACKER
+    /* tracked: the matched test's directions, [fault * n_sensors + sensor]
+     * (each fault's unit whitened signature / sqrt(matched_window)); NULL: none */
+    const fdi_real *matched;
+#endif
     uint8_t n_terms;
 } fdi_residual_vector_regime;
 
@@ -62,6 +74,11 @@ typedef struct {
     fdi_real gain;  /* tracked: the baseline's move per snapshot that does not alarm */
     /* tracked: per sensor the threshold with it declared failed; NULL: none can be */
     const fdi_real *out_threshold;
+    /* tracked: the matched test beside the scan (0 faults: none), off with a
+     * sensor declared failed: its faults, window (<= window) and threshold */
+    uint8_t n_matched;
+    uint8_t matched_window;
+    fdi_real matched_threshold;
 #endif
 } fdi_residual_vector;
 

@@ -194,9 +194,38 @@ static bool fdi_residual_vector_held(const fdi_residual_vector_state *rs, uint32
     return ok;
 }
 
+#if FDI_USES_TRACKER
+/* The matched statistic of the window's sum S by directions d (n_matched
+ * rows of ns): the largest projection, each from 0 in index order (from 0:
+ * a negative one is none), squared. n_matched x ns products. */
+static fdi_real fdi_residual_vector_matched(const fdi_real *d, uint32_t n_matched, uint32_t ns,
+                                            const fdi_real *S)
+{
+    fdi_real best = (fdi_real)0;
+    uint32_t f;
+    for (f = 0u; f < n_matched; ++f) {
+        fdi_real acc = (fdi_real)0;
+        uint32_t i = 0u;
+        do { /* i = 0 .. ns - 1, bottom-tested (ns >= 1: a phase watches a sensor) */
+            acc += d[i] * S[i];
+            ++i;
+        } while (i < ns);
+        d = &d[ns];
+        if (acc > best) {
+            best = acc;
+        }
+    }
+    return best * best;
+}
+#endif
+
+/* directions: the regime's matched directions when the matched test judges
+ * (else NULL); *matched its statistic, set when the ring holds its window
+ * less one (else left). */
 static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
                                          const fdi_residual_vector_state *rs, const fdi_real *u,
-                                         fdi_real *contributions)
+                                         fdi_real *contributions, const fdi_real *directions,
+                                         fdi_real *matched, bool *judged_matched)
 {
     fdi_real s[FDI_MAX_RV_WINDOW][FDI_MAX_SENSORS]; /* s[k - 2]: S(k), k >= 2 */
     const uint32_t ns = rm->n_sensors;
@@ -243,6 +272,18 @@ static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
     for (c = 0u; c < ns; ++c) {
         contributions[c] = (best_s[c] * best_s[c]) / (fdi_real)best_k;
     }
+#if FDI_USES_TRACKER
+    if ((directions != NULL) && (n >= (uint32_t)rm->matched_window) && (ns > 0u)) {
+        const uint32_t mw = rm->matched_window; /* S(mw): u itself, or the row s[mw - 2] */
+        *matched = fdi_residual_vector_matched(directions, rm->n_matched, ns,
+                                               (mw > 1u) ? s[mw - 2u] : u);
+        *judged_matched = true;
+    }
+#else
+    (void)directions;
+    (void)matched;
+    (void)judged_matched;
+#endif
     /* all within the limit when their squares' sum is (else each is tested) */
     if (!(held_sq <= (FDI_VALUE_LIMIT * FDI_VALUE_LIMIT)) &&
         !fdi_residual_vector_held(rs, ns, w)) {
@@ -316,11 +357,24 @@ static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phas
 #endif
     bool ready = false;
     fdi_real total = (fdi_real)0;
+    fdi_real matched = (fdi_real)0;
+    bool judged_matched = false;
+#if FDI_USES_TRACKER
+    /* the matched test: tracked, with directions, no sensor declared failed */
+    const fdi_real *directions = (tracked && (out == 0u) && (rm->n_matched != 0u))
+                                     ? rm->regimes[regime].matched
+                                     : NULL;
+#else
+    const fdi_real *directions = NULL;
+#endif
 #if FDI_USES_RV_SCAN
     if (judged && (rm->scan != 0u)) {
-        total = fdi_residual_vector_scan(rm, rs, p->u, result->contributions);
+        total = fdi_residual_vector_scan(rm, rs, p->u, result->contributions, directions,
+                                         &matched, &judged_matched);
         ready = true;
     }
+#else
+    (void)directions;
 #endif
 #if FDI_USES_RV_WINDOW_SUM
     if (judged && (rm->scan == 0u) && fdi_window_ready(rs->count, rm->window)) {
@@ -336,6 +390,18 @@ static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phas
             result->alarm = 1u;
         }
     }
+#if FDI_USES_TRACKER
+    if (judged_matched) {
+        result->matched = matched;
+        if (matched > rm->matched_threshold) {
+            result->variant_alarm[0] = 1u;
+            result->alarm = 1u;
+        }
+    }
+#else
+    (void)matched;
+    (void)judged_matched;
+#endif
 #if FDI_USES_TRACKER
     p->learning = learning ? 1u : 0u;
     p->alarm = result->alarm;

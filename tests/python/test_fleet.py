@@ -441,7 +441,13 @@ def test_retune_fleet_places_thresholds_on_the_fleets_healthy_sequences(
     healthy = v.judged & ((onset[:, None] < 0) | (np.arange(215)[None, :] < onset[:, None]))
     assert healthy.sum() == new_ph.threshold_fit.samples
     m = np.asarray(sequence_maxima(v.statistic, healthy, 20))
-    assert 0.05 < float(np.mean(m > new_ph.threshold)) < 0.45
+    # the budget shared with the matched test: the scan's quarter of 0.3, the matched test's
+    # three quarters, each placed on the same sequences (the check half about its share)
+    mt = new_ph.tracker.matched
+    assert mt is not None and mt.threshold != old_ph.tracker.matched.threshold
+    assert float(np.mean(m > new_ph.threshold)) < 0.2
+    mm = np.asarray(sequence_maxima(v.matched, healthy, 20))
+    assert 0.05 < float(np.mean(mm > mt.threshold)) < 0.45
     # refusals: an untracked bundle, too few sequences, options that do not apply
     plain = tmp_path / "plain.json"
     bundle.save(plain, _untracked(noisy))

@@ -63,6 +63,8 @@ def numbers(d: PhaseDetector) -> list[float]:
     p = _part(d)
     t = p.tracker
     out = [p.threshold, *([t.gain, *t.out_thresholds] if t is not None else [])]
+    if t is not None and t.matched is not None:
+        out += [t.matched.threshold, *(v for r in t.matched.directions for v in r)]
     for reg in p.regimes:
         out += [*reg.lo, *_spans(reg), *reg.level, *reg.whitening]
         out += [w for row in reg.weights for w in row]
@@ -86,6 +88,7 @@ def limits(d: PhaseDetector) -> list[tuple[str, int, int]]:
     p = _part(d)
     terms = max(len(r.terms) for r in p.regimes)
     degree = max(sum(t) for r in p.regimes for t in r.terms)
+    m = p.tracker.matched if p.tracker is not None else None
     return [
         ("residual_vector inputs", len(p.basis_inputs), 255),
         ("residual_vector sensors", len(p.sensors), 255),
@@ -93,6 +96,8 @@ def limits(d: PhaseDetector) -> list[tuple[str, int, int]]:
         ("residual_vector weights per regime", terms * len(p.sensors), 65535),
         ("detection window", p.window, 65535),
         ("residual_vector tracker's learning", p.tracker.learn if p.tracker else 0, 65535),
+        ("residual_vector matched faults", len(m.faults) if m is not None else 0, 255),
+        ("residual_vector matched window", m.window if m is not None else 0, 255),
         ("residual_vector term degree", degree, DEGREE),
     ]
 
@@ -162,6 +167,7 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
             "};",
         ]
     regimes = []
+    m = p.tracker.matched if p.tracker is not None else None
     for k, reg in enumerate(p.regimes):
         box = d.boxes[k].name or "all"
         at = f"{ph}_rv_{k}"
@@ -181,10 +187,18 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
             *real_table(f"{at}_level", list(reg.level), "per sensor: e = (y - y_hat) / level"),
             *real_table(f"{at}_whitening", list(reg.whitening), "u = L e, L packed by rows"),
         ]
+        if m is not None:
+            out += real_table(
+                f"{at}_matched", list(m.directions[k]),
+                f"[fault * sensors + sensor]: the matched test's directions "
+                f"({', '.join(m.faults)})",
+            )  # fmt: skip
+        mine = f"{at}_matched" if m is not None else "NULL"
+        tracked = f".matched = {mine}, " if p.tracker is not None else ""
         regimes.append(
             f"    {{.lo = {at}_lo, .span = {at}_span, .factor = {at}_factor, "
             f".weight = {at}_weight, .level = {at}_level, .whitening = {at}_whitening, "
-            f".n_terms = {len(reg.terms)}u}},"
+            f"{tracked}.n_terms = {len(reg.terms)}u}},"
         )
     name = f"{ph}_residual_vector"
     outs = p.tracker.out_thresholds if p.tracker is not None else ()
@@ -214,6 +228,9 @@ def tables(d: PhaseDetector) -> tuple[list[str], str]:
                 f"    .learn = {p.tracker.learn}u, /* tracked: the baseline's snapshots */",
                 f"    .gain = {literal(p.tracker.gain)},",
                 f"    .out_threshold = {f'{ph}_rv_out_threshold' if outs else 'NULL'},",
+                f"    .n_matched = {len(m.faults) if m is not None else 0}u, /* matched test */",
+                f"    .matched_window = {m.window if m is not None else 0}u,",
+                f"    .matched_threshold = {literal(m.threshold if m is not None else 0.0)},",
             ]
             if p.tracker is not None
             else []  # untracked: learn 0 (and the members exist only under FDI_USES_TRACKER)
@@ -325,6 +342,14 @@ class _Tracker:
         out.statistic_tol[0] = total
         outs = p.tracker.out_thresholds if p.tracker is not None else ()
         if any(abs(st - t) <= MARGIN * t for t in (p.threshold, *outs)):
+            out.near = 1
+        m = p.tracker.matched if p.tracker is not None else None
+        # the matched test's decision near its threshold: float's rounding may flip it
+        if (
+            m is not None
+            and res.matched is not None
+            and (abs(res.matched - m.threshold) <= MARGIN * m.threshold)
+        ):
             out.near = 1
 
 

@@ -50,7 +50,7 @@ import numpy as np
 from jetfdi.bundle import (
     Bundle,
 )
-from jetfdi.detector import Detector, PhaseDetector, Status
+from jetfdi.detector import Detector, PhaseDetector, Status, StepResult
 from jetfdi.methods.residual_vector.part import ResidualVectorDetection
 from jetfdi.methods.residual_vector.spec import TrackedState, unpack
 from jetfdi.snapshots import PHASES, PLAUSIBLE
@@ -214,6 +214,27 @@ def _tracked(d: PhaseDetector, draw: _Draw) -> list[tuple[dict[str, float], str]
 RELEARN = "relearn"  # _tracked's mark of a row fdi_relearn comes before
 
 
+def _small_fault(d: PhaseDetector, draw: _Draw) -> list[dict[str, float]]:
+    """A tracked phase's matched test alone (its path in the parity): the
+    tracker's learning, healthy rows, then the first signature's fault at
+    the middle of the severities (of a geometric grid) at which the matched
+    test alarms and the scan does not, on some row; none when no severity
+    does (a scan that alarms on healthy rows: ``reference`` then asks it
+    of another phase)."""
+    from jetfdi_codegen import emit_signatures as sig
+
+    learn = _tracker(d).learn
+    win = max(d.windows)
+    base = draw.in_regimes(learn + 2 * win + 12)
+    found = []
+    for s_pct in np.geomspace(1e-4, 10.0, 41):
+        rows = sig._moved(d, [dict(x) for x in base], learn + 2 * win, {0: float(s_pct)}, None)
+        st = d.new_state()
+        if any(_matched_alone(d, d.step(st, x)) for x in rows):
+            found.append(rows)
+    return found[len(found) // 2] if found else []
+
+
 def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) -> list[Row]:
     """The golden inputs (see the module docstring)."""
     rng = np.random.default_rng(seed)
@@ -276,6 +297,11 @@ def sequences(b: Bundle, seed: int = 0, data: Sequence[Mapping[str, Any]] = ()) 
                             mark if mark not in ("", RELEARN) else "")
                         for x, mark in _tracked(d, draw))  # fmt: skip
             seq += 1
+            if getattr(d.detection, "matched", None) is not None and emit.isolation(d) is not None:
+                rows.extend(
+                    Row(seq, name, tuple(x[c] for c in FIELDS)) for x in _small_fault(d, draw)
+                )
+                seq += 1
         mine = [r for r in data if r.get("phase") == name]
         if mine:
             for r in mine:
@@ -327,6 +353,7 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
     trackers: dict[str, Tracker] = {}
     iso_trackers: dict[str, IsolationTracker] = {}
     phases = dict(det.phases)  # each phase's detector now (a sensor declared failed: its own)
+    alone: dict[str, int] = {}  # per phase the rows its matched test alone alarms on
     for row in rows:
         if row.seq != seq:
             states, seq = det.new_states(), row.seq
@@ -359,6 +386,8 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
             e.start = [float(v) for v in tracked.start or [0.0] * len(tracked.base)] + pad
             e.inputs = [float(v) for v in tracked.inputs]
             e.inputs += [0.0] * (sz.max_rv_inputs - len(e.inputs))
+        if res.status == Status.OK and d_now is not None and _matched_alone(d_now, res):
+            alone[row.phase] = alone.get(row.phase, 0) + 1
         if res.status == Status.OK:
             e.learning = int(res.learning)
             trackers[row.phase].values(res, snap, e.detection)
@@ -369,7 +398,20 @@ def reference(b: Bundle, rows: Sequence[Row], real: type, sz: Sizes) -> list[Exp
                 if res.isolation is not None:
                     it.expect(res.isolation, e)
         out.append(e)
+    # every path compared: the matched test's alarm alone too (in a phase whose scan
+    # leaves it room: a fixture's may alarm on every healthy row)
+    with_matched = [p for p, d in det.phases.items() if getattr(d.detection, "matched", None)]
+    if with_matched and not any(alone.get(p) for p in with_matched):
+        raise CodegenError(f"{', '.join(with_matched)}: no golden row where the matched test "
+                           "alarms alone")  # fmt: skip
     return out
+
+
+def _matched_alone(d: PhaseDetector, res: StepResult) -> bool:
+    """A row the matched test alarms on and the scan does not."""
+    st = res.statistic[0] if res.statistic else None
+    return bool(res.alarm and res.matched is not None and st is not None
+                and not st > d.detection.thresholds[0])  # fmt: skip
 
 
 def _lit(v: float, real: type) -> str:

@@ -33,11 +33,13 @@ import numpy as np
 from jetfdi import bundle, calibration
 from jetfdi.bundle import Bundle, Calibration, RetuneRecord
 from jetfdi.calibration import Budget, CalibrationError
+from jetfdi.methods.residual_vector import matched
 from jetfdi.methods.residual_vector.part import ResidualVectorDetection
 from jetfdi.parallel import run_all
 from jetfdi.train_config import TrainingError
 
 ALL = ""  # the case of every sensor (else the sensor declared failed)
+MATCHED = "matched"  # the matched test's case (every sensor: it is off with one failed)
 
 
 def _tracked(b: Bundle) -> list[ResidualVectorDetection]:
@@ -61,8 +63,10 @@ def _silenced(b: Bundle) -> Bundle:
     for p in _tracked(b):
         assert p.tracker is not None
         outs = tuple(math.inf for _ in p.tracker.out_thresholds)
-        phases.append(replace(p, threshold=math.inf,
-                              tracker=replace(p.tracker, out_thresholds=outs)))  # fmt: skip
+        m = p.tracker.matched
+        silent = replace(m, threshold=math.inf) if m is not None else None
+        phases.append(replace(p, threshold=math.inf, tracker=replace(
+            p.tracker, out_thresholds=outs, matched=silent)))  # fmt: skip
     return replace(b, phases=tuple(phases))
 
 
@@ -106,6 +110,11 @@ def maxima_of_source(bundle_text: str, src: Any, flights: int) -> dict[str, dict
                 "maxima": sequence_maxima(v.statistic, healthy, flights),
                 "rows": int(healthy.sum()),
             }
+            if not case and v.matched is not None:  # the matched test (every sensor only)
+                out[f"{p.phase}/{MATCHED}"] = {
+                    "maxima": sequence_maxima(v.matched, healthy, flights),
+                    "rows": int(healthy.sum()),
+                }
     return out
 
 
@@ -135,12 +144,17 @@ def calibrate(
     for p in phases:
         assert p.tracker is not None
         fits = {}
-        for case in _cases(p):
+        has_m = p.tracker.matched is not None
+        for case in [*_cases(p), *([MATCHED] if has_m else [])]:
             m = merged.get(f"{p.phase}/{case}", {"maxima": [], "rows": 0})
             a = np.asarray(m["maxima"])
-            what = f"{p.phase}" + (f" with {case} declared failed" if case else "")
+            what = p.phase + {ALL: "", MATCHED: "'s matched test"}.get(
+                case, f" with {case} declared failed")  # fmt: skip
+            # with the matched test the budget is shared as retune --tracker shares it
+            share = {ALL: 1.0 - matched.SHARE, MATCHED: matched.SHARE}.get(case, 1.0)
+            mine = matched.budget_share(budget, share) if has_m else budget
             try:
-                fits[case] = calibration.sequence_threshold(a[0::2], a[1::2], budget, m["rows"])
+                fits[case] = calibration.sequence_threshold(a[0::2], a[1::2], mine, m["rows"])
             except CalibrationError:
                 raise TrainingError(
                     f"--fleet: {what}: {len(a)} healthy sequences of {budget.sequence_flights} "
@@ -152,8 +166,17 @@ def calibrate(
         rows += int(merged.get(f"{p.phase}/{ALL}", {"rows": 0})["rows"])
         f = fits[ALL]
         outs = tuple(fits[c].value for c in _cases(p)[1:])
-        new.append(replace(p, threshold=f.value, threshold_fit=f,
-                           tracker=replace(p.tracker, out_thresholds=outs)))  # fmt: skip
+        mt = p.tracker.matched
+        if mt is not None:
+            mf = fits[MATCHED]
+            mt = replace(mt, threshold=mf.value, threshold_fit=mf)
+            notes.append(
+                f"{p.phase}/residual_vector: matched test's threshold {mf.value:.4g} placed on "
+                f"the same sequences at {matched.SHARE:.0%} of the budget; the other half alarm "
+                f"at {mf.expected_per_flight:.2e} a flight (budget {mf.target_per_flight:.2e})"
+            )
+        tracker = replace(p.tracker, out_thresholds=outs, matched=mt)
+        new.append(replace(p, threshold=f.value, threshold_fit=f, tracker=tracker))
         notes.append(
             f"{p.phase}/residual_vector: threshold {f.value:.4g} placed on the fleet's "
             f"{f.samples} healthy judged snapshots; the other half of its sequences alarm at "

@@ -29,6 +29,7 @@ import numpy.typing as npt
 
 from jetfdi.bundle import Bundle
 from jetfdi.detector import PhaseDetector
+from jetfdi.methods.residual_vector import matched
 from jetfdi.methods.residual_vector.spec import ResidualVectorSpec, unpack
 from jetfdi.methods.signatures.spec import SignaturesSpec
 from jetfdi.snapshots import FAULTS
@@ -61,6 +62,7 @@ class PhaseVerdicts:
     inputs: Array  # (engines, flights, basis inputs): their tracked mean
     severity: Array  # the named fault's (or sensor's) size, NaN none
     walks: list[list[tuple[int, Isolation]]] = field(default_factory=list)
+    matched: Array | None = None  # the matched statistic (NaN: not judged); None: no test
 
 
 def _columns(rows: Mapping[str, Any], idx: npt.NDArray[np.intp]) -> dict[str, Array]:
@@ -100,6 +102,10 @@ def judge_phase(
     thr = det.thresholds[0]  # (a sensor declared failed: its own)
     j_out = det.out
     learn, gain = det.tracker.learn, det.tracker.gain
+    mt = det.matched  # the matched test beside the scan (None: off)
+    D = matched.stacked(mt, n) if mt is not None else None
+    mw = mt.window if mt is not None else 1
+    m_thr = mt.threshold if mt is not None else math.inf
     # the tracked state of every engine
     base = np.zeros((E, n))
     mean_x = np.zeros((E, Z.shape[2]))
@@ -112,6 +118,7 @@ def judge_phase(
     out_alarm = np.zeros((E, T), dtype=bool)
     out_judged = np.zeros((E, T), dtype=bool)
     out_stat = np.full((E, T), np.nan)
+    out_matched = np.full((E, T), np.nan)
     out_base = np.zeros((E, T, n))
     out_x = np.zeros((E, T, Z.shape[2]))
     named = np.full((E, T), "", dtype=object)
@@ -156,13 +163,21 @@ def judge_phase(
         # the scan over the ring (steps 5-6): S(k) = u + the k - 1 newest held
         S = u.copy()
         best = np.sum(S * S, axis=1)
+        S_m = S
         for kk in range(2, W + 1):
             has = count >= kk - 1
             held = ring[rows_all, (head - (kk - 1)) % W]
             S = S + np.where(has[:, None], held, 0.0)
             stat = np.sum(S * S, axis=1) / kk
             best = np.where(has & (stat > best), stat, best)
+            if kk == mw:
+                S_m = S
         alarm = judged & (best > thr)
+        if D is not None:  # the matched test (off with a sensor declared failed)
+            m_stat = np.maximum(np.einsum("efn,en->ef", D[k], S_m).max(axis=1), 0.0) ** 2
+            m_judged = judged & (count >= mw - 1)
+            alarm = alarm | (m_judged & (m_stat > m_thr))
+            out_matched[:, t] = np.where(m_judged, m_stat, np.nan)
         out_alarm[:, t] = alarm
         out_judged[:, t] = judged
         out_stat[:, t] = np.where(judged, best, np.nan)
@@ -209,6 +224,7 @@ def judge_phase(
     return PhaseVerdicts(
         np.asarray(engines, dtype=np.int64), out_alarm, out_judged, out_stat,
         named.astype(str), out_base, start, out_x, severity, walks,
+        out_matched if D is not None else None,
     )  # fmt: skip
 
 

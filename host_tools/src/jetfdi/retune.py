@@ -58,7 +58,9 @@ def retune(
         )
     for ph in b.phases:
         rows = healthy.of_phase(ph.phase) if healthy is not None else None
-        new, moved, said = DETECTION_TRAINERS[ph.method].retune(ph, rows, cfg, budget, n_train)
+        new, moved, said = DETECTION_TRAINERS[ph.method].retune(
+            ph, rows, cfg, budget, n_train, b.isolation_of(ph.phase)
+        )
         phases.append(new)
         moves.extend(moved)
         notes.extend(said)

@@ -35,6 +35,9 @@ SCAN_BOOTSTRAP = 80  # the scan statistic's threshold: healthy sequences resampl
 SCAN_CHECK = 81  # ... and a second, independent set that measures its rate
 SCAN_MODEL = 82  # ... and sequences of the fitted heavy-tailed noise model (its tail)
 SIGNATURE_FOLDS = 83  # signatures: operating points dealt into cross-validation folds
+MATCHED_BOOTSTRAP = 84  # the matched test's threshold: healthy sequences resampled
+MATCHED_CHECK = 85  # ... a second set that measures its rate
+MATCHED_MODEL = 86  # ... and the fitted noise model's sequences
 
 # Not a table entry: each GP run of egt_models draws from SeedSequence(seed,
 # job, restart) (``jetfdi.methods.egt_models.train``), one stream per run.

@@ -48,8 +48,9 @@ class DetectionTrainer(Protocol):
 
     def train(self, table: SnapshotTable, cfg: TrainConfig) -> TrainResult: ...
     def retune(
-        self, ph: Any, rows: SnapshotTable | None, cfg: RetuneConfig, budget: Budget, n_train: int
-    ) -> tuple[Any, list[ConstantMove], list[str]]: ...
+        self, ph: Any, rows: SnapshotTable | None, cfg: RetuneConfig, budget: Budget,
+        n_train: int, isolation: Any = None,
+    ) -> tuple[Any, list[ConstantMove], list[str]]: ...  # fmt: skip
 
 
 class IsolationTrainer(Protocol):

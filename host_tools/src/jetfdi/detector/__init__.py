@@ -181,6 +181,7 @@ class StepResult:
     isolation: Isolation | None = None  # latched once the window is full
     contributions: tuple[float, ...] = ()  # residual_vector: each component's part of it
     learning: bool = False  # a tracked phase learning its baseline (no statistic, no alarm)
+    matched: float | None = None  # a tracked phase's matched statistic; None: not judged
 
 
 @dataclass(frozen=True)
@@ -351,6 +352,7 @@ class PhaseDetector:
             iso.isolation,
             d.contributions,
             bool(getattr(d, "learning", False)),
+            getattr(d, "matched", None),
         )
 
     # ---- a whole sequence ----------------------------------------------------------------

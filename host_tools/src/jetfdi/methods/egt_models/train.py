@@ -445,6 +445,7 @@ def retune(
     cfg: RetuneConfig,
     budget: Budget,
     n_train: int,
+    isolation: Any = None,
 ) -> tuple[PhaseDetection, list[ConstantMove], list[str]]:
     """The phase's formulas with their constants re-fitted on ``n_train``
     of the new healthy ``rows`` (unless kept), its scales and thresholds

@@ -14,6 +14,7 @@ from typing import Any, ClassVar
 from jetfdi import corrected
 from jetfdi.bundle_fields import (
     BOUND_COLUMNS,
+    FAULT_NAMES,
     NUM,
     POS,
     WINDOW_SCHEMA,
@@ -79,6 +80,9 @@ class Tracker:
     # freedom less, so its own threshold keeps the budget and no more.
     # Empty: no sensor can be declared failed.
     out_thresholds: tuple[float, ...] = ()
+    # the matched test beside the scan (``jetfdi.methods.residual_vector.matched``):
+    # None, the scan alone
+    matched: Matched | None = None
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"learn": self.learn, "gain": self.gain}
@@ -86,12 +90,14 @@ class Tracker:
             out["influence"] = [list(r) for r in self.influence]
         if self.out_thresholds:
             out["out_thresholds"] = list(self.out_thresholds)
+        if self.matched is not None:
+            out["matched"] = self.matched.to_json()
         return out
 
     @classmethod
     def from_json(cls, d: Any, at: str) -> Tracker:
         t = obj(d, at, ("learn", "gain"))
-        known(t, at, ("learn", "gain", "influence", "out_thresholds"))
+        known(t, at, ("learn", "gain", "influence", "out_thresholds", "matched"))
         learn = integer(t, "learn", at)
         need(learn <= MAX_LEARN, f"{at}.learn", f"at most {MAX_LEARN} snapshots (got {learn})")
         gain = positive(t, "gain", at)
@@ -102,7 +108,8 @@ class Tracker:
         infl = tuple(_numbers({"r": r}, "r", f"{at}.influence[{k}]") for k, r in enumerate(rows))
         outs = _numbers(t, "out_thresholds", at) if "out_thresholds" in t else ()
         need(all(v > 0 for v in outs), f"{at}.out_thresholds", "every threshold must be > 0")
-        return cls(learn, gain, infl, outs)
+        matched = Matched.from_json(t["matched"], f"{at}.matched") if "matched" in t else None
+        return cls(learn, gain, infl, outs, matched)
 
     @staticmethod
     def json_schema() -> dict[str, Any]:
@@ -112,8 +119,68 @@ class Tracker:
                 "gain": {"type": "number", "exclusiveMinimum": 0, "exclusiveMaximum": 1},
                 "influence": {"type": "array", "items": {"type": "array", "items": NUM}},
                 "out_thresholds": {"type": "array", "items": POS},
+                "matched": Matched.json_schema(),
             },
-            optional=("influence", "out_thresholds"),
+            optional=("influence", "out_thresholds", "matched"),
+        )
+
+
+@dataclass(frozen=True)
+class Matched:
+    """The matched test of a tracked phase (issue 29;
+    ``jetfdi.methods.residual_vector.matched``): per regime each component
+    fault's whitened signature as a unit direction divided by sqrt(window)
+    (``directions[k]``: a row of the phase's sensors per fault of
+    ``faults``, flat); the statistic is the square of the largest
+    projection of the sum of the last ``window`` whitened vectors on them
+    (0 when none is positive: faults are losses), alarming above
+    ``threshold``."""
+
+    window: int
+    threshold: float
+    threshold_fit: ThresholdFit
+    faults: tuple[str, ...]
+    directions: tuple[tuple[float, ...], ...]  # per regime: faults x sensors, by rows
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "window": self.window,
+            "threshold": self.threshold,
+            "threshold_fit": self.threshold_fit.to_json(),
+            "faults": list(self.faults),
+            "directions": [list(r) for r in self.directions],
+        }
+
+    @classmethod
+    def from_json(cls, d: Any, at: str) -> Matched:
+        keys = ("window", "threshold", "threshold_fit", "faults", "directions")
+        m = obj(d, at, keys)
+        known(m, at, keys)
+        threshold = positive(m, "threshold", at)
+        fit = fit_from_json(m["threshold_fit"], f"{at}.threshold_fit")
+        agrees(threshold, fit, at, "threshold", "threshold_fit")
+        faults = names(m, "faults", at, FAULT_NAMES, "component faults")
+        need(len(set(faults)) == len(faults), f"{at}.faults", "a fault appears twice")
+        dirs = tuple(
+            _numbers({"r": r}, "r", f"{at}.directions[{k}]")
+            for k, r in enumerate(nonempty_list(m, "directions", at))
+        )
+        return cls(window(m, "window", at), threshold, fit, faults, dirs)
+
+    @staticmethod
+    def json_schema() -> dict[str, Any]:
+        return schema_obj(
+            {
+                "window": WINDOW_SCHEMA,
+                "threshold": POS,
+                "threshold_fit": fit_schema(),
+                "faults": {"type": "array", "minItems": 1, "items": {"enum": list(FAULT_NAMES)}},
+                "directions": {
+                    "type": "array",
+                    "minItems": 1,
+                    "items": {"type": "array", "items": NUM},
+                },
+            }
         )
 
 
@@ -365,6 +432,18 @@ class ResidualVectorDetection(DetectionMethodPart):
             tracker is None or len(tracker.out_thresholds) in (0, len(sensors)),
             f"{at}.tracker.out_thresholds",
             f"a threshold per watched sensor ({len(sensors)}) or none",
+        )
+        m = tracker.matched if tracker is not None else None
+        need(
+            m is None or (len(m.directions) == len(regs) and all(
+                len(r) == len(m.faults) * len(sensors) for r in m.directions)),
+            f"{at}.tracker.matched.directions",
+            f"per regime ({len(regs)}) a row of the {len(sensors)} sensors per fault",
+        )  # fmt: skip
+        need(
+            m is None or m.window <= window(p, "window", at),
+            f"{at}.tracker.matched.window",
+            "at most the scan's window (its sum is one of the scan's)",
         )
         bounding = sorted({b.column for r in regs for b in r.regime.bounds} & set(sensors))
         need(

@@ -46,6 +46,7 @@ import numpy.typing as npt
 
 from jetfdi import corrected
 from jetfdi.calibration import chi2_quantile
+from jetfdi.methods.residual_vector.matched import statistic
 from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection
 from jetfdi.normalisation import normalise, span
 from jetfdi.status import VALUE_LIMIT
@@ -70,6 +71,7 @@ class Decision:
     relative: tuple[Any, ...] = ()
     basis: tuple[Any, ...] = ()
     learning: bool = False
+    matched: float | None = None  # a tracked phase's matched statistic (``matched``): None off
 
 
 @dataclass
@@ -125,6 +127,11 @@ class ResidualVectorSpec:
         self.thresholds: tuple[float, ...] = (threshold,)
         self.models: Any = []  # no EGT formulas
         self.tracker = phase.tracker
+        # the matched test beside the scan (``matched``): off with a sensor declared failed
+        self.matched = phase.tracker.matched if phase.tracker is not None and out is None else None
+        self.directions = (
+            [[real(v) for v in r] for r in self.matched.directions] if self.matched else []
+        )
         self.inputs = phase.inputs
         self.sensors = phase.sensors
         self.n = len(phase.sensors)
@@ -237,14 +244,14 @@ class ResidualVectorSpec:
         assert self.tracker is not None
         if st.learnt < self.tracker.learn:
             return Decision((), tuple(u), (None,), (False,), False, (), tuple(e), tuple(z), True)
-        d = self._judge(st.ring, u)
+        d = self._judge(st.ring, u, k)
         return replace(d, relative=tuple(e), basis=tuple(z))
 
-    def _judge(self, ring: Ring, u: list[Any]) -> Decision:
+    def _judge(self, ring: Ring, u: list[Any], regime: int = 0) -> Decision:
         R = self.real
         w = self.phase.window
         if self.phase.statistic == "scan":
-            return self._scan(ring, u)
+            return self._scan(ring, u, regime)
         if not ring.full_with_one_more():
             return Decision((), tuple(u), (None,), (False,), False, ())
         contrib = []
@@ -257,19 +264,26 @@ class ResidualVectorSpec:
         alarm = bool(total > R(self.thresholds[0]))
         return Decision((), tuple(u), (float(total),), (alarm,), alarm, tuple(contrib))
 
-    def _scan(self, ring: Ring, u: list[Any]) -> Decision:
+    def _scan(self, ring: Ring, u: list[Any], regime: int = 0) -> Decision:
         """Steps 5-6 of statistic "scan": S(k) the sum of the last k whitened
         vectors (the new one first, then the held ones, newest first), for k
         = 1 .. min(held + 1, window); the statistic is the largest
         |S(k)|^2 / k (the first k of equal ones), each component's share of
-        it S_i(k)^2 / k. A held value that is not finite makes it NaN."""
+        it S_i(k)^2 / k. A held value that is not finite makes it NaN.
+        A tracked phase's matched test (``matched``), once the ring holds
+        its window less one: S(its window) along the regime's directions;
+        the phase alarms when either statistic is above its threshold."""
         R = self.real
         S = list(u)
         best, best_k, best_S = R(0.0), 1, list(S)
+        mw = self.matched.window if self.matched is not None else 0
+        S_m = S if mw == 1 else None
         for k in range(1, min(ring.count + 1, ring.window) + 1):
             if k > 1:
                 held = ring.slots[(ring.head - (k - 1)) % ring.window]
                 S = [S[i] + held[i] for i in range(self.n)]
+                if k == mw:
+                    S_m = S
             total = R(0.0)
             for i in range(self.n):
                 total += S[i] * S[i]
@@ -280,7 +294,12 @@ class ResidualVectorSpec:
         for i in range(self.n):  # + 0, or NaN when a held value is not finite (libfdi's check)
             best = best + (S[i] - S[i])
         alarm = bool(best > R(self.thresholds[0]))
-        return Decision((), tuple(u), (float(best),), (alarm,), alarm, contrib)
+        matched = None
+        if self.matched is not None and S_m is not None:
+            m = statistic(self.directions[regime], S_m, R)
+            matched = float(m)
+            alarm = alarm or bool(m > R(self.matched.threshold))
+        return Decision((), tuple(u), (float(best),), (alarm,), alarm, contrib, matched=matched)
 
     def commit(self, state: Ring | TrackedState, d: Decision) -> None:
         if not isinstance(state, TrackedState):

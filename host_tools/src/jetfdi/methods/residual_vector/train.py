@@ -19,6 +19,7 @@ import math
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -28,7 +29,13 @@ from jetfdi import regimes as regimes_mod
 from jetfdi.bundle import Calibration
 from jetfdi.calibration import Budget, CalibrationError, ThresholdFit
 from jetfdi.detector import PhaseDetector, Status
-from jetfdi.methods.residual_vector.part import RegimeReference, ResidualVectorDetection, Tracker
+from jetfdi.methods.residual_vector import matched
+from jetfdi.methods.residual_vector.part import (
+    Matched,
+    RegimeReference,
+    ResidualVectorDetection,
+    Tracker,
+)
 from jetfdi.methods.residual_vector.spec import (
     ResidualVectorSpec,
     scan_best,
@@ -408,6 +415,57 @@ def out_thresholds(
     return tuple(out)
 
 
+# ---- the matched test's threshold (``matched``), placed as the scan's is ----------
+def matched_maxima(
+    U: Array, regime: npt.NDArray[np.intp], D: Array, window: int, flights: int, n_seq: int,
+    seed: tuple[int, ...], tracker: Tracker,
+) -> Array:  # fmt: skip
+    """The largest matched statistic of each of ``n_seq`` healthy sequences
+    of ``flights`` rows drawn with replacement from the rows of U (with
+    their regimes), judged after the tracker's ``learn`` rows with it, as
+    ``scan_maxima`` draws the scan's."""
+    rng = np.random.default_rng(list(seed))
+    at = rng.integers(0, len(U), size=(n_seq, tracker.learn + flights))
+    V = tracked(U[at], tracker)
+    out: Array = np.nanmax(matched.best(V, regime[at][:, tracker.learn :], D, window), axis=1)
+    return out
+
+
+def matched_threshold(
+    u: Array, regime: npt.NDArray[np.intp], D: Array, window: int, budget: Budget, seed: int,
+    tracker: Tracker,
+) -> ThresholdFit:  # fmt: skip
+    """The matched test's threshold for ``budget`` (its share already) from
+    healthy whitened rows u (rows, components; NaN rows not judged) and
+    their regimes, as ``scan_threshold`` places the scan's: resampled
+    sequences, a second set that measures the rate, and a heavy-tailed noise
+    model's sequences (their regimes drawn as the rows' are)."""
+    ok = np.all(np.isfinite(u), axis=1) & (regime >= 0)
+    U, R = u[ok], regime[ok]
+    L = budget.sequence_flights
+    fit = matched_maxima(U, R, D, window, L, SEQUENCES, (seed, seeds.MATCHED_BOOTSTRAP), tracker)
+    check = matched_maxima(U, R, D, window, L, SEQUENCES, (seed, seeds.MATCHED_CHECK), tracker)
+    T = _t_rows(U, SEQUENCES * L, (seed, seeds.MATCHED_MODEL))
+    TR = R[np.random.default_rng([seed, seeds.MATCHED_MODEL]).integers(0, len(R), size=len(T))]
+    model = matched_maxima(T, TR, D, window, L, SEQUENCES, (seed, seeds.MATCHED_MODEL), tracker)
+    return calibration.sequence_threshold(fit, check, budget, len(U), model)
+
+
+def matched_test(
+    det: ResidualVectorDetection, signatures: Any, u: Array, regime: npt.NDArray[np.intp],
+    budget: Budget, seed: int, tracker: Tracker, window: int = matched.WINDOW,
+) -> Matched:  # fmt: skip
+    """The matched test of a tracked phase: its directions from the phase's
+    whitening and ``signatures``, its threshold at its ``matched.SHARE`` of
+    ``budget`` from the healthy whitened rows u and their regimes (those the
+    scan's threshold came from)."""
+    faults, dirs = matched.directions(det, signatures, window)
+    D = np.asarray(dirs, dtype=np.float64).reshape(len(dirs), len(faults), len(det.sensors))
+    share = matched.budget_share(budget, matched.SHARE)
+    fit = matched_threshold(u, regime, D, window, share, seed, tracker)
+    return Matched(window, fit.value, fit, faults, dirs)
+
+
 def _t_rows(U: Array, n: int, seed: tuple[int, ...]) -> Array:
     """``n`` rows of a multivariate t noise model fitted to the rows U: the
     covariance of U, and the degrees of freedom of largest likelihood of
@@ -644,15 +702,23 @@ def retune(
     cfg: RetuneConfig,
     budget: Budget,
     n_train: int,
+    isolation: Any = None,
 ) -> tuple[ResidualVectorDetection, list[ConstantMove], list[str]]:
     """The same references, a new whitening, window and threshold (below);
-    no constant moves; a scan says how its threshold keeps the budget."""
-    new = _retune(ph, rows, cfg, budget)
+    no constant moves; a scan says how its threshold keeps the budget. A
+    tracked phase isolated by signatures (``isolation``) adds the matched
+    test (``matched``), the budget shared with the scan."""
+    sigs = isolation if getattr(isolation, "method", None) == "signatures" else None
+    new = _retune(ph, rows, cfg, budget, sigs)
+    m = new.tracker.matched if new.tracker is not None else None
+    scan_budget = matched.budget_share(budget, 1.0 - matched.SHARE) if m is not None else budget
     said = (
-        [scan_note(new.phase, new.threshold_fit, new.window, budget)]
+        [scan_note(new.phase, new.threshold_fit, new.window, scan_budget)]
         if new.statistic == "scan"
         else []
     )
+    if m is not None:
+        said.append(matched.note(new.phase, m, matched.budget_share(budget, matched.SHARE)))
     if new.tracker is not None and cfg.calibration == "simulator" and cfg.sensor_noise == "none":
         said.append(NOISE_FREE_FLEET.format(phase=new.phase))
     return new, [], said
@@ -669,7 +735,11 @@ NOISE_FREE_FLEET = (
 
 
 def _retune(
-    ph: ResidualVectorDetection, rows: SnapshotTable | None, cfg: RetuneConfig, budget: Budget
+    ph: ResidualVectorDetection,
+    rows: SnapshotTable | None,
+    cfg: RetuneConfig,
+    budget: Budget,
+    signatures: Any = None,
 ) -> ResidualVectorDetection:
     """The same references (weights), a new whitening, window and threshold:
     the whitening from the residual covariance of the healthy rows or of
@@ -752,13 +822,19 @@ def _retune(
                 u_all = np.concatenate(sim_u)
             else:
                 u_all = np.concatenate(u_rows)
-            fit = scan_threshold(u_all, window, budget, cfg.seed, tracker)
+            shared = tracker is not None and signatures is not None and window >= matched.WINDOW
+            scan_budget = matched.budget_share(budget, 1.0 - matched.SHARE) if shared else budget
+            fit = scan_threshold(u_all, window, scan_budget, cfg.seed, tracker)
             if tracker is not None:
                 outs: tuple[float, ...] = ()
-                if probe.sensors_can_fail:
+                if probe.sensors_can_fail:  # the scan alone: the whole budget
                     outs = out_thresholds(probe, u_all, np.concatenate(row_regimes), window,
                                           budget, cfg.seed, tracker)  # fmt: skip
-                tracker = replace(tracker, out_thresholds=outs)
+                tracker = replace(tracker, out_thresholds=outs, matched=None)
+                if shared:
+                    tracker = replace(tracker, matched=matched_test(
+                        probe, signatures, u_all, np.concatenate(row_regimes), budget,
+                        cfg.seed, tracker))  # fmt: skip
         else:
             if (
                 cfg.calibration == "simulator"
