@@ -364,9 +364,10 @@ firmware-scan:
 # through the target run and the checks; the tracker's code, its part of the
 # state (a baseline, its start and the inputs' mean per phase: 1,628 B) and
 # fdi_baseline are compiled for it alone (FDI_USES_TRACKER), so it has its
-# own limits: FW_SIZE_TRACKED (12.5 KiB: 12,489 B of runtime + models with
-# fdi_sensor_out and fdi_isolate; 2 KiB of state, 1,628 B).
-FW_SIZE_TRACKED := --text-limit 12800 --state-limit 2048
+# own limits: FW_SIZE_TRACKED (14 KiB: 14,013 B of runtime + models with
+# fdi_sensor_out, fdi_isolate and the matched test, whose directions are
+# 1,280 B of the model's tables; 2 KiB of state, 1,628 B).
+FW_SIZE_TRACKED := --text-limit 14848 --state-limit 2048
 FIXTURE_TRACKED ?= tests/data/bundle_rv_tracked.json
 TRACKED_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_TRACKED) GEN=$(BUILD)/gen/tracked \
           FW=$(BUILD)/firmware-tracked FUZZ=$(BUILD)/fuzz-tracked FDI_CHECK_OUT=$(BUILD)/checks-tracked \

@@ -141,7 +141,8 @@ typedef struct {
     uint8_t due;       /* the isolation window is full: fdi_isolate walks it (then 0) */
     fdi_real severity; /* the fault's severity estimate, % (a sensor named: its bias) */
     fdi_real margin;   /* the runner-up's share of |u|^2 left minus the best's */
-    fdi_real matched;  /* a tracked phase's matched statistic, once judged (0: not) */
+    fdi_real matched;  /* a tracked phase's matched statistic, once judged (0: not; not
+                          judged when the scan alarms) */
 } fdi_result;
 
 /* Clear every phase's state and mark it as this model's (also what a new

@@ -33,7 +33,10 @@
  * against out_threshold of that sensor (a degree of freedom less).
  * The matched test (tracked, n_matched > 0, no sensor declared failed;
  * jetfdi.methods.residual_vector.matched): once the ring holds
- * matched_window - 1, S(matched_window) of the scan projected on each of
+ * matched_window - 1, unless the scan's statistic is above its threshold
+ * or the phase is busy (its isolation window open from before: it collects
+ * the snapshot whatever it decides), S(matched_window) of the scan
+ * projected on each of
  * the regime's directions d_f, each from 0 in index order; the statistic
  * is the square of the largest projection (0 when none is positive: faults
  * are losses), fdi_result.matched; the phase alarms when it is above
@@ -126,6 +129,7 @@ typedef struct {
     fdi_real x[FDI_MAX_RV_INPUTS];
 #if FDI_USES_TRACKER
     fdi_real e[FDI_MAX_SENSORS];
+    fdi_real energy; /* |u|^2 (the scan's S(1)), step 7's */
     uint8_t learning;
     uint8_t alarm;
 #endif

@@ -133,6 +133,10 @@ void fdi_off_column(const fdi_real *l, uint32_t ns, uint32_t j, fdi_real *v);
 typedef struct {
     fdi_egt_models_pending egt_models;
     fdi_residual_vector_pending residual_vector;
+    /* set by fdi_step before decide: the phase collects this snapshot
+     * whatever it decides (its isolation window open from before; a tracked
+     * phase's matched test then rests) */
+    uint8_t busy;
 } fdi_detection_pending;
 
 /* What step 7 of an isolation method hands to its commit. */

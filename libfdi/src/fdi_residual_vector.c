@@ -197,20 +197,23 @@ static bool fdi_residual_vector_held(const fdi_residual_vector_state *rs, uint32
 #if FDI_USES_TRACKER
 /* The matched statistic of the window's sum S by directions d (n_matched
  * rows of ns): the largest projection, each from 0 in index order (from 0:
- * a negative one is none), squared. n_matched x ns products. */
+ * a negative one is none), squared. n_matched x ns products (5
+ * instructions each on the M4: two post-incremented loads, the product and
+ * sum, the bottom test). */
 static fdi_real fdi_residual_vector_matched(const fdi_real *d, uint32_t n_matched, uint32_t ns,
                                             const fdi_real *S)
 {
     fdi_real best = (fdi_real)0;
     uint32_t f;
     for (f = 0u; f < n_matched; ++f) {
+        const fdi_real *b = S;
+        const fdi_real *const end = &d[ns];
         fdi_real acc = (fdi_real)0;
-        uint32_t i = 0u;
-        do { /* i = 0 .. ns - 1, bottom-tested (ns >= 1: a phase watches a sensor) */
-            acc += d[i] * S[i];
-            ++i;
-        } while (i < ns);
-        d = &d[ns];
+        do { /* in index order, bottom-tested (ns >= 1: a phase watches a sensor) */
+            acc += d[0] * b[0];
+            d = &d[1];
+            b = &b[1];
+        } while (d != end);
         if (acc > best) {
             best = acc;
         }
@@ -219,13 +222,15 @@ static fdi_real fdi_residual_vector_matched(const fdi_real *d, uint32_t n_matche
 }
 #endif
 
-/* directions: the regime's matched directions when the matched test judges
- * (else NULL); *matched its statistic, set when the ring holds its window
- * less one (else left). */
+/* Also |u|^2 into *energy (S(1)'s, step 7's on a tracked phase) and, when
+ * mw >= 2 and the scan reaches it, S(mw) into sm (the matched test's sum;
+ * mw 0: none). Its sums in a local array (and these outputs as arguments
+ * of their own, read and written outside the hot loop) keep the loop's
+ * pointers in registers. */
 static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
                                          const fdi_residual_vector_state *rs, const fdi_real *u,
-                                         fdi_real *contributions, const fdi_real *directions,
-                                         fdi_real *matched, bool *judged_matched)
+                                         fdi_real *contributions, fdi_real *energy, fdi_real *sm,
+                                         uint32_t mw)
 {
     fdi_real s[FDI_MAX_RV_WINDOW][FDI_MAX_SENSORS]; /* s[k - 2]: S(k), k >= 2 */
     const uint32_t ns = rm->n_sensors;
@@ -245,6 +250,7 @@ static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
             total += u[c] * u[c];
         }
         best = total; /* |S(1)|^2 / 1, exactly */
+        *energy = total;
     }
     for (k = 2u; (k <= n) && (ns > 0u); ++k) { /* the (k - 1)-th newest held value joins */
         fdi_real *cur = s[k - 2u];
@@ -269,21 +275,17 @@ static fdi_real fdi_residual_vector_scan(const fdi_residual_vector *rm,
         }
         prev = cur;
     }
-    for (c = 0u; c < ns; ++c) {
-        contributions[c] = (best_s[c] * best_s[c]) / (fdi_real)best_k;
+    {
+        const fdi_real kr = (fdi_real)best_k;
+        for (c = 0u; c < ns; ++c) {
+            contributions[c] = (best_s[c] * best_s[c]) / kr;
+        }
     }
-#if FDI_USES_TRACKER
-    if ((directions != NULL) && (n >= (uint32_t)rm->matched_window) && (ns > 0u)) {
-        const uint32_t mw = rm->matched_window; /* S(mw): u itself, or the row s[mw - 2] */
-        *matched = fdi_residual_vector_matched(directions, rm->n_matched, ns,
-                                               (mw > 1u) ? s[mw - 2u] : u);
-        *judged_matched = true;
+    if ((mw >= 2u) && (n >= mw)) {
+        for (c = 0u; c < ns; ++c) {
+            sm[c] = s[mw - 2u][c];
+        }
     }
-#else
-    (void)directions;
-    (void)matched;
-    (void)judged_matched;
-#endif
     /* all within the limit when their squares' sum is (else each is tested) */
     if (!(held_sq <= (FDI_VALUE_LIMIT * FDI_VALUE_LIMIT)) &&
         !fdi_residual_vector_held(rs, ns, w)) {
@@ -360,20 +362,40 @@ static bool fdi_residual_vector_decide(const fdi_phase_model *pm, const fdi_phas
     fdi_real matched = (fdi_real)0;
     bool judged_matched = false;
 #if FDI_USES_TRACKER
-    /* the matched test: tracked, with directions, no sensor declared failed */
-    const fdi_real *directions = (tracked && (out == 0u) && (rm->n_matched != 0u))
-                                     ? rm->regimes[regime].matched
-                                     : NULL;
+    /* the matched test: tracked, with directions, no sensor declared failed,
+     * the phase not busy (collecting whatever it decides) */
+    const fdi_real *directions =
+        (tracked && (out == 0u) && (rm->n_matched != 0u) && (d->busy == 0u))
+            ? rm->regimes[regime].matched
+            : NULL;
 #else
     const fdi_real *directions = NULL;
 #endif
 #if FDI_USES_RV_SCAN
     if (judged && (rm->scan != 0u)) {
-        total = fdi_residual_vector_scan(rm, rs, p->u, result->contributions, directions,
-                                         &matched, &judged_matched);
-        ready = true;
-    }
+#if FDI_USES_TRACKER
+        const uint32_t mw = (directions != NULL) ? rm->matched_window : 0u;
+        fdi_real *energy = &p->energy;
 #else
+        const uint32_t mw = 0u;
+        fdi_real energy[1];
+#endif
+        fdi_real sm[FDI_MAX_SENSORS]; /* S(mw), from the scan */
+        total = fdi_residual_vector_scan(rm, rs, p->u, result->contributions, energy, sm, mw);
+        ready = true;
+#if FDI_USES_TRACKER
+        /* the matched test, once the ring holds its window less one and
+         * unless the scan alarms (an alarm needs no second test): S(mw), u
+         * itself or the scan's, on the regime's directions */
+        if ((mw != 0u) && (((uint32_t)rs->count + 1u) >= mw) && !(total > threshold)) {
+            matched = fdi_residual_vector_matched(directions, rm->n_matched, rm->n_sensors,
+                                                  (mw > 1u) ? sm : p->u);
+            judged_matched = true;
+        }
+#endif
+    }
+#endif
+#if !FDI_USES_RV_SCAN || !FDI_USES_TRACKER
     (void)directions;
 #endif
 #if FDI_USES_RV_WINDOW_SUM

@@ -50,20 +50,19 @@ static bool fdi_signatures_residuals(const fdi_phase_model *pm, const fdi_real *
     const uint32_t n = ns + ((uint32_t)n_regimes * nb);
     const uint32_t at = ns + ((uint32_t)regime * nb);
     uint32_t i;
-    for (i = 0u; i < n; ++i) {
-        p->r[i] = (i < ns) ? rv->u[i] : (fdi_real)0;
+    for (i = 0u; i < ns; ++i) { /* u, then the regimes' blocks 0 */
+        p->r[i] = rv->u[i];
+    }
+    for (i = ns; i < n; ++i) {
+        p->r[i] = (fdi_real)0;
     }
     p->r[at] = (fdi_real)1;
     for (i = 0u; i < ni; ++i) {
         p->r[at + 1u + i] = (rv->x[i] - sg->lo[i]) / sg->span[i];
     }
 #if FDI_USES_TRACKER
-    if (rm->learn != 0u) { /* a tracked phase's |u|^2, after them */
-        fdi_real energy = (fdi_real)0;
-        for (i = 0u; i < ns; ++i) {
-            energy += rv->u[i] * rv->u[i];
-        }
-        p->r[n] = energy;
+    if (rm->learn != 0u) { /* a tracked phase's |u|^2, after them: the scan's S(1) */
+        p->r[n] = rv->energy;
     }
 #endif
     (void)f;
@@ -447,7 +446,12 @@ static void fdi_signatures_report(const fdi_phase_model *pm, const fdi_phase_sta
 /* The window's sums each within what a window of committed values can sum
  * to, FDI_VALUE_LIMIT x window (every committed u is bounded by it, every
  * input block by its plausible range; a tracked phase's |u|^2 by that x
- * FDI_VALUE_LIMIT x FDI_MAX_SENSORS), so the walk's products stay finite. */
+ * FDI_VALUE_LIMIT x FDI_MAX_SENSORS), so the walk's products stay finite.
+ * In two stages, exact together (as the scan tests its ring): the sum of
+ * the squares of every sum but |u|^2 within limit^2 bounds each of them
+ * (one product each; a NaN or an overflow fails it), and only when it does
+ * not hold is each tested; |u|^2 on its own. Every slot, the unused ones
+ * too (0 unless the state is corrupt). */
 static bool fdi_signatures_finite(const fdi_phase_model *pm, const fdi_phase_state *ps)
 {
     const fdi_signatures *sg = pm->signatures;
@@ -458,17 +462,32 @@ static bool fdi_signatures_finite(const fdi_phase_model *pm, const fdi_phase_sta
     /* a tracked phase's |u|^2 (the last of its sums), else none (past them all) */
     const uint32_t energy = (pm->residual_vector->learn != 0u) ? (fdi_signatures_sums(pm) - 1u)
                                                                : (uint32_t)FDI_MAX_SIG_SUMS;
-#endif
-    uint32_t bad = 0u; /* OR-ed, not branched */
-    uint32_t i;
-    for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
-#if FDI_USES_TRACKER
-        bad |= fdi_flag(!fdi_bounded(ss->sums[i], (i == energy) ? wide : limit));
 #else
-        bad |= fdi_flag(!fdi_bounded(ss->sums[i], limit));
+    const uint32_t energy = (uint32_t)FDI_MAX_SIG_SUMS;
 #endif
+    fdi_real sq = (fdi_real)0;
+    bool ok;
+    uint32_t i;
+    for (i = 0u; i < energy; ++i) {
+        sq += ss->sums[i] * ss->sums[i];
     }
-    return bad == 0u;
+    for (i = energy + 1u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+        sq += ss->sums[i] * ss->sums[i];
+    }
+    ok = sq < (limit * limit); /* strict: a sum just beyond limit may square to limit^2 */
+    if (!ok) { /* the second stage: each sum but |u|^2 on its own */
+        uint32_t bad = 0u; /* OR-ed, not branched */
+        for (i = 0u; i < (uint32_t)FDI_MAX_SIG_SUMS; ++i) {
+            bad |= fdi_flag((i != energy) && !fdi_bounded(ss->sums[i], limit));
+        }
+        ok = bad == 0u;
+    }
+#if FDI_USES_TRACKER
+    if (energy < (uint32_t)FDI_MAX_SIG_SUMS) {
+        ok = ok && fdi_bounded(ss->sums[energy], wide);
+    }
+#endif
+    return ok;
 }
 
 /* The signature chosen (a tracked phase: or the sensor named past them) and

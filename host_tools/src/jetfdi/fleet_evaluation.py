@@ -175,7 +175,9 @@ def judge_phase(
         alarm = judged & (best > thr)
         if D is not None:  # the matched test (off with a sensor declared failed)
             m_stat = np.maximum(np.einsum("efn,en->ef", D[k], S_m).max(axis=1), 0.0) ** 2
-            m_judged = judged & (count >= mw - 1)
+            # unless the scan alarms or the phase collects whatever it decides (busy)
+            busy = (settled == "") & np.where(rearmed, collected > 0, detected)
+            m_judged = judged & (count >= mw - 1) & ~alarm & ~(busy & (sigs is not None))
             alarm = alarm | (m_judged & (m_stat > m_thr))
             out_matched[:, t] = np.where(m_judged, m_stat, np.nan)
         out_alarm[:, t] = alarm

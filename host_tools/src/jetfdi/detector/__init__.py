@@ -98,7 +98,7 @@ class DetectionSpec(Protocol):
 
     def columns(self) -> list[str]: ...
     def new_state(self) -> Any: ...
-    def decide(self, state: Any, x: Mapping[str, float], k: int) -> Any: ...
+    def decide(self, state: Any, x: Mapping[str, float], k: int, busy: bool = False) -> Any: ...
     def commit(self, state: Any, d: Any) -> None: ...
     def residuals(
         self, cols: Mapping[str, Array], regime: npt.NDArray[np.intp]
@@ -315,10 +315,17 @@ class PhaseDetector:
         k = self.regime_of(x)  # step 3
         if k < 0:
             return StepResult(Status.OUT_OF_ENVELOPE)
-        d = self.detection.decide(state.detection, x, k)  # steps 4-6
+        iso = state.isolation
+        # busy: the phase collects this snapshot whatever it decides (its isolation
+        # window open from before): a tracked phase's matched test rests
+        busy = (
+            self.isolator is not None
+            and (iso.isolation is None or not iso.isolation.settled)
+            and (iso.collected > 0 if iso.isolation is not None else state.detected)
+        )
+        d = self.detection.decide(state.detection, x, k, busy)  # steps 4-6
         if d is None:
             return StepResult(Status.MODEL_NONFINITE)
-        iso = state.isolation
         # open: the phase isolates and holds no settled result; the first
         # window runs from the first alarm on, a re-armed one (after an
         # unsettled result) opens at a snapshot that alarms

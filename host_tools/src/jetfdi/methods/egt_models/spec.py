@@ -124,7 +124,9 @@ class EgtModelsSpec:
         return Rings([Ring.empty(w, 1) for w in self.windows])
 
     # ---- one snapshot ----------------------------------------------------------------
-    def decide(self, rings: Rings, x: Mapping[str, float], k: int) -> Decision | None:
+    def decide(
+        self, rings: Rings, x: Mapping[str, float], k: int, busy: bool = False
+    ) -> Decision | None:
         """Steps 4-6 for a snapshot in regime ``k``; None: MODEL_NONFINITE.
         ``rings`` is only read."""
         R = self.real

@@ -224,17 +224,21 @@ class ResidualVectorSpec:
             return u
         return off_column(u, self.whitening[k], self.out, self.real)
 
-    def decide(self, state: Ring | TrackedState, x: Mapping[str, float], k: int) -> Decision | None:
+    def decide(
+        self, state: Ring | TrackedState, x: Mapping[str, float], k: int, busy: bool = False
+    ) -> Decision | None:
         """Steps 4-6 for a snapshot in regime ``k``; None: MODEL_NONFINITE.
         A tracked phase judges u = F_k (e - b); while it learns, nothing."""
         if isinstance(state, TrackedState):
-            return self._tracked(state, x, k)
+            return self._tracked(state, x, k, busy)
         u = self.whitened(x, k)
         if u is None:
             return None
         return self._judge(state, u)
 
-    def _tracked(self, st: TrackedState, x: Mapping[str, float], k: int) -> Decision | None:
+    def _tracked(
+        self, st: TrackedState, x: Mapping[str, float], k: int, busy: bool = False
+    ) -> Decision | None:
         e, z = self.relative_one(x, k)
         if self.out >= 0:  # a failed sensor's e is its baseline: e - b is 0, b stays
             e[self.out] = st.base[self.out]
@@ -244,14 +248,14 @@ class ResidualVectorSpec:
         assert self.tracker is not None
         if st.learnt < self.tracker.learn:
             return Decision((), tuple(u), (None,), (False,), False, (), tuple(e), tuple(z), True)
-        d = self._judge(st.ring, u, k)
+        d = self._judge(st.ring, u, k, busy)
         return replace(d, relative=tuple(e), basis=tuple(z))
 
-    def _judge(self, ring: Ring, u: list[Any], regime: int = 0) -> Decision:
+    def _judge(self, ring: Ring, u: list[Any], regime: int = 0, busy: bool = False) -> Decision:
         R = self.real
         w = self.phase.window
         if self.phase.statistic == "scan":
-            return self._scan(ring, u, regime)
+            return self._scan(ring, u, regime, busy)
         if not ring.full_with_one_more():
             return Decision((), tuple(u), (None,), (False,), False, ())
         contrib = []
@@ -264,15 +268,18 @@ class ResidualVectorSpec:
         alarm = bool(total > R(self.thresholds[0]))
         return Decision((), tuple(u), (float(total),), (alarm,), alarm, tuple(contrib))
 
-    def _scan(self, ring: Ring, u: list[Any], regime: int = 0) -> Decision:
+    def _scan(self, ring: Ring, u: list[Any], regime: int = 0, busy: bool = False) -> Decision:
         """Steps 5-6 of statistic "scan": S(k) the sum of the last k whitened
         vectors (the new one first, then the held ones, newest first), for k
         = 1 .. min(held + 1, window); the statistic is the largest
         |S(k)|^2 / k (the first k of equal ones), each component's share of
         it S_i(k)^2 / k. A held value that is not finite makes it NaN.
         A tracked phase's matched test (``matched``), once the ring holds
-        its window less one: S(its window) along the regime's directions;
-        the phase alarms when either statistic is above its threshold."""
+        its window less one, unless the scan alarms (an alarm needs no
+        second test) or the phase is ``busy`` (its isolation window open
+        from before: it collects the snapshot whatever it decides): S(its
+        window) along the regime's directions; the phase alarms when either
+        statistic is above its threshold."""
         R = self.real
         S = list(u)
         best, best_k, best_S = R(0.0), 1, list(S)
@@ -295,10 +302,10 @@ class ResidualVectorSpec:
             best = best + (S[i] - S[i])
         alarm = bool(best > R(self.thresholds[0]))
         matched = None
-        if self.matched is not None and S_m is not None:
+        if self.matched is not None and S_m is not None and not (alarm or busy):
             m = statistic(self.directions[regime], S_m, R)
             matched = float(m)
-            alarm = alarm or bool(m > R(self.matched.threshold))
+            alarm = bool(m > R(self.matched.threshold))
         return Decision((), tuple(u), (float(best),), (alarm,), alarm, contrib, matched=matched)
 
     def commit(self, state: Ring | TrackedState, d: Decision) -> None:
