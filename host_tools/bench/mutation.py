@@ -66,6 +66,7 @@ EMIT_SIG = "codegen/src/jetfdi_codegen/emit_signatures.py"
 CAL = "host_tools/src/jetfdi/calibration.py"
 RV_TRAIN = "host_tools/src/jetfdi/methods/residual_vector/train.py"
 RV_C = "libfdi/src/fdi_residual_vector.c"
+RV_MATCHED = "host_tools/src/jetfdi/methods/residual_vector/matched.py"
 
 MUTATIONS = (
     Mutation("egt alarm at equality", "host_tools/src/jetfdi/methods/egt_models/spec.py",
@@ -250,6 +251,34 @@ MUTATIONS = (
     Mutation("emitted tracker gain is 1 / learn", EMIT_RV,
              'f"    .gain = {literal(p.tracker.gain)},",',
              'f"    .gain = {literal(1.0 / p.tracker.learn)},",', GOLDEN_TRACKED),
+    # ---- issue 29: the matched test beside the scan (spec, fleet judge, calibration, C)
+    Mutation("spec: the matched test judged while the phase is busy", RV_SPEC,
+             "if self.matched is not None and S_m is not None and not (alarm or busy):",
+             "if self.matched is not None and S_m is not None and not alarm:",
+             (pytest(T + "test_matched.py"),)),
+    Mutation("spec: a gain counted as a loss", RV_MATCHED,
+             "        if acc > best:\n            best = acc\n",
+             "        if abs(acc) > best:\n            best = abs(acc)\n",
+             (pytest(T + "test_matched.py"),)),
+    Mutation("fleet judge: the matched test judged while busy",
+             "host_tools/src/jetfdi/fleet_evaluation.py",
+             "m_judged = judged & (count >= mw - 1) & ~alarm & ~(busy & (sigs is not None))",
+             "m_judged = judged & (count >= mw - 1) & ~alarm", (pytest(T + "test_fleet.py"),)),
+    Mutation("retune: the scan keeps the whole budget beside the matched test", RV_TRAIN,
+             "scan_budget = matched.budget_share(budget, 1.0 - matched.SHARE) if shared else b"
+             "udget",
+             "scan_budget = budget", (pytest(T + "test_matched.py", "-k", "budget"),)),
+    Mutation("C: the matched test judged while busy", RV_C,
+             "(tracked && (out == 0u) && (rm->n_matched != 0u) && (d->busy == 0u))",
+             "(tracked && (out == 0u) && (rm->n_matched != 0u))", GOLDEN_TRACKED),
+    Mutation("C: the matched test at the scan's threshold", RV_C,
+             "if (matched > rm->matched_threshold) {", "if (matched > rm->threshold) {",
+             GOLDEN_TRACKED),
+    Mutation("C: the matched test's sum one snapshot short", RV_C,
+             "(mw > 1u) ? sm : p->u);", "(mw > 1u) ? p->u : sm);", GOLDEN_TRACKED),
+    Mutation("emitted matched directions of the first regime only", EMIT_RV,
+             'f"{at}_matched", list(m.directions[k]),', 'f"{at}_matched", list(m.directions[0]),',
+             GOLDEN_TRACKED),
     # ---- the calibration's tail and its window-1 cap
     Mutation("tail extrapolated from the whole sample", CAL,
              "t_fit = u + beta * math.log(frac / per_flight)",
