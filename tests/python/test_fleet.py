@@ -90,12 +90,33 @@ def fleet() -> dict[str, Any]:
 def test_the_fleet_judge_decides_as_the_specification_steps(
     fleet: dict[str, Any], noisy: bundle.Bundle
 ) -> None:
-    b = noisy
-    v = judge(b, fleet, range(len(CASES)), FLIGHTS)[PHASE]
+    v = _judged_as_steps(noisy, fleet, len(CASES))
+    assert list(v.named[:, -1]) == ["", "HT_eff", "HC_flow", "T_lpt_K"]
+    assert v.alarm[0].sum() == 0  # the wash re-learnt, the deterioration followed
+
+
+def test_the_fleet_judge_rests_the_matched_test_as_the_specification(
+    noisy: bundle.Bundle,
+) -> None:
+    """A small fault the matched test finds (the scan silent on some of the
+    snapshots its isolation window collects): there it rests, in both."""
+    small = _fleet([("HC_eff", 0.8, 40), ("HC_eff", 1.0, 40)], {})
+    v = _judged_as_steps(noisy, small, 2)
+    ph = noisy.phase(PHASE)
+    assert v.matched is not None and ph is not None
+    t = np.arange(FLIGHTS)[None, :]
+    rested = v.judged & (t > 45) & np.isnan(v.matched) & (v.statistic <= ph.threshold)
+    assert rested.any()  # busy: collecting whatever it decides, the scan silent
+
+
+def _judged_as_steps(b: bundle.Bundle, fleet: dict[str, Any], n: int) -> Any:
+    """The batched judge over ``n`` engines, asserted row by row against
+    ``PhaseDetector.step``; its verdicts."""
+    v = judge(b, fleet, range(n), FLIGHTS)[PHASE]
     ph = b.phase(PHASE)
     assert ph is not None
     d = PhaseDetector(ph, b.isolation_of(PHASE))
-    for e in range(len(CASES)):
+    for e in range(n):
         st = d.new_state()
         m = np.flatnonzero(fleet["engine"] == e)
         named = ""
@@ -110,11 +131,17 @@ def test_the_fleet_judge_decides_as_the_specification_steps(
                 assert v.statistic[e, t] == pytest.approx(r.statistic[0], rel=1e-9)
             else:
                 assert not v.judged[e, t], (e, t)
+            # the matched test: judged where the specification judges it (not while
+            # the scan alarms or the phase is busy collecting), the same statistic
+            assert v.matched is not None
+            if r.matched is None:
+                assert np.isnan(v.matched[e, t]), (e, t)
+            else:
+                assert v.matched[e, t] == pytest.approx(r.matched, rel=1e-9, abs=1e-12), (e, t)
             if r.isolation is not None and r.isolation.settled:
                 named = r.isolation.fault
             assert v.named[e, t] == named, (e, t)
-    assert list(v.named[:, -1]) == ["", "HT_eff", "HC_flow", "T_lpt_K"]
-    assert v.alarm[0].sum() == 0  # the wash re-learnt, the deterioration followed
+    return v
 
 
 def test_the_untracked_detector_alarms_on_the_deterioration_the_tracked_follows(
