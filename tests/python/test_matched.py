@@ -129,3 +129,26 @@ def test_a_bad_matched_test_is_refused_naming_its_field(edit: object, field: str
     with pytest.raises(BundleError) as e:
         bundle.from_json(d, "b.json")
     assert field in str(e.value)
+
+
+def test_train_tracker_adds_the_matched_test_once_isolation_is_trained(tmp_path: Path) -> None:
+    """``train --tracker``: the signatures come after detection; the matched
+    test is added then, as retune --tracker adds it (simulator calibration),
+    and said."""
+    import subprocess
+
+    from jetfdi.cli import main
+
+    rows = subprocess.run(
+        [str(ROOT / "build" / "bin" / "engine_sim"), "generate", "--phase", "takeoff",
+         "--n", "300", "--seed", "41"], check=True, capture_output=True, text=True,
+    ).stdout  # fmt: skip
+    (tmp_path / "h.csv").write_text(rows)
+    out = tmp_path / "t.json"
+    assert main(["train", "--data", str(tmp_path / "h.csv"), "--detection-method",
+                 "residual_vector", "--tracker", "15:0.05", "--calibration", "simulator",
+                 "--sensor-noise", "default", "--isolation", "simulator",
+                 "--out", str(out)]) == 0  # fmt: skip
+    ph = bundle.load(out).phase("takeoff")
+    assert isinstance(ph, ResidualVectorDetection) and ph.tracker and ph.tracker.matched
+    assert ph.tracker.matched.threshold < ph.threshold

@@ -204,6 +204,13 @@ def train_bundle(
             where=", ".join(map(str, data)),
             detection=result.phases,
         )
+    detected = list(result.phases)
+    for i, p in enumerate(detected):  # a method's step once isolation is trained (if it has one)
+        after = getattr(DETECTION_TRAINERS[p.method], "with_matched", None)
+        if after is not None:
+            iso = next((q for q in isolation if q.phase == p.phase), None)
+            detected[i], said = after(p, iso, cfg)
+            iso_notes.extend(said)
     simulated = source == "simulator"
     record = TrainingRecord(
         seed=cfg.seed,
@@ -228,5 +235,5 @@ def train_bundle(
             settings=iso_cfg.settings.to_dict(),
         ),
     )
-    b = Bundle(result.calibration, tuple(result.phases), record, isolation=isolation)
+    b = Bundle(result.calibration, tuple(detected), record, isolation=isolation)
     return TrainedBundle(b, [*result.notes, *iso_notes])

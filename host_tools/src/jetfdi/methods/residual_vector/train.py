@@ -557,6 +557,38 @@ def influence(
     return tuple(rows)
 
 
+def with_matched(
+    part: ResidualVectorDetection, isolation: Any, cfg: TrainConfig
+) -> tuple[ResidualVectorDetection, list[str]]:
+    """``train --tracker``, once isolation is trained: a tracked phase
+    isolated by signatures gets the matched test (``matched``) as ``retune
+    --tracker`` gives it, the budget shared with the scan, both thresholds
+    placed on the same simulated healthy rows the scan's came from. Rows
+    from data are the references' out-of-sample ones, gone by now: then a
+    note says how to add it."""
+    t = part.tracker
+    if (
+        t is None or part.statistic != "scan" or part.window < matched.WINDOW
+        or getattr(isolation, "method", None) != "signatures"
+    ):  # fmt: skip
+        return part, []
+    if cfg.calibration != "simulator":
+        return part, [
+            f"{part.phase}/residual_vector: the scan alone (the matched test beside it is "
+            "calibrated on simulated flights: jetfdi retune --tracker --calibration simulator)"
+        ]
+    rows, regime = _simulated_rows(replace(part, threshold=math.inf, tracker=None), cfg)
+    budget = cfg.budget
+    try:
+        fit = scan_threshold(rows, part.window, matched.budget_share(budget, 1.0 - matched.SHARE),
+                             cfg.seed, t)  # fmt: skip
+        m = matched_test(part, isolation, rows, regime, budget, cfg.seed, t)
+    except CalibrationError as exc:
+        raise TrainingError(f"{part.phase}/residual_vector: {exc}") from None
+    new = replace(part, threshold=fit.value, threshold_fit=fit, tracker=replace(t, matched=m))
+    return new, [matched.note(part.phase, m, matched.budget_share(budget, matched.SHARE))]
+
+
 def _simulated_rows(
     det: ResidualVectorDetection, cfg: TrainConfig
 ) -> tuple[Array, npt.NDArray[np.intp]]:
