@@ -299,5 +299,6 @@ def tracker_arg(p: argparse.ArgumentParser) -> None:
         help="residual_vector for a fleet: each engine's references re-based on its own first "
         "LEARN snapshots, then its deterioration followed by a baseline of gain GAIN on every "
         f"snapshot that does not alarm (default {DEFAULT_TRACKER}; the threshold is calibrated "
-        "with the tracker; fdi_relearn after a wash)",
+        "with the tracker; fdi_relearn after a wash); isolated by signatures, a matched test "
+        "beside the scan (the last 5 snapshots along each fault's signature, 3/4 of the budget)",
     )
