@@ -370,11 +370,15 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
         st = fdi_locate(pm, snapshot->field, &regime, unread);
     }
     if (st == FDI_OK) { /* busy: step 7 below takes the snapshot whatever it decides */
-        detection.busy = ((iso != NULL) && (window != 0u) && (ps->collected < window) &&
-                          ((ps->isolated == 0u) ? (ps->detected != 0u)
-                                                : (!iso->settled(pm, ps) && (ps->collected != 0u))))
-                             ? 1u
-                             : 0u;
+        bool busy = false;
+        if ((iso != NULL) && (window != 0u) && (ps->collected < window)) {
+            if (ps->isolated == 0u) { /* the first window, open since the first alarm */
+                busy = ps->detected != 0u;
+            } else { /* a re-armed one, open since its first snapshot */
+                busy = (ps->collected != 0u) && !iso->settled(pm, ps);
+            }
+        }
+        detection.busy = busy ? 1u : 0u;
     }
     if ((st == FDI_OK) && /* steps 4-6, by the phase's detection method */
         ((det == NULL) || !det->decide(pm, ps, snapshot->field, regime, &detection, result))) {

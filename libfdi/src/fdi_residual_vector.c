@@ -197,23 +197,23 @@ static bool fdi_residual_vector_held(const fdi_residual_vector_state *rs, uint32
 #if FDI_USES_TRACKER
 /* The matched statistic of the window's sum S by directions d (n_matched
  * rows of ns): the largest projection, each from 0 in index order (from 0:
- * a negative one is none), squared. n_matched x ns products (5
+ * a negative one is none), squared. n_matched x ns products (6
  * instructions each on the M4: two post-incremented loads, the product and
- * sum, the bottom test). */
+ * sum, the count and its bottom test). */
 static fdi_real fdi_residual_vector_matched(const fdi_real *d, uint32_t n_matched, uint32_t ns,
                                             const fdi_real *S)
 {
+    const fdi_real *row = d;
     fdi_real best = (fdi_real)0;
     uint32_t f;
     for (f = 0u; f < n_matched; ++f) {
-        const fdi_real *b = S;
-        const fdi_real *const end = &d[ns];
         fdi_real acc = (fdi_real)0;
+        uint32_t i = 0u;
         do { /* in index order, bottom-tested (ns >= 1: a phase watches a sensor) */
-            acc += d[0] * b[0];
-            d = &d[1];
-            b = &b[1];
-        } while (d != end);
+            acc += row[i] * S[i];
+            ++i;
+        } while (i < ns);
+        row = &row[ns];
         if (acc > best) {
             best = acc;
         }

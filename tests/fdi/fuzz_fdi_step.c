@@ -255,7 +255,19 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                     }
                 }
 #endif
-                CHECK(res.variant_alarm[0] == ((res.ready[0] != 0u && total > thr) ? 1u : 0u));
+                {
+                    /* the matched test (a tracked phase): judged only where the scan
+                     * is silent, its statistic a square; an alarm of its own */
+                    int matched_alarm = 0;
+#if FDI_USES_TRACKER
+                    CHECK(res.matched >= 0 && (rm->n_matched != 0u || res.matched == 0));
+                    CHECK(res.matched == 0 || (res.ready[0] != 0u && !(total > thr)) ||
+                          fabs((double)total - (double)thr) <= 1e-5 * (double)thr);
+                    matched_alarm = (rm->n_matched != 0u) && (res.matched > rm->matched_threshold);
+#endif
+                    CHECK(res.variant_alarm[0] ==
+                          (((res.ready[0] != 0u && total > thr) || matched_alarm) ? 1u : 0u));
+                }
                 CHECK(res.alarm == res.variant_alarm[0]);
 #if FDI_USES_RESIDUAL_VECTOR
                 CHECK(crafted || finite_all(&ps->residual_vector.ring[0][0],
