@@ -274,6 +274,9 @@ FLIGHT_takeoff_none   := --phase takeoff
 FLIGHT_cruise_LC_flow := --phase cruise --fault LC_flow --severity 3 --onset 50
 FLIGHT_cruise_none    := --phase cruise
 FLIGHT_takeoff_glitch_HT_eff := --phase takeoff --fault HT_eff --severity 3 --onset 50
+# the tracked build's: a fault small enough that its first alarm is the matched test's alone
+# (the scan silent: that step pays for both; issue 29)
+FLIGHT_cruise_LC_flow_small := --phase cruise --fault LC_flow --severity 0.1 --onset 50
 FLIGHT_GLITCH_takeoff_glitch_HT_eff := --column T_lpt_K --first 10 --rows 3 --factor 1.05
 FLIGHT_CSV := $(patsubst %,$(FW)/flights/%.csv,$(FLIGHTS))
 FLIGHT_REFERENCE ?=
@@ -371,7 +374,8 @@ FW_SIZE_TRACKED := --text-limit 14848 --state-limit 2048
 FIXTURE_TRACKED ?= tests/data/bundle_rv_tracked.json
 TRACKED_MAKE = $(MAKE) --no-print-directory FIXTURE=$(FIXTURE_TRACKED) GEN=$(BUILD)/gen/tracked \
           FW=$(BUILD)/firmware-tracked FUZZ=$(BUILD)/fuzz-tracked FDI_CHECK_OUT=$(BUILD)/checks-tracked \
-          FLIGHT_REFERENCE=float32 FW_SIZE_FLAGS="$(FW_SIZE_TRACKED)"
+          FLIGHT_REFERENCE=float32 FW_SIZE_FLAGS="$(FW_SIZE_TRACKED)" \
+          FLIGHTS="$(FLIGHTS) cruise_LC_flow_small"
 test-target-tracked:
 	@$(TRACKED_MAKE) test-target-one
 test-fdi-checks-tracked:

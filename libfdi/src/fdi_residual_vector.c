@@ -197,9 +197,9 @@ static bool fdi_residual_vector_held(const fdi_residual_vector_state *rs, uint32
 #if FDI_USES_TRACKER
 /* The matched statistic of the window's sum S by directions d (n_matched
  * rows of ns): the largest projection, each from 0 in index order (from 0:
- * a negative one is none), squared. n_matched x ns products (6
+ * a negative one is none), squared. n_matched x ns products (5
  * instructions each on the M4: two post-incremented loads, the product and
- * sum, the count and its bottom test). */
+ * sum, the count down that sets the flags, the branch). */
 static fdi_real fdi_residual_vector_matched(const fdi_real *d, uint32_t n_matched, uint32_t ns,
                                             const fdi_real *S)
 {
@@ -207,13 +207,15 @@ static fdi_real fdi_residual_vector_matched(const fdi_real *d, uint32_t n_matche
     fdi_real best = (fdi_real)0;
     uint32_t f;
     for (f = 0u; f < n_matched; ++f) {
+        const fdi_real *b = S;
         fdi_real acc = (fdi_real)0;
-        uint32_t i = 0u;
-        do { /* in index order, bottom-tested (ns >= 1: a phase watches a sensor) */
-            acc += row[i] * S[i];
-            ++i;
-        } while (i < ns);
-        row = &row[ns];
+        uint32_t left = ns;
+        do { /* in index order, counted down (ns >= 1: a phase watches a sensor) */
+            acc += row[0] * b[0];
+            row = &row[1];
+            b = &b[1];
+            --left;
+        } while (left != 0u);
         if (acc > best) {
             best = acc;
         }
