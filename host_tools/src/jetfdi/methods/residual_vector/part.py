@@ -351,6 +351,12 @@ class ResidualVectorDetection(DetectionMethodPart):
                 f"  tracked: re-based on the engine's first {self.tracker.learn} snapshots, "
                 f"then a baseline of gain {self.tracker.gain:g} on every one that does not alarm"
             )
+            m = self.tracker.matched
+            if m is not None:
+                out.append(
+                    f"  matched test: the last {m.window} snapshots along {len(m.faults)} "
+                    f"faults' signatures, threshold {m.threshold:.4g} ({m.threshold_fit.method})"
+                )
         for r in self.regimes:
             fig = r.figures
             egt = fig.get("out_of_fold_max_abs", {}).get(EGT)

@@ -33,6 +33,15 @@ column a of the whitening for that sensor, u - (a.u / a.a) a: the least
 whitened residual of the sensors left (their innovations without it). The
 statistic is then chi-square with a degree less, judged against the
 tracker's threshold for that sensor out (``Tracker.out_thresholds``).
+
+**The matched test** (a tracked phase with ``tracker.matched``, issue 29;
+``jetfdi.methods.residual_vector.matched``): once the ring holds its window
+less one, unless the scan alarms or the phase is busy (its isolation window
+open from before: it collects the snapshot whatever it decides), the scan's
+S(window) projected on each of the regime's directions, each sum from 0 in
+index order; its statistic the largest projection (0 when none is
+positive) squared, alarming above its own threshold; the phase alarms when
+either does. Off with a sensor declared failed.
 """
 
 from __future__ import annotations
