@@ -371,7 +371,7 @@ fdi_status fdi_step(fdi_state *state, const fdi_snapshot *snapshot, fdi_result *
     }
     if (st == FDI_OK) { /* busy: step 7 below takes the snapshot whatever it decides */
         bool busy = false;
-        if ((iso != NULL) && (window != 0u) && (ps->collected < window)) {
+        if ((iso != NULL) && (ps->collected < window)) { /* (window 0: never) */
             if (ps->isolated == 0u) { /* the first window, open since the first alarm */
                 busy = ps->detected != 0u;
             } else { /* a re-armed one, open since its first snapshot */
